@@ -1,0 +1,304 @@
+"""Typed, validated parameter set of the vehicle-slab track models (SI units).
+
+One frozen dataclass per subsystem, each a table of a scenario file (``[vehicle]``, ``[rail]``,
+``[pads]``, ``[slab]``, ``[track]``, ``[solver]``), combined into :class:`ParameterSet`. Field
+names are the symbols of ``shared/model-notes.md`` §2; every field carries its unit and a short
+description in its metadata, and every value is checked when the object is created, so an
+invalid set cannot exist. Variants are made with :func:`dataclasses.replace` or
+:meth:`ParameterSet.with_overrides`.
+
+Defaults are the paper baseline of Sections 4-5 (``model-notes.md`` §2): k_p = 6.0e7 N/m,
+k_s = 6.5e8 N/m², no track damping (c_p = c_s = 0), m_s = 2500 kg/m, 17 slabs of 6 m.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import math
+from dataclasses import dataclass, field, fields
+from typing import Any, ClassVar
+
+from models.errors import ParameterError
+
+# Kinds of constraint a field can carry.
+POSITIVE = "positive"
+NONNEGATIVE = "nonnegative"
+POSITIVE_INT = "positive_int"
+FRACTION = "fraction"  # 0 < x <= 1
+BOOL = "bool"
+
+_ALLOWED_TEXT = {
+    POSITIVE: "a finite number > 0",
+    NONNEGATIVE: "a finite number >= 0",
+    POSITIVE_INT: "a whole number >= 1",
+    FRACTION: "a finite number in (0, 1]",
+    BOOL: "true or false",
+}
+
+
+def _p(default: Any, unit: str, doc: str, kind: str = POSITIVE) -> Any:
+    """A dataclass field with its unit, description and constraint kind."""
+    return field(default=default, metadata={"unit": unit, "doc": doc, "kind": kind})
+
+
+def _allowed(kind: str, unit: str) -> str:
+    text = _ALLOWED_TEXT[kind]
+    return f"{text} ({unit})" if unit and unit != "-" else text
+
+
+def _check_value(name: str, value: Any, kind: str, unit: str) -> Any:
+    """Check one value against its kind; return it in canonical type (float, int or bool)."""
+    allowed = _allowed(kind, unit)
+    if kind == BOOL:
+        if not isinstance(value, bool):
+            raise ParameterError(name, value, allowed)
+        return value
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ParameterError(name, value, allowed)
+    if kind == POSITIVE_INT:
+        if isinstance(value, float):
+            raise ParameterError(name, value, allowed)
+        if value < 1:
+            raise ParameterError(name, value, allowed)
+        return int(value)
+    value = float(value)
+    if not math.isfinite(value):
+        raise ParameterError(name, value, allowed)
+    if kind == POSITIVE and not value > 0.0:
+        raise ParameterError(name, value, allowed)
+    if kind == NONNEGATIVE and not value >= 0.0:
+        raise ParameterError(name, value, allowed)
+    if kind == FRACTION and not 0.0 < value <= 1.0:
+        raise ParameterError(name, value, allowed)
+    return value
+
+
+class _Table:
+    """Mixin: validate every field of a frozen parameter table on creation."""
+
+    table: ClassVar[str] = ""
+
+    def __post_init__(self) -> None:
+        for f in fields(self):  # type: ignore[arg-type]
+            raw = getattr(self, f.name)
+            value = _check_value(
+                f"{self.table}.{f.name}", raw, f.metadata["kind"], f.metadata["unit"]
+            )
+            object.__setattr__(self, f.name, value)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {f.name: getattr(self, f.name) for f in fields(self)}  # type: ignore[arg-type]
+
+
+@dataclass(frozen=True)
+class VehicleParams(_Table):
+    """Vehicle of Table 1 (paper §2.1.1); also the sprung mass of §2.2 (Eq. 19)."""
+
+    table: ClassVar[str] = "vehicle"
+    m_c: float = _p(2.68e4, "kg", "car body mass")
+    r_c: float = _p(1.35e6, "kg m^2", "car body pitch moment of inertia")
+    m_t: float = _p(1600.0, "kg", "bogie mass (sprung mass of Eq. 19)")
+    r_t: float = _p(3600.0, "kg m^2", "bogie pitch moment of inertia")
+    m_w: float = _p(1200.0, "kg", "wheelset mass (full wheelset on one rail, model-notes 1)")
+    l_c: float = _p(8.5, "m", "half distance between bogie centres")
+    l_t: float = _p(1.25, "m", "half wheelbase of a bogie")
+    k_tz: float = _p(4.0e5, "N/m", "secondary vertical stiffness (per bogie)")
+    c_tz: float = _p(5.0e4, "N s/m", "secondary vertical damping (per bogie)", NONNEGATIVE)
+    k_pz: float = _p(1.04e6, "N/m", "primary vertical stiffness (per wheelset)")
+    c_pz: float = _p(4.0e4, "N s/m", "primary vertical damping (per wheelset)", NONNEGATIVE)
+    g: float = _p(9.81, "m/s^2", "gravitational acceleration")
+
+    @property
+    def sprung_load(self) -> float:
+        """Load w/4 on one sprung mass, w = m_c g + 2 m_t g (Eq. 19), in N."""
+        return (self.m_c * self.g + 2.0 * self.m_t * self.g) / 4.0
+
+    @property
+    def static_wheel_load(self) -> float:
+        """Static wheel-rail force w/4 + m_w g (model-notes §3), in N (85 347 N by default)."""
+        return self.sprung_load + self.m_w * self.g
+
+
+@dataclass(frozen=True)
+class RailParams(_Table):
+    """Rail as an Euler-Bernoulli beam (Table 1; one rail line, model-notes §1)."""
+
+    table: ClassVar[str] = "rail"
+    E: float = _p(2.059e11, "Pa", "Young's modulus (the paper's 'bending stiffness')")
+    I: float = _p(3.217e-5, "m^4", "second moment of area")
+    m_r: float = _p(60.8, "kg/m", "mass per unit length")
+
+    @property
+    def EI(self) -> float:
+        """Bending stiffness E I in N m²."""
+        return self.E * self.I
+
+
+@dataclass(frozen=True)
+class PadParams(_Table):
+    """Discrete rail pads, one spring-damper every l_p."""
+
+    table: ClassVar[str] = "pads"
+    k_p: float = _p(6.0e7, "N/m", "pad stiffness (baseline of paper §4-5)")
+    c_p: float = _p(0.0, "N s/m", "pad damping (0: paper runs without track damping)",
+                    NONNEGATIVE)
+    l_p: float = _p(0.6, "m", "pad spacing")
+
+
+@dataclass(frozen=True)
+class SlabParams(_Table):
+    """Free-ended slabs on a continuous Winkler bearing (paper §2.1.2, Eq. 13)."""
+
+    table: ClassVar[str] = "slab"
+    E_s: float = _p(3.5e10, "Pa", "slab Young's modulus")
+    I_s: float = _p(4.05e-3, "m^4", "slab second moment of area")
+    m_s: float = _p(2500.0, "kg/m", "slab mass per metre (paper prints 2.5e-3 kg, model-notes 2)")
+    l_s: float = _p(6.0, "m", "slab length")
+    k_s: float = _p(6.5e8, "N/m^2", "bearing stiffness per metre of slab (k_c of Eq. 13)")
+    c_s: float = _p(0.0, "N s/m^2", "bearing damping per metre of slab (0: paper default)",
+                    NONNEGATIVE)
+
+    @property
+    def EI(self) -> float:
+        """Slab bending stiffness E_s I_s in N m²."""
+        return self.E_s * self.I_s
+
+
+@dataclass(frozen=True)
+class TrackParams(_Table):
+    """Track layout and finite-element mesh."""
+
+    table: ClassVar[str] = "track"
+    n_slabs: int = _p(17, "-", "number of slabs (17 x 6 m = 102 m)", POSITIVE_INT)
+    rail_element_length: float = _p(0.15, "m", "rail beam element length (4 per pad bay)")
+    slab_element_length: float = _p(0.3, "m", "slab beam element length")
+
+
+@dataclass(frozen=True)
+class SolverParams(_Table):
+    """Time integration and response evaluation settings."""
+
+    table: ClassVar[str] = "solver"
+    time_step: float = _p(0.0, "s", "time step; 0 chooses it from element_fraction",
+                          NONNEGATIVE)
+    element_fraction: float = _p(0.25, "-", "rail-element fraction a wheel travels per step",
+                                 FRACTION)
+    max_time_step: float = _p(1.0e-3, "s", "upper bound of the automatic time step")
+    spectral_radius: float = _p(0.5, "-", "generalized-alpha spectral radius at infinity",
+                                FRACTION)
+    lead_in: float = _p(10.0, "m", "distance of the first wheel from the rail start at t = 0")
+    end_margin: float = _p(20.0, "m", "wheels at least this far from both rail ends in the window")
+    lowpass_hz: float = _p(500.0, "Hz", "zero-phase Butterworth low-pass of the contact force")
+
+
+TABLES: tuple[type[_Table], ...] = (
+    VehicleParams, RailParams, PadParams, SlabParams, TrackParams, SolverParams,
+)
+"""The tables of a scenario file, in the order they are printed."""
+
+
+def _whole_multiple(length: float, spacing: float, rtol: float = 1e-9) -> bool:
+    ratio = length / spacing
+    return abs(ratio - round(ratio)) <= rtol * max(1.0, ratio) and round(ratio) >= 1
+
+
+@dataclass(frozen=True)
+class ParameterSet:
+    """The full, validated parameter set of one case.
+
+    Attribute names are the scenario tables: ``vehicle``, ``rail``, ``pads``, ``slab``,
+    ``track``, ``solver``. Cross-field rules are checked on creation: the slab length must be a
+    whole number of pad spacings, and the pad spacing a whole number of rail elements.
+    """
+
+    vehicle: VehicleParams = field(default_factory=VehicleParams)
+    rail: RailParams = field(default_factory=RailParams)
+    pads: PadParams = field(default_factory=PadParams)
+    slab: SlabParams = field(default_factory=SlabParams)
+    track: TrackParams = field(default_factory=TrackParams)
+    solver: SolverParams = field(default_factory=SolverParams)
+
+    def __post_init__(self) -> None:
+        for table in TABLES:
+            if not isinstance(getattr(self, table.table), table):
+                raise ParameterError(table.table, getattr(self, table.table),
+                                     f"a {table.__name__}")
+        if not _whole_multiple(self.slab.l_s, self.pads.l_p):
+            raise ParameterError(
+                "slab.l_s", self.slab.l_s,
+                f"a whole number of pad spacings (pads.l_p = {self.pads.l_p} m)")
+        if not _whole_multiple(self.pads.l_p, self.track.rail_element_length):
+            raise ParameterError(
+                "track.rail_element_length", self.track.rail_element_length,
+                f"a whole fraction of the pad spacing (pads.l_p = {self.pads.l_p} m), "
+                "e.g. l_p/4")
+        if not _whole_multiple(self.slab.l_s, self.track.slab_element_length):
+            raise ParameterError(
+                "track.slab_element_length", self.track.slab_element_length,
+                f"a whole fraction of the slab length (slab.l_s = {self.slab.l_s} m)")
+
+    # -- derived quantities -------------------------------------------------------------------
+    @property
+    def track_length(self) -> float:
+        """Total rail (and slab) length n_slabs * l_s in m."""
+        return self.track.n_slabs * self.slab.l_s
+
+    @property
+    def k_f(self) -> float:
+        """Equivalent foundation stiffness per unit length k_p / l_p in N/m² (Eq. 20)."""
+        return self.pads.k_p / self.pads.l_p
+
+    # -- conversion ---------------------------------------------------------------------------
+    def to_dict(self) -> dict[str, dict[str, Any]]:
+        """Nested plain dict ``{table: {key: value}}`` (JSON/TOML-serialisable)."""
+        return {t.table: getattr(self, t.table).to_dict() for t in TABLES}
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any], base: ParameterSet | None = None) -> ParameterSet:
+        """Build a set from ``{table: {key: value}}`` on top of ``base`` (default: baseline).
+
+        Unknown tables or keys raise :class:`ParameterError` naming the closest valid name.
+        """
+        base = base if base is not None else cls()
+        if not isinstance(data, dict):
+            raise ParameterError("scenario", data, "a mapping of tables")
+        by_name = {t.table: t for t in TABLES}
+        updates: dict[str, Any] = {}
+        for table_name, values in data.items():
+            if table_name not in by_name:
+                raise ParameterError(table_name, "[table]", _unknown(table_name, by_name,
+                                                                     "table"))
+            if not isinstance(values, dict):
+                raise ParameterError(table_name, values, "a table of key = value pairs")
+            table_cls = by_name[table_name]
+            names = {f.name for f in fields(table_cls)}
+            for key in values:
+                if key not in names:
+                    raise ParameterError(f"{table_name}.{key}", values[key],
+                                         _unknown(key, names, f"key of [{table_name}]"))
+            updates[table_name] = dataclasses.replace(getattr(base, table_name), **values)
+        return dataclasses.replace(base, **updates)
+
+    def with_overrides(self, overrides: dict[str, Any]) -> ParameterSet:
+        """Apply dotted overrides ``{"pads.k_p": 7.5e7}`` and return the new set."""
+        nested: dict[str, dict[str, Any]] = {}
+        for dotted, value in overrides.items():
+            table, sep, key = dotted.partition(".")
+            if not sep or not key:
+                raise ParameterError(dotted, value, "a name of the form table.key, "
+                                     "e.g. pads.k_p")
+            nested.setdefault(table, {})[key] = value
+        return self.from_dict(nested, base=self)
+
+
+def _unknown(name: str, valid: Any, what: str) -> str:
+    valid = sorted(valid)
+    close = difflib.get_close_matches(name, valid, n=1, cutoff=0.5)
+    hint = f"; did you mean '{close[0]}'?" if close else ""
+    return f"unknown {what}{hint} (allowed: {', '.join(valid)})"
+
+
+def field_info(table: type[_Table]) -> list[tuple[str, str, str]]:
+    """(name, unit, description) of every field of a table, in order."""
+    return [(f.name, f.metadata["unit"], f.metadata["doc"]) for f in fields(table)]

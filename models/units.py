@@ -1,0 +1,26 @@
+"""Unit conversions at the user's edge.
+
+All code works in SI units. Speeds cross the user's edge (CLI, plots, tables) in km/h; this
+module is the one place where they are converted.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+KMH_PER_MS = 3.6
+"""km/h per m/s (exact)."""
+
+
+def kmh_to_ms(speed_kmh):
+    """Convert a speed from km/h to m/s (scalar or array)."""
+    return np.asarray(speed_kmh, dtype=float) / KMH_PER_MS if np.ndim(speed_kmh) else (
+        float(speed_kmh) / KMH_PER_MS
+    )
+
+
+def ms_to_kmh(speed_ms):
+    """Convert a speed from m/s to km/h (scalar or array)."""
+    return np.asarray(speed_ms, dtype=float) * KMH_PER_MS if np.ndim(speed_ms) else (
+        float(speed_ms) * KMH_PER_MS
+    )
