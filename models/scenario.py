@@ -1,0 +1,128 @@
+"""Scenario files (TOML) and command-line overrides -> one validated :class:`ParameterSet`.
+
+Resolution order: the baseline (or a named preset), then the scenario file, then each
+``--set table.key=value`` in the order given. A scenario file has the tables of
+:mod:`models.parameters`, keys named as the symbols of ``model-notes.md`` §2::
+
+    [pads]
+    k_p = 7.5e7
+
+    [slab]
+    k_s = 6.5e7
+
+Every problem (missing or unreadable file, malformed TOML, unknown table or key, wrong type,
+non-finite or out-of-range value) raises :class:`models.errors.InputError` with one line naming
+the field, the value and what is allowed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import Any
+
+from models.errors import InputError, ParameterError
+from models.parameters import TABLES, ParameterSet, field_info
+from models.presets import PRESETS, preset
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - Python 3.10
+    import tomli as tomllib
+
+
+def load_scenario(path: str | Path) -> dict[str, Any]:
+    """Read a scenario TOML file into ``{table: {key: value}}`` (not yet validated)."""
+    path = Path(path)
+    if not path.exists():
+        raise InputError(f"--scenario {str(path)!r}: file not found (give a readable TOML file)")
+    if not path.is_file():
+        raise InputError(f"--scenario {str(path)!r}: not a file (give a readable TOML file)")
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(f"--scenario {str(path)!r}: cannot be read ({exc.__class__.__name__}: "
+                         f"{exc}); give a readable UTF-8 TOML file") from None
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"--scenario {str(path)!r}: malformed TOML ({exc})") from None
+
+
+def parse_value(text: str) -> Any:
+    """Parse one override value as a TOML value (number, boolean, quoted string).
+
+    A bare word that is not TOML (``static``) is taken as a string.
+    """
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        return text
+
+
+def parse_overrides(items: list[str] | None, allow_lists: bool = False) -> dict[str, Any]:
+    """Parse ``["pads.k_p=7.5e7", ...]`` into ``{"pads.k_p": 7.5e7}``.
+
+    With ``allow_lists`` a comma-separated value (``pads.k_p=6e7,7.5e7``) becomes a list of
+    values (used by sweeps); otherwise a comma is an error.
+    """
+    result: dict[str, Any] = {}
+    for item in items or []:
+        name, sep, raw = item.partition("=")
+        name, raw = name.strip(), raw.strip()
+        if not sep or not name or not raw:
+            raise InputError(f"--set {item!r}: expected table.key=value, e.g. pads.k_p=7.5e7")
+        if "," in raw:
+            if not allow_lists:
+                raise ParameterError(name, raw, "a single value (lists of values are for "
+                                     "'slabtrack sweep')")
+            result[name] = [parse_value(part.strip()) for part in raw.split(",")]
+        else:
+            result[name] = [parse_value(raw)] if allow_lists else parse_value(raw)
+    return result
+
+
+def resolve_parameters(preset_name: str | None = None, scenario: str | Path | None = None,
+                       overrides: dict[str, Any] | None = None) -> ParameterSet:
+    """Baseline or preset, then scenario file, then dotted overrides -> validated set."""
+    params = preset(preset_name) if preset_name else ParameterSet()
+    if scenario is not None:
+        params = ParameterSet.from_dict(load_scenario(scenario), base=params)
+    if overrides:
+        params = params.with_overrides(overrides)
+    return params
+
+
+def common_parser() -> argparse.ArgumentParser:
+    """Parent parser with the options every command shares: --scenario, --preset, --set."""
+    parent = argparse.ArgumentParser(add_help=False)
+    group = parent.add_argument_group("parameters")
+    group.add_argument("--scenario", metavar="FILE",
+                       help="TOML scenario file with tables [vehicle] [rail] [pads] [slab] "
+                            "[track] [solver]")
+    group.add_argument("--preset", metavar="NAME",
+                       help=f"named parameter preset ({', '.join(PRESETS)}); default baseline")
+    group.add_argument("--set", metavar="TABLE.KEY=VALUE", action="append", dest="overrides",
+                       help="override one parameter, e.g. --set pads.k_p=7.5e7 (repeatable)")
+    return parent
+
+
+def parameters_from_args(args: argparse.Namespace) -> ParameterSet:
+    """The validated parameter set named by --preset, --scenario and --set."""
+    return resolve_parameters(getattr(args, "preset", None), getattr(args, "scenario", None),
+                              parse_overrides(getattr(args, "overrides", None)))
+
+
+def to_toml(params: ParameterSet) -> str:
+    """The full parameter set as a scenario file (units as comments)."""
+    lines: list[str] = []
+    for table in TABLES:
+        values = getattr(params, table.table)
+        lines.append(f"[{table.table}]")
+        for name, unit, doc in field_info(table):
+            value = getattr(values, name)
+            text = ("true" if value else "false") if isinstance(value, bool) else repr(value)
+            lines.append(f"{name} = {text}  # {unit}: {doc}")
+        lines.append("")
+    return "\n".join(lines)

@@ -1,0 +1,44 @@
+"""``slabtrack params`` and ``slabtrack presets``: show the fully resolved parameter set."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from models.parameters import TABLES, field_info
+from models.presets import PRESETS
+from models.scenario import parameters_from_args, to_toml
+
+
+def register(subparsers, common: argparse.ArgumentParser) -> None:
+    p = subparsers.add_parser("params", parents=[common],
+                              help="print the resolved parameter set with units")
+    p.add_argument("--format", choices=("table", "json", "toml"), default="table")
+    p.set_defaults(func=run_params)
+    q = subparsers.add_parser("presets", help="list the named parameter presets")
+    q.set_defaults(func=run_presets)
+
+
+def run_params(args: argparse.Namespace) -> int:
+    params = parameters_from_args(args)
+    if args.format == "json":
+        print(json.dumps(params.to_dict(), indent=2))
+    elif args.format == "toml":
+        print(to_toml(params))
+    else:
+        for table in TABLES:
+            print(f"[{table.table}]")
+            values = getattr(params, table.table)
+            for name, unit, doc in field_info(table):
+                value = getattr(values, name)
+                text = f"{value:.6g}" if isinstance(value, float) else str(value)
+                print(f"  {name:<20} = {text:<12} {unit:<8} {doc}")
+        print(f"derived: track length {params.track_length:g} m, k_f = k_p/l_p = "
+              f"{params.k_f:.4g} N/m^2, static wheel load {params.vehicle.static_wheel_load:.1f} N")
+    return 0
+
+
+def run_presets(args: argparse.Namespace) -> int:
+    for name, (doc, _) in PRESETS.items():
+        print(f"{name:<15} {doc}")
+    return 0

@@ -1,0 +1,122 @@
+"""Parameter set: defaults, presets, validation rules, TOML round trip."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import pytest
+
+from models.errors import InputError, ParameterError
+from models.parameters import PadParams, ParameterSet, SlabParams, TrackParams
+from models.presets import PRESETS, preset
+from models.scenario import load_scenario, parse_overrides, resolve_parameters, to_toml
+
+
+def test_defaults_are_paper_baseline():
+    p = ParameterSet()
+    assert (p.pads.k_p, p.pads.c_p, p.pads.l_p) == (6.0e7, 0.0, 0.6)
+    assert (p.slab.k_s, p.slab.c_s, p.slab.m_s, p.slab.l_s) == (6.5e8, 0.0, 2500.0, 6.0)
+    assert p.track.n_slabs == 17 and p.track_length == 102.0
+    # model-notes §3: static wheel-rail force w/4 + m_w g = 85 347 N (exact in these inputs)
+    assert p.vehicle.static_wheel_load == pytest.approx(85347.0, rel=1e-12)
+
+
+def test_parameter_sets_are_frozen():
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        ParameterSet().pads.k_p = 1.0  # type: ignore[misc]
+
+
+@pytest.mark.parametrize("name,field,value", [
+    ("kp-7.5e7", ("pads", "k_p"), 7.5e7), ("kp-9.0e7", ("pads", "k_p"), 9.0e7),
+    ("ks-6.5e7", ("slab", "k_s"), 6.5e7), ("ks-6.5e6", ("slab", "k_s"), 6.5e6),
+])
+def test_presets(name, field, value):
+    assert getattr(getattr(preset(name), field[0]), field[1]) == value
+    assert name in PRESETS
+
+
+def test_baseline_preset_is_default():
+    assert preset("baseline") == ParameterSet()
+
+
+@pytest.mark.parametrize("override,message", [
+    ({"pads.k_p": 0.0}, "pads.k_p = 0.0: a finite number > 0 (N/m)"),
+    ({"pads.k_p": -1e7}, "pads.k_p = -10000000.0: a finite number > 0"),
+    ({"vehicle.m_w": math.nan}, "vehicle.m_w = nan"),
+    ({"rail.E": math.inf}, "rail.E = inf"),
+    ({"pads.c_p": -1.0}, "pads.c_p = -1.0: a finite number >= 0"),
+    ({"slab.l_s": 6.1}, "slab.l_s = 6.1: a whole number of pad spacings"),
+    ({"track.n_slabs": 2.5}, "track.n_slabs = 2.5: a whole number >= 1"),
+    ({"track.n_slabs": 0}, "track.n_slabs = 0: a whole number >= 1"),
+    ({"pads.k_p": "stiff"}, "pads.k_p = 'stiff': a finite number > 0"),
+    ({"pads.k_p": True}, "pads.k_p = True"),
+    ({"pads.kp": 1.0}, "did you mean 'k_p'"),
+    ({"pad.k_p": 1.0}, "did you mean 'pads'"),
+    ({"k_p": 1.0}, "table.key"),
+    ({"solver.spectral_radius": 1.5}, "in (0, 1]"),
+    ({"track.rail_element_length": 0.25}, "whole fraction of the pad spacing"),
+])
+def test_invalid_values_are_rejected_with_field_value_and_rule(override, message):
+    with pytest.raises(ParameterError) as info:
+        ParameterSet().with_overrides(override)
+    assert message in str(info.value)
+    assert "\n" not in str(info.value)
+
+
+def test_direct_construction_is_validated_too():
+    with pytest.raises(ParameterError, match="pads.k_p"):
+        PadParams(k_p=-1.0)
+    with pytest.raises(ParameterError, match="slab.m_s"):
+        SlabParams(m_s=0.0)
+    with pytest.raises(ParameterError, match="track.n_slabs"):
+        TrackParams(n_slabs=-3)
+
+
+def test_integers_accepted_for_floats():
+    p = ParameterSet().with_overrides({"pads.k_p": 75000000})
+    assert isinstance(p.pads.k_p, float) and p.pads.k_p == 7.5e7
+
+
+def test_overrides_parse_toml_values():
+    assert parse_overrides(["pads.k_p=7.5e7", "track.n_slabs=3"]) == {
+        "pads.k_p": 7.5e7, "track.n_slabs": 3}
+    assert parse_overrides(["pads.k_p=6e7,7.5e7"], allow_lists=True) == {
+        "pads.k_p": [6e7, 7.5e7]}
+    with pytest.raises(ParameterError, match="single value"):
+        parse_overrides(["pads.k_p=6e7,7.5e7"])
+    with pytest.raises(InputError, match="table.key=value"):
+        parse_overrides(["pads.k_p"])
+
+
+def test_scenario_file_round_trip(tmp_path):
+    p = ParameterSet().with_overrides({"pads.k_p": 7.5e7, "slab.k_s": 6.5e6,
+                                       "track.n_slabs": 5})
+    path = tmp_path / "case.toml"
+    path.write_text(to_toml(p))
+    assert resolve_parameters(scenario=path) == p
+
+
+def test_resolution_order_preset_then_file_then_set(tmp_path):
+    path = tmp_path / "case.toml"
+    path.write_text("[pads]\nk_p = 7.0e7\n[slab]\nk_s = 1e8\n")
+    p = resolve_parameters("ks-6.5e6", path, {"pads.k_p": 8e7})
+    assert p.pads.k_p == 8e7 and p.slab.k_s == 1e8
+    p = resolve_parameters("ks-6.5e6", None, None)
+    assert p.slab.k_s == 6.5e6
+
+
+def test_bad_files(tmp_path):
+    with pytest.raises(InputError, match="file not found"):
+        load_scenario(tmp_path / "missing.toml")
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[pads\nk_p = 1\n")
+    with pytest.raises(InputError, match="malformed TOML"):
+        load_scenario(bad)
+    with pytest.raises(InputError, match="not a file"):
+        load_scenario(tmp_path)
+
+
+def test_parameter_set_dict_round_trip():
+    p = preset("kp-9.0e7")
+    assert ParameterSet.from_dict(p.to_dict()) == p
