@@ -1,0 +1,366 @@
+"""The slab track substructure in Exudyn: rail on discrete pads on free slabs on a bearing.
+
+Model (paper §2.1.2 read with ``model-notes.md`` §1-3): one Euler-Bernoulli rail over the
+whole length with free ends; a pad spring-damper (k_p, c_p) every l_p at x = l_p/2 + i l_p
+within each slab; ``n_slabs`` separate free-ended slab beams (E_s I_s bending, Eq. 12, plus the
+consistent Winkler bearing of Eq. 13 with k_s, and c_s likewise as damping). Track self-weight
+is not applied (model-notes §3): only applied loads act.
+
+Sign convention inside the model: the generalized coordinates of every beam node are
+``[w, θ]`` with w positive **up** (Exudyn's y) and θ = dw/dx. Reports (runners) turn this into
+deflection positive downward and pad/contact force compressive positive.
+
+Which Exudyn items carry the beams
+----------------------------------
+Every beam element is one small ``ObjectGenericODE2`` (constant 4 x 4 mass, stiffness and,
+for the slab with c_s > 0, damping matrices from :mod:`models.beam_matrices`) on two
+``NodeGenericODE2`` nodes with the two coordinates (w, θ); each pad is an
+``ObjectConnectorCoordinateSpringDamper`` between the w coordinates of a rail node and a slab
+node at the same x. This was chosen by measurement on Exudyn 1.13.6 with the default 102 m
+track (2076 coordinates):
+
+* per-element ``ObjectGenericODE2``: the linear Hermite model is reproduced exactly (statics
+  agree with an independent numpy assembly to round-off), the system Jacobian is assembled from
+  the small element blocks (cost O(n)), about 2 ms per implicit time step with a moving wheel;
+* the whole track as ONE ``ObjectGenericODE2`` with sparse matrices: the Jacobian of one big
+  object is treated densely, O(n²), about 58 ms per step at n = 1400 -- unusable for speed
+  sweeps;
+* ``ObjectANCFCable2D`` chains: exact statics too, but 4-7 times slower per step and the
+  nonlinear element needs relaxed Newton tolerances, for a problem that is linear.
+
+The mesh is built so that every pad sits on a rail node and on a slab node; parameters for
+which that is impossible raise :class:`models.errors.ParameterError`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import exudyn as exu
+import exudyn.itemInterface as eii
+import numpy as np
+
+from models.beam_matrices import bending_stiffness, consistent_mass, winkler_foundation
+from models.errors import InputError, ParameterError
+from models.parameters import ParameterSet
+
+_RTOL = 1e-9
+
+
+def _whole(ratio: float) -> int | None:
+    """round(ratio) if ratio is a whole number >= 1 (relative tolerance 1e-9), else None."""
+    n = round(ratio)
+    if n >= 1 and abs(ratio - n) <= _RTOL * max(1.0, abs(ratio)):
+        return int(n)
+    return None
+
+
+@dataclass(frozen=True)
+class TrackMesh:
+    """Node and pad positions of the track mesh (pure geometry, no Exudyn).
+
+    Attributes
+    ----------
+    rail_x : numpy.ndarray, shape (n_rail_nodes,)
+        Rail node positions (m), 0 to the track length.
+    rail_element_length : float
+        Length of every rail element (m).
+    slab_x : tuple of numpy.ndarray
+        Node positions (m) of each slab, global x.
+    slab_element_length : float
+        Length of every slab element (m).
+    pad_x : numpy.ndarray, shape (n_pads,)
+        Pad positions (m).
+    pad_rail_node : numpy.ndarray of int, shape (n_pads,)
+        Index into ``rail_x`` of the rail node of each pad.
+    pad_slab : numpy.ndarray of int, shape (n_pads,)
+        Slab index of each pad.
+    pad_slab_node : numpy.ndarray of int, shape (n_pads,)
+        Index into ``slab_x[pad_slab]`` of the slab node of each pad.
+    """
+
+    rail_x: np.ndarray
+    rail_element_length: float
+    slab_x: tuple[np.ndarray, ...]
+    slab_element_length: float
+    pad_x: np.ndarray
+    pad_rail_node: np.ndarray
+    pad_slab: np.ndarray
+    pad_slab_node: np.ndarray
+
+
+def track_mesh(params: ParameterSet) -> TrackMesh:
+    """Mesh of the track: rail and slab nodes, pads at x = l_p/2 + i l_p in each slab.
+
+    Raises
+    ------
+    models.errors.ParameterError
+        If a pad would not fall on a rail node (l_p / (2 h_r) not whole) or on a slab node
+        (l_p / (2 h_s) not whole).
+    """
+    l_p, l_s = params.pads.l_p, params.slab.l_s
+    h_r, h_s = params.track.rail_element_length, params.track.slab_element_length
+    if _whole(l_p / (2.0 * h_r)) is None:
+        raise ParameterError(
+            "track.rail_element_length", h_r,
+            f"l_p/(2n) for a whole n, so that pads at x = l_p/2 + i l_p sit on rail nodes "
+            f"(pads.l_p = {l_p} m: e.g. {l_p / 4:g})")
+    if _whole(l_p / (2.0 * h_s)) is None:
+        raise ParameterError(
+            "track.slab_element_length", h_s,
+            f"l_p/(2n) for a whole n, so that pads at x = l_p/2 + i l_p sit on slab nodes "
+            f"(pads.l_p = {l_p} m: e.g. {l_p / 2:g})")
+    n_slabs = params.track.n_slabs
+    n_rail = _whole(params.track_length / h_r)
+    n_se = _whole(l_s / h_s)
+    n_pads_slab = _whole(l_s / l_p)
+    if n_rail is None or n_se is None or n_pads_slab is None:  # guarded by ParameterSet
+        raise ParameterError("track", params.track.to_dict(),
+                             "element lengths that divide the slab length")
+    rail_x = np.arange(n_rail + 1) * h_r
+    slab_x = tuple(s * l_s + np.arange(n_se + 1) * h_s for s in range(n_slabs))
+    local = l_p / 2.0 + np.arange(n_pads_slab) * l_p
+    pad_x = np.round(np.concatenate([s * l_s + local for s in range(n_slabs)]), 12)
+    pad_slab = np.repeat(np.arange(n_slabs), n_pads_slab)
+    pad_rail_node = np.rint(pad_x / h_r).astype(int)
+    pad_slab_node = np.tile(np.rint(local / h_s).astype(int), n_slabs)
+    return TrackMesh(rail_x=rail_x, rail_element_length=h_r, slab_x=slab_x,
+                     slab_element_length=h_s, pad_x=pad_x, pad_rail_node=pad_rail_node,
+                     pad_slab=pad_slab, pad_slab_node=pad_slab_node)
+
+
+def observation_points(params: ParameterSet) -> tuple[float, float]:
+    """Rail observation points near the track centre (model-notes §5), in m.
+
+    Returns
+    -------
+    (x_pad, x_mid) : tuple of float
+        The last pad at or before the track centre and the mid-span just after it; 50.7 m and
+        51.0 m on the default 102 m track.
+    """
+    mesh = track_mesh(params)
+    centre = params.track_length / 2.0
+    before = mesh.pad_x[mesh.pad_x <= centre + _RTOL * centre]
+    x_pad = float(before[-1]) if before.size else float(mesh.pad_x[0])
+    return x_pad, x_pad + params.pads.l_p / 2.0
+
+
+@dataclass(frozen=True, eq=False)
+class TrackHandles:
+    """Named Exudyn handles of a track built by :func:`build_track`.
+
+    All numbers are plain ``int`` item numbers of the system the track was built into.
+    Coordinates of every beam node: ``[w, θ]``, w up (m), θ = dw/dx (rad).
+
+    Attributes
+    ----------
+    params : ParameterSet
+        The parameters the track was built from.
+    mesh : TrackMesh
+        Node and pad positions.
+    rail_x : numpy.ndarray, shape (n_rail_nodes,)
+        Rail node positions (m).
+    rail_nodes : tuple of int
+        ``NodeGenericODE2`` numbers of the rail nodes, in order of x.
+    rail_w_markers : tuple of int
+        ``MarkerNodeCoordinate`` on coordinate 0 (w) of each rail node.
+    rail_elements : tuple of int
+        ``ObjectGenericODE2`` numbers of the rail elements; element i spans rail nodes i, i+1.
+    rail_element_x0 : numpy.ndarray, shape (n_rail_elements,)
+        Left end x of each rail element (m).
+    rail_element_length : float
+        Length of every rail element (m).
+    rail_element_markers : tuple of int
+        ``MarkerObjectODE2Coordinates`` on each rail element object: its coordinates are
+        ``[w_i, θ_i, w_{i+1}, θ_{i+1}]`` (reference values are zero, so they are the
+        displacements), the order of :func:`models.beam_matrices.shape_functions`.
+    slab_nodes : tuple of tuple of int
+        Node numbers of each slab, in order of x.
+    slab_x : tuple of numpy.ndarray
+        Node positions of each slab (m).
+    slab_elements : tuple of tuple of int
+        ``ObjectGenericODE2`` numbers of each slab's elements.
+    pad_connectors : tuple of int
+        ``ObjectConnectorCoordinateSpringDamper`` numbers, markers ``[slab w, rail w]``: the
+        connector's force output is k_p (w_rail - w_slab) + c_p (...), i.e. **tension**
+        positive; the compressive pad force is its negative.
+    pad_x : numpy.ndarray, shape (n_pads,)
+        Pad positions (m).
+    pad_rail_node : numpy.ndarray of int
+        Index into ``rail_nodes`` of each pad's rail node.
+    observation_x : tuple of float
+        (over a pad, mid-span) observation points near the centre (m), see
+        :func:`observation_points`.
+    observation_sensors : tuple of int
+        ``SensorNode`` (Coordinates, stored internally) of the rail nodes at
+        ``observation_x``, or empty if built with ``sensors=False``.
+    observation_pad_sensor : int
+        ``SensorObject`` (Force, tension positive) of the pad at ``observation_x[0]``, or -1.
+    """
+
+    params: ParameterSet
+    mesh: TrackMesh
+    rail_x: np.ndarray
+    rail_nodes: tuple[int, ...]
+    rail_w_markers: tuple[int, ...]
+    rail_elements: tuple[int, ...]
+    rail_element_x0: np.ndarray
+    rail_element_length: float
+    rail_element_markers: tuple[int, ...]
+    slab_nodes: tuple[tuple[int, ...], ...]
+    slab_x: tuple[np.ndarray, ...]
+    slab_elements: tuple[tuple[int, ...], ...]
+    pad_connectors: tuple[int, ...]
+    pad_x: np.ndarray
+    pad_rail_node: np.ndarray
+    observation_x: tuple[float, float]
+    observation_sensors: tuple[int, ...]
+    observation_pad_sensor: int
+
+    @property
+    def track_length(self) -> float:
+        """Rail length (m)."""
+        return float(self.rail_x[-1])
+
+    def rail_element_at(self, x: float) -> tuple[int, float]:
+        """Rail element under position x and the local coordinate there.
+
+        Parameters
+        ----------
+        x : float
+            Position along the rail (m), 0 <= x <= track length.
+
+        Returns
+        -------
+        (index, xi) : tuple of (int, float)
+            Element index into ``rail_elements`` / ``rail_element_markers`` and ξ = (x - x0)/l
+            in [0, 1]; a node position gives the element to its right (ξ = 0), the rail end
+            the last element (ξ = 1).
+
+        Raises
+        ------
+        models.errors.InputError
+            If x is outside the rail.
+        """
+        length = self.track_length
+        if not (math.isfinite(x) and -_RTOL * length <= x <= length * (1.0 + _RTOL)):
+            raise InputError(f"x = {x!r} m: a position on the rail, 0 to {length:g} m")
+        h = self.rail_element_length
+        n_el = len(self.rail_elements)
+        ratio = x / h
+        index = int(round(ratio)) if abs(ratio - round(ratio)) <= _RTOL * max(1.0, ratio) \
+            else int(math.floor(ratio))
+        index = min(max(index, 0), n_el - 1)
+        xi = (x - self.rail_element_x0[index]) / h
+        return index, float(min(max(xi, 0.0), 1.0))
+
+    def rail_node_at(self, x: float) -> int | None:
+        """Index into ``rail_nodes`` of the node at x (m), or None if x is not a node."""
+        index, xi = self.rail_element_at(x)
+        if xi <= _RTOL:
+            return index
+        if xi >= 1.0 - _RTOL:
+            return index + 1
+        return None
+
+
+def _generic_node(mbs: exu.MainSystem) -> int:
+    return int(mbs.AddNode(eii.NodeGenericODE2(
+        referenceCoordinates=[0.0, 0.0], initialCoordinates=[0.0, 0.0],
+        initialCoordinates_t=[0.0, 0.0], numberOfODE2Coordinates=2)))
+
+
+def _beam_element(mbs: exu.MainSystem, nodes: tuple[int, int], mass: np.ndarray,
+                  stiffness: np.ndarray, damping: np.ndarray | None) -> int:
+    kwargs = {"dampingMatrix": damping} if damping is not None else {}
+    return int(mbs.AddObject(eii.ObjectGenericODE2(
+        nodeNumbers=list(nodes), massMatrix=mass, stiffnessMatrix=stiffness, **kwargs)))
+
+
+def build_track(mbs: exu.MainSystem, params: ParameterSet, sensors: bool = True
+                ) -> TrackHandles:
+    """Build the slab track into an Exudyn system and return its handles.
+
+    Parameters
+    ----------
+    mbs : exudyn.MainSystem
+        A system to add the track to (not assembled by this function).
+    params : ParameterSet
+        Rail (E, I, m_r), pads (k_p, c_p, l_p), slab (E_s, I_s, m_s, l_s, k_s, c_s) and track
+        (n_slabs, element lengths) parameters.
+    sensors : bool, optional
+        Add the observation sensors (rail coordinates at the two observation points, force of
+        the observed pad); default True.
+
+    Returns
+    -------
+    TrackHandles
+        Node, object, marker and sensor numbers and positions.
+
+    Raises
+    ------
+    models.errors.ParameterError
+        If the mesh cannot put every pad on a rail node and a slab node.
+    """
+    mesh = track_mesh(params)
+    h_r, h_s = mesh.rail_element_length, mesh.slab_element_length
+
+    # rail: Eqs. (10) and (12), free ends
+    rail_nodes = tuple(_generic_node(mbs) for _ in mesh.rail_x)
+    m_rail = consistent_mass(params.rail.m_r, h_r)
+    k_rail = bending_stiffness(params.rail.EI, h_r)
+    rail_elements = tuple(
+        _beam_element(mbs, (rail_nodes[i], rail_nodes[i + 1]), m_rail, k_rail, None)
+        for i in range(len(rail_nodes) - 1))
+    rail_element_markers = tuple(
+        int(mbs.AddMarker(eii.MarkerObjectODE2Coordinates(objectNumber=obj)))
+        for obj in rail_elements)
+    rail_w_markers = tuple(
+        int(mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=n, coordinate=0)))
+        for n in rail_nodes)
+
+    # slabs: Eq. (10), Eq. (12) with E_s I_s plus the Winkler bearing Eq. (13), free ends
+    m_slab = consistent_mass(params.slab.m_s, h_s)
+    k_slab = bending_stiffness(params.slab.EI, h_s) + winkler_foundation(params.slab.k_s, h_s)
+    d_slab = winkler_foundation(params.slab.c_s, h_s) if params.slab.c_s > 0.0 else None
+    slab_nodes: list[tuple[int, ...]] = []
+    slab_elements: list[tuple[int, ...]] = []
+    for xs in mesh.slab_x:
+        nodes = tuple(_generic_node(mbs) for _ in xs)
+        slab_nodes.append(nodes)
+        slab_elements.append(tuple(
+            _beam_element(mbs, (nodes[i], nodes[i + 1]), m_slab, k_slab, d_slab)
+            for i in range(len(nodes) - 1)))
+
+    # pads: spring-damper between the w coordinates of slab and rail at the same x
+    pad_connectors = []
+    for r_node, s_index, s_node in zip(mesh.pad_rail_node, mesh.pad_slab, mesh.pad_slab_node):
+        slab_marker = mbs.AddMarker(eii.MarkerNodeCoordinate(
+            nodeNumber=slab_nodes[s_index][s_node], coordinate=0))
+        pad_connectors.append(int(mbs.AddObject(eii.ObjectConnectorCoordinateSpringDamper(
+            markerNumbers=[slab_marker, rail_w_markers[r_node]],
+            stiffness=params.pads.k_p, damping=params.pads.c_p))))
+
+    x_obs = observation_points(params)
+    obs_sensors: tuple[int, ...] = ()
+    pad_sensor = -1
+    if sensors:
+        obs_nodes = [int(np.argmin(np.abs(mesh.rail_x - x))) for x in x_obs]
+        obs_sensors = tuple(int(mbs.AddSensor(eii.SensorNode(
+            nodeNumber=rail_nodes[i], storeInternal=True,
+            outputVariableType=exu.OutputVariableType.Coordinates))) for i in obs_nodes)
+        pad_index = int(np.argmin(np.abs(mesh.pad_x - x_obs[0])))
+        pad_sensor = int(mbs.AddSensor(eii.SensorObject(
+            objectNumber=pad_connectors[pad_index], storeInternal=True,
+            outputVariableType=exu.OutputVariableType.Force)))
+
+    return TrackHandles(
+        params=params, mesh=mesh, rail_x=mesh.rail_x, rail_nodes=rail_nodes,
+        rail_w_markers=rail_w_markers, rail_elements=rail_elements,
+        rail_element_x0=mesh.rail_x[:-1].copy(), rail_element_length=h_r,
+        rail_element_markers=rail_element_markers, slab_nodes=tuple(slab_nodes),
+        slab_x=mesh.slab_x, slab_elements=tuple(slab_elements),
+        pad_connectors=tuple(pad_connectors), pad_x=mesh.pad_x,
+        pad_rail_node=mesh.pad_rail_node, observation_x=x_obs,
+        observation_sensors=obs_sensors, observation_pad_sensor=pad_sensor)
