@@ -1,0 +1,203 @@
+"""``slabtrack static | modes | receptance``: analyses of the track alone (issue 3).
+
+Registered by :mod:`runners.cli` through :func:`register`. The computations are in
+:mod:`runners.track_analysis`; this module parses and checks the options, prints tables or
+JSON and writes files. Deflection is reported positive down, pad force compressive positive.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+from models.analytical import pinned_pinned_frequency, rail_on_pad_frequency
+from models.errors import InputError
+from models.parameters import ParameterSet
+from models.scenario import parameters_from_args
+from postprocess.receptance_plot import find_peak, plot_receptance, write_receptance_csv
+from runners.track_analysis import (
+    ReceptanceResult,
+    default_frequencies,
+    receptance,
+    static_response,
+    track_modes,
+)
+
+
+def register(subparsers: Any, common: argparse.ArgumentParser) -> None:
+    """Add the ``static``, ``modes`` and ``receptance`` subcommands."""
+    p = subparsers.add_parser(
+        "static", parents=[common],
+        help="static deflection of the track under a vertical point load (Exudyn static "
+             "solver)")
+    p.add_argument("--load", metavar="N", default=None,
+                   help="downward point load in N (> 0); default the static wheel load "
+                        "w/4 + m_w g (85 347 N)")
+    p.add_argument("--at", metavar="X_M", default=None,
+                   help="load position along the rail in m; default the pad at or just "
+                        "before the track centre (50.7 m on the default track)")
+    p.add_argument("--format", choices=("table", "json"), default="table")
+    p.set_defaults(func=run_static)
+
+    p = subparsers.add_parser(
+        "modes", parents=[common],
+        help="lowest natural frequencies of the track, each labelled by its dominant motion")
+    p.add_argument("--count", metavar="N", default="10",
+                   help="number of modes (a whole number >= 1; default 10)")
+    p.add_argument("--format", choices=("table", "json"), default="table")
+    p.set_defaults(func=run_modes)
+
+    p = subparsers.add_parser(
+        "receptance", parents=[common],
+        help="rail point receptance above a pad and at mid-span (CSV + PNG)")
+    p.add_argument("--out", metavar="DIR", required=True,
+                   help="output directory for receptance.csv and receptance.png")
+    p.add_argument("--fmin", metavar="HZ", default="10", help="lowest frequency (default 10)")
+    p.add_argument("--fmax", metavar="HZ", default="3000",
+                   help="highest frequency (default 3000)")
+    p.add_argument("--points", metavar="N", default="400",
+                   help="number of log-spaced frequencies (default 400)")
+    p.add_argument("--loss-factor", metavar="ETA", default="0.05",
+                   help="structural loss factor added to the stiffness (default 0.05; 0 for "
+                        "undamped, the parameters' c_p and c_s always act)")
+    p.set_defaults(func=run_receptance)
+
+
+# -- option parsing ----------------------------------------------------------------------------
+
+def _number(option: str, text: str | None, allowed: str, ok: Any) -> float:
+    try:
+        value = float(text)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        value = math.nan
+    if not (math.isfinite(value) and ok(value)):
+        raise InputError(f"{option} = {text!r}: {allowed}")
+    return value
+
+
+def _whole(option: str, text: str, low: int, high: int | None = None) -> int:
+    try:
+        value = int(text)
+    except (TypeError, ValueError):
+        value = None
+    if value is None or value < low or (high is not None and value > high):
+        upper = f" to {high}" if high is not None else " or more"
+        raise InputError(f"{option} = {text!r}: a whole number from {low}{upper}")
+    return value
+
+
+# -- static ------------------------------------------------------------------------------------
+
+def run_static(args: argparse.Namespace) -> int:
+    """Handler of ``slabtrack static``."""
+    params = parameters_from_args(args)
+    load = None if args.load is None else _number(
+        "--load", args.load, "a finite load in N > 0", lambda v: v > 0.0)
+    length = params.track_length
+    at = None if args.at is None else _number(
+        "--at", args.at, f"a position on the rail in m, 0 to {length:g}",
+        lambda v: 0.0 <= v <= length)
+    result = static_response(params, load, at)
+    if args.format == "json":
+        print(json.dumps(result.to_dict(), indent=2))
+        return 0
+    rows = [
+        ("load", f"{result.load_n:.6g} N at x = {result.at_m:.4g} m"),
+        ("rail deflection under load", f"{result.rail_deflection_m * 1e3:.5f} mm (down)"),
+        ("slab deflection under load", f"{result.slab_deflection_m * 1e3:.5f} mm (down)"),
+        ("max pad force", f"{result.max_pad_force_n:.6g} N (compression)"),
+        ("bearing reaction sum", f"{result.reaction_sum_n:.9g} N"),
+        ("pad force sum", f"{result.pad_force_sum_n:.9g} N"),
+        ("coordinates", f"{result.n_coordinates}"),
+        ("build + solve time", f"{result.build_time_s:.3f} s + {result.solve_time_s:.3f} s"),
+    ]
+    width = max(len(name) for name, _ in rows)
+    for name, value in rows:
+        print(f"{name:<{width}}  {value}")
+    return 0
+
+
+# -- modes -------------------------------------------------------------------------------------
+
+def run_modes(args: argparse.Namespace) -> int:
+    """Handler of ``slabtrack modes``."""
+    params = parameters_from_args(args)
+    count = _whole("--count", args.count, 1, 500)
+    result = track_modes(params, count)
+    if args.format == "json":
+        print(json.dumps(result.to_dict(), indent=2))
+        return 0
+    print(f"{'mode':>4}  {'f (Hz)':>10}  {'label':<14}  {'rail T':>7}  {'pads V':>7}  "
+          f"{'rail V':>7}  {'bearing V':>9}")
+    for i, (f, label, e) in enumerate(zip(result.frequencies_hz, result.labels,
+                                          result.energies)):
+        print(f"{i + 1:>4}  {f:>10.3f}  {label:<14}  {e.rail_kinetic:>7.3f}  "
+              f"{e.pad_strain:>7.3f}  {e.rail_strain:>7.3f}  {e.bearing_strain:>9.3f}")
+    print(f"({result.n_coordinates} coordinates; T: share of kinetic, V: of strain energy)")
+    return 0
+
+
+# -- receptance --------------------------------------------------------------------------------
+
+def receptance_peaks(result: ReceptanceResult) -> dict[str, tuple[float, float] | None]:
+    """Rail-on-pads and pinned-pinned peaks of a receptance result.
+
+    Rail on pads: the largest local maximum of the above-pad receptance within a factor 2 of
+    sqrt(k_f / m_r) / 2π; pinned-pinned: the largest local maximum of the mid-span receptance
+    within -15 % / +10 % of (π / l_p)² sqrt(EI / m_r) / 2π (softer pads lower it slightly).
+    """
+    p = result.params
+    f_rp = rail_on_pad_frequency(p.k_f, p.rail.m_r)
+    f_pp = pinned_pinned_frequency(p.rail.EI, p.rail.m_r, p.pads.l_p)
+    f = result.frequencies_hz
+    mag = result.magnitude
+    return {"rail on pads": find_peak(f, mag[0], f_rp / 2.0, 2.0 * f_rp),
+            "pinned-pinned": find_peak(f, mag[1], 0.85 * f_pp, 1.10 * f_pp)}
+
+
+def write_receptance(result: ReceptanceResult, out_dir: str | Path) -> tuple[Path, Path]:
+    """Write ``receptance.csv`` and ``receptance.png`` into ``out_dir``; return both paths."""
+    out = Path(out_dir)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"--out = {str(out)!r}: cannot create the directory ({exc})") from None
+    peaks = receptance_peaks(result)
+    named = dict(zip(result.point_names, result.values))
+    header = [
+        "slabtrack receptance: rail vertical point receptance w/F (m/N), both positive down",
+        f"points: above_pad x = {result.points_m[0]:g} m, mid_span x = {result.points_m[1]:g} m",
+        f"damping: {result.damping}",
+        "peaks: " + ", ".join(f"{k} {v[0]:.1f} Hz" if v else f"{k} not found"
+                              for k, v in peaks.items()),
+        "parameters: " + json.dumps(result.params.to_dict()),
+    ]
+    csv_path = write_receptance_csv(out / "receptance.csv", result.frequencies_hz, named,
+                                    header)
+    png_path = plot_receptance(
+        out / "receptance.png", result.frequencies_hz, named, peaks,
+        title=f"rail receptance, k_p = {result.params.pads.k_p:g} N/m, "
+              f"k_s = {result.params.slab.k_s:g} N/m², η = {result.loss_factor:g}")
+    return csv_path, png_path
+
+
+def run_receptance(args: argparse.Namespace) -> int:
+    """Handler of ``slabtrack receptance``."""
+    params: ParameterSet = parameters_from_args(args)
+    f_min = _number("--fmin", args.fmin, "a frequency in Hz > 0", lambda v: v > 0.0)
+    f_max = _number("--fmax", args.fmax, f"a frequency in Hz > --fmin ({f_min:g})",
+                    lambda v: v > f_min)
+    points = _whole("--points", args.points, 2, 100000)
+    eta = _number("--loss-factor", args.loss_factor, "a finite number >= 0",
+                  lambda v: v >= 0.0)
+    result = receptance(params, default_frequencies(f_min, f_max, points), eta)
+    csv_path, png_path = write_receptance(result, args.out)
+    for name, peak in receptance_peaks(result).items():
+        text = f"{peak[0]:.1f} Hz, |H| = {peak[1]:.4g} m/N" if peak else "not found"
+        print(f"{name}: {text}")
+    print(f"wrote {csv_path}")
+    print(f"wrote {png_path}")
+    return 0
