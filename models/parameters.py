@@ -27,6 +27,7 @@ NONNEGATIVE = "nonnegative"
 POSITIVE_INT = "positive_int"
 FRACTION = "fraction"  # 0 < x <= 1
 BOOL = "bool"
+CHOICE = "choice"  # one of metadata["choices"]
 
 _ALLOWED_TEXT = {
     POSITIVE: "a finite number > 0",
@@ -37,19 +38,28 @@ _ALLOWED_TEXT = {
 }
 
 
-def _p(default: Any, unit: str, doc: str, kind: str = POSITIVE) -> Any:
+def _p(default: Any, unit: str, doc: str, kind: str = POSITIVE,
+       choices: tuple[str, ...] = ()) -> Any:
     """A dataclass field with its unit, description and constraint kind."""
-    return field(default=default, metadata={"unit": unit, "doc": doc, "kind": kind})
+    return field(default=default, metadata={"unit": unit, "doc": doc, "kind": kind,
+                                            "choices": choices})
 
 
-def _allowed(kind: str, unit: str) -> str:
+def _allowed(kind: str, unit: str, choices: tuple[str, ...] = ()) -> str:
+    if kind == CHOICE:
+        return "one of " + ", ".join(repr(c) for c in choices)
     text = _ALLOWED_TEXT[kind]
     return f"{text} ({unit})" if unit and unit != "-" else text
 
 
-def _check_value(name: str, value: Any, kind: str, unit: str) -> Any:
+def _check_value(name: str, value: Any, kind: str, unit: str,
+                 choices: tuple[str, ...] = ()) -> Any:
     """Check one value against its kind; return it in canonical type (float, int or bool)."""
-    allowed = _allowed(kind, unit)
+    allowed = _allowed(kind, unit, choices)
+    if kind == CHOICE:
+        if not isinstance(value, str) or value not in choices:
+            raise ParameterError(name, value, allowed)
+        return value
     if kind == BOOL:
         if not isinstance(value, bool):
             raise ParameterError(name, value, allowed)
@@ -82,9 +92,8 @@ class _Table:
     def __post_init__(self) -> None:
         for f in fields(self):  # type: ignore[arg-type]
             raw = getattr(self, f.name)
-            value = _check_value(
-                f"{self.table}.{f.name}", raw, f.metadata["kind"], f.metadata["unit"]
-            )
+            value = _check_value(f"{self.table}.{f.name}", raw, f.metadata["kind"],
+                                 f.metadata["unit"], f.metadata["choices"])
             object.__setattr__(self, f.name, value)
 
     def to_dict(self) -> dict[str, Any]:
@@ -108,6 +117,8 @@ class VehicleParams(_Table):
     k_pz: float = _p(1.04e6, "N/m", "primary vertical stiffness (per wheelset)")
     c_pz: float = _p(4.0e4, "N s/m", "primary vertical damping (per wheelset)", NONNEGATIVE)
     g: float = _p(9.81, "m/s^2", "gravitational acceleration")
+    sprung_damper: bool = _p(True, "-", "primary damper c_pz on in the sprung-mass model "
+                             "(false: the undamped Eq. 19)", BOOL)
 
     @property
     def sprung_load(self) -> float:
@@ -190,6 +201,9 @@ class SolverParams(_Table):
     lead_in: float = _p(10.0, "m", "distance of the first wheel from the rail start at t = 0")
     end_margin: float = _p(20.0, "m", "wheels at least this far from both rail ends in the window")
     lowpass_hz: float = _p(500.0, "Hz", "zero-phase Butterworth low-pass of the contact force")
+    start: str = _p("moving", "-", "initial state: 'moving' static bowl moving with the load "
+                    "(velocity -v dq/dx) or 'rest' (static state at rest)", CHOICE,
+                    ("moving", "rest"))
 
 
 TABLES: tuple[type[_Table], ...] = (

@@ -56,6 +56,8 @@ def test_baseline_preset_is_default():
     ({"k_p": 1.0}, "table.key"),
     ({"solver.spectral_radius": 1.5}, "in (0, 1]"),
     ({"track.rail_element_length": 0.25}, "whole fraction of the pad spacing"),
+    ({"solver.start": "sitting"}, "solver.start = 'sitting': one of 'moving', 'rest'"),
+    ({"vehicle.sprung_damper": 1}, "vehicle.sprung_damper = 1: true or false"),
 ])
 def test_invalid_values_are_rejected_with_field_value_and_rule(override, message):
     with pytest.raises(ParameterError) as info:
