@@ -38,7 +38,7 @@ from models.track import TrackHandles, build_track, observation_points
 
 
 def _versions() -> dict[str, str]:
-    return {"exudyn": exu.GetVersionString(), "numpy": np.__version__}
+    return {"exudyn": exu.__version__, "numpy": np.__version__}
 
 
 def _new_system() -> tuple[Any, Any]:
@@ -273,7 +273,7 @@ def _assemble(params: ParameterSet) -> _Assembled:
 # -- modes -------------------------------------------------------------------------------------
 
 MODE_LABELS = ("slab bounce", "slab pitch", "slab bending", "rail on pads", "rail bending",
-               "pinned-pinned")
+               "pinned-pinned", "rail end")
 """Labels of :func:`label_mode`."""
 
 
@@ -292,6 +292,8 @@ class ModeEnergy:
         (the rest is slab bending).
     pad_node_ratio : float
         RMS rail deflection at the pad nodes over the RMS rail deflection at all rail nodes.
+    rail_end_fraction : float
+        Share of the rail's Σ w² (over its nodes) within 2 l_p of either rail end.
     """
 
     rail_kinetic: float
@@ -302,6 +304,7 @@ class ModeEnergy:
     slab_translation: float
     slab_rotation: float
     pad_node_ratio: float
+    rail_end_fraction: float
 
 
 def label_mode(energy: ModeEnergy) -> str:
@@ -309,10 +312,12 @@ def label_mode(energy: ModeEnergy) -> str:
 
     Criterion (documented choice, thresholds not tuned to any result):
 
-    * rail modes (rail_kinetic >= 0.5):
-      ``pinned-pinned`` if the rail barely moves at the pads (pad_node_ratio < 0.3: the rail
-      bends between pads acting as supports); else ``rail on pads`` if the pads store more
-      strain energy than rail bending; else ``rail bending``;
+    * rail modes (rail_kinetic >= 0.5): ``rail end`` if more than half of the rail motion is
+      within 2 l_p of a rail end (modes of the free rail overhang, an artefact of the finite
+      track); else ``pinned-pinned`` if the rail barely moves at the pads
+      (pad_node_ratio < 0.3: the rail bends between pads acting as supports); else
+      ``rail on pads`` if the pads store more strain energy than rail bending; else
+      ``rail bending``;
     * slab modes: ``slab bending`` if less than half of the slabs' ∫ w² dx is rigid motion of
       each slab; else ``slab bounce`` (rigid translation dominant) or ``slab pitch``. A uniform
       free slab on a Winkler bearing has the same bounce and pitch frequency sqrt(k_s/m_s), so
@@ -320,6 +325,8 @@ def label_mode(energy: ModeEnergy) -> str:
       basis, not of the physics.
     """
     if energy.rail_kinetic >= 0.5:
+        if energy.rail_end_fraction > 0.5:
+            return "rail end"
         if energy.pad_node_ratio < 0.3:
             return "pinned-pinned"
         if energy.pad_strain >= energy.rail_strain:
@@ -373,10 +380,14 @@ def _mode_energy(asm: _Assembled, phi: np.ndarray) -> ModeEnergy:
     rms_all = math.sqrt(float((w_r**2).mean())) or 1.0
     ratio = math.sqrt(float((w_rail_at_pad**2).mean())) / rms_all
     total_w2 = total_w2 or 1.0
+    x_r = asm.handles.rail_x
+    near_end = (x_r < 2.0 * p.pads.l_p) | (x_r > x_r[-1] - 2.0 * p.pads.l_p)
+    end_fraction = float((w_r[near_end] ** 2).sum() / max(float((w_r**2).sum()), 1e-300))
     return ModeEnergy(
         rail_kinetic=rail_t / total_t, pad_strain=pad_v / total_v, rail_strain=rail_v / total_v,
         slab_bending_strain=slab_bend / total_v, bearing_strain=slab_bear / total_v,
-        slab_translation=trans / total_w2, slab_rotation=rot / total_w2, pad_node_ratio=ratio)
+        slab_translation=float(trans / total_w2), slab_rotation=float(rot / total_w2),
+        pad_node_ratio=ratio, rail_end_fraction=end_fraction)
 
 
 def _first_moment(xs: np.ndarray, xc: np.ndarray, w: np.ndarray, th: np.ndarray,

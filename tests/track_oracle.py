@@ -113,12 +113,19 @@ def assemble(*, EI: float, m_r: float, k_p: float, c_p: float, l_p: float, EI_s:
 
 
 def static_rail_deflection(track: OracleTrack, load: float, x: float) -> float:
-    """Downward rail deflection (m) under a downward point load (N) at the rail node x."""
+    """Downward rail deflection (m) under a downward point load (N) at x on the rail.
+
+    A load between nodes is distributed as N^T P over the element (Eq. 15) and the deflection
+    is read with the same shape functions.
+    """
+    h = float(track.rail_x[1] - track.rail_x[0])
+    e = min(int(np.floor(x / h + 1e-9)), track.rail_x.size - 2)
+    n, _ = _hermite((x - e * h) / h, h)
+    dofs = np.arange(2 * e, 2 * e + 4)
     f = np.zeros(track.K.shape[0])
-    dof = track.rail_w_dof(x)
-    f[dof] = -load
+    f[dofs] = -load * n
     q = spla.spsolve(track.K, f)
-    return float(-q[dof])
+    return float(-(n @ q[dofs]))
 
 
 def natural_frequencies(track: OracleTrack, count: int) -> np.ndarray:

@@ -1,0 +1,77 @@
+"""Track mesh and Exudyn handles (models/track.py)."""
+
+from __future__ import annotations
+
+import exudyn as exu
+import numpy as np
+import pytest
+
+from models.errors import InputError, ParameterError
+from models.parameters import ParameterSet
+from models.track import build_track, observation_points, track_mesh
+
+
+def _build(params):
+    sc = exu.SystemContainer()
+    mbs = sc.AddSystem()
+    handles = build_track(mbs, params)
+    mbs.Assemble()
+    return sc, mbs, handles
+
+
+def test_default_mesh_layout():
+    p = ParameterSet()
+    mesh = track_mesh(p)
+    assert mesh.rail_x.size == 681 and mesh.rail_x[-1] == pytest.approx(102.0)
+    assert len(mesh.slab_x) == 17 and all(xs.size == 21 for xs in mesh.slab_x)
+    assert mesh.pad_x.size == 170
+    np.testing.assert_allclose(mesh.pad_x[:3], [0.3, 0.9, 1.5], rtol=1e-12)
+    # every pad sits on a rail node and on a node of its slab, at the same x
+    np.testing.assert_allclose(mesh.rail_x[mesh.pad_rail_node], mesh.pad_x, atol=1e-9)
+    slab_node_x = [mesh.slab_x[s][j] for s, j in zip(mesh.pad_slab, mesh.pad_slab_node)]
+    np.testing.assert_allclose(slab_node_x, mesh.pad_x, atol=1e-9)
+    assert observation_points(p) == pytest.approx((50.7, 51.0), abs=1e-9)
+
+
+def test_handles_and_coordinate_count():
+    p = ParameterSet().with_overrides({"track.n_slabs": 2})
+    _sc, mbs, h = _build(p)
+    # rail 81 nodes + 2 slabs x 21 nodes, two coordinates (w, θ) each
+    assert mbs.systemData.ODE2Size() == 2 * (81 + 2 * 21)
+    assert len(h.rail_nodes) == 81 and len(h.rail_elements) == 80
+    assert len(h.rail_element_markers) == 80 and len(h.pad_connectors) == 20
+    assert [len(n) for n in h.slab_nodes] == [21, 21]
+    assert h.rail_element_length == pytest.approx(0.15)
+    assert len(h.observation_sensors) == 2 and h.observation_pad_sensor >= 0
+    # the element marker of element i carries the coordinates of rail nodes i and i + 1
+    marker = mbs.GetMarker(h.rail_element_markers[5])
+    assert int(marker["objectNumber"]) == h.rail_elements[5]
+    nodes = [int(n) for n in mbs.GetObject(h.rail_elements[5])["nodeNumbers"]]
+    assert nodes == [h.rail_nodes[5], h.rail_nodes[6]]
+
+
+def test_rail_element_at():
+    _sc, _mbs, h = _build(ParameterSet().with_overrides({"track.n_slabs": 1}))
+    assert h.rail_element_at(0.0) == (0, 0.0)
+    index, xi = h.rail_element_at(0.3)
+    assert index == 2 and xi == pytest.approx(0.0, abs=1e-12)
+    index, xi = h.rail_element_at(0.3 + 0.075)
+    assert index == 2 and xi == pytest.approx(0.5, rel=1e-9)
+    assert h.rail_element_at(6.0) == (39, 1.0)
+    assert h.rail_node_at(0.3) == 2 and h.rail_node_at(6.0) == 40
+    assert h.rail_node_at(0.31) is None
+    for bad in (-0.01, 6.01, float("nan")):
+        with pytest.raises(InputError, match="position on the rail"):
+            h.rail_element_at(bad)
+
+
+@pytest.mark.parametrize("overrides,field", [
+    ({"track.rail_element_length": 0.6}, "track.rail_element_length"),
+    ({"track.rail_element_length": 0.2}, "track.rail_element_length"),
+    ({"track.slab_element_length": 0.6}, "track.slab_element_length"),
+    ({"track.slab_element_length": 0.2}, "track.slab_element_length"),
+])
+def test_mesh_that_misses_pads_is_rejected(overrides, field):
+    params = ParameterSet().with_overrides(overrides)
+    with pytest.raises(ParameterError, match=field.replace(".", r"\.")):
+        track_mesh(params)
