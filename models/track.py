@@ -17,16 +17,20 @@ for the slab with c_s > 0, damping matrices from :mod:`models.beam_matrices`) on
 ``NodeGenericODE2`` nodes with the two coordinates (w, θ); each pad is an
 ``ObjectConnectorCoordinateSpringDamper`` between the w coordinates of a rail node and a slab
 node at the same x. This was chosen by measurement on Exudyn 1.13.6 with the default 102 m
-track (2076 coordinates):
+track (681 rail nodes + 17 x 21 slab nodes = 2076 coordinates):
 
-* per-element ``ObjectGenericODE2``: the linear Hermite model is reproduced exactly (statics
-  agree with an independent numpy assembly to round-off), the system Jacobian is assembled from
-  the small element blocks (cost O(n)), about 2 ms per implicit time step with a moving wheel;
-* the whole track as ONE ``ObjectGenericODE2`` with sparse matrices: the Jacobian of one big
-  object is treated densely, O(n²), about 58 ms per step at n = 1400 -- unusable for speed
-  sweeps;
-* ``ObjectANCFCable2D`` chains: exact statics too, but 4-7 times slower per step and the
-  nonlinear element needs relaxed Newton tolerances, for a problem that is linear.
+* per-element ``ObjectGenericODE2`` (this module): statics agree with an independent numpy
+  assembly to round-off (1e-13 relative, ``tests/test_track_static.py``); the system Jacobian
+  is assembled from the 4 x 4 element blocks, cost O(n). Measured here: build + assemble
+  0.03-0.05 s, static solve 0.01 s, 0.37 ms per generalized-alpha step with a fixed point
+  load (the issue reports ~2 ms per step with a moving wheel and its contact connector);
+* the same M and K as ONE ``ObjectGenericODE2`` with sparse matrix containers on one big
+  node: measured here 6.0 ms per step with the fixed load (16 times slower); the issue reports
+  ~58 ms per step at n = 1400 with a moving wheel, as the big object's Jacobian is handled
+  with O(n²) cost;
+* ``ObjectANCFCable2D`` chains (reported in the issue, not re-measured): exact statics too, but
+  4-7 times slower per step, and the nonlinear element needs relaxed Newton tolerances for a
+  problem that is linear.
 
 The mesh is built so that every pad sits on a rail node and on a slab node; parameters for
 which that is impossible raise :class:`models.errors.ParameterError`.
