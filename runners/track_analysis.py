@@ -294,6 +294,11 @@ class ModeEnergy:
         RMS rail deflection at the pad nodes over the RMS rail deflection at all rail nodes.
     rail_end_fraction : float
         Share of the rail's Σ w² (over its nodes) within 2 l_p of either rail end.
+    rail_wavelength : float
+        Dominant wavelength of the rail deflection (m): the peak of the discrete Fourier
+        transform of the rail's nodal w (inf for a rail moving in one piece).
+    rail_wavelength_ratio : float
+        rail_wavelength / (2 l_p) (-): 1 for the pinned-pinned wavelength.
     """
 
     rail_kinetic: float
@@ -305,6 +310,8 @@ class ModeEnergy:
     slab_rotation: float
     pad_node_ratio: float
     rail_end_fraction: float
+    rail_wavelength: float
+    rail_wavelength_ratio: float
 
 
 def label_mode(energy: ModeEnergy) -> str:
@@ -314,8 +321,11 @@ def label_mode(energy: ModeEnergy) -> str:
 
     * rail modes (rail_kinetic >= 0.5): ``rail end`` if more than half of the rail motion is
       within 2 l_p of a rail end (modes of the free rail overhang, an artefact of the finite
-      track); else ``pinned-pinned`` if the rail barely moves at the pads
-      (pad_node_ratio < 0.3: the rail bends between pads acting as supports); else
+      track); else ``pinned-pinned`` if the rail bends with a wavelength of 2 l_p (within
+      15 %) and moves less at the pads than elsewhere (pad_node_ratio < 0.75): the rail bends
+      between the pads as between supports, the lower edge of the pinned-pinned stop band
+      (above it, modes of the same wavelength have their antinodes at the pads, ratio > 1);
+      else
       ``rail on pads`` if the pads store more strain energy than rail bending; else
       ``rail bending``;
     * slab modes: ``slab bending`` if less than half of the slabs' ∫ w² dx is rigid motion of
@@ -327,7 +337,7 @@ def label_mode(energy: ModeEnergy) -> str:
     if energy.rail_kinetic >= 0.5:
         if energy.rail_end_fraction > 0.5:
             return "rail end"
-        if energy.pad_node_ratio < 0.3:
+        if energy.pad_node_ratio < 0.75 and abs(energy.rail_wavelength_ratio - 1.0) < 0.15:
             return "pinned-pinned"
         if energy.pad_strain >= energy.rail_strain:
             return "rail on pads"
@@ -381,13 +391,17 @@ def _mode_energy(asm: _Assembled, phi: np.ndarray) -> ModeEnergy:
     ratio = math.sqrt(float((w_rail_at_pad**2).mean())) / rms_all
     total_w2 = total_w2 or 1.0
     x_r = asm.handles.rail_x
+    spectrum = np.abs(np.fft.rfft(w_r - w_r.mean()))
+    k_peak = float(np.fft.rfftfreq(w_r.size, d=h_r)[int(np.argmax(spectrum))])
+    wavelength = 1.0 / k_peak if k_peak > 0.0 else math.inf
     near_end = (x_r < 2.0 * p.pads.l_p) | (x_r > x_r[-1] - 2.0 * p.pads.l_p)
     end_fraction = float((w_r[near_end] ** 2).sum() / max(float((w_r**2).sum()), 1e-300))
     return ModeEnergy(
         rail_kinetic=rail_t / total_t, pad_strain=pad_v / total_v, rail_strain=rail_v / total_v,
         slab_bending_strain=slab_bend / total_v, bearing_strain=slab_bear / total_v,
         slab_translation=float(trans / total_w2), slab_rotation=float(rot / total_w2),
-        pad_node_ratio=ratio, rail_end_fraction=end_fraction)
+        pad_node_ratio=ratio, rail_end_fraction=end_fraction, rail_wavelength=wavelength,
+        rail_wavelength_ratio=wavelength / (2.0 * p.pads.l_p))
 
 
 def _first_moment(xs: np.ndarray, xc: np.ndarray, w: np.ndarray, th: np.ndarray,
@@ -442,7 +456,8 @@ class ModesResult:
         """Frequencies, labels and energy measures with the parameters (JSON-serialisable)."""
         return {
             "modes": [{"index": i + 1, "frequency_hz": float(f), "label": lab,
-                       **{k: float(v) for k, v in vars(e).items()}}
+                       **{k: (float(v) if math.isfinite(v) else None)
+                          for k, v in vars(e).items()}}
                       for i, (f, lab, e) in enumerate(zip(self.frequencies_hz, self.labels,
                                                           self.energies))],
             "method": self.method, "n_coordinates": self.n_coordinates,

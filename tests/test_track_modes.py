@@ -83,7 +83,8 @@ def test_energy_fractions_add_up():
 def _energy(**kw):
     base = dict(rail_kinetic=0.0, pad_strain=0.0, rail_strain=0.0, slab_bending_strain=0.0,
                 bearing_strain=1.0, slab_translation=0.9, slab_rotation=0.05,
-                pad_node_ratio=1.0, rail_end_fraction=0.0)
+                pad_node_ratio=1.0, rail_end_fraction=0.0, rail_wavelength=1.2,
+                rail_wavelength_ratio=1.0)
     return ModeEnergy(**{**base, **kw})
 
 
@@ -93,7 +94,10 @@ def _energy(**kw):
     ({"slab_translation": 0.1, "slab_rotation": 0.1}, "slab bending"),
     ({"rail_kinetic": 0.9, "pad_strain": 0.6, "rail_strain": 0.4}, "rail on pads"),
     ({"rail_kinetic": 0.9, "pad_strain": 0.3, "rail_strain": 0.7}, "rail bending"),
-    ({"rail_kinetic": 0.9, "rail_strain": 0.9, "pad_node_ratio": 0.1}, "pinned-pinned"),
+    ({"rail_kinetic": 0.9, "rail_strain": 0.9, "pad_node_ratio": 0.5}, "pinned-pinned"),
+    ({"rail_kinetic": 0.9, "rail_strain": 0.9, "pad_node_ratio": 1.3}, "rail bending"),
+    ({"rail_kinetic": 0.9, "rail_strain": 0.9, "pad_node_ratio": 0.5,
+      "rail_wavelength_ratio": 1.5}, "rail bending"),
     ({"rail_kinetic": 0.9, "pad_node_ratio": 0.1, "rail_end_fraction": 0.8}, "rail end"),
 ])
 def test_label_rules(kw, label):
