@@ -19,6 +19,7 @@ COMMAND_MODULES = (
     "runners.params_command",
     "runners.analytic_command",
     "runners.track_commands",
+    "runners.run_command",
 )
 """Modules that register subcommands, in the order they are listed in ``--help``."""
 

@@ -117,6 +117,8 @@ class StaticResult:
         Sum of all compressive pad forces (N); equals the load in equilibrium.
     rail_x, rail_deflection : numpy.ndarray
         Rail node positions (m) and their deflection (m, positive down).
+    rail_slope : numpy.ndarray
+        Slope d(deflection)/dx of the rail at its nodes (positive-down deflection, rad).
     pad_x, pad_force : numpy.ndarray
         Pad positions (m) and compressive pad forces (N) read from the Exudyn connectors.
     n_coordinates : int
@@ -137,6 +139,7 @@ class StaticResult:
     pad_force_sum_n: float
     rail_x: np.ndarray
     rail_deflection: np.ndarray
+    rail_slope: np.ndarray
     pad_x: np.ndarray
     pad_force: np.ndarray
     n_coordinates: int
@@ -237,7 +240,8 @@ def static_response(params: ParameterSet, load_n: float | None = None,
         params=params, load_n=float(load), at_m=x, rail_deflection_m=-rail_w_at,
         max_pad_force_n=float(pad_force.max()), slab_deflection_m=-slab_w_at,
         reaction_sum_n=reaction, pad_force_sum_n=float(pad_force.sum()),
-        rail_x=handles.rail_x.copy(), rail_deflection=-w_rail, pad_x=handles.pad_x.copy(),
+        rail_x=handles.rail_x.copy(), rail_deflection=-w_rail, rail_slope=-th_rail,
+        pad_x=handles.pad_x.copy(),
         pad_force=pad_force, n_coordinates=int(mbs.systemData.ODE2Size()),
         build_time_s=t1 - t0, solve_time_s=t2 - t1, versions=_versions())
 

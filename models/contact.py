@@ -1,0 +1,134 @@
+"""Moving wheel-rail contact: each wheel carried along the rail at constant speed.
+
+The contact is the paper's bilateral one (Eq. 17): the wheel is always in contact and its
+vertical displacement equals the rail's under it, z_w = N(ξ) q_e, with the Hermite shape
+functions N of the rail element under the wheel (:func:`models.beam_matrices.shape_functions`).
+Differentiating the constraint in time gives Eq. (17)'s z̈_w = N q̈ + 2 v N' q̇ + v² N'' q; the
+implicit integrator enforces the position-level constraint, so these terms arise by themselves.
+
+Exudyn realisation (measured on Exudyn 1.13.6): one ``ObjectConnectorCoordinateVector`` per
+rail element on the wheel's path, between the wheel's coordinates (``MarkerNodeCoordinates``,
+scaling row picking y) and the element's four coordinates (``MarkerObjectODE2Coordinates``).
+Exudyn enforces S0 q0 − S1 q1 = 0, so S1 = N(ξ) gives z_w − N q_e = 0. Only the connector of the
+element under the wheel is active; a pre-step user function moves the wheel to x(t) and sets
+S1 = N(ξ(t)). That function receives the time at the END of the coming step, the time at which
+the constraint must hold (using the start time would make the contact first-order wrong).
+
+The Lagrange multiplier λ of the active connector is the force on the wheel's constraint.
+Measured on Exudyn 1.13.6: after the static solver λ = −P, while the generalized-α solver
+reports λ = +P for the same state (its first post-step call, at t = 0, returns the static
+state with the opposite sign), so :meth:`MovingContacts.contact_forces` takes the solver's
+sign as an argument; tests check P = 85 347 N in both. When the wheel crosses a node the new
+element's N at ξ = 0 equals the old one's at ξ = 1 (C¹ Hermite interpolation), so the
+constraint, and hence the force, is continuous across element and slab boundaries.
+
+Constraint-based contact needs numerical damping: generalized-α with spectral radius <= 0.5
+(Newmark without it blows up). Alternatives that were measured and rejected:
+``ObjectContactFrictionCircleCable2D`` (contact stiffness jumps between segments: force noise
+54-145 kN instead of 84-87 kN) and ``ObjectJointSliding2D`` (wrong static solutions,
+inconsistent Jacobian).
+"""
+
+from __future__ import annotations
+
+import exudyn.itemInterface as eii
+import numpy as np
+
+from models.beam_matrices import shape_functions
+from models.track import TrackHandles
+from models.vehicle import VehicleHandles
+
+
+class MovingContacts:
+    """Bilateral moving contacts of all wheels of a vehicle on the rail.
+
+    Parameters
+    ----------
+    mbs : exudyn.MainSystem
+        System holding the track and the vehicle (not yet assembled).
+    track : TrackHandles
+    vehicle : VehicleHandles
+    speed : float
+        Constant vehicle speed v (m/s), >= 0.
+    travel : float
+        Distance the vehicle travels in the run (m); connectors are created for the rail
+        elements from each wheel's start to its start plus ``travel``.
+
+    Notes
+    -----
+    Call :meth:`place` with t = 0 before the static solve; register :meth:`pre_step` as the
+    system's pre-step user function only for the dynamic run (``mbs.SetPreStepUserFunction``),
+    so that the static solver does not move the vehicle.
+    """
+
+    def __init__(self, mbs, track: TrackHandles, vehicle: VehicleHandles, speed: float,
+                 travel: float) -> None:
+        self.mbs = mbs
+        self.track = track
+        self.vehicle = vehicle
+        self.speed = float(speed)
+        self.travel = float(travel)
+        h = track.rail_element_length
+        self._h = h
+        self._connectors: list[dict[int, int]] = []
+        for w in range(vehicle.n_wheels):
+            x0 = float(vehicle.wheel_x0[w])
+            first, _ = track.rail_element_at(x0)
+            last, _ = track.rail_element_at(min(x0 + self.travel, track.track_length))
+            conns = {}
+            for element in range(first, last + 1):
+                conns[element] = int(mbs.AddObject(eii.ObjectConnectorCoordinateVector(
+                    markerNumbers=[vehicle.wheel_markers[w], track.rail_element_markers[element]],
+                    scalingMarker0=vehicle.wheel_scaling, scalingMarker1=np.zeros((1, 4)),
+                    activeConnector=False)))
+            self._connectors.append(conns)
+        self._active: list[int | None] = [None] * vehicle.n_wheels
+        self._ae_index: list[int] = [0] * vehicle.n_wheels
+
+    # -- kinematics ---------------------------------------------------------------------------
+    def wheel_positions(self, t: float) -> np.ndarray:
+        """Positions x_i(t) = x_i(0) + v t of the wheels along the rail (m)."""
+        return self.vehicle.wheel_x0 + self.speed * t
+
+    def place(self, t: float) -> None:
+        """Put every wheel at x(t): activate the connector under it and set N(ξ)."""
+        mbs = self.mbs
+        for w, x in enumerate(self.wheel_positions(t)):
+            element, xi = self.track.rail_element_at(float(x))
+            conns = self._connectors[w]
+            if element not in conns:
+                raise RuntimeError(f"wheel {w + 1} at x = {x:.3f} m left the prepared path")
+            if self._active[w] != element:
+                if self._active[w] is not None:
+                    mbs.SetObjectParameter(conns[self._active[w]], "activeConnector", False)
+                mbs.SetObjectParameter(conns[element], "activeConnector", True)
+                self._active[w] = element
+                self._ae_index[w] = -1
+            mbs.SetObjectParameter(conns[element], "scalingMarker1",
+                                   shape_functions(xi, self._h).reshape(1, 4))
+
+    def pre_step(self, mbs, t: float) -> bool:
+        """Exudyn pre-step user function: ``t`` is the END time of the coming step."""
+        self.place(t)
+        return True
+
+    # -- outputs ------------------------------------------------------------------------------
+    def active_connectors(self) -> list[int]:
+        """Object numbers of the active connector of every wheel."""
+        return [self._connectors[w][e] for w, e in enumerate(self._active)]  # type: ignore
+
+    def contact_forces(self, dynamic: bool) -> np.ndarray:
+        """Current wheel-rail forces (N), compressive positive, shape (n_wheels,).
+
+        ``dynamic`` says which solver produced the state (see the module notes on the sign of
+        λ): False after the static solver, True inside the dynamic one.
+        """
+        lam = self.mbs.systemData.GetAECoordinates()
+        out = np.empty(self.vehicle.n_wheels)
+        for w, obj in enumerate(self.active_connectors()):
+            if self._ae_index[w] < 0:
+                self._ae_index[w] = int(self.mbs.systemData.GetObjectLTGAE(obj)[0])
+            out[w] = lam[self._ae_index[w]]
+        return out if dynamic else -out
+
+

@@ -1,0 +1,111 @@
+"""Impact factors (Eq. 23), the contact-force low-pass, and the summary of one run.
+
+Pure numpy/scipy on plain arrays; no Exudyn import.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from scipy import signal
+
+
+def impact_factor(dynamic_max: float, static_max: float) -> float:
+    """Impact factor I = (R_d − R_s) / R_s, Eq. (23) (model-notes §5).
+
+    Parameters
+    ----------
+    dynamic_max : float
+        Maximum dynamic response R_d in the evaluation window.
+    static_max : float
+        Maximum static response R_s of the same quantity, vehicle at the same positions.
+    """
+    if not static_max > 0.0:
+        raise ValueError(f"static_max = {static_max!r}: must be > 0")
+    return (dynamic_max - static_max) / static_max
+
+
+def lowpass(values: np.ndarray, dt: float, cutoff_hz: float, order: int = 4) -> np.ndarray:
+    """Zero-phase Butterworth low-pass (``scipy.signal.sosfiltfilt``) along axis 0.
+
+    ``order`` is the order of the designed filter; the forward-backward pass doubles its
+    attenuation and has zero phase (model-notes §3: 4th order at 500 Hz). A cutoff at or
+    above the Nyquist frequency 1/(2 dt) returns the signal unchanged (nothing to remove).
+    """
+    values = np.asarray(values, dtype=float)
+    nyquist = 0.5 / dt
+    if cutoff_hz >= nyquist:
+        return values.copy()
+    sos = signal.butter(order, cutoff_hz, btype="low", fs=1.0 / dt, output="sos")
+    padlen = min(3 * (2 * len(sos) + 1), values.shape[0] - 1)
+    return signal.sosfiltfilt(sos, values, axis=0, padlen=padlen)
+
+
+def hermite_interpolate(x_nodes: np.ndarray, w: np.ndarray, theta: np.ndarray,
+                        x: np.ndarray) -> np.ndarray:
+    """Cubic Hermite interpolation of nodal values w and slopes θ = dw/dx at points x.
+
+    ``x_nodes`` must be uniformly spaced; ``x`` is clipped to the node range.
+    """
+    x = np.clip(np.asarray(x, dtype=float), x_nodes[0], x_nodes[-1])
+    h = float(x_nodes[1] - x_nodes[0])
+    i = np.clip(np.floor((x - x_nodes[0]) / h).astype(int), 0, len(x_nodes) - 2)
+    xi = (x - x_nodes[i]) / h
+    n1 = 1 - 3 * xi**2 + 2 * xi**3
+    n2 = h * (xi - 2 * xi**2 + xi**3)
+    n3 = 3 * xi**2 - 2 * xi**3
+    n4 = h * (-xi**2 + xi**3)
+    return n1 * w[i] + n2 * theta[i] + n3 * w[i + 1] + n4 * theta[i + 1]
+
+
+def static_passage(x_nodes: np.ndarray, w_unit: np.ndarray, theta_unit: np.ndarray,
+                   wheel_x: np.ndarray, wheel_load: float) -> np.ndarray:
+    """Static response at one point while the vehicle stands at each position (m, + down).
+
+    By Maxwell-Betti reciprocity the deflection at the observation point due to a unit load at
+    x equals the deflection at x due to a unit load at the observation point: ``w_unit`` and
+    ``theta_unit`` (deflection, down positive, and its slope at the rail nodes, shape (n,)) are
+    that influence line. ``wheel_x`` has shape (n_times, n_wheels); returns shape (n_times,).
+    """
+    influence = hermite_interpolate(x_nodes, w_unit, theta_unit, wheel_x)
+    return wheel_load * np.atleast_2d(influence).sum(axis=-1)
+
+
+def run_summary(t: np.ndarray, window: np.ndarray, contact_force: np.ndarray,
+                rail_obs: np.ndarray, static_obs: np.ndarray, static_force: float,
+                dt: float, lowpass_hz: float) -> dict[str, Any]:
+    """Maxima in the window, static values and impact factors of one run.
+
+    Parameters
+    ----------
+    t : (n,) times (s); window : (n,) bool mask of the evaluation window.
+    contact_force : (n, n_wheels) compressive wheel-rail forces (N).
+    rail_obs : (n, 2) rail deflection at the observation points (pad, mid-span), m, + down.
+    static_obs : (n, 2) static deflection at the same points for the same vehicle positions.
+    static_force : static wheel-rail force R_s (N).
+    dt : time step (s); lowpass_hz : cutoff of the zero-phase low-pass (Hz).
+    """
+    if not window.any():
+        raise ValueError("the evaluation window holds no sample")
+    force_lp = lowpass(contact_force, dt, lowpass_hz)
+    f_max = float(contact_force[window].max())
+    f_lp = float(force_lp[window].max())
+    d_max = rail_obs[window].max(axis=0)
+    s_max = static_obs[window].max(axis=0)
+    return {
+        "max_contact_force_n": f_max,
+        "max_contact_force_lowpass_n": f_lp,
+        "min_contact_force_n": float(contact_force[window].min()),
+        "static_contact_force_n": float(static_force),
+        "impact_contact_force": impact_factor(f_max, static_force),
+        "impact_contact_force_lowpass": impact_factor(f_lp, static_force),
+        "max_rail_deflection_pad_m": float(d_max[0]),
+        "max_rail_deflection_mid_m": float(d_max[1]),
+        "static_rail_deflection_pad_m": float(s_max[0]),
+        "static_rail_deflection_mid_m": float(s_max[1]),
+        "impact_rail_deflection_pad": impact_factor(float(d_max[0]), float(s_max[0])),
+        "impact_rail_deflection_mid": impact_factor(float(d_max[1]), float(s_max[1])),
+        "window_s": [float(t[window][0]), float(t[window][-1])],
+        "lowpass": f"zero-phase Butterworth, order 4 (sosfiltfilt), cutoff {lowpass_hz:g} Hz",
+    }

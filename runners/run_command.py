@@ -1,0 +1,132 @@
+"""``slabtrack run``: one vehicle-model run at one speed, with its summary and files.
+
+Writes into ``--out DIR`` (default ``results/run-<model>-<speed>kmh``): ``result.npz`` (all
+time histories, with the parameter set, solver settings and versions embedded as JSON),
+``summary.json`` (maxima in the window, static values, impact factors Eq. 23), and
+``force.png`` (contact force against distance, like the paper's Fig. 4). Files are written
+atomically (temporary file, then rename).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from models.errors import InputError
+from models.parameters import ParameterSet
+from models.scenario import parameters_from_args
+from models.vehicle import MODELS
+from postprocess.impact import run_summary, static_passage
+from postprocess.io import write_json_atomic, write_npz_atomic
+from runners.simulate import RunResult, check_speed, result_metadata, simulate
+
+
+def register(subparsers, common: argparse.ArgumentParser) -> None:
+    p = subparsers.add_parser(
+        "run", parents=[common],
+        help="one run of a vehicle model over the track at one speed (Exudyn)")
+    p.add_argument("--model", choices=MODELS, default="sprung",
+                   help="vehicle (car body, bogies, wheelsets), sprung (Eq. 19) or force "
+                        "(moving constant wheel load); default sprung")
+    p.add_argument("--speed", metavar="KMH", required=True, help="speed in km/h")
+    p.add_argument("--out", metavar="DIR", help="output folder (default results/run-...)")
+    p.add_argument("--format", choices=("table", "json"), default="table")
+    p.add_argument("--no-plot", action="store_true", help="do not write force.png")
+    p.set_defaults(func=run_run)
+
+
+def parse_speed(text: str) -> float:
+    """A speed from the command line (km/h), validated."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise InputError(f"--speed = {text!r}: a speed in km/h, > 0 and <= 1000") from None
+    return check_speed(value)
+
+
+def static_observation(params: ParameterSet, result: RunResult) -> np.ndarray:
+    """Static rail deflection at the observation points for every recorded vehicle position.
+
+    One static solve per observation point (unit load there, Exudyn's static solver) gives
+    the influence line; the static response of the standing vehicle follows by superposition
+    of the static wheel loads (model-notes §5: a static solve, not a slow dynamic run).
+    """
+    from runners.track_analysis import static_response
+
+    columns = []
+    for x in result.obs_x:
+        unit = static_response(params, load_n=1.0, at_x=x)
+        columns.append(static_passage(unit.rail_x, unit.rail_deflection, unit.rail_slope,
+                                      result.wheel_x, params.vehicle.static_wheel_load))
+    return np.column_stack(columns)
+
+
+def summarize(result: RunResult) -> tuple[dict[str, Any], np.ndarray]:
+    """Summary of a run: maxima in the window, static values, impact factors (Eq. 23)."""
+    params = result.params
+    static_obs = static_observation(params, result)
+    summary = run_summary(result.t, result.window_mask(), result.contact_force,
+                          result.rail_obs, static_obs, params.vehicle.static_wheel_load,
+                          result.plan.time_step, params.solver.lowpass_hz)
+    summary.update(result_metadata(result))
+    return summary, static_obs
+
+
+def save_run(result: RunResult, out: Path, summary: dict[str, Any],
+             static_obs: np.ndarray) -> None:
+    """Write result.npz and summary.json into ``out`` atomically."""
+    out.mkdir(parents=True, exist_ok=True)
+    write_npz_atomic(out / "result.npz", {
+        "t": result.t, "wheel_x": result.wheel_x, "contact_force": result.contact_force,
+        "rail_under_wheel": result.rail_under_wheel, "rail_obs": result.rail_obs,
+        "static_obs": static_obs, "obs_x": np.array(result.obs_x),
+        "body_names": np.array(result.body_names), "body_disp": result.body_disp,
+        "body_pitch": result.body_pitch, "body_acc": result.body_acc,
+        "metadata": np.array(json.dumps(result_metadata(result))),
+    })
+    write_json_atomic(out / "summary.json", summary)
+
+
+def run_run(args: argparse.Namespace) -> int:
+    params = parameters_from_args(args)
+    speed_kmh = parse_speed(args.speed)
+    out = Path(args.out) if args.out else Path("results") / f"run-{args.model}-{speed_kmh:g}kmh"
+    result = simulate(params, args.model, speed_kmh)
+    summary, static_obs = summarize(result)
+    save_run(result, out, summary, static_obs)
+    if not args.no_plot:
+        from postprocess.run_plots import plot_force_distance
+
+        plot_force_distance(result.wheel_x, result.contact_force, result.window_mask(),
+                            f"{args.model} model, {speed_kmh:g} km/h", out / "force.png")
+    if args.format == "json":
+        print(json.dumps(summary, indent=2))
+    else:
+        print(format_summary(summary, out))
+    return 0
+
+
+def format_summary(s: dict[str, Any], out: Path) -> str:
+    """Human-readable summary of a run (kN, mm, km/h at the user's edge)."""
+    w0, w1 = s["window_s"]
+    lines = [
+        f"{s['model']} model at {s['speed_kmh']:g} km/h: {s['n_steps']} steps of "
+        f"{s['time_step_s'] * 1e3:.3g} ms, start '{s['start']}', window {w0:.3f}-{w1:.3f} s "
+        "(all wheels >= end_margin from the rail ends)",
+        f"  contact force   max {s['max_contact_force_n'] / 1e3:9.2f} kN   low-pass "
+        f"{s['max_contact_force_lowpass_n'] / 1e3:9.2f} kN   static "
+        f"{s['static_contact_force_n'] / 1e3:8.2f} kN   impact {s['impact_contact_force']:.4f}"
+        f" (low-pass {s['impact_contact_force_lowpass']:.4f})",
+        f"  rail over pad   max {s['max_rail_deflection_pad_m'] * 1e3:9.4f} mm   static "
+        f"{s['static_rail_deflection_pad_m'] * 1e3:9.4f} mm   impact "
+        f"{s['impact_rail_deflection_pad']:.4f}   at x = {s['obs_x_m'][0]:g} m",
+        f"  rail mid-span   max {s['max_rail_deflection_mid_m'] * 1e3:9.4f} mm   static "
+        f"{s['static_rail_deflection_mid_m'] * 1e3:9.4f} mm   impact "
+        f"{s['impact_rail_deflection_mid']:.4f}   at x = {s['obs_x_m'][1]:g} m",
+        f"  wall time {s['wall_time_s']:.2f} s, {s['n_coordinates']} coordinates; files in {out}",
+    ]
+    return "\n".join(lines)

@@ -1,0 +1,351 @@
+"""One dynamic run: a vehicle model crossing the slab track at constant speed, in Exudyn.
+
+:func:`simulate` builds a fresh system (track of :mod:`models.track`, vehicle of
+:mod:`models.vehicle`, moving contacts of :mod:`models.contact`), solves the static equilibrium
+of the coupled system with the vehicle at its start position (Exudyn's static solver, the
+contacts frozen at t = 0), and then integrates in time with generalized-α (spectral radius
+``solver.spectral_radius``, full Newton, sparse LU with reused pattern).
+
+Run layout (``model-notes.md`` §5): the rearmost wheel starts ``solver.lead_in`` from the rail
+start; the run ends when the front wheel is ``solver.end_margin`` from the rail end; the
+evaluation window is the part of the run in which every wheel is at least ``end_margin`` from
+both rail ends.
+
+Time step: ``solver.time_step`` if given, else a wheel travels ``solver.element_fraction`` of
+a rail element per step, capped at ``solver.max_time_step``; a given step in which a wheel
+would travel more than one rail element is rejected.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import exudyn as exu
+import numpy as np
+
+from models.contact import MovingContacts
+from models.errors import InputError, SimulationError
+from models.parameters import ParameterSet
+from models.track import TrackHandles, build_track
+from models.units import ms_to_kmh
+from models.vehicle import MODELS, VehicleHandles, build_vehicle
+
+MAX_SPEED_KMH = 1000.0
+"""Highest speed a run accepts (km/h)."""
+
+
+def check_speed(speed_kmh: float) -> float:
+    """Validate a speed given in km/h; returns it as float."""
+    if (isinstance(speed_kmh, bool) or not isinstance(speed_kmh, (int, float))
+            or not math.isfinite(speed_kmh) or not 0.0 < speed_kmh <= MAX_SPEED_KMH):
+        raise InputError(f"--speed = {speed_kmh!r}: a speed in km/h, > 0 and <= "
+                         f"{MAX_SPEED_KMH:g}")
+    return float(speed_kmh)
+
+
+@dataclass(frozen=True)
+class RunPlan:
+    """Geometry and timing of one run (SI units)."""
+
+    speed: float
+    """Vehicle speed v (m/s)."""
+    wheel_x0: np.ndarray
+    """Wheel positions at t = 0 (m), front first."""
+    duration: float
+    """Simulated time (s)."""
+    time_step: float
+    """Time step (s)."""
+    n_steps: int
+    window: tuple[float, float]
+    """Evaluation window (s): all wheels at least end_margin from both rail ends."""
+
+
+def plan_run(params: ParameterSet, model: str, speed: float) -> RunPlan:
+    """Lay out a run; raises :class:`InputError` if the track or the step do not fit."""
+    from models.vehicle import wheel_offsets
+
+    s = params.solver
+    length = params.track_length
+    wheel_x0 = s.lead_in + wheel_offsets(params, model)
+    x_front_end = length - s.end_margin
+    duration = (x_front_end - wheel_x0[0]) / speed
+    t_start = max(0.0, (s.end_margin - wheel_x0[-1]) / speed)
+    if duration <= 0.0 or t_start >= duration:
+        raise InputError(
+            f"track.n_slabs = {params.track.n_slabs}: the {length:g} m track is too short for "
+            f"the {model} model (wheelbase {wheel_x0[0] - wheel_x0[-1]:g} m) with lead-in "
+            f"{s.lead_in:g} m and end margin {s.end_margin:g} m; the run needs at least "
+            f"{max(s.lead_in, s.end_margin) + wheel_x0[0] - wheel_x0[-1] + s.end_margin:g} m")
+    h = params.track.rail_element_length
+    if s.time_step > 0.0:
+        if s.time_step * speed > h * (1.0 + 1e-12):
+            raise InputError(
+                f"solver.time_step = {s.time_step!r}: too large for the rail resolution at "
+                f"{ms_to_kmh(speed):g} km/h (a wheel would pass more than one "
+                f"{h:g} m element per step); at most {h / speed:.3g} s")
+        dt = s.time_step
+    else:
+        dt = min(s.element_fraction * h / speed, s.max_time_step)
+    n_steps = max(1, int(math.ceil(duration / dt - 1e-9)))
+    return RunPlan(speed=speed, wheel_x0=wheel_x0, duration=duration,
+                   time_step=duration / n_steps, n_steps=n_steps, window=(t_start, duration))
+
+
+@dataclass(frozen=True, eq=False)
+class RunResult:
+    """Time histories of one run (SI units; deflections positive down, forces compressive).
+
+    Attributes
+    ----------
+    params, model, plan : the inputs and the run layout
+    start : str
+        Initial state used: ``moving`` or ``rest`` (``solver.start``).
+    t : numpy.ndarray, shape (n,)
+        Output times (s), t[0] = 0 (the static state).
+    wheel_x : numpy.ndarray, shape (n, n_wheels)
+        Wheel positions (m).
+    contact_force : numpy.ndarray, shape (n, n_wheels)
+        Wheel-rail forces (N), compressive positive.
+    rail_under_wheel : numpy.ndarray, shape (n, n_wheels)
+        Rail deflection under each wheel (m, positive down).
+    rail_obs : numpy.ndarray, shape (n, 2)
+        Rail deflection at the observation points ``obs_x`` (above a pad, mid-span).
+    obs_x : tuple of float
+    body_names : tuple of str
+    body_disp : numpy.ndarray, shape (n, n_bodies)
+        Vertical displacement of the bodies (m, positive down).
+    body_pitch : numpy.ndarray, shape (n, n_bodies)
+        Pitch angle (rad); zero for point masses.
+    body_acc : numpy.ndarray, shape (n, n_bodies)
+        Vertical acceleration (m/s², positive down).
+    n_coordinates : int
+    wall_time_s : float
+        Wall time of the whole run (build, static, dynamic).
+    versions : dict
+    """
+
+    params: ParameterSet
+    model: str
+    plan: RunPlan
+    start: str
+    t: np.ndarray
+    wheel_x: np.ndarray
+    contact_force: np.ndarray
+    rail_under_wheel: np.ndarray
+    rail_obs: np.ndarray
+    obs_x: tuple[float, float]
+    body_names: tuple[str, ...]
+    body_disp: np.ndarray
+    body_pitch: np.ndarray
+    body_acc: np.ndarray
+    n_coordinates: int
+    wall_time_s: float
+    versions: dict[str, str] = field(default_factory=dict)
+
+    @property
+    def speed_kmh(self) -> float:
+        return float(ms_to_kmh(self.plan.speed))
+
+    def window_mask(self) -> np.ndarray:
+        t0, t1 = self.plan.window
+        return (self.t >= t0 - 1e-12) & (self.t <= t1 + 1e-12)
+
+
+def versions() -> dict[str, str]:
+    """Versions of the software a result depends on."""
+    import scipy
+
+    return {"exudyn": exu.__version__, "numpy": np.__version__, "scipy": scipy.__version__}
+
+
+def _settings(params: ParameterSet, plan: RunPlan) -> exu.SimulationSettings:
+    ss = exu.SimulationSettings()
+    ss.solution.file.write = False
+    ss.show.statistics = False
+    ss.show.computationTime = False
+    ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
+    ss.linearSolver.reuseAnalyzedPattern = True
+    ss.staticSolver.verboseMode = 0
+    ss.staticSolver.newton.relativeTolerance = 1e-10
+    ti = ss.timeIntegration
+    ti.verboseMode = 0
+    ti.endTime = plan.duration
+    ti.numberOfSteps = plan.n_steps
+    ti.generalizedAlpha.spectralRadius = params.solver.spectral_radius
+    ti.newton.useModifiedNewton = False
+    ti.newton.relativeTolerance = 1e-8
+    ti.newton.absoluteTolerance = 1e-6
+    return ss
+
+
+def _moving_velocity(mbs, track: TrackHandles, speed: float) -> np.ndarray:
+    """Velocity field q̇ = −v ∂q/∂x of the current (static) state of rail and slabs."""
+    q = mbs.systemData.GetODE2Coordinates()
+    qd = np.zeros_like(q)
+    beams = [(track.rail_nodes, track.rail_x)] + list(zip(track.slab_nodes, track.slab_x))
+    for nodes, xs in beams:
+        idx = np.array([mbs.GetNodeODE2Index(n) for n in nodes])
+        th = q[idx + 1]
+        qd[idx] = -speed * th
+        qd[idx + 1] = -speed * np.gradient(th, xs)
+    return qd
+
+
+class _Recorder:
+    """Post-step recorder of the responses (reads Exudyn's state arrays once per step)."""
+
+    def __init__(self, mbs, track: TrackHandles, vehicle: VehicleHandles,
+                 contacts: MovingContacts, capacity: int) -> None:
+        self.mbs, self.contacts = mbs, contacts
+        node_index = mbs.GetNodeODE2Index
+        self.wheel_y = np.array([node_index(n) + 1 for n in vehicle.wheel_nodes])
+        obs_nodes = [int(np.argmin(np.abs(track.rail_x - x))) for x in track.observation_x]
+        self.obs_w = np.array([node_index(track.rail_nodes[i]) for i in obs_nodes])
+        self.body_names = tuple(vehicle.body_nodes)
+        self.body_y = np.array([node_index(n) + 1 for n in vehicle.body_nodes.values()],
+                               dtype=int)
+        self.body_rigid = np.array([vehicle.body_nodes[b] for b in self.body_names], dtype=int)
+        self.body_theta = np.array(
+            [node_index(n) + 2 if mbs.GetNode(n)["nodeType"] == "RigidBody2D" else -1
+             for n in vehicle.body_nodes.values()], dtype=int)
+        n_w, n_b = vehicle.n_wheels, len(self.body_names)
+        self.t = np.zeros(capacity)
+        self.force = np.zeros((capacity, n_w))
+        self.wheel = np.zeros((capacity, n_w))
+        self.obs = np.zeros((capacity, 2))
+        self.disp = np.zeros((capacity, n_b))
+        self.pitch = np.zeros((capacity, n_b))
+        self.acc = np.zeros((capacity, n_b))
+        self.count = 0
+        self.diverged_at: float | None = None
+
+    def record(self, t: float, dynamic: bool) -> None:
+        sd = self.mbs.systemData
+        q = sd.GetODE2Coordinates()
+        a = sd.GetODE2Coordinates_tt()
+        k = self.count
+        self.t[k] = t
+        self.force[k] = self.contacts.contact_forces(dynamic)
+        self.wheel[k] = -q[self.wheel_y]
+        self.obs[k] = -q[self.obs_w]
+        if self.body_y.size:
+            self.disp[k] = -q[self.body_y]
+            self.acc[k] = -a[self.body_y]
+            theta = self.body_theta
+            self.pitch[k] = np.where(theta >= 0, q[np.maximum(theta, 0)], 0.0)
+        self.count = k + 1
+
+    def post_step(self, mbs, t: float) -> bool:
+        if self.count and t <= self.t[self.count - 1]:
+            return True  # Exudyn's initial call at t = 0 repeats the static state
+        self.record(t, dynamic=True)
+        forces = self.force[self.count - 1]
+        if not np.all(np.isfinite(forces)) or np.abs(forces).max() > 1e9:
+            self.diverged_at = t
+            return False
+        return True
+
+
+def simulate(params: ParameterSet, model: str, speed_kmh: float) -> RunResult:
+    """Run one vehicle model over the track at a constant speed through Exudyn's solver.
+
+    Parameters
+    ----------
+    params : ParameterSet
+    model : str
+        ``"vehicle"``, ``"sprung"`` or ``"force"`` (:data:`models.vehicle.MODELS`).
+    speed_kmh : float
+        Speed in km/h (the user's unit; converted once here).
+
+    Returns
+    -------
+    RunResult
+
+    Raises
+    ------
+    models.errors.InputError
+        Bad speed, model, track too short, time step too large.
+    models.errors.SimulationError
+        A failed static solve or a diverged dynamic run (the message gives the time).
+    """
+    from models.units import kmh_to_ms
+
+    if model not in MODELS:
+        raise InputError(f"--model = {model!r}: one of {', '.join(MODELS)}")
+    speed = kmh_to_ms(check_speed(speed_kmh))
+    plan = plan_run(params, model, speed)
+    wall0 = time.perf_counter()
+
+    sc = exu.SystemContainer()
+    mbs = sc.AddSystem()
+    track = build_track(mbs, params, sensors=False)
+    vehicle = build_vehicle(mbs, params, model, float(plan.wheel_x0[-1]))
+    travel = plan.duration * speed + params.track.rail_element_length
+    contacts = MovingContacts(mbs, track, vehicle, speed, travel)
+    contacts.place(0.0)
+    mbs.Assemble()
+    ss = _settings(params, plan)
+
+    try:
+        ok = mbs.SolveStatic(ss)
+    except (exu.SolverError, RuntimeError) as exc:
+        raise SimulationError(f"static equilibrium failed: {exc}") from None
+    if not ok:
+        raise SimulationError("static equilibrium did not converge")
+    sd = mbs.systemData
+    initial = exu.ConfigurationType.Initial
+    sd.SetODE2Coordinates(sd.GetODE2Coordinates(), configuration=initial)
+    sd.SetAECoordinates(sd.GetAECoordinates(), configuration=initial)
+    if params.solver.start == "moving":
+        sd.SetODE2Coordinates_t(_moving_velocity(mbs, track, speed), configuration=initial)
+
+    recorder = _Recorder(mbs, track, vehicle, contacts, plan.n_steps + 2)
+    recorder.record(0.0, dynamic=False)
+    mbs.SetPreStepUserFunction(contacts.pre_step)
+    mbs.SetPostStepUserFunction(recorder.post_step)
+    try:
+        ok = mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha)
+    except Exception as exc:  # Exudyn raises its own error types from the C++ solver
+        t_fail = recorder.t[recorder.count - 1] if recorder.count else 0.0
+        if recorder.diverged_at is not None:
+            raise SimulationError(f"the run diverged at t = {recorder.diverged_at:.6g} s "
+                                  "(non-finite or > 1e9 N contact force)") from None
+        raise SimulationError(f"the dynamic run failed after t = {t_fail:.6g} s: "
+                              f"{str(exc).splitlines()[0] if str(exc) else type(exc).__name__}"
+                              ) from None
+    if recorder.diverged_at is not None:
+        raise SimulationError(f"the run diverged at t = {recorder.diverged_at:.6g} s "
+                              "(non-finite or > 1e9 N contact force)")
+    if not ok:
+        t_fail = recorder.t[recorder.count - 1]
+        raise SimulationError(f"the dynamic run stopped (Newton did not converge) after "
+                              f"t = {t_fail:.6g} s")
+
+    n = recorder.count
+    t = recorder.t[:n].copy()
+    wheel_x = plan.wheel_x0[None, :] + speed * t[:, None]
+    return RunResult(
+        params=params, model=model, plan=plan, start=params.solver.start, t=t, wheel_x=wheel_x,
+        contact_force=recorder.force[:n].copy(), rail_under_wheel=recorder.wheel[:n].copy(),
+        rail_obs=recorder.obs[:n].copy(), obs_x=track.observation_x,
+        body_names=recorder.body_names, body_disp=recorder.disp[:n].copy(),
+        body_pitch=recorder.pitch[:n].copy(), body_acc=recorder.acc[:n].copy(),
+        n_coordinates=int(sd.ODE2Size()), wall_time_s=time.perf_counter() - wall0,
+        versions=versions())
+
+
+def result_metadata(result: RunResult) -> dict[str, Any]:
+    """JSON-serialisable description of what produced a result."""
+    plan = result.plan
+    return {
+        "model": result.model, "speed_kmh": result.speed_kmh, "speed_ms": plan.speed,
+        "start": result.start, "time_step_s": plan.time_step, "n_steps": plan.n_steps,
+        "duration_s": plan.duration, "window_s": list(plan.window),
+        "wheel_x0_m": [float(x) for x in plan.wheel_x0], "obs_x_m": list(result.obs_x),
+        "n_coordinates": result.n_coordinates, "wall_time_s": result.wall_time_s,
+        "parameters": result.params.to_dict(), "versions": result.versions,
+        "integrator": "generalized-alpha, full Newton, EigenSparse LU",
+    }
