@@ -247,6 +247,11 @@ class ParameterSet:
                 "track.rail_element_length", self.track.rail_element_length,
                 f"a whole fraction of the pad spacing (pads.l_p = {self.pads.l_p} m), "
                 "e.g. l_p/4")
+        if self.solver.spectral_radius > 0.5:
+            raise ParameterError(
+                "solver.spectral_radius", self.solver.spectral_radius,
+                "at most 0.5: the constraint-based wheel-rail contact needs numerical damping "
+                "(at 1.0 the contact force of a 300 km/h run reaches 200 kN instead of 86 kN)")
         if not _whole_multiple(self.slab.l_s, self.track.slab_element_length):
             raise ParameterError(
                 "track.slab_element_length", self.track.slab_element_length,

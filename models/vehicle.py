@@ -93,7 +93,7 @@ def _fix_x(mbs, ground_marker: int, node: int) -> None:
 
 def _point_mass(mbs, ground_marker: int, x: float, mass: float) -> int:
     node = mbs.AddNode(eii.NodePoint2D(referenceCoordinates=[x, 0.0]))
-    mbs.AddObject(eii.ObjectMassPoint2D(nodeNumber=node, physicsMass=mass))
+    mbs.AddObject(eii.ObjectMassPoint2D(nodeNumber=node, mass=mass))
     _fix_x(mbs, ground_marker, node)
     return int(node)
 
@@ -101,8 +101,8 @@ def _point_mass(mbs, ground_marker: int, x: float, mass: float) -> int:
 def _rigid_body(mbs, ground_marker: int, x: float, mass: float, inertia: float) -> tuple[int,
                                                                                          int]:
     node = mbs.AddNode(eii.NodeRigidBody2D(referenceCoordinates=[x, 0.0, 0.0]))
-    body = mbs.AddObject(eii.ObjectRigidBody2D(nodeNumber=node, physicsMass=mass,
-                                               physicsInertia=inertia))
+    body = mbs.AddObject(eii.ObjectRigidBody2D(nodeNumber=node, mass=mass,
+                                               inertia=inertia))
     _fix_x(mbs, ground_marker, node)
     return int(node), int(body)
 

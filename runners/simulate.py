@@ -249,6 +249,41 @@ class _Recorder:
         return True
 
 
+@dataclass(eq=False)
+class CoupledSystem:
+    """A built (and assembled) vehicle-track system with its handles."""
+
+    system_container: Any
+    mbs: Any
+    track: TrackHandles
+    vehicle: VehicleHandles
+    contacts: MovingContacts
+    settings: exu.SimulationSettings
+
+
+def build_coupled(params: ParameterSet, model: str, plan: RunPlan) -> CoupledSystem:
+    """Build track, vehicle and contacts into a fresh system, wheels at their t = 0 places."""
+    sc = exu.SystemContainer()
+    mbs = sc.AddSystem()
+    track = build_track(mbs, params, sensors=False)
+    vehicle = build_vehicle(mbs, params, model, float(plan.wheel_x0[-1]))
+    travel = plan.duration * plan.speed + params.track.rail_element_length
+    contacts = MovingContacts(mbs, track, vehicle, plan.speed, travel)
+    contacts.place(0.0)
+    mbs.Assemble()
+    return CoupledSystem(sc, mbs, track, vehicle, contacts, _settings(params, plan))
+
+
+def solve_coupled_static(coupled: CoupledSystem) -> None:
+    """Static equilibrium of the coupled system (Exudyn's static solver, contacts frozen)."""
+    try:
+        ok = coupled.mbs.SolveStatic(coupled.settings)
+    except (exu.SolverError, RuntimeError) as exc:
+        raise SimulationError(f"static equilibrium failed: {exc}") from None
+    if not ok:
+        raise SimulationError("static equilibrium did not converge")
+
+
 def simulate(params: ParameterSet, model: str, speed_kmh: float) -> RunResult:
     """Run one vehicle model over the track at a constant speed through Exudyn's solver.
 
@@ -279,22 +314,10 @@ def simulate(params: ParameterSet, model: str, speed_kmh: float) -> RunResult:
     plan = plan_run(params, model, speed)
     wall0 = time.perf_counter()
 
-    sc = exu.SystemContainer()
-    mbs = sc.AddSystem()
-    track = build_track(mbs, params, sensors=False)
-    vehicle = build_vehicle(mbs, params, model, float(plan.wheel_x0[-1]))
-    travel = plan.duration * speed + params.track.rail_element_length
-    contacts = MovingContacts(mbs, track, vehicle, speed, travel)
-    contacts.place(0.0)
-    mbs.Assemble()
-    ss = _settings(params, plan)
-
-    try:
-        ok = mbs.SolveStatic(ss)
-    except (exu.SolverError, RuntimeError) as exc:
-        raise SimulationError(f"static equilibrium failed: {exc}") from None
-    if not ok:
-        raise SimulationError("static equilibrium did not converge")
+    coupled = build_coupled(params, model, plan)
+    mbs, track, vehicle, contacts, ss = (coupled.mbs, coupled.track, coupled.vehicle,
+                                         coupled.contacts, coupled.settings)
+    solve_coupled_static(coupled)
     sd = mbs.systemData
     initial = exu.ConfigurationType.Initial
     sd.SetODE2Coordinates(sd.GetODE2Coordinates(), configuration=initial)

@@ -55,6 +55,7 @@ def test_baseline_preset_is_default():
     ({"pad.k_p": 1.0}, "did you mean 'pads'"),
     ({"k_p": 1.0}, "table.key"),
     ({"solver.spectral_radius": 1.5}, "in (0, 1]"),
+    ({"solver.spectral_radius": 0.9}, "at most 0.5"),
     ({"track.rail_element_length": 0.25}, "whole fraction of the pad spacing"),
     ({"solver.start": "sitting"}, "solver.start = 'sitting': one of 'moving', 'rest'"),
     ({"vehicle.sprung_damper": 1}, "vehicle.sprung_damper = 1: true or false"),

@@ -1,0 +1,205 @@
+"""Dynamic runs through Exudyn's solver: closed forms, static limits, convergence, inputs.
+
+Short tracks keep these fast; every tolerance is stated with its physical reason.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from models import analytical as an
+from models.parameters import ParameterSet
+from runners import cli
+from runners.run_command import summarize
+from runners.simulate import build_coupled, plan_run, simulate, solve_coupled_static
+from runners.track_analysis import static_response
+from tests.conftest import run_cli
+
+P_STATIC = 85347.0  # w/4 + m_w g (model-notes §3)
+SHORT = {"track.n_slabs": 6, "solver.lead_in": 6.0, "solver.end_margin": 9.0}
+
+
+@pytest.fixture(scope="module")
+def quasi_static():
+    # 5 km/h; the step may be large (0.027 s: a quarter element per step) because nothing
+    # dynamic is excited at this speed.
+    params = ParameterSet().with_overrides({**SHORT, "solver.max_time_step": 0.03})
+    return params, simulate(params, "sprung", 5.0)
+
+
+def test_quasi_static_contact_force(quasi_static):
+    # At 5 km/h the pad-passing frequency (2.3 Hz) is far below the wheel-track resonance
+    # (54 Hz): the dynamic amplification is ~ (2.3/54)^2 ~ 0.2 %, so 0.5 % holds.
+    _, r = quasi_static
+    force = r.contact_force[r.window_mask(), 0]
+    np.testing.assert_allclose(force, P_STATIC, rtol=5e-3)
+
+
+def test_quasi_static_deflection_equals_static_solve(quasi_static):
+    params, r = quasi_static
+    m = r.window_mask()
+    for k in np.linspace(0, m.sum() - 1, 3).astype(int):
+        x = float(r.wheel_x[m][k, 0])
+        static = static_response(params, P_STATIC, at_x=x).rail_deflection_m
+        assert r.rail_under_wheel[m][k, 0] == pytest.approx(static, rel=5e-3)
+
+
+def test_no_force_jump_at_element_and_slab_boundaries(quasi_static):
+    # The Hermite contact is C1 across nodes: crossing an element (every 4th step here) or a
+    # slab joint must not change the force by more than the smooth pad-passing variation,
+    # whose step-to-step change at 5 km/h is ~ 2 pi * amplitude / 16 steps, a few newtons.
+    # A constraint jump like the rejected circle-cable contact would be kilonewtons.
+    _, r = quasi_static
+    m = r.window_mask()
+    force = r.contact_force[m, 0]
+    steps = np.abs(np.diff(force))
+    assert steps.max() < 1e-4 * P_STATIC
+    x = r.wheel_x[m, 0]
+    crossing = np.floor(x[1:] / 0.15 + 1e-9) != np.floor(x[:-1] / 0.15 + 1e-9)
+    assert crossing.sum() > 10
+    joint = np.floor(x[1:] / 6.0) != np.floor(x[:-1] / 6.0)
+    assert joint.any()
+    assert steps[joint].max() <= 2.0 * np.median(steps[~crossing]) + 1.0
+
+
+def test_moving_constant_force_on_continuous_support():
+    # Continuous-support limit (pads every 0.1 m, k_p/l_p unchanged, rigid bearing): under a
+    # constant load at 0.3 v_cr the steady deflection is w0 / sqrt(1 - 0.09) (Fryba). The run
+    # starts from the static bowl, so a small transient (about +-1.5 %) rides on it; its mean
+    # over the window must match within 1 %, and must differ from w0 (4.8 % below).
+    params = ParameterSet().with_overrides({
+        **SHORT, "pads.l_p": 0.1, "pads.k_p": 1e7, "slab.k_s": 1e12,
+        "track.rail_element_length": 0.05, "track.slab_element_length": 0.05})
+    v_cr = an.critical_speed(params.rail.EI, params.k_f, params.rail.m_r)
+    r = simulate(params, "force", 0.3 * v_cr * 3.6)
+    w = r.rail_under_wheel[r.window_mask(), 0]
+    steady = an.moving_load_deflection(P_STATIC, params.rail.EI, params.k_f, params.rail.m_r,
+                                       0.3 * v_cr)
+    assert w.mean() == pytest.approx(steady, rel=1e-2)
+    w0 = an.winkler_static_deflection(P_STATIC, params.rail.EI, params.k_f)
+    assert abs(w.mean() - w0) > 0.03 * w0
+
+
+def test_time_step_convergence_at_300_kmh():
+    # Halving the default step (a quarter of a rail element per step) must change the maximum
+    # contact force by < 0.5 % and the impact factors by < 0.002 (issue 4 acceptance).
+    base = ParameterSet().with_overrides({"track.n_slabs": 9})
+    dt = plan_run(base, "sprung", 300 / 3.6).time_step
+    out = []
+    for step in (dt, dt / 2):
+        r = simulate(base.with_overrides({"solver.time_step": step}), "sprung", 300.0)
+        out.append(summarize(r)[0])
+    a, b = out
+    assert a["max_contact_force_n"] == pytest.approx(b["max_contact_force_n"], rel=5e-3)
+    for key in ("impact_contact_force", "impact_rail_deflection_pad",
+                "impact_rail_deflection_mid"):
+        assert abs(a[key] - b[key]) < 2e-3, key
+
+
+def test_vehicle_static_state():
+    # The vehicle is statically determinate (car on two bogies, bogie on two wheels): all
+    # four static wheel forces are w/4 + m_w g, exactly up to the solver's 1e-10 tolerance.
+    params = ParameterSet()
+    plan = plan_run(params, "vehicle", 100 / 3.6)
+    coupled = build_coupled(params, "vehicle", plan)
+    solve_coupled_static(coupled)
+    forces = coupled.contacts.contact_forces(dynamic=False)
+    np.testing.assert_allclose(forces, P_STATIC, rtol=1e-6)
+
+
+def test_vehicle_static_pitch_zero_on_symmetric_state():
+    # Symmetric static state: wheel spacings that are whole numbers of pad spacings (2 l_t =
+    # 2.4 m, 2 l_c = 16.8 m), every wheel over a pad (rear wheel at x = 10.2 m) and stiff pads
+    # and bearing (1e12), so the rail under every wheel is the same continuous beam on equally
+    # spaced near-rigid supports: wheel deflections (3.1e-5 m) agree to ~1e-4 relative (what
+    # is left is the slab's own compliance, pads near a slab end vs mid-slab, ~ P / (k_s l_s)).
+    # Equal spring forces then fix the pitch kinematically: bogie theta = (w1 - w2) / (2 l_t),
+    # car theta = (z_b1 - z_b2) / (2 l_c) (to 1e-6 relative), so every pitch is below 1e-8 rad.
+    params = ParameterSet().with_overrides({
+        "pads.k_p": 1e12, "slab.k_s": 1e12, "vehicle.l_t": 1.2, "vehicle.l_c": 8.4,
+        "solver.lead_in": 10.2})
+    plan = plan_run(params, "vehicle", 100 / 3.6)
+    coupled = build_coupled(params, "vehicle", plan)
+    solve_coupled_static(coupled)
+    mbs = coupled.mbs
+    q = mbs.systemData.GetODE2Coordinates()
+    w = [q[mbs.GetNodeODE2Index(n) + 1] for n in coupled.vehicle.wheel_nodes]
+    np.testing.assert_allclose(w, w[0], rtol=1e-3)
+    body = {k: q[mbs.GetNodeODE2Index(n): mbs.GetNodeODE2Index(n) + 3]
+            for k, n in coupled.vehicle.body_nodes.items()}
+    assert body["bogie1"][2] == pytest.approx((w[0] - w[1]) / 2.4, rel=1e-6, abs=1e-15)
+    assert body["bogie2"][2] == pytest.approx((w[2] - w[3]) / 2.4, rel=1e-6, abs=1e-15)
+    assert body["car"][2] == pytest.approx((body["bogie1"][1] - body["bogie2"][1]) / 16.8,
+                                           rel=1e-6, abs=1e-15)
+    for values in body.values():
+        assert abs(values[2]) < 1e-8
+
+
+def test_vehicle_run_smoke():
+    params = ParameterSet().with_overrides({"track.n_slabs": 11})
+    r = simulate(params, "vehicle", 200.0)
+    s = summarize(r)[0]
+    assert r.contact_force.shape[1] == 4
+    assert s["static_contact_force_n"] == P_STATIC
+    assert 0.0 < s["impact_contact_force"] < 0.2
+    assert np.isfinite(r.body_acc).all()
+
+
+@pytest.mark.parametrize("args,fragment", [
+    (["--speed", "0"], "--speed = 0.0"),
+    (["--speed", "-50"], "--speed = -50.0"),
+    (["--speed", "1001"], "<= 1000"),
+    (["--speed", "fast"], "--speed = 'fast'"),
+    (["--speed", "100", "--set", "track.n_slabs=5"], "too short"),
+    (["--speed", "300", "--set", "solver.time_step=0.01"], "solver.time_step = 0.01"),
+    (["--speed", "100", "--set", "solver.spectral_radius=1.0"], "at most 0.5"),
+])
+def test_bad_run_input(args, fragment):
+    result = run_cli("run", "--model", "sprung", *args)
+    assert result.returncode == 2, result.stderr
+    assert fragment in result.stderr
+    assert "Traceback" not in result.stderr
+
+
+def test_cli_run_writes_summary_and_result(tmp_path):
+    out = tmp_path / "run"
+    result = run_cli("run", "--model", "sprung", "--speed", "250", "--set", "track.n_slabs=9",
+                     "--out", str(out), "--format", "json")
+    assert result.returncode == 0, result.stderr
+    summary = json.loads((out / "summary.json").read_text())
+    printed = json.loads(result.stdout)
+    assert summary == printed
+    for key in ("max_contact_force_n", "max_contact_force_lowpass_n", "static_contact_force_n",
+                "impact_contact_force", "max_rail_deflection_pad_m", "max_rail_deflection_mid_m",
+                "static_rail_deflection_pad_m", "static_rail_deflection_mid_m",
+                "impact_rail_deflection_pad", "impact_rail_deflection_mid", "wall_time_s",
+                "window_s", "parameters", "versions"):
+        assert key in summary, key
+    assert summary["parameters"]["track"]["n_slabs"] == 9
+    data = np.load(out / "result.npz")
+    meta = json.loads(str(data["metadata"]))
+    assert meta["parameters"] == summary["parameters"]
+    assert data["contact_force"].shape[0] == data["t"].shape[0]
+    assert (out / "force.png").stat().st_size > 1000
+
+
+def test_divergence_is_reported_with_time(monkeypatch, capsys):
+    # Force a non-finite contact force half way through to exercise the divergence path.
+    import runners.simulate as sim
+
+    original = sim._Recorder.record
+
+    def poisoned(self, t, dynamic):
+        original(self, t, dynamic)
+        if dynamic and t > 0.1:
+            self.force[self.count - 1] = np.nan
+
+    monkeypatch.setattr(sim._Recorder, "record", poisoned)
+    status = cli.main(["run", "--model", "sprung", "--speed", "300", "--set",
+                       "track.n_slabs=9", "--out", "unused-never-written", "--no-plot"])
+    err = capsys.readouterr().err
+    assert status == 1
+    assert "diverged at t = 0.1" in err
