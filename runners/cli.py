@@ -20,6 +20,7 @@ COMMAND_MODULES = (
     "runners.analytic_command",
     "runners.track_commands",
     "runners.run_command",
+    "runners.bench_command",
 )
 """Modules that register subcommands, in the order they are listed in ``--help``."""
 

@@ -203,3 +203,11 @@ def test_divergence_is_reported_with_time(monkeypatch, capsys):
     err = capsys.readouterr().err
     assert status == 1
     assert "diverged at t = 0.1" in err
+
+
+def test_bench_smoke():
+    result = run_cli("bench", "--models", "sprung", "--speeds", "400", "--set",
+                     "track.n_slabs=9", "--format", "json")
+    assert result.returncode == 0, result.stderr
+    rows = json.loads(result.stdout)
+    assert rows[0]["n_steps"] > 0 and rows[0]["wall_s"] > 0

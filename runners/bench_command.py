@@ -1,0 +1,55 @@
+"""``slabtrack bench``: wall time of single runs on the default track (measured, not asserted).
+
+Prints, per run, the wall time of the whole run (build, static equilibrium, time
+integration), the wall time per simulated second and per step, the coordinate count and the
+number of steps. Tests never assert on these numbers.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+
+from models.scenario import parameters_from_args
+from runners.simulate import simulate
+
+
+def register(subparsers, common: argparse.ArgumentParser) -> None:
+    p = subparsers.add_parser("bench", parents=[common],
+                              help="time single runs of the sprung-mass and vehicle models")
+    p.add_argument("--models", nargs="+", default=["sprung", "vehicle"],
+                   choices=("sprung", "vehicle", "force"))
+    p.add_argument("--speeds", nargs="+", default=["120", "300"], metavar="KMH")
+    p.add_argument("--format", choices=("table", "json"), default="table")
+    p.set_defaults(func=run_bench)
+
+
+def run_bench(args: argparse.Namespace) -> int:
+    from runners.run_command import parse_speed
+
+    params = parameters_from_args(args)
+    speeds = [parse_speed(s) for s in args.speeds]
+    rows = []
+    if args.format == "table":
+        print(f"{'model':<8} {'km/h':>6} {'coords':>7} {'steps':>6} {'dt (ms)':>8} "
+              f"{'sim (s)':>8} {'wall (s)':>9} {'wall/sim s':>10} {'ms/step':>8}")
+    for model in args.models:
+        for speed in speeds:
+            t0 = time.perf_counter()
+            r = simulate(params, model, speed)
+            wall = time.perf_counter() - t0
+            row = {"model": model, "speed_kmh": speed, "n_coordinates": r.n_coordinates,
+                   "n_steps": r.plan.n_steps, "time_step_s": r.plan.time_step,
+                   "simulated_s": r.plan.duration, "wall_s": wall,
+                   "wall_per_simulated_s": wall / r.plan.duration,
+                   "ms_per_step": 1e3 * wall / r.plan.n_steps}
+            rows.append(row)
+            if args.format == "table":
+                print(f"{model:<8} {speed:>6g} {row['n_coordinates']:>7} {row['n_steps']:>6} "
+                      f"{row['time_step_s'] * 1e3:>8.3f} {row['simulated_s']:>8.3f} "
+                      f"{wall:>9.2f} {row['wall_per_simulated_s']:>10.2f} "
+                      f"{row['ms_per_step']:>8.2f}", flush=True)
+    if args.format == "json":
+        print(json.dumps(rows, indent=2))
+    return 0
