@@ -223,7 +223,8 @@ class ParameterSet:
 
     Attribute names are the scenario tables: ``vehicle``, ``rail``, ``pads``, ``slab``,
     ``track``, ``solver``. Cross-field rules are checked on creation: the slab length must be a
-    whole number of pad spacings, and the pad spacing a whole number of rail elements.
+    whole number of pad spacings, and half the pad spacing a whole number of rail and of slab
+    elements (every pad on a rail node and a slab node).
     """
 
     vehicle: VehicleParams = field(default_factory=VehicleParams)
@@ -242,20 +243,18 @@ class ParameterSet:
             raise ParameterError(
                 "slab.l_s", self.slab.l_s,
                 f"a whole number of pad spacings (pads.l_p = {self.pads.l_p} m)")
-        if not _whole_multiple(self.pads.l_p, self.track.rail_element_length):
-            raise ParameterError(
-                "track.rail_element_length", self.track.rail_element_length,
-                f"a whole fraction of the pad spacing (pads.l_p = {self.pads.l_p} m), "
-                "e.g. l_p/4")
+        for name, h in (("rail_element_length", self.track.rail_element_length),
+                        ("slab_element_length", self.track.slab_element_length)):
+            if not _whole_multiple(self.pads.l_p / 2.0, h):
+                raise ParameterError(
+                    f"track.{name}", h,
+                    f"l_p/(2n) for a whole n, so that the pads at x = l_p/2 + i l_p sit on "
+                    f"beam nodes (pads.l_p = {self.pads.l_p:g} m: e.g. {self.pads.l_p / 4:g})")
         if self.solver.spectral_radius > 0.5:
             raise ParameterError(
                 "solver.spectral_radius", self.solver.spectral_radius,
                 "at most 0.5: the constraint-based wheel-rail contact needs numerical damping "
                 "(at 1.0 the contact force of a 300 km/h run reaches 200 kN instead of 86 kN)")
-        if not _whole_multiple(self.slab.l_s, self.track.slab_element_length):
-            raise ParameterError(
-                "track.slab_element_length", self.track.slab_element_length,
-                f"a whole fraction of the slab length (slab.l_s = {self.slab.l_s} m)")
 
     # -- derived quantities -------------------------------------------------------------------
     @property

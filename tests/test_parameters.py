@@ -56,7 +56,9 @@ def test_baseline_preset_is_default():
     ({"k_p": 1.0}, "table.key"),
     ({"solver.spectral_radius": 1.5}, "in (0, 1]"),
     ({"solver.spectral_radius": 0.9}, "at most 0.5"),
-    ({"track.rail_element_length": 0.25}, "whole fraction of the pad spacing"),
+    ({"track.rail_element_length": 0.25}, "l_p/(2n) for a whole n"),
+    ({"track.rail_element_length": 0.2}, "l_p/(2n) for a whole n"),
+    ({"track.slab_element_length": 0.6}, "track.slab_element_length = 0.6: l_p/(2n)"),
     ({"solver.start": "sitting"}, "solver.start = 'sitting': one of 'moving', 'rest'"),
     ({"vehicle.sprung_damper": 1}, "vehicle.sprung_damper = 1: true or false"),
 ])

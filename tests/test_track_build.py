@@ -72,6 +72,6 @@ def test_rail_element_at():
     ({"track.slab_element_length": 0.2}, "track.slab_element_length"),
 ])
 def test_mesh_that_misses_pads_is_rejected(overrides, field):
-    params = ParameterSet().with_overrides(overrides)
+    # rejected when the parameter set is made, before any mesh is built
     with pytest.raises(ParameterError, match=field.replace(".", r"\.")):
-        track_mesh(params)
+        track_mesh(ParameterSet().with_overrides(overrides))
