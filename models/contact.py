@@ -22,6 +22,13 @@ sign as an argument; tests check P = 85 347 N in both. When the wheel crosses a 
 element's N at ξ = 0 equals the old one's at ξ = 1 (C¹ Hermite interpolation), so the
 constraint, and hence the force, is continuous across element and slab boundaries.
 
+Unilateral Hertz contact (``contact.law = "hertz"``, a step beyond the paper): per wheel a
+massless contact point c follows the rail surface through the same moving constraint, and a
+nonlinear spring P = K_H max(δ, 0)^1.5 with δ = y_c − y_w (an
+``ObjectConnectorCoordinateSpringDamper`` with a spring-force user function) joins it to the
+wheel. When δ <= 0 the wheel has left the rail: the force is zero and the loss of contact is
+counted by the run (never silently ignored).
+
 Constraint-based contact needs numerical damping: generalized-α with spectral radius <= 0.5
 (Newmark without it blows up). Alternatives that were measured and rejected:
 ``ObjectContactFrictionCircleCable2D`` (contact stiffness jumps between segments: force noise
@@ -62,15 +69,28 @@ class MovingContacts:
     """
 
     def __init__(self, mbs, track: TrackHandles, vehicle: VehicleHandles, speed: float,
-                 travel: float) -> None:
+                 travel: float, law: str = "bilateral", K_H: float = 1.0e11) -> None:
         self.mbs = mbs
         self.track = track
         self.vehicle = vehicle
         self.speed = float(speed)
         self.travel = float(travel)
+        self.law = law
+        self.K_H = float(K_H)
         h = track.rail_element_length
         self._h = h
         self._connectors: list[dict[int, int]] = []
+        if law == "bilateral":
+            followers = vehicle.wheel_markers
+            scaling = vehicle.wheel_scaling
+            self.contact_points: tuple[int, ...] = ()
+        elif law == "hertz":
+            self.contact_points = tuple(self._add_hertz_spring(w) for w in range(vehicle.n_wheels))
+            followers = tuple(int(mbs.AddMarker(eii.MarkerNodeCoordinates(nodeNumber=n)))
+                              for n in self.contact_points)
+            scaling = np.array([[1.0]])
+        else:
+            raise ValueError(f"law = {law!r}: 'bilateral' or 'hertz'")
         for w in range(vehicle.n_wheels):
             x0 = float(vehicle.wheel_x0[w])
             first, _ = track.rail_element_at(x0)
@@ -78,12 +98,38 @@ class MovingContacts:
             conns = {}
             for element in range(first, last + 1):
                 conns[element] = int(mbs.AddObject(eii.ObjectConnectorCoordinateVector(
-                    markerNumbers=[vehicle.wheel_markers[w], track.rail_element_markers[element]],
-                    scalingMarker0=vehicle.wheel_scaling, scalingMarker1=np.zeros((1, 4)),
+                    markerNumbers=[followers[w], track.rail_element_markers[element]],
+                    scalingMarker0=scaling, scalingMarker1=np.zeros((1, 4)),
                     activeConnector=False)))
             self._connectors.append(conns)
         self._active: list[int | None] = [None] * vehicle.n_wheels
         self._ae_index: list[int] = [0] * vehicle.n_wheels
+
+    def _add_hertz_spring(self, wheel: int) -> int:
+        """Massless contact point on the rail surface and its Hertz spring to the wheel."""
+        mbs = self.mbs
+        node = int(mbs.AddNode(eii.NodeGenericODE2(
+            referenceCoordinates=[0.0], initialCoordinates=[0.0], initialCoordinates_t=[0.0],
+            numberOfODE2Coordinates=1)))
+        mbs.AddObject(eii.ObjectGenericODE2(nodeNumbers=[node], massMatrix=np.zeros((1, 1)),
+                                            stiffnessMatrix=np.zeros((1, 1))))
+        point = mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=node, coordinate=0))
+        wheel_y = mbs.AddMarker(eii.MarkerNodeCoordinate(
+            nodeNumber=self.vehicle.wheel_nodes[wheel], coordinate=1))
+        K_H = self.K_H
+
+        def hertz(mbs, t, item, displacement, velocity, stiffness, damping, offset):
+            # displacement = y_wheel - y_point = -delta; compression pushes the markers apart
+            return -K_H * max(-displacement, 0.0) ** 1.5
+
+        mbs.AddObject(eii.ObjectConnectorCoordinateSpringDamper(
+            markerNumbers=[point, wheel_y], stiffness=0.0, damping=0.0,
+            springForceUserFunction=hertz))
+        return node
+
+    def hertz_compression(self, load: float) -> float:
+        """Static Hertz compression δ0 = (P / K_H)^(2/3) under a load P (m)."""
+        return (load / self.K_H) ** (2.0 / 3.0)
 
     # -- kinematics ---------------------------------------------------------------------------
     def wheel_positions(self, t: float) -> np.ndarray:
@@ -120,9 +166,29 @@ class MovingContacts:
     def contact_forces(self, dynamic: bool) -> np.ndarray:
         """Current wheel-rail forces (N), compressive positive, shape (n_wheels,).
 
-        ``dynamic`` says which solver produced the state (see the module notes on the sign of
-        λ): False after the static solver, True inside the dynamic one.
+        ``dynamic`` says which solver produced the state (bilateral law, see the module notes
+        on the sign of λ): False after the static solver, True inside the dynamic one.
         """
+        if self.law == "hertz":
+            return self._hertz_forces()
+        return self._constraint_forces(dynamic)
+
+    def rail_surface_indices(self) -> np.ndarray:
+        """ODE2 indices of the coordinates that follow the rail surface under each wheel."""
+        if self.contact_points:
+            return np.array([self.mbs.GetNodeODE2Index(n) for n in self.contact_points])
+        return np.array([self.mbs.GetNodeODE2Index(n) + 1 for n in self.vehicle.wheel_nodes])
+
+    def _hertz_forces(self) -> np.ndarray:
+        q = self.mbs.systemData.GetODE2Coordinates()
+        out = np.empty(self.vehicle.n_wheels)
+        for w, node in enumerate(self.contact_points):
+            delta = (q[self.mbs.GetNodeODE2Index(node)]
+                     - q[self.mbs.GetNodeODE2Index(self.vehicle.wheel_nodes[w]) + 1])
+            out[w] = self.K_H * max(delta, 0.0) ** 1.5
+        return out
+
+    def _constraint_forces(self, dynamic: bool) -> np.ndarray:
         lam = self.mbs.systemData.GetAECoordinates()
         out = np.empty(self.vehicle.n_wheels)
         for w, obj in enumerate(self.active_connectors()):

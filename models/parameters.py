@@ -206,8 +206,20 @@ class SolverParams(_Table):
                     ("moving", "rest"))
 
 
+@dataclass(frozen=True)
+class ContactParams(_Table):
+    """Wheel-rail contact law (models.contact)."""
+
+    table: ClassVar[str] = "contact"
+    law: str = _p("bilateral", "-", "'bilateral': wheel always on the rail (the paper's Eq. 17); "
+                  "'hertz': unilateral Hertz spring that can lose contact", CHOICE,
+                  ("bilateral", "hertz"))
+    K_H: float = _p(1.0e11, "N/m^1.5", "Hertz constant of P = K_H delta^1.5 (law 'hertz'); "
+                    "~1e11 for a 0.43 m wheel on a UIC60 rail")
+
+
 TABLES: tuple[type[_Table], ...] = (
-    VehicleParams, RailParams, PadParams, SlabParams, TrackParams, SolverParams,
+    VehicleParams, RailParams, PadParams, SlabParams, TrackParams, SolverParams, ContactParams,
 )
 """The tables of a scenario file, in the order they are printed."""
 
@@ -222,9 +234,9 @@ class ParameterSet:
     """The full, validated parameter set of one case.
 
     Attribute names are the scenario tables: ``vehicle``, ``rail``, ``pads``, ``slab``,
-    ``track``, ``solver``. Cross-field rules are checked on creation: the slab length must be a
-    whole number of pad spacings, and half the pad spacing a whole number of rail and of slab
-    elements (every pad on a rail node and a slab node).
+    ``track``, ``solver``, ``contact``. Cross-field rules are checked on creation: the slab
+    length must be a whole number of pad spacings, and half the pad spacing a whole number of
+    rail and of slab elements (every pad on a rail node and a slab node).
     """
 
     vehicle: VehicleParams = field(default_factory=VehicleParams)
@@ -233,6 +245,7 @@ class ParameterSet:
     slab: SlabParams = field(default_factory=SlabParams)
     track: TrackParams = field(default_factory=TrackParams)
     solver: SolverParams = field(default_factory=SolverParams)
+    contact: ContactParams = field(default_factory=ContactParams)
 
     def __post_init__(self) -> None:
         for table in TABLES:

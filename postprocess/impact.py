@@ -83,6 +83,10 @@ def run_summary(t: np.ndarray, window: np.ndarray, contact_force: np.ndarray,
     contact_force : (n, n_wheels) compressive wheel-rail forces (N).
     rail_obs : (n, 2) rail deflection at the observation points (pad, mid-span), m, + down.
     static_obs : (n, 2) static deflection at the same points for the same vehicle positions.
+
+    Samples with a contact force <= 0 are counted as loss of contact (``contact_loss_*``):
+    with the Hertz law the wheel has left the rail; with the bilateral law the rail would
+    have to pull the wheel down, so the bilateral result is not physical there.
     static_force : static wheel-rail force R_s (N).
     dt : time step (s); lowpass_hz : cutoff of the zero-phase low-pass (Hz).
     """
@@ -91,6 +95,8 @@ def run_summary(t: np.ndarray, window: np.ndarray, contact_force: np.ndarray,
     force_lp = lowpass(contact_force, dt, lowpass_hz)
     f_max = float(contact_force[window].max())
     f_lp = float(force_lp[window].max())
+    lost = contact_force <= 0.0
+    lost_any = lost.any(axis=1)
     d_max = rail_obs[window].max(axis=0)
     s_max = static_obs[window].max(axis=0)
     return {
@@ -107,5 +113,8 @@ def run_summary(t: np.ndarray, window: np.ndarray, contact_force: np.ndarray,
         "impact_rail_deflection_pad": impact_factor(float(d_max[0]), float(s_max[0])),
         "impact_rail_deflection_mid": impact_factor(float(d_max[1]), float(s_max[1])),
         "window_s": [float(t[window][0]), float(t[window][-1])],
+        "contact_loss_samples": int(lost_any.sum()),
+        "contact_loss_samples_in_window": int((lost_any & window).sum()),
+        "contact_loss_first_time_s": float(t[lost_any][0]) if lost_any.any() else None,
         "lowpass": f"zero-phase Butterworth, order 4 (sosfiltfilt), cutoff {lowpass_hz:g} Hz",
     }

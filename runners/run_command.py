@@ -129,4 +129,12 @@ def format_summary(s: dict[str, Any], out: Path) -> str:
         f"{s['impact_rail_deflection_mid']:.4f}   at x = {s['obs_x_m'][1]:g} m",
         f"  wall time {s['wall_time_s']:.2f} s, {s['n_coordinates']} coordinates; files in {out}",
     ]
+    if s["contact_loss_samples"]:
+        lines.append(
+            f"  WARNING: contact force <= 0 in {s['contact_loss_samples']} samples "
+            f"({s['contact_loss_samples_in_window']} in the window), first at t = "
+            f"{s['contact_loss_first_time_s']:.4f} s: "
+            + ("the wheel lost contact" if s["parameters"]["contact"]["law"] == "hertz" else
+               "the bilateral contact pulled the wheel down (not physical; try contact.law = "
+               "'hertz')"))
     return "\n".join(lines)

@@ -201,7 +201,7 @@ class _Recorder:
                  contacts: MovingContacts, capacity: int) -> None:
         self.mbs, self.contacts = mbs, contacts
         node_index = mbs.GetNodeODE2Index
-        self.wheel_y = np.array([node_index(n) + 1 for n in vehicle.wheel_nodes])
+        self.rail_surface = contacts.rail_surface_indices()
         obs_nodes = [int(np.argmin(np.abs(track.rail_x - x))) for x in track.observation_x]
         self.obs_w = np.array([node_index(track.rail_nodes[i]) for i in obs_nodes])
         self.body_names = tuple(vehicle.body_nodes)
@@ -229,7 +229,7 @@ class _Recorder:
         k = self.count
         self.t[k] = t
         self.force[k] = self.contacts.contact_forces(dynamic)
-        self.wheel[k] = -q[self.wheel_y]
+        self.wheel[k] = -q[self.rail_surface]
         self.obs[k] = -q[self.obs_w]
         if self.body_y.size:
             self.disp[k] = -q[self.body_y]
@@ -268,9 +268,19 @@ def build_coupled(params: ParameterSet, model: str, plan: RunPlan) -> CoupledSys
     track = build_track(mbs, params, sensors=False)
     vehicle = build_vehicle(mbs, params, model, float(plan.wheel_x0[-1]))
     travel = plan.duration * plan.speed + params.track.rail_element_length
-    contacts = MovingContacts(mbs, track, vehicle, plan.speed, travel)
+    contacts = MovingContacts(mbs, track, vehicle, plan.speed, travel, law=params.contact.law,
+                              K_H=params.contact.K_H)
     contacts.place(0.0)
     mbs.Assemble()
+    if params.contact.law == "hertz":
+        # start Newton inside the Hertz spring (its stiffness is zero at zero compression)
+        sd = mbs.systemData
+        q = sd.GetODE2Coordinates()
+        delta0 = contacts.hertz_compression(vehicle.wheel_load)
+        for node in vehicle.wheel_nodes:
+            q[mbs.GetNodeODE2Index(node) + 1] -= delta0
+        for config in (exu.ConfigurationType.Initial, exu.ConfigurationType.Current):
+            sd.SetODE2Coordinates(q, configuration=config)
     return CoupledSystem(sc, mbs, track, vehicle, contacts, _settings(params, plan))
 
 
