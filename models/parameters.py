@@ -195,7 +195,8 @@ class SolverParams(_Table):
                           NONNEGATIVE)
     element_fraction: float = _p(0.25, "-", "rail-element fraction a wheel travels per step",
                                  FRACTION)
-    max_time_step: float = _p(1.0e-3, "s", "upper bound of the automatic time step")
+    max_time_step: float = _p(5.0e-4, "s", "upper bound of the automatic time step (phase "
+                              "accuracy of the 54 Hz wheel-on-track resonance)")
     spectral_radius: float = _p(0.5, "-", "generalized-alpha spectral radius at infinity",
                                 FRACTION)
     lead_in: float = _p(10.0, "m", "distance of the first wheel from the rail start at t = 0")

@@ -211,3 +211,20 @@ def test_bench_smoke():
     assert result.returncode == 0, result.stderr
     rows = json.loads(result.stdout)
     assert rows[0]["n_steps"] > 0 and rows[0]["wall_s"] > 0
+
+
+def test_time_step_convergence_at_resonance():
+    # At the first pad-passing resonance (108 km/h, paper §4) the response is phase-sensitive:
+    # the wheel-on-track mode (54 Hz, ~5 % damping from c_pz) resonates, and the integrator's
+    # period error (omega h)^2/12 shifts the phase. The default cap of 5e-4 s must already be
+    # converged to the bound: halving it changes every impact factor by < 0.002.
+    # (Measured on the full track: from 1e-3 s the change at mid-span is 0.009.)
+    base = ParameterSet().with_overrides({"track.n_slabs": 11})
+    out = []
+    for cap in (base.solver.max_time_step, base.solver.max_time_step / 2):
+        r = simulate(base.with_overrides({"solver.max_time_step": cap}), "sprung", 108.0)
+        out.append(summarize(r)[0])
+    a, b = out
+    for key in ("impact_contact_force", "impact_rail_deflection_pad",
+                "impact_rail_deflection_mid"):
+        assert abs(a[key] - b[key]) < 2e-3, (key, a[key], b[key])
