@@ -1,0 +1,113 @@
+"""The table of a sweep: one row per run, every parameter a column (no Exudyn import).
+
+A row is made from a run record of :mod:`runners.sweep` (a plain dict): the record's own fields
+(``key``, ``model``, ``speed_kmh``, ``status``, ``error``, ``wall_time_s``), then every
+parameter flattened to ``table.key`` (``pads.k_p``, ``slab.k_s``, ...), then the scalar fields
+of the run summary (maxima, static values, impact factors of Eq. 23, time step, ...). The
+summary's own ``wall_time_s`` (the time of :func:`runners.simulate.simulate` alone) becomes
+``simulate_wall_time_s``; list-valued summary fields (``window_s``, ``obs_x_m``, ...) stay in
+the run files only. Failed runs have empty summary columns.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+from pathlib import Path
+from typing import Any
+
+from postprocess.io import _atomic, write_json_atomic
+
+RECORD_COLUMNS = ("key", "model", "speed_kmh", "status", "error", "wall_time_s")
+"""Columns taken from the run record itself, first in every row."""
+
+_RENAMED = {"wall_time_s": "simulate_wall_time_s"}
+
+
+def flatten_parameters(parameters: dict[str, dict[str, Any]]) -> dict[str, Any]:
+    """``{table: {key: value}}`` -> ``{"table.key": value}`` in the tables' order."""
+    return {f"{table}.{key}": value for table, values in parameters.items()
+            for key, value in values.items()}
+
+
+def table_row(record: dict[str, Any]) -> dict[str, Any]:
+    """One flat table row of a run record (see the module docstring for the columns)."""
+    row = {name: record.get(name) for name in RECORD_COLUMNS}
+    row.update(flatten_parameters(record["parameters"]))
+    for name, value in (record.get("summary") or {}).items():
+        if isinstance(value, (list, dict)) or name in ("model", "speed_kmh", "parameters"):
+            continue
+        row[_RENAMED.get(name, name)] = value
+    return row
+
+
+def table_rows(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Rows of all records, sorted by model, the values of the varied parameters, speed.
+
+    A parameter is "varied" if it takes more than one value among the records; the others
+    are constant and do not affect the order.
+    """
+    rows = [table_row(r) for r in records]
+    if not rows:
+        return rows
+    param_columns = list(flatten_parameters(records[0]["parameters"]))
+    varied = [c for c in param_columns if len({repr(row.get(c)) for row in rows}) > 1]
+
+    def order(row: dict[str, Any]) -> tuple:
+        return (row["model"], *[_sortable(row.get(c)) for c in varied], row["speed_kmh"])
+
+    return sorted(rows, key=order)
+
+
+def _sortable(value: Any) -> tuple:
+    """Sort numbers numerically and anything else by text, never comparing the two."""
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        return (0, float(value), "")
+    return (1, 0.0, str(value))
+
+
+def table_columns(rows: list[dict[str, Any]]) -> list[str]:
+    """Union of the rows' columns, in first-seen order (record, parameters, summary)."""
+    columns: dict[str, None] = {}
+    for row in rows:
+        columns.update(dict.fromkeys(row))
+    return list(columns)
+
+
+def write_table(records: list[dict[str, Any]], out_dir: Path) -> tuple[Path, Path]:
+    """Write ``table.csv`` and ``table.json`` (the same rows) into ``out_dir`` atomically.
+
+    Parameters
+    ----------
+    records : list of dict
+        Run records (:func:`runners.sweep.collect` or ``SweepOutcome.records``).
+    out_dir : Path
+        Folder of the sweep.
+
+    Returns
+    -------
+    (Path, Path)
+        The CSV and JSON paths.
+    """
+    out_dir = Path(out_dir)
+    rows = table_rows(records)
+    columns = table_columns(rows)
+    text = io.StringIO()
+    writer = csv.DictWriter(text, fieldnames=columns, lineterminator="\n")
+    writer.writeheader()
+    for row in rows:
+        writer.writerow({c: _csv_value(row.get(c)) for c in columns})
+    csv_path, json_path = out_dir / "table.csv", out_dir / "table.json"
+    _atomic(csv_path, lambda h: h.write(text.getvalue().encode("utf-8")))
+    write_json_atomic(json_path, {"columns": columns, "rows": rows})
+    return csv_path, json_path
+
+
+def _csv_value(value: Any) -> Any:
+    if value is None:
+        return ""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return repr(value)
+    return value

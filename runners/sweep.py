@@ -1,0 +1,530 @@
+"""Sweeps: many runs (parameter grid x speeds) over a process pool, resumable, one table.
+
+A sweep is a list of :class:`Case` (a validated parameter set, a model, a speed in km/h and a
+key) mapped over a ``concurrent.futures``-style executor: a local
+:class:`concurrent.futures.ProcessPoolExecutor` by default, or any executor with ``submit``
+(e.g. ``dask.distributed.Client(address).get_executor()``). Each worker runs
+:func:`runners.simulate.simulate` (a fresh Exudyn system per run) and
+:func:`runners.run_command.summarize`, and returns a plain record; the calling process writes
+it atomically to ``<out>/runs/<key>.json`` (and the time histories to ``<key>.npz`` first, with
+``save_series``). A run file exists only once its run has finished, so a sweep that is
+interrupted (Ctrl-C, kill -9, power loss) and started again recomputes only what has no file.
+
+The key is the first 16 hex digits of the SHA-256 of the canonical JSON (sorted keys, no
+whitespace) of ``{"schema", "model", "speed_kmh", "parameters"}``: it depends on the values
+only, not on dict order, process or machine. Changing :data:`SCHEMA_VERSION` makes every old
+run file stale.
+
+Record (``runs/<key>.json``)::
+
+    {"schema": 1, "key": "0123abcd...", "status": "ok" | "failed",
+     "error": null | "SimulationError: the run diverged at t = ...",
+     "model": "sprung", "speed_kmh": 300.0, "parameters": {table: {key: value}},
+     "summary": {... all fields of summarize() ...} | null,
+     "wall_time_s": 2.1, "versions": {"slabtrack": ..., "exudyn": ..., "python": ...},
+     "series": "0123abcd....npz" | null}
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import hashlib
+import itertools
+import json
+import os
+import platform
+import signal
+import time
+from dataclasses import dataclass, field
+from decimal import Decimal, InvalidOperation
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from models.errors import InputError
+from models.parameters import ParameterSet
+from models.units import kmh_to_ms
+from models.vehicle import MODELS
+from postprocess.io import write_json_atomic, write_npz_atomic
+from postprocess.sweep_table import write_table
+from runners.run_command import summarize
+from runners.simulate import RunResult, check_speed, plan_run, result_metadata, simulate, versions
+
+SCHEMA_VERSION = 1
+"""Version of the run-record layout and of what a key stands for; part of every key."""
+
+MAX_SPEED_KMH = 1000.0
+"""Highest speed of a sweep (km/h), as for a single run."""
+
+MAX_SPEEDS = 10_000
+"""Most speeds one ``--speeds`` may expand to (guards against a mistyped step)."""
+
+RUNS_DIR = "runs"
+"""Sub-folder of a sweep's output folder that holds one file per finished run."""
+
+_SPEEDS_ALLOWED = ("a:b:step in km/h with 0 < a <= b <= 1000 and step > 0 (b included when "
+                   "on the grid), or a comma list of speeds in (0, 1000]")
+
+
+# -- input ------------------------------------------------------------------------------------
+def parse_speeds(text: str) -> list[float]:
+    """Speeds of a sweep from ``--speeds``: ``a:b:step`` or a comma list, in km/h.
+
+    ``a:b:step`` gives a, a + step, ... up to b, including b when it falls on the grid; it is
+    evaluated in decimal arithmetic, so ``20:21:0.1`` ends at exactly 21.0.
+
+    Parameters
+    ----------
+    text : str
+        The option's value, e.g. ``"20:500:5"`` or ``"300,350,400"``.
+
+    Returns
+    -------
+    list of float
+        Speeds in km/h, each in (0, 1000], in the order given.
+
+    Raises
+    ------
+    models.errors.InputError
+        Naming ``--speeds``, the value and what is allowed.
+    """
+    def bad(reason: str) -> InputError:
+        return InputError(f"--speeds = {text!r}: {reason}; give {_SPEEDS_ALLOWED}")
+
+    def number(part: str) -> Decimal:
+        try:
+            value = Decimal(part.strip())
+        except InvalidOperation:
+            raise bad(f"{part.strip()!r} is not a number") from None
+        if not value.is_finite():
+            raise bad(f"{part.strip()!r} is not finite")
+        return value
+
+    def in_range(value: Decimal) -> float:
+        if not 0 < value <= Decimal(str(MAX_SPEED_KMH)):
+            raise bad(f"speed {value} km/h is out of range")
+        return float(value)
+
+    text = str(text)
+    if not text.strip():
+        raise bad("empty")
+    if ":" in text:
+        parts = text.split(":")
+        if len(parts) != 3:
+            raise bad("a range needs exactly three parts a:b:step")
+        a, b, step = (number(p) for p in parts)
+        if step <= 0:
+            raise bad(f"step {step} is not > 0")
+        if a > b:
+            raise bad(f"start {a} is greater than end {b}")
+        in_range(a)
+        in_range(b)
+        count = int((b - a) / step) + 1
+        if count > MAX_SPEEDS:
+            raise bad(f"{count} speeds, more than {MAX_SPEEDS}")
+        return [float(a + i * step) for i in range(count)]
+    speeds = [in_range(number(part)) for part in text.split(",")]
+    if len(speeds) > MAX_SPEEDS:
+        raise bad(f"{len(speeds)} speeds, more than {MAX_SPEEDS}")
+    return speeds
+
+
+def case_key(parameters: dict[str, dict[str, Any]], model: str, speed_kmh: float) -> str:
+    """Key of one run: SHA-256 (first 16 hex) of the canonical JSON of what defines it.
+
+    Parameters
+    ----------
+    parameters : dict
+        Full parameter dict ``{table: {key: value}}`` (:meth:`ParameterSet.to_dict`).
+    model : str
+    speed_kmh : float
+        Speed in km/h.
+
+    Returns
+    -------
+    str
+        16 lower-case hex digits, independent of dict order and of the process.
+    """
+    canonical = json.dumps({"schema": SCHEMA_VERSION, "model": model,
+                            "speed_kmh": float(speed_kmh), "parameters": parameters},
+                           sort_keys=True, separators=(",", ":"), allow_nan=False)
+    return hashlib.sha256(canonical.encode("utf-8")).hexdigest()[:16]
+
+
+@dataclass(frozen=True)
+class Case:
+    """One run of a sweep: a validated parameter set, a model and a speed.
+
+    Attributes
+    ----------
+    params : ParameterSet
+    model : str
+        ``"vehicle"``, ``"sprung"`` or ``"force"``.
+    speed_kmh : float
+        Speed in km/h.
+    key : str
+        :func:`case_key` of the three (computed, not passed).
+    """
+
+    params: ParameterSet
+    model: str
+    speed_kmh: float
+    key: str = field(init=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "speed_kmh", float(self.speed_kmh))
+        object.__setattr__(self, "key", case_key(self.params.to_dict(), self.model,
+                                                 self.speed_kmh))
+
+
+def expand_cases(base: ParameterSet, model: str, speeds_kmh: list[float],
+                 grid: dict[str, list[Any]] | None = None) -> list[Case]:
+    """All cases of a sweep: the cartesian product of the grid values, times the speeds.
+
+    Every combination is validated here (parameter rules, and that each run fits on the
+    track with an admissible time step), so that a sweep with bad input fails before any
+    run starts. Duplicate cases (same key) are kept once, in first-seen order.
+
+    Parameters
+    ----------
+    base : ParameterSet
+        Parameters the grid is applied to.
+    model : str
+        ``"vehicle"``, ``"sprung"`` or ``"force"``.
+    speeds_kmh : list of float
+        Speeds in km/h (innermost loop).
+    grid : dict of str to list, optional
+        Dotted parameter names to their values, e.g. ``{"pads.k_p": [6e7, 7.5e7]}``.
+
+    Returns
+    -------
+    list of Case
+        Ordered by grid combination (first name outermost), then speed.
+
+    Raises
+    ------
+    models.errors.InputError
+        An unknown model, an invalid speed or parameter value, a run that does not fit.
+    """
+    if model not in MODELS:
+        raise InputError(f"--model = {model!r}: one of {', '.join(MODELS)}")
+    speeds = [check_speed(s) for s in speeds_kmh]
+    if not speeds:
+        raise InputError("--speeds: no speed given; give at least one speed in km/h")
+    grid = dict(grid or {})
+    for name, values in grid.items():
+        if not isinstance(values, (list, tuple)) or not values:
+            raise InputError(f"--set {name}: {values!r}: a non-empty list of values")
+    names = list(grid)
+    cases: dict[str, Case] = {}
+    for combo in itertools.product(*(grid[n] for n in names)):
+        params = base.with_overrides(dict(zip(names, combo)))
+        for speed in speeds:
+            plan_run(params, model, kmh_to_ms(speed))
+            case = Case(params, model, speed)
+            cases.setdefault(case.key, case)
+    return list(cases.values())
+
+
+# -- worker -----------------------------------------------------------------------------------
+def software_versions() -> dict[str, str]:
+    """Versions of slabtrack, Python and the libraries a result depends on."""
+    from importlib import metadata
+
+    try:
+        own = metadata.version("slabtrack")
+    except metadata.PackageNotFoundError:
+        own = "unknown"
+    return {"slabtrack": own, "python": platform.python_version(), **versions()}
+
+
+def series_arrays(result: RunResult, static_obs: np.ndarray) -> dict[str, np.ndarray]:
+    """Time histories of a run as saved in ``<key>.npz`` (the arrays of ``result.npz``)."""
+    return {
+        "t": result.t, "wheel_x": result.wheel_x, "contact_force": result.contact_force,
+        "rail_under_wheel": result.rail_under_wheel, "rail_obs": result.rail_obs,
+        "static_obs": static_obs, "obs_x": np.array(result.obs_x),
+        "body_names": np.array(result.body_names), "body_disp": result.body_disp,
+        "body_pitch": result.body_pitch, "body_acc": result.body_acc,
+        "metadata": np.array(json.dumps(result_metadata(result))),
+    }
+
+
+def run_case(case: Case, save_series: bool = False
+             ) -> tuple[dict[str, Any], dict[str, np.ndarray] | None]:
+    """Run one case in a worker; never raises for a failed run.
+
+    Parameters
+    ----------
+    case : Case
+    save_series : bool
+        Also return the time histories.
+
+    Returns
+    -------
+    (dict, dict or None)
+        The run record (module docstring) and, with ``save_series`` and status ``"ok"``, the
+        arrays for ``<key>.npz``. Any exception of the run (``SimulationError`` for a failed
+        or diverged run, or anything else) gives status ``"failed"`` with its type and
+        message.
+    """
+    wall0 = time.perf_counter()
+    record: dict[str, Any] = {
+        "schema": SCHEMA_VERSION, "key": case.key, "status": "ok", "error": None,
+        "model": case.model, "speed_kmh": case.speed_kmh,
+        "parameters": case.params.to_dict(), "summary": None,
+    }
+    arrays = None
+    try:
+        result = simulate(case.params, case.model, case.speed_kmh)
+        summary, static_obs = summarize(result)
+        record["summary"] = summary
+        if save_series:
+            arrays = series_arrays(result, static_obs)
+    except Exception as exc:  # a failed run is a result of the sweep, recorded and skipped
+        record["status"] = "failed"
+        message = str(exc).splitlines()[0] if str(exc) else ""
+        record["error"] = f"{type(exc).__name__}: {message}".rstrip(": ")
+    record["wall_time_s"] = time.perf_counter() - wall0
+    record["versions"] = software_versions()
+    record["series"] = f"{case.key}.npz" if arrays is not None else None
+    return record, arrays
+
+
+def _ignore_sigint() -> None:
+    """Worker initializer: Ctrl-C is handled by the parent, which stops the pool."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+# -- run files --------------------------------------------------------------------------------
+def read_record(path: Path) -> dict[str, Any] | None:
+    """A run record, or None if the file is missing, unreadable or of another schema."""
+    try:
+        record = json.loads(Path(path).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    if not isinstance(record, dict) or record.get("schema") != SCHEMA_VERSION:
+        return None
+    return record
+
+
+def collect(out_dir: Path | str) -> list[dict[str, Any]]:
+    """All run records of a sweep folder (``<out_dir>/runs/*.json``), sorted by key.
+
+    Temporary files of interrupted writes (``.<name>.*.tmp``) and files of another schema
+    version are skipped.
+    """
+    runs = Path(out_dir) / RUNS_DIR
+    records = [read_record(p) for p in sorted(runs.glob("*.json")) if not p.name.startswith(".")]
+    return [r for r in records if r is not None]
+
+
+def _fsync_dir(path: Path) -> None:
+    """Make the renames in a folder durable (power loss after the write keeps the file)."""
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def _save(runs: Path, record: dict[str, Any], arrays: dict[str, np.ndarray] | None) -> None:
+    """Write ``<key>.npz`` (if any), then ``<key>.json``: the JSON marks a finished run."""
+    if arrays is not None:
+        write_npz_atomic(runs / f"{record['key']}.npz", arrays)
+    write_json_atomic(runs / f"{record['key']}.json", record)
+    _fsync_dir(runs)
+
+
+def _is_done(record: dict[str, Any] | None, case: Case, runs: Path, save_series: bool,
+             retry_failed: bool) -> bool:
+    if record is None or record.get("key") != case.key:
+        return False
+    if record.get("status") == "failed":
+        return not retry_failed
+    return not save_series or (runs / f"{case.key}.npz").exists()
+
+
+# -- the sweep --------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class SweepOutcome:
+    """What a sweep produced.
+
+    Attributes
+    ----------
+    records : list of dict
+        One run record per case, in the order of the cases.
+    n_computed, n_reused, n_failed : int
+        Runs computed now, taken from existing run files, and failed (of all records).
+    wall_time_s : float
+        Wall time of :func:`run_sweep` (s).
+    """
+
+    records: list[dict[str, Any]]
+    n_computed: int
+    n_reused: int
+    n_failed: int
+    wall_time_s: float
+
+
+class SweepInterrupted(KeyboardInterrupt):
+    """Ctrl-C during a sweep; the finished runs are saved and a re-run resumes."""
+
+    def __init__(self, n_finished: int, n_total: int) -> None:
+        self.n_finished = n_finished
+        self.n_total = n_total
+        super().__init__(f"{n_finished} of {n_total} runs finished and saved")
+
+
+def run_sweep(cases: list[Case], out_dir: Path | str, jobs: int | None = None,
+              executor: cf.Executor | None = None, progress: bool = True,
+              save_series: bool = False, retry_failed: bool = False) -> SweepOutcome:
+    """Run all cases that have no run file yet, save each as it finishes, return all records.
+
+    Parameters
+    ----------
+    cases : list of Case
+        From :func:`expand_cases`.
+    out_dir : Path or str
+        Sweep folder; run files go to ``out_dir/runs``.
+    jobs : int, optional
+        Worker processes of the local pool (default ``os.cpu_count()``); with ``executor``,
+        the number of runs kept in flight is twice this (default 2 x cpu count).
+    executor : concurrent.futures.Executor, optional
+        Executor to submit to instead of a local process pool (e.g. a Dask client's
+        ``get_executor()``); the caller owns it and shuts it down.
+    progress : bool
+        Show a tqdm progress bar on stderr (runs done, failures, time left).
+    save_series : bool
+        Also save the time histories of each run to ``runs/<key>.npz``; an ``ok`` run file
+        without its ``.npz`` is then recomputed.
+    retry_failed : bool
+        Recompute runs recorded as failed (by default they count as finished).
+
+    Returns
+    -------
+    SweepOutcome
+
+    Raises
+    ------
+    SweepInterrupted
+        On Ctrl-C: pending runs are cancelled, the pool is stopped, finished runs are kept.
+    """
+    wall0 = time.perf_counter()
+    if jobs is not None and (isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1):
+        raise InputError(f"--jobs = {jobs!r}: a whole number >= 1")
+    runs = Path(out_dir) / RUNS_DIR
+    runs.mkdir(parents=True, exist_ok=True)
+    records: dict[str, dict[str, Any]] = {}
+    pending: list[Case] = []
+    for case in cases:
+        record = read_record(runs / f"{case.key}.json")
+        if _is_done(record, case, runs, save_series, retry_failed):
+            records[case.key] = record
+        else:
+            pending.append(case)
+    n_reused = len(records)
+    workers = jobs or os.cpu_count() or 1
+    own_pool = None
+    if pending and executor is None:
+        import multiprocessing
+
+        own_pool = cf.ProcessPoolExecutor(max_workers=min(workers, len(pending)),
+                                          mp_context=multiprocessing.get_context("spawn"),
+                                          initializer=_ignore_sigint)
+    bar = _progress_bar(len(cases), n_reused, progress)
+    _show_failures(bar, records)
+    try:
+        _compute(pending, own_pool or executor, 2 * workers, runs, save_series, records, bar)
+    except KeyboardInterrupt:
+        if own_pool is not None:
+            _stop_pool(own_pool)
+        raise SweepInterrupted(len(records), len(cases)) from None
+    finally:
+        if bar is not None:
+            bar.close()
+        if own_pool is not None:
+            own_pool.shutdown(wait=True, cancel_futures=True)
+    ordered = [records[c.key] for c in cases]
+    return SweepOutcome(records=ordered, n_computed=len(pending), n_reused=n_reused,
+                        n_failed=sum(r["status"] == "failed" for r in ordered),
+                        wall_time_s=time.perf_counter() - wall0)
+
+
+def _compute(pending: list[Case], executor: cf.Executor | None, window: int, runs: Path,
+             save_series: bool, records: dict[str, dict[str, Any]], bar: Any) -> None:
+    """Submit at most ``window`` runs at a time; save each record as its run finishes."""
+    queue = iter(pending)
+    in_flight: dict[cf.Future, Case] = {}
+    try:
+        while True:
+            while len(in_flight) < window:
+                case = next(queue, None)
+                if case is None:
+                    break
+                in_flight[executor.submit(run_case, case, save_series)] = case
+            if not in_flight:
+                return
+            done, _ = cf.wait(in_flight, return_when=cf.FIRST_COMPLETED)
+            for future in done:
+                case = in_flight.pop(future)
+                record, arrays = _outcome(future, case)
+                _save(runs, record, arrays)
+                records[case.key] = record
+                if bar is not None:
+                    bar.update(1)
+                    _show_failures(bar, records)
+    except BaseException:
+        for future in in_flight:
+            future.cancel()
+        raise
+
+
+def _outcome(future: cf.Future, case: Case
+             ) -> tuple[dict[str, Any], dict[str, np.ndarray] | None]:
+    """The worker's record, or a failed record if the worker itself died or raised."""
+    try:
+        return future.result()
+    except Exception as exc:  # e.g. BrokenProcessPool, a lost Dask worker, an unpicklable result
+        record = {"schema": SCHEMA_VERSION, "key": case.key, "status": "failed",
+                  "error": f"{type(exc).__name__}: {exc}".rstrip(": "), "model": case.model,
+                  "speed_kmh": case.speed_kmh, "parameters": case.params.to_dict(),
+                  "summary": None, "wall_time_s": None, "versions": software_versions(),
+                  "series": None}
+        return record, None
+
+
+def _stop_pool(pool: cf.ProcessPoolExecutor) -> None:
+    """Cancel what is queued and end the worker processes of a pool we own."""
+    terminate = getattr(pool, "terminate_workers", None)  # Python >= 3.14
+    if terminate is not None:
+        terminate()
+        return
+    # before 3.14 there is no public way; shutdown() forgets the processes, so take them first
+    processes = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        process.terminate()
+
+
+def _progress_bar(total: int, initial: int, enabled: bool) -> Any:
+    if not enabled:
+        return None
+    from tqdm import tqdm
+
+    return tqdm(total=total, initial=initial, unit="run", desc="sweep", dynamic_ncols=True)
+
+
+def _show_failures(bar: Any, records: dict[str, dict[str, Any]]) -> None:
+    if bar is not None:
+        bar.set_postfix(failed=sum(r["status"] == "failed" for r in records.values()),
+                        refresh=False)
+
+
+def write_sweep_table(records: list[dict[str, Any]], out_dir: Path | str) -> tuple[Path, Path]:
+    """Write ``out_dir/table.csv`` and ``out_dir/table.json`` from run records.
+
+    See :mod:`postprocess.sweep_table` for the columns and the row order.
+    """
+    return write_table(records, Path(out_dir))

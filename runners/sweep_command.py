@@ -1,0 +1,128 @@
+"""``slabtrack sweep``: runs over a speed range and a parameter grid, in parallel, resumable.
+
+``--set`` takes comma lists here (``--set pads.k_p=6e7,7.5e7,9e7``); the sweep is the
+cartesian product of all of them, times the speeds. Every combination is validated before the
+first run starts. Finished runs are kept in ``--out DIR/runs`` (one file per run, keyed by a
+hash of its parameters, model and speed, see :mod:`runners.sweep`), so running the same
+command again after an interruption recomputes only what had not finished. The results form
+``DIR/table.csv`` and ``DIR/table.json``.
+
+Exit status: 0 if every run succeeded, 1 if some run failed (its error is in its run file and
+the table), 2 on bad input, 130 on Ctrl-C (finished runs are kept).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import Any
+
+from models.errors import InputError
+from models.scenario import parse_overrides, resolve_parameters
+from models.vehicle import MODELS
+from runners.sweep import (
+    SweepInterrupted,
+    SweepOutcome,
+    expand_cases,
+    parse_speeds,
+    run_sweep,
+    write_sweep_table,
+)
+
+
+def register(subparsers, common: argparse.ArgumentParser) -> None:
+    p = subparsers.add_parser(
+        "sweep", parents=[common],
+        help="runs over speeds and a parameter grid (--set table.key=v1,v2,...), in "
+             "parallel and resumable, collected into one table")
+    p.add_argument("--model", choices=MODELS, default="sprung",
+                   help="vehicle, sprung or force (as for 'run'); default sprung")
+    p.add_argument("--speeds", metavar="KMH", required=True,
+                   help="a:b:step in km/h (b included when on the grid), e.g. 20:500:5, "
+                        "or a comma list 300,350,400")
+    p.add_argument("--out", metavar="DIR", required=True,
+                   help="sweep folder: runs/<key>.json per run, table.csv, table.json")
+    p.add_argument("--jobs", metavar="N", help="worker processes (default: CPU count)")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="run on a Dask distributed cluster at ADDRESS (tcp://host:8786); "
+                        "needs the 'dask' extra")
+    p.add_argument("--save-series", action="store_true",
+                   help="also save each run's time histories as runs/<key>.npz")
+    p.add_argument("--retry-failed", action="store_true",
+                   help="recompute runs recorded as failed (default: keep them)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=run_sweep_command)
+
+
+def parse_jobs(text: str | None) -> int | None:
+    """``--jobs``: a whole number >= 1, or None for the default."""
+    if text is None:
+        return None
+    try:
+        jobs = int(text)
+    except ValueError:
+        raise InputError(f"--jobs = {text!r}: a whole number >= 1") from None
+    if jobs < 1:
+        raise InputError(f"--jobs = {text!r}: a whole number >= 1")
+    return jobs
+
+
+def run_sweep_command(args: argparse.Namespace) -> int:
+    speeds = parse_speeds(args.speeds)
+    jobs = parse_jobs(args.jobs)
+    base = resolve_parameters(args.preset, args.scenario)
+    grid = parse_overrides(args.overrides, allow_lists=True)
+    cases = expand_cases(base, args.model, speeds, grid)
+    out = Path(args.out)
+    options: dict[str, Any] = {"progress": not args.no_progress,
+                               "save_series": args.save_series,
+                               "retry_failed": args.retry_failed}
+    try:
+        if args.scheduler:
+            outcome = _run_on_dask(args.scheduler, cases, out, jobs, options)
+        else:
+            outcome = run_sweep(cases, out, jobs=jobs, **options)
+    except SweepInterrupted as exc:
+        print(f"slabtrack sweep: interrupted: {exc.n_finished} of {exc.n_total} runs finished "
+              f"and are saved in {out / 'runs'}; run the same command again to resume",
+              file=sys.stderr)
+        return 130
+    csv_path, json_path = write_sweep_table(outcome.records, out)
+    print(format_outcome(outcome, csv_path, json_path))
+    return 1 if outcome.n_failed else 0
+
+
+def _run_on_dask(address: str, cases: list, out: Path, jobs: int | None,
+                 options: dict[str, Any]) -> SweepOutcome:
+    """The sweep on a Dask cluster through its concurrent.futures executor."""
+    try:
+        from dask.distributed import Client
+    except ImportError:
+        raise InputError(f"--scheduler {address!r}: needs Dask; install slabtrack with the "
+                         "'dask' extra (pip install 'slabtrack[dask]')") from None
+    try:
+        client = Client(address, timeout="10s")
+    except (OSError, ValueError, TypeError) as exc:
+        raise InputError(f"--scheduler {address!r}: cannot connect ({type(exc).__name__}: "
+                         f"{exc}); give the address of a running Dask scheduler, e.g. "
+                         "tcp://127.0.0.1:8786") from None
+    with client:
+        threads = sum(client.nthreads().values()) or 1
+        return run_sweep(cases, out, jobs=jobs or threads, executor=client.get_executor(),
+                         **options)
+
+
+def format_outcome(outcome: SweepOutcome, csv_path: Path, json_path: Path) -> str:
+    """Short report of a sweep: counts, wall time, failed runs, table paths."""
+    n = len(outcome.records)
+    lines = [f"sweep: {n} runs: {outcome.n_computed} computed now, {outcome.n_reused} reused, "
+             f"{outcome.n_failed} failed; wall time {outcome.wall_time_s:.1f} s"]
+    failed = [r for r in outcome.records if r["status"] == "failed"]
+    for record in failed[:5]:
+        lines.append(f"  failed {record['key']} ({record['model']}, {record['speed_kmh']:g} "
+                     f"km/h): {record['error']}")
+    if len(failed) > 5:
+        lines.append(f"  ... and {len(failed) - 5} more (column 'error' of the table)")
+    lines.append(f"table: {csv_path}, {json_path}")
+    return "\n".join(lines)

@@ -1,0 +1,111 @@
+"""Sweeps with real runs: kill -9 and resume, a failing run among good ones, a Dask cluster.
+
+Short track (``track.n_slabs=9``, 54 m) and high speeds keep each run at ~1-3 s.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from models.parameters import ParameterSet
+from postprocess.sweep_table import flatten_parameters
+from runners.sweep import collect, expand_cases, parse_speeds, run_sweep
+from tests.conftest import REPO, run_cli
+
+SPEEDS = "350,400,450,500"
+SWEEP = ("sweep", "--model", "force", "--speeds", SPEEDS, "--set", "track.n_slabs=9")
+
+
+def _run_files(out: Path) -> dict[str, tuple[bytes, int]]:
+    """Content and mtime (ns) of every run file (``*.json``, not temporary files)."""
+    return {p.name: (p.read_bytes(), p.stat().st_mtime_ns)
+            for p in sorted((out / "runs").glob("*.json"))}
+
+
+def test_killed_sweep_resumes_without_recomputing(tmp_path):
+    out = tmp_path / "sweep"
+    proc = subprocess.Popen([sys.executable, "-m", "runners.cli", *SWEEP, "--jobs", "1",
+                             "--no-progress", "--out", str(out)], cwd=REPO,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                            start_new_session=True)
+    deadline = time.monotonic() + 120.0
+    try:
+        while not list((out / "runs").glob("*.json")):
+            assert proc.poll() is None, proc.stderr.read().decode()
+            assert time.monotonic() < deadline, "no run finished within 120 s"
+            time.sleep(0.05)
+    finally:
+        os.killpg(proc.pid, signal.SIGKILL)  # main process and its worker, like a power cut
+        proc.wait(timeout=30)
+        proc.stderr.close()
+
+    before = _run_files(out)
+    assert 1 <= len(before) < 4, "the sweep should have been killed part-way"
+    for content, _ in before.values():  # every run file is complete (atomic write)
+        record = json.loads(content)
+        assert record["status"] == "ok" and record["summary"]["max_contact_force_n"] > 0
+
+    second = run_cli(*SWEEP, "--jobs", "1", "--no-progress", "--out", str(out))
+    assert second.returncode == 0, second.stderr
+    n_old = len(before)
+    assert f"{4 - n_old} computed now, {n_old} reused, 0 failed" in second.stdout
+    after = _run_files(out)
+    assert len(after) == 4
+    assert {name: after[name] for name in before} == before  # same bytes, same mtime
+
+    # a further full re-run computes nothing (through the API: same keys as the CLI)
+    cases = expand_cases(ParameterSet().with_overrides({"track.n_slabs": 9}), "force",
+                         parse_speeds(SPEEDS))
+    third = run_sweep(cases, out, progress=False)
+    assert (third.n_computed, third.n_reused) == (0, 4)
+    assert _run_files(out) == after
+
+
+def test_failing_run_is_recorded_and_others_complete(tmp_path):
+    # A car body of 1e12 kg is a valid (positive, finite) mass, but its static wheel load of
+    # ~2.5e12 N exceeds simulate's divergence guard (|force| > 1e9 N), so that run really
+    # fails in the worker with a SimulationError, while the baseline mass runs normally.
+    out = tmp_path / "sweep"
+    result = run_cli("sweep", "--model", "sprung", "--speeds", "450", "--set", "track.n_slabs=9",
+                     "--set", "vehicle.m_c=26800,1e12", "--jobs", "2", "--no-progress",
+                     "--out", str(out))
+    assert result.returncode == 1, result.stderr
+    assert "2 computed now, 0 reused, 1 failed" in result.stdout
+    records = {r["parameters"]["vehicle"]["m_c"]: r for r in collect(out)}
+    assert records[26800.0]["status"] == "ok"
+    assert records[26800.0]["summary"]["impact_contact_force"] == pytest.approx(0.0, abs=0.1)
+    bad = records[1e12]
+    assert bad["status"] == "failed" and bad["summary"] is None
+    assert bad["error"].startswith("SimulationError: the run diverged")
+
+    with open(out / "table.csv", newline="", encoding="utf-8") as handle:
+        rows = list(csv.DictReader(handle))
+    assert len(rows) == 2
+    assert set(flatten_parameters(ParameterSet().to_dict())) <= set(rows[0])
+    assert [r["status"] for r in rows] == ["ok", "failed"]  # sorted by m_c
+    assert rows[1]["error"].startswith("SimulationError")
+
+
+def test_sweep_on_dask_cluster(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    out = tmp_path / "sweep"
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster:
+        result = run_cli("sweep", "--model", "sprung", "--speeds", "450,500",
+                         "--set", "track.n_slabs=9", "--scheduler", cluster.scheduler_address,
+                         "--no-progress", "--out", str(out), timeout=300.0)
+    assert result.returncode == 0, result.stderr
+    assert "2 computed now, 0 reused, 0 failed" in result.stdout
+    records = collect(out)
+    assert sorted(r["speed_kmh"] for r in records) == [450.0, 500.0]
+    assert all(r["status"] == "ok" and r["model"] == "sprung" for r in records)
+    assert all(r["summary"]["max_contact_force_n"] > 8e4 for r in records)
