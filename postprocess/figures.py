@@ -35,7 +35,12 @@ from matplotlib.figure import Figure
 from models.units import kmh_to_ms
 from postprocess.curves import SpeedCurve, parameter, select_curve
 from postprocess.paper_reference import PEAK_SPEEDS_KMH
-from postprocess.spectra import Spectrum, distance_spectrum, distance_to_time
+from postprocess.spectra import (
+    Spectrum,
+    distance_spectrum,
+    distance_to_time,
+    trim_to_whole_periods,
+)
 
 History = tuple[np.ndarray, np.ndarray]
 """One wheel's history: positions x (m, shape (n,)) and contact force (N, shape (n,))."""
@@ -169,9 +174,18 @@ def _spectrum_panel(ax: Axes, spectra: Mapping[str, Spectrum], speed_kmh: float,
     ax.legend(fontsize=7, loc="center right")
 
 
-def _spectrum_caption(window: str, remove_mean: bool) -> str:
+def _spectrum_caption(window: str, remove_mean: bool, whole_period_m: float | None) -> str:
+    trim = (f", record cut to whole {whole_period_m:g} m periods" if whole_period_m else "")
     return (f"single-sided amplitude spectrum, {window} window with coherent-gain correction, "
-            + ("mean removed" if remove_mean else "mean kept (0 bin = mean force)"))
+            + ("mean removed" if remove_mean else "mean kept (0 bin = mean force)") + trim)
+
+
+def _spectrum(history: History, window: str, remove_mean: bool,
+              whole_period_m: float | None) -> Spectrum:
+    x, force = history
+    if whole_period_m:
+        x, force = trim_to_whole_periods(x, force, whole_period_m)
+    return distance_spectrum(x, force, window=window, remove_mean=remove_mean)
 
 
 def _check_axis(axis: str) -> None:
@@ -226,7 +240,8 @@ def fig5_force_spectra(histories: Mapping[float, History], path: str | Path,
                        window: str = "hann", remove_mean: bool = True,
                        axis: str = "distance", max_wavenumber: float = 4.0,
                        marks_wavelength_m: Sequence[float] = (0.6, 6.0),
-                       log_amplitude: bool = False, model: str = "sprung") -> Path:
+                       log_amplitude: bool = False, whole_period_m: float | None = 6.0,
+                       model: str = "sprung") -> Path:
     """Fig. 5: contact-force spectra over distance at several speeds, stacked panels.
 
     Parameters
@@ -248,6 +263,11 @@ def fig5_force_spectra(histories: Mapping[float, History], path: str | Path,
         Wavelengths (m) marked at 1/λ: the 0.6 m pad spacing and the 6 m slab length.
     log_amplitude : bool
         Logarithmic amplitude axis (small components beside the pad-passing line).
+    whole_period_m : float or None
+        Cut each record to a whole number of these periods (m) first
+        (:func:`postprocess.spectra.trim_to_whole_periods`); the default 6 m (one slab) puts
+        the 1/6 and 1/0.6 cycles/m lines on bins, so their amplitudes carry no scalloping
+        loss. None: use the whole record.
     model : str
         Model name for the title.
 
@@ -263,13 +283,13 @@ def fig5_force_spectra(histories: Mapping[float, History], path: str | Path,
     fig = Figure(figsize=(8, 2.2 * len(speeds) + 1.2), layout="constrained")
     axes = fig.subplots(len(speeds), 1, squeeze=False)[:, 0]
     for ax, v in zip(axes, speeds):
-        s = distance_spectrum(*histories[v], window=window, remove_mean=remove_mean)
+        s = _spectrum(histories[v], window, remove_mean, whole_period_m)
         _spectrum_panel(ax, {f"{_speed_label(v)} (resolution {s.resolution:.3g} cycles/m)": s},
                         v, marks_wavelength_m, max_wavenumber, axis, log_amplitude)
     axes[-1].set_xlabel("spatial frequency (cycles/m)" if axis == "distance"
                         else "frequency (Hz) = cycles/m × speed")
     fig.suptitle(f"Fig. 5: contact-force spectrum at several speeds, {model} model\n"
-                 + _spectrum_caption(window, remove_mean), fontsize=9)
+                 + _spectrum_caption(window, remove_mean, whole_period_m), fontsize=9)
     return _save(fig, path)
 
 
@@ -512,7 +532,8 @@ def fig10_11_spectra_ks(histories: Mapping[float, Mapping[float, History]], path
                         window: str = "hann", remove_mean: bool = True,
                         axis: str = "distance", max_wavenumber: float = 4.0,
                         marks_wavelength_m: Sequence[float] = (0.6, 6.0),
-                        log_amplitude: bool = False, model: str = "sprung") -> Path:
+                        log_amplitude: bool = False, whole_period_m: float | None = 6.0,
+                       model: str = "sprung") -> Path:
     """Figs. 10-11: contact-force spectra at 120 and 200 km/h for three k_s, one panel per speed.
 
     Parameters
@@ -522,7 +543,8 @@ def fig10_11_spectra_ks(histories: Mapping[float, Mapping[float, History]], path
         one wheel in the evaluation window, for each bearing stiffness k_s (N/m²).
     path : str or Path
         Output PNG.
-    window, remove_mean, axis, max_wavenumber, marks_wavelength_m, log_amplitude, model
+    window, remove_mean, axis, max_wavenumber, marks_wavelength_m, log_amplitude,
+    whole_period_m, model
         As in :func:`fig5_force_spectra`.
 
     Returns
@@ -537,14 +559,14 @@ def fig10_11_spectra_ks(histories: Mapping[float, Mapping[float, History]], path
     fig = Figure(figsize=(8, 2.8 * len(speeds) + 1.2), layout="constrained")
     axes = fig.subplots(len(speeds), 1, squeeze=False)[:, 0]
     for ax, v in zip(axes, speeds):
-        spectra = {f"k_s = {_sci(ks)} N/m²": distance_spectrum(x, f, window=window,
-                                                             remove_mean=remove_mean)
-                   for ks, (x, f) in sorted(histories[v].items(), reverse=True)}
+        spectra = {f"k_s = {_sci(ks)} N/m²": _spectrum(h, window, remove_mean, whole_period_m)
+                   for ks, h in sorted(histories[v].items(), reverse=True)}
         _spectrum_panel(ax, spectra, v, marks_wavelength_m, max_wavenumber, axis,
                         log_amplitude)
         ax.set_title(_speed_label(v), fontsize=9)
     axes[-1].set_xlabel("spatial frequency (cycles/m)" if axis == "distance"
                         else "frequency (Hz) = cycles/m × speed")
     fig.suptitle(f"Figs. 10-11: contact-force spectrum for three slab bearing stiffnesses, "
-                 f"{model} model\n" + _spectrum_caption(window, remove_mean), fontsize=9)
+                 f"{model} model\n" + _spectrum_caption(window, remove_mean, whole_period_m),
+                 fontsize=9)
     return _save(fig, path)

@@ -146,6 +146,44 @@ def uniform_samples(samples: np.ndarray, values: np.ndarray,
     return grid, np.interp(grid, s, v), True
 
 
+def trim_to_whole_periods(samples: np.ndarray, values: np.ndarray,
+                          period: float) -> tuple[np.ndarray, np.ndarray]:
+    """The first part of a record spanning a whole number of periods, for on-bin spectra.
+
+    With N samples of spacing Δ the DFT bins lie at k / (N Δ); a record of N Δ = m · period
+    puts every harmonic of 1/period on a bin, so that its amplitude is exact instead of
+    reduced by the scalloping loss. Over distance, period = 6 m (one slab) puts both the slab
+    line 1/6 and the pad line 1/0.6 cycles/m on bins (0.6 m divides 6 m).
+
+    Parameters
+    ----------
+    samples : numpy.ndarray, shape (N,)
+        Uniformly spaced, increasing positions (m) or times (s).
+    values : numpy.ndarray, shape (N,)
+        Values at those samples.
+    period : float
+        Period (same unit as ``samples``), at most the record length N Δ.
+
+    Returns
+    -------
+    samples, values : numpy.ndarray, shape (M,)
+        The first M = round(m · period / Δ) samples, m the largest whole number of periods
+        that fits; M Δ differs from m · period by at most Δ / 2.
+    """
+    s = np.asarray(samples, dtype=float)
+    v = np.asarray(values, dtype=float)
+    if s.size < 2 or v.shape != s.shape:
+        raise ValueError(f"samples {s.shape} and values {v.shape}: two arrays of shape (N,)")
+    spacing = (s[-1] - s[0]) / (s.size - 1)
+    length = s.size * spacing
+    if not (math.isfinite(period) and 0.0 < period <= length * (1.0 + 1e-9)):
+        raise ValueError(f"period = {period!r}: positive and at most the record length "
+                         f"{length:g}")
+    whole = math.floor(length / period * (1.0 + 1e-9))
+    keep = min(s.size, int(round(whole * period / spacing)))
+    return s[:keep], v[:keep]
+
+
 def amplitude_spectrum(samples: np.ndarray, values: np.ndarray, unit: str,
                        window: str = "hann", remove_mean: bool = True,
                        n_fft: int | None = None, rtol: float = 1e-6) -> Spectrum:

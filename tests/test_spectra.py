@@ -11,6 +11,7 @@ from postprocess.spectra import (
     distance_spectrum,
     distance_to_time,
     time_spectrum,
+    trim_to_whole_periods,
     uniform_samples,
 )
 
@@ -103,6 +104,22 @@ def test_time_spectrum_is_the_distance_spectrum_times_the_speed():
     # pad passing at 200 km/h: v / l_p = 92.6 Hz
     assert s_t.frequencies[np.argmax(s_t.amplitudes)] == pytest.approx(v / 0.6,
                                                                          abs=s_t.bin_spacing)
+
+
+def test_trimming_to_whole_slabs_puts_pad_and_slab_lines_on_bins():
+    # 62.3 m record (off-bin for both lines), spacing not a divisor of 0.6 m
+    dx = 0.6 / 15.7
+    x = 20.0 + np.arange(int(62.3 / dx)) * dx
+    force = 1.0e3 * np.sin(2 * np.pi * x / 0.6) + 0.3e3 * np.sin(2 * np.pi * x / 6.0 + 1.0)
+    xt, ft = trim_to_whole_periods(x, force, 6.0)
+    assert abs(xt.size * dx - 60.0) <= dx / 2
+    s = distance_spectrum(xt, ft)
+    assert s.amplitude_at(1.0 / 0.6) == pytest.approx(1.0e3, rel=2e-3)
+    assert s.amplitude_at(1.0 / 6.0) == pytest.approx(0.3e3, rel=2e-3)
+    untrimmed = distance_spectrum(x, force)
+    assert untrimmed.amplitude_at(1.0 / 0.6) < 0.99e3
+    with pytest.raises(ValueError, match="period"):
+        trim_to_whole_periods(x, force, 100.0)
 
 
 def test_zero_padding_refines_bins_keeps_on_bin_amplitude():
