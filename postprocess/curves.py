@@ -57,7 +57,14 @@ class SpeedCurve:
         return np.array([float(record_field(r, name)) for r in self.records])
 
     def describe(self) -> str:
-        """One line naming the case, the number of runs and the skipped failed runs."""
+        """One line naming the case, the number of runs and the skipped failed runs.
+
+        Returns
+        -------
+        str
+            E.g. ``"sprung, k_p = 6e+07 N/m, k_s = 6.5e+08 N/m²: 102 runs, 1 failed skipped
+            (55 km/h)"``.
+        """
         parts = [f"{self.model}"]
         if self.k_p is not None:
             parts.append(f"k_p = {self.k_p:.3g} N/m")
@@ -95,6 +102,13 @@ def record_field(record: Mapping[str, Any], name: str) -> Any:
 
 def parameter(record: Mapping[str, Any], dotted: str) -> Any:
     """A parameter of a run record by its ``table.key`` name (``"pads.k_p"``).
+
+    Parameters
+    ----------
+    record : mapping
+        One run record with a nested ``parameters`` dict.
+    dotted : str
+        ``table.key``, e.g. ``"slab.k_s"`` or ``"vehicle.sprung_damper"``.
 
     Raises
     ------
