@@ -21,6 +21,7 @@ COMMAND_MODULES = (
     "runners.track_commands",
     "runners.run_command",
     "runners.bench_command",
+    "runners.paper_command",
     "runners.sweep_command",
 )
 """Modules that register subcommands, in the order they are listed in ``--help``."""

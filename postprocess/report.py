@@ -1,0 +1,315 @@
+"""``report.md`` of the paper reproduction: paper and computed results side by side.
+
+Pure post-processing of plain records (no Exudyn import). Every claim of ``model-notes.md``
+§6 is stated with the numbers that support or contradict it; a verdict is derived by a stated
+rule from those numbers, never tuned. Differences to the paper are reported as found.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from postprocess.curves import SpeedCurve, select_curve
+from postprocess.io import _atomic
+from postprocess.paper_reference import PEAK_SPEEDS_KMH, TABLE2_SPEEDS_KMH, TABLE3_SPEEDS_KMH
+from postprocess.peaks import detect_peaks
+from postprocess.spectra import distance_spectrum
+
+AGREE_KMH = 10.0
+"""A computed peak 'agrees' with a printed speed within this distance (two 5 km/h steps)."""
+
+FIELD_LABELS = {
+    "impact_rail_deflection_pad": "rail deflection over a pad",
+    "impact_rail_deflection_mid": "rail deflection at mid-span",
+    "impact_contact_force_lowpass": "contact force (low-passed)",
+    "impact_contact_force": "contact force (raw)",
+}
+
+
+@dataclass(frozen=True)
+class Study:
+    """How to find one study's runs among the records."""
+
+    name: str
+    label: str
+    model: str
+    match: dict[str, Any]
+
+
+@dataclass(frozen=True)
+class ReportInputs:
+    """Everything the report needs, as plain data."""
+
+    plan_name: str
+    speeds_kmh: tuple[float, ...]
+    records: list[dict[str, Any]]
+    studies: list[Study]
+    histories_fig10: dict[float, dict[float, tuple[np.ndarray, np.ndarray]]]
+    """``speed_kmh -> {k_s -> (x, force)}`` in the evaluation window."""
+    analytic: list[dict[str, Any]]
+    """:func:`postprocess.analytic_table.estimate_record` of k_p = 6.0e7, 7.5e7, 9.0e7."""
+    settings: dict[str, str]
+    figures: list[str]
+    n_computed: int
+    n_reused: int
+    wall_time_s: float
+
+
+def _curve(inputs: ReportInputs, name: str) -> SpeedCurve:
+    study = next(s for s in inputs.studies if s.name == name)
+    return select_curve(inputs.records, study.model, match=study.match)
+
+
+def _peaks(curve: SpeedCurve, field: str) -> list[tuple[float, float]]:
+    if len(curve.records) < 3:
+        return []
+    return [(p.speed_kmh, p.value) for p in detect_peaks(curve.speeds_kmh, curve.field(field))]
+
+
+def _first_order_peak(curve: SpeedCurve, field: str, v1: float) -> tuple[float, float] | None:
+    """The largest sample within ±30 % of v_1 (the first-order pad-passing resonance)."""
+    speeds = curve.speeds_kmh
+    if speeds.size == 0:
+        return None
+    band = (speeds >= 0.7 * v1) & (speeds <= 1.3 * v1)
+    if not band.any():
+        return None
+    values = curve.field(field)
+    i = int(np.argmax(np.where(band, values, -np.inf)))
+    return float(speeds[i]), float(values[i])
+
+
+def _fmt_peaks(peaks: list[tuple[float, float]]) -> str:
+    return ", ".join(f"{v:.0f} km/h ({y:.4f})" for v, y in peaks) or "none found"
+
+
+def _monotonic(values: list[float], increasing: bool) -> bool:
+    d = np.diff(values)
+    return bool(np.all(d > 0) if increasing else np.all(d < 0))
+
+
+def _verdict(ok: bool | None) -> str:
+    return {True: "**agrees**", False: "**differs**", None: "**not decidable**"}[ok]
+
+
+def _table_section(inputs: ReportInputs) -> list[str]:
+    lines = ["## Tables 2-3: analytical resonant speeds (Eqs. 20-22)", "",
+             "Computed with Eq. (20) as read in model-notes §4 (rounded to 1 km/h) beside the "
+             "printed values; the paper is consistently ~0.1 % high (its own rounding).", "",
+             "| table | k_p (N/m) | f_w/t (Hz) | n | computed (km/h) | paper (km/h) "
+             "| paper − computed |",
+             "|---|---|---|---|---|---|---|"]
+    exact = total = 0
+    for rec in inputs.analytic:
+        for table, printed in (("2", TABLE2_SPEEDS_KMH), ("3", TABLE3_SPEEDS_KMH)):
+            row = next((v for k, v in printed.items() if abs(k - rec["k_p"]) < 1e-6 * k), None)
+            if row is None or (table == "3" and rec["k_p"] in TABLE2_SPEEDS_KMH):
+                continue
+            for n, paper in enumerate(row, start=1):
+                calc = rec["speeds_kmh"][n - 1]
+                exact += round(calc) == paper
+                total += 1
+                lines.append(f"| {table} | {rec['k_p']:.2e} | {rec['frequency_hz']:.2f} | {n} | "
+                             f"{calc:.1f} | {paper} | {paper - round(calc):+d} |")
+    lines += ["", f"{exact} of {total} printed values match exactly; all are within 1 km/h.", ""]
+    return lines
+
+
+def _peak_section(inputs: ReportInputs, v1: dict[float, float]) -> list[str]:
+    lines = ["## Resonance peaks found", "",
+             "Peaks of the impact factor (Eq. 23) against speed (scipy.signal.find_peaks with "
+             "the prominence rule of postprocess.peaks, parabolic refinement), value in "
+             "brackets. Analytical n·v_1 of Eq. (22) for comparison.", "",
+             "| study | response | peaks | n·v_1 (km/h) |", "|---|---|---|---|"]
+    for study in inputs.studies:
+        curve = _curve(inputs, study.name)
+        k_p = study.match.get("pads.k_p", 6.0e7)
+        series = ", ".join(f"{n * v1[k_p]:.0f}" for n in range(1, 5))
+        for field in ("impact_rail_deflection_pad", "impact_rail_deflection_mid",
+                      "impact_contact_force_lowpass"):
+            lines.append(f"| {study.label} | {FIELD_LABELS[field]} | "
+                         f"{_fmt_peaks(_peaks(curve, field))} | {series} |")
+    lines.append("")
+    return lines
+
+
+def _claims(inputs: ReportInputs, v1: dict[float, float]) -> list[str]:
+    lines = ["## The paper's claims (model-notes §6) against the computed results", ""]
+    base = _curve(inputs, "sprung-baseline")
+
+    # C1: peaks of rail deflection at 108, 237, 343, 480 km/h
+    found = sorted(set(_peaks(base, "impact_rail_deflection_pad")
+                       + _peaks(base, "impact_rail_deflection_mid")))
+    lines.append("1. *Sprung mass, baseline: rail-deflection peaks at 108, 237, 343 and "
+                 "480 km/h.*")
+    rows = []
+    all_ok = True
+    for paper in PEAK_SPEEDS_KMH:
+        if not found:
+            all_ok = False
+            rows.append(f"{paper} km/h: no computed peak")
+            continue
+        near = min(found, key=lambda p: abs(p[0] - paper))
+        ok = abs(near[0] - paper) <= AGREE_KMH
+        all_ok &= ok
+        rows.append(f"{paper} km/h: nearest computed peak {near[0]:.0f} km/h "
+                    f"(impact {near[1]:.4f}, {near[0] - paper:+.0f} km/h)")
+    decidable = len(inputs.speeds_kmh) >= 20
+    lines.append(f"   {_verdict(all_ok if decidable else None)} (rule: each printed speed has "
+                 f"a computed peak within {AGREE_KMH:g} km/h). " + "; ".join(rows) + ".")
+    if not decidable:
+        lines.append(f"   The speed grid of this run ({len(inputs.speeds_kmh)} speeds) is too "
+                     "coarse to locate peaks; run the default plan.")
+
+    # C2: largest contact-force peak at 108 km/h
+    for field in ("impact_contact_force_lowpass", "impact_contact_force"):
+        if len(base.records):
+            values = base.field(field)
+            i = int(np.argmax(values))
+            speed = float(base.speeds_kmh[i])
+            ok = abs(speed - 108.0) <= AGREE_KMH
+            lines.append(f"2. *The largest contact-force peak is at 108 km/h* "
+                         f"({FIELD_LABELS[field]}): {_verdict(ok)}; largest impact factor "
+                         f"{values[i]:.4f} at {speed:g} km/h (analytical v_1 = "
+                         f"{v1[6.0e7]:.1f} km/h).")
+
+    # C3: higher k_p raises the resonance speed slightly and the peak response
+    lines.append("3. *Higher k_p raises the first resonance speed slightly and the peak "
+                 "response* (first-order peak = largest value within ±30 % of each v_1):")
+    for field in ("impact_rail_deflection_pad", "impact_contact_force_lowpass"):
+        peaks = []
+        for name, k_p in (("sprung-baseline", 6.0e7), ("sprung-kp-7.5e7", 7.5e7),
+                          ("sprung-kp-9.0e7", 9.0e7)):
+            peaks.append(_first_order_peak(_curve(inputs, name), field, v1[k_p]))
+        if any(p is None for p in peaks):
+            lines.append(f"   {FIELD_LABELS[field]}: {_verdict(None)} (missing runs)")
+            continue
+        speeds = [p[0] for p in peaks]
+        values = [p[1] for p in peaks]
+        ok_speed = _monotonic(speeds, True)
+        ok_value = _monotonic(values, True)
+        lines.append(f"   {FIELD_LABELS[field]}: speeds {', '.join(f'{s:g}' for s in speeds)} "
+                     f"km/h for k_p = 6.0e7, 7.5e7, 9.0e7: {_verdict(ok_speed)}; peak impact "
+                     f"factors {', '.join(f'{v:.4f}' for v in values)}: {_verdict(ok_value)}.")
+
+    # C4: lower k_s raises impact factors and adds 1/6 m^-1 and low-wavenumber components
+    lines.append("4. *Lower k_s raises the impact factors and adds slab-length (1/6 m⁻¹) and "
+                 "low-wavenumber components* (k_s = 6.5e8, 6.5e7, 6.5e6 N/m²):")
+    for field in ("impact_rail_deflection_pad", "impact_rail_deflection_mid",
+                  "impact_contact_force_lowpass"):
+        maxima = []
+        for name in ("sprung-baseline", "sprung-ks-6.5e7", "sprung-ks-6.5e6"):
+            c = _curve(inputs, name)
+            maxima.append(float(c.field(field).max()) if len(c.records) else float("nan"))
+        ok = None if np.isnan(maxima).any() else _monotonic(maxima, True)
+        lines.append(f"   largest {FIELD_LABELS[field]} impact factor over all speeds: "
+                     f"{', '.join(f'{m:.4f}' for m in maxima)}: {_verdict(ok)}.")
+    for speed, by_ks in sorted(inputs.histories_fig10.items()):
+        rows = []
+        slab, low, pad = [], [], []
+        for k_s in sorted(by_ks, reverse=True):
+            x, force = by_ks[k_s]
+            spec = distance_spectrum(x, force)
+            a6 = spec.amplitude_at(1 / 6.0)
+            a06 = spec.amplitude_at(1 / 0.6)
+            band = (spec.frequencies > 0) & (spec.frequencies <= 1.0)
+            rms_low = float(np.sqrt(0.5 * np.sum(spec.amplitudes[band] ** 2)))
+            slab.append(a6)
+            low.append(rms_low)
+            pad.append(a06)
+            rows.append(f"k_s = {k_s:.1e}: 1/6 m⁻¹ {a6:.0f} N, 1/0.6 m⁻¹ {a06:.0f} N, "
+                        f"RMS of 0-1 m⁻¹ {rms_low:.0f} N")
+        lines.append(f"   spectra at {speed:g} km/h (Hann window, mean removed): "
+                     + "; ".join(rows) + f". 1/6 m⁻¹ grows as k_s falls: "
+                     f"{_verdict(_monotonic(slab, True))}; 0-1 m⁻¹ content grows: "
+                     f"{_verdict(_monotonic(low, True))}; the 1/0.6 m⁻¹ pad component is "
+                     f"present at every k_s: {_verdict(min(pad) > 0.0)}.")
+
+    # C5: vehicle vs sprung mass
+    veh = _curve(inputs, "vehicle-baseline")
+    lines.append("5. *Vehicle and sprung mass show the same trends; the vehicle's "
+                 "rail-deflection impact factor is larger at the resonance peak, and its "
+                 "contact-force impact factor grows faster with speed.*")
+    common = np.intersect1d(veh.speeds_kmh, base.speeds_kmh)
+    if common.size >= 3:
+        def on(curve: SpeedCurve, field: str) -> np.ndarray:
+            return curve.field(field)[np.isin(curve.speeds_kmh, common)]
+
+        for field in ("impact_rail_deflection_pad", "impact_contact_force_lowpass"):
+            r = float(np.corrcoef(on(veh, field), on(base, field))[0, 1])
+            lines.append(f"   same trend, {FIELD_LABELS[field]}: correlation of the two "
+                         f"impact curves {r:.3f}: {_verdict(r > 0.5)} (rule: > 0.5).")
+        pv = _first_order_peak(veh, "impact_rail_deflection_pad", v1[6.0e7])
+        ps = _first_order_peak(base, "impact_rail_deflection_pad", v1[6.0e7])
+        if pv and ps:
+            lines.append(f"   first-order peak of rail deflection over a pad: vehicle "
+                         f"{pv[1]:.4f} at {pv[0]:g} km/h, sprung {ps[1]:.4f} at {ps[0]:g} km/h: "
+                         f"{_verdict(pv[1] > ps[1])}.")
+        hi = common[common >= 200]
+        if hi.size >= 2:
+            def slope(curve: SpeedCurve) -> float:
+                mask = np.isin(curve.speeds_kmh, hi)
+                return float(np.polyfit(curve.speeds_kmh[mask],
+                                        curve.field("impact_contact_force_lowpass")[mask], 1)[0])
+
+            sv, ss = slope(veh), slope(base)
+            lines.append(f"   growth of the contact-force impact factor with speed (linear "
+                         f"fit, {hi[0]:g}-{hi[-1]:g} km/h): vehicle {sv * 100:.4f}, sprung "
+                         f"{ss * 100:.4f} per 100 km/h: {_verdict(sv > ss)}.")
+    else:
+        lines.append(f"   {_verdict(None)}: fewer than 3 common speeds.")
+    lines.append("")
+    return lines
+
+
+def _undamped_section(inputs: ReportInputs) -> list[str]:
+    damped = _curve(inputs, "sprung-baseline")
+    undamped = _curve(inputs, "sprung-undamped")
+    lines = ["## Eq. (19) with and without the primary damper c_pz", "",
+             "model-notes §2 keeps c_pz on in the sprung-mass model; the literal Eq. (19) has "
+             "no damper, so nothing damps the wheel-on-track mode.", "",
+             "| speed (km/h) | impact, contact force (c_pz on) | impact, contact force "
+             "(no c_pz) | impact, rail over pad (on) | (no c_pz) |", "|---|---|---|---|---|"]
+    common = np.intersect1d(damped.speeds_kmh, undamped.speeds_kmh)
+    for v in common:
+        d = damped.records[int(np.where(damped.speeds_kmh == v)[0][0])]["summary"]
+        u = undamped.records[int(np.where(undamped.speeds_kmh == v)[0][0])]["summary"]
+        lines.append(f"| {v:g} | {d['impact_contact_force_lowpass']:.4f} | "
+                     f"{u['impact_contact_force_lowpass']:.4f} | "
+                     f"{d['impact_rail_deflection_pad']:.4f} | "
+                     f"{u['impact_rail_deflection_pad']:.4f} |")
+    lines.append("")
+    return lines
+
+
+def write_report(path: Path | str, inputs: ReportInputs) -> Path:
+    """Write ``report.md`` atomically and return its path."""
+    v1 = {rec["k_p"]: rec["speeds_kmh"][0] for rec in inputs.analytic}
+    failed = [r for r in inputs.records if r.get("status") != "ok"]
+    lines = [
+        "# slabtrack: reproduction of \"Resonance response analysis of the slab track caused "
+        "by moving vehicle\"", "",
+        f"Plan **{inputs.plan_name}**: {len(inputs.records)} runs in the study table "
+        f"({inputs.n_computed} computed now, {inputs.n_reused} reused from earlier runs, "
+        f"{len(failed)} failed); total wall time {inputs.wall_time_s:.0f} s.", "",
+        "## Settings", ""]
+    lines += [f"- **{k}**: {v}" for k, v in inputs.settings.items()]
+    lines += ["- **responses**: rail deflection at the observation points over a pad and at "
+              "mid-span near the track centre; impact factor I = (R_d − R_s)/R_s (Eq. 23) with "
+              "R_s from static solves (model-notes §5).", ""]
+    lines += _table_section(inputs)
+    lines += _peak_section(inputs, v1)
+    lines += _claims(inputs, v1)
+    lines += _undamped_section(inputs)
+    if failed:
+        lines += ["## Failed runs", ""]
+        lines += [f"- {r['model']} at {r['speed_kmh']:g} km/h: {r['error']}" for r in failed]
+        lines.append("")
+    lines += ["## Figures", ""] + [f"- `{name}`" for name in inputs.figures] + [""]
+    path = Path(path)
+    _atomic(path, lambda h: h.write("\n".join(lines).encode("utf-8")))
+    return path

@@ -1,0 +1,297 @@
+"""The paper reproduction: every table and figure of the paper's §3-5 from one call.
+
+:func:`reproduce` runs the study cases of ``model-notes.md`` §2 (sprung-mass baseline, the
+three rail-pad and three slab-bearing stiffnesses, the vehicle at the baseline, and the
+undamped Eq. (19) variant) over a speed grid through :mod:`runners.sweep` (finished runs are
+reused, so an interrupted reproduction resumes), refines the speed grid around the resonance
+peaks it finds, and writes the figures (:mod:`postprocess.figures`), the run table and
+``report.md`` (:mod:`postprocess.report`).
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from models.analytical import resonance_estimate
+from models.parameters import ParameterSet
+from models.units import ms_to_kmh
+from postprocess import figures
+from postprocess.analytic_table import estimate_record
+from postprocess.curves import select_curve
+from postprocess.peaks import detect_peaks
+from postprocess.report import ReportInputs, Study, write_report
+from runners.sweep import Case, expand_cases, run_sweep, write_sweep_table
+
+
+@dataclass(frozen=True)
+class StudyCase:
+    """One configuration of the paper's studies."""
+
+    name: str
+    model: str
+    overrides: dict[str, Any]
+    label: str
+
+
+STUDY_CASES: tuple[StudyCase, ...] = (
+    StudyCase("sprung-baseline", "sprung", {},
+              "sprung mass, k_p = 6.0e7 N/m, k_s = 6.5e8 N/m² (§4, Figs. 6-7)"),
+    StudyCase("sprung-kp-7.5e7", "sprung", {"pads.k_p": 7.5e7}, "sprung mass, k_p = 7.5e7 (§5.1)"),
+    StudyCase("sprung-kp-9.0e7", "sprung", {"pads.k_p": 9.0e7}, "sprung mass, k_p = 9.0e7 (§5.1)"),
+    StudyCase("sprung-ks-6.5e7", "sprung", {"slab.k_s": 6.5e7}, "sprung mass, k_s = 6.5e7 (§5.2)"),
+    StudyCase("sprung-ks-6.5e6", "sprung", {"slab.k_s": 6.5e6}, "sprung mass, k_s = 6.5e6 (§5.2)"),
+    StudyCase("vehicle-baseline", "vehicle", {}, "vehicle at the baseline (§5.3, Figs. 14-15)"),
+    StudyCase("sprung-undamped", "sprung", {"vehicle.sprung_damper": False},
+              "sprung mass without c_pz, the literal Eq. (19) (model-notes §2)"),
+)
+"""The paper's study cases (model-notes §2)."""
+
+FIG4_SPEEDS_KMH = (50.0, 120.0, 300.0)
+"""Speeds of Figs. 4-5 (vehicle model, baseline)."""
+FIG10_SPEEDS_KMH = (120.0, 200.0)
+"""Speeds of Figs. 10-11 (sprung mass, three k_s)."""
+K_S_VALUES = (6.5e8, 6.5e7, 6.5e6)
+K_P_VALUES = (6.0e7, 7.5e7, 9.0e7)
+PEAK_FIELDS = ("impact_rail_deflection_pad", "impact_rail_deflection_mid",
+               "impact_contact_force_lowpass")
+"""Curves whose peaks refine the speed grid and enter the report."""
+
+
+@dataclass(frozen=True)
+class PaperPlan:
+    """Resolution of a reproduction."""
+
+    name: str
+    speeds_kmh: tuple[float, ...]
+    refine_offsets_kmh: tuple[float, ...]
+    """Speeds added around each detected peak (km/h offsets from its grid speed)."""
+    solver_overrides: dict[str, Any] = field(default_factory=dict)
+    """Solver settings of this plan applied on top of the base parameters."""
+
+
+def default_plan() -> PaperPlan:
+    """20-500 km/h every 5 km/h, refined by ±1 and ±2.5 km/h around every peak."""
+    return PaperPlan("default", tuple(float(v) for v in range(20, 501, 5)),
+                     (-2.5, -1.0, 1.0, 2.5))
+
+
+def quick_plan() -> PaperPlan:
+    """A coarse reproduction for CI: 8 speeds, no refinement, a twice coarser time step.
+
+    Its numbers show the machinery and the trends, not converged resonance peaks (the step
+    cap of 1e-3 s changes impact factors at the 108 km/h resonance by up to 0.009).
+    """
+    return PaperPlan("quick", (60.0, 108.0, 160.0, 240.0, 300.0, 345.0, 400.0, 480.0), (),
+                     {"solver.max_time_step": 1.0e-3})
+
+
+@dataclass(frozen=True)
+class PaperOutcome:
+    """What :func:`reproduce` wrote and how long it took."""
+
+    out_dir: Path
+    report: Path
+    figures: tuple[Path, ...]
+    n_runs: int
+    n_computed: int
+    n_reused: int
+    n_failed: int
+    wall_time_s: float
+
+
+def _study_params(base: ParameterSet, plan: PaperPlan, study: StudyCase) -> ParameterSet:
+    return base.with_overrides({**plan.solver_overrides, **study.overrides})
+
+
+def _series_cases(base: ParameterSet, plan: PaperPlan) -> dict[str, list[Case]]:
+    """Runs whose time histories the spectra figures need."""
+    vehicle = expand_cases(_study_params(base, plan, STUDY_CASES[5]), "vehicle",
+                           list(FIG4_SPEEDS_KMH))
+    sprung = []
+    for k_s in K_S_VALUES:
+        params = _study_params(base, plan, STUDY_CASES[0]).with_overrides({"slab.k_s": k_s})
+        sprung += expand_cases(params, "sprung", list(FIG10_SPEEDS_KMH))
+    return {"fig4": vehicle, "fig10": sprung}
+
+
+def _refined_speeds(records: list[dict[str, Any]], study: StudyCase, plan: PaperPlan,
+                    grid: tuple[float, ...]) -> list[float]:
+    """Speeds to add around the peaks of the study's curves (not already on the grid)."""
+    curve = select_curve(records, study.model, match=_match(study))
+    speeds = curve.speeds_kmh
+    extra: set[float] = set()
+    if speeds.size < 3:
+        return []
+    for name in PEAK_FIELDS:
+        for peak in detect_peaks(speeds, curve.field(name), refine=False):
+            for offset in plan.refine_offsets_kmh:
+                v = round(peak.grid_speed_kmh + offset, 6)
+                if grid[0] < v < grid[-1] and v not in grid:
+                    extra.add(v)
+    return sorted(extra)
+
+
+def _match(study: StudyCase) -> dict[str, Any]:
+    """Parameters that identify a study's runs among all records."""
+    base = {"pads.k_p": 6.0e7, "slab.k_s": 6.5e8, "vehicle.sprung_damper": True}
+    base.update(study.overrides)
+    return base
+
+
+def _histories(records: list[dict[str, Any]], sweep_dir: Path, window_only: bool
+               ) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """(x, force) of wheel 1 of each record with saved series, keyed by record key."""
+    out = {}
+    for record in records:
+        if record.get("status") != "ok" or not record.get("series"):
+            continue
+        data = np.load(sweep_dir / "runs" / record["series"])
+        t, x, force = data["t"], data["wheel_x"][:, 0], data["contact_force"][:, 0]
+        if window_only:
+            t0, t1 = record["summary"]["window_s"]
+            keep = (t >= t0 - 1e-12) & (t <= t1 + 1e-12)
+            x, force = x[keep], force[keep]
+        out[record["key"]] = (x, force)
+    return out
+
+
+def reproduce(out_dir: Path | str, plan: PaperPlan, base: ParameterSet | None = None,
+              jobs: int | None = None, executor: cf.Executor | None = None,
+              progress: bool = True) -> PaperOutcome:
+    """Run the reproduction and write figures, the run table and ``report.md`` to out_dir.
+
+    Parameters
+    ----------
+    out_dir : Path or str
+        Output folder; runs are kept in ``out_dir/sweep/runs`` and reused on a rerun.
+    plan : PaperPlan
+        :func:`default_plan` or :func:`quick_plan` (or a custom one).
+    base : ParameterSet, optional
+        Parameters the study cases are applied to (default: the paper baseline).
+    jobs, executor, progress
+        As in :func:`runners.sweep.run_sweep`.
+    """
+    wall0 = time.perf_counter()
+    out = Path(out_dir)
+    sweep_dir = out / "sweep"
+    base = base if base is not None else ParameterSet()
+    counts = {"computed": 0, "reused": 0}
+
+    def sweep(cases: list[Case], save_series: bool) -> list[dict[str, Any]]:
+        outcome = run_sweep(cases, sweep_dir, jobs=jobs, executor=executor, progress=progress,
+                            save_series=save_series)
+        counts["computed"] += outcome.n_computed
+        counts["reused"] += outcome.n_reused
+        return outcome.records
+
+    series = _series_cases(base, plan)
+    series_records = {name: sweep(cases, True) for name, cases in series.items()}
+
+    grid = plan.speeds_kmh
+    main_cases: list[Case] = []
+    for study in STUDY_CASES:
+        main_cases += expand_cases(_study_params(base, plan, study), study.model, list(grid))
+    records = sweep(main_cases, False)
+    if plan.refine_offsets_kmh:
+        extra_cases: list[Case] = []
+        for study in STUDY_CASES:
+            extra = _refined_speeds(records, study, plan, grid)
+            if extra:
+                extra_cases += expand_cases(_study_params(base, plan, study), study.model, extra)
+        if extra_cases:
+            records = records + sweep(extra_cases, False)
+    write_sweep_table(records, out)
+
+    # analytical speeds (Eqs. 20-22) for the grey bands and the report
+    estimates = {k_p: resonance_estimate(base.with_overrides({"pads.k_p": k_p}), n_max=7)
+                 for k_p in K_P_VALUES}
+    bands = {k_p: [float(v) for v in ms_to_kmh(e.speeds) if v <= max(grid)]
+             for k_p, e in estimates.items()}
+    paths = _figures(out, records, series_records, sweep_dir, bands)
+
+    inputs = ReportInputs(
+        plan_name=plan.name, speeds_kmh=grid, records=records,
+        studies=[Study(c.name, c.label, c.model, _match(c)) for c in STUDY_CASES],
+        histories_fig10=_spectra_input(series_records["fig10"], sweep_dir),
+        analytic=[estimate_record(e) for e in estimates.values()],
+        settings=_settings_text(base, plan), figures=[p.name for p in paths],
+        n_computed=counts["computed"], n_reused=counts["reused"],
+        wall_time_s=time.perf_counter() - wall0)
+    report = write_report(out / "report.md", inputs)
+    n_failed = sum(r["status"] != "ok" for r in records)
+    return PaperOutcome(out_dir=out, report=report, figures=tuple(paths), n_runs=len(records),
+                        n_computed=counts["computed"], n_reused=counts["reused"],
+                        n_failed=n_failed, wall_time_s=time.perf_counter() - wall0)
+
+
+def _spectra_input(records: list[dict[str, Any]], sweep_dir: Path
+                   ) -> dict[float, dict[float, tuple[np.ndarray, np.ndarray]]]:
+    """``speed_kmh -> {k_s -> (x, force)}`` in the evaluation window (Figs. 10-11)."""
+    hist = _histories(records, sweep_dir, window_only=True)
+    out: dict[float, dict[float, tuple[np.ndarray, np.ndarray]]] = {}
+    for record in records:
+        if record["key"] in hist:
+            k_s = float(record["parameters"]["slab"]["k_s"])
+            out.setdefault(float(record["speed_kmh"]), {})[k_s] = hist[record["key"]]
+    return out
+
+
+def _figures(out: Path, records: list[dict[str, Any]],
+             series_records: dict[str, list[dict[str, Any]]], sweep_dir: Path,
+             bands: dict[float, list[float]]) -> list[Path]:
+    fig4_full = _histories(series_records["fig4"], sweep_dir, window_only=False)
+    fig4_window = _histories(series_records["fig4"], sweep_dir, window_only=True)
+    by_speed_full = {float(r["speed_kmh"]): fig4_full[r["key"]]
+                     for r in series_records["fig4"] if r["key"] in fig4_full}
+    by_speed_window = {float(r["speed_kmh"]): fig4_window[r["key"]]
+                       for r in series_records["fig4"] if r["key"] in fig4_window}
+    baseline = bands[6.0e7]
+    main = [r for r in records if r.get("status") == "ok"]
+    damped = {"vehicle.sprung_damper": True}  # the undamped Eq. (19) runs are reported apart
+    paths = [
+        figures.fig4_force_histories(by_speed_full, out / "fig04_force_histories.png",
+                                     model="vehicle"),
+        figures.fig5_force_spectra(by_speed_window, out / "fig05_force_spectra.png",
+                                   model="vehicle"),
+        figures.fig6_7_sprung_baseline(main, out / "fig06_07_sprung_baseline.png",
+                                       band_speeds_kmh=baseline, match=damped),
+        figures.fig8_9_impact_kp(main, out / "fig08_09_impact_kp.png",
+                                 band_speeds_kmh=bands, match=damped),
+        figures.fig10_11_spectra_ks(_spectra_input(series_records["fig10"], sweep_dir),
+                                    out / "fig10_11_spectra_ks.png"),
+        figures.fig12_13_impact_ks(main, out / "fig12_13_impact_ks.png",
+                                   band_speeds_kmh=baseline, match=damped),
+        figures.fig14_15_impact_models(main, out / "fig14_15_impact_models.png",
+                                       band_speeds_kmh=baseline, match=damped),
+    ]
+    return [Path(p) for p in paths]
+
+
+def _settings_text(base: ParameterSet, plan: PaperPlan) -> dict[str, str]:
+    p = base.with_overrides(plan.solver_overrides)
+    s = p.solver
+    return {
+        "plan": f"{plan.name}: {len(plan.speeds_kmh)} grid speeds "
+                f"{plan.speeds_kmh[0]:g}-{plan.speeds_kmh[-1]:g} km/h"
+                + (f", refined by {', '.join(f'{o:+g}' for o in plan.refine_offsets_kmh)} km/h "
+                   "around each peak" if plan.refine_offsets_kmh else ", no refinement"),
+        "track": f"{p.track.n_slabs} slabs of {p.slab.l_s:g} m = {p.track_length:g} m; rail "
+                 f"elements {p.track.rail_element_length:g} m, slab elements "
+                 f"{p.track.slab_element_length:g} m",
+        "time step": f"a wheel travels {s.element_fraction:g} of a rail element per step, "
+                     f"at most {s.max_time_step:g} s; generalized-alpha, spectral radius "
+                     f"{s.spectral_radius:g}, full Newton",
+        "window": f"first wheel starts {s.lead_in:g} m into the track; maxima while every "
+                  f"wheel is >= {s.end_margin:g} m from both rail ends",
+        "start": f"static equilibrium, then '{s.start}'",
+        "contact": f"{p.contact.law}; contact force low-pass: zero-phase Butterworth order 4 "
+                   f"at {s.lowpass_hz:g} Hz",
+        "damping": f"c_p = {p.pads.c_p:g} N s/m, c_s = {p.slab.c_s:g} N s/m², c_pz = "
+                   f"{p.vehicle.c_pz:g} N s/m, c_tz = {p.vehicle.c_tz:g} N s/m",
+    }

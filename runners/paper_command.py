@@ -1,0 +1,37 @@
+"""``slabtrack paper``: the whole paper reproduction (figures, run table, report.md)."""
+
+from __future__ import annotations
+
+import argparse
+
+from models.scenario import parameters_from_args
+
+
+def register(subparsers, common: argparse.ArgumentParser) -> None:
+    p = subparsers.add_parser(
+        "paper", parents=[common],
+        help="reproduce every table and figure of the paper and write report.md")
+    p.add_argument("--out", metavar="DIR", default="results/paper",
+                   help="output folder (default results/paper); finished runs are reused")
+    p.add_argument("--quick", action="store_true",
+                   help="coarse version (8 speeds, coarser time step) that finishes in minutes")
+    p.add_argument("--jobs", metavar="N", help="worker processes (default: all cores)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bars")
+    p.set_defaults(func=run_paper)
+
+
+def run_paper(args: argparse.Namespace) -> int:
+    from runners.paper import default_plan, quick_plan, reproduce
+    from runners.sweep_command import parse_jobs
+
+    base = parameters_from_args(args)
+    jobs = parse_jobs(args.jobs)
+    plan = quick_plan() if args.quick else default_plan()
+    outcome = reproduce(args.out, plan, base=base, jobs=jobs, progress=not args.no_progress)
+    print(f"paper reproduction ({plan.name}): {outcome.n_runs} runs in the table, "
+          f"{outcome.n_computed} computed, {outcome.n_reused} reused, {outcome.n_failed} failed; "
+          f"wall time {outcome.wall_time_s:.0f} s")
+    print(f"report: {outcome.report}")
+    for path in outcome.figures:
+        print(f"figure: {path}")
+    return 0
