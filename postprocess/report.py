@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from postprocess.curves import SpeedCurve, select_curve
-from postprocess.io import _atomic
+from postprocess.io import write_text_atomic
 from postprocess.paper_reference import PEAK_SPEEDS_KMH, TABLE2_SPEEDS_KMH, TABLE3_SPEEDS_KMH
 from postprocess.peaks import detect_peaks
 from postprocess.spectra import distance_spectrum
@@ -311,5 +311,5 @@ def write_report(path: Path | str, inputs: ReportInputs) -> Path:
         lines.append("")
     lines += ["## Figures", ""] + [f"- `{name}`" for name in inputs.figures] + [""]
     path = Path(path)
-    _atomic(path, lambda h: h.write("\n".join(lines).encode("utf-8")))
+    write_text_atomic(path, "\n".join(lines))
     return path

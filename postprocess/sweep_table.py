@@ -16,7 +16,7 @@ import io
 from pathlib import Path
 from typing import Any
 
-from postprocess.io import _atomic, write_json_atomic
+from postprocess.io import write_json_atomic, write_text_atomic
 
 RECORD_COLUMNS = ("key", "model", "speed_kmh", "status", "error", "wall_time_s")
 """Columns taken from the run record itself, first in every row."""
@@ -98,7 +98,7 @@ def write_table(records: list[dict[str, Any]], out_dir: Path) -> tuple[Path, Pat
     for row in rows:
         writer.writerow({c: _csv_value(row.get(c)) for c in columns})
     csv_path, json_path = out_dir / "table.csv", out_dir / "table.json"
-    _atomic(csv_path, lambda h: h.write(text.getvalue().encode("utf-8")))
+    write_text_atomic(csv_path, text.getvalue())
     write_json_atomic(json_path, {"columns": columns, "rows": rows})
     return csv_path, json_path
 

@@ -16,6 +16,8 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
     p.add_argument("--quick", action="store_true",
                    help="coarse version (8 speeds, coarser time step) that finishes in minutes")
     p.add_argument("--jobs", metavar="N", help="worker processes (default: all cores)")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="run the runs on a Dask distributed cluster at ADDRESS")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
     p.set_defaults(func=run_paper)
 
@@ -27,7 +29,15 @@ def run_paper(args: argparse.Namespace) -> int:
     base = parameters_from_args(args)
     jobs = parse_jobs(args.jobs)
     plan = quick_plan() if args.quick else default_plan()
-    outcome = reproduce(args.out, plan, base=base, jobs=jobs, progress=not args.no_progress)
+    if args.scheduler:
+        from runners.sweep_command import dask_executor
+
+        with dask_executor(args.scheduler) as (executor, threads):
+            outcome = reproduce(args.out, plan, base=base, jobs=jobs or threads,
+                                executor=executor, progress=not args.no_progress)
+    else:
+        outcome = reproduce(args.out, plan, base=base, jobs=jobs,
+                            progress=not args.no_progress)
     print(f"paper reproduction ({plan.name}): {outcome.n_runs} runs in the table, "
           f"{outcome.n_computed} computed, {outcome.n_reused} reused, {outcome.n_failed} failed; "
           f"wall time {outcome.wall_time_s:.0f} s")

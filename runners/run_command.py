@@ -45,7 +45,7 @@ def parse_speed(text: str) -> float:
         value = float(text)
     except ValueError:
         raise InputError(f"--speed = {text!r}: a speed in km/h, > 0 and <= 1000") from None
-    return check_speed(value)
+    return check_speed(value, "--speed")
 
 
 def static_observation(params: ParameterSet, result: RunResult) -> np.ndarray:
@@ -76,18 +76,23 @@ def summarize(result: RunResult) -> tuple[dict[str, Any], np.ndarray]:
     return summary, static_obs
 
 
-def save_run(result: RunResult, out: Path, summary: dict[str, Any],
-             static_obs: np.ndarray) -> None:
-    """Write result.npz and summary.json into ``out`` atomically."""
-    out.mkdir(parents=True, exist_ok=True)
-    write_npz_atomic(out / "result.npz", {
+def run_arrays(result: RunResult, static_obs: np.ndarray) -> dict[str, np.ndarray]:
+    """The time histories of a run as saved in ``result.npz`` (with its metadata as JSON)."""
+    return {
         "t": result.t, "wheel_x": result.wheel_x, "contact_force": result.contact_force,
         "rail_under_wheel": result.rail_under_wheel, "rail_obs": result.rail_obs,
         "static_obs": static_obs, "obs_x": np.array(result.obs_x),
         "body_names": np.array(result.body_names), "body_disp": result.body_disp,
         "body_pitch": result.body_pitch, "body_acc": result.body_acc,
         "metadata": np.array(json.dumps(result_metadata(result))),
-    })
+    }
+
+
+def save_run(result: RunResult, out: Path, summary: dict[str, Any],
+             static_obs: np.ndarray) -> None:
+    """Write result.npz and summary.json into ``out`` atomically."""
+    out.mkdir(parents=True, exist_ok=True)
+    write_npz_atomic(out / "result.npz", run_arrays(result, static_obs))
     write_json_atomic(out / "summary.json", summary)
 
 

@@ -37,11 +37,11 @@ MAX_SPEED_KMH = 1000.0
 """Highest speed a run accepts (km/h)."""
 
 
-def check_speed(speed_kmh: float) -> float:
-    """Validate a speed given in km/h; returns it as float."""
+def check_speed(speed_kmh: float, option: str = "speed") -> float:
+    """Validate a speed given in km/h; returns it as float. ``option`` names it in errors."""
     if (isinstance(speed_kmh, bool) or not isinstance(speed_kmh, (int, float))
             or not math.isfinite(speed_kmh) or not 0.0 < speed_kmh <= MAX_SPEED_KMH):
-        raise InputError(f"--speed = {speed_kmh!r}: a speed in km/h, > 0 and <= "
+        raise InputError(f"{option} = {speed_kmh!r}: a speed in km/h, > 0 and <= "
                          f"{MAX_SPEED_KMH:g}")
     return float(speed_kmh)
 

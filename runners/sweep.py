@@ -48,8 +48,8 @@ from models.units import kmh_to_ms
 from models.vehicle import MODELS
 from postprocess.io import write_json_atomic, write_npz_atomic
 from postprocess.sweep_table import write_table
-from runners.run_command import summarize
-from runners.simulate import RunResult, check_speed, plan_run, result_metadata, simulate, versions
+from runners.run_command import run_arrays, summarize
+from runners.simulate import check_speed, plan_run, simulate, versions
 
 SCHEMA_VERSION = 1
 """Version of the run-record layout and of what a key stands for; part of every key."""
@@ -209,7 +209,7 @@ def expand_cases(base: ParameterSet, model: str, speeds_kmh: list[float],
     """
     if model not in MODELS:
         raise InputError(f"--model = {model!r}: one of {', '.join(MODELS)}")
-    speeds = [check_speed(s) for s in speeds_kmh]
+    speeds = [check_speed(s, "--speeds") for s in speeds_kmh]
     if not speeds:
         raise InputError("--speeds: no speed given; give at least one speed in km/h")
     grid = dict(grid or {})
@@ -237,18 +237,6 @@ def software_versions() -> dict[str, str]:
     except metadata.PackageNotFoundError:
         own = "unknown"
     return {"slabtrack": own, "python": platform.python_version(), **versions()}
-
-
-def series_arrays(result: RunResult, static_obs: np.ndarray) -> dict[str, np.ndarray]:
-    """Time histories of a run as saved in ``<key>.npz`` (the arrays of ``result.npz``)."""
-    return {
-        "t": result.t, "wheel_x": result.wheel_x, "contact_force": result.contact_force,
-        "rail_under_wheel": result.rail_under_wheel, "rail_obs": result.rail_obs,
-        "static_obs": static_obs, "obs_x": np.array(result.obs_x),
-        "body_names": np.array(result.body_names), "body_disp": result.body_disp,
-        "body_pitch": result.body_pitch, "body_acc": result.body_acc,
-        "metadata": np.array(json.dumps(result_metadata(result))),
-    }
 
 
 def run_case(case: Case, save_series: bool = False
@@ -281,7 +269,7 @@ def run_case(case: Case, save_series: bool = False
         summary, static_obs = summarize(result)
         record["summary"] = summary
         if save_series:
-            arrays = series_arrays(result, static_obs)
+            arrays = run_arrays(result, static_obs)
     except Exception as exc:  # a failed run is a result of the sweep, recorded and skipped
         record["status"] = "failed"
         message = str(exc).splitlines()[0] if str(exc) else ""
@@ -320,21 +308,11 @@ def collect(out_dir: Path | str) -> list[dict[str, Any]]:
     return [r for r in records if r is not None]
 
 
-def _fsync_dir(path: Path) -> None:
-    """Make the renames in a folder durable (power loss after the write keeps the file)."""
-    fd = os.open(path, os.O_RDONLY)
-    try:
-        os.fsync(fd)
-    finally:
-        os.close(fd)
-
-
 def _save(runs: Path, record: dict[str, Any], arrays: dict[str, np.ndarray] | None) -> None:
     """Write ``<key>.npz`` (if any), then ``<key>.json``: the JSON marks a finished run."""
     if arrays is not None:
         write_npz_atomic(runs / f"{record['key']}.npz", arrays)
     write_json_atomic(runs / f"{record['key']}.json", record)
-    _fsync_dir(runs)
 
 
 def _is_done(record: dict[str, Any] | None, case: Case, runs: Path, save_series: bool,

@@ -14,7 +14,10 @@ the table), 2 on bad input, 130 on Ctrl-C (finished runs are kept).
 from __future__ import annotations
 
 import argparse
+import concurrent.futures as cf
+import contextlib
 import sys
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -93,9 +96,12 @@ def run_sweep_command(args: argparse.Namespace) -> int:
     return 1 if outcome.n_failed else 0
 
 
-def _run_on_dask(address: str, cases: list, out: Path, jobs: int | None,
-                 options: dict[str, Any]) -> SweepOutcome:
-    """The sweep on a Dask cluster through its concurrent.futures executor."""
+@contextlib.contextmanager
+def dask_executor(address: str) -> Iterator[tuple[cf.Executor, int]]:
+    """A concurrent.futures executor on the Dask cluster at ``address`` and its thread count.
+
+    Raises :class:`InputError` if Dask is not installed or the scheduler cannot be reached.
+    """
     try:
         from dask.distributed import Client
     except ImportError:
@@ -108,9 +114,14 @@ def _run_on_dask(address: str, cases: list, out: Path, jobs: int | None,
                          f"{exc}); give the address of a running Dask scheduler, e.g. "
                          "tcp://127.0.0.1:8786") from None
     with client:
-        threads = sum(client.nthreads().values()) or 1
-        return run_sweep(cases, out, jobs=jobs or threads, executor=client.get_executor(),
-                         **options)
+        yield client.get_executor(), sum(client.nthreads().values()) or 1
+
+
+def _run_on_dask(address: str, cases: list, out: Path, jobs: int | None,
+                 options: dict[str, Any]) -> SweepOutcome:
+    """The sweep on a Dask cluster through its concurrent.futures executor."""
+    with dask_executor(address) as (executor, threads):
+        return run_sweep(cases, out, jobs=jobs or threads, executor=executor, **options)
 
 
 def format_outcome(outcome: SweepOutcome, csv_path: Path, json_path: Path) -> str:
