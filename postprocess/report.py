@@ -7,6 +7,7 @@ rule from those numbers, never tuned. Differences to the paper are reported as f
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -57,6 +58,8 @@ class ReportInputs:
     n_computed: int
     n_reused: int
     wall_time_s: float
+    stage_times_s: dict[str, float] = dataclasses.field(default_factory=dict)
+    step_statistics: dict[str, float] = dataclasses.field(default_factory=dict)
 
 
 def _curve(inputs: ReportInputs, name: str) -> SpeedCurve:
@@ -298,6 +301,15 @@ def write_report(path: Path | str, inputs: ReportInputs) -> Path:
         f"{len(failed)} failed); total wall time {inputs.wall_time_s:.0f} s.", "",
         "## Settings", ""]
     lines += [f"- **{k}**: {v}" for k, v in inputs.settings.items()]
+    if inputs.stage_times_s:
+        lines.append("- **wall time by stage**: " + ", ".join(
+            f"{k} {v:.0f} s" for k, v in inputs.stage_times_s.items()))
+    if inputs.step_statistics:
+        st = inputs.step_statistics
+        lines.append(f"- **cost**: {st['steps']:.0f} time steps in all runs of the table, "
+                     f"{st['run_wall_s']:.0f} s of run wall time summed over the workers, "
+                     f"{st['ms_per_step']:.2f} ms per step (Exudyn's Jacobian and sparse LU "
+                     "factorization of the coupled system dominate: `slabtrack bench --profile`)")
     lines += ["- **responses**: rail deflection at the observation points over a pad and at "
               "mid-span near the track centre; impact factor I = (R_d − R_s)/R_s (Eq. 23) with "
               "R_s from static solves (model-notes §5).", ""]

@@ -22,6 +22,12 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
                    choices=("sprung", "vehicle", "force"))
     p.add_argument("--speeds", nargs="+", default=["120", "300"], metavar="KMH")
     p.add_argument("--format", choices=("table", "json"), default="table")
+    p.add_argument("--profile", action="store_true",
+                   help="also print Exudyn's CPU-time statistics of each run (where time goes)")
+    p.add_argument("--paper", choices=("quick", "default"),
+                   help="instead: time the whole paper reproduction from nothing cached (in a "
+                        "temporary folder) and print the time of each stage")
+    p.add_argument("--jobs", metavar="N", help="worker processes for --paper (default: all)")
     p.set_defaults(func=run_bench)
 
 
@@ -29,6 +35,8 @@ def run_bench(args: argparse.Namespace) -> int:
     from runners.run_command import parse_speed
 
     params = parameters_from_args(args)
+    if args.paper:
+        return _bench_paper(params, args)
     speeds = [parse_speed(s) for s in args.speeds]
     rows = []
     if args.format == "table":
@@ -37,7 +45,7 @@ def run_bench(args: argparse.Namespace) -> int:
     for model in args.models:
         for speed in speeds:
             t0 = time.perf_counter()
-            r = simulate(params, model, speed)
+            r = simulate(params, model, speed, show_timers=args.profile)
             wall = time.perf_counter() - t0
             row = {"model": model, "speed_kmh": speed, "n_coordinates": r.n_coordinates,
                    "n_steps": r.plan.n_steps, "time_step_s": r.plan.time_step,
@@ -52,4 +60,30 @@ def run_bench(args: argparse.Namespace) -> int:
                       f"{row['ms_per_step']:>8.2f}", flush=True)
     if args.format == "json":
         print(json.dumps(rows, indent=2))
+    return 0
+
+
+def _bench_paper(params, args: argparse.Namespace) -> int:
+    """Time ``slabtrack paper`` from nothing cached and print the stages and the step cost."""
+    import tempfile
+
+    from runners.paper import default_plan, quick_plan, reproduce
+    from runners.sweep_command import parse_jobs
+
+    plan = quick_plan() if args.paper == "quick" else default_plan()
+    with tempfile.TemporaryDirectory(prefix="slabtrack-bench-") as tmp:
+        outcome = reproduce(tmp, plan, base=params, jobs=parse_jobs(args.jobs), progress=False)
+    rows = {"plan": plan.name, "wall_s": outcome.wall_time_s, "runs": outcome.n_runs,
+            "computed": outcome.n_computed, "stages_s": outcome.stage_times_s,
+            **outcome.step_statistics}
+    if args.format == "json":
+        print(json.dumps(rows, indent=2))
+    else:
+        print(f"paper ({plan.name}) from nothing cached: {outcome.wall_time_s:.0f} s wall, "
+              f"{outcome.n_computed} runs computed")
+        for stage, seconds in outcome.stage_times_s.items():
+            print(f"  {stage:<22} {seconds:8.1f} s")
+        stats = outcome.step_statistics
+        print(f"  time steps {stats['steps']}, run wall time summed over workers "
+              f"{stats['run_wall_s']:.0f} s, {stats['ms_per_step']:.2f} ms per step")
     return 0

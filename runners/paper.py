@@ -103,6 +103,19 @@ class PaperOutcome:
     n_reused: int
     n_failed: int
     wall_time_s: float
+    stage_times_s: dict[str, float] = field(default_factory=dict)
+    """Wall time of each stage (s): series runs, main sweep, refinement, figures, report."""
+    step_statistics: dict[str, float] = field(default_factory=dict)
+    """Time steps of the computed runs, their summed run wall time and ms per step."""
+
+
+def step_statistics(records: list[dict[str, Any]]) -> dict[str, float]:
+    """Total time steps and summed run wall time of the successful runs, and ms per step."""
+    ok = [r for r in records if r.get("status") == "ok" and r.get("summary")]
+    steps = int(sum(r["summary"]["n_steps"] for r in ok))
+    wall = float(sum(r["summary"]["wall_time_s"] for r in ok))
+    return {"steps": steps, "run_wall_s": wall,
+            "ms_per_step": 1e3 * wall / steps if steps else float("nan")}
 
 
 def _study_params(base: ParameterSet, plan: PaperPlan, study: StudyCase) -> ParameterSet:
@@ -190,14 +203,25 @@ def reproduce(out_dir: Path | str, plan: PaperPlan, base: ParameterSet | None = 
         counts["reused"] += outcome.n_reused
         return outcome.records
 
+    stages: dict[str, float] = {}
+    tick = time.perf_counter()
+
+    def stage(name: str) -> None:
+        nonlocal tick
+        now = time.perf_counter()
+        stages[name] = now - tick
+        tick = now
+
     series = _series_cases(base, plan)
     series_records = {name: sweep(cases, True) for name, cases in series.items()}
+    stage("series runs (Figs. 4-5, 10-11)")
 
     grid = plan.speeds_kmh
     main_cases: list[Case] = []
     for study in STUDY_CASES:
         main_cases += expand_cases(_study_params(base, plan, study), study.model, list(grid))
     records = sweep(main_cases, False)
+    stage("speed sweeps")
     if plan.refine_offsets_kmh:
         extra_cases: list[Case] = []
         for study in STUDY_CASES:
@@ -206,6 +230,7 @@ def reproduce(out_dir: Path | str, plan: PaperPlan, base: ParameterSet | None = 
                 extra_cases += expand_cases(_study_params(base, plan, study), study.model, extra)
         if extra_cases:
             records = records + sweep(extra_cases, False)
+        stage("peak refinement")
     write_sweep_table(records, out)
 
     # analytical speeds (Eqs. 20-22) for the grey bands and the report
@@ -214,6 +239,9 @@ def reproduce(out_dir: Path | str, plan: PaperPlan, base: ParameterSet | None = 
     bands = {k_p: [float(v) for v in ms_to_kmh(e.speeds) if v <= max(grid)]
              for k_p, e in estimates.items()}
     paths = _figures(out, records, series_records, sweep_dir, bands)
+    stage("figures")
+    all_records = records + [r for rs in series_records.values() for r in rs]
+    stats = step_statistics(all_records)
 
     inputs = ReportInputs(
         plan_name=plan.name, speeds_kmh=grid, records=records,
@@ -222,12 +250,15 @@ def reproduce(out_dir: Path | str, plan: PaperPlan, base: ParameterSet | None = 
         analytic=[estimate_record(e) for e in estimates.values()],
         settings=_settings_text(base, plan), figures=[p.name for p in paths],
         n_computed=counts["computed"], n_reused=counts["reused"],
-        wall_time_s=time.perf_counter() - wall0)
+        wall_time_s=time.perf_counter() - wall0, stage_times_s=dict(stages),
+        step_statistics=stats)
     report = write_report(out / "report.md", inputs)
+    stage("report")
     n_failed = sum(r["status"] != "ok" for r in records)
     return PaperOutcome(out_dir=out, report=report, figures=tuple(paths), n_runs=len(records),
                         n_computed=counts["computed"], n_reused=counts["reused"],
-                        n_failed=n_failed, wall_time_s=time.perf_counter() - wall0)
+                        n_failed=n_failed, wall_time_s=time.perf_counter() - wall0,
+                        stage_times_s=stages, step_statistics=stats)
 
 
 def _spectra_input(records: list[dict[str, Any]], sweep_dir: Path

@@ -294,7 +294,8 @@ def solve_coupled_static(coupled: CoupledSystem) -> None:
         raise SimulationError("static equilibrium did not converge")
 
 
-def simulate(params: ParameterSet, model: str, speed_kmh: float) -> RunResult:
+def simulate(params: ParameterSet, model: str, speed_kmh: float,
+             show_timers: bool = False) -> RunResult:
     """Run one vehicle model over the track at a constant speed through Exudyn's solver.
 
     Parameters
@@ -304,6 +305,9 @@ def simulate(params: ParameterSet, model: str, speed_kmh: float) -> RunResult:
         ``"vehicle"``, ``"sprung"`` or ``"force"`` (:data:`models.vehicle.MODELS`).
     speed_kmh : float
         Speed in km/h (the user's unit; converted once here).
+    show_timers : bool
+        Let Exudyn print its CPU-time statistics of the dynamic solve (a profile: share of
+        factorization, Jacobian, right-hand sides, Python user functions).
 
     Returns
     -------
@@ -335,6 +339,10 @@ def simulate(params: ParameterSet, model: str, speed_kmh: float) -> RunResult:
     if params.solver.start == "moving":
         sd.SetODE2Coordinates_t(_moving_velocity(mbs, track, speed), configuration=initial)
 
+    if show_timers:
+        ss.show.computationTime = True
+        ss.show.statistics = True
+        ss.timeIntegration.verboseMode = 1
     recorder = _Recorder(mbs, track, vehicle, contacts, plan.n_steps + 2)
     recorder.record(0.0, dynamic=False)
     mbs.SetPreStepUserFunction(contacts.pre_step)

@@ -228,3 +228,10 @@ def test_time_step_convergence_at_resonance():
     for key in ("impact_contact_force", "impact_rail_deflection_pad",
                 "impact_rail_deflection_mid"):
         assert abs(a[key] - b[key]) < 2e-3, (key, a[key], b[key])
+
+
+def test_bench_profile_prints_exudyn_timers():
+    result = run_cli("bench", "--models", "sprung", "--speeds", "450", "--set",
+                     "track.n_slabs=9", "--profile")
+    assert result.returncode == 0, result.stderr
+    assert "factorization" in result.stdout and "ms/step" in result.stdout
