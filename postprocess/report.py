@@ -193,8 +193,8 @@ def _claims(inputs: ReportInputs, v1: dict[float, float]) -> list[str]:
             continue
         speeds = [p[0] for p in peaks]
         values = [p[1] for p in peaks]
-        ok_speed = _monotonic(speeds, True)
-        ok_value = _monotonic(values, True)
+        ok_speed = _monotonic(speeds, True) if decidable else None
+        ok_value = _monotonic(values, True) if decidable else None
         lines.append(f"   {FIELD_LABELS[field]}: speeds {', '.join(f'{s:g}' for s in speeds)} "
                      f"km/h for k_p = 6.0e7, 7.5e7, 9.0e7: {_verdict(ok_speed)}; peak impact "
                      f"factors {', '.join(f'{v:.4f}' for v in values)}: {_verdict(ok_value)}.")
@@ -269,6 +269,27 @@ def _claims(inputs: ReportInputs, v1: dict[float, float]) -> list[str]:
     return lines
 
 
+def _contact_loss_section(inputs: ReportInputs) -> list[str]:
+    """Runs whose contact force dropped to <= 0 in the window (not physical if bilateral)."""
+    lines = ["## Contact force <= 0", "",
+             "A wheel-rail force <= 0 in the evaluation window means the wheel would lift off: "
+             "with the paper's bilateral contact the rail then pulls the wheel down, which is "
+             "not physical (rerun such cases with `--set contact.law=hertz`).", ""]
+    any_loss = False
+    for study in inputs.studies:
+        curve = _curve(inputs, study.name)
+        speeds = [float(r["speed_kmh"]) for r in curve.records
+                  if (r["summary"].get("contact_loss_samples_in_window") or 0) > 0]
+        if speeds:
+            any_loss = True
+            lines.append(f"- {study.label}: {len(speeds)} runs, at "
+                         + ", ".join(f"{v:g}" for v in speeds) + " km/h")
+    if not any_loss:
+        lines.append("- none: the contact force stayed positive in every run.")
+    lines.append("")
+    return lines
+
+
 def _undamped_section(inputs: ReportInputs) -> list[str]:
     damped = _curve(inputs, "sprung-baseline")
     undamped = _curve(inputs, "sprung-undamped")
@@ -316,6 +337,7 @@ def write_report(path: Path | str, inputs: ReportInputs) -> Path:
     lines += _table_section(inputs)
     lines += _peak_section(inputs, v1)
     lines += _claims(inputs, v1)
+    lines += _contact_loss_section(inputs)
     lines += _undamped_section(inputs)
     if failed:
         lines += ["## Failed runs", ""]
