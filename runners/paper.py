@@ -76,9 +76,8 @@ class PaperPlan:
 
 
 def default_plan() -> PaperPlan:
-    """20-500 km/h every 5 km/h, refined by ±1 and ±2.5 km/h around every peak."""
-    return PaperPlan("default", tuple(float(v) for v in range(20, 501, 5)),
-                     (-2.5, -1.0, 1.0, 2.5))
+    """20-500 km/h every 5 km/h, refined by ±2.5 km/h around every peak."""
+    return PaperPlan("default", tuple(float(v) for v in range(20, 501, 5)), (-2.5, 2.5))
 
 
 def quick_plan() -> PaperPlan:

@@ -413,6 +413,7 @@ def run_sweep(cases: list[Case], out_dir: Path | str, jobs: int | None = None,
                                           initializer=_ignore_sigint)
     bar = _progress_bar(len(cases), n_reused, progress)
     _show_failures(bar, records)
+    previous = _sigterm_as_interrupt()
     try:
         _compute(pending, own_pool or executor, 2 * workers, runs, save_series, records, bar)
     except KeyboardInterrupt:
@@ -420,6 +421,8 @@ def run_sweep(cases: list[Case], out_dir: Path | str, jobs: int | None = None,
             _stop_pool(own_pool)
         raise SweepInterrupted(len(records), len(cases)) from None
     finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
         if bar is not None:
             bar.close()
         if own_pool is not None:
@@ -428,6 +431,20 @@ def run_sweep(cases: list[Case], out_dir: Path | str, jobs: int | None = None,
     return SweepOutcome(records=ordered, n_computed=len(pending), n_reused=n_reused,
                         n_failed=sum(r["status"] == "failed" for r in ordered),
                         wall_time_s=time.perf_counter() - wall0)
+
+
+def _sigterm_as_interrupt() -> Any:
+    """Treat SIGTERM (``kill``) like Ctrl-C while a sweep runs, so that the worker processes
+    are stopped too instead of finishing their runs as orphans; returns the old handler."""
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        return None
+
+    def handler(signum: int, frame: Any) -> None:
+        raise KeyboardInterrupt
+
+    return signal.signal(signal.SIGTERM, handler)
 
 
 def _compute(pending: list[Case], executor: cf.Executor | None, window: int, runs: Path,
@@ -474,7 +491,21 @@ def _outcome(future: cf.Future, case: Case
 
 
 def _stop_pool(pool: cf.ProcessPoolExecutor) -> None:
-    """Cancel what is queued and end the worker processes of a pool we own."""
+    """Cancel what is queued and end the worker processes of a pool we own.
+
+    Ending the workers makes the pool's management thread fail on futures that were already
+    cancelled (``InvalidStateError``, a CPython race that is harmless here); that thread's
+    traceback is kept off the user's screen.
+    """
+    import threading
+
+    default_hook = threading.excepthook
+
+    def quiet(args: Any) -> None:
+        if not isinstance(args.exc_value, cf.InvalidStateError):
+            default_hook(args)
+
+    threading.excepthook = quiet
     terminate = getattr(pool, "terminate_workers", None)  # Python >= 3.14
     if terminate is not None:
         terminate()

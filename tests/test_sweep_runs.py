@@ -109,3 +109,37 @@ def test_sweep_on_dask_cluster(tmp_path):
     assert sorted(r["speed_kmh"] for r in records) == [450.0, 500.0]
     assert all(r["status"] == "ok" and r["model"] == "sprung" for r in records)
     assert all(r["summary"]["max_contact_force_n"] > 8e4 for r in records)
+
+
+def _alive(pid: int) -> bool:
+    """A process exists and is not a zombie."""
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().split(")")[-1].split()[0]
+    except (FileNotFoundError, ProcessLookupError):
+        return False
+    return state != "Z"
+
+
+def test_sigterm_stops_the_workers_too(tmp_path):
+    # `kill PID` (SIGTERM) of a sweep must stop like Ctrl-C: exit 130, keep finished runs,
+    # and leave no worker process computing on as an orphan.
+    out = tmp_path / "sweep"
+    proc = subprocess.Popen([sys.executable, "-m", "runners.cli", *SWEEP, "--jobs", "2",
+                             "--no-progress", "--out", str(out)], cwd=REPO,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 120.0
+    children: list[int] = []
+    while not children:
+        assert proc.poll() is None, proc.stderr.read().decode()
+        assert time.monotonic() < deadline, "no worker started within 120 s"
+        found = subprocess.run(["pgrep", "-P", str(proc.pid)], capture_output=True, text=True)
+        children = [int(p) for p in found.stdout.split()]
+        time.sleep(0.1)
+    time.sleep(1.0)  # let the workers start their runs
+    proc.send_signal(signal.SIGTERM)
+    assert proc.wait(timeout=60) == 130
+    err = proc.stderr.read().decode()
+    proc.stderr.close()
+    assert "interrupted" in err and "Traceback" not in err
+    time.sleep(1.0)
+    assert not [pid for pid in children if _alive(pid)]
