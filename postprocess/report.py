@@ -58,6 +58,8 @@ class ReportInputs:
     n_computed: int
     n_reused: int
     wall_time_s: float
+    n_missing: int = 0
+    """Runs of the plan not computed (a report built with ``compute=False``)."""
     stage_times_s: dict[str, float] = dataclasses.field(default_factory=dict)
     step_statistics: dict[str, float] = dataclasses.field(default_factory=dict)
 
@@ -320,6 +322,8 @@ def write_report(path: Path | str, inputs: ReportInputs) -> Path:
         f"Plan **{inputs.plan_name}**: {len(inputs.records)} runs in the study table "
         f"({inputs.n_computed} computed now, {inputs.n_reused} reused from earlier runs, "
         f"{len(failed)} failed); total wall time {inputs.wall_time_s:.0f} s.", "",
+        *([f"**{inputs.n_missing} runs of the plan were not computed** (report built from the "
+           "runs found); curves have gaps there.", ""] if inputs.n_missing else []),
         "## Settings", ""]
     lines += [f"- **{k}**: {v}" for k, v in inputs.settings.items()]
     if inputs.stage_times_s:

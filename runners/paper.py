@@ -26,7 +26,7 @@ from postprocess.analytic_table import estimate_record
 from postprocess.curves import select_curve
 from postprocess.peaks import detect_peaks
 from postprocess.report import ReportInputs, Study, write_report
-from runners.sweep import Case, expand_cases, run_sweep, write_sweep_table
+from runners.sweep import Case, expand_cases, read_record, run_sweep, write_sweep_table
 
 
 @dataclass(frozen=True)
@@ -175,7 +175,7 @@ def _histories(records: list[dict[str, Any]], sweep_dir: Path, window_only: bool
 
 def reproduce(out_dir: Path | str, plan: PaperPlan, base: ParameterSet | None = None,
               jobs: int | None = None, executor: cf.Executor | None = None,
-              progress: bool = True) -> PaperOutcome:
+              progress: bool = True, compute: bool = True) -> PaperOutcome:
     """Run the reproduction and write figures, the run table and ``report.md`` to out_dir.
 
     Parameters
@@ -188,14 +188,23 @@ def reproduce(out_dir: Path | str, plan: PaperPlan, base: ParameterSet | None = 
         Parameters the study cases are applied to (default: the paper baseline).
     jobs, executor, progress
         As in :func:`runners.sweep.run_sweep`.
+    compute : bool
+        False: compute nothing, build the figures and the report from the runs already in
+        ``out_dir/sweep/runs`` (missing runs are left out and counted in the report).
     """
     wall0 = time.perf_counter()
     out = Path(out_dir)
     sweep_dir = out / "sweep"
     base = base if base is not None else ParameterSet()
-    counts = {"computed": 0, "reused": 0}
+    counts = {"computed": 0, "reused": 0, "missing": 0}
 
     def sweep(cases: list[Case], save_series: bool) -> list[dict[str, Any]]:
+        if not compute:
+            found = [read_record(sweep_dir / "runs" / f"{c.key}.json") for c in cases]
+            records = [r for r in found if r is not None]
+            counts["reused"] += len(records)
+            counts["missing"] += len(cases) - len(records)
+            return records
         outcome = run_sweep(cases, sweep_dir, jobs=jobs, executor=executor, progress=progress,
                             save_series=save_series)
         counts["computed"] += outcome.n_computed
@@ -248,7 +257,7 @@ def reproduce(out_dir: Path | str, plan: PaperPlan, base: ParameterSet | None = 
         histories_fig10=_spectra_input(series_records["fig10"], sweep_dir),
         analytic=[estimate_record(e) for e in estimates.values()],
         settings=_settings_text(base, plan), figures=[p.name for p in paths],
-        n_computed=counts["computed"], n_reused=counts["reused"],
+        n_computed=counts["computed"], n_reused=counts["reused"], n_missing=counts["missing"],
         wall_time_s=time.perf_counter() - wall0, stage_times_s=dict(stages),
         step_statistics=stats)
     report = write_report(out / "report.md", inputs)

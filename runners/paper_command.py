@@ -19,6 +19,8 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
     p.add_argument("--scheduler", metavar="ADDRESS",
                    help="run the runs on a Dask distributed cluster at ADDRESS")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
+    p.add_argument("--report-only", action="store_true",
+                   help="compute nothing: rebuild figures and report from the finished runs")
     p.set_defaults(func=run_paper)
 
 
@@ -37,7 +39,7 @@ def run_paper(args: argparse.Namespace) -> int:
                                 executor=executor, progress=not args.no_progress)
     else:
         outcome = reproduce(args.out, plan, base=base, jobs=jobs,
-                            progress=not args.no_progress)
+                            progress=not args.no_progress, compute=not args.report_only)
     print(f"paper reproduction ({plan.name}): {outcome.n_runs} runs in the table, "
           f"{outcome.n_computed} computed, {outcome.n_reused} reused, {outcome.n_failed} failed; "
           f"wall time {outcome.wall_time_s:.0f} s")

@@ -22,3 +22,9 @@ def test_reproduce_tiny_plan_writes_everything_and_resumes(tmp_path):
     assert (tmp_path / "table.csv").exists()
     again = reproduce(tmp_path, plan, base=base, jobs=2, progress=False)
     assert again.n_computed == 0
+    # report only, with one run file removed: nothing computed, the gap is reported
+    record = next((tmp_path / "sweep" / "runs").glob("*.json"))
+    record.unlink()
+    partial = reproduce(tmp_path, plan, base=base, progress=False, compute=False)
+    assert partial.n_computed == 0
+    assert "runs of the plan were not computed" in partial.report.read_text()
