@@ -35,6 +35,7 @@ from models.beam_matrices import (
 from models.errors import InputError, SimulationError
 from models.parameters import ParameterSet
 from models.track import TrackHandles, build_track, observation_points
+from postprocess.impact import hermite_interpolate
 
 
 def _versions() -> dict[str, str]:
@@ -72,10 +73,7 @@ def _node_indices(mbs: Any, nodes: tuple[int, ...]) -> np.ndarray:
 
 def _interpolate(x_nodes: np.ndarray, w: np.ndarray, theta: np.ndarray, x: float) -> float:
     """Hermite interpolation (Eq. 16, corrected) of nodal (w, θ) at x on a uniform mesh."""
-    h = float(x_nodes[1] - x_nodes[0])
-    i = min(max(int(math.floor((x - x_nodes[0]) / h + 1e-9)), 0), len(x_nodes) - 2)
-    xi = min(max((x - x_nodes[i]) / h, 0.0), 1.0)
-    return float(shape_functions(xi, h) @ np.array([w[i], theta[i], w[i + 1], theta[i + 1]]))
+    return float(hermite_interpolate(x_nodes, w, theta, np.array([x]))[0])
 
 
 def _bearing_reaction(x_nodes: np.ndarray, w: np.ndarray, theta: np.ndarray,
