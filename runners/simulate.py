@@ -79,6 +79,7 @@ def plan_run(params: ParameterSet, model: str, speed: float) -> RunPlan:
             f"the {model} model (wheelbase {wheel_x0[0] - wheel_x0[-1]:g} m) with lead-in "
             f"{s.lead_in:g} m and end margin {s.end_margin:g} m; the run needs at least "
             f"{max(s.lead_in, s.end_margin) + wheel_x0[0] - wheel_x0[-1] + s.end_margin:g} m")
+    _check_observation_passed(params, model, wheel_x0, speed, (t_start, duration))
     h = params.track.rail_element_length
     if s.time_step > 0.0:
         if s.time_step * speed > h * (1.0 + 1e-12):
@@ -92,6 +93,31 @@ def plan_run(params: ParameterSet, model: str, speed: float) -> RunPlan:
     n_steps = max(1, int(math.ceil(duration / dt - 1e-9)))
     return RunPlan(speed=speed, wheel_x0=wheel_x0, duration=duration,
                    time_step=duration / n_steps, n_steps=n_steps, window=(t_start, duration))
+
+
+def _check_observation_passed(params: ParameterSet, model: str, wheel_x0: np.ndarray,
+                              speed: float, window: tuple[float, float]) -> None:
+    """Reject a layout in which no wheel passes a rail observation point inside the window.
+
+    The rail-deflection impact factor (Eq. 23) compares the largest dynamic and static
+    deflections at a point while the vehicle passes it; if no wheel crosses the point during
+    the window, both maxima are deflections far from every wheel (a few per cent of the
+    deflection under a wheel, even negative) and their ratio means nothing (measured: 3.4 for
+    the vehicle on an 11-slab track).
+    """
+    from models.track import observation_points
+
+    lo = wheel_x0 + speed * window[0]
+    hi = wheel_x0 + speed * window[1]
+    for x in observation_points(params):
+        if not np.any((lo <= x + 1e-9) & (x - 1e-9 <= hi)):
+            ranges = ", ".join(f"{a:.1f}-{b:.1f}" for a, b in zip(lo[::-1], hi[::-1]))
+            raise InputError(
+                f"track.n_slabs = {params.track.n_slabs}: no wheel of the {model} model passes "
+                f"the rail observation point x = {x:g} m during the evaluation window (the "
+                f"wheels cover {ranges} m), so the rail-deflection impact factors would "
+                "compare deflections away from every wheel; use a longer track (more slabs) "
+                "or a shorter solver.lead_in / solver.end_margin")
 
 
 @dataclass(frozen=True, eq=False)

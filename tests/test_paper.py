@@ -7,7 +7,7 @@ from runners.paper import STUDY_CASES, PaperPlan, reproduce
 
 
 def test_reproduce_tiny_plan_writes_everything_and_resumes(tmp_path):
-    base = ParameterSet().with_overrides({"track.n_slabs": 11})
+    base = ParameterSet().with_overrides({"track.n_slabs": 13})
     plan = PaperPlan("tiny", (400.0, 480.0), (), {"solver.max_time_step": 1e-3})
     outcome = reproduce(tmp_path, plan, base=base, jobs=2, progress=False)
     assert outcome.n_failed == 0

@@ -139,7 +139,9 @@ def test_vehicle_static_pitch_zero_on_symmetric_state():
 
 
 def test_vehicle_run_smoke():
-    params = ParameterSet().with_overrides({"track.n_slabs": 11})
+    # 13 slabs: the shortest track on which a vehicle wheel passes the observation points
+    # inside the window (see test_vehicle_on_track_too_short_for_observation).
+    params = ParameterSet().with_overrides({"track.n_slabs": 13})
     r = simulate(params, "vehicle", 200.0)
     s = summarize(r)[0]
     assert r.contact_force.shape[1] == 4
@@ -162,6 +164,39 @@ def test_bad_run_input(args, fragment):
     assert result.returncode == 2, result.stderr
     assert fragment in result.stderr
     assert "Traceback" not in result.stderr
+
+
+def test_vehicle_on_track_too_short_for_observation():
+    # On 11 slabs (66 m) the window (all wheels >= 20 m from both ends) leaves the vehicle's
+    # wheels at 20-26.5, 22.5-29, 37-43.5 and 39.5-46 m: none passes the rail observation
+    # points at 32.7 / 33.0 m, so Eq. (23) of the rail deflection would be a ratio of two
+    # deflections far from every wheel (it came out as 3.4). Such a run is refused up front.
+    result = run_cli("run", "--model", "vehicle", "--speed", "200", "--set", "track.n_slabs=11")
+    assert result.returncode == 2, result.stderr
+    assert "no wheel of the vehicle model passes the rail observation point x = 32.7 m" in (
+        result.stderr)
+    assert "Traceback" not in result.stderr
+    plan_run(ParameterSet().with_overrides({"track.n_slabs": 13}), "vehicle", 200 / 3.6)
+
+
+def test_vehicle_time_step_convergence_with_pad_damping():
+    # The vehicle at 200 km/h on a track with Table 1's pad damping (c_p = 7.5e4 N s/m):
+    # halving the default step (capped at 5e-4 s) changes the impact factors by < 0.002 and
+    # the maximum contact force by < 0.5 % (the issue's bound). On the paper's undamped track
+    # the rear bogie's wheels interact through rail waves that nothing damps but the
+    # integrator, and the same check does not converge (contact-force impact 0.0458 / 0.0425 /
+    # 0.0446 at 5e-4 / 2.5e-4 / 1.25e-4 s on 102 m): a limit of the undamped model that the
+    # report states, not a defect of the step rule.
+    base = ParameterSet().with_overrides({"track.n_slabs": 13, "pads.c_p": 7.5e4})
+    out = []
+    for cap in (base.solver.max_time_step, base.solver.max_time_step / 2):
+        r = simulate(base.with_overrides({"solver.max_time_step": cap}), "vehicle", 200.0)
+        out.append(summarize(r)[0])
+    a, b = out
+    assert a["max_contact_force_n"] == pytest.approx(b["max_contact_force_n"], rel=5e-3)
+    for key in ("impact_contact_force", "impact_rail_deflection_pad",
+                "impact_rail_deflection_mid"):
+        assert abs(a[key] - b[key]) < 2e-3, (key, a[key], b[key])
 
 
 def test_cli_run_writes_summary_and_result(tmp_path):
