@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from postprocess.curves import SpeedCurve, select_curve
+from postprocess.curves import SpeedCurve, parameter, select_curve
 from postprocess.io import write_text_atomic
 from postprocess.paper_reference import PEAK_SPEEDS_KMH, TABLE2_SPEEDS_KMH, TABLE3_SPEEDS_KMH
 from postprocess.peaks import detect_peaks
@@ -22,6 +22,13 @@ from postprocess.spectra import distance_spectrum
 
 AGREE_KMH = 10.0
 """A computed peak 'agrees' with a printed speed within this distance (two 5 km/h steps)."""
+
+VEHICLE_STEP_CAVEAT = (
+    "   caveat (measured, README): on an undamped track (c_p = c_s = 0) the vehicle's "
+    "contact-force impact factor at 200-300 km/h changes by up to 0.003 when the time step "
+    "is halved (the rear bogie's wheels interact through rail waves that only the "
+    "integrator damps); differences between the models below that are not significant.")
+"""Stated under claim 5 when the vehicle study ran without track damping."""
 
 FIELD_LABELS = {
     "impact_rail_deflection_pad": "rail deflection over a pad",
@@ -265,6 +272,9 @@ def _claims(inputs: ReportInputs, v1: dict[float, float]) -> list[str]:
             lines.append(f"   growth of the contact-force impact factor with speed (linear "
                          f"fit, {hi[0]:g}-{hi[-1]:g} km/h): vehicle {sv * 100:.4f}, sprung "
                          f"{ss * 100:.4f} per 100 km/h: {_verdict(sv > ss)}.")
+        if veh.records and all(parameter(veh.records[0], name) == 0.0
+                               for name in ("pads.c_p", "slab.c_s")):
+            lines.append(VEHICLE_STEP_CAVEAT)
     else:
         lines.append(f"   {_verdict(None)}: fewer than 3 common speeds.")
     lines.append("")

@@ -7,7 +7,7 @@ import numpy as np
 from models.analytical import resonance_estimate
 from models.parameters import ParameterSet
 from postprocess.analytic_table import estimate_record
-from postprocess.report import ReportInputs, Study, write_report
+from postprocess.report import VEHICLE_STEP_CAVEAT, ReportInputs, Study, write_report
 
 SPEEDS = tuple(float(v) for v in range(20, 501, 5))
 FIELDS = ("impact_rail_deflection_pad", "impact_rail_deflection_mid",
@@ -84,3 +84,18 @@ def test_claims_differ_when_the_peaks_are_elsewhere(tmp_path):
     assert "**differs**" in claim1
     claim2 = text.split("2. *The largest contact-force peak")[1].split("\n")[0]
     assert "**differs**" in claim2
+
+
+def test_vehicle_step_caveat_only_on_an_undamped_track(tmp_path):
+    # The caveat states a measured limit of the undamped track; with pad damping the
+    # vehicle's step check converges, so the caveat must not be printed there.
+    text = write_report(tmp_path / "r.md", _inputs([108, 237, 343, 480])).read_text()
+    assert VEHICLE_STEP_CAVEAT in text
+    damped = _inputs([108, 237, 343, 480])
+    params = ParameterSet().with_overrides({"pads.c_p": 7.5e4}).to_dict()
+    for record in damped.records:
+        if record["model"] == "vehicle":
+            record["parameters"] = params
+    text = write_report(tmp_path / "d.md", damped).read_text()
+    assert VEHICLE_STEP_CAVEAT not in text
+    assert "5. *Vehicle and sprung mass" in text
