@@ -248,6 +248,23 @@ def test_bench_smoke():
     assert rows[0]["n_steps"] > 0 and rows[0]["wall_s"] > 0
 
 
+def test_rail_mesh_convergence_in_a_moving_run():
+    # Halving the rail elements (0.15 -> 0.075 m) at a fixed step must change the impact
+    # factors by < 0.002, the bound used for the step (measured on 102 m: < 2e-4 at 108 km/h,
+    # < 1.5e-4 at 300 km/h, so the default mesh is converged in the dynamics too, not only
+    # in the statics of test_track_static).
+    base = ParameterSet().with_overrides({"track.n_slabs": 9, "solver.time_step": 4.5e-4})
+    out = []
+    for h in (0.15, 0.075):
+        r = simulate(base.with_overrides({"track.rail_element_length": h}), "sprung", 300.0)
+        out.append(summarize(r)[0])
+    a, b = out
+    assert a["max_contact_force_n"] == pytest.approx(b["max_contact_force_n"], rel=5e-3)
+    for key in ("impact_contact_force", "impact_rail_deflection_pad",
+                "impact_rail_deflection_mid"):
+        assert abs(a[key] - b[key]) < 2e-3, (key, a[key], b[key])
+
+
 def test_time_step_convergence_at_resonance():
     # At the first pad-passing resonance (108 km/h, paper §4) the response is phase-sensitive:
     # the wheel-on-track mode (54 Hz, ~5 % damping from c_pz) resonates, and the integrator's
