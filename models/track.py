@@ -22,8 +22,11 @@ track (681 rail nodes + 17 x 21 slab nodes = 2076 coordinates):
 * per-element ``ObjectGenericODE2`` (this module): statics agree with an independent numpy
   assembly to round-off (1e-13 relative, ``tests/test_track_static.py``); the system Jacobian
   is assembled from the 4 x 4 element blocks, cost O(n). Measured here: build + assemble
-  0.03-0.05 s, static solve 0.01 s, 0.37 ms per generalized-alpha step with a fixed point
-  load (the issue reports ~2 ms per step with a moving wheel and its contact connector);
+  0.03-0.05 s, static solve 0.01 s; per generalized-alpha step with a fixed point load
+  0.40 ms with modified Newton (the linear track's factorization is reused) and 2.3 ms with
+  full Newton (a new Jacobian and sparse LU every step). A moving wheel's contact row
+  changes every step, so coupled runs pay the full-Newton cost (2.4 ms per step with the
+  sprung mass; modified Newton is slower there, ``runners/simulate.py``);
 * the same M and K as ONE ``ObjectGenericODE2`` with sparse matrix containers on one big
   node: measured here 6.0 ms per step with the fixed load (16 times slower); the issue reports
   ~58 ms per step at n = 1400 with a moving wheel, as the big object's Jacobian is handled

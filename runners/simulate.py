@@ -201,6 +201,10 @@ def _settings(params: ParameterSet, plan: RunPlan) -> exu.SimulationSettings:
     ti.endTime = plan.duration
     ti.numberOfSteps = plan.n_steps
     ti.generalizedAlpha.spectralRadius = params.solver.spectral_radius
+    # Full Newton: the moving contact's constraint row N(ξ(t)) changes every step. Measured
+    # (sprung mass, 108 km/h, 4800 steps): full Newton 1 iteration and 1 Jacobian per step;
+    # modified Newton 4.1 iterations and still 1 Jacobian per step (36 % slower), or with a
+    # contractivity of 0.9 only 961 Jacobians but 8.9 iterations per step (slower again).
     ti.newton.useModifiedNewton = False
     ti.newton.relativeTolerance = 1e-8
     ti.newton.absoluteTolerance = 1e-6
