@@ -178,16 +178,16 @@ def _claims(inputs: ReportInputs, v1: dict[float, float]) -> list[str]:
                      "coarse to locate peaks; run the default plan.")
 
     # C2: largest contact-force peak at 108 km/h
-    for field in ("impact_contact_force_lowpass", "impact_contact_force"):
-        if len(base.records):
+    if len(base.records):
+        lines.append("2. *The largest contact-force peak is at 108 km/h* (analytical v_1 = "
+                     f"{v1[6.0e7]:.1f} km/h; rule: within {AGREE_KMH:g} km/h):")
+        for field in ("impact_contact_force_lowpass", "impact_contact_force"):
             values = base.field(field)
             i = int(np.argmax(values))
             speed = float(base.speeds_kmh[i])
             ok = abs(speed - 108.0) <= AGREE_KMH
-            lines.append(f"2. *The largest contact-force peak is at 108 km/h* "
-                         f"({FIELD_LABELS[field]}): {_verdict(ok)}; largest impact factor "
-                         f"{values[i]:.4f} at {speed:g} km/h (analytical v_1 = "
-                         f"{v1[6.0e7]:.1f} km/h).")
+            lines.append(f"   {FIELD_LABELS[field]}: largest impact factor {values[i]:.4f} at "
+                         f"{speed:g} km/h: {_verdict(ok)}.")
 
     # C3: higher k_p raises the resonance speed slightly and the peak response
     lines.append("3. *Higher k_p raises the first resonance speed slightly and the peak "

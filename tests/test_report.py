@@ -69,8 +69,8 @@ def test_claims_agree_when_the_peaks_are_the_papers(tmp_path):
     text = write_report(tmp_path / "r.md", _inputs([108, 237, 343, 480])).read_text()
     claim1 = text.split("1. *Sprung mass")[1].split("2. *")[0]
     assert "**agrees**" in claim1
-    claim2 = text.split("2. *The largest contact-force peak")[1].split("\n")[0]
-    assert "**agrees**" in claim2 and "at 110 km/h" in claim2  # grid sample next to 108
+    claim2 = text.split("2. *The largest contact-force peak")[1].split("3. *")[0]
+    assert claim2.count("**agrees**") == 2 and "at 110 km/h" in claim2  # sample next to 108
     claim3 = text.split("3. *Higher k_p")[1].split("4. *")[0]
     assert claim3.count("**agrees**") == 4
     claim4 = text.split("4. *Lower k_s")[1].split("5. *")[0]
@@ -82,8 +82,8 @@ def test_claims_differ_when_the_peaks_are_elsewhere(tmp_path):
     text = write_report(tmp_path / "r.md", _inputs([150, 300])).read_text()
     claim1 = text.split("1. *Sprung mass")[1].split("2. *")[0]
     assert "**differs**" in claim1
-    claim2 = text.split("2. *The largest contact-force peak")[1].split("\n")[0]
-    assert "**differs**" in claim2
+    claim2 = text.split("2. *The largest contact-force peak")[1].split("3. *")[0]
+    assert claim2.count("**differs**") == 2
 
 
 def test_vehicle_step_caveat_only_on_an_undamped_track(tmp_path):
