@@ -175,8 +175,9 @@ def _spectrum_panel(ax: Axes, spectra: Mapping[str, Spectrum], speed_kmh: float,
 
 
 def _spectrum_caption(window: str, remove_mean: bool, whole_period_m: float | None) -> str:
-    trim = (f", record cut to whole {whole_period_m:g} m periods" if whole_period_m else "")
-    return (f"single-sided amplitude spectrum, {window} window with coherent-gain correction, "
+    trim = (f"; record cut to whole {whole_period_m:g} m periods" if whole_period_m else "")
+    name = {"hann": "Hann"}.get(window, window)
+    return (f"single-sided amplitude, {name} window (coherent gain corrected)\n"
             + ("mean removed" if remove_mean else "mean kept (0 bin = mean force)") + trim)
 
 
