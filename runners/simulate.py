@@ -18,6 +18,7 @@ would travel more than one rail element is rejected.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import time
 from dataclasses import dataclass, field
@@ -279,6 +280,29 @@ class _Recorder:
         return True
 
 
+@contextlib.contextmanager
+def _exudyn_console(shown: bool):
+    """Keep Exudyn from printing to the console during a solve unless ``shown``.
+
+    What these runs make Exudyn print is its heuristic warning "large amount of memory
+    allocations ... in every time step" (from the per-step Python user functions that move
+    the contacts; measured: it says nothing about the results, and it garbles sweep progress
+    bars). ``exudyn.config.suppressWarnings`` does not silence it on Exudyn 1.13.6, so the
+    console output is switched off and restored afterwards. Failures still reach the caller
+    as exceptions or a False return, which :func:`simulate` turns into
+    :class:`SimulationError` messages; ``bench --profile`` (``shown``) prints everything.
+    """
+    if shown:
+        yield
+        return
+    previous = exu.config.printToConsole
+    exu.config.printToConsole = False
+    try:
+        yield
+    finally:
+        exu.config.printToConsole = previous
+
+
 @dataclass(eq=False)
 class CoupledSystem:
     """A built (and assembled) vehicle-track system with its handles."""
@@ -378,7 +402,8 @@ def simulate(params: ParameterSet, model: str, speed_kmh: float,
     mbs.SetPreStepUserFunction(contacts.pre_step)
     mbs.SetPostStepUserFunction(recorder.post_step)
     try:
-        ok = mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha)
+        with _exudyn_console(shown=show_timers):
+            ok = mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha)
     except Exception as exc:  # Exudyn raises its own error types from the C++ solver
         t_fail = recorder.t[recorder.count - 1] if recorder.count else 0.0
         if recorder.diverged_at is not None:

@@ -38,6 +38,14 @@ def test_quasi_static_contact_force(quasi_static):
     np.testing.assert_allclose(force, P_STATIC, rtol=5e-3)
 
 
+def test_exudyn_console_restored_after_a_run(quasi_static):
+    # simulate() silences Exudyn's console during the solve (its allocation warning) and must
+    # leave the library as it found it.
+    import exudyn as exu
+
+    assert exu.config.printToConsole
+
+
 def test_quasi_static_deflection_equals_static_solve(quasi_static):
     params, r = quasi_static
     m = r.window_mask()
@@ -238,6 +246,10 @@ def test_divergence_is_reported_with_time(monkeypatch, capsys):
     err = capsys.readouterr().err
     assert status == 1
     assert "diverged at t = 0.1" in err
+    # Exudyn's console output, switched off during the solve, is back on after the failure
+    import exudyn as exu
+
+    assert exu.config.printToConsole
 
 
 def test_bench_smoke():
