@@ -26,7 +26,7 @@ AGREE_KMH = 10.0
 VEHICLE_STEP_CAVEAT = (
     "   caveat (measured, README): on an undamped track (c_p = c_s = 0) the vehicle's "
     "contact-force impact factor at 200-300 km/h changes by up to 0.003 when the time step "
-    "is halved (the rear bogie's wheels interact through rail waves that only the "
+    "is halved (a 92.6 Hz force oscillation of the rear bogie's wheels that only the "
     "integrator damps); differences between the models below that are not significant.")
 """Stated under claim 5 when the vehicle study ran without track damping."""
 

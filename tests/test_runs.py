@@ -191,7 +191,7 @@ def test_vehicle_time_step_convergence_with_pad_damping():
     # The vehicle at 200 km/h on a track with Table 1's pad damping (c_p = 7.5e4 N s/m):
     # halving the default step (capped at 5e-4 s) changes the impact factors by < 0.002 and
     # the maximum contact force by < 0.5 % (the issue's bound). On the paper's undamped track
-    # the rear bogie's wheels interact through rail waves that nothing damps but the
+    # the rear bogie's wheels carry a 92.6 Hz force oscillation that nothing damps but the
     # integrator, and the same check does not converge (contact-force impact 0.0458 / 0.0425 /
     # 0.0446 at 5e-4 / 2.5e-4 / 1.25e-4 s on 102 m): a limit of the undamped model that the
     # report states, not a defect of the step rule.
