@@ -411,11 +411,13 @@ def run_sweep(cases: list[Case], out_dir: Path | str, jobs: int | None = None,
         own_pool = cf.ProcessPoolExecutor(max_workers=min(workers, len(pending)),
                                           mp_context=multiprocessing.get_context("spawn"),
                                           initializer=_ignore_sigint)
-    bar = _progress_bar(len(cases), n_reused, progress)
-    _show_failures(bar, records)
+    steps = {c.key: _case_steps(c) for c in cases} if progress else {}
+    bar = _progress_bar(sum(steps.values()), sum(steps.get(k, 0) for k in records), progress)
+    _show_failures(bar, records, len(cases))
     previous = _sigterm_as_interrupt()
     try:
-        _compute(pending, own_pool or executor, 2 * workers, runs, save_series, records, bar)
+        _compute(pending, own_pool or executor, 2 * workers, runs, save_series, records,
+                 _BarUpdate(bar, steps, len(cases)))
     except KeyboardInterrupt:
         if own_pool is not None:
             _stop_pool(own_pool)
@@ -447,8 +449,29 @@ def _sigterm_as_interrupt() -> Any:
     return signal.signal(signal.SIGTERM, handler)
 
 
+@dataclass(frozen=True)
+class _BarUpdate:
+    """Advances the progress bar by a finished run's time steps."""
+
+    bar: Any
+    steps: dict[str, int]
+    n_runs: int
+
+    def __call__(self, key: str, records: dict[str, dict[str, Any]]) -> None:
+        if self.bar is not None:
+            self.bar.update(self.steps[key])
+            _show_failures(self.bar, records, self.n_runs)
+
+
+def _case_steps(case: Case) -> int:
+    """Time steps of a case's run: the progress bar's weight (the cost per step is nearly
+    the same for every run, the steps differ tenfold between 20 and 500 km/h)."""
+    return plan_run(case.params, case.model, kmh_to_ms(case.speed_kmh)).n_steps
+
+
 def _compute(pending: list[Case], executor: cf.Executor | None, window: int, runs: Path,
-             save_series: bool, records: dict[str, dict[str, Any]], bar: Any) -> None:
+             save_series: bool, records: dict[str, dict[str, Any]],
+             advance: _BarUpdate) -> None:
     """Submit at most ``window`` runs at a time; save each record as its run finishes."""
     queue = iter(pending)
     in_flight: dict[cf.Future, Case] = {}
@@ -467,9 +490,7 @@ def _compute(pending: list[Case], executor: cf.Executor | None, window: int, run
                 record, arrays = _outcome(future, case)
                 _save(runs, record, arrays)
                 records[case.key] = record
-                if bar is not None:
-                    bar.update(1)
-                    _show_failures(bar, records)
+                advance(case.key, records)
     except BaseException:
         for future in in_flight:
             future.cancel()
@@ -517,18 +538,20 @@ def _stop_pool(pool: cf.ProcessPoolExecutor) -> None:
         process.terminate()
 
 
-def _progress_bar(total: int, initial: int, enabled: bool) -> Any:
+def _progress_bar(total_steps: int, initial_steps: int, enabled: bool) -> Any:
+    """tqdm bar counted in time steps (so that its time left is right), runs in the postfix."""
     if not enabled:
         return None
     from tqdm import tqdm
 
-    return tqdm(total=total, initial=initial, unit="run", desc="sweep", dynamic_ncols=True)
+    return tqdm(total=total_steps, initial=initial_steps, unit="step", unit_scale=True,
+                desc="sweep", dynamic_ncols=True)
 
 
-def _show_failures(bar: Any, records: dict[str, dict[str, Any]]) -> None:
+def _show_failures(bar: Any, records: dict[str, dict[str, Any]], n_runs: int) -> None:
     if bar is not None:
-        bar.set_postfix(failed=sum(r["status"] == "failed" for r in records.values()),
-                        refresh=False)
+        failed = sum(r["status"] == "failed" for r in records.values())
+        bar.set_postfix({"runs": f"{len(records)}/{n_runs}", "failed": failed}, refresh=False)
 
 
 def write_sweep_table(records: list[dict[str, Any]], out_dir: Path | str) -> tuple[Path, Path]:

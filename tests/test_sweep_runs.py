@@ -143,3 +143,28 @@ def test_sigterm_stops_the_workers_too(tmp_path):
     assert "interrupted" in err and "Traceback" not in err
     time.sleep(1.0)
     assert not [pid for pid in children if _alive(pid)]
+
+
+def test_progress_bar_counts_time_steps_and_runs(tmp_path):
+    # Runs differ tenfold in steps between 20 and 500 km/h, so the bar advances by each run's
+    # time steps (its time left is then right) and shows runs done in its postfix; a second
+    # call starts the bar at the reused runs' steps.
+    from tqdm import tqdm
+
+    from models.units import kmh_to_ms
+    from runners.simulate import plan_run
+
+    base = ParameterSet().with_overrides({"track.n_slabs": 9})
+    total = sum(plan_run(base, "force", kmh_to_ms(v)).n_steps for v in (400.0, 500.0))
+    out = tmp_path / "sweep"
+    args = ("sweep", "--model", "force", "--speeds", "400,500", "--set", "track.n_slabs=9",
+            "--jobs", "1", "--out", str(out))
+    first = run_cli(*args)
+    assert first.returncode == 0, first.stderr
+    last = first.stderr.replace("\r", "\n").strip().splitlines()
+    bar = [line for line in last if line.startswith("sweep:")][-1]
+    shown = tqdm.format_sizeof(total)  # the bar prints steps with SI prefixes (1.28k)
+    assert f"{shown}/{shown}" in bar and "runs=2/2" in bar and "step" in bar, bar
+    again = run_cli(*args)
+    assert again.returncode == 0, again.stderr
+    assert "runs=2/2" in again.stderr
