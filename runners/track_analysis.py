@@ -49,6 +49,7 @@ def _new_system() -> tuple[Any, Any]:
 
 def _settings() -> exu.SimulationSettings:
     settings = exu.SimulationSettings()
+    settings.solution.file.write = False  # else Exudyn writes solution/ into the working dir
     settings.linearSolver.solverType = exu.LinearSolverType.EigenSparse
     settings.staticSolver.verboseMode = 0
     # the problem is linear: one Newton step solves it to round-off; 1e-10 is reachable for

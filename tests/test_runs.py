@@ -38,6 +38,16 @@ def test_quasi_static_contact_force(quasi_static):
     np.testing.assert_allclose(force, P_STATIC, rtol=5e-3)
 
 
+def test_a_run_and_its_summary_write_no_files(tmp_path, monkeypatch):
+    # Exudyn's solvers write solution/coordinatesSolution.txt into the working folder unless
+    # told not to; a run (dynamic solve) and its summary (static solves of the influence
+    # lines) must leave the user's folder alone.
+    monkeypatch.chdir(tmp_path)
+    params = ParameterSet().with_overrides({**SHORT, "solver.max_time_step": 0.03})
+    summarize(simulate(params, "sprung", 5.0))
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_exudyn_console_restored_after_a_run(quasi_static):
     # simulate() silences Exudyn's console during the solve (its allocation warning) and must
     # leave the library as it found it.
