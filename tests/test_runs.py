@@ -22,6 +22,25 @@ P_STATIC = 85347.0  # w/4 + m_w g (model-notes §3)
 SHORT = {"track.n_slabs": 6, "solver.lead_in": 6.0, "solver.end_margin": 9.0}
 
 
+IMPACTS = ("impact_contact_force", "impact_rail_deflection_pad", "impact_rail_deflection_mid")
+
+
+def _summaries(base: ParameterSet, name: str, values: tuple, model: str,
+               speed_kmh: float) -> list[dict]:
+    """Run summaries of one model at one speed with parameter ``name`` set to each value."""
+    return [summarize(simulate(base.with_overrides({name: v}), model, speed_kmh))[0]
+            for v in values]
+
+
+def _assert_converged(a: dict, b: dict, force: bool = True) -> None:
+    """The issue's refinement bound: every impact factor within 0.002 and, with ``force``,
+    the maximum contact force within 0.5 %."""
+    if force:
+        assert a["max_contact_force_n"] == pytest.approx(b["max_contact_force_n"], rel=5e-3)
+    for key in IMPACTS:
+        assert abs(a[key] - b[key]) < 2e-3, (key, a[key], b[key])
+
+
 @pytest.fixture(scope="module")
 def quasi_static():
     # 5 km/h; the step may be large (0.027 s: a quarter element per step) because nothing
@@ -106,15 +125,8 @@ def test_time_step_convergence_at_300_kmh():
     # contact force by < 0.5 % and the impact factors by < 0.002 (issue 4 acceptance).
     base = ParameterSet().with_overrides({"track.n_slabs": 9})
     dt = plan_run(base, "sprung", 300 / 3.6).time_step
-    out = []
-    for step in (dt, dt / 2):
-        r = simulate(base.with_overrides({"solver.time_step": step}), "sprung", 300.0)
-        out.append(summarize(r)[0])
-    a, b = out
-    assert a["max_contact_force_n"] == pytest.approx(b["max_contact_force_n"], rel=5e-3)
-    for key in ("impact_contact_force", "impact_rail_deflection_pad",
-                "impact_rail_deflection_mid"):
-        assert abs(a[key] - b[key]) < 2e-3, key
+    a, b = _summaries(base, "solver.time_step", (dt, dt / 2), "sprung", 300.0)
+    _assert_converged(a, b)
 
 
 def test_vehicle_static_state():
@@ -206,15 +218,9 @@ def test_vehicle_time_step_convergence_with_pad_damping():
     # 0.0446 at 5e-4 / 2.5e-4 / 1.25e-4 s on 102 m): a limit of the undamped model that the
     # report states, not a defect of the step rule.
     base = ParameterSet().with_overrides({"track.n_slabs": 13, "pads.c_p": 7.5e4})
-    out = []
-    for cap in (base.solver.max_time_step, base.solver.max_time_step / 2):
-        r = simulate(base.with_overrides({"solver.max_time_step": cap}), "vehicle", 200.0)
-        out.append(summarize(r)[0])
-    a, b = out
-    assert a["max_contact_force_n"] == pytest.approx(b["max_contact_force_n"], rel=5e-3)
-    for key in ("impact_contact_force", "impact_rail_deflection_pad",
-                "impact_rail_deflection_mid"):
-        assert abs(a[key] - b[key]) < 2e-3, (key, a[key], b[key])
+    cap = base.solver.max_time_step
+    a, b = _summaries(base, "solver.max_time_step", (cap, cap / 2), "vehicle", 200.0)
+    _assert_converged(a, b)
 
 
 def test_cli_run_writes_summary_and_result(tmp_path):
@@ -276,15 +282,8 @@ def test_rail_mesh_convergence_in_a_moving_run():
     # < 1.5e-4 at 300 km/h, so the default mesh is converged in the dynamics too, not only
     # in the statics of test_track_static).
     base = ParameterSet().with_overrides({"track.n_slabs": 9, "solver.time_step": 4.5e-4})
-    out = []
-    for h in (0.15, 0.075):
-        r = simulate(base.with_overrides({"track.rail_element_length": h}), "sprung", 300.0)
-        out.append(summarize(r)[0])
-    a, b = out
-    assert a["max_contact_force_n"] == pytest.approx(b["max_contact_force_n"], rel=5e-3)
-    for key in ("impact_contact_force", "impact_rail_deflection_pad",
-                "impact_rail_deflection_mid"):
-        assert abs(a[key] - b[key]) < 2e-3, (key, a[key], b[key])
+    a, b = _summaries(base, "track.rail_element_length", (0.15, 0.075), "sprung", 300.0)
+    _assert_converged(a, b)
 
 
 def test_time_step_convergence_at_resonance():
@@ -294,14 +293,9 @@ def test_time_step_convergence_at_resonance():
     # converged to the issue's bound: halving it changes every impact factor by < 0.002.
     # (Measured on the full track: from 1e-3 s the change at mid-span is 0.009.)
     base = ParameterSet().with_overrides({"track.n_slabs": 11})
-    out = []
-    for cap in (base.solver.max_time_step, base.solver.max_time_step / 2):
-        r = simulate(base.with_overrides({"solver.max_time_step": cap}), "sprung", 108.0)
-        out.append(summarize(r)[0])
-    a, b = out
-    for key in ("impact_contact_force", "impact_rail_deflection_pad",
-                "impact_rail_deflection_mid"):
-        assert abs(a[key] - b[key]) < 2e-3, (key, a[key], b[key])
+    cap = base.solver.max_time_step
+    a, b = _summaries(base, "solver.max_time_step", (cap, cap / 2), "sprung", 108.0)
+    _assert_converged(a, b, force=False)
 
 
 def test_bench_profile_prints_exudyn_timers():
