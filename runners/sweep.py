@@ -35,6 +35,7 @@ import os
 import platform
 import signal
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from decimal import Decimal, InvalidOperation
 from pathlib import Path
@@ -414,10 +415,16 @@ def run_sweep(cases: list[Case], out_dir: Path | str, jobs: int | None = None,
     steps = {c.key: _case_steps(c) for c in cases} if progress else {}
     bar = _progress_bar(sum(steps.values()), sum(steps.get(k, 0) for k in records), progress)
     _show_failures(bar, records, len(cases))
+
+    def advance(key: str) -> None:
+        if bar is not None:
+            bar.update(steps[key])
+            _show_failures(bar, records, len(cases))
+
     previous = _sigterm_as_interrupt()
     try:
         _compute(pending, own_pool or executor, 2 * workers, runs, save_series, records,
-                 _BarUpdate(bar, steps, len(cases)))
+                 advance)
     except KeyboardInterrupt:
         if own_pool is not None:
             _stop_pool(own_pool)
@@ -449,20 +456,6 @@ def _sigterm_as_interrupt() -> Any:
     return signal.signal(signal.SIGTERM, handler)
 
 
-@dataclass(frozen=True)
-class _BarUpdate:
-    """Advances the progress bar by a finished run's time steps."""
-
-    bar: Any
-    steps: dict[str, int]
-    n_runs: int
-
-    def __call__(self, key: str, records: dict[str, dict[str, Any]]) -> None:
-        if self.bar is not None:
-            self.bar.update(self.steps[key])
-            _show_failures(self.bar, records, self.n_runs)
-
-
 def _case_steps(case: Case) -> int:
     """Time steps of a case's run: the progress bar's weight (the cost per step is nearly
     the same for every run, the steps differ tenfold between 20 and 500 km/h)."""
@@ -471,8 +464,9 @@ def _case_steps(case: Case) -> int:
 
 def _compute(pending: list[Case], executor: cf.Executor | None, window: int, runs: Path,
              save_series: bool, records: dict[str, dict[str, Any]],
-             advance: _BarUpdate) -> None:
-    """Submit at most ``window`` runs at a time; save each record as its run finishes."""
+             advance: Callable[[str], None]) -> None:
+    """Submit at most ``window`` runs at a time; save each record as its run finishes, then
+    call ``advance`` with its key (the progress bar)."""
     queue = iter(pending)
     in_flight: dict[cf.Future, Case] = {}
     try:
@@ -490,7 +484,7 @@ def _compute(pending: list[Case], executor: cf.Executor | None, window: int, run
                 record, arrays = _outcome(future, case)
                 _save(runs, record, arrays)
                 records[case.key] = record
-                advance(case.key, records)
+                advance(case.key)
     except BaseException:
         for future in in_flight:
             future.cancel()
