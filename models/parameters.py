@@ -28,6 +28,19 @@ POSITIVE_INT = "positive_int"
 FRACTION = "fraction"  # 0 < x <= 1
 BOOL = "bool"
 CHOICE = "choice"  # one of metadata["choices"]
+INT_OR_AUTO = "int_or_auto"  # a whole number >= 1 or the string "auto"
+POSITIVE_OR_AUTO = "positive_or_auto"  # a finite number > 0 or the string "auto"
+
+AUTO = "auto"
+"""Value of a field that the run layout chooses itself (``track.n_slabs``)."""
+
+SETTLE_DISTANCE_M = 36.0
+"""Default ``solver.settle_distance`` (m), from the start-transient measurements in README
+("Run layout")."""
+
+PAPER_N_SLABS = 17
+"""The paper's track: 17 slabs of 6 m (model-notes §1); ``track.n_slabs = "auto"`` never
+gives less, and the track-only analyses use it."""
 
 _ALLOWED_TEXT = {
     POSITIVE: "a finite number > 0",
@@ -35,6 +48,8 @@ _ALLOWED_TEXT = {
     POSITIVE_INT: "a whole number >= 1",
     FRACTION: "a finite number in (0, 1]",
     BOOL: "true or false",
+    INT_OR_AUTO: "a whole number >= 1 or 'auto'",
+    POSITIVE_OR_AUTO: "a finite number > 0 or 'auto'",
 }
 
 
@@ -64,6 +79,16 @@ def _check_value(name: str, value: Any, kind: str, unit: str,
         if not isinstance(value, bool):
             raise ParameterError(name, value, allowed)
         return value
+    if kind == POSITIVE_OR_AUTO:
+        if value == AUTO:
+            return value
+        kind = POSITIVE
+    if kind == INT_OR_AUTO:
+        if value == AUTO:
+            return value
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            raise ParameterError(name, value, allowed)
+        return int(value)
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ParameterError(name, value, allowed)
     if kind == POSITIVE_INT:
@@ -181,7 +206,8 @@ class TrackParams(_Table):
     """Track layout and finite-element mesh."""
 
     table: ClassVar[str] = "track"
-    n_slabs: int = _p(17, "-", "number of slabs (17 x 6 m = 102 m)", POSITIVE_INT)
+    n_slabs: int | str = _p(AUTO, "-", "number of slabs; 'auto': the fewest, at least 17 (the "
+                            "paper's 102 m), that hold the run's steady layout", INT_OR_AUTO)
     rail_element_length: float = _p(0.15, "m", "rail beam element length (4 per pad bay)")
     slab_element_length: float = _p(0.3, "m", "slab beam element length")
 
@@ -195,12 +221,17 @@ class SolverParams(_Table):
                           NONNEGATIVE)
     element_fraction: float = _p(0.25, "-", "rail-element fraction a wheel travels per step",
                                  FRACTION)
-    max_time_step: float = _p(5.0e-4, "s", "upper bound of the automatic time step (phase "
-                              "accuracy of the 54 Hz wheel-on-track resonance)")
+    max_time_step: float | str = _p(AUTO, "s", "upper bound of the automatic time step; "
+                                    "'auto': 5e-4 s (sprung, force), 1.25e-4 s (vehicle), "
+                                    "from the convergence studies", POSITIVE_OR_AUTO)
     spectral_radius: float = _p(0.5, "-", "generalized-alpha spectral radius at infinity",
                                 FRACTION)
-    lead_in: float = _p(10.0, "m", "distance of the first wheel from the rail start at t = 0")
+    lead_in: float = _p(10.0, "m", "distance of the rearmost wheel from the rail start at t = 0")
     end_margin: float = _p(20.0, "m", "wheels at least this far from both rail ends in the window")
+    settle_distance: float = _p(SETTLE_DISTANCE_M, "m", "distance the wheels travel from their "
+                                "start before responses count (start transient)", NONNEGATIVE)
+    steady_tolerance: float = _p(2.0e-3, "-", "largest change of the impact factors between "
+                                 "the first and the last part of the window for a steady run")
     lowpass_hz: float = _p(500.0, "Hz", "zero-phase Butterworth low-pass of the contact force")
     start: str = _p("moving", "-", "initial state: 'moving' static bowl moving with the load "
                     "(velocity -v dq/dx) or 'rest' (static state at rest)", CHOICE,
@@ -272,9 +303,16 @@ class ParameterSet:
 
     # -- derived quantities -------------------------------------------------------------------
     @property
+    def n_slabs(self) -> int:
+        """Number of slabs: ``track.n_slabs``, or the paper's 17 where it is ``"auto"`` (a run
+        resolves ``"auto"`` itself: :func:`runners.layout.resolve_layout`)."""
+        n = self.track.n_slabs
+        return PAPER_N_SLABS if n == AUTO else int(n)
+
+    @property
     def track_length(self) -> float:
-        """Total rail (and slab) length n_slabs * l_s in m."""
-        return self.track.n_slabs * self.slab.l_s
+        """Total rail (and slab) length n_slabs * l_s in m (:attr:`n_slabs`)."""
+        return self.n_slabs * self.slab.l_s
 
     @property
     def k_f(self) -> float:

@@ -118,7 +118,7 @@ def track_mesh(params: ParameterSet) -> TrackMesh:
             "track.slab_element_length", h_s,
             f"l_p/(2n) for a whole n, so that pads at x = l_p/2 + i l_p sit on slab nodes "
             f"(pads.l_p = {l_p} m: e.g. {l_p / 2:g})")
-    n_slabs = params.track.n_slabs
+    n_slabs = params.n_slabs
     n_rail = _whole(params.track_length / h_r)
     n_se = _whole(l_s / h_s)
     n_pads_slab = _whole(l_s / l_p)

@@ -72,9 +72,92 @@ def static_passage(x_nodes: np.ndarray, w_unit: np.ndarray, theta_unit: np.ndarr
     return wheel_load * np.atleast_2d(influence).sum(axis=-1)
 
 
+def steady_check(t: np.ndarray, parts: tuple[tuple[float, float], tuple[float, float]] | None,
+                 force_lowpass: np.ndarray, rail_under_wheel: np.ndarray, static_force: float,
+                 static_deflection: float, tolerance: float) -> dict[str, Any]:
+    """Is the evaluation window in the moving steady state? (issue 8, model-notes §5)
+
+    In the moving steady state on identical slabs every response under a wheel is periodic
+    over a slab length, so its maximum over any whole number of slabs of travel is the same.
+    The check compares the first and the last such part of the window (``parts``, times in s,
+    :meth:`runners.simulate.RunPlan.steady_parts`), in the units of the impact factors
+    (Eq. 23), for the maxima that the run reports (over all wheels):
+
+    - contact force: (max of the low-passed force in the last part − in the first) / R_s;
+    - rail deflection under the wheels: (max in the last part − in the first) / the static
+      rail deflection R_s at the observation point over a pad.
+
+    The run is steady if both changes are at most ``tolerance``: then moving the window would
+    not change the reported impact factors by more. A start transient that has not decayed,
+    or a response still growing, shows up as a change. The same changes wheel by wheel are
+    returned as well (a trailing wheel may still drift below the leading wheels' maximum
+    without changing the reported one).
+
+    Parameters
+    ----------
+    t : (n,) times (s); parts : the two parts, or None when the window holds fewer than two
+        slabs of travel (then ``steady`` is None: not decidable).
+    force_lowpass : (n, n_wheels) low-passed contact forces (N).
+    rail_under_wheel : (n, n_wheels) rail deflection under each wheel (m, + down).
+    static_force : R_s of the contact force (N); static_deflection : R_s of the rail
+        deflection over the pad (m).
+    tolerance : largest change allowed (impact-factor units).
+
+    Returns
+    -------
+    dict with ``steady`` (bool or None), ``steady_change_contact`` and
+    ``steady_change_rail`` (the changes of the reported maxima), ``steady_wheel_changes_contact``
+    and ``steady_wheel_changes_rail`` (per wheel), ``steady_amplitude_first_n`` and
+    ``steady_amplitude_last_n`` (peak-to-peak low-passed force per wheel in each part),
+    ``steady_parts_s`` and ``steady_tolerance``.
+    """
+    keys = ("steady", "steady_change_contact", "steady_change_rail",
+            "steady_wheel_changes_contact", "steady_wheel_changes_rail",
+            "steady_amplitude_first_n", "steady_amplitude_last_n", "steady_parts_s")
+    if parts is None:
+        return {**dict.fromkeys(keys), "steady_tolerance": tolerance}
+    masks = [(t >= a - 1e-12) & (t <= b + 1e-12) for a, b in parts]
+    if not all(m.any() for m in masks):
+        raise ValueError("a part of the steady check holds no sample")
+    f_first, f_last = (force_lowpass[m].max(axis=0) for m in masks)
+    u_first, u_last = (rail_under_wheel[m].max(axis=0) for m in masks)
+    d_force = float((f_last.max() - f_first.max()) / static_force)
+    d_rail = float((u_last.max() - u_first.max()) / static_deflection)
+    amplitude = [np.ptp(force_lowpass[m], axis=0) for m in masks]
+    return {
+        "steady": bool(abs(d_force) <= tolerance and abs(d_rail) <= tolerance),
+        "steady_change_contact": d_force,
+        "steady_change_rail": d_rail,
+        "steady_wheel_changes_contact": [float(v) for v in (f_last - f_first) / static_force],
+        "steady_wheel_changes_rail": [float(v) for v in (u_last - u_first) / static_deflection],
+        "steady_amplitude_first_n": [float(a) for a in amplitude[0]],
+        "steady_amplitude_last_n": [float(a) for a in amplitude[1]],
+        "steady_parts_s": [list(p) for p in parts], "steady_tolerance": tolerance,
+    }
+
+
+def steady_warning(summary: dict[str, Any]) -> str | None:
+    """One-line warning for a summary whose window is not steady (None if it is, or if the
+    check was not made)."""
+    if summary.get("steady") is not False:
+        return None
+    contact, rail = summary["steady_change_contact"], summary["steady_change_rail"]
+    if abs(contact) >= abs(rail):
+        what, change = "the largest contact force (low-passed)", contact
+    else:
+        what, change = "the largest rail deflection under a wheel", rail
+    a, b = summary["steady_parts_s"][0]
+    return (f"WARNING: not steady: {what} changes by {change:+.4f} (impact-factor units, "
+            f"tolerance {summary['steady_tolerance']:g}) between the first and the last "
+            f"{b - a:.3g} s of the window; a longer track (track.n_slabs), a longer "
+            "solver.settle_distance or track damping (pads.c_p, slab.c_s) would help")
+
+
 def run_summary(t: np.ndarray, window: np.ndarray, contact_force: np.ndarray,
                 rail_obs: np.ndarray, static_obs: np.ndarray, static_force: float,
-                dt: float, lowpass_hz: float) -> dict[str, Any]:
+                dt: float, lowpass_hz: float, rail_under_wheel: np.ndarray | None = None,
+                steady_parts: tuple[tuple[float, float], tuple[float, float]] | None = None,
+                steady_tolerance: float = 2e-3) -> dict[str, Any]:
     """Maxima in the window, static values and impact factors of one run.
 
     Parameters
@@ -89,6 +172,8 @@ def run_summary(t: np.ndarray, window: np.ndarray, contact_force: np.ndarray,
     have to pull the wheel down, so the bilateral result is not physical there.
     static_force : static wheel-rail force R_s (N).
     dt : time step (s); lowpass_hz : cutoff of the zero-phase low-pass (Hz).
+    rail_under_wheel, steady_parts, steady_tolerance : inputs of :func:`steady_check`; without
+        ``rail_under_wheel`` no check is made (``steady`` None).
     """
     if not window.any():
         raise ValueError("the evaluation window holds no sample")
@@ -99,6 +184,8 @@ def run_summary(t: np.ndarray, window: np.ndarray, contact_force: np.ndarray,
     lost_any = lost.any(axis=1)
     d_max = rail_obs[window].max(axis=0)
     s_max = static_obs[window].max(axis=0)
+    steady = steady_check(t, steady_parts if rail_under_wheel is not None else None, force_lp,
+                          rail_under_wheel, static_force, float(s_max[0]), steady_tolerance)
     return {
         "max_contact_force_n": f_max,
         "max_contact_force_lowpass_n": f_lp,
@@ -117,4 +204,5 @@ def run_summary(t: np.ndarray, window: np.ndarray, contact_force: np.ndarray,
         "contact_loss_samples_in_window": int((lost_any & window).sum()),
         "contact_loss_first_time_s": float(t[lost_any][0]) if lost_any.any() else None,
         "lowpass": f"zero-phase Butterworth, order 4 (sosfiltfilt), cutoff {lowpass_hz:g} Hz",
+        **steady,
     }

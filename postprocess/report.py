@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from postprocess.curves import SpeedCurve, parameter, select_curve
+from postprocess.curves import SpeedCurve, select_curve
 from postprocess.io import write_text_atomic
 from postprocess.paper_reference import PEAK_SPEEDS_KMH, TABLE2_SPEEDS_KMH, TABLE3_SPEEDS_KMH
 from postprocess.peaks import detect_peaks
@@ -22,13 +22,6 @@ from postprocess.spectra import distance_spectrum
 
 AGREE_KMH = 10.0
 """A computed peak 'agrees' with a printed speed within this distance (two 5 km/h steps)."""
-
-VEHICLE_STEP_CAVEAT = (
-    "   caveat (measured, README): on an undamped track (c_p = c_s = 0) the vehicle's "
-    "contact-force impact factor at 200-300 km/h changes by up to 0.003 when the time step "
-    "is halved (a 92.6 Hz force oscillation of the rear bogie's wheels that only the "
-    "integrator damps); differences between the models below that are not significant.")
-"""Stated under claim 5 when the vehicle study ran without track damping."""
 
 FIELD_LABELS = {
     "impact_rail_deflection_pad": "rail deflection over a pad",
@@ -71,9 +64,50 @@ class ReportInputs:
     step_statistics: dict[str, float] = dataclasses.field(default_factory=dict)
 
 
-def _curve(inputs: ReportInputs, name: str) -> SpeedCurve:
+def _curve(inputs: ReportInputs, name: str, steady_only: bool = True) -> SpeedCurve:
+    """The study's successful runs; with ``steady_only`` (the claims) without the runs whose
+    steady check failed (``steady`` false; runs without the check are kept)."""
     study = next(s for s in inputs.studies if s.name == name)
-    return select_curve(inputs.records, study.model, match=study.match)
+    curve = select_curve(inputs.records, study.model, match=study.match)
+    if not steady_only:
+        return curve
+    kept = tuple(r for r in curve.records if (r.get("summary") or {}).get("steady") is not False)
+    return dataclasses.replace(curve, records=kept)
+
+
+def _unsteady(inputs: ReportInputs, name: str) -> list[dict[str, Any]]:
+    return [r for r in _curve(inputs, name, steady_only=False).records
+            if (r.get("summary") or {}).get("steady") is False]
+
+
+def _steady_section(inputs: ReportInputs) -> list[str]:
+    """Runs whose window was not in the moving steady state (issue 8)."""
+    lines = ["## Runs that are not steady", "",
+             "Every run compares the maxima of the low-passed contact force and of the rail "
+             "deflection under the wheels in the first and the last part of its evaluation "
+             "window (whole slabs of travel each); it is steady when they differ by at most "
+             "`solver.steady_tolerance` in impact-factor units "
+             "(`postprocess.impact.steady_check`). The claims below use steady runs only; the "
+             "figures show every run.", ""]
+    total = 0
+    for study in inputs.studies:
+        runs = _unsteady(inputs, study.name)
+        if not runs:
+            continue
+        total += len(runs)
+        worst = max(runs, key=lambda r: max(abs(r["summary"]["steady_change_contact"]),
+                                            abs(r["summary"]["steady_change_rail"])))
+        ws = worst["summary"]
+        lines.append(f"- {study.label}: {len(runs)} of "
+                     f"{len(_curve(inputs, study.name, steady_only=False).records)} runs, at "
+                     + ", ".join(f"{r['speed_kmh']:g}" for r in runs) + " km/h; largest change "
+                     f"{ws['steady_change_contact']:+.4f} (contact) / "
+                     f"{ws['steady_change_rail']:+.4f} (rail) "
+                     f"at {worst['speed_kmh']:g} km/h")
+    if not total:
+        lines.append("- none: every run is steady.")
+    lines.append("")
+    return lines
 
 
 def _peaks(curve: SpeedCurve, field: str) -> list[tuple[float, float]]:
@@ -272,9 +306,6 @@ def _claims(inputs: ReportInputs, v1: dict[float, float]) -> list[str]:
             lines.append(f"   growth of the contact-force impact factor with speed (linear "
                          f"fit, {hi[0]:g}-{hi[-1]:g} km/h): vehicle {sv * 100:.4f}, sprung "
                          f"{ss * 100:.4f} per 100 km/h: {_verdict(sv > ss)}.")
-        if veh.records and all(parameter(veh.records[0], name) == 0.0
-                               for name in ("pads.c_p", "slab.c_s")):
-            lines.append(VEHICLE_STEP_CAVEAT)
     else:
         lines.append(f"   {_verdict(None)}: fewer than 3 common speeds.")
     lines.append("")
@@ -350,6 +381,7 @@ def write_report(path: Path | str, inputs: ReportInputs) -> Path:
               "R_s from static solves (model-notes §5).", ""]
     lines += _table_section(inputs)
     lines += _peak_section(inputs, v1)
+    lines += _steady_section(inputs)
     lines += _claims(inputs, v1)
     lines += _contact_loss_section(inputs)
     lines += _undamped_section(inputs)

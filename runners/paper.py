@@ -320,17 +320,29 @@ def _settings_text(base: ParameterSet, plan: PaperPlan) -> dict[str, str]:
                 f"{plan.speeds_kmh[0]:g}-{plan.speeds_kmh[-1]:g} km/h"
                 + (f", refined by {', '.join(f'{o:+g}' for o in plan.refine_offsets_kmh)} km/h "
                    "around each peak" if plan.refine_offsets_kmh else ", no refinement"),
-        "track": f"{p.track.n_slabs} slabs of {p.slab.l_s:g} m = {p.track_length:g} m; rail "
-                 f"elements {p.track.rail_element_length:g} m, slab elements "
-                 f"{p.track.slab_element_length:g} m",
+        **{f"layout, {model}": _layout_text(p, model) for model in ("sprung", "vehicle")},
         "time step": f"a wheel travels {s.element_fraction:g} of a rail element per step, "
-                     f"at most {s.max_time_step:g} s; generalized-alpha, spectral radius "
-                     f"{s.spectral_radius:g}, full Newton",
-        "window": f"first wheel starts {s.lead_in:g} m into the track; maxima while every "
-                  f"wheel is >= {s.end_margin:g} m from both rail ends",
+                     f"at most the step cap above; generalized-alpha, spectral radius "
+                     f"{s.spectral_radius:g}, full Newton; rail elements "
+                     f"{p.track.rail_element_length:g} m, slab elements "
+                     f"{p.track.slab_element_length:g} m",
         "start": f"static equilibrium, then '{s.start}'",
         "contact": f"{p.contact.law}; contact force low-pass: zero-phase Butterworth order 4 "
                    f"at {s.lowpass_hz:g} Hz",
         "damping": f"c_p = {p.pads.c_p:g} N s/m, c_s = {p.slab.c_s:g} N s/m², c_pz = "
                    f"{p.vehicle.c_pz:g} N s/m, c_tz = {p.vehicle.c_tz:g} N s/m",
     }
+
+
+def _layout_text(params: ParameterSet, model: str) -> str:
+    """One line on a model's run layout (runners.layout) as the studies use it."""
+    from runners.simulate import plan_run
+
+    plan = plan_run(params, model, 100.0 / 3.6)
+    lay, s = plan.layout, plan.params.solver
+    return (f"{lay.n_slabs} slabs = {plan.params.track_length:g} m; rearmost wheel starts "
+            f"{s.lead_in:g} m into the track; responses count after {lay.travel[0]:g} m of "
+            f"travel (settle distance {s.settle_distance:g} m) until the front wheel is "
+            f"{s.end_margin:g} m from the rail end; rail observed at {lay.obs_x[0]:g} m (over "
+            f"a pad) and {lay.obs_x[1]:g} m (mid-span); time step at most "
+            f"{s.max_time_step:g} s")

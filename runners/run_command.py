@@ -20,7 +20,7 @@ from models.errors import InputError
 from models.parameters import ParameterSet
 from models.scenario import parameters_from_args
 from models.vehicle import MODELS
-from postprocess.impact import run_summary, static_passage
+from postprocess.impact import run_summary, static_passage, steady_warning
 from postprocess.io import write_json_atomic, write_npz_atomic
 from runners.simulate import RunResult, check_speed, result_metadata, simulate
 
@@ -71,7 +71,10 @@ def summarize(result: RunResult) -> tuple[dict[str, Any], np.ndarray]:
     static_obs = static_observation(params, result)
     summary = run_summary(result.t, result.window_mask(), result.contact_force,
                           result.rail_obs, static_obs, params.vehicle.static_wheel_load,
-                          result.plan.time_step, params.solver.lowpass_hz)
+                          result.plan.time_step, params.solver.lowpass_hz,
+                          rail_under_wheel=result.rail_under_wheel,
+                          steady_parts=result.plan.steady_parts,
+                          steady_tolerance=params.solver.steady_tolerance)
     summary.update(result_metadata(result))
     return summary, static_obs
 
@@ -121,7 +124,8 @@ def format_summary(s: dict[str, Any], out: Path) -> str:
     lines = [
         f"{s['model']} model at {s['speed_kmh']:g} km/h: {s['n_steps']} steps of "
         f"{s['time_step_s'] * 1e3:.3g} ms, start '{s['start']}', window {w0:.3f}-{w1:.3f} s "
-        "(all wheels >= end_margin from the rail ends)",
+        f"(wheels settled {s['layout']['settle_distance_m']:g} m, >= end_margin from the rail "
+        f"ends; track {s['layout']['n_slabs']} slabs = {s['layout']['track_length_m']:g} m)",
         f"  contact force   max {s['max_contact_force_n'] / 1e3:9.2f} kN   low-pass "
         f"{s['max_contact_force_lowpass_n'] / 1e3:9.2f} kN   static "
         f"{s['static_contact_force_n'] / 1e3:8.2f} kN   impact {s['impact_contact_force']:.4f}"
@@ -132,8 +136,12 @@ def format_summary(s: dict[str, Any], out: Path) -> str:
         f"  rail mid-span   max {s['max_rail_deflection_mid_m'] * 1e3:9.4f} mm   static "
         f"{s['static_rail_deflection_mid_m'] * 1e3:9.4f} mm   impact "
         f"{s['impact_rail_deflection_mid']:.4f}   at x = {s['obs_x_m'][1]:g} m",
+        _steady_line(s),
         f"  wall time {s['wall_time_s']:.2f} s, {s['n_coordinates']} coordinates; files in {out}",
     ]
+    warning = steady_warning(s)
+    if warning:
+        lines.append("  " + warning)
     if s["contact_loss_samples"]:
         lines.append(
             f"  WARNING: contact force <= 0 in {s['contact_loss_samples']} samples "
@@ -143,3 +151,12 @@ def format_summary(s: dict[str, Any], out: Path) -> str:
                "the bilateral contact pulled the wheel down (not physical; try contact.law = "
                "'hertz')"))
     return "\n".join(lines)
+
+
+def _steady_line(s: dict[str, Any]) -> str:
+    if s["steady"] is None:
+        return "  steady state    not checked (window shorter than two slabs of travel)"
+    return (f"  steady state    {'yes' if s['steady'] else 'NO'}: change of the maxima from the "
+            f"first to the last part of the window {s['steady_change_contact']:+.4f} (contact "
+            f"force), {s['steady_change_rail']:+.4f} (rail under the wheels); tolerance "
+            f"{s['steady_tolerance']:g}")

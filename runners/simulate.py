@@ -6,10 +6,11 @@ of the coupled system with the vehicle at its start position (Exudyn's static so
 contacts frozen at t = 0), and then integrates in time with generalized-α (spectral radius
 ``solver.spectral_radius``, full Newton, sparse LU with reused pattern).
 
-Run layout (``model-notes.md`` §5): the rearmost wheel starts ``solver.lead_in`` from the rail
-start; the run ends when the front wheel is ``solver.end_margin`` from the rail end; the
-evaluation window is the part of the run in which every wheel is at least ``end_margin`` from
-both rail ends.
+Run layout (``model-notes.md`` §5, :mod:`runners.layout`): the rearmost wheel starts
+``solver.lead_in`` from the rail start; the run ends when the front wheel is
+``solver.end_margin`` from the rail end; the evaluation window opens once the wheels have
+travelled ``solver.settle_distance`` (and are ``end_margin`` from the rail start), so that it
+holds the moving steady state, not the start transient.
 
 Time step: ``solver.time_step`` if given, else a wheel travels ``solver.element_fraction`` of
 a rail element per step, capped at ``solver.max_time_step``; a given step in which a wheel
@@ -19,6 +20,7 @@ would travel more than one rail element is rejected.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import math
 import time
 from dataclasses import dataclass, field
@@ -29,13 +31,22 @@ import numpy as np
 
 from models.contact import MovingContacts
 from models.errors import InputError, SimulationError
-from models.parameters import ParameterSet
+from models.parameters import AUTO, ParameterSet
 from models.track import TrackHandles, build_track
 from models.units import ms_to_kmh
 from models.vehicle import MODELS, VehicleHandles, build_vehicle
+from runners.layout import Layout, resolve_layout, steady_parts
 
 MAX_SPEED_KMH = 1000.0
 """Highest speed a run accepts (km/h)."""
+
+AUTO_MAX_TIME_STEP = {"sprung": 5.0e-4, "force": 5.0e-4, "vehicle": 1.25e-4}
+"""``solver.max_time_step = "auto"`` per model (s), from the time-step convergence studies
+(README, "Time step"): the sprung mass at its 108 km/h resonance converges to 0.002 in the
+impact factors from 5e-4 s; the vehicle at 200 km/h on the undamped track only from 1.25e-4 s
+(its trailing bogie runs over slabs ringing undamped at 81 Hz, whose response the integrator's
+period error at 5e-4 s detunes: contact impact 0.047 / 0.033 / 0.029 / 0.029 with 5e-4 /
+2.5e-4 / 1.25e-4 / 6.25e-5 s)."""
 
 
 def check_speed(speed_kmh: float, option: str = "speed") -> float:
@@ -51,6 +62,12 @@ def check_speed(speed_kmh: float, option: str = "speed") -> float:
 class RunPlan:
     """Geometry and timing of one run (SI units)."""
 
+    params: ParameterSet
+    """The parameters the run is built from (``track.n_slabs`` resolved)."""
+    model: str
+    """Vehicle model (:data:`models.vehicle.MODELS`)."""
+    layout: Layout
+    """Where the wheels start and settle, the window, the observation points."""
     speed: float
     """Vehicle speed v (m/s)."""
     wheel_x0: np.ndarray
@@ -61,26 +78,31 @@ class RunPlan:
     """Time step (s)."""
     n_steps: int
     window: tuple[float, float]
-    """Evaluation window (s): all wheels at least end_margin from both rail ends."""
+    """Evaluation window (s): the wheels have travelled the settle distance and are at least
+    end_margin from both rail ends."""
+
+    @property
+    def steady_parts(self) -> tuple[tuple[float, float], tuple[float, float]] | None:
+        """First and last part of the window (s) compared by the steady check."""
+        parts = steady_parts(self.layout.travel, self.params.slab.l_s)
+        if parts is None:
+            return None
+        return tuple((a / self.speed, b / self.speed) for a, b in parts)  # type: ignore
 
 
 def plan_run(params: ParameterSet, model: str, speed: float) -> RunPlan:
-    """Lay out a run; raises :class:`InputError` if the track or the step do not fit."""
-    from models.vehicle import wheel_offsets
+    """Lay out a run (:func:`runners.layout.resolve_layout`) and choose its time step.
 
+    Raises :class:`InputError` if the track or the step do not fit.
+    """
+    layout = resolve_layout(params, model)
+    params = layout.params
+    if params.solver.max_time_step == AUTO:
+        params = params.with_overrides({"solver.max_time_step": AUTO_MAX_TIME_STEP[model]})
+        layout = dataclasses.replace(layout, params=params)
     s = params.solver
-    length = params.track_length
-    wheel_x0 = s.lead_in + wheel_offsets(params, model)
-    x_front_end = length - s.end_margin
-    duration = (x_front_end - wheel_x0[0]) / speed
-    t_start = max(0.0, (s.end_margin - wheel_x0[-1]) / speed)
-    if duration <= 0.0 or t_start >= duration:
-        raise InputError(
-            f"track.n_slabs = {params.track.n_slabs}: the {length:g} m track is too short for "
-            f"the {model} model (wheelbase {wheel_x0[0] - wheel_x0[-1]:g} m) with lead-in "
-            f"{s.lead_in:g} m and end margin {s.end_margin:g} m; the run needs at least "
-            f"{max(s.lead_in, s.end_margin) + wheel_x0[0] - wheel_x0[-1] + s.end_margin:g} m")
-    _check_observation_passed(params, model, wheel_x0, speed, (t_start, duration))
+    d0, d1 = layout.travel
+    duration = d1 / speed
     h = params.track.rail_element_length
     if s.time_step > 0.0:
         if s.time_step * speed > h * (1.0 + 1e-12):
@@ -92,33 +114,9 @@ def plan_run(params: ParameterSet, model: str, speed: float) -> RunPlan:
     else:
         dt = min(s.element_fraction * h / speed, s.max_time_step)
     n_steps = max(1, int(math.ceil(duration / dt - 1e-9)))
-    return RunPlan(speed=speed, wheel_x0=wheel_x0, duration=duration,
-                   time_step=duration / n_steps, n_steps=n_steps, window=(t_start, duration))
-
-
-def _check_observation_passed(params: ParameterSet, model: str, wheel_x0: np.ndarray,
-                              speed: float, window: tuple[float, float]) -> None:
-    """Reject a layout in which no wheel passes a rail observation point inside the window.
-
-    The rail-deflection impact factor (Eq. 23) compares the largest dynamic and static
-    deflections at a point while the vehicle passes it; if no wheel crosses the point during
-    the window, both maxima are deflections far from every wheel (a few per cent of the
-    deflection under a wheel, even negative) and their ratio means nothing (measured: 3.4 for
-    the vehicle on an 11-slab track).
-    """
-    from models.track import observation_points
-
-    lo = wheel_x0 + speed * window[0]
-    hi = wheel_x0 + speed * window[1]
-    for x in observation_points(params):
-        if not np.any((lo <= x + 1e-9) & (x - 1e-9 <= hi)):
-            ranges = ", ".join(f"{a:.1f}-{b:.1f}" for a, b in zip(lo[::-1], hi[::-1]))
-            raise InputError(
-                f"track.n_slabs = {params.track.n_slabs}: no wheel of the {model} model passes "
-                f"the rail observation point x = {x:g} m during the evaluation window (the "
-                f"wheels cover {ranges} m), so the rail-deflection impact factors would "
-                "compare deflections away from every wheel; use a longer track (more slabs) "
-                "or a shorter solver.lead_in / solver.end_margin")
+    return RunPlan(params=params, model=model, layout=layout, speed=speed, wheel_x0=layout.wheel_x0,
+                   duration=duration, time_step=duration / n_steps, n_steps=n_steps,
+                   window=(d0 / speed, duration))
 
 
 @dataclass(frozen=True, eq=False)
@@ -229,11 +227,12 @@ class _Recorder:
     """Post-step recorder of the responses (reads Exudyn's state arrays once per step)."""
 
     def __init__(self, mbs, track: TrackHandles, vehicle: VehicleHandles,
-                 contacts: MovingContacts, capacity: int) -> None:
+                 contacts: MovingContacts, capacity: int,
+                 obs_x: tuple[float, float]) -> None:
         self.mbs, self.contacts = mbs, contacts
         node_index = mbs.GetNodeODE2Index
         self.rail_surface = contacts.rail_surface_indices()
-        obs_nodes = [int(np.argmin(np.abs(track.rail_x - x))) for x in track.observation_x]
+        obs_nodes = [int(np.argmin(np.abs(track.rail_x - x))) for x in obs_x]
         self.obs_w = np.array([node_index(track.rail_nodes[i]) for i in obs_nodes])
         self.body_names = tuple(vehicle.body_nodes)
         self.body_y = np.array([node_index(n) + 1 for n in vehicle.body_nodes.values()],
@@ -315,8 +314,10 @@ class CoupledSystem:
     settings: exu.SimulationSettings
 
 
-def build_coupled(params: ParameterSet, model: str, plan: RunPlan) -> CoupledSystem:
-    """Build track, vehicle and contacts into a fresh system, wheels at their t = 0 places."""
+def build_coupled(plan: RunPlan) -> CoupledSystem:
+    """Build track, vehicle and contacts of a planned run into a fresh system, wheels at their
+    t = 0 places."""
+    params, model = plan.params, plan.model
     sc = exu.SystemContainer()
     mbs = sc.AddSystem()
     track = build_track(mbs, params, sensors=False)
@@ -380,9 +381,10 @@ def simulate(params: ParameterSet, model: str, speed_kmh: float,
         raise InputError(f"--model = {model!r}: one of {', '.join(MODELS)}")
     speed = kmh_to_ms(check_speed(speed_kmh))
     plan = plan_run(params, model, speed)
+    params = plan.params
     wall0 = time.perf_counter()
 
-    coupled = build_coupled(params, model, plan)
+    coupled = build_coupled(plan)
     mbs, track, vehicle, contacts, ss = (coupled.mbs, coupled.track, coupled.vehicle,
                                          coupled.contacts, coupled.settings)
     solve_coupled_static(coupled)
@@ -397,7 +399,7 @@ def simulate(params: ParameterSet, model: str, speed_kmh: float,
         ss.show.computationTime = True
         ss.show.statistics = True
         ss.timeIntegration.verboseMode = 1
-    recorder = _Recorder(mbs, track, vehicle, contacts, plan.n_steps + 2)
+    recorder = _Recorder(mbs, track, vehicle, contacts, plan.n_steps + 2, plan.layout.obs_x)
     recorder.record(0.0, dynamic=False)
     mbs.SetPreStepUserFunction(contacts.pre_step)
     mbs.SetPostStepUserFunction(recorder.post_step)
@@ -426,7 +428,7 @@ def simulate(params: ParameterSet, model: str, speed_kmh: float,
     return RunResult(
         params=params, model=model, plan=plan, start=params.solver.start, t=t, wheel_x=wheel_x,
         contact_force=recorder.force[:n].copy(), rail_under_wheel=recorder.wheel[:n].copy(),
-        rail_obs=recorder.obs[:n].copy(), obs_x=track.observation_x,
+        rail_obs=recorder.obs[:n].copy(), obs_x=plan.layout.obs_x,
         body_names=recorder.body_names, body_disp=recorder.disp[:n].copy(),
         body_pitch=recorder.pitch[:n].copy(), body_acc=recorder.acc[:n].copy(),
         n_coordinates=int(sd.ODE2Size()), wall_time_s=time.perf_counter() - wall0,
@@ -441,6 +443,8 @@ def result_metadata(result: RunResult) -> dict[str, Any]:
         "start": result.start, "time_step_s": plan.time_step, "n_steps": plan.n_steps,
         "duration_s": plan.duration, "window_s": list(plan.window),
         "wheel_x0_m": [float(x) for x in plan.wheel_x0], "obs_x_m": list(result.obs_x),
+        "layout": plan.layout.to_dict(), "track_length_m": plan.params.track_length,
+        "settle_distance_m": plan.params.solver.settle_distance,
         "n_coordinates": result.n_coordinates, "wall_time_s": result.wall_time_s,
         "parameters": result.params.to_dict(), "versions": result.versions,
         "integrator": "generalized-alpha, full Newton, EigenSparse LU",

@@ -52,8 +52,9 @@ from postprocess.sweep_table import write_table
 from runners.run_command import run_arrays, summarize
 from runners.simulate import check_speed, plan_run, simulate, versions
 
-SCHEMA_VERSION = 1
-"""Version of the run-record layout and of what a key stands for; part of every key."""
+SCHEMA_VERSION = 2
+"""Version of the run-record layout and of what a key stands for; part of every key
+(2: the steady-state run layout of issue 8, with ``solver.settle_distance``)."""
 
 MAX_SPEED_KMH = 1000.0
 """Highest speed of a sweep (km/h), as for a single run."""

@@ -24,6 +24,7 @@ from typing import Any
 from models.errors import InputError
 from models.scenario import parse_overrides, resolve_parameters
 from models.vehicle import MODELS
+from postprocess.impact import steady_warning
 from runners.sweep import (
     SweepInterrupted,
     SweepOutcome,
@@ -135,5 +136,16 @@ def format_outcome(outcome: SweepOutcome, csv_path: Path, json_path: Path) -> st
                      f"km/h): {record['error']}")
     if len(failed) > 5:
         lines.append(f"  ... and {len(failed) - 5} more (column 'error' of the table)")
+    unsteady = [r for r in outcome.records
+                if r["status"] == "ok" and (r.get("summary") or {}).get("steady") is False]
+    if unsteady:
+        lines.append(f"WARNING: {len(unsteady)} runs are not steady (column 'steady' of the "
+                     "table is false); their impact factors hold a start transient or a "
+                     "growing response:")
+        for record in unsteady[:5]:
+            lines.append(f"  {record['key']} ({record['model']}, {record['speed_kmh']:g} "
+                         f"km/h): {steady_warning(record['summary'])}")
+        if len(unsteady) > 5:
+            lines.append(f"  ... and {len(unsteady) - 5} more")
     lines.append(f"table: {csv_path}, {json_path}")
     return "\n".join(lines)

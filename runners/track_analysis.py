@@ -224,7 +224,7 @@ def static_response(params: ParameterSet, load_n: float | None = None,
     w_rail, th_rail = q[iw], q[iw + 1]
     rail_w_at = _interpolate(handles.rail_x, w_rail, th_rail, x)
 
-    slab_index = min(int(math.floor(x / params.slab.l_s + 1e-9)), params.track.n_slabs - 1)
+    slab_index = min(int(math.floor(x / params.slab.l_s + 1e-9)), params.n_slabs - 1)
     reaction = 0.0
     slab_w_at = math.nan
     for s, (nodes, xs) in enumerate(zip(handles.slab_nodes, handles.slab_x)):

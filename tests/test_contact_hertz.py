@@ -13,7 +13,7 @@ from postprocess.impact import run_summary
 from runners.simulate import build_coupled, plan_run, simulate, solve_coupled_static
 
 P_STATIC = 85347.0
-SHORT = {"track.n_slabs": 9}
+SHORT = {"track.n_slabs": 9, "solver.settle_distance": 10.0}
 
 
 def test_hertz_static_force_and_compression():
@@ -21,7 +21,7 @@ def test_hertz_static_force_and_compression():
     # the rail surface (Hertz law), to the static solver's tolerance (1e-10 relative).
     params = ParameterSet().with_overrides({"contact.law": "hertz", "contact.K_H": 1e11})
     plan = plan_run(params, "vehicle", 100 / 3.6)
-    coupled = build_coupled(params, "vehicle", plan)
+    coupled = build_coupled(plan)
     solve_coupled_static(coupled)
     forces = coupled.contacts.contact_forces(dynamic=False)
     np.testing.assert_allclose(forces, P_STATIC, rtol=1e-6)

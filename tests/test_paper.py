@@ -7,7 +7,7 @@ from runners.paper import STUDY_CASES, PaperPlan, reproduce
 
 
 def test_reproduce_tiny_plan_writes_everything_and_resumes(tmp_path):
-    base = ParameterSet().with_overrides({"track.n_slabs": 13})
+    base = ParameterSet().with_overrides({"track.n_slabs": 13, "solver.settle_distance": 0.0})
     plan = PaperPlan("tiny", (400.0, 480.0), (), {"solver.max_time_step": 1e-3})
     outcome = reproduce(tmp_path, plan, base=base, jobs=2, progress=False)
     assert outcome.n_failed == 0
@@ -17,7 +17,7 @@ def test_reproduce_tiny_plan_writes_everything_and_resumes(tmp_path):
         assert path.exists() and path.stat().st_size > 5000
     text = outcome.report.read_text()
     for heading in ("## Tables 2-3", "## Resonance peaks found", "## The paper's claims",
-                    "## Eq. (19) with and without"):
+                    "## Runs that are not steady", "## Eq. (19) with and without"):
         assert heading in text
     assert (tmp_path / "table.csv").exists()
     again = reproduce(tmp_path, plan, base=base, jobs=2, progress=False)

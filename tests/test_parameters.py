@@ -17,7 +17,7 @@ def test_defaults_are_paper_baseline():
     p = ParameterSet()
     assert (p.pads.k_p, p.pads.c_p, p.pads.l_p) == (6.0e7, 0.0, 0.6)
     assert (p.slab.k_s, p.slab.c_s, p.slab.m_s, p.slab.l_s) == (6.5e8, 0.0, 2500.0, 6.0)
-    assert p.track.n_slabs == 17 and p.track_length == 102.0
+    assert p.track.n_slabs == "auto" and p.n_slabs == 17 and p.track_length == 102.0
     # model-notes §3: static wheel-rail force w/4 + m_w g = 85 347 N (exact in these inputs)
     assert p.vehicle.static_wheel_load == pytest.approx(85347.0, rel=1e-12)
 
@@ -47,8 +47,9 @@ def test_baseline_preset_is_default():
     ({"rail.E": math.inf}, "rail.E = inf"),
     ({"pads.c_p": -1.0}, "pads.c_p = -1.0: a finite number >= 0"),
     ({"slab.l_s": 6.1}, "slab.l_s = 6.1: a whole number of pad spacings"),
-    ({"track.n_slabs": 2.5}, "track.n_slabs = 2.5: a whole number >= 1"),
-    ({"track.n_slabs": 0}, "track.n_slabs = 0: a whole number >= 1"),
+    ({"track.n_slabs": 2.5}, "track.n_slabs = 2.5: a whole number >= 1 or 'auto'"),
+    ({"track.n_slabs": "many"}, "track.n_slabs = 'many': a whole number >= 1 or 'auto'"),
+    ({"track.n_slabs": 0}, "track.n_slabs = 0: a whole number >= 1 or 'auto'"),
     ({"pads.k_p": "stiff"}, "pads.k_p = 'stiff': a finite number > 0"),
     ({"pads.k_p": True}, "pads.k_p = True"),
     ({"pads.kp": 1.0}, "did you mean 'k_p'"),

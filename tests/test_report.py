@@ -7,7 +7,7 @@ import numpy as np
 from models.analytical import resonance_estimate
 from models.parameters import ParameterSet
 from postprocess.analytic_table import estimate_record
-from postprocess.report import VEHICLE_STEP_CAVEAT, ReportInputs, Study, write_report
+from postprocess.report import ReportInputs, Study, write_report
 
 SPEEDS = tuple(float(v) for v in range(20, 501, 5))
 FIELDS = ("impact_rail_deflection_pad", "impact_rail_deflection_mid",
@@ -86,16 +86,29 @@ def test_claims_differ_when_the_peaks_are_elsewhere(tmp_path):
     assert claim2.count("**differs**") == 2
 
 
-def test_vehicle_step_caveat_only_on_an_undamped_track(tmp_path):
-    # The caveat states a measured limit of the undamped track; with pad damping the
-    # vehicle's step check converges, so the caveat must not be printed there.
+def test_unsteady_runs_are_listed_and_left_out_of_the_claims(tmp_path):
+    # A run flagged not steady (steady = false) with a spurious contact-force impact of 0.9 at
+    # 300 km/h: it is listed with its speed and change, and claim 2 (largest contact-force
+    # peak at 108 km/h) is decided on the steady runs only, so it still agrees.
+    inputs = _inputs([108, 237, 343, 480])
+    for record in inputs.records:
+        summary = record["summary"]
+        summary.update({"steady": True, "steady_change_contact": 0.0,
+                        "steady_change_rail": 0.0})
+        if record["model"] == "sprung" and record["speed_kmh"] == 300.0 and \
+                record["parameters"]["slab"]["k_s"] == 6.5e8 and \
+                record["parameters"]["pads"]["k_p"] == 6e7 and \
+                record["parameters"]["vehicle"]["sprung_damper"]:
+            summary.update({"steady": False, "steady_change_contact": 0.0123,
+                            "impact_contact_force_lowpass": 0.9, "impact_contact_force": 0.9})
+    text = write_report(tmp_path / "r.md", inputs).read_text()
+    section = text.split("## Runs that are not steady")[1].split("## ")[0]
+    assert "baseline: 1 of 97 runs, at 300 km/h" in section and "+0.0123" in section
+    claim2 = text.split("2. *The largest contact-force peak")[1].split("3. *")[0]
+    assert claim2.count("**agrees**") == 2 and "0.9000" not in claim2
+
+
+def test_no_unsteady_runs_says_so(tmp_path):
     text = write_report(tmp_path / "r.md", _inputs([108, 237, 343, 480])).read_text()
-    assert VEHICLE_STEP_CAVEAT in text
-    damped = _inputs([108, 237, 343, 480])
-    params = ParameterSet().with_overrides({"pads.c_p": 7.5e4}).to_dict()
-    for record in damped.records:
-        if record["model"] == "vehicle":
-            record["parameters"] = params
-    text = write_report(tmp_path / "d.md", damped).read_text()
-    assert VEHICLE_STEP_CAVEAT not in text
-    assert "5. *Vehicle and sprung mass" in text
+    section = text.split("## Runs that are not steady")[1].split("## ")[0]
+    assert "none: every run is steady" in section

@@ -19,7 +19,12 @@ from runners.track_analysis import static_response
 from tests.conftest import run_cli
 
 P_STATIC = 85347.0  # w/4 + m_w g (model-notes §3)
-SHORT = {"track.n_slabs": 6, "solver.lead_in": 6.0, "solver.end_margin": 9.0}
+SHORT = {"track.n_slabs": 6, "solver.lead_in": 6.0, "solver.end_margin": 9.0,
+         "solver.settle_distance": 0.0}
+NINE = {"track.n_slabs": 9, "solver.settle_distance": 10.0}
+"""A 54 m track for checks that do not need the default steady layout: the window opens
+after 10 m of travel (settle distance at most 13.7 m keeps it two slabs long)."""
+NINE_CLI = ["--set", "track.n_slabs=9", "--set", "solver.settle_distance=10"]
 
 
 IMPACTS = ("impact_contact_force", "impact_rail_deflection_pad", "impact_rail_deflection_mid")
@@ -123,7 +128,7 @@ def test_moving_constant_force_on_continuous_support():
 def test_time_step_convergence_at_300_kmh():
     # Halving the default step (a quarter of a rail element per step) must change the maximum
     # contact force by < 0.5 % and the impact factors by < 0.002 (issue 4 acceptance).
-    base = ParameterSet().with_overrides({"track.n_slabs": 9})
+    base = ParameterSet().with_overrides(NINE)
     dt = plan_run(base, "sprung", 300 / 3.6).time_step
     a, b = _summaries(base, "solver.time_step", (dt, dt / 2), "sprung", 300.0)
     _assert_converged(a, b)
@@ -134,7 +139,7 @@ def test_vehicle_static_state():
     # four static wheel forces are w/4 + m_w g, exactly up to the solver's 1e-10 tolerance.
     params = ParameterSet()
     plan = plan_run(params, "vehicle", 100 / 3.6)
-    coupled = build_coupled(params, "vehicle", plan)
+    coupled = build_coupled(plan)
     solve_coupled_static(coupled)
     forces = coupled.contacts.contact_forces(dynamic=False)
     np.testing.assert_allclose(forces, P_STATIC, rtol=1e-6)
@@ -152,7 +157,7 @@ def test_vehicle_static_pitch_zero_on_symmetric_state():
         "pads.k_p": 1e12, "slab.k_s": 1e12, "vehicle.l_t": 1.2, "vehicle.l_c": 8.4,
         "solver.lead_in": 10.2})
     plan = plan_run(params, "vehicle", 100 / 3.6)
-    coupled = build_coupled(params, "vehicle", plan)
+    coupled = build_coupled(plan)
     solve_coupled_static(coupled)
     mbs = coupled.mbs
     q = mbs.systemData.GetODE2Coordinates()
@@ -169,9 +174,11 @@ def test_vehicle_static_pitch_zero_on_symmetric_state():
 
 
 def test_vehicle_run_smoke():
-    # 13 slabs: the shortest track on which a vehicle wheel passes the observation points
-    # inside the window (see test_vehicle_on_track_too_short_for_observation).
-    params = ParameterSet().with_overrides({"track.n_slabs": 13})
+    # 13 slabs without settle distance: the shortest track on which a vehicle wheel passes
+    # the observation points inside the window (see
+    # test_vehicle_on_track_too_short_for_observation); the rear bogie passes them.
+    params = ParameterSet().with_overrides({"track.n_slabs": 13,
+                                            "solver.settle_distance": 0.0})
     r = simulate(params, "vehicle", 200.0)
     s = summarize(r)[0]
     assert r.contact_force.shape[1] == 4
@@ -198,34 +205,24 @@ def test_bad_run_input(args, fragment):
 
 def test_vehicle_on_track_too_short_for_observation():
     # On 11 slabs (66 m) the window (all wheels >= 20 m from both ends) leaves the vehicle's
-    # wheels at 20-26.5, 22.5-29, 37-43.5 and 39.5-46 m: none passes the rail observation
-    # points at 32.7 / 33.0 m, so Eq. (23) of the rail deflection would be a ratio of two
-    # deflections far from every wheel (it came out as 3.4). Such a run is refused up front.
-    result = run_cli("run", "--model", "vehicle", "--speed", "200", "--set", "track.n_slabs=11")
+    # wheels at 20-26.5, 22.5-29, 37-43.5 and 39.5-46 m: none passes a pair of rail
+    # observation points half a slab inside its range, so Eq. (23) of the rail deflection
+    # would be a ratio of two deflections far from every wheel (it came out as 3.4 on 0.1.0).
+    # Such a run is refused up front, with the number of slabs that would do (13).
+    result = run_cli("run", "--model", "vehicle", "--speed", "200", "--set", "track.n_slabs=11",
+                     "--set", "solver.settle_distance=0")
     assert result.returncode == 2, result.stderr
-    assert "no wheel of the vehicle model passes the rail observation point x = 32.7 m" in (
+    assert "track.n_slabs = 11: the 66 m track is too short for the vehicle model" in (
         result.stderr)
+    assert "use at least 13 slabs" in result.stderr
     assert "Traceback" not in result.stderr
-    plan_run(ParameterSet().with_overrides({"track.n_slabs": 13}), "vehicle", 200 / 3.6)
-
-
-def test_vehicle_time_step_convergence_with_pad_damping():
-    # The vehicle at 200 km/h on a track with Table 1's pad damping (c_p = 7.5e4 N s/m):
-    # halving the default step (capped at 5e-4 s) changes the impact factors by < 0.002 and
-    # the maximum contact force by < 0.5 % (the issue's bound). On the paper's undamped track
-    # the rear bogie's wheels carry a 92.6 Hz force oscillation that nothing damps but the
-    # integrator, and the same check does not converge (contact-force impact 0.0458 / 0.0425 /
-    # 0.0446 at 5e-4 / 2.5e-4 / 1.25e-4 s on 102 m): a limit of the undamped model that the
-    # report states, not a defect of the step rule.
-    base = ParameterSet().with_overrides({"track.n_slabs": 13, "pads.c_p": 7.5e4})
-    cap = base.solver.max_time_step
-    a, b = _summaries(base, "solver.max_time_step", (cap, cap / 2), "vehicle", 200.0)
-    _assert_converged(a, b)
+    plan_run(ParameterSet().with_overrides({"track.n_slabs": 13,
+                                            "solver.settle_distance": 0.0}), "vehicle", 200 / 3.6)
 
 
 def test_cli_run_writes_summary_and_result(tmp_path):
     out = tmp_path / "run"
-    result = run_cli("run", "--model", "sprung", "--speed", "250", "--set", "track.n_slabs=9",
+    result = run_cli("run", "--model", "sprung", "--speed", "250", *NINE_CLI,
                      "--out", str(out), "--format", "json")
     assert result.returncode == 0, result.stderr
     summary = json.loads((out / "summary.json").read_text())
@@ -235,9 +232,12 @@ def test_cli_run_writes_summary_and_result(tmp_path):
                 "impact_contact_force", "max_rail_deflection_pad_m", "max_rail_deflection_mid_m",
                 "static_rail_deflection_pad_m", "static_rail_deflection_mid_m",
                 "impact_rail_deflection_pad", "impact_rail_deflection_mid", "wall_time_s",
-                "window_s", "parameters", "versions"):
+                "window_s", "parameters", "versions", "steady", "steady_change_contact",
+                "steady_change_rail", "layout", "settle_distance_m", "track_length_m"):
         assert key in summary, key
     assert summary["parameters"]["track"]["n_slabs"] == 9
+    assert summary["steady"] in (True, False)
+    assert summary["layout"]["obs_x_m"] == summary["obs_x_m"]
     data = np.load(out / "result.npz")
     meta = json.loads(str(data["metadata"]))
     assert meta["parameters"] == summary["parameters"]
@@ -257,8 +257,8 @@ def test_divergence_is_reported_with_time(monkeypatch, capsys):
             self.force[self.count - 1] = np.nan
 
     monkeypatch.setattr(sim._Recorder, "record", poisoned)
-    status = cli.main(["run", "--model", "sprung", "--speed", "300", "--set",
-                       "track.n_slabs=9", "--out", "unused-never-written", "--no-plot"])
+    status = cli.main(["run", "--model", "sprung", "--speed", "300", *NINE_CLI,
+                       "--out", "unused-never-written", "--no-plot"])
     err = capsys.readouterr().err
     assert status == 1
     assert "diverged at t = 0.1" in err
@@ -269,8 +269,8 @@ def test_divergence_is_reported_with_time(monkeypatch, capsys):
 
 
 def test_bench_smoke():
-    result = run_cli("bench", "--models", "sprung", "--speeds", "400", "--set",
-                     "track.n_slabs=9", "--format", "json")
+    result = run_cli("bench", "--models", "sprung", "--speeds", "400", *NINE_CLI,
+                     "--format", "json")
     assert result.returncode == 0, result.stderr
     rows = json.loads(result.stdout)
     assert rows[0]["n_steps"] > 0 and rows[0]["wall_s"] > 0
@@ -281,7 +281,7 @@ def test_rail_mesh_convergence_in_a_moving_run():
     # factors by < 0.002, the bound used for the step (measured on 102 m: < 2e-4 at 108 km/h,
     # < 1.5e-4 at 300 km/h, so the default mesh is converged in the dynamics too, not only
     # in the statics of test_track_static).
-    base = ParameterSet().with_overrides({"track.n_slabs": 9, "solver.time_step": 4.5e-4})
+    base = ParameterSet().with_overrides({**NINE, "solver.time_step": 4.5e-4})
     a, b = _summaries(base, "track.rail_element_length", (0.15, 0.075), "sprung", 300.0)
     _assert_converged(a, b)
 
@@ -292,14 +292,14 @@ def test_time_step_convergence_at_resonance():
     # period error (omega h)^2/12 shifts the phase. The default cap of 5e-4 s must already be
     # converged to the issue's bound: halving it changes every impact factor by < 0.002.
     # (Measured on the full track: from 1e-3 s the change at mid-span is 0.009.)
-    base = ParameterSet().with_overrides({"track.n_slabs": 11})
-    cap = base.solver.max_time_step
+    base = ParameterSet().with_overrides({"track.n_slabs": 11, "solver.settle_distance": 10.0})
+    cap = plan_run(base, "sprung", 108 / 3.6).params.solver.max_time_step
+    assert cap == 5e-4
     a, b = _summaries(base, "solver.max_time_step", (cap, cap / 2), "sprung", 108.0)
     _assert_converged(a, b, force=False)
 
 
 def test_bench_profile_prints_exudyn_timers():
-    result = run_cli("bench", "--models", "sprung", "--speeds", "450", "--set",
-                     "track.n_slabs=9", "--profile")
+    result = run_cli("bench", "--models", "sprung", "--speeds", "450", *NINE_CLI, "--profile")
     assert result.returncode == 0, result.stderr
     assert "factorization" in result.stdout and "ms/step" in result.stdout

@@ -18,7 +18,7 @@ from runners import cli, sweep
 from runners.sweep import Case, case_key, collect, expand_cases, parse_speeds, run_sweep
 from tests.conftest import REPO
 
-SHORT = {"track.n_slabs": 9}  # 54 m: ~1-3 s per run at 300-500 km/h
+SHORT = {"track.n_slabs": 9, "solver.settle_distance": 10.0}  # 54 m: ~1-3 s per run
 
 
 # -- speeds -----------------------------------------------------------------------------------
@@ -99,6 +99,7 @@ def test_every_combination_validated_before_any_run(tmp_path, capsys):
     # the last grid value is invalid: the sweep must stop before creating anything
     out = tmp_path / "s"
     status = cli.main(["sweep", "--speeds", "300", "--set", "track.n_slabs=9",
+                       "--set", "solver.settle_distance=10",
                        "--set", "pads.k_p=6e7,7.5e7,-1", "--out", str(out), "--no-progress"])
     assert status == 2
     assert "pads.k_p = -1.0" in capsys.readouterr().err
@@ -107,7 +108,8 @@ def test_every_combination_validated_before_any_run(tmp_path, capsys):
 
 def test_run_that_does_not_fit_is_rejected_before_running():
     with pytest.raises(InputError, match="track.n_slabs = 3"):
-        expand_cases(ParameterSet(), "sprung", [300.0], {"track.n_slabs": [9, 3]})
+        expand_cases(ParameterSet().with_overrides({"solver.settle_distance": 10.0}),
+                     "sprung", [300.0], {"track.n_slabs": [9, 3]})
 
 
 def test_key_does_not_depend_on_dict_order():
