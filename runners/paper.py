@@ -73,11 +73,22 @@ class PaperPlan:
     """Speeds added around each detected peak (km/h offsets from its grid speed)."""
     solver_overrides: dict[str, Any] = field(default_factory=dict)
     """Solver settings of this plan applied on top of the base parameters."""
+    vehicle_stride: int = 1
+    """The vehicle study runs every ``vehicle_stride``-th grid speed (its runs cost ~3.5 times
+    a sprung-mass run: longer track, time step 1.25e-4 s)."""
+
+    def study_grid(self, study: StudyCase) -> tuple[float, ...]:
+        """The grid speeds of one study (km/h)."""
+        if study.model == "vehicle" and self.vehicle_stride > 1:
+            return self.speeds_kmh[::self.vehicle_stride]
+        return self.speeds_kmh
 
 
 def default_plan() -> PaperPlan:
-    """20-500 km/h every 5 km/h, refined by ±2.5 km/h around every peak."""
-    return PaperPlan("default", tuple(float(v) for v in range(20, 501, 5)), (-2.5, 2.5))
+    """20-500 km/h every 5 km/h (the vehicle every 10 km/h), refined by ±2.5 km/h around
+    every peak."""
+    return PaperPlan("default", tuple(float(v) for v in range(20, 501, 5)), (-2.5, 2.5),
+                     vehicle_stride=2)
 
 
 def quick_plan() -> PaperPlan:
@@ -227,13 +238,14 @@ def reproduce(out_dir: Path | str, plan: PaperPlan, base: ParameterSet | None = 
     grid = plan.speeds_kmh
     main_cases: list[Case] = []
     for study in STUDY_CASES:
-        main_cases += expand_cases(_study_params(base, plan, study), study.model, list(grid))
+        main_cases += expand_cases(_study_params(base, plan, study), study.model,
+                                   list(plan.study_grid(study)))
     records = sweep(main_cases, False)
     stage("speed sweeps")
     if plan.refine_offsets_kmh:
         extra_cases: list[Case] = []
         for study in STUDY_CASES:
-            extra = _refined_speeds(records, study, plan, grid)
+            extra = _refined_speeds(records, study, plan, plan.study_grid(study))
             if extra:
                 extra_cases += expand_cases(_study_params(base, plan, study), study.model, extra)
         if extra_cases:
@@ -318,6 +330,8 @@ def _settings_text(base: ParameterSet, plan: PaperPlan) -> dict[str, str]:
     return {
         "plan": f"{plan.name}: {len(plan.speeds_kmh)} grid speeds "
                 f"{plan.speeds_kmh[0]:g}-{plan.speeds_kmh[-1]:g} km/h"
+                + (f" (the vehicle at one in {plan.vehicle_stride} of them)"
+                   if plan.vehicle_stride > 1 else "")
                 + (f", refined by {', '.join(f'{o:+g}' for o in plan.refine_offsets_kmh)} km/h "
                    "around each peak" if plan.refine_offsets_kmh else ", no refinement"),
         **{f"layout, {model}": _layout_text(p, model) for model in ("sprung", "vehicle")},

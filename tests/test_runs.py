@@ -208,13 +208,13 @@ def test_vehicle_on_track_too_short_for_observation():
     # wheels at 20-26.5, 22.5-29, 37-43.5 and 39.5-46 m: none passes a pair of rail
     # observation points half a slab inside its range, so Eq. (23) of the rail deflection
     # would be a ratio of two deflections far from every wheel (it came out as 3.4 on 0.1.0).
-    # Such a run is refused up front, with the number of slabs that would do (13).
+    # Such a run is refused up front, with the number of slabs that would do (12).
     result = run_cli("run", "--model", "vehicle", "--speed", "200", "--set", "track.n_slabs=11",
                      "--set", "solver.settle_distance=0")
     assert result.returncode == 2, result.stderr
     assert "track.n_slabs = 11: the 66 m track is too short for the vehicle model" in (
         result.stderr)
-    assert "use at least 13 slabs" in result.stderr
+    assert "use at least 12 slabs" in result.stderr
     assert "Traceback" not in result.stderr
     plan_run(ParameterSet().with_overrides({"track.n_slabs": 13,
                                             "solver.settle_distance": 0.0}), "vehicle", 200 / 3.6)

@@ -22,7 +22,8 @@ from runners.sweep import collect, expand_cases, parse_speeds, run_sweep
 from tests.conftest import REPO, run_cli
 
 SPEEDS = "350,400,450,500"
-SWEEP = ("sweep", "--model", "force", "--speeds", SPEEDS, "--set", "track.n_slabs=9", "--set", "solver.settle_distance=10")
+NINE = ("--set", "track.n_slabs=9", "--set", "solver.settle_distance=10")
+SWEEP = ("sweep", "--model", "force", "--speeds", SPEEDS, *NINE)
 
 
 def _run_files(out: Path) -> dict[str, tuple[bytes, int]]:
@@ -76,7 +77,7 @@ def test_failing_run_is_recorded_and_others_complete(tmp_path):
     # ~2.5e12 N exceeds simulate's divergence guard (|force| > 1e9 N), so that run really
     # fails in the worker with a SimulationError, while the baseline mass runs normally.
     out = tmp_path / "sweep"
-    result = run_cli("sweep", "--model", "sprung", "--speeds", "450", "--set", "track.n_slabs=9", "--set", "solver.settle_distance=10",
+    result = run_cli("sweep", "--model", "sprung", "--speeds", "450", *NINE,
                      "--set", "vehicle.m_c=26800,1e12", "--jobs", "2", "--no-progress",
                      "--out", str(out))
     assert result.returncode == 1, result.stderr
@@ -102,7 +103,7 @@ def test_sweep_on_dask_cluster(tmp_path):
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
                                   dashboard_address=None) as cluster:
         result = run_cli("sweep", "--model", "sprung", "--speeds", "450,500",
-                         "--set", "track.n_slabs=9", "--set", "solver.settle_distance=10", "--scheduler", cluster.scheduler_address,
+                         *NINE, "--scheduler", cluster.scheduler_address,
                          "--no-progress", "--out", str(out), timeout=300.0)
     assert result.returncode == 0, result.stderr
     assert "2 computed now, 0 reused, 0 failed" in result.stdout
@@ -159,7 +160,7 @@ def test_progress_bar_counts_time_steps_and_runs(tmp_path):
                                            "solver.settle_distance": 10.0})
     total = sum(plan_run(base, "force", kmh_to_ms(v)).n_steps for v in (400.0, 500.0))
     out = tmp_path / "sweep"
-    args = ("sweep", "--model", "force", "--speeds", "400,500", "--set", "track.n_slabs=9", "--set", "solver.settle_distance=10",
+    args = ("sweep", "--model", "force", "--speeds", "400,500", *NINE,
             "--jobs", "1", "--out", str(out))
     first = run_cli(*args)
     assert first.returncode == 0, first.stderr
