@@ -80,6 +80,20 @@ def _unsteady(inputs: ReportInputs, name: str) -> list[dict[str, Any]]:
             if (r.get("summary") or {}).get("steady") is False]
 
 
+def _left_out(inputs: ReportInputs, names: tuple[str, ...]) -> list[str]:
+    """A line naming the runs of these studies that the claim leaves out as not steady."""
+    parts = []
+    for name in names:
+        runs = _unsteady(inputs, name)
+        if runs:
+            total = len(_curve(inputs, name, steady_only=False).records)
+            label = next(s.label for s in inputs.studies if s.name == name).split(" (")[0]
+            parts.append(f"{len(runs)} of {total} runs of the {label}")
+    if not parts:
+        return []
+    return ["   (left out as not steady: " + "; ".join(parts) + ")"]
+
+
 def _steady_section(inputs: ReportInputs) -> list[str]:
     """Runs whose window was not in the moving steady state (issue 8)."""
     lines = ["## Runs that are not steady", "",
@@ -192,6 +206,7 @@ def _claims(inputs: ReportInputs, v1: dict[float, float]) -> list[str]:
                        + _peaks(base, "impact_rail_deflection_mid")))
     lines.append("1. *Sprung mass, baseline: rail-deflection peaks at 108, 237, 343 and "
                  "480 km/h.*")
+    lines += _left_out(inputs, ("sprung-baseline",))
     rows = []
     all_ok = True
     for paper in PEAK_SPEEDS_KMH:
@@ -215,6 +230,7 @@ def _claims(inputs: ReportInputs, v1: dict[float, float]) -> list[str]:
     if len(base.records):
         lines.append("2. *The largest contact-force peak is at 108 km/h* (analytical v_1 = "
                      f"{v1[6.0e7]:.1f} km/h; rule: within {AGREE_KMH:g} km/h):")
+        lines += _left_out(inputs, ("sprung-baseline",))
         for field in ("impact_contact_force_lowpass", "impact_contact_force"):
             values = base.field(field)
             i = int(np.argmax(values))
@@ -226,6 +242,7 @@ def _claims(inputs: ReportInputs, v1: dict[float, float]) -> list[str]:
     # C3: higher k_p raises the resonance speed slightly and the peak response
     lines.append("3. *Higher k_p raises the first resonance speed slightly and the peak "
                  "response* (first-order peak = largest value within ±30 % of each v_1):")
+    lines += _left_out(inputs, ("sprung-baseline", "sprung-kp-7.5e7", "sprung-kp-9.0e7"))
     for field in ("impact_rail_deflection_pad", "impact_contact_force_lowpass"):
         peaks = []
         for name, k_p in (("sprung-baseline", 6.0e7), ("sprung-kp-7.5e7", 7.5e7),
@@ -245,6 +262,7 @@ def _claims(inputs: ReportInputs, v1: dict[float, float]) -> list[str]:
     # C4: lower k_s raises impact factors and adds 1/6 m^-1 and low-wavenumber components
     lines.append("4. *Lower k_s raises the impact factors and adds slab-length (1/6 m⁻¹) and "
                  "low-wavenumber components* (k_s = 6.5e8, 6.5e7, 6.5e6 N/m²):")
+    lines += _left_out(inputs, ("sprung-baseline", "sprung-ks-6.5e7", "sprung-ks-6.5e6"))
     for field in ("impact_rail_deflection_pad", "impact_rail_deflection_mid",
                   "impact_contact_force_lowpass"):
         maxima = []
@@ -280,6 +298,7 @@ def _claims(inputs: ReportInputs, v1: dict[float, float]) -> list[str]:
     lines.append("5. *Vehicle and sprung mass show the same trends; the vehicle's "
                  "rail-deflection impact factor is larger at the resonance peak, and its "
                  "contact-force impact factor grows faster with speed.*")
+    lines += _left_out(inputs, ("vehicle-baseline", "sprung-baseline"))
     common = np.intersect1d(veh.speeds_kmh, base.speeds_kmh)
     if common.size >= 3:
         def on(curve: SpeedCurve, field: str) -> np.ndarray:

@@ -79,17 +79,19 @@ BEARING_DAMPING = {"slab.c_s": 7.5e4}
 # as described in the module docstring, rounded up to two digits. Keys: "F500" / "F150" the
 # contact-force history after the 500 / 150 Hz low-pass, "F500_max" / "F150_max" its maximum,
 # "w" / "w_max" the rail deflection under the wheels, "obs" / "obs_max" at the two
-# observation points (the largest over the wheels or points compared).
+# observation points (the largest over the wheels or points compared). The observation points
+# are those of the run layout (runners.layout): 26.7 / 27.0 m for the 8-slab sprung cases;
+# the "obs" estimates were re-measured there when the layout moved them (2026-12-15).
 ESTIMATES: dict[str, dict[str, tuple[float, float]]] = {
     "sprung-120": {
         "F500": (57.0, 49.0), "F500_max": (2.5, 8.7), "F150": (5.7, 32.0),
         "F150_max": (2.7, 9.8), "w": (3.6e-8, 1.7e-7), "w_max": (1.7e-8, 1.0e-7),
-        "obs": (1.1e-6, 1.1e-6), "obs_max": (1.1e-8, 8.4e-8),
+        "obs": (7.3e-7, 6.1e-7), "obs_max": (1.1e-8, 4.0e-8),
     },
     "sprung-300": {
         "F500": (320.0, 160.0), "F500_max": (7.9, 57.0), "F150": (24.0, 25.0),
         "F150_max": (15.0, 13.0), "w": (2.1e-7, 1.3e-7), "w_max": (1.0e-7, 1.7e-8),
-        "obs": (2.2e-6, 1.5e-6), "obs_max": (1.3e-7, 5.5e-8),
+        "obs": (2.1e-6, 1.6e-6), "obs_max": (1.2e-7, 2.8e-8),
     },
     # front wheels (1, 2) only: the rear ones are step-sensitive (module docstring); the
     # observation points, passed by the rear wheels too, are compared in the damped case

@@ -106,6 +106,7 @@ def test_unsteady_runs_are_listed_and_left_out_of_the_claims(tmp_path):
     assert "baseline: 1 of 97 runs, at 300 km/h" in section and "+0.0123" in section
     claim2 = text.split("2. *The largest contact-force peak")[1].split("3. *")[0]
     assert claim2.count("**agrees**") == 2 and "0.9000" not in claim2
+    assert "left out as not steady: 1 of 97 runs of the baseline" in claim2
 
 
 def test_no_unsteady_runs_says_so(tmp_path):
