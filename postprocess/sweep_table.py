@@ -96,14 +96,15 @@ def write_table(records: list[dict[str, Any]], out_dir: Path) -> tuple[Path, Pat
     writer = csv.DictWriter(text, fieldnames=columns, lineterminator="\n")
     writer.writeheader()
     for row in rows:
-        writer.writerow({c: _csv_value(row.get(c)) for c in columns})
+        writer.writerow({c: csv_value(row.get(c)) for c in columns})
     csv_path, json_path = out_dir / "table.csv", out_dir / "table.json"
     write_text_atomic(csv_path, text.getvalue())
     write_json_atomic(json_path, {"columns": columns, "rows": rows})
     return csv_path, json_path
 
 
-def _csv_value(value: Any) -> Any:
+def csv_value(value: Any) -> Any:
+    """A value as written into a CSV cell (None empty, booleans true/false, floats exact)."""
     if value is None:
         return ""
     if isinstance(value, bool):

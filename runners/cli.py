@@ -23,6 +23,7 @@ COMMAND_MODULES = (
     "runners.bench_command",
     "runners.paper_command",
     "runners.sweep_command",
+    "runners.map_command",
 )
 """Modules that register subcommands, in the order they are listed in ``--help``."""
 

@@ -1,0 +1,114 @@
+"""``slabtrack map``: a resonance map over speed x one or two parameters, with the analytical
+resonant speeds of Eq. (22), the computed ridge and, with ``--limit`` and ``--operating``, the
+design query: which parameter values keep the response at or below the limit over the
+operating speeds (:mod:`runners.resonance_map`).
+
+Exit status: 0 when every run succeeded, 1 if some failed (recorded, marked on the map), 2 on
+bad input, 130 on Ctrl-C (finished runs are kept; the same command resumes).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from models.errors import InputError
+from models.scenario import parse_overrides, resolve_parameters
+from models.vehicle import MODELS
+from postprocess.resonance_map import RESPONSES, format_design
+from runners.resonance_map import parse_vary, run_map
+from runners.sweep import SweepInterrupted, parse_speeds
+from runners.sweep_command import dask_executor, parse_jobs
+
+
+def register(subparsers, common: argparse.ArgumentParser) -> None:
+    p = subparsers.add_parser(
+        "map", parents=[common],
+        help="resonance map: impact factor over speed x parameter(s), Eq. (22) overlay, "
+             "design query")
+    p.add_argument("--model", choices=MODELS, default="sprung")
+    p.add_argument("--speeds", metavar="KMH", required=True,
+                   help="a:b:step in km/h or a comma list (as for 'sweep')")
+    p.add_argument("--vary", metavar="TABLE.KEY=VALUES", action="append", required=True,
+                   help="a map axis: table.key=v1,v2,... or table.key=a:b:n (n values, "
+                        "log-spaced for stiffnesses, dampings, masses and moduli); give it "
+                        "once or twice (a second axis makes one panel per value)")
+    p.add_argument("--out", metavar="DIR", required=True,
+                   help="map folder: sweep/runs, map.csv, map.png, design.csv")
+    p.add_argument("--response", choices=tuple(RESPONSES), default="contact",
+                   help="the mapped impact factor: contact (low-passed contact force), "
+                        "rail_pad or rail_mid (rail deflection); default contact")
+    p.add_argument("--limit", metavar="I", help="design query: largest admissible impact "
+                   "factor (with --operating)")
+    p.add_argument("--operating", metavar="A:B", help="design query: operating speed range "
+                   "in km/h (with --limit)")
+    p.add_argument("--refine", action="store_true",
+                   help="add speeds around every ridge peak until they are <= 2 km/h apart "
+                        "there (peaks located to +-1 km/h)")
+    p.add_argument("--jobs", metavar="N", help="worker processes (default: CPU count)")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="run on a Dask distributed cluster at ADDRESS (tcp://host:8786)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=run_map_command)
+
+
+def parse_limit(text: str | None) -> float | None:
+    if text is None:
+        return None
+    try:
+        value = float(text)
+    except ValueError:
+        raise InputError(f"--limit = {text!r}: an impact factor, a finite number") from None
+    if not value == value or value in (float("inf"), float("-inf")):
+        raise InputError(f"--limit = {text!r}: an impact factor, a finite number")
+    return value
+
+
+def parse_operating(text: str | None) -> tuple[float, float] | None:
+    if text is None:
+        return None
+    parts = str(text).split(":")
+    try:
+        a, b = (float(p) for p in parts)
+    except ValueError:
+        raise InputError(f"--operating = {text!r}: a speed range A:B in km/h, "
+                         "0 < A <= B") from None
+    if not 0.0 < a <= b:
+        raise InputError(f"--operating = {text!r}: a speed range A:B in km/h, 0 < A <= B")
+    return a, b
+
+
+def run_map_command(args: argparse.Namespace) -> int:
+    if args.overrides and any("," in item for item in args.overrides):
+        raise InputError("--set: one value per parameter here; map axes are given with --vary")
+    speeds = parse_speeds(args.speeds)
+    axes = [parse_vary(text) for text in args.vary]
+    jobs = parse_jobs(args.jobs)
+    base = resolve_parameters(args.preset, args.scenario, parse_overrides(args.overrides))
+    options = dict(response=args.response, limit=parse_limit(args.limit),
+                   operating_kmh=parse_operating(args.operating), refine=args.refine,
+                   progress=not args.no_progress)
+    out = Path(args.out)
+    try:
+        if args.scheduler:
+            with dask_executor(args.scheduler) as (executor, threads):
+                outcome = run_map(base, args.model, speeds, axes, out, jobs=jobs or threads,
+                                  executor=executor, **options)
+        else:
+            outcome = run_map(base, args.model, speeds, axes, out, jobs=jobs, **options)
+    except SweepInterrupted as exc:
+        print(f"slabtrack map: interrupted: {exc.n_finished} of {exc.n_total} runs finished "
+              f"and are saved in {out / 'sweep' / 'runs'}; run the same command again to "
+              "resume", file=sys.stderr)
+        return 130
+    print(f"map: {outcome.n_runs} runs ({outcome.n_computed} computed now, "
+          f"{outcome.n_failed} failed, {outcome.n_not_steady} not steady); wall time "
+          f"{outcome.wall_time_s:.1f} s")
+    for point in outcome.ridge:
+        combo = ", ".join(f"{name} = {v:.4g}" for (name, _), v in zip(axes, point.combo))
+        print(f"  peak at {point.speed_kmh:.1f} km/h ({point.value:.4f}) for {combo}")
+    if outcome.design is not None:
+        print(format_design(outcome.design, axes, args.response))
+    print("files: " + ", ".join(str(p) for p in outcome.paths.values()))
+    return 1 if outcome.n_failed else 0

@@ -1,0 +1,213 @@
+"""Resonance map over speed x one or two parameters, through the sweep machinery (issue 10).
+
+:func:`run_map` expands the grid (speeds x every combination of the varied parameters) into
+sweep cases (:func:`runners.sweep.expand_cases`: every combination validated before any run),
+runs them with :func:`runners.sweep.run_sweep` (parallel, resumable: finished runs are kept in
+``DIR/sweep/runs``; Dask through an executor), optionally refines the speeds around every
+ridge peak until the samples there are at most 2 km/h apart, and writes ``DIR/map.csv``,
+``DIR/map.png`` and, for a design query, ``DIR/design.csv``. A grid point is exactly a single
+``slabtrack run`` of the same case (the same parameter set, model and speed, the same key).
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import math
+from dataclasses import dataclass, fields
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from models.analytical import resonance_estimate
+from models.errors import InputError
+from models.parameters import TABLES, ParameterSet
+from models.scenario import parse_value
+from models.units import ms_to_kmh
+from postprocess import resonance_map as rm
+from postprocess.io import write_text_atomic
+from postprocess.sweep_table import csv_value
+from runners.sweep import expand_cases, run_sweep
+
+EQ20_KEYS = ("pads.k_p", "pads.l_p", "rail.E", "rail.I", "rail.m_r", "vehicle.m_w")
+"""Parameters that enter Eqs. (20)-(22): the map draws their analytical n·v_1 curves."""
+
+LOG_UNITS = ("N/m", "N/m^2", "N s/m", "N s/m^2", "kg", "kg/m", "kg m^2", "Pa", "m^4",
+             "N/m^1.5")
+"""Units of the quantities whose ``a:b:n`` axes are log-spaced (stiffnesses, dampings,
+masses, moduli, inertias: they span decades and enter the physics as ratios)."""
+
+MAX_AXIS_VALUES = 200
+MAX_REFINE_ROUNDS = 6
+
+
+def _field_unit(dotted: str) -> str:
+    table, _, key = dotted.partition(".")
+    for t in TABLES:
+        if t.table == table:
+            for f in fields(t):
+                if f.name == key:
+                    return str(f.metadata["unit"])
+    return ""
+
+
+def parse_vary(text: str) -> rm.Axis:
+    """``--vary table.key=v1,v2,...`` or ``table.key=a:b:n`` into an axis (name, values).
+
+    ``a:b:n`` gives n values from a to b, log-spaced for the quantities of :data:`LOG_UNITS`
+    (geometric: a, a q, ..., b) and evenly spaced for the others. The values themselves are
+    validated later, with the whole parameter set (an unknown key or a non-positive
+    stiffness is refused there, naming the key).
+    """
+    name, sep, raw = str(text).partition("=")
+    name, raw = name.strip(), raw.strip()
+
+    def bad(reason: str) -> InputError:
+        return InputError(f"--vary {text!r}: {reason}; give table.key=v1,v2,... or "
+                          "table.key=a:b:n (n values from a to b), e.g. pads.k_p=3e7:1.5e8:8")
+
+    if not sep or "." not in name or not raw:
+        raise bad("expected table.key=values")
+    if ":" in raw:
+        parts = raw.split(":")
+        if len(parts) != 3:
+            raise bad("a range needs exactly three parts a:b:n")
+        try:
+            a, b = float(parts[0]), float(parts[1])
+            n = int(parts[2])
+        except ValueError:
+            raise bad("a and b must be numbers and n a whole number") from None
+        if not (math.isfinite(a) and math.isfinite(b)) or n < 1 or n > MAX_AXIS_VALUES:
+            raise bad(f"empty or too large range (n from 1 to {MAX_AXIS_VALUES}, finite ends)")
+        if a > b:
+            raise bad(f"start {a:g} is greater than end {b:g}")
+        if n == 1 or a == b:
+            values = [a]
+        elif _field_unit(name) in LOG_UNITS:
+            if a <= 0.0:
+                raise bad(f"{name} is log-spaced ({_field_unit(name)}): the range must be > 0")
+            values = list(np.geomspace(a, b, n))
+        else:
+            values = list(np.linspace(a, b, n))
+        return name, tuple(float(f"{v:.6g}") for v in values)
+    values = [parse_value(part.strip()) for part in raw.split(",") if part.strip()]
+    if not values:
+        raise bad("no value given")
+    if any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in values):
+        raise bad("a map axis takes numbers")
+    return name, tuple(float(v) for v in values)
+
+
+def analytic_curves(base: ParameterSet, axis: rm.Axis, speed_max_kmh: float, n_max: int = 8
+                    ) -> dict[int, tuple[np.ndarray, np.ndarray]]:
+    """Eq. (22) n·v_1 against the first axis, for an axis that enters Eq. (20): {n: (axis
+    values on a fine grid, speeds km/h)}, curves cut at ``speed_max_kmh``; {} otherwise."""
+    name, values = axis
+    if name not in EQ20_KEYS or len(values) < 2:
+        return {}
+    lo, hi = min(values), max(values)
+    ys = np.geomspace(lo, hi, 60) if lo > 0 else np.linspace(lo, hi, 60)
+    speeds = np.array([ms_to_kmh(resonance_estimate(base.with_overrides({name: float(y)}),
+                                                    n_max=n_max).speeds) for y in ys])
+    out = {}
+    for n in range(1, n_max + 1):
+        v = speeds[:, n - 1]
+        if v.min() <= speed_max_kmh:
+            out[n] = (ys, v)
+    return out
+
+
+@dataclass(frozen=True)
+class MapOutcome:
+    """What :func:`run_map` wrote."""
+
+    rows: list[dict[str, Any]]
+    design: list[dict[str, Any]] | None
+    ridge: list[rm.RidgePoint]
+    paths: dict[str, Path]
+    n_runs: int
+    n_computed: int
+    n_failed: int
+    n_not_steady: int
+    wall_time_s: float
+
+
+def run_map(base: ParameterSet, model: str, speeds_kmh: list[float], axes: list[rm.Axis],
+            out_dir: Path | str, response: str = "contact", limit: float | None = None,
+            operating_kmh: tuple[float, float] | None = None, refine: bool = False,
+            jobs: int | None = None, executor: cf.Executor | None = None,
+            progress: bool = True) -> MapOutcome:
+    """Compute and write a resonance map (module docstring). Raises InputError on bad input
+    before any run starts."""
+    import time
+
+    wall0 = time.perf_counter()
+    if response not in rm.RESPONSES:
+        raise InputError(f"--response = {response!r}: one of {', '.join(rm.RESPONSES)}")
+    if not 1 <= len(axes) <= 2:
+        raise InputError(f"--vary: {len(axes)} axes given; give one or two")
+    names = [name for name, _ in axes]
+    if len(set(names)) != len(names):
+        raise InputError(f"--vary: {names[0]} given twice; give each key once")
+    if (limit is None) != (operating_kmh is None):
+        raise InputError("--limit and --operating go together: give both or neither")
+    field = rm.RESPONSES[response]
+    out = Path(out_dir)
+    grid = {name: list(values) for name, values in axes}
+    cases = expand_cases(base, model, speeds_kmh, grid)
+    counts = {"computed": 0}
+
+    def sweep(batch: list) -> list[dict[str, Any]]:
+        outcome = run_sweep(batch, out / "sweep", jobs=jobs, executor=executor,
+                            progress=progress)
+        counts["computed"] += outcome.n_computed
+        return outcome.records
+
+    records = sweep(cases)
+    if refine:
+        for _ in range(MAX_REFINE_ROUNDS):
+            rows = rm.map_rows(records, axes)
+            extra = rm.refinement_speeds(rows, axes, field)
+            batch = []
+            for combo, speeds in extra.items():
+                params = base.with_overrides(dict(zip(names, combo)))
+                batch += expand_cases(params, model, speeds)
+            if not batch:
+                break
+            records = records + sweep(batch)
+    rows = rm.map_rows(records, axes)
+    paths = {"map.csv": out / "map.csv", "map.png": out / "map.png"}
+    columns = ["speed_kmh", *names, "status", "error", *rm.SUMMARY_COLUMNS]
+    write_text_atomic(paths["map.csv"], _csv(rows, columns))
+    design = None
+    if limit is not None and operating_kmh is not None:
+        design = rm.design_table(rows, axes, field, limit, operating_kmh)
+        paths["design.csv"] = out / "design.csv"
+        write_text_atomic(paths["design.csv"], _csv(design, [*names, "worst",
+                                                             "worst_speed_kmh", "n_speeds",
+                                                             "admissible", "reason"]))
+    log_y = _field_unit(names[0]) in LOG_UNITS
+    analytic = analytic_curves(base, axes[0], max(speeds_kmh))
+    title = (f"{model} model, {field}"
+             + (f"; admissible: <= {limit:g} over {operating_kmh[0]:g}-{operating_kmh[1]:g} "
+                "km/h (green)" if design is not None else ""))
+    rm.plot_map(rows, axes, field, paths["map.png"], analytic=analytic, design=design,
+                operating_kmh=operating_kmh, log_y=log_y, title=title)
+    return MapOutcome(
+        rows=rows, design=design, ridge=rm.ridge(rows, axes, field), paths=paths,
+        n_runs=len(rows), n_computed=counts["computed"],
+        n_failed=sum(r["status"] != "ok" for r in rows),
+        n_not_steady=sum(r["status"] == "ok" and r["steady"] is False for r in rows),
+        wall_time_s=time.perf_counter() - wall0)
+
+
+def _csv(rows: list[dict[str, Any]], columns: list[str]) -> str:
+    import csv
+    import io
+
+    text = io.StringIO()
+    writer = csv.DictWriter(text, fieldnames=columns, lineterminator="\n", extrasaction="ignore")
+    writer.writeheader()
+    for row in rows:
+        writer.writerow({c: csv_value(row.get(c)) for c in columns})
+    return text.getvalue()
