@@ -33,9 +33,27 @@ def run_params(args: argparse.Namespace) -> int:
                 value = getattr(values, name)
                 text = f"{value:.6g}" if isinstance(value, float) else str(value)
                 print(f"  {name:<20} = {text:<12} {unit:<8} {doc}")
-        print(f"derived: track length {params.track_length:g} m, k_f = k_p/l_p = "
+        print(f"derived: track length {_track_text(params)}, k_f = k_p/l_p = "
               f"{params.k_f:.4g} N/m^2, static wheel load {params.vehicle.static_wheel_load:.1f} N")
     return 0
+
+
+def _track_text(params) -> str:
+    """The track length, per model where ``track.n_slabs`` is 'auto' (runners.layout)."""
+    from models.errors import InputError
+    from runners.layout import resolve_layout
+
+    if params.track.n_slabs != "auto":
+        return f"{params.track_length:g} m"
+    parts = []
+    for model in ("sprung", "vehicle"):
+        try:
+            parts.append(f"{resolve_layout(params, model).params.track_length:g} m for the "
+                         f"{model} runs")
+        except InputError:
+            parts.append(f"no layout for the {model} runs")
+    return ("auto: " + ", ".join(parts) + f"; {params.track_length:g} m for the track "
+            "analyses")
 
 
 def run_presets(args: argparse.Namespace) -> int:
