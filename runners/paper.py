@@ -73,22 +73,29 @@ class PaperPlan:
     """Speeds added around each detected peak (km/h offsets from its grid speed)."""
     solver_overrides: dict[str, Any] = field(default_factory=dict)
     """Solver settings of this plan applied on top of the base parameters."""
-    vehicle_stride: int = 1
-    """The vehicle study runs every ``vehicle_stride``-th grid speed (its runs cost ~3.5 times
-    a sprung-mass run: longer track, time step 1.25e-4 s)."""
+    strides: dict[str, int] = field(default_factory=dict)
+    """Study name -> run every n-th grid speed only (default 1: all of them)."""
 
     def study_grid(self, study: StudyCase) -> tuple[float, ...]:
         """The grid speeds of one study (km/h)."""
-        if study.model == "vehicle" and self.vehicle_stride > 1:
-            return self.speeds_kmh[::self.vehicle_stride]
-        return self.speeds_kmh
+        return self.speeds_kmh[::self.strides.get(study.name, 1)]
+
+
+DEFAULT_STRIDES = {"sprung-ks-6.5e7": 2, "sprung-ks-6.5e6": 2, "sprung-undamped": 2,
+                   "vehicle-baseline": 4}
+"""Coarser grids of the default plan: every 10 km/h for the bearing and undamped studies
+(their claims are about magnitudes and spectra, not peak speeds), every 20 km/h for the
+vehicle (its runs on the steady layout cost ~6 times a sprung-mass run: 114 m track, time
+step 1.25e-4 s). Measured on 2026-12-15: the 5 km/h grid for every study and 10 km/h for the
+vehicle would take ~2.5 h on two cores (3.3 M steps at ~3.9 ms per step per worker)."""
 
 
 def default_plan() -> PaperPlan:
-    """20-500 km/h every 5 km/h (the vehicle every 10 km/h), refined by ±2.5 km/h around
-    every peak."""
+    """20-500 km/h every 5 km/h for the sprung-mass baseline and k_p studies (every 10 km/h
+    for the k_s and undamped studies, 20 km/h for the vehicle: :data:`DEFAULT_STRIDES`),
+    refined by ±2.5 km/h around every peak."""
     return PaperPlan("default", tuple(float(v) for v in range(20, 501, 5)), (-2.5, 2.5),
-                     vehicle_stride=2)
+                     strides=dict(DEFAULT_STRIDES))
 
 
 def quick_plan() -> PaperPlan:
@@ -330,8 +337,8 @@ def _settings_text(base: ParameterSet, plan: PaperPlan) -> dict[str, str]:
     return {
         "plan": f"{plan.name}: {len(plan.speeds_kmh)} grid speeds "
                 f"{plan.speeds_kmh[0]:g}-{plan.speeds_kmh[-1]:g} km/h"
-                + (f" (the vehicle at one in {plan.vehicle_stride} of them)"
-                   if plan.vehicle_stride > 1 else "")
+                + "".join(f"; {name} at one in {n} of them"
+                          for name, n in plan.strides.items() if n > 1)
                 + (f", refined by {', '.join(f'{o:+g}' for o in plan.refine_offsets_kmh)} km/h "
                    "around each peak" if plan.refine_offsets_kmh else ", no refinement"),
         **{f"layout, {model}": _layout_text(p, model) for model in ("sprung", "vehicle")},
