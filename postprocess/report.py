@@ -80,6 +80,12 @@ def _unsteady(inputs: ReportInputs, name: str) -> list[dict[str, Any]]:
             if (r.get("summary") or {}).get("steady") is False]
 
 
+def _mostly_steady(inputs: ReportInputs, name: str) -> bool:
+    """At least half of the study's successful runs are steady (or unchecked)."""
+    total = len(_curve(inputs, name, steady_only=False).records)
+    return total > 0 and 2 * len(_unsteady(inputs, name)) <= total
+
+
 def _left_out(inputs: ReportInputs, names: tuple[str, ...]) -> list[str]:
     """A line naming the runs of these studies that the claim leaves out as not steady."""
     parts = []
@@ -141,6 +147,18 @@ def _first_order_peak(curve: SpeedCurve, field: str, v1: float) -> tuple[float, 
     values = curve.field(field)
     i = int(np.argmax(np.where(band, values, -np.inf)))
     return float(speeds[i]), float(values[i])
+
+
+PEAK_SPACING_KMH = 5.0
+"""Largest sample spacing near v_1 at which two curves' first-order peaks are compared (the
+peaks are ~15 km/h wide at half height)."""
+
+
+def _band_spacing(curve: SpeedCurve, v1: float) -> float:
+    """Largest distance between successive samples within ±30 % of v_1 (km/h)."""
+    speeds = curve.speeds_kmh
+    band = speeds[(speeds >= 0.7 * v1) & (speeds <= 1.3 * v1)]
+    return float(np.diff(band).max()) if band.size >= 2 else float("inf")
 
 
 def _fmt_peaks(peaks: list[tuple[float, float]]) -> str:
@@ -263,15 +281,28 @@ def _claims(inputs: ReportInputs, v1: dict[float, float]) -> list[str]:
     lines.append("4. *Lower k_s raises the impact factors and adds slab-length (1/6 m⁻¹) and "
                  "low-wavenumber components* (k_s = 6.5e8, 6.5e7, 6.5e6 N/m²):")
     lines += _left_out(inputs, ("sprung-baseline", "sprung-ks-6.5e7", "sprung-ks-6.5e6"))
+    ks_names = ("sprung-baseline", "sprung-ks-6.5e7", "sprung-ks-6.5e6")
+    thin = [n for n in ks_names if not _mostly_steady(inputs, n)]
     for field in ("impact_rail_deflection_pad", "impact_rail_deflection_mid",
                   "impact_contact_force_lowpass"):
-        maxima = []
-        for name in ("sprung-baseline", "sprung-ks-6.5e7", "sprung-ks-6.5e6"):
+        maxima, all_maxima = [], []
+        for name in ks_names:
             c = _curve(inputs, name)
             maxima.append(float(c.field(field).max()) if len(c.records) else float("nan"))
-        ok = None if np.isnan(maxima).any() else _monotonic(maxima, True)
-        lines.append(f"   largest {FIELD_LABELS[field]} impact factor over all speeds: "
-                     f"{', '.join(f'{m:.4f}' for m in maxima)}: {_verdict(ok)}.")
+            c_all = _curve(inputs, name, steady_only=False)
+            all_maxima.append(float(c_all.field(field).max()) if len(c_all.records)
+                              else float("nan"))
+        ok = None if np.isnan(maxima).any() or thin else _monotonic(maxima, True)
+        lines.append(f"   largest {FIELD_LABELS[field]} impact factor over the steady runs: "
+                     f"{', '.join(f'{m:.4f}' for m in maxima)} (over all runs, steady or not: "
+                     f"{', '.join(f'{m:.4f}' for m in all_maxima)}): {_verdict(ok)}.")
+    if thin:
+        lines.append("   Not decidable from steady runs: fewer than half the runs of "
+                     + ", ".join(next(s.label for s in inputs.studies if s.name == n)
+                                 for n in thin)
+                     + " are steady (on the undamped track the soft bearing's response keeps "
+                     "changing along the run); the maxima over all runs are shown for "
+                     "information only.")
     for speed, by_ks in sorted(inputs.histories_fig10.items()):
         rows = []
         slab, low, pad = [], [], []
@@ -311,9 +342,14 @@ def _claims(inputs: ReportInputs, v1: dict[float, float]) -> list[str]:
         pv = _first_order_peak(veh, "impact_rail_deflection_pad", v1[6.0e7])
         ps = _first_order_peak(base, "impact_rail_deflection_pad", v1[6.0e7])
         if pv and ps:
+            coarse = max(_band_spacing(veh, v1[6.0e7]), _band_spacing(base, v1[6.0e7]))
+            ok = None if coarse > PEAK_SPACING_KMH else pv[1] > ps[1]
             lines.append(f"   first-order peak of rail deflection over a pad: vehicle "
                          f"{pv[1]:.4f} at {pv[0]:g} km/h, sprung {ps[1]:.4f} at {ps[0]:g} km/h: "
-                         f"{_verdict(pv[1] > ps[1])}.")
+                         f"{_verdict(ok)}"
+                         + (f" (a curve is sampled {coarse:g} km/h apart near v_1, more than "
+                            f"the {PEAK_SPACING_KMH:g} km/h a peak comparison needs)"
+                            if ok is None else "") + ".")
         hi = common[common >= 200]
         if hi.size >= 2:
             def slope(curve: SpeedCurve) -> float:
@@ -353,21 +389,25 @@ def _contact_loss_section(inputs: ReportInputs) -> list[str]:
 
 
 def _undamped_section(inputs: ReportInputs) -> list[str]:
-    damped = _curve(inputs, "sprung-baseline")
-    undamped = _curve(inputs, "sprung-undamped")
+    damped = _curve(inputs, "sprung-baseline", steady_only=False)
+    undamped = _curve(inputs, "sprung-undamped", steady_only=False)
     lines = ["## Eq. (19) with and without the primary damper c_pz", "",
              "model-notes §2 keeps c_pz on in the sprung-mass model; the literal Eq. (19) has "
-             "no damper, so nothing damps the wheel-on-track mode.", "",
+             "no damper, so nothing damps the wheel-on-track mode. Every run is listed; a * "
+             "marks a run that is not steady (its response still grows or changes along the "
+             "window, so its impact factor depends on the track length).", "",
              "| speed (km/h) | impact, contact force (c_pz on) | impact, contact force "
              "(no c_pz) | impact, rail over pad (on) | (no c_pz) |", "|---|---|---|---|---|"]
     common = np.intersect1d(damped.speeds_kmh, undamped.speeds_kmh)
     for v in common:
         d = damped.records[int(np.where(damped.speeds_kmh == v)[0][0])]["summary"]
         u = undamped.records[int(np.where(undamped.speeds_kmh == v)[0][0])]["summary"]
-        lines.append(f"| {v:g} | {d['impact_contact_force_lowpass']:.4f} | "
-                     f"{u['impact_contact_force_lowpass']:.4f} | "
-                     f"{d['impact_rail_deflection_pad']:.4f} | "
-                     f"{u['impact_rail_deflection_pad']:.4f} |")
+        dm = "*" if d.get("steady") is False else ""
+        um = "*" if u.get("steady") is False else ""
+        lines.append(f"| {v:g} | {d['impact_contact_force_lowpass']:.4f}{dm} | "
+                     f"{u['impact_contact_force_lowpass']:.4f}{um} | "
+                     f"{d['impact_rail_deflection_pad']:.4f}{dm} | "
+                     f"{u['impact_rail_deflection_pad']:.4f}{um} |")
     lines.append("")
     return lines
 

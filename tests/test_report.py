@@ -113,3 +113,17 @@ def test_no_unsteady_runs_says_so(tmp_path):
     text = write_report(tmp_path / "r.md", _inputs([108, 237, 343, 480])).read_text()
     section = text.split("## Runs that are not steady")[1].split("## ")[0]
     assert "none: every run is steady" in section
+
+
+def test_claim_4_not_decidable_when_most_soft_bearing_runs_are_unsteady(tmp_path):
+    # The rule of claim 4 compares the largest impact factors of the three bearings over
+    # their steady runs; with fewer than half of a study's runs steady that comparison
+    # would rest on a few low-speed runs, so the claim says it cannot decide.
+    inputs = _inputs([108, 237, 343, 480])
+    for record in inputs.records:
+        ks = record["parameters"]["slab"]["k_s"]
+        record["summary"]["steady"] = not (ks == 6.5e6 and record["speed_kmh"] > 100.0)
+    text = write_report(tmp_path / "r.md", inputs).read_text()
+    claim4 = text.split("4. *Lower k_s")[1].split("5. *")[0]
+    assert "Not decidable from steady runs" in claim4 and "**agrees**." not in claim4.split(
+        "spectra")[0]
