@@ -122,7 +122,8 @@ def test_claim_4_not_decidable_when_most_soft_bearing_runs_are_unsteady(tmp_path
     inputs = _inputs([108, 237, 343, 480])
     for record in inputs.records:
         ks = record["parameters"]["slab"]["k_s"]
-        record["summary"]["steady"] = not (ks == 6.5e6 and record["speed_kmh"] > 100.0)
+        record["summary"].update(steady=not (ks == 6.5e6 and record["speed_kmh"] > 100.0),
+                                 steady_change_contact=0.01, steady_change_rail=0.0)
     text = write_report(tmp_path / "r.md", inputs).read_text()
     claim4 = text.split("4. *Lower k_s")[1].split("5. *")[0]
     assert "Not decidable from steady runs" in claim4 and "**agrees**." not in claim4.split(
