@@ -213,16 +213,19 @@ def plot_map(rows: Sequence[dict[str, Any]], axes: Sequence[Axis], field: str, p
     for ax, second in zip(axs[0], panels):
         sub_axes = axes[:1]
         sub_rows = [r for r in rows if second is None or _same(r[axes[1][0]], second)]
-        speeds = sorted({r["speed_kmh"] for r in sub_rows})
-        grid = np.full((len(y_values), len(speeds)), np.nan)
-        for r in sub_rows:
-            if usable(r, field):
-                i = int(np.argmin([abs(float(r[y_name]) - y) for y in y_values]))
-                grid[i, speeds.index(r["speed_kmh"])] = float(r[field])
-        x_edges = _edges(np.array(speeds), log=False)
         y_edges = _edges(np.array(y_values, dtype=float), log=log_y)
-        image = ax.pcolormesh(x_edges, y_edges, np.ma.masked_invalid(grid), vmin=vmin,
-                              vmax=vmax, cmap="viridis", shading="flat")
+        all_speeds = np.array(sorted({r["speed_kmh"] for r in sub_rows}))
+        x_edges = _edges(all_speeds, log=False)
+        for i, y in enumerate(y_values):
+            # each parameter value on its own speeds (refined speeds differ between rows)
+            row = sorted((r for r in sub_rows if _same(float(r[y_name]), y) and usable(r, field)),
+                         key=lambda r: r["speed_kmh"])
+            if not row:
+                continue
+            xs = np.array([r["speed_kmh"] for r in row])
+            values = np.array([[float(r[field]) for r in row]])
+            image = ax.pcolormesh(_edges(xs, log=False), y_edges[i:i + 2], values, vmin=vmin,
+                                  vmax=vmax, cmap="viridis", shading="flat")
         for r in sub_rows:
             if r.get("status") != "ok":
                 ax.plot(r["speed_kmh"], float(r[y_name]), "kx", ms=6)
