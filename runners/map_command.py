@@ -10,6 +10,7 @@ bad input, 130 on Ctrl-C (finished runs are kept; the same command resumes).
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 
@@ -60,7 +61,7 @@ def parse_limit(text: str | None) -> float | None:
         value = float(text)
     except ValueError:
         raise InputError(f"--limit = {text!r}: an impact factor, a finite number") from None
-    if not value == value or value in (float("inf"), float("-inf")):
+    if not math.isfinite(value):
         raise InputError(f"--limit = {text!r}: an impact factor, a finite number")
     return value
 
