@@ -61,10 +61,15 @@ class GridRule:
     """Largest deviation of a sample from the chord of its neighbours left unrefined."""
     max_rounds: int = 8
     """Safety bound on the refinement rounds (each halves the intervals it touches)."""
+    noise_spacing_kmh: float = 5.0
+    """Spacing of the uniform grid the adaptive one stands for: the peak rule's noise estimate
+    is taken on the curve resampled at it (``detect_peaks(noise_spacing_kmh=...)``), so that
+    the adaptive grid counts the peaks that grid would count (its own dense samples at the
+    bends would raise the threshold 1.4-1.9 times and hide the weak peaks)."""
 
     def __post_init__(self) -> None:
         for name in ("coarse_step_kmh", "peak_spacing_kmh", "min_spacing_kmh",
-                     "deviation_tolerance"):
+                     "deviation_tolerance", "noise_spacing_kmh"):
             value = getattr(self, name)
             if not (np.isfinite(value) and value > 0.0):
                 raise ValueError(f"{name} = {value!r}: a finite number > 0")
@@ -119,7 +124,8 @@ def refinement_speeds(speeds_kmh: Sequence[float], curves: Mapping[str, Sequence
                 split(v[i - 1], v[i], rule.min_spacing_kmh)
                 split(v[i], v[i + 1], rule.min_spacing_kmh)
         if v.size >= 3:
-            for peak in detect_peaks(v, y, refine=False):
+            for peak in detect_peaks(v, y, refine=False,
+                                     noise_spacing_kmh=rule.noise_spacing_kmh):
                 i = peak.index
                 if i > 0:
                     split(v[i - 1], v[i], rule.peak_spacing_kmh)

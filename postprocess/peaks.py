@@ -118,7 +118,9 @@ def noise_sigma(values: np.ndarray) -> float:
 
 
 def prominence_threshold(values: np.ndarray, rel_prominence: float = 0.05,
-                         noise_factor: float = 8.0, min_prominence: float = 0.0) -> float:
+                         noise_factor: float = 8.0, min_prominence: float = 0.0,
+                         speeds_kmh: np.ndarray | None = None,
+                         noise_spacing_kmh: float | None = None) -> float:
     """The prominence a peak must exceed (rule in the module docstring).
 
     Parameters
@@ -131,6 +133,16 @@ def prominence_threshold(values: np.ndarray, rel_prominence: float = 0.05,
         Multiple of the noise estimate :func:`noise_sigma`.
     min_prominence : float
         Absolute floor, in the unit of the curve.
+    speeds_kmh : numpy.ndarray, optional
+        Speeds of the samples; needed with ``noise_spacing_kmh``.
+    noise_spacing_kmh : float, optional
+        If given, σ̂ is estimated on the piecewise-linear curve through the samples resampled
+        every ``noise_spacing_kmh`` (from the first speed), instead of on the samples
+        themselves: on a non-uniform (adaptive) grid, which samples densely exactly where the
+        curve bends, the samples' own σ̂ is biased high (measured on the paper's sprung-mass
+        curves: 1.4-1.9 times the 5 km/h grid's), so the threshold would depend on how the
+        grid was chosen. Resampled at the spacing of the uniform grid it stands for, the
+        threshold is that grid's (within 0.0005 on those curves; README, Cost).
 
     Returns
     -------
@@ -138,7 +150,16 @@ def prominence_threshold(values: np.ndarray, rel_prominence: float = 0.05,
         The threshold, in the unit of the curve.
     """
     y = np.asarray(values, dtype=float)
-    return max(rel_prominence * float(y.max() - y.min()), noise_factor * noise_sigma(y),
+    y_noise = y
+    if noise_spacing_kmh is not None:
+        if speeds_kmh is None:
+            raise ValueError("noise_spacing_kmh needs speeds_kmh")
+        v = np.asarray(speeds_kmh, dtype=float)
+        if not (math.isfinite(noise_spacing_kmh) and noise_spacing_kmh > 0.0):
+            raise ValueError(f"noise_spacing_kmh = {noise_spacing_kmh!r}: a finite number > 0")
+        grid = np.arange(v[0], v[-1] + 1e-9, noise_spacing_kmh)
+        y_noise = np.interp(grid, v, y)
+    return max(rel_prominence * float(y.max() - y.min()), noise_factor * noise_sigma(y_noise),
                min_prominence, 1e-12 * float(np.abs(y).max()))
 
 
@@ -161,7 +182,8 @@ def _parabolic_vertex(x: np.ndarray, y: np.ndarray, i: int) -> tuple[float, floa
 
 def detect_peaks(speeds_kmh: np.ndarray, values: np.ndarray, refine: bool = True,
                  rel_prominence: float = 0.05, noise_factor: float = 8.0,
-                 min_prominence: float = 0.0) -> list[DetectedPeak]:
+                 min_prominence: float = 0.0,
+                 noise_spacing_kmh: float | None = None) -> list[DetectedPeak]:
     """Resonance peaks of a curve sampled on a speed grid (``scipy.signal.find_peaks``).
 
     Parameters
@@ -175,6 +197,9 @@ def detect_peaks(speeds_kmh: np.ndarray, values: np.ndarray, refine: bool = True
         peak sample and its two neighbours (default True).
     rel_prominence, noise_factor, min_prominence : float
         Prominence rule, see :func:`prominence_threshold`.
+    noise_spacing_kmh : float, optional
+        Estimate the noise on the curve resampled at this spacing (adaptive grids), see
+        :func:`prominence_threshold`.
 
     Returns
     -------
@@ -193,7 +218,8 @@ def detect_peaks(speeds_kmh: np.ndarray, values: np.ndarray, refine: bool = True
         raise ValueError("speeds must be strictly increasing (sort the curve, no duplicates)")
     if v.size < 3:
         return []
-    threshold = prominence_threshold(y, rel_prominence, noise_factor, min_prominence)
+    threshold = prominence_threshold(y, rel_prominence, noise_factor, min_prominence, v,
+                                     noise_spacing_kmh)
     idx, props = signal.find_peaks(y, prominence=(threshold, None))
     peaks = []
     for i, prom in zip(idx, props["prominences"]):

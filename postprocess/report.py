@@ -64,6 +64,9 @@ class ReportInputs:
     step_statistics: dict[str, float] = dataclasses.field(default_factory=dict)
     extra_sections: list[str] = dataclasses.field(default_factory=list)
     """Markdown lines of studies beyond the paper (appended before the figures)."""
+    peak_noise_spacing_kmh: float | None = None
+    """For an adaptive grid: the spacing at which the peak rule estimates the curves' noise
+    (``detect_peaks(noise_spacing_kmh=...)``); None: on the samples (a uniform grid)."""
 
 
 def _curve(inputs: ReportInputs, name: str, steady_only: bool = True) -> SpeedCurve:
@@ -132,10 +135,11 @@ def _steady_section(inputs: ReportInputs) -> list[str]:
     return lines
 
 
-def _peaks(curve: SpeedCurve, field: str) -> list[tuple[float, float]]:
+def _peaks(inputs: ReportInputs, curve: SpeedCurve, field: str) -> list[tuple[float, float]]:
     if len(curve.records) < 3:
         return []
-    return [(p.speed_kmh, p.value) for p in detect_peaks(curve.speeds_kmh, curve.field(field))]
+    return [(p.speed_kmh, p.value) for p in detect_peaks(
+        curve.speeds_kmh, curve.field(field), noise_spacing_kmh=inputs.peak_noise_spacing_kmh)]
 
 
 def _first_order_peak(curve: SpeedCurve, field: str, v1: float) -> tuple[float, float] | None:
@@ -212,7 +216,7 @@ def _peak_section(inputs: ReportInputs, v1: dict[float, float]) -> list[str]:
         for field in ("impact_rail_deflection_pad", "impact_rail_deflection_mid",
                       "impact_contact_force_lowpass"):
             lines.append(f"| {study.label} | {FIELD_LABELS[field]} | "
-                         f"{_fmt_peaks(_peaks(curve, field))} | {series} |")
+                         f"{_fmt_peaks(_peaks(inputs, curve, field))} | {series} |")
     lines.append("")
     return lines
 
@@ -222,8 +226,8 @@ def _claims(inputs: ReportInputs, v1: dict[float, float]) -> list[str]:
     base = _curve(inputs, "sprung-baseline")
 
     # C1: peaks of rail deflection at 108, 237, 343, 480 km/h
-    found = sorted(set(_peaks(base, "impact_rail_deflection_pad")
-                       + _peaks(base, "impact_rail_deflection_mid")))
+    found = sorted(set(_peaks(inputs, base, "impact_rail_deflection_pad")
+                       + _peaks(inputs, base, "impact_rail_deflection_mid")))
     lines.append("1. *Sprung mass, baseline: rail-deflection peaks at 108, 237, 343 and "
                  "480 km/h.*")
     lines += _left_out(inputs, ("sprung-baseline",))

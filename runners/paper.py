@@ -348,7 +348,8 @@ def reproduce(out_dir: Path | str, plan: PaperPlan, base: ParameterSet | None = 
         settings=_settings_text(base, plan), figures=[p.name for p in paths],
         n_computed=counts["computed"], n_reused=counts["reused"], n_missing=counts["missing"],
         wall_time_s=time.perf_counter() - wall0, stage_times_s=dict(stages),
-        step_statistics=step_stats, extra_sections=extra_lines)
+        step_statistics=step_stats, extra_sections=extra_lines,
+        peak_noise_spacing_kmh=plan.adaptive.noise_spacing_kmh if plan.adaptive else None)
     report = write_report(out / "report.md", inputs)
     stage("report")
     n_failed = sum(r["status"] != "ok" for r in records)

@@ -133,3 +133,30 @@ def test_adaptive_sweep_rounds_with_a_stand_in_sweep():
         mine = [r for r in outcome.records if r["k_p"] == k_p and r["status"] == "ok"]
         best = max(mine, key=lambda r: r["summary"]["impact_contact_force_lowpass"])
         assert abs(best["speed_kmh"] - v_r) <= 0.5 * rule.peak_spacing_kmh + 1e-9
+
+
+def _structured(v):
+    """A strong first resonance, weak higher ones and fine structure (a 0.0005 ripple of
+    ~31 km/h period, resolved by the 5 km/h grid: the structure between the peaks)."""
+    v = np.asarray(v, dtype=float)
+    y = 0.010 + 2e-5 * v + 0.0005 * np.sin(v / 5.0)
+    for centre, height, width in ((108.0, 0.040, 18.0), (210.0, 0.010, 30.0),
+                                  (280.0, 0.008, 20.0), (380.0, 0.006, 24.0)):
+        y = y + height / (1.0 + ((v - centre) / (0.5 * width)) ** 2)
+    return y
+
+
+def test_adaptive_grid_finds_the_uniform_grids_peaks():
+    """The issue's criterion: the same peaks as the 5 km/h grid, within 1 km/h and 0.002, the
+    peak rule's noise taken at the uniform spacing (GridRule.noise_spacing_kmh)."""
+    rule = GridRule()
+    uniform = np.arange(20.0, 500.0 + 1e-9, rule.noise_spacing_kmh)
+    reference = detect_peaks(uniform, _structured(uniform))
+    assert len(reference) >= 4
+    v = _refine(_structured, rule)
+    found = detect_peaks(v, _structured(v), noise_spacing_kmh=rule.noise_spacing_kmh)
+    assert len(found) == len(reference)
+    for p, q in zip(reference, found):
+        assert abs(p.speed_kmh - q.speed_kmh) <= 1.0
+        assert abs(p.value - q.value) <= 0.002
+    assert v.size < uniform.size

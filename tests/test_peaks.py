@@ -128,3 +128,34 @@ def test_bad_curves_are_rejected():
     with pytest.raises(ValueError, match="shape"):
         detect_peaks(np.arange(3.0), np.zeros(4))
     assert detect_peaks(np.arange(2.0), np.zeros(2)) == []
+
+
+def test_noise_estimate_on_resampled_curve_does_not_depend_on_added_samples():
+    """An adaptive grid adds samples where the curve bends; the samples' own noise estimate
+    then measures the bends (biased high), the estimate on the curve resampled at the uniform
+    spacing does not change (the uniform grid's points are among the samples)."""
+    rng = np.random.default_rng(3)
+
+    def curve(v):
+        return lorentzians(v, [110.0], [0.05]) + 0.0004 * np.sin(v / 1.7)
+
+    uniform = GRID_KMH
+    extra = np.array([s for s in np.arange(80.0, 140.0, 1.25) if s not in set(uniform)])
+    dense = np.sort(np.concatenate([uniform, extra]))
+    jitter = {float(s): 0.0003 * rng.standard_normal() for s in dense}
+    y_u = curve(uniform) + np.array([jitter[float(s)] for s in uniform])
+    y_d = curve(dense) + np.array([jitter[float(s)] for s in dense])
+    spacing = float(uniform[1] - uniform[0])
+    reference = prominence_threshold(y_u)
+    assert prominence_threshold(y_d, speeds_kmh=dense, noise_spacing_kmh=spacing) == \
+        pytest.approx(reference, rel=1e-12)
+    # the samples' own estimate is what the resampling avoids: it changes with the grid
+    assert abs(prominence_threshold(y_d) - reference) > 0.2 * reference
+
+
+def test_noise_spacing_needs_the_speeds_and_a_positive_spacing():
+    y = np.array([0.0, 1.0, 0.0, 0.2])
+    with pytest.raises(ValueError, match="needs speeds_kmh"):
+        prominence_threshold(y, noise_spacing_kmh=5.0)
+    with pytest.raises(ValueError, match="noise_spacing_kmh = 0"):
+        prominence_threshold(y, speeds_kmh=np.arange(4.0), noise_spacing_kmh=0.0)
