@@ -53,8 +53,12 @@ class GridRule:
 
     coarse_step_kmh: float = 20.0
     """Spacing of the starting grid."""
-    peak_spacing_kmh: float = 1.25
-    """Largest spacing left on either side of a resonance peak's largest sample."""
+    peak_spacing_kmh: float = 2.5
+    """Largest spacing left on either side of a resonance peak's largest sample: the
+    resolution of the uniform plan it replaces (5 km/h refined by ±2.5 km/h at every peak);
+    the parabolic vertex through the three samples then places the peak within 1 km/h
+    (replayed on the paper's curves, README "Cost"). 1.25 km/h found the same peaks with 15 %
+    more time steps."""
     min_spacing_kmh: float = 2.5
     """Intervals next to a bending sample are split down to this spacing."""
     deviation_tolerance: float = 0.002

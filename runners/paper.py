@@ -139,7 +139,7 @@ def default_plan() -> PaperPlan:
 def adaptive_plan() -> PaperPlan:
     """Every study on the adaptive grid (:mod:`postprocess.adaptive_grid`): every 20 km/h
     from 20 to 500 km/h (the vehicle every 40 km/h, :data:`ADAPTIVE_STRIDES`), refined in
-    rounds around every resonance peak (to 1.25 km/h) and where the impact curves bend (a
+    rounds around every resonance peak (to 2.5 km/h) and where the impact curves bend (a
     sample > 0.002 off its neighbours' chord, to 2.5 km/h)."""
     rule = GridRule()
     return PaperPlan("adaptive", coarse_grid(20.0, 500.0, rule.coarse_step_kmh), (),

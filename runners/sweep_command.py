@@ -57,7 +57,7 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
                    help="recompute runs recorded as failed (default: keep them)")
     p.add_argument("--adaptive", action="store_true",
                    help="--speeds is a coarse grid: add speeds in rounds around every "
-                        "resonance peak (to 1.25 km/h) and where the impact curves bend (a "
+                        "resonance peak (to 2.5 km/h) and where the impact curves bend (a "
                         "sample > 0.002 off its neighbours' chord, to 2.5 km/h), per parameter "
                         "combination")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
