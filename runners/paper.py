@@ -453,7 +453,9 @@ def _settings_text(base: ParameterSet, plan: PaperPlan) -> dict[str, str]:
                    f"intervals next to every resonance peak down to "
                    f"{plan.adaptive.peak_spacing_kmh:g} km/h and the intervals next to every "
                    f"sample more than {plan.adaptive.deviation_tolerance:g} off the chord of its "
-                   f"neighbours down to {plan.adaptive.min_spacing_kmh:g} km/h"
+                   f"neighbours down to {plan.adaptive.min_spacing_kmh:g} km/h; the peak "
+                   f"rule's noise estimated on the curves resampled every "
+                   f"{plan.adaptive.noise_spacing_kmh:g} km/h"
                    if plan.adaptive is not None else "")
                 + ("" if plan.refine_offsets_kmh or plan.adaptive else ", no refinement"),
         **{f"layout, {model}": _layout_text(p, model) for model in ("sprung", "vehicle")},
