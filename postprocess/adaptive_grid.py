@@ -28,10 +28,11 @@ partly refines. (Measured: a rule on the first differences instead, splitting ev
 across which a curve changes by more than 0.003, split the sprung-mass curves to 2.5 km/h
 almost everywhere from 50 to 270 km/h, more runs than the uniform 5 km/h grid; replayed on the
 uniform grid's runs, chord deviations of 0.003 and 0.004 missed more of its weak peaks.)
-What the rule guarantees: a peak whose prominence exceeds ``deviation_tolerance`` is sampled
-(its top lies that far off the chord of any samples around it, so the rounds split there); a
-smaller one is found only if the rounds happen to sample it (measured on a damped track: a
-flat bump of prominence 0.0010 missed, README "Cost"). A peak narrower than the coarse step whose
+What the rule can and cannot find: a peak about as wide as the coarse step or wider, with a
+prominence well above ``deviation_tolerance``, puts a sample on its flank off its neighbours'
+chord, so the rounds close in on it; a peak whose prominence is below the tolerance is found
+only if the rounds happen to sample it for another reason (measured on a damped track: a flat
+bump of prominence 0.0010 missed, README "Cost"). A peak narrower than the coarse step whose
 neighbours on the coarse grid are both low is invisible to any refinement rule: the coarse
 step must be finer than the narrowest resonance (the paper's first pad-passing resonance is
 ~20 km/h wide at half height on the sprung mass). The measured comparison with the 5 km/h grid
