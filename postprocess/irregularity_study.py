@@ -68,19 +68,6 @@ def seed_statistics(records: Sequence[Mapping[str, Any]], model: str,
     return out
 
 
-def smooth_values(records: Sequence[Mapping[str, Any]], model: str, field: str
-                  ) -> dict[float, float]:
-    """``speed_kmh -> field`` of the smooth-track runs of the baseline case of a model."""
-    out = {}
-    for rec in records:
-        if rec.get("model") != model or rec.get("status") != "ok":
-            continue
-        if parameter(rec, "irregularity.kind") != "none":
-            continue
-        out[float(rec["speed_kmh"])] = float(record_field(rec, field))
-    return out
-
-
 def report_lines(stats: Mapping[str, Sequence[SeedStatistics]],
                  smooth: Mapping[str, Mapping[float, float]], description: str) -> list[str]:
     """Markdown lines of the study's report section."""

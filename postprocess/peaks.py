@@ -142,7 +142,8 @@ def prominence_threshold(values: np.ndarray, rel_prominence: float = 0.05,
         curve bends, the samples' own σ̂ is biased high (measured on the paper's sprung-mass
         curves: 1.4-1.9 times the 5 km/h grid's), so the threshold would depend on how the
         grid was chosen. Resampled at the spacing of the uniform grid it stands for, the
-        threshold is that grid's (within 0.0005 on those curves; README, Cost).
+        estimate is taken at that grid's scale (exactly that grid's threshold when its speeds
+        are among the samples; replayed on those curves, the adaptive grid's within 0.001 of it).
 
     Returns
     -------

@@ -102,7 +102,7 @@ class PaperPlan:
     """If set, ``speeds_kmh`` is each study's coarse grid, refined in rounds around peaks and
     across steep slopes (:mod:`runners.adaptive`) instead of by ``refine_offsets_kmh``."""
     irregularity: IrregularityPlan | None = None
-    """If set, also the rail-irregularity study on ``speeds_kmh`` (beyond the paper)."""
+    """If set, also the rail-irregularity study at its own speeds (beyond the paper)."""
 
     def study_grid(self, study: StudyCase) -> tuple[float, ...]:
         """The grid speeds of one study (km/h)."""
@@ -128,10 +128,11 @@ def default_plan() -> PaperPlan:
     for the k_s and undamped studies, 20 km/h for the vehicle: :data:`DEFAULT_STRIDES`),
     refined by ±2.5 km/h around every peak.
 
-    Chosen over :func:`adaptive_plan` by measurement (2026-12-15): with this session's step
-    cap the uniform plan is 542 runs and 1.89 M time steps; the adaptive plan asked for more
-    than 600 runs and 2.6 M steps (its bending rule at 0.002 refines the slab-to-slab scatter
-    of the curves, and the vehicle's curve most), so it saves nothing here."""
+    Chosen over :func:`adaptive_plan` by measurement (2026-12-15): the uniform plan is 542
+    runs and 1.89 M time steps (39.5 min on two cores); the adaptive plan, before the fix of
+    its peak threshold, asked for more than 600 runs and 2.6 M steps, and after it saves ~5 %
+    of the steps on the sprung-mass curves (README, Cost), so it is not worth a default that
+    differs from the measured one."""
     return PaperPlan("default", tuple(float(v) for v in range(20, 501, 5)), (-2.5, 2.5),
                      strides=dict(DEFAULT_STRIDES))
 
@@ -360,13 +361,11 @@ def reproduce(out_dir: Path | str, plan: PaperPlan, base: ParameterSet | None = 
 
 
 def _irregularity_cases(base: ParameterSet, plan: PaperPlan) -> list[Case]:
-    """The study's runs: each baseline model, every n-th grid speed, every seed."""
+    """The study's runs: each baseline model at the study's speeds for it, every seed."""
     irr = plan.irregularity
     assert irr is not None
     cases: list[Case] = []
-    for study in STUDY_CASES:
-        if study.name not in ("sprung-baseline", "vehicle-baseline"):
-            continue
+    for study in _irregularity_studies():
         speeds = list(irr.speeds_kmh.get(study.model, ()))
         if not speeds:
             continue
@@ -380,14 +379,17 @@ def _irregularity_cases(base: ParameterSet, plan: PaperPlan) -> list[Case]:
 def _irregularity_results(records: list[dict[str, Any]], irregular: list[dict[str, Any]]):
     """Seed statistics of the irregular runs and the smooth baselines, per model."""
     stats, smooth = {}, {}
-    for study in STUDY_CASES:
-        if study.name not in ("sprung-baseline", "vehicle-baseline"):
-            continue
+    for study in _irregularity_studies():
         stats[study.model] = seed_statistics(irregular, study.model)
         curve = select_curve(records, study.model, match=_match(study))
         smooth[study.model] = dict(zip((float(v) for v in curve.speeds_kmh),
                                        (float(x) for x in curve.field(FIELDS[0]))))
     return stats, smooth
+
+
+def _irregularity_studies() -> list[StudyCase]:
+    """The smooth-rail studies the irregularity study runs on (and compares with)."""
+    return [s for s in STUDY_CASES if s.name in ("sprung-baseline", "vehicle-baseline")]
 
 
 def _irregularity_text(irr: IrregularityPlan) -> str:
