@@ -65,14 +65,21 @@ def parse_overrides(items: list[str] | None, allow_lists: bool = False) -> dict[
     """Parse ``["pads.k_p=7.5e7", ...]`` into ``{"pads.k_p": 7.5e7}``.
 
     With ``allow_lists`` a comma-separated value (``pads.k_p=6e7,7.5e7``) becomes a list of
-    values (used by sweeps); otherwise a comma is an error.
+    values (used by sweeps); otherwise a comma is an error. A key given twice is an error (the
+    later value would silently replace the earlier one).
     """
     result: dict[str, Any] = {}
+    given: dict[str, str] = {}
     for item in items or []:
         name, sep, raw = item.partition("=")
         name, raw = name.strip(), raw.strip()
         if not sep or not name or not raw:
             raise InputError(f"--set {item!r}: expected table.key=value, e.g. pads.k_p=7.5e7")
+        if name in given:
+            raise InputError(f"--set {name}: given twice ({given[name]} and {raw}); give each "
+                             "key once" + (", all its values in one comma list" if allow_lists
+                                           else ""))
+        given[name] = raw
         if "," in raw:
             if not allow_lists:
                 raise ParameterError(name, raw, "a single value (lists of values are for "
