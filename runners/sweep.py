@@ -34,6 +34,7 @@ import json
 import os
 import platform
 import signal
+import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -282,14 +283,57 @@ def run_case(case: Case, save_series: bool = False
     return record, arrays
 
 
-def _ignore_sigint() -> None:
-    """Worker initializer: Ctrl-C is handled by the parent, which stops the pool."""
+PARENT_POLL_S = 0.5
+"""How often a worker's watchdog thread checks that the sweep process is still alive (s)."""
+
+_PR_SET_PDEATHSIG = 1
+"""``prctl`` option (Linux, <linux/prctl.h>): the signal a process gets when its parent dies."""
+
+
+def _init_worker(parent_pid: int) -> None:
+    """Worker initializer: Ctrl-C is handled by the parent, which stops the pool; a worker
+    whose parent is gone (``kill -9`` of the sweep) ends itself instead of blocking forever.
+
+    On Linux the kernel sends SIGKILL when the parent dies (``prctl(PR_SET_PDEATHSIG)``, which
+    also stops a worker inside a long Exudyn solve); everywhere a daemon thread checks every
+    :data:`PARENT_POLL_S` s that the parent is still ``parent_pid`` and exits otherwise.
+    """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _die_with_parent()
+    if os.getppid() != parent_pid:  # the parent died before the line above took effect
+        os._exit(1)
+    import threading
+
+    threading.Thread(target=_watch_parent, args=(parent_pid,), name="parent-watchdog",
+                     daemon=True).start()
+
+
+def _die_with_parent() -> bool:
+    """Ask Linux to SIGKILL this process when its parent dies; False where not available."""
+    if not sys.platform.startswith("linux"):
+        return False
+    import ctypes
+    import ctypes.util
+
+    try:
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6", use_errno=True)
+        return libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0) == 0
+    except (OSError, AttributeError):
+        return False
+
+
+def _watch_parent(parent_pid: int) -> None:
+    """Exit the worker process once its parent is no longer ``parent_pid`` (re-parented)."""
+    while os.getppid() == parent_pid:
+        time.sleep(PARENT_POLL_S)
+    os._exit(1)
 
 
 # -- run files --------------------------------------------------------------------------------
 def read_record(path: Path) -> dict[str, Any] | None:
-    """A run record, or None if the file is missing, unreadable or of another schema."""
+    """A run record, or None if the file is missing, unreadable or of another schema
+    (:func:`run_sweep` counts the existing files it could not use in
+    :attr:`SweepOutcome.unreadable`)."""
     try:
         record = json.loads(Path(path).read_text(encoding="utf-8"))
     except (OSError, ValueError):
@@ -339,6 +383,9 @@ class SweepOutcome:
         Runs computed now, taken from existing run files, and failed (of all records).
     wall_time_s : float
         Wall time of :func:`run_sweep` (s).
+    unreadable : tuple of str
+        Keys of the runs whose run file existed but could not be used (not JSON, truncated,
+        another schema, another key inside) and that were therefore computed again.
     """
 
     records: list[dict[str, Any]]
@@ -346,6 +393,7 @@ class SweepOutcome:
     n_reused: int
     n_failed: int
     wall_time_s: float
+    unreadable: tuple[str, ...] = ()
 
 
 class SweepInterrupted(KeyboardInterrupt):
@@ -398,12 +446,16 @@ def run_sweep(cases: list[Case], out_dir: Path | str, jobs: int | None = None,
     runs.mkdir(parents=True, exist_ok=True)
     records: dict[str, dict[str, Any]] = {}
     pending: list[Case] = []
+    unreadable: list[str] = []
     for case in cases:
-        record = read_record(runs / f"{case.key}.json")
+        path = runs / f"{case.key}.json"
+        record = read_record(path)
         if _is_done(record, case, runs, save_series, retry_failed):
             records[case.key] = record
         else:
             pending.append(case)
+            if (record is None or record.get("key") != case.key) and path.exists():
+                unreadable.append(case.key)
     n_reused = len(records)
     workers = jobs or os.cpu_count() or 1
     own_pool = None
@@ -412,7 +464,8 @@ def run_sweep(cases: list[Case], out_dir: Path | str, jobs: int | None = None,
 
         own_pool = cf.ProcessPoolExecutor(max_workers=min(workers, len(pending)),
                                           mp_context=multiprocessing.get_context("spawn"),
-                                          initializer=_ignore_sigint)
+                                          initializer=_init_worker,
+                                          initargs=(os.getpid(),))
     steps = {c.key: _case_steps(c) for c in cases} if progress else {}
     bar = _progress_bar(sum(steps.values()), sum(steps.get(k, 0) for k in records), progress)
     _show_failures(bar, records, len(cases))
@@ -440,7 +493,8 @@ def run_sweep(cases: list[Case], out_dir: Path | str, jobs: int | None = None,
     ordered = [records[c.key] for c in cases]
     return SweepOutcome(records=ordered, n_computed=len(pending), n_reused=n_reused,
                         n_failed=sum(r["status"] == "failed" for r in ordered),
-                        wall_time_s=time.perf_counter() - wall0)
+                        wall_time_s=time.perf_counter() - wall0,
+                        unreadable=tuple(unreadable))
 
 
 def _sigterm_as_interrupt() -> Any:
