@@ -6,7 +6,9 @@ parameter flattened to ``table.key`` (``pads.k_p``, ``slab.k_s``, ...), then the
 of the run summary (maxima, static values, impact factors of Eq. 23, time step, ...). The
 summary's own ``wall_time_s`` (the time of :func:`runners.simulate.simulate` alone) becomes
 ``simulate_wall_time_s``; list-valued summary fields (``window_s``, ``obs_x_m``, ...) stay in
-the run files only. Failed runs have empty summary columns.
+the run files only, except ``obs_wheels``: the wheels that observe the rail (``"1 2 3 4"``;
+fewer on a given track too short for every wheel, :mod:`runners.layout`). Failed runs have
+empty summary columns.
 """
 
 from __future__ import annotations
@@ -38,6 +40,9 @@ def table_row(record: dict[str, Any]) -> dict[str, Any]:
         if isinstance(value, (list, dict)) or name in ("model", "speed_kmh", "parameters"):
             continue
         row[_RENAMED.get(name, name)] = value
+    layout = (record.get("summary") or {}).get("layout")
+    if isinstance(layout, dict) and "obs_wheels" in layout:
+        row["obs_wheels"] = " ".join(str(w) for w in layout["obs_wheels"])
     return row
 
 

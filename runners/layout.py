@@ -14,7 +14,9 @@ set of travel distances, the same at every speed:
 - the rail observation points (over a pad and at the mid-span of that bay) are the 5th pad of
   a slab and the bay after it (50.7 / 51.0 m in the 9th slab of the paper's 102 m track); the
   slab is the one holding the track centre if every wheel passes both points inside the window
-  with a margin of half a slab on both sides, else the nearest slab where they do. Half a slab
+  with a margin of half a slab on both sides, else the nearest slab where they do; on a given
+  ``track.n_slabs`` where no slab has every wheel, the nearest slab where some wheels do, and
+  the run says which (``obs_wheels``, :func:`observation_warning`). Half a slab
   (3 m) is 4.2 times the rail's characteristic length 1/β = (4 EI l_p / k_p)^¼ = 0.72 m, where
   its static influence line has fallen to -2 % of its peak;
 - ``track.n_slabs = "auto"`` takes the fewest slabs, at least the paper's 17, for which such a
@@ -53,6 +55,9 @@ class Layout:
         Rail observation points (over a pad, mid-span).
     obs_wheels : tuple of int
         Wheels (1 = front) that pass both observation points inside the window with the margin.
+    n_slabs_every_wheel : int or None
+        The fewest slabs on which every wheel passes them (this track's own count when it
+        does; None if no track of up to :data:`MAX_AUTO_SLABS` slabs does).
     """
 
     params: ParameterSet
@@ -60,16 +65,59 @@ class Layout:
     travel: tuple[float, float]
     obs_x: tuple[float, float]
     obs_wheels: tuple[int, ...]
+    n_slabs_every_wheel: int | None
 
     @property
     def n_slabs(self) -> int:
         return int(self.params.track.n_slabs)
 
+    @property
+    def n_wheels(self) -> int:
+        return int(self.wheel_x0.size)
+
     def to_dict(self) -> dict:
         return {"n_slabs": self.n_slabs, "track_length_m": self.params.track_length,
                 "settle_distance_m": self.params.solver.settle_distance,
                 "travel_window_m": list(self.travel), "obs_x_m": list(self.obs_x),
-                "obs_wheels": list(self.obs_wheels)}
+                "obs_wheels": list(self.obs_wheels), "n_wheels": self.n_wheels,
+                "obs_every_wheel": len(self.obs_wheels) == self.n_wheels,
+                "n_slabs_every_wheel": self.n_slabs_every_wheel}
+
+
+def partial_layouts(records: list[dict]) -> list[tuple[dict, int]]:
+    """The distinct layouts of finished runs that observe the rail with some wheels only,
+    each with its number of runs (records of :mod:`runners.sweep`, in first-seen order)."""
+    found: dict[str, list] = {}
+    for record in records:
+        layout = (record.get("summary") or {}).get("layout")
+        if isinstance(layout, dict) and observation_warning(layout) is not None:
+            entry = found.setdefault(repr(sorted(layout.items())), [layout, 0])
+            entry[1] += 1
+    return [(layout, count) for layout, count in found.values()]
+
+
+def observation_warning(layout: dict) -> str | None:
+    """One warning line if the rail is observed with some wheels only, else None.
+
+    Parameters
+    ----------
+    layout : dict
+        :meth:`Layout.to_dict` (``layout`` of a run summary).
+    """
+    wheels, n_wheels = layout["obs_wheels"], layout["n_wheels"]
+    if len(wheels) == n_wheels:
+        return None
+    which = (f"wheel {wheels[0]}" if len(wheels) == 1 else
+             "wheels " + ", ".join(str(w) for w in wheels))
+    need = layout["n_slabs_every_wheel"]
+    fix = (f"track.n_slabs = {need} (or 'auto') observes every wheel" if need else
+           "a shorter solver.settle_distance, lead_in or end_margin would observe every wheel")
+    x_pad, x_mid = layout["obs_x_m"]
+    return (f"WARNING: the rail is observed (x = {x_pad:g} / {x_mid:g} m) with {which} only, "
+            f"of {n_wheels}: on the given {layout['n_slabs']}-slab track "
+            f"({layout['track_length_m']:g} m) the other wheels do not pass these points inside "
+            "the settled window with half a slab to spare, so the rail deflections and their "
+            f"impact factors are not those of every wheel; {fix}")
 
 
 def observation_margin(params: ParameterSet) -> float:
@@ -136,7 +184,7 @@ def resolve_layout(params: ParameterSet, model: str) -> Layout:
             window, obs, wheels = _try_layout(params, offsets, n)
             if obs is not None and len(wheels) == offsets.size:
                 return Layout(params.with_overrides({"track.n_slabs": n}),
-                              params.solver.lead_in + offsets, window, obs, wheels)
+                              params.solver.lead_in + offsets, window, obs, wheels, n)
         raise InputError(
             f"solver.settle_distance = {params.solver.settle_distance:g}: track.n_slabs = "
             f"'auto' finds no track of up to {MAX_AUTO_SLABS} slabs for it; use a shorter "
@@ -154,13 +202,17 @@ def resolve_layout(params: ParameterSet, model: str) -> Layout:
             f"{params.solver.end_margin:g} m: the evaluation window must hold two slabs of "
             "settled travel and a wheel must pass the rail observation points inside it "
             f"({observation_margin(params):g} m margin each side); use {hint}")
-    return Layout(params, params.solver.lead_in + offsets, window, obs, wheels)
+    every = int(given) if len(wheels) == offsets.size else _fewest_slabs(params, offsets,
+                                                                            every_wheel=True)
+    return Layout(params, params.solver.lead_in + offsets, window, obs, wheels, every)
 
 
-def _fewest_slabs(params: ParameterSet, offsets: np.ndarray) -> int | None:
+def _fewest_slabs(params: ParameterSet, offsets: np.ndarray, every_wheel: bool = False
+                  ) -> int | None:
+    """The fewest slabs on which some wheel (every wheel) passes the observation points."""
     for n in range(1, MAX_AUTO_SLABS + 1):
-        _, obs, _ = _try_layout(params, offsets, n)
-        if obs is not None:
+        _, obs, wheels = _try_layout(params, offsets, n)
+        if obs is not None and (not every_wheel or len(wheels) == offsets.size):
             return n
     return None
 

@@ -22,6 +22,7 @@ from models.scenario import parameters_from_args
 from models.vehicle import MODELS
 from postprocess.impact import run_summary, static_passage, steady_warning
 from postprocess.io import write_json_atomic, write_npz_atomic
+from runners.layout import observation_warning
 from runners.simulate import RunResult, check_speed, result_metadata, simulate
 
 
@@ -167,9 +168,9 @@ def format_summary(s: dict[str, Any], out: Path) -> str:
         *_irregularity_lines(s),
         f"  wall time {s['wall_time_s']:.2f} s, {s['n_coordinates']} coordinates; files in {out}",
     ]
-    warning = steady_warning(s)
-    if warning:
-        lines.append("  " + warning)
+    for warning in (observation_warning(s["layout"]), steady_warning(s)):
+        if warning:
+            lines.append("  " + warning)
     if s["contact_loss_samples"]:
         lines.append(
             f"  WARNING: contact force <= 0 in {s['contact_loss_samples']} samples "

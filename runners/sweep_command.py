@@ -17,7 +17,7 @@ import argparse
 import concurrent.futures as cf
 import contextlib
 import sys
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -25,7 +25,9 @@ from models.errors import InputError
 from models.scenario import parse_overrides, resolve_parameters
 from models.vehicle import MODELS
 from postprocess.impact import steady_warning
+from runners.layout import observation_warning, partial_layouts
 from runners.sweep import (
+    RUNS_DIR,
     SweepInterrupted,
     SweepOutcome,
     expand_cases,
@@ -100,7 +102,7 @@ def run_sweep_command(args: argparse.Namespace) -> int:
               file=sys.stderr)
         return 130
     csv_path, json_path = write_sweep_table(outcome.records, out)
-    print(format_outcome(outcome, csv_path, json_path))
+    print(format_outcome(outcome, csv_path, json_path, out / RUNS_DIR))
     return 1 if outcome.n_failed else 0
 
 
@@ -141,6 +143,7 @@ def _run_adaptive(args: argparse.Namespace, cases: list, out: Path, jobs: int | 
             speeds = tuple(c.speed_kmh for c in cases if c.params == case.params)
             groups[tag] = Group(case.params, case.model, speeds)
     totals = {"computed": 0, "reused": 0}
+    unreadable: list[str] = []
     wall0 = time.perf_counter()
 
     def sweep(round_cases: list) -> list[dict[str, Any]]:
@@ -150,6 +153,7 @@ def _run_adaptive(args: argparse.Namespace, cases: list, out: Path, jobs: int | 
             result = run_sweep(round_cases, out, jobs=jobs, **options)
         totals["computed"] += result.n_computed
         totals["reused"] += result.n_reused
+        unreadable.extend(result.unreadable)
         return result.records
 
     adaptive = adaptive_sweep(list(groups.values()), sweep)
@@ -160,7 +164,7 @@ def _run_adaptive(args: argparse.Namespace, cases: list, out: Path, jobs: int | 
     return SweepOutcome(records=records, n_computed=totals["computed"],
                         n_reused=totals["reused"],
                         n_failed=sum(r["status"] == "failed" for r in records),
-                        wall_time_s=time.perf_counter() - wall0)
+                        wall_time_s=time.perf_counter() - wall0, unreadable=tuple(unreadable))
 
 
 def _run_on_dask(address: str, cases: list, out: Path, jobs: int | None,
@@ -170,11 +174,37 @@ def _run_on_dask(address: str, cases: list, out: Path, jobs: int | None,
         return run_sweep(cases, out, jobs=jobs or threads, executor=executor, **options)
 
 
-def format_outcome(outcome: SweepOutcome, csv_path: Path, json_path: Path) -> str:
-    """Short report of a sweep: counts, wall time, failed runs, table paths."""
+UNREADABLE_SHOWN = 3
+"""Keys of unreadable run files listed by :func:`format_unreadable` (the rest are counted)."""
+
+
+def format_unreadable(keys: Sequence[str], runs_dir: Path) -> str | None:
+    """One line on the run files of a resumed sweep that could not be read and were computed
+    again, or None if there were none."""
+    if not keys:
+        return None
+    shown = ", ".join(keys[:UNREADABLE_SHOWN])
+    more = f" and {len(keys) - UNREADABLE_SHOWN} more" if len(keys) > UNREADABLE_SHOWN else ""
+    return (f"WARNING: {len(keys)} run files in {runs_dir} were unreadable (corrupt, truncated "
+            f"or of another version) and were recomputed: {shown}{more}")
+
+
+def format_partial_observation(records: list[dict[str, Any]]) -> list[str]:
+    """One warning line per layout of the runs that observe the rail with some wheels only
+    (:func:`runners.layout.observation_warning`), with its number of runs."""
+    return [f"{observation_warning(layout)} ({count} runs; column obs_wheels)"
+            for layout, count in partial_layouts(records)]
+
+
+def format_outcome(outcome: SweepOutcome, csv_path: Path, json_path: Path,
+                   runs_dir: Path) -> str:
+    """Short report of a sweep: counts, wall time, unreadable and failed runs, table paths."""
     n = len(outcome.records)
     lines = [f"sweep: {n} runs: {outcome.n_computed} computed now, {outcome.n_reused} reused, "
              f"{outcome.n_failed} failed; wall time {outcome.wall_time_s:.1f} s"]
+    unreadable = format_unreadable(outcome.unreadable, runs_dir)
+    if unreadable:
+        lines.append(unreadable)
     failed = [r for r in outcome.records if r["status"] == "failed"]
     for record in failed[:5]:
         lines.append(f"  failed {record['key']} ({record['model']}, {record['speed_kmh']:g} "
@@ -192,5 +222,6 @@ def format_outcome(outcome: SweepOutcome, csv_path: Path, json_path: Path) -> st
                          f"km/h): {steady_warning(record['summary'])}")
         if len(unsteady) > 5:
             lines.append(f"  ... and {len(unsteady) - 5} more")
+    lines += format_partial_observation(outcome.records)
     lines.append(f"table: {csv_path}, {json_path}")
     return "\n".join(lines)
