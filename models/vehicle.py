@@ -38,6 +38,10 @@ from models.parameters import ParameterSet
 MODELS = ("vehicle", "sprung", "force")
 """Vehicle model names of :func:`build_vehicle`."""
 
+CONSTANT_FORCE_MODELS = ("force",)
+"""Models whose wheel-rail force is the static wheel load by construction (a massless wheel):
+their contact-force impact factor is round-off (~1e-15), not a response."""
+
 
 @dataclass(frozen=True, eq=False)
 class VehicleHandles:

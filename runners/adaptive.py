@@ -17,12 +17,22 @@ from dataclasses import dataclass
 from typing import Any
 
 from models.parameters import ParameterSet
+from models.vehicle import CONSTANT_FORCE_MODELS
 from postprocess.adaptive_grid import GridRule, refinement_speeds
 from runners.sweep import Case, expand_cases
 
 ADAPTIVE_FIELDS = ("impact_contact_force_lowpass", "impact_rail_deflection_pad",
                    "impact_rail_deflection_mid")
 """Curves that steer the refinement: the reported impact factors."""
+
+
+def model_fields(model: str, fields: Sequence[str] = ADAPTIVE_FIELDS) -> tuple[str, ...]:
+    """The fields that are responses of ``model``: without the contact force's for a
+    constant-force model (its impact factor is round-off, whose "peaks" would be refined)."""
+    if model in CONSTANT_FORCE_MODELS:
+        return tuple(f for f in fields
+                     if f not in ("impact_contact_force_lowpass", "impact_contact_force"))
+    return tuple(fields)
 
 
 @dataclass(frozen=True)
@@ -70,7 +80,8 @@ def adaptive_sweep(groups: Sequence[Group], sweep: Callable[[list[Case]], list[d
     rule : GridRule, optional
         Default :class:`GridRule` ().
     fields : sequence of str
-        Summary fields whose curves steer the refinement.
+        Summary fields whose curves steer the refinement (of a group's model, see
+        :func:`model_fields`).
     """
     rule = rule if rule is not None else GridRule()
     members: list[dict[str, float]] = []  # per group: key -> speed
@@ -88,7 +99,8 @@ def adaptive_sweep(groups: Sequence[Group], sweep: Callable[[list[Case]], list[d
         new_cases: list[Case] = []
         for g, keys in zip(groups, members):
             speeds = list(keys.values())
-            curves = {f: [curve_value(by_key.get(k, {}), f) for k in keys] for f in fields}
+            curves = {f: [curve_value(by_key.get(k, {}), f) for k in keys]
+                      for f in model_fields(g.model, fields)}
             add = refinement_speeds(speeds, curves, rule)
             if add:
                 group_cases = expand_cases(g.params, g.model, add)

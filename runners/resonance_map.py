@@ -24,9 +24,11 @@ from models.errors import InputError
 from models.parameters import TABLES, ParameterSet
 from models.scenario import parse_value
 from models.units import ms_to_kmh
+from models.vehicle import CONSTANT_FORCE_MODELS
 from postprocess import resonance_map as rm
 from postprocess.io import write_text_atomic
 from postprocess.sweep_table import csv_value
+from runners.layout import partial_layouts
 from runners.sweep import expand_cases, run_sweep
 
 EQ20_KEYS = ("pads.k_p", "pads.l_p", "rail.E", "rail.I", "rail.m_r", "vehicle.m_w")
@@ -117,6 +119,24 @@ def analytic_curves(base: ParameterSet, axis: rm.Axis, speed_max_kmh: float, n_m
     return out
 
 
+def model_responses(model: str) -> tuple[str, ...]:
+    """The ``--response`` names that ``model`` has: a constant-force model
+    (:data:`models.vehicle.CONSTANT_FORCE_MODELS`) has no dynamic contact force."""
+    if model in CONSTANT_FORCE_MODELS:
+        return tuple(r for r in rm.RESPONSES if r != "contact")
+    return tuple(rm.RESPONSES)
+
+
+def check_response(model: str, response: str) -> None:
+    """Raise :class:`InputError` naming ``--response`` unless ``model`` has ``response``."""
+    allowed = model_responses(model)
+    if response not in allowed:
+        why = (f"the {model} model's contact force is the static wheel load by construction "
+               "(no dynamic contact force); " if response in rm.RESPONSES else "")
+        raise InputError(f"--response = {response!r} with --model {model}: {why}give one of "
+                         f"{', '.join(allowed)}")
+
+
 @dataclass(frozen=True)
 class MapOutcome:
     """What :func:`run_map` wrote."""
@@ -130,6 +150,11 @@ class MapOutcome:
     n_failed: int
     n_not_steady: int
     wall_time_s: float
+    unreadable: tuple[str, ...] = ()
+    """Keys of run files found unreadable and recomputed (:attr:`SweepOutcome.unreadable`)."""
+    partial_layouts: tuple[tuple[dict, int], ...] = ()
+    """Layouts that observe the rail with some wheels only, with their numbers of runs
+    (:func:`runners.layout.partial_layouts`)."""
 
 
 def run_map(base: ParameterSet, model: str, speeds_kmh: list[float], axes: list[rm.Axis],
@@ -142,13 +167,14 @@ def run_map(base: ParameterSet, model: str, speeds_kmh: list[float], axes: list[
     import time
 
     wall0 = time.perf_counter()
-    if response not in rm.RESPONSES:
-        raise InputError(f"--response = {response!r}: one of {', '.join(rm.RESPONSES)}")
+    check_response(model, response)
     if not 1 <= len(axes) <= 2:
         raise InputError(f"--vary: {len(axes)} axes given; give one or two")
     names = [name for name, _ in axes]
-    if len(set(names)) != len(names):
-        raise InputError(f"--vary: {names[0]} given twice; give each key once")
+    for i, name in enumerate(names):
+        if name in names[:i]:
+            raise InputError(f"--vary {name}: given twice; give each key once (a second axis "
+                             "is another key)")
     if (limit is None) != (operating_kmh is None):
         raise InputError("--limit and --operating go together: give both or neither")
     field = rm.RESPONSES[response]
@@ -156,11 +182,13 @@ def run_map(base: ParameterSet, model: str, speeds_kmh: list[float], axes: list[
     grid = {name: list(values) for name, values in axes}
     cases = expand_cases(base, model, speeds_kmh, grid)
     counts = {"computed": 0}
+    unreadable: list[str] = []
 
     def sweep(batch: list) -> list[dict[str, Any]]:
         outcome = run_sweep(batch, out / "sweep", jobs=jobs, executor=executor,
                             progress=progress)
         counts["computed"] += outcome.n_computed
+        unreadable.extend(outcome.unreadable)
         return outcome.records
 
     records = sweep(cases)
@@ -198,7 +226,8 @@ def run_map(base: ParameterSet, model: str, speeds_kmh: list[float], axes: list[
         n_runs=len(rows), n_computed=counts["computed"],
         n_failed=sum(r["status"] != "ok" for r in rows),
         n_not_steady=sum(r["status"] == "ok" and r["steady"] is False for r in rows),
-        wall_time_s=time.perf_counter() - wall0)
+        wall_time_s=time.perf_counter() - wall0, unreadable=tuple(unreadable),
+        partial_layouts=tuple(partial_layouts(records)))
 
 
 def _csv(rows: list[dict[str, Any]], columns: list[str]) -> str:
