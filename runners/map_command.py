@@ -18,9 +18,10 @@ from models.errors import InputError
 from models.scenario import parse_overrides, resolve_parameters
 from models.vehicle import MODELS
 from postprocess.resonance_map import RESPONSES, format_design
+from runners.layout import observation_warning
 from runners.resonance_map import parse_vary, run_map
-from runners.sweep import SweepInterrupted, parse_speeds
-from runners.sweep_command import dask_executor, parse_jobs
+from runners.sweep import MAX_SPEED_KMH, RUNS_DIR, SweepInterrupted, parse_speeds
+from runners.sweep_command import dask_executor, format_unreadable, parse_jobs
 
 
 def register(subparsers, common: argparse.ArgumentParser) -> None:
@@ -55,28 +56,32 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
 
 
 def parse_limit(text: str | None) -> float | None:
+    """``--limit``: the largest admissible impact factor, a finite number >= 0 (or None)."""
     if text is None:
         return None
+    allowed = "the largest admissible impact factor, a finite number >= 0"
     try:
         value = float(text)
     except ValueError:
-        raise InputError(f"--limit = {text!r}: an impact factor, a finite number") from None
-    if not math.isfinite(value):
-        raise InputError(f"--limit = {text!r}: an impact factor, a finite number")
+        raise InputError(f"--limit = {text!r}: {allowed}") from None
+    if not math.isfinite(value) or value < 0.0:
+        raise InputError(f"--limit = {text!r}: {allowed}")
     return value
 
 
 def parse_operating(text: str | None) -> tuple[float, float] | None:
+    """``--operating A:B``: the operating speed range in km/h, finite, 0 < A <= B <= the
+    highest speed of a run (or None)."""
     if text is None:
         return None
+    allowed = f"a speed range A:B in km/h, 0 < A <= B <= {MAX_SPEED_KMH:g}"
     parts = str(text).split(":")
     try:
         a, b = (float(p) for p in parts)
     except ValueError:
-        raise InputError(f"--operating = {text!r}: a speed range A:B in km/h, "
-                         "0 < A <= B") from None
-    if not 0.0 < a <= b:
-        raise InputError(f"--operating = {text!r}: a speed range A:B in km/h, 0 < A <= B")
+        raise InputError(f"--operating = {text!r}: {allowed}") from None
+    if not (math.isfinite(a) and math.isfinite(b) and 0.0 < a <= b <= MAX_SPEED_KMH):
+        raise InputError(f"--operating = {text!r}: {allowed}")
     return a, b
 
 
@@ -85,8 +90,15 @@ def run_map_command(args: argparse.Namespace) -> int:
         raise InputError("--set: one value per parameter here; map axes are given with --vary")
     speeds = parse_speeds(args.speeds)
     axes = [parse_vary(text) for text in args.vary]
+    fixed = parse_overrides(args.overrides)
+    for name, _ in axes:
+        if name in fixed:
+            value = fixed[name]
+            text = f"{value:g}" if isinstance(value, float) else str(value)
+            raise InputError(f"--vary {name}: also given with --set {name}={text}; give a key "
+                             "either as a map axis (--vary) or fixed (--set), not both")
     jobs = parse_jobs(args.jobs)
-    base = resolve_parameters(args.preset, args.scenario, parse_overrides(args.overrides))
+    base = resolve_parameters(args.preset, args.scenario, fixed)
     options = dict(response=args.response, limit=parse_limit(args.limit),
                    operating_kmh=parse_operating(args.operating), refine=args.refine,
                    progress=not args.no_progress)
@@ -106,6 +118,11 @@ def run_map_command(args: argparse.Namespace) -> int:
     print(f"map: {outcome.n_runs} runs ({outcome.n_computed} computed now, "
           f"{outcome.n_failed} failed, {outcome.n_not_steady} not steady); wall time "
           f"{outcome.wall_time_s:.1f} s")
+    unreadable = format_unreadable(outcome.unreadable, out / "sweep" / RUNS_DIR)
+    if unreadable:
+        print(unreadable)
+    for layout, count in outcome.partial_layouts:
+        print(f"{observation_warning(layout)} ({count} runs)")
     for point in outcome.ridge:
         combo = ", ".join(f"{name} = {v:.4g}" for (name, _), v in zip(axes, point.combo))
         print(f"  peak at {point.speed_kmh:.1f} km/h ({point.value:.4f}) for {combo}")
