@@ -171,6 +171,8 @@ class PaperOutcome:
     n_reused: int
     n_failed: int
     wall_time_s: float
+    unreadable: tuple[str, ...] = ()
+    """Keys of run files found unreadable and recomputed (:attr:`SweepOutcome.unreadable`)."""
     stage_times_s: dict[str, float] = field(default_factory=dict)
     """Wall time of each stage (s): series runs, main sweep, refinement, figures, report."""
     step_statistics: dict[str, float] = field(default_factory=dict)
@@ -267,6 +269,7 @@ def reproduce(out_dir: Path | str, plan: PaperPlan, base: ParameterSet | None = 
     sweep_dir = out / "sweep"
     base = base if base is not None else ParameterSet()
     counts = {"computed": 0, "reused": 0, "missing": 0}
+    unreadable: list[str] = []
 
     def sweep(cases: list[Case], save_series: bool) -> list[dict[str, Any]]:
         if not compute:
@@ -279,6 +282,7 @@ def reproduce(out_dir: Path | str, plan: PaperPlan, base: ParameterSet | None = 
                             save_series=save_series)
         counts["computed"] += outcome.n_computed
         counts["reused"] += outcome.n_reused
+        unreadable.extend(outcome.unreadable)
         return outcome.records
 
     stages: dict[str, float] = {}
@@ -357,7 +361,8 @@ def reproduce(out_dir: Path | str, plan: PaperPlan, base: ParameterSet | None = 
     return PaperOutcome(out_dir=out, report=report, figures=tuple(paths), n_runs=len(records),
                         n_computed=counts["computed"], n_reused=counts["reused"],
                         n_failed=n_failed, wall_time_s=time.perf_counter() - wall0,
-                        stage_times_s=stages, step_statistics=step_stats)
+                        unreadable=tuple(dict.fromkeys(unreadable)), stage_times_s=stages,
+                        step_statistics=step_stats)
 
 
 def _irregularity_cases(base: ParameterSet, plan: PaperPlan) -> list[Case]:

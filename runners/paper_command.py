@@ -34,7 +34,8 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
 
 def run_paper(args: argparse.Namespace) -> int:
     from runners.paper import adaptive_plan, default_plan, quick_plan, reproduce
-    from runners.sweep_command import parse_jobs
+    from runners.sweep import RUNS_DIR
+    from runners.sweep_command import format_unreadable, parse_jobs
 
     base = parameters_from_args(args)
     jobs = parse_jobs(args.jobs)
@@ -57,6 +58,9 @@ def run_paper(args: argparse.Namespace) -> int:
     print(f"paper reproduction ({plan.name}): {outcome.n_runs} runs in the table, "
           f"{outcome.n_computed} computed, {outcome.n_reused} reused, {outcome.n_failed} failed; "
           f"wall time {outcome.wall_time_s:.0f} s")
+    unreadable = format_unreadable(outcome.unreadable, outcome.out_dir / "sweep" / RUNS_DIR)
+    if unreadable:
+        print(unreadable)
     print(f"report: {outcome.report}")
     for path in outcome.figures:
         print(f"figure: {path}")
