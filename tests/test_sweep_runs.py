@@ -19,7 +19,7 @@ import pytest
 from models.parameters import ParameterSet
 from postprocess.sweep_table import flatten_parameters
 from runners.sweep import collect, expand_cases, parse_speeds, run_sweep
-from tests.conftest import REPO, run_cli
+from tests.conftest import REPO, child_pids, process_alive, run_cli
 
 SPEEDS = "350,400,450,500"
 NINE = ("--set", "track.n_slabs=9", "--set", "solver.settle_distance=10")
@@ -113,15 +113,6 @@ def test_sweep_on_dask_cluster(tmp_path):
     assert all(r["summary"]["max_contact_force_n"] > 8e4 for r in records)
 
 
-def _alive(pid: int) -> bool:
-    """A process exists and is not a zombie."""
-    try:
-        state = Path(f"/proc/{pid}/stat").read_text().split(")")[-1].split()[0]
-    except (FileNotFoundError, ProcessLookupError):
-        return False
-    return state != "Z"
-
-
 def test_sigterm_stops_the_workers_too(tmp_path):
     # `kill PID` (SIGTERM) of a sweep must stop like Ctrl-C: exit 130, keep finished runs,
     # and leave no worker process computing on as an orphan.
@@ -134,8 +125,7 @@ def test_sigterm_stops_the_workers_too(tmp_path):
     while not children:
         assert proc.poll() is None, proc.stderr.read().decode()
         assert time.monotonic() < deadline, "no worker started within 120 s"
-        found = subprocess.run(["pgrep", "-P", str(proc.pid)], capture_output=True, text=True)
-        children = [int(p) for p in found.stdout.split()]
+        children = child_pids(proc.pid)
         time.sleep(0.1)
     time.sleep(1.0)  # let the workers start their runs
     proc.send_signal(signal.SIGTERM)
@@ -144,7 +134,7 @@ def test_sigterm_stops_the_workers_too(tmp_path):
     proc.stderr.close()
     assert "interrupted" in err and "Traceback" not in err
     time.sleep(1.0)
-    assert not [pid for pid in children if _alive(pid)]
+    assert not [pid for pid in children if process_alive(pid)]
 
 
 def test_progress_bar_counts_time_steps_and_runs(tmp_path):
