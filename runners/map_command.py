@@ -40,11 +40,12 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
                    help="map folder: sweep/runs, map.csv, map.png, design.csv")
     p.add_argument("--response", choices=tuple(RESPONSES), default="contact",
                    help="the mapped impact factor: contact (low-passed contact force), "
-                        "rail_pad or rail_mid (rail deflection); default contact")
+                        "rail_pad or rail_mid (rail deflection); default contact (the force "
+                        "model has no dynamic contact force: rail_pad or rail_mid)")
     p.add_argument("--limit", metavar="I", help="design query: largest admissible impact "
-                   "factor (with --operating)")
+                   "factor, a finite number >= 0 (with --operating)")
     p.add_argument("--operating", metavar="A:B", help="design query: operating speed range "
-                   "in km/h (with --limit)")
+                   "in km/h, 0 < A <= B <= 1000 (with --limit)")
     p.add_argument("--refine", action="store_true",
                    help="add speeds around every ridge peak until they are <= 2 km/h apart "
                         "there (peaks located to +-1 km/h)")
