@@ -30,6 +30,7 @@ from postprocess.irregularity_study import report_lines as irregularity_report_l
 from postprocess.peaks import detect_peaks
 from postprocess.report import ReportInputs, Study, write_report
 from runners.adaptive import Group, adaptive_sweep
+from runners.layout import partial_layouts
 from runners.sweep import Case, expand_cases, read_record, run_sweep, write_sweep_table
 
 
@@ -173,6 +174,9 @@ class PaperOutcome:
     wall_time_s: float
     unreadable: tuple[str, ...] = ()
     """Keys of run files found unreadable and recomputed (:attr:`SweepOutcome.unreadable`)."""
+    partial_layouts: tuple[tuple[dict, int], ...] = ()
+    """Layouts that observe the rail with some wheels only, with their numbers of runs
+    (:func:`runners.layout.partial_layouts`; a ``track.n_slabs`` given with ``--set``)."""
     stage_times_s: dict[str, float] = field(default_factory=dict)
     """Wall time of each stage (s): series runs, main sweep, refinement, figures, report."""
     step_statistics: dict[str, float] = field(default_factory=dict)
@@ -361,8 +365,9 @@ def reproduce(out_dir: Path | str, plan: PaperPlan, base: ParameterSet | None = 
     return PaperOutcome(out_dir=out, report=report, figures=tuple(paths), n_runs=len(records),
                         n_computed=counts["computed"], n_reused=counts["reused"],
                         n_failed=n_failed, wall_time_s=time.perf_counter() - wall0,
-                        unreadable=tuple(dict.fromkeys(unreadable)), stage_times_s=stages,
-                        step_statistics=step_stats)
+                        unreadable=tuple(dict.fromkeys(unreadable)),
+                        partial_layouts=tuple(partial_layouts(all_records)),
+                        stage_times_s=stages, step_statistics=step_stats)
 
 
 def _irregularity_cases(base: ParameterSet, plan: PaperPlan) -> list[Case]:

@@ -33,6 +33,7 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
 
 
 def run_paper(args: argparse.Namespace) -> int:
+    from runners.layout import observation_warning
     from runners.paper import adaptive_plan, default_plan, quick_plan, reproduce
     from runners.sweep import RUNS_DIR
     from runners.sweep_command import format_unreadable, parse_jobs
@@ -61,6 +62,8 @@ def run_paper(args: argparse.Namespace) -> int:
     unreadable = format_unreadable(outcome.unreadable, outcome.out_dir / "sweep" / RUNS_DIR)
     if unreadable:
         print(unreadable)
+    for layout, count in outcome.partial_layouts:
+        print(f"{observation_warning(layout)} ({count} runs)")
     print(f"report: {outcome.report}")
     for path in outcome.figures:
         print(f"figure: {path}")
