@@ -30,6 +30,7 @@ from postprocess.irregularity_study import report_lines as irregularity_report_l
 from postprocess.peaks import detect_peaks
 from postprocess.report import ReportInputs, Study, write_report
 from runners.adaptive import Group, adaptive_sweep
+from runners.layout import partial_layouts
 from runners.sweep import Case, expand_cases, read_record, run_sweep, write_sweep_table
 
 
@@ -171,6 +172,11 @@ class PaperOutcome:
     n_reused: int
     n_failed: int
     wall_time_s: float
+    unreadable: tuple[str, ...] = ()
+    """Keys of run files found unreadable and recomputed (:attr:`SweepOutcome.unreadable`)."""
+    partial_layouts: tuple[tuple[dict, int], ...] = ()
+    """Layouts that observe the rail with some wheels only, with their numbers of runs
+    (:func:`runners.layout.partial_layouts`; a ``track.n_slabs`` given with ``--set``)."""
     stage_times_s: dict[str, float] = field(default_factory=dict)
     """Wall time of each stage (s): series runs, main sweep, refinement, figures, report."""
     step_statistics: dict[str, float] = field(default_factory=dict)
@@ -267,6 +273,7 @@ def reproduce(out_dir: Path | str, plan: PaperPlan, base: ParameterSet | None = 
     sweep_dir = out / "sweep"
     base = base if base is not None else ParameterSet()
     counts = {"computed": 0, "reused": 0, "missing": 0}
+    unreadable: list[str] = []
 
     def sweep(cases: list[Case], save_series: bool) -> list[dict[str, Any]]:
         if not compute:
@@ -279,6 +286,7 @@ def reproduce(out_dir: Path | str, plan: PaperPlan, base: ParameterSet | None = 
                             save_series=save_series)
         counts["computed"] += outcome.n_computed
         counts["reused"] += outcome.n_reused
+        unreadable.extend(outcome.unreadable)
         return outcome.records
 
     stages: dict[str, float] = {}
@@ -357,6 +365,8 @@ def reproduce(out_dir: Path | str, plan: PaperPlan, base: ParameterSet | None = 
     return PaperOutcome(out_dir=out, report=report, figures=tuple(paths), n_runs=len(records),
                         n_computed=counts["computed"], n_reused=counts["reused"],
                         n_failed=n_failed, wall_time_s=time.perf_counter() - wall0,
+                        unreadable=tuple(dict.fromkeys(unreadable)),
+                        partial_layouts=tuple(partial_layouts(all_records)),
                         stage_times_s=stages, step_statistics=step_stats)
 
 
