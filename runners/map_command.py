@@ -19,7 +19,7 @@ from models.scenario import parse_overrides, resolve_parameters
 from models.vehicle import MODELS
 from postprocess.resonance_map import RESPONSES, format_design
 from runners.layout import observation_warning
-from runners.resonance_map import parse_vary, run_map
+from runners.resonance_map import model_responses, parse_vary, run_map
 from runners.sweep import MAX_SPEED_KMH, RUNS_DIR, SweepInterrupted, parse_speeds
 from runners.sweep_command import dask_executor, format_unreadable, parse_jobs
 
@@ -38,10 +38,10 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
                         "once or twice (a second axis makes one panel per value)")
     p.add_argument("--out", metavar="DIR", required=True,
                    help="map folder: sweep/runs, map.csv, map.png, design.csv")
-    p.add_argument("--response", choices=tuple(RESPONSES), default="contact",
+    p.add_argument("--response", choices=tuple(RESPONSES), default=None,
                    help="the mapped impact factor: contact (low-passed contact force), "
-                        "rail_pad or rail_mid (rail deflection); default contact (the force "
-                        "model has no dynamic contact force: rail_pad or rail_mid)")
+                        "rail_pad or rail_mid (rail deflection); default contact, for the "
+                        "force model (no dynamic contact force) rail_pad")
     p.add_argument("--limit", metavar="I", help="design query: largest admissible impact "
                    "factor, a finite number >= 0 (with --operating)")
     p.add_argument("--operating", metavar="A:B", help="design query: operating speed range "
@@ -100,7 +100,8 @@ def run_map_command(args: argparse.Namespace) -> int:
                              "either as a map axis (--vary) or fixed (--set), not both")
     jobs = parse_jobs(args.jobs)
     base = resolve_parameters(args.preset, args.scenario, fixed)
-    options = dict(response=args.response, limit=parse_limit(args.limit),
+    response = args.response or model_responses(args.model)[0]
+    options = dict(response=response, limit=parse_limit(args.limit),
                    operating_kmh=parse_operating(args.operating), refine=args.refine,
                    progress=not args.no_progress)
     out = Path(args.out)
@@ -128,6 +129,6 @@ def run_map_command(args: argparse.Namespace) -> int:
         combo = ", ".join(f"{name} = {v:.4g}" for (name, _), v in zip(axes, point.combo))
         print(f"  peak at {point.speed_kmh:.1f} km/h ({point.value:.4f}) for {combo}")
     if outcome.design is not None:
-        print(format_design(outcome.design, axes, args.response))
+        print(format_design(outcome.design, axes, response))
     print("files: " + ", ".join(str(p) for p in outcome.paths.values()))
     return 1 if outcome.n_failed else 0

@@ -54,8 +54,9 @@ def _refused(capsys, argv: list[str], out: Path) -> str:
     (["--limit", "0.05", "--operating", "200:100"], "--operating = '200:100': "),
     (["--limit", "0.05", "--operating", "100:2000"], "--operating = '100:2000': "),
     (["--limit", "0.05", "--operating", "100"], "--operating = '100': "),
-    (["--model", "force"], "--response = 'contact' with --model force: the force model's "
-     "contact force is the static wheel load by construction (no dynamic contact force); "
+    (["--model", "force", "--response", "contact"],
+     "--response = 'contact' with --model force: the force model's contact force is the "
+     "static wheel load by construction (no dynamic contact force); "
      "give one of rail_pad, rail_mid"),
     (["--vary", "pads.k_p=1e8,2e8"], "--vary pads.k_p: given twice; give each key once"),
     (["--set", "pads.k_p=7e7"], "--vary pads.k_p: also given with --set pads.k_p=7e+07; give "
