@@ -12,12 +12,12 @@ from __future__ import annotations
 import argparse
 import math
 import sys
-from pathlib import Path
 
 from models.errors import InputError
 from models.scenario import parse_overrides, resolve_parameters
 from models.vehicle import MODELS
 from postprocess.resonance_map import RESPONSES, format_design
+from runners.output_paths import output_dir
 from runners.resonance_map import parse_vary, run_map
 from runners.sweep import SweepInterrupted, parse_speeds
 from runners.sweep_command import dask_executor, parse_jobs
@@ -90,7 +90,7 @@ def run_map_command(args: argparse.Namespace) -> int:
     options = dict(response=args.response, limit=parse_limit(args.limit),
                    operating_kmh=parse_operating(args.operating), refine=args.refine,
                    progress=not args.no_progress)
-    out = Path(args.out)
+    out = output_dir(args.out)
     try:
         if args.scheduler:
             with dask_executor(args.scheduler) as (executor, threads):

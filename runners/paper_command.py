@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from models.scenario import parameters_from_args
+from runners.output_paths import output_dir
 
 
 def register(subparsers, common: argparse.ArgumentParser) -> None:
@@ -38,6 +39,7 @@ def run_paper(args: argparse.Namespace) -> int:
 
     base = parameters_from_args(args)
     jobs = parse_jobs(args.jobs)
+    output_dir(args.out)
     plan = quick_plan() if args.quick else adaptive_plan() if args.adaptive else default_plan()
     if args.irregularity and plan.irregularity is None:
         import dataclasses

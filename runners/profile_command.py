@@ -29,6 +29,7 @@ from models.irregularity import (
 )
 from models.scenario import parameters_from_args
 from postprocess.profile_plot import plot_profile, write_profile_csv
+from runners.output_paths import output_file
 
 NONE_SPACING_M = 0.1
 """Sample spacing of the written profile for ``kind = "none"`` (m): zeros, a template."""
@@ -101,6 +102,7 @@ def run_profile(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.suffix.lower() != ".csv":
         raise InputError(f"--out = {args.out!r}: a file name ending in .csv")
+    output_file(out)
     end = start + length
     irregularity = params.irregularity
     profile = make_profile(irregularity, start, end)

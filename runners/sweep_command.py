@@ -25,6 +25,7 @@ from models.errors import InputError
 from models.scenario import parse_overrides, resolve_parameters
 from models.vehicle import MODELS
 from postprocess.impact import steady_warning
+from runners.output_paths import output_dir
 from runners.sweep import (
     SweepInterrupted,
     SweepOutcome,
@@ -83,7 +84,7 @@ def run_sweep_command(args: argparse.Namespace) -> int:
     base = resolve_parameters(args.preset, args.scenario)
     grid = parse_overrides(args.overrides, allow_lists=True)
     cases = expand_cases(base, args.model, speeds, grid)
-    out = Path(args.out)
+    out = output_dir(args.out)
     options: dict[str, Any] = {"progress": not args.no_progress,
                                "save_series": args.save_series,
                                "retry_failed": args.retry_failed}

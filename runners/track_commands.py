@@ -18,6 +18,7 @@ from models.errors import InputError
 from models.parameters import ParameterSet
 from models.scenario import parameters_from_args
 from postprocess.receptance_plot import find_peak, plot_receptance, write_receptance_csv
+from runners.output_paths import output_dir
 from runners.track_analysis import (
     ReceptanceResult,
     default_frequencies,
@@ -160,11 +161,7 @@ def receptance_peaks(result: ReceptanceResult) -> dict[str, tuple[float, float] 
 
 def write_receptance(result: ReceptanceResult, out_dir: str | Path) -> tuple[Path, Path]:
     """Write ``receptance.csv`` and ``receptance.png`` into ``out_dir``; return both paths."""
-    out = Path(out_dir)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise InputError(f"--out = {str(out)!r}: cannot create the directory ({exc})") from None
+    out = output_dir(out_dir)
     peaks = receptance_peaks(result)
     named = dict(zip(result.point_names, result.values))
     header = [
@@ -193,6 +190,7 @@ def run_receptance(args: argparse.Namespace) -> int:
     points = _whole("--points", args.points, 2, 100000)
     eta = _number("--loss-factor", args.loss_factor, "a finite number >= 0",
                   lambda v: v >= 0.0)
+    output_dir(args.out)
     result = receptance(params, default_frequencies(f_min, f_max, points), eta)
     csv_path, png_path = write_receptance(result, args.out)
     for name, peak in receptance_peaks(result).items():
