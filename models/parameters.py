@@ -255,6 +255,12 @@ class SolverParams(_Table):
     start: str = _p("moving", "-", "initial state: 'moving' static bowl moving with the load "
                     "(velocity -v dq/dx) or 'rest' (static state at rest)", CHOICE,
                     ("moving", "rest"))
+    max_steps: int = _p(200_000, "-", "most time steps a run may plan; a run above it is "
+                        "refused before it starts (the largest of the default paper plan, the "
+                        "vehicle at 20-70 km/h, has 25 800; the README's step studies ~45 000; "
+                        "200 000 are ~8 min sprung, ~17 min vehicle)", POSITIVE_INT)
+    max_memory: float = _p(4.0e9, "B", "most memory a run may plan (time histories and "
+                           "Exudyn's system, estimated); a default run needs < 0.05 GB")
 
 
 @dataclass(frozen=True)
@@ -335,6 +341,11 @@ TABLES: tuple[type[_Table], ...] = (
     IrregularityParams,
 )
 """The tables of a scenario file, in the order they are printed."""
+
+
+COST_LIMITS: dict[str, tuple[str, ...]] = {"solver": ("max_steps", "max_memory")}
+"""Fields, by table, that bound what a run may cost and never change its result; a run's key
+(:func:`runners.sweep.case_key`) leaves them out, so raising a limit reuses finished runs."""
 
 
 RENAMED = {

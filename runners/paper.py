@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from models.analytical import resonance_estimate
+from models.errors import InputError
 from models.parameters import ParameterSet
 from models.units import ms_to_kmh
 from postprocess import figures
@@ -190,6 +191,30 @@ def _study_params(base: ParameterSet, plan: PaperPlan, study: StudyCase) -> Para
     return base.with_overrides({**plan.solver_overrides, **study.overrides})
 
 
+def check_plan(base: ParameterSet, plan: PaperPlan) -> None:
+    """Refuse, before any run starts, a plan holding a run that cannot be made (above
+    ``solver.max_steps`` or ``solver.max_memory``, a track too short), naming its study.
+
+    Refined speeds lie within the grid's range, where the step count is largest at the
+    lowest speed, so checking the grids (and the irregularity study) covers them.
+
+    Raises
+    ------
+    models.errors.InputError
+    """
+    for study in STUDY_CASES:
+        try:
+            expand_cases(_study_params(base, plan, study), study.model,
+                         list(plan.study_grid(study)))
+        except InputError as exc:
+            raise InputError(f"study {study.name}: {exc}") from None
+    if plan.irregularity is not None:
+        try:
+            _irregularity_cases(base, plan)
+        except InputError as exc:
+            raise InputError(f"irregularity study: {exc}") from None
+
+
 def _series_cases(base: ParameterSet, plan: PaperPlan) -> dict[str, list[Case]]:
     """Runs whose time histories the spectra figures need."""
     vehicle = expand_cases(_study_params(base, plan, STUDY_CASES[5]), "vehicle",
@@ -290,6 +315,8 @@ def reproduce(out_dir: Path | str, plan: PaperPlan, base: ParameterSet | None = 
         stages[name] = now - tick
         tick = now
 
+    if compute:
+        check_plan(base, plan)
     series = _series_cases(base, plan)
     series_records = {name: sweep(cases, True) for name, cases in series.items()}
     stage("series runs (Figs. 4-5, 10-11)")

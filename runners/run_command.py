@@ -1,6 +1,9 @@
 """``slabtrack run``: one vehicle-model run at one speed, with its summary and files.
 
-Writes into ``--out DIR`` (default ``results/run-<model>-<speed>kmh``): ``result.npz`` (all
+Writes into ``--out DIR`` (default ``results/run-<model>-<speed>kmh-<key>``, ``<key>`` the
+sweep's run key of the case, a hash of its model, speed and full parameter set, so that runs
+with other parameters never share a folder; with ``--format json`` and no ``--out`` nothing is
+written): ``result.npz`` (all
 time histories, with the parameter set, solver settings and versions embedded as JSON),
 ``summary.json`` (maxima in the window, static values, impact factors Eq. 23), and
 ``force.png`` (contact force against distance, like the paper's Fig. 4). Files are written
@@ -19,10 +22,12 @@ import numpy as np
 from models.errors import InputError
 from models.parameters import ParameterSet
 from models.scenario import parameters_from_args
+from models.units import kmh_to_ms
 from models.vehicle import MODELS
 from postprocess.impact import run_summary, static_passage, steady_warning
 from postprocess.io import write_json_atomic, write_npz_atomic
-from runners.simulate import RunResult, check_speed, result_metadata, simulate
+from runners.output_paths import output_dir
+from runners.simulate import RunResult, check_speed, plan_run, result_metadata, simulate
 
 
 def register(subparsers, common: argparse.ArgumentParser) -> None:
@@ -33,7 +38,9 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
                    help="vehicle (car body, bogies, wheelsets), sprung (Eq. 19) or force "
                         "(moving constant wheel load); default sprung")
     p.add_argument("--speed", metavar="KMH", required=True, help="speed in km/h")
-    p.add_argument("--out", metavar="DIR", help="output folder (default results/run-...)")
+    p.add_argument("--out", metavar="DIR",
+                   help="output folder (default results/run-<model>-<speed>kmh-<key>, the key "
+                        "a hash of the parameters; with --format json: write no files)")
     p.add_argument("--format", choices=("table", "json"), default="table")
     p.add_argument("--no-plot", action="store_true", help="do not write force.png")
     p.set_defaults(func=run_run)
@@ -108,14 +115,30 @@ def save_run(result: RunResult, out: Path, summary: dict[str, Any],
     write_json_atomic(out / "summary.json", summary)
 
 
+def default_run_dir(params: ParameterSet, model: str, speed_kmh: float) -> Path:
+    """``results/run-<model>-<speed>kmh-<key>``: ``<key>`` is the sweep's key of the case
+    (:func:`runners.sweep.case_key`), so a run with other parameters gets another folder."""
+    from runners.sweep import case_key
+
+    key = case_key(params.to_dict(), model, speed_kmh)
+    return Path("results") / f"run-{model}-{speed_kmh:g}kmh-{key}"
+
+
 def run_run(args: argparse.Namespace) -> int:
     params = parameters_from_args(args)
     speed_kmh = parse_speed(args.speed)
-    out = Path(args.out) if args.out else Path("results") / f"run-{args.model}-{speed_kmh:g}kmh"
+    plan_run(params, args.model, kmh_to_ms(speed_kmh))  # refuse a run that cannot be made
+    if args.out:
+        out: Path | None = output_dir(args.out)
+    elif args.format == "json":
+        out = None
+    else:
+        out = output_dir(default_run_dir(params, args.model, speed_kmh))
     result = simulate(params, args.model, speed_kmh)
     summary, static_obs = summarize(result)
-    save_run(result, out, summary, static_obs)
-    if not args.no_plot:
+    if out is not None:
+        save_run(result, out, summary, static_obs)
+    if out is not None and not args.no_plot:
         from postprocess.run_plots import plot_force_distance
 
         plot_force_distance(result.wheel_x, result.contact_force, result.window_mask(),

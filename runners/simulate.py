@@ -164,9 +164,118 @@ def plan_run(params: ParameterSet, model: str, speed: float) -> RunPlan:
                           f"{STEPS_PER_WAVELENGTH} per step"))
         dt, limit = min(rules, key=lambda rule: rule[0])
     n_steps = max(1, int(math.ceil(duration / dt - 1e-9)))
-    return RunPlan(params=params, model=model, layout=layout, speed=speed, wheel_x0=layout.wheel_x0,
-                   duration=duration, time_step=duration / n_steps, n_steps=n_steps,
-                   window=(d0 / speed, duration), time_step_limit=limit, profile=profile)
+    plan = RunPlan(params=params, model=model, layout=layout, speed=speed,
+                   wheel_x0=layout.wheel_x0, duration=duration, time_step=duration / n_steps,
+                   n_steps=n_steps, window=(d0 / speed, duration), time_step_limit=limit,
+                   profile=profile)
+    check_cost(plan)
+    return plan
+
+
+MS_PER_STEP = {"sprung": 2.5, "force": 2.5, "vehicle": 5.0}
+"""Wall time per time step of one run (ms) on the default track, for the time estimates of
+:func:`check_cost` (README, Cost: ~2.5 ms for the sprung mass, ~5 ms for the vehicle on a
+2-core machine; the moving force is not slower than the sprung mass)."""
+
+SYSTEM_BYTES_PER_COORDINATE = 1000
+"""Memory of Exudyn's system per ODE2 coordinate (B), with
+:data:`CONNECTOR_JACOBIAN_COPIES`: a fit to two measured builds of the sprung-mass system
+(``track.rail_elements_per_bay`` 40 and 200: 14 014 and 68 414 coordinates, 27 MB and 471 MB
+more resident memory than before the build)."""
+
+CONNECTOR_JACOBIAN_COPIES = 3
+"""Dense width x width blocks of 8 B each contact connector holds (width: the coordinates of
+its rail segment, 2 per node), from the same fit; they make a fine rail mesh cost memory
+quadratically."""
+
+HISTORY_COPIES = 3
+"""Copies of the recorded time histories that exist at once (the recorder's arrays, the
+result's, the summary's filtered and windowed signals)."""
+
+
+@dataclass(frozen=True)
+class RunCost:
+    """What a planned run will cost, estimated before anything is allocated."""
+
+    n_steps: int
+    wall_time_s: float
+    """Estimated wall time (s): :data:`MS_PER_STEP` times the steps."""
+    history_bytes: int
+    """Recorded time histories and their copies (B)."""
+    system_bytes: int
+    """Exudyn's system (B), from its coordinates and contact connectors."""
+    n_coordinates: int
+
+    @property
+    def memory_bytes(self) -> int:
+        return self.history_bytes + self.system_bytes
+
+
+def estimate_cost(plan: RunPlan) -> RunCost:
+    """Steps, wall time and memory of a planned run, from its layout and mesh alone.
+
+    Histories: per step the time, two values per wheel (force, rail under it), two
+    observation points and three per body (bodies <= wheels), 8 B each, times
+    :data:`HISTORY_COPIES`. System: :data:`SYSTEM_BYTES_PER_COORDINATE` per coordinate
+    (2 per rail and slab node) plus the connectors' Jacobian blocks.
+    """
+    p = plan.params
+    n_wheels = len(plan.wheel_x0)
+    columns = 3 + 5 * n_wheels
+    history = 8 * (plan.n_steps + 2) * columns * HISTORY_COPIES
+    n_bays = p.track_length / p.pads.l_p
+    per_bay = p.track.rail_elements_per_bay
+    rail_nodes = n_bays * per_bay + 1
+    slab_nodes = p.track_length / p.slab.l_s * (p.slab.l_s / p.pads.l_p
+                                               * p.track.slab_elements_per_bay + 1)
+    coordinates = int(2 * (rail_nodes + slab_nodes))
+    width = 2 * (per_bay + 1)
+    connectors = n_wheels * (plan.duration * plan.speed / p.pads.l_p + 2)
+    system = (SYSTEM_BYTES_PER_COORDINATE * coordinates
+              + 8 * CONNECTOR_JACOBIAN_COPIES * width * width * connectors)
+    return RunCost(n_steps=plan.n_steps,
+                   wall_time_s=plan.n_steps * MS_PER_STEP[plan.model] * 1e-3,
+                   history_bytes=int(history), system_bytes=int(system),
+                   n_coordinates=coordinates)
+
+
+def _duration_text(seconds: float) -> str:
+    if seconds < 120.0:
+        return f"{seconds:.0f} s"
+    if seconds < 7200.0:
+        return f"{seconds / 60.0:.0f} min"
+    if seconds < 2.0 * 86400.0:
+        return f"{seconds / 3600.0:.1f} h"
+    return f"{seconds / 86400.0:.3g} days"
+
+
+def check_cost(plan: RunPlan) -> RunCost:
+    """Refuse a planned run above ``solver.max_steps`` or ``solver.max_memory``.
+
+    Raises
+    ------
+    models.errors.InputError
+        Naming the limit, the run (model, speed), its step count and time step (with the
+        rule that set it) or its memory, the estimated wall time, and the setting that
+        allows it.
+    """
+    cost = estimate_cost(plan)
+    s = plan.params.solver
+    run = f"the {plan.model} run at {ms_to_kmh(plan.speed):g} km/h"
+    if cost.n_steps > s.max_steps:
+        raise InputError(
+            f"solver.max_steps = {s.max_steps}: {run} needs {cost.n_steps:,} time steps of "
+            f"{plan.time_step:.3g} s (set by {plan.time_step_limit}), about "
+            f"{_duration_text(cost.wall_time_s)} at ~{MS_PER_STEP[plan.model]:g} ms per step; "
+            f"give a larger time step, or set solver.max_steps >= {cost.n_steps} to allow it")
+    if cost.memory_bytes > s.max_memory:
+        raise InputError(
+            f"solver.max_memory = {s.max_memory:g}: {run} needs about "
+            f"{cost.memory_bytes / 1e9:.3g} GB (time histories of {cost.n_steps:,} steps "
+            f"{cost.history_bytes / 1e9:.3g} GB, Exudyn's system of {cost.n_coordinates:,} "
+            f"coordinates {cost.system_bytes / 1e9:.3g} GB); give a coarser step or mesh, or "
+            f"set solver.max_memory >= {cost.memory_bytes:.3g} (bytes) to allow it")
+    return cost
 
 
 @dataclass(frozen=True, eq=False)

@@ -44,7 +44,7 @@ from typing import Any
 import numpy as np
 
 from models.errors import InputError
-from models.parameters import ParameterSet
+from models.parameters import COST_LIMITS, ParameterSet
 from models.units import kmh_to_ms
 from models.vehicle import MODELS
 from postprocess.io import write_json_atomic, write_npz_atomic
@@ -138,7 +138,8 @@ def case_key(parameters: dict[str, dict[str, Any]], model: str, speed_kmh: float
     Parameters
     ----------
     parameters : dict
-        Full parameter dict ``{table: {key: value}}`` (:meth:`ParameterSet.to_dict`).
+        Full parameter dict ``{table: {key: value}}`` (:meth:`ParameterSet.to_dict`); the
+    cost limits (:data:`models.parameters.COST_LIMITS`) are left out.
     model : str
     speed_kmh : float
         Speed in km/h.
@@ -148,8 +149,11 @@ def case_key(parameters: dict[str, dict[str, Any]], model: str, speed_kmh: float
     str
         16 lower-case hex digits, independent of dict order and of the process.
     """
+    defining = {table: {key: value for key, value in values.items()
+                        if key not in COST_LIMITS.get(table, ())}
+                for table, values in parameters.items()}
     canonical = json.dumps({"schema": SCHEMA_VERSION, "model": model,
-                            "speed_kmh": float(speed_kmh), "parameters": parameters},
+                            "speed_kmh": float(speed_kmh), "parameters": defining},
                            sort_keys=True, separators=(",", ":"), allow_nan=False)
     return hashlib.sha256(canonical.encode("utf-8")).hexdigest()[:16]
 
@@ -223,7 +227,13 @@ def expand_cases(base: ParameterSet, model: str, speeds_kmh: list[float],
     for combo in itertools.product(*(grid[n] for n in names)):
         params = base.with_overrides(dict(zip(names, combo)))
         for speed in speeds:
-            plan_run(params, model, kmh_to_ms(speed))
+            try:
+                plan_run(params, model, kmh_to_ms(speed))
+            except InputError as exc:
+                if not names:
+                    raise
+                where = ", ".join(f"{n} = {v!r}" for n, v in zip(names, combo))
+                raise InputError(f"case {where}: {exc}") from None
             case = Case(params, model, speed)
             cases.setdefault(case.key, case)
     return list(cases.values())
