@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import json
 import sys
 
 from models.errors import InputError, SimulationError
@@ -48,6 +49,15 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _fail(args: argparse.Namespace, kind: str, message: str, status: int) -> int:
+    """Report a failure in one line on stderr; with ``--format json`` also a JSON object on
+    stdout (``{"error": ..., "exit_status": ...}``), so that stdout stays valid JSON."""
+    print(f"slabtrack {args.command}: {kind}{message}", file=sys.stderr)
+    if getattr(args, "format", None) == "json":
+        print(json.dumps({"error": f"{kind}{message}", "exit_status": status}))
+    return status
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``slabtrack`` console script; returns the exit status."""
     parser = build_parser()
@@ -55,14 +65,11 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return int(args.func(args) or 0)
     except InputError as exc:
-        print(f"slabtrack {args.command}: error: {exc}", file=sys.stderr)
-        return 2
+        return _fail(args, "error: ", str(exc), 2)
     except SimulationError as exc:
-        print(f"slabtrack {args.command}: simulation failed: {exc}", file=sys.stderr)
-        return 1
+        return _fail(args, "simulation failed: ", str(exc), 1)
     except KeyboardInterrupt:
-        print(f"slabtrack {args.command}: interrupted", file=sys.stderr)
-        return 130
+        return _fail(args, "interrupted", "", 130)
 
 
 if __name__ == "__main__":

@@ -21,7 +21,6 @@ element is rejected. The run records which rule set its step.
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import math
 import time
@@ -35,9 +34,11 @@ from models.contact import MovingContacts
 from models.errors import InputError, SimulationError
 from models.irregularity import check_coverage, make_profile, shortest_wavelength
 from models.parameters import AUTO, ParameterSet
+from models.stiffness_ratios import likely_cause
 from models.track import TrackHandles, build_track
 from models.units import ms_to_kmh
 from models.vehicle import MODELS, VehicleHandles, build_vehicle
+from runners.exudyn_console import exudyn_console
 from runners.layout import Layout, resolve_layout, steady_parts
 
 MAX_SPEED_KMH = 1000.0
@@ -444,29 +445,6 @@ class _Recorder:
         return True
 
 
-@contextlib.contextmanager
-def _exudyn_console(shown: bool):
-    """Keep Exudyn from printing to the console during a solve unless ``shown``.
-
-    What these runs make Exudyn print is its heuristic warning "large amount of memory
-    allocations ... in every time step" (from the per-step Python user functions that move
-    the contacts; measured: it says nothing about the results, and it garbles sweep progress
-    bars). ``exudyn.config.suppressWarnings`` does not silence it on Exudyn 1.13.6, so the
-    console output is switched off and restored afterwards. Failures still reach the caller
-    as exceptions or a False return, which :func:`simulate` turns into
-    :class:`SimulationError` messages; ``bench --profile`` (``shown``) prints everything.
-    """
-    if shown:
-        yield
-        return
-    previous = exu.config.printToConsole
-    exu.config.printToConsole = False
-    try:
-        yield
-    finally:
-        exu.config.printToConsole = previous
-
-
 @dataclass(eq=False)
 class CoupledSystem:
     """A built (and assembled) vehicle-track system with its handles."""
@@ -477,6 +455,8 @@ class CoupledSystem:
     vehicle: VehicleHandles
     contacts: MovingContacts
     settings: exu.SimulationSettings
+    params: ParameterSet
+    """The parameters it was built from (named when its static solve fails)."""
 
 
 def build_coupled(plan: RunPlan) -> CoupledSystem:
@@ -501,17 +481,27 @@ def build_coupled(plan: RunPlan) -> CoupledSystem:
             q[mbs.GetNodeODE2Index(node) + 1] -= delta0
         for config in (exu.ConfigurationType.Initial, exu.ConfigurationType.Current):
             sd.SetODE2Coordinates(q, configuration=config)
-    return CoupledSystem(sc, mbs, track, vehicle, contacts, _settings(params, plan))
+    return CoupledSystem(sc, mbs, track, vehicle, contacts, _settings(params, plan), params)
 
 
 def solve_coupled_static(coupled: CoupledSystem) -> None:
-    """Static equilibrium of the coupled system (Exudyn's static solver, contacts frozen)."""
+    """Static equilibrium of the coupled system (Exudyn's static solver, contacts frozen).
+
+    Raises
+    ------
+    models.errors.SimulationError
+        One line with the likely cause (:func:`models.stiffness_ratios.likely_cause`).
+    """
     try:
-        ok = coupled.mbs.SolveStatic(coupled.settings)
+        with exudyn_console():
+            ok = coupled.mbs.SolveStatic(coupled.settings)
     except (exu.SolverError, RuntimeError) as exc:
-        raise SimulationError(f"static equilibrium failed: {exc}") from None
+        first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise SimulationError(f"static equilibrium failed ({first}); "
+                              f"{likely_cause(coupled.params)}") from None
     if not ok:
-        raise SimulationError("static equilibrium did not converge")
+        raise SimulationError("static equilibrium did not converge; "
+                              f"{likely_cause(coupled.params)}")
 
 
 def simulate(params: ParameterSet, model: str, speed_kmh: float,
@@ -569,7 +559,7 @@ def simulate(params: ParameterSet, model: str, speed_kmh: float,
     mbs.SetPreStepUserFunction(contacts.pre_step)
     mbs.SetPostStepUserFunction(recorder.post_step)
     try:
-        with _exudyn_console(shown=show_timers):
+        with exudyn_console(shown=show_timers):
             ok = mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha)
     except Exception as exc:  # Exudyn raises its own error types from the C++ solver
         t_fail = recorder.t[recorder.count - 1] if recorder.count else 0.0

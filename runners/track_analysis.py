@@ -34,8 +34,10 @@ from models.beam_matrices import (
 )
 from models.errors import InputError, SimulationError
 from models.parameters import ParameterSet
+from models.stiffness_ratios import likely_cause
 from models.track import TrackHandles, build_track, observation_points
 from postprocess.impact import hermite_interpolate
+from runners.exudyn_console import exudyn_console
 
 
 def _versions() -> dict[str, str]:
@@ -213,11 +215,15 @@ def static_response(params: ParameterSet, load_n: float | None = None,
     mbs.Assemble()
     t1 = time.perf_counter()
     try:
-        converged = mbs.SolveStatic(_settings())
-    except exu.SolverError as exc:
-        raise SimulationError(f"static solve of the track failed: {exc}") from None
+        with exudyn_console():
+            converged = mbs.SolveStatic(_settings())
+    except (exu.SolverError, RuntimeError) as exc:
+        first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise SimulationError(f"static solve of the track failed ({first}); "
+                              f"{likely_cause(params)}") from None
     if not converged:
-        raise SimulationError("static solve of the track did not converge")
+        raise SimulationError(f"static solve of the track did not converge; "
+                              f"{likely_cause(params)}")
     t2 = time.perf_counter()
 
     q = mbs.systemData.GetODE2Coordinates()
@@ -266,7 +272,8 @@ def _assemble(params: ParameterSet) -> _Assembled:
     _sc, mbs = _new_system()
     handles = build_track(mbs, params, sensors=False)
     mbs.Assemble()
-    M, K, D = mbs.ComputeLinearizedSystem(simulationSettings=_settings())
+    with exudyn_console():
+        M, K, D = mbs.ComputeLinearizedSystem(simulationSettings=_settings())
     return _Assembled(
         handles=handles, M=sp.csc_matrix(M), K=sp.csc_matrix(K), D=sp.csc_matrix(D),
         rail_w=_node_indices(mbs, handles.rail_nodes),
