@@ -13,7 +13,10 @@ atomically (temporary file, then rename).
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
+import sys
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -27,7 +30,14 @@ from models.vehicle import MODELS
 from postprocess.impact import run_summary, static_passage, steady_warning
 from postprocess.io import write_json_atomic, write_npz_atomic
 from runners.output_paths import output_dir
-from runners.simulate import RunResult, check_speed, plan_run, result_metadata, simulate
+from runners.simulate import (
+    RunPlan,
+    RunResult,
+    check_speed,
+    plan_run,
+    result_metadata,
+    simulate,
+)
 
 
 def register(subparsers, common: argparse.ArgumentParser) -> None:
@@ -43,6 +53,8 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
                         "a hash of the parameters; with --format json: write no files)")
     p.add_argument("--format", choices=("table", "json"), default="table")
     p.add_argument("--no-plot", action="store_true", help="do not write force.png")
+    p.add_argument("--no-progress", action="store_true",
+                   help="no progress bar (by default one on stderr, by simulated distance)")
     p.set_defaults(func=run_run)
 
 
@@ -115,6 +127,26 @@ def save_run(result: RunResult, out: Path, summary: dict[str, Any],
     write_json_atomic(out / "summary.json", summary)
 
 
+@contextlib.contextmanager
+def distance_bar(plan: RunPlan, enabled: bool) -> Iterator[Callable[[float], None] | None]:
+    """A tqdm bar on stderr by the distance the vehicle has travelled (m); yields the
+    callback for :func:`runners.simulate.simulate` (None when not ``enabled``)."""
+    if not enabled:
+        yield None
+        return
+    from tqdm import tqdm
+
+    total = plan.duration * plan.speed
+    with tqdm(total=round(total, 1), unit="m", desc=f"{plan.model} run", file=sys.stderr,
+              dynamic_ncols=True, bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} m "
+                                             "[{elapsed}<{remaining}]") as bar:
+        def advance(distance: float) -> None:
+            bar.update(min(distance, total) - bar.n)
+
+        yield advance
+        bar.update(total - bar.n)
+
+
 def default_run_dir(params: ParameterSet, model: str, speed_kmh: float) -> Path:
     """``results/run-<model>-<speed>kmh-<key>``: ``<key>`` is the sweep's key of the case
     (:func:`runners.sweep.case_key`), so a run with other parameters gets another folder."""
@@ -127,14 +159,15 @@ def default_run_dir(params: ParameterSet, model: str, speed_kmh: float) -> Path:
 def run_run(args: argparse.Namespace) -> int:
     params = parameters_from_args(args)
     speed_kmh = parse_speed(args.speed)
-    plan_run(params, args.model, kmh_to_ms(speed_kmh))  # refuse a run that cannot be made
+    plan = plan_run(params, args.model, kmh_to_ms(speed_kmh))  # refuse what cannot be run
     if args.out:
         out: Path | None = output_dir(args.out)
     elif args.format == "json":
         out = None
     else:
         out = output_dir(default_run_dir(params, args.model, speed_kmh))
-    result = simulate(params, args.model, speed_kmh)
+    with distance_bar(plan, not args.no_progress) as progress:
+        result = simulate(params, args.model, speed_kmh, progress=progress)
     summary, static_obs = summarize(result)
     if out is not None:
         save_run(result, out, summary, static_obs)

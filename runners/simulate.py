@@ -21,9 +21,13 @@ element is rejected. The run records which rule set its step.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import math
+import signal
+import threading
 import time
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -417,6 +421,11 @@ class _Recorder:
         self.acc = np.zeros((capacity, n_b))
         self.count = 0
         self.diverged_at: float | None = None
+        self.interrupted = False
+        """Set by Ctrl-C during the solve (:func:`_interrupt_request`): the next step stops."""
+        self.progress: Callable[[float], None] | None = None
+        """Called with the simulated time every 1/:data:`PROGRESS_REPORTS` of the steps."""
+        self.progress_every = max(1, capacity // PROGRESS_REPORTS)
 
     def record(self, t: float, dynamic: bool) -> None:
         sd = self.mbs.systemData
@@ -442,7 +451,38 @@ class _Recorder:
         if not np.all(np.isfinite(forces)) or np.abs(forces).max() > 1e9:
             self.diverged_at = t
             return False
-        return True
+        if self.progress is not None and self.count % self.progress_every == 0:
+            self.progress(t)
+        return not self.interrupted
+
+
+PROGRESS_REPORTS = 200
+"""Progress reports per run (one call per 10-130 steps: no measurable cost)."""
+
+
+@contextlib.contextmanager
+def _interrupt_request(recorder: _Recorder) -> Iterator[None]:
+    """During a solve, Ctrl-C (SIGINT) only sets ``recorder.interrupted``.
+
+    Python's own handler would raise KeyboardInterrupt inside whichever Python user function
+    runs when the signal arrives, and Exudyn reports that as an error of the user function.
+    With this handler the post-step function returns False at the next step, the solver
+    returns, and :func:`simulate` raises KeyboardInterrupt itself. Only the default handler
+    is replaced (in the main thread): a sweep's workers ignore SIGINT and keep doing so.
+    """
+    if (threading.current_thread() is not threading.main_thread()
+            or signal.getsignal(signal.SIGINT) is not signal.default_int_handler):
+        yield
+        return
+
+    def request(signum: int, frame: Any) -> None:
+        recorder.interrupted = True
+
+    previous = signal.signal(signal.SIGINT, request)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 @dataclass(eq=False)
@@ -505,7 +545,8 @@ def solve_coupled_static(coupled: CoupledSystem) -> None:
 
 
 def simulate(params: ParameterSet, model: str, speed_kmh: float,
-             show_timers: bool = False) -> RunResult:
+             show_timers: bool = False,
+             progress: Callable[[float], None] | None = None) -> RunResult:
     """Run one vehicle model over the track at a constant speed through Exudyn's solver.
 
     Parameters
@@ -518,6 +559,8 @@ def simulate(params: ParameterSet, model: str, speed_kmh: float,
     show_timers : bool
         Let Exudyn print its CPU-time statistics of the dynamic solve (a profile: share of
         factorization, Jacobian, right-hand sides, Python user functions).
+    progress : callable, optional
+        Called with the distance travelled (m) :data:`PROGRESS_REPORTS` times during the run.
 
     Returns
     -------
@@ -529,6 +572,8 @@ def simulate(params: ParameterSet, model: str, speed_kmh: float,
         Bad speed, model, track too short, time step too large.
     models.errors.SimulationError
         A failed static solve or a diverged dynamic run (the message gives the time).
+    KeyboardInterrupt
+        Ctrl-C during the dynamic solve, raised once the solver has stopped.
     """
     from models.units import kmh_to_ms
 
@@ -558,10 +603,14 @@ def simulate(params: ParameterSet, model: str, speed_kmh: float,
     recorder.record(0.0, dynamic=False)
     mbs.SetPreStepUserFunction(contacts.pre_step)
     mbs.SetPostStepUserFunction(recorder.post_step)
+    if progress is not None:
+        recorder.progress = lambda t: progress(speed * t)
     try:
-        with exudyn_console(shown=show_timers):
+        with exudyn_console(shown=show_timers), _interrupt_request(recorder):
             ok = mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha)
     except Exception as exc:  # Exudyn raises its own error types from the C++ solver
+        if recorder.interrupted:
+            raise KeyboardInterrupt from None
         t_fail = recorder.t[recorder.count - 1] if recorder.count else 0.0
         if recorder.diverged_at is not None:
             raise SimulationError(f"the run diverged at t = {recorder.diverged_at:.6g} s "
@@ -569,6 +618,8 @@ def simulate(params: ParameterSet, model: str, speed_kmh: float,
         raise SimulationError(f"the dynamic run failed after t = {t_fail:.6g} s: "
                               f"{str(exc).splitlines()[0] if str(exc) else type(exc).__name__}"
                               ) from None
+    if recorder.interrupted:
+        raise KeyboardInterrupt
     if recorder.diverged_at is not None:
         raise SimulationError(f"the run diverged at t = {recorder.diverged_at:.6g} s "
                               "(non-finite or > 1e9 N contact force)")
