@@ -129,7 +129,8 @@ def save_run(result: RunResult, out: Path, summary: dict[str, Any],
 
 @contextlib.contextmanager
 def distance_bar(plan: RunPlan, enabled: bool) -> Iterator[Callable[[float], None] | None]:
-    """A tqdm bar on stderr by the distance the vehicle has travelled (m); yields the
+    """A tqdm bar on stderr by the distance the vehicle has travelled (m), drawn from the
+    first step on (a run refused or failing in its static solve draws none); yields the
     callback for :func:`runners.simulate.simulate` (None when not ``enabled``)."""
     if not enabled:
         yield None
@@ -137,14 +138,23 @@ def distance_bar(plan: RunPlan, enabled: bool) -> Iterator[Callable[[float], Non
     from tqdm import tqdm
 
     total = plan.duration * plan.speed
-    with tqdm(total=round(total, 1), unit="m", desc=f"{plan.model} run", file=sys.stderr,
-              dynamic_ncols=True, bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} m "
-                                             "[{elapsed}<{remaining}]") as bar:
-        def advance(distance: float) -> None:
-            bar.update(min(distance, total) - bar.n)
+    bars: list[Any] = []
 
+    def advance(distance: float) -> None:
+        if not bars:
+            bars.append(tqdm(total=round(total, 1), unit="m", desc=f"{plan.model} run",
+                             file=sys.stderr, dynamic_ncols=True,
+                             bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} m "
+                                        "[{elapsed}<{remaining}]"))
+        bars[0].update(min(distance, total) - bars[0].n)
+
+    try:
         yield advance
-        bar.update(total - bar.n)
+        if bars:
+            advance(total)
+    finally:
+        for bar in bars:
+            bar.close()
 
 
 def default_run_dir(params: ParameterSet, model: str, speed_kmh: float) -> Path:

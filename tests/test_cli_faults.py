@@ -1,0 +1,242 @@
+"""Faults through the CLI (issue 19): bad output paths, runs too large to start, failed
+solves, Ctrl-C, results that must not be overwritten. Refusals are checked in-process through
+:func:`runners.cli.main` (``cli`` below: exit status, stderr, stdout), the rest as a
+subprocess where the process itself matters (stdout's file descriptor, a signal, the working
+folder). Every refusal comes before any solve: the cases use runs that would take minutes,
+so a refusal that came after the run would make the test time out."""
+
+from __future__ import annotations
+
+import json
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import pytest
+
+from models.parameters import ParameterSet
+from models.stiffness_ratios import likely_cause, stiffness_ratios
+from models.units import kmh_to_ms
+from runners import cli as slabtrack
+from runners.output_paths import output_dir, output_file
+from runners.run_command import default_run_dir
+from runners.simulate import estimate_cost, plan_run
+from runners.sweep import case_key
+from tests.conftest import REPO, CliResult, run_cli
+
+QUICK = 60.0
+"""Timeout (s) of a CLI call that must be refused before any computation."""
+
+NINE_CLI = ["--set", "track.n_slabs=9", "--set", "solver.settle_distance=10"]
+"""A short track: a sprung-mass run of ~1000 steps."""
+
+UNCREATABLE = "/proc/slabtrack-no/such"
+"""A folder that cannot be created, also by root (permission bits do not stop root)."""
+
+
+@pytest.fixture
+def cli(capsys):
+    """``slabtrack ARGS`` in this process: its exit status, stdout and stderr."""
+    def call(*args: str) -> CliResult:
+        status = slabtrack.main(list(args))
+        out, err = capsys.readouterr()
+        return CliResult(status, out, err)
+    return call
+
+
+def _refused(result, *fragments):
+    assert result.returncode == 2, (result.stdout, result.stderr)
+    assert "Traceback" not in result.stdout + result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1, result.stderr
+    for fragment in fragments:
+        assert fragment in result.stderr, result.stderr
+
+
+# -- output paths ------------------------------------------------------------------------------
+@pytest.fixture
+def a_file(tmp_path):
+    path = tmp_path / "a_file"
+    path.write_text("not a folder")
+    return path
+
+
+def test_output_dir_helper(tmp_path, a_file):
+    made = output_dir(tmp_path / "new" / "deeper")
+    assert made.is_dir() and not list(made.iterdir())  # the probe file is removed
+    with pytest.raises(ValueError, match="is a file, not a folder"):
+        output_dir(a_file)
+    with pytest.raises(ValueError, match="its parent .* is a file"):
+        output_dir(a_file / "sub")
+    with pytest.raises(ValueError, match="cannot write there"):
+        output_dir(UNCREATABLE)
+    with pytest.raises(ValueError, match="is a folder"):
+        output_file(tmp_path)
+    assert output_file(tmp_path / "x" / "p.csv").parent.is_dir()
+
+
+@pytest.mark.parametrize("command", [
+    # a vehicle run at 20 km/h takes minutes: refused within QUICK only if checked first
+    ["run", "--model", "vehicle", "--speed", "20"],
+    ["sweep", "--speeds", "20,40"],
+    ["map", "--speeds", "20,40", "--vary", "pads.k_p=6e7,7e7"],
+    ["paper", "--quick"],
+])
+@pytest.mark.parametrize("where", ["file", "parent is a file", "uncreatable"])
+def test_bad_output_folder_refused_before_computing(cli, command, where, a_file):
+    out, fragment = {"file": (a_file, "is a file, not a folder"),
+                     "parent is a file": (a_file / "sub", "its parent"),
+                     "uncreatable": (UNCREATABLE, "cannot write there")}[where]
+    _refused(cli(*command, "--out", str(out), "--no-progress"), f"--out = '{out}'", fragment)
+
+
+@pytest.mark.parametrize("out,fragment", [
+    ("{tmp}", "is a folder"), ("{file}/p.csv", "is a file, not a folder"),
+    (UNCREATABLE + "/p.csv", "cannot write there")])
+def test_bad_profile_file_refused(cli, tmp_path, a_file, out, fragment):
+    tmp_dir = tmp_path / "d.csv"
+    tmp_dir.mkdir()
+    out = out.format(tmp=tmp_dir, file=a_file)
+    _refused(cli("profile", "--length", "10", "--out", out), fragment)
+
+
+def test_bad_receptance_folder_refused(cli, a_file):
+    _refused(cli("receptance", "--out", str(a_file)), "is a file, not a folder")
+
+
+def test_bad_run_folder_refused_as_a_subprocess(a_file):
+    # the same check as in-process, through the console entry point and a vehicle run that
+    # would take minutes
+    result = run_cli("run", "--model", "vehicle", "--speed", "20", "--out", str(a_file),
+                     timeout=QUICK)
+    _refused(result, "is a file, not a folder")
+
+
+# -- runs too large to start ------------------------------------------------------------------
+@pytest.mark.parametrize("setting,rule", [
+    ("solver.time_step=1e-9", "set by solver.time_step"),
+    ("solver.element_fraction=1e-9", "set by solver.element_fraction"),
+    ("solver.time_step=1e-6", "set by solver.time_step"),
+    ("solver.max_time_step=1e-7", "set by solver.max_time_step"),
+])
+def test_run_above_max_steps_refused(cli, setting, rule):
+    result = cli("run", "--speed", "300", "--set", setting)
+    _refused(result, "solver.max_steps = 200000", "the sprung run at 300 km/h needs", rule,
+             "at ~2.5 ms per step", "set solver.max_steps >=")
+
+
+def test_run_above_max_memory_refused(cli):
+    result = cli("run", "--speed", "300", "--set", "solver.time_step=1e-9", "--set",
+                 "solver.max_steps=1000000000")
+    _refused(result, "solver.max_memory = 4e+09", "GB", "set solver.max_memory >=")
+
+
+def test_fine_mesh_memory_estimate_grows():
+    base = ParameterSet()
+    fine = base.with_overrides({"track.rail_elements_per_bay": 200})
+    small, large = (estimate_cost(plan_run(p, "sprung", kmh_to_ms(300))) for p in (base, fine))
+    # measured: 471 MB more resident memory for the 200-element mesh (runners.simulate)
+    assert 0.2e9 < large.system_bytes < 1.0e9
+    assert small.memory_bytes < 0.05e9
+
+
+def test_default_plan_is_far_below_max_steps():
+    largest = plan_run(ParameterSet(), "vehicle", kmh_to_ms(20)).n_steps
+    assert largest == 25_800
+    assert ParameterSet().solver.max_steps >= 5 * largest
+
+
+def test_sweep_refuses_the_case_before_any_run(cli, tmp_path):
+    out = tmp_path / "s"
+    result = cli("sweep", "--speeds", "100,300", "--set", "pads.k_p=6e7,7e7", "--set",
+                 "solver.time_step=1e-6", "--out", str(out))
+    _refused(result, "case pads.k_p = 60000000.0", "the sprung run at 100 km/h",
+             "solver.max_steps")
+    assert not out.exists()
+
+
+def test_paper_refuses_the_study_before_any_run(cli, tmp_path):
+    out = tmp_path / "p"
+    result = cli("paper", "--quick", "--set", "solver.time_step=1e-6", "--out", str(out))
+    _refused(result, "study sprung-baseline", "solver.max_steps")
+    assert not (out / "sweep").exists()
+
+
+def test_cost_limits_do_not_change_run_keys():
+    p = ParameterSet()
+    raised = p.with_overrides({"solver.max_steps": 10**7, "solver.max_memory": 1e11})
+    assert case_key(p.to_dict(), "sprung", 300) == case_key(raised.to_dict(), "sprung", 300)
+
+
+# -- failed solves ----------------------------------------------------------------------------
+@pytest.mark.parametrize("setting,field", [
+    ("pads.k_p=1", "pads.k_p = 1 N/m"), ("pads.k_p=1e20", "pads.k_p = 1e+20 N/m"),
+    ("rail.E=1e30", "rail.E = 1e+30 Pa"), ("slab.k_s=1e-6", "slab.k_s = 1e-06 N/m^2"),
+])
+def test_likely_cause_names_the_fields(setting, field):
+    key, value = setting.split("=")
+    params = ParameterSet().with_overrides({key: float(value)})
+    assert field in likely_cause(params)
+    assert all(r.inside for r in stiffness_ratios(ParameterSet()))
+
+
+@pytest.mark.parametrize("command,in_process", [
+    (["static"], False), (["run", "--speed", "400", *NINE_CLI], True)])
+def test_failed_solve_json_stdout_and_one_line(cli, command, in_process):
+    args = (*command, "--set", "pads.k_p=1", "--format", "json")
+    result = cli(*args) if in_process else run_cli(*args, timeout=QUICK)
+    assert result.returncode == 1, result.stderr
+    assert "Traceback" not in result.stdout + result.stderr
+    data = json.loads(result.stdout)  # Exudyn's "STATIC SOLVER FAILED" box is not in it
+    assert data["exit_status"] == 1
+    assert "likely cause: rail bending against the pads" in data["error"]
+    assert "pads.k_p = 1 N/m" in data["error"]
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and "simulation failed" in lines[0], result.stderr
+
+
+# -- results never overwritten silently --------------------------------------------------------
+def test_default_run_folder_unique_per_parameter_set():
+    p = ParameterSet()
+    other = p.with_overrides({"pads.k_p": 7.5e7})
+    assert default_run_dir(p, "sprung", 300.0) == default_run_dir(ParameterSet(), "sprung", 300)
+    assert default_run_dir(p, "sprung", 300.0) != default_run_dir(other, "sprung", 300.0)
+    assert default_run_dir(p, "sprung", 300.0).name == (
+        f"run-sprung-300kmh-{case_key(p.to_dict(), 'sprung', 300.0)}")
+
+
+def test_json_run_writes_no_file(tmp_path):
+    result = run_cli("run", "--speed", "400", *NINE_CLI, "--format", "json", "--no-progress",
+                     cwd=tmp_path, timeout=300)
+    assert result.returncode == 0, result.stderr
+    assert json.loads(result.stdout)["model"] == "sprung"
+    assert list(tmp_path.iterdir()) == []
+    assert result.stderr == ""
+
+
+# -- Ctrl-C -------------------------------------------------------------------------------------
+def test_ctrl_c_during_a_run_exits_130():
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "runners.cli", "run", "--model", "vehicle", "--speed", "100",
+         "--format", "json"], cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+        text=True, restore_signals=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    seen: list[str] = []
+    reader = threading.Thread(target=lambda: seen.extend(iter(lambda: proc.stderr.read(1), "")),
+                              daemon=True)
+    reader.start()
+    deadline = time.monotonic() + 120.0
+    # the bar is drawn at 0 m before the build; a second drawing means the run is stepping
+    while "".join(seen).count(" m [") < 2 and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert "".join(seen).count(" m [") >= 2, "the run did not start stepping"
+    proc.send_signal(signal.SIGINT)
+    stdout = proc.stdout.read()
+    proc.wait(timeout=60)
+    reader.join(timeout=10)
+    err = "".join(seen)
+    assert proc.returncode == 130, err
+    assert err.rstrip().endswith("slabtrack run: interrupted"), err[-300:]
+    assert "USER FUNCTION" not in err and "Traceback" not in err
+    assert json.loads(stdout) == {"error": "interrupted", "exit_status": 130}
