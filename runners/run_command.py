@@ -140,18 +140,18 @@ def distance_bar(plan: RunPlan, enabled: bool) -> Iterator[Callable[[float], Non
     total = plan.duration * plan.speed
     bars: list[Any] = []
 
-    def advance(distance: float) -> None:
+    def advance(fraction: float) -> None:
         if not bars:
-            bars.append(tqdm(total=round(total, 1), unit="m", desc=f"{plan.model} run",
+            bars.append(tqdm(total=total, unit="m", desc=f"{plan.model} run",
                              file=sys.stderr, dynamic_ncols=True,
                              bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} m "
                                         "[{elapsed}<{remaining}]"))
-        bars[0].update(min(distance, total) - bars[0].n)
+        bars[0].update(min(fraction, 1.0) * total - bars[0].n)
 
     try:
         yield advance
         if bars:
-            advance(total)
+            advance(1.0)
     finally:
         for bar in bars:
             bar.close()

@@ -560,7 +560,8 @@ def simulate(params: ParameterSet, model: str, speed_kmh: float,
         Let Exudyn print its CPU-time statistics of the dynamic solve (a profile: share of
         factorization, Jacobian, right-hand sides, Python user functions).
     progress : callable, optional
-        Called with the distance travelled (m) :data:`PROGRESS_REPORTS` times during the run.
+        Called with the fraction of the run done (simulated time over duration, 0 to 1)
+        :data:`PROGRESS_REPORTS` times during the run.
 
     Returns
     -------
@@ -604,7 +605,7 @@ def simulate(params: ParameterSet, model: str, speed_kmh: float,
     mbs.SetPreStepUserFunction(contacts.pre_step)
     mbs.SetPostStepUserFunction(recorder.post_step)
     if progress is not None:
-        recorder.progress = lambda t: progress(speed * t)
+        recorder.progress = lambda t: progress(t / plan.duration)
     try:
         with exudyn_console(shown=show_timers), _interrupt_request(recorder):
             ok = mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha)

@@ -251,7 +251,7 @@ def software_versions() -> dict[str, str]:
     return {"slabtrack": own, "python": platform.python_version(), **versions()}
 
 
-def run_case(case: Case, save_series: bool = False
+def run_case(case: Case, save_series: bool = False, progress_dir: Path | None = None
              ) -> tuple[dict[str, Any], dict[str, np.ndarray] | None]:
     """Run one case in a worker; never raises for a failed run.
 
@@ -260,6 +260,8 @@ def run_case(case: Case, save_series: bool = False
     case : Case
     save_series : bool
         Also return the time histories.
+    progress_dir : Path, optional
+        Where to write the run's progress file while it steps (:class:`_StepReports`).
 
     Returns
     -------
@@ -277,7 +279,8 @@ def run_case(case: Case, save_series: bool = False
     }
     arrays = None
     try:
-        result = simulate(case.params, case.model, case.speed_kmh)
+        result = simulate(case.params, case.model, case.speed_kmh,
+                          progress=_reporter(progress_dir, case.key))
         summary, static_obs = summarize(result)
         record["summary"] = summary
         if save_series:
@@ -290,6 +293,68 @@ def run_case(case: Case, save_series: bool = False
     record["versions"] = software_versions()
     record["series"] = f"{case.key}.npz" if arrays is not None else None
     return record, arrays
+
+
+PROGRESS_POLL_S = 0.5
+"""How often the sweep's bar reads the running runs' progress files (s)."""
+
+
+def _progress_path(runs: Path, key: str) -> Path:
+    """``runs/.<key>.progress``: the fraction done of a running run (not a run file)."""
+    return runs / f".{key}.progress"
+
+
+def _reporter(progress_dir: Path | None, key: str) -> Callable[[float], None] | None:
+    """The progress callback of a worker's run: its fraction done into its progress file."""
+    if progress_dir is None:
+        return None
+    path = _progress_path(progress_dir, key)
+
+    def report(fraction: float) -> None:
+        try:
+            path.write_text(f"{fraction:.6f}", encoding="ascii")
+        except OSError:  # progress only: never fail a run for it
+            pass
+
+    return report
+
+
+class _StepReports:
+    """Progress of the runs inside the worker processes, for the sweep's bar.
+
+    Each worker writes the fraction done of its run to ``runs/.<key>.progress``
+    (:func:`_reporter`, 200 times per run); the parent reads the files of the runs in flight
+    every :data:`PROGRESS_POLL_S` and moves the bar by those fractions of each run's steps,
+    so that the bar advances during a run, not only when it ends. Files, not a queue: no
+    extra process to outlive a killed sweep, and it works for any executor whose workers see
+    the sweep folder.
+    """
+
+    def __init__(self, bar: Any, steps: dict[str, int], runs: Path) -> None:
+        self.bar, self.steps, self.runs = bar, steps, runs
+        self.done: dict[str, int] = {}
+
+    def poll(self, keys: list[str]) -> None:
+        for key in keys:
+            try:
+                fraction = float(_progress_path(self.runs, key).read_text(encoding="ascii"))
+            except (OSError, ValueError):  # not started yet, or being written
+                continue
+            now = int(min(max(fraction, 0.0), 1.0) * self.steps[key])
+            if now > self.done.get(key, 0):
+                self.bar.update(now - self.done.get(key, 0))
+                self.done[key] = now
+
+    def finish(self, key: str) -> None:
+        """A run ended: the bar gets the rest of its steps; its progress file goes."""
+        self.bar.update(self.steps[key] - self.done.get(key, 0))
+        self.done[key] = self.steps[key]
+        _progress_path(self.runs, key).unlink(missing_ok=True)
+
+    def remove_files(self, keys: list[str]) -> None:
+        """Remove the progress files left by runs that did not finish (Ctrl-C)."""
+        for key in keys:
+            _progress_path(self.runs, key).unlink(missing_ok=True)
 
 
 def _ignore_sigint() -> None:
@@ -426,16 +491,22 @@ def run_sweep(cases: list[Case], out_dir: Path | str, jobs: int | None = None,
     steps = {c.key: _case_steps(c) for c in cases} if progress else {}
     bar = _progress_bar(sum(steps.values()), sum(steps.get(k, 0) for k in records), progress)
     _show_failures(bar, records, len(cases))
+    # in-run progress from the local workers (they share this machine's folders)
+    reports = (_StepReports(bar, steps, runs.resolve())
+               if bar is not None and own_pool is not None else None)
 
     def advance(key: str) -> None:
-        if bar is not None:
+        if reports is not None:
+            reports.finish(key)
+        elif bar is not None:
             bar.update(steps[key])
+        if bar is not None:
             _show_failures(bar, records, len(cases))
 
     previous = _sigterm_as_interrupt()
     try:
         _compute(pending, own_pool or executor, 2 * workers, runs, save_series, records,
-                 advance)
+                 advance, reports)
     except KeyboardInterrupt:
         if own_pool is not None:
             _stop_pool(own_pool)
@@ -443,10 +514,12 @@ def run_sweep(cases: list[Case], out_dir: Path | str, jobs: int | None = None,
     finally:
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
-        if bar is not None:
-            bar.close()
         if own_pool is not None:
             own_pool.shutdown(wait=True, cancel_futures=True)
+        if reports is not None:
+            reports.remove_files([c.key for c in pending])
+        if bar is not None:
+            bar.close()
     ordered = [records[c.key] for c in cases]
     return SweepOutcome(records=ordered, n_computed=len(pending), n_reused=n_reused,
                         n_failed=sum(r["status"] == "failed" for r in ordered),
@@ -475,9 +548,10 @@ def _case_steps(case: Case) -> int:
 
 def _compute(pending: list[Case], executor: cf.Executor | None, window: int, runs: Path,
              save_series: bool, records: dict[str, dict[str, Any]],
-             advance: Callable[[str], None]) -> None:
+             advance: Callable[[str], None], reports: _StepReports | None = None) -> None:
     """Submit at most ``window`` runs at a time; save each record as its run finishes, then
-    call ``advance`` with its key (the progress bar)."""
+    call ``advance`` with its key (the progress bar); with ``reports``, the bar also follows
+    the runs in flight (:class:`_StepReports`)."""
     queue = iter(pending)
     in_flight: dict[cf.Future, Case] = {}
     try:
@@ -486,10 +560,14 @@ def _compute(pending: list[Case], executor: cf.Executor | None, window: int, run
                 case = next(queue, None)
                 if case is None:
                     break
-                in_flight[executor.submit(run_case, case, save_series)] = case
+                in_flight[executor.submit(run_case, case, save_series,
+                                          runs if reports is not None else None)] = case
             if not in_flight:
                 return
-            done, _ = cf.wait(in_flight, return_when=cf.FIRST_COMPLETED)
+            done, _ = cf.wait(in_flight, return_when=cf.FIRST_COMPLETED,
+                              timeout=PROGRESS_POLL_S if reports is not None else None)
+            if reports is not None:
+                reports.poll([c.key for f, c in in_flight.items() if f not in done])
             for future in done:
                 case = in_flight.pop(future)
                 record, arrays = _outcome(future, case)

@@ -240,3 +240,29 @@ def test_ctrl_c_during_a_run_exits_130():
     assert err.rstrip().endswith("slabtrack run: interrupted"), err[-300:]
     assert "USER FUNCTION" not in err and "Traceback" not in err
     assert json.loads(stdout) == {"error": "interrupted", "exit_status": 130}
+
+
+# -- progress ---------------------------------------------------------------------------------
+class _Bar:
+    def __init__(self) -> None:
+        self.n = 0
+
+    def update(self, k: int) -> None:
+        self.n += k
+
+
+def test_sweep_bar_follows_a_run_in_flight(tmp_path):
+    from runners.sweep import _reporter, _StepReports
+
+    bar = _Bar()
+    reports = _StepReports(bar, {"a": 1000, "b": 500}, tmp_path)
+    _reporter(tmp_path, "a")(0.25)  # what the worker's run calls while it steps
+    reports.poll(["a", "b"])  # "b" has not started: no file
+    assert bar.n == 250
+    _reporter(tmp_path, "a")(0.6)
+    reports.poll(["a"])
+    assert bar.n == 600
+    reports.finish("a")
+    reports.finish("b")
+    assert bar.n == 1500
+    assert list(tmp_path.iterdir()) == []
