@@ -60,7 +60,11 @@ def _fail(args: argparse.Namespace, kind: str, message: str, status: int) -> int
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``slabtrack`` console script; returns the exit status."""
-    parser = build_parser()
+    try:
+        parser = build_parser()  # imports the command modules (Exudyn, numpy): seconds
+    except KeyboardInterrupt:
+        print("slabtrack: interrupted", file=sys.stderr)
+        return 130
     args = parser.parse_args(argv)
     try:
         return int(args.func(args) or 0)
