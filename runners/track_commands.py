@@ -162,6 +162,7 @@ def receptance_peaks(result: ReceptanceResult) -> dict[str, tuple[float, float] 
 def write_receptance(result: ReceptanceResult, out_dir: str | Path) -> tuple[Path, Path]:
     """Write ``receptance.csv`` and ``receptance.png`` into ``out_dir``; return both paths."""
     out = output_dir(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
     peaks = receptance_peaks(result)
     named = dict(zip(result.point_names, result.values))
     header = [

@@ -63,17 +63,17 @@ def a_file(tmp_path):
 
 
 def test_output_dir_helper(tmp_path, a_file):
-    made = output_dir(tmp_path / "new" / "deeper")
-    assert made.is_dir() and not list(made.iterdir())  # the probe file is removed
+    assert output_dir(tmp_path / "new" / "deeper") == tmp_path / "new" / "deeper"
+    assert list(tmp_path.iterdir()) == [a_file]  # nothing created, the probe removed
     with pytest.raises(ValueError, match="is a file, not a folder"):
         output_dir(a_file)
     with pytest.raises(ValueError, match="its parent .* is a file"):
         output_dir(a_file / "sub")
-    with pytest.raises(ValueError, match="cannot write there"):
+    with pytest.raises(ValueError, match="cannot write in '/proc'"):
         output_dir(UNCREATABLE)
     with pytest.raises(ValueError, match="is a folder"):
         output_file(tmp_path)
-    assert output_file(tmp_path / "x" / "p.csv").parent.is_dir()
+    assert output_file(tmp_path / "x" / "p.csv") == tmp_path / "x" / "p.csv"
 
 
 @pytest.mark.parametrize("command", [
@@ -87,13 +87,13 @@ def test_output_dir_helper(tmp_path, a_file):
 def test_bad_output_folder_refused_before_computing(cli, command, where, a_file):
     out, fragment = {"file": (a_file, "is a file, not a folder"),
                      "parent is a file": (a_file / "sub", "its parent"),
-                     "uncreatable": (UNCREATABLE, "cannot write there")}[where]
+                     "uncreatable": (UNCREATABLE, "cannot write in")}[where]
     _refused(cli(*command, "--out", str(out), "--no-progress"), f"--out = '{out}'", fragment)
 
 
 @pytest.mark.parametrize("out,fragment", [
     ("{tmp}", "is a folder"), ("{file}/p.csv", "is a file, not a folder"),
-    (UNCREATABLE + "/p.csv", "cannot write there")])
+    (UNCREATABLE + "/p.csv", "cannot write in")])
 def test_bad_profile_file_refused(cli, tmp_path, a_file, out, fragment):
     tmp_dir = tmp_path / "d.csv"
     tmp_dir.mkdir()
@@ -216,30 +216,54 @@ def test_json_run_writes_no_file(tmp_path):
 
 
 # -- Ctrl-C -------------------------------------------------------------------------------------
-def test_ctrl_c_during_a_run_exits_130():
+def _interrupt(args: list[str], ready, cwd=REPO) -> tuple[int, str, str]:
+    """Start ``slabtrack ARGS``, send SIGINT once ``ready(stderr so far)``, return its exit
+    status, stdout and stderr."""
     proc = subprocess.Popen(
-        [sys.executable, "-m", "runners.cli", "run", "--model", "vehicle", "--speed", "100",
-         "--format", "json"], cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-        text=True, restore_signals=True,
+        [sys.executable, "-m", "runners.cli", *args], cwd=cwd, stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE, text=True, restore_signals=True,
         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     seen: list[str] = []
     reader = threading.Thread(target=lambda: seen.extend(iter(lambda: proc.stderr.read(1), "")),
                               daemon=True)
     reader.start()
     deadline = time.monotonic() + 120.0
-    # the bar is drawn at 0 m before the build; a second drawing means the run is stepping
-    while "".join(seen).count(" m [") < 2 and time.monotonic() < deadline:
+    while not ready("".join(seen)) and time.monotonic() < deadline and proc.poll() is None:
         time.sleep(0.2)
-    assert "".join(seen).count(" m [") >= 2, "the run did not start stepping"
+    assert ready("".join(seen)), "".join(seen)[-500:]
     proc.send_signal(signal.SIGINT)
     stdout = proc.stdout.read()
     proc.wait(timeout=60)
     reader.join(timeout=10)
-    err = "".join(seen)
-    assert proc.returncode == 130, err
+    return proc.returncode, stdout, "".join(seen)
+
+
+def test_ctrl_c_during_a_run_exits_130():
+    # the bar is drawn at the first step report; a second drawing: the run is stepping
+    status, stdout, err = _interrupt(
+        ["run", "--model", "vehicle", "--speed", "100", "--format", "json"],
+        lambda err: err.count(" m [") >= 2)
+    assert status == 130, err
     assert err.rstrip().endswith("slabtrack run: interrupted"), err[-300:]
     assert "USER FUNCTION" not in err and "Traceback" not in err
     assert json.loads(stdout) == {"error": "interrupted", "exit_status": 130}
+
+
+@pytest.mark.parametrize("args,ready", [
+    # a large eigenvalue problem (1.5 min): interrupted after the imports
+    (["modes", "--count", "300", "--set", "track.n_slabs=80"], None),
+    (["sweep", "--speeds", "100,110", "--jobs", "1"], "runs=0/2"),
+    (["paper", "--quick", "--jobs", "1"], "runs=0/"),
+])
+def test_ctrl_c_everywhere_exits_130(tmp_path, args, ready):
+    start = time.monotonic()
+    if args[0] in ("sweep", "paper"):
+        args = [*args, "--out", str(tmp_path / "out")]
+    status, _, err = _interrupt(args, (lambda e: time.monotonic() - start > 5.0)
+                                if ready is None else (lambda e: ready in e))
+    assert status == 130, err[-500:]
+    assert f"slabtrack {args[0]}: interrupted" in err
+    assert "Traceback" not in err
 
 
 # -- progress ---------------------------------------------------------------------------------

@@ -183,10 +183,10 @@ def test_any_worker_exception_is_recorded_and_the_sweep_goes_on(tmp_path, monkey
     # library failure; a thread executor lets the monkeypatch reach the worker.
     real = sweep.simulate
 
-    def flaky(params, model, speed_kmh):
+    def flaky(params, model, speed_kmh, **options):
         if speed_kmh == 500.0:
             raise RuntimeError("solver library crashed")
-        return real(params, model, speed_kmh)
+        return real(params, model, speed_kmh, **options)
 
     monkeypatch.setattr(sweep, "simulate", flaky)
     cases = expand_cases(ParameterSet().with_overrides(SHORT), "force", [500.0, 450.0])
@@ -208,7 +208,7 @@ def test_any_worker_exception_is_recorded_and_the_sweep_goes_on(tmp_path, monkey
 
 
 def test_retry_failed_recomputes_only_failed(tmp_path, monkeypatch):
-    def failing(params, model, speed_kmh):
+    def failing(params, model, speed_kmh, **options):
         raise SimulationError("the run diverged at t = 0.01 s")
 
     cases = expand_cases(ParameterSet().with_overrides(SHORT), "force", [500.0])
