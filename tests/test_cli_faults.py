@@ -290,3 +290,22 @@ def test_sweep_bar_follows_a_run_in_flight(tmp_path):
     reports.finish("b")
     assert bar.n == 1500
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("setting,works", [
+    ({"pads.k_p": 3e4}, True), ({"pads.k_p": 1e4}, False),
+    ({"track.rail_elements_per_bay": 26}, True), ({"track.rail_elements_per_bay": 30}, False),
+    ({"slab.k_s": 3e4}, True), ({"slab.k_s": 1e4}, False),
+])
+def test_static_solve_fails_where_the_ratios_say(setting, works):
+    # the measured boundaries of models.stiffness_ratios, on both sides
+    from models.errors import SimulationError
+    from runners.track_analysis import static_response
+
+    params = ParameterSet().with_overrides(setting)
+    assert all(r.inside for r in stiffness_ratios(params)) == works
+    if works:
+        static_response(params)
+    else:
+        with pytest.raises(SimulationError, match=f"likely cause: .*{next(iter(setting))}"):
+            static_response(params)
