@@ -167,6 +167,8 @@ def test_cost_limits_do_not_change_run_keys():
     p = ParameterSet()
     raised = p.with_overrides({"solver.max_steps": 10**7, "solver.max_memory": 1e11})
     assert case_key(p.to_dict(), "sprung", 300) == case_key(raised.to_dict(), "sprung", 300)
+    # the key of main before the limits existed: finished run files stay valid
+    assert case_key(p.to_dict(), "sprung", 300) == "81c9d9a43f2ee87f"
 
 
 # -- failed solves ----------------------------------------------------------------------------
@@ -254,10 +256,11 @@ def test_ctrl_c_during_a_run_exits_130():
     (["modes", "--count", "300", "--set", "track.n_slabs=80"], None),
     (["sweep", "--speeds", "100,110", "--jobs", "1"], "runs=0/2"),
     (["paper", "--quick", "--jobs", "1"], "runs=0/"),
+    (["map", "--speeds", "100,110", "--vary", "pads.k_p=6e7,7e7", "--jobs", "1"], "runs=0/"),
 ])
 def test_ctrl_c_everywhere_exits_130(tmp_path, args, ready):
     start = time.monotonic()
-    if args[0] in ("sweep", "paper"):
+    if args[0] in ("sweep", "paper", "map"):
         args = [*args, "--out", str(tmp_path / "out")]
     status, _, err = _interrupt(args, (lambda e: time.monotonic() - start > 5.0)
                                 if ready is None else (lambda e: ready in e))
