@@ -22,8 +22,9 @@ the track alone under the wheel load, ``static``, and the coupled sprung mass at
   (k_s = 1e18) to 3.65e4 (k_s = 3e4), fails at 1.1e5 (k_s = 1e4).
 
 These are not refused before the solve: the boundaries are where one-at-a-time changes
-failed, not a proven condition number, and a failing static solve costs under a second (it
-comes before the dynamic run), so the solve is tried and its failure explained.
+failed, not a proven condition number, and a failing static solve comes before the dynamic
+run and costs little (about a second; measured up to 28 s with rail_elements_per_bay = 30),
+so the solve is tried and its failure explained.
 """
 
 from __future__ import annotations

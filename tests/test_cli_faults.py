@@ -297,7 +297,7 @@ def test_sweep_bar_follows_a_run_in_flight(tmp_path):
 
 @pytest.mark.parametrize("setting,works", [
     ({"pads.k_p": 3e4}, True), ({"pads.k_p": 1e4}, False),
-    ({"track.rail_elements_per_bay": 26}, True), ({"track.rail_elements_per_bay": 30}, False),
+    ({"rail.E": 3e14}, True), ({"rail.E": 1e15}, False),  # (a fine rail mesh fails slowly)
     ({"slab.k_s": 3e4}, True), ({"slab.k_s": 1e4}, False),
 ])
 def test_static_solve_fails_where_the_ratios_say(setting, works):
