@@ -1,6 +1,9 @@
 """``slabtrack run``: one vehicle-model run at one speed, with its summary and files.
 
-Writes into ``--out DIR`` (default ``results/run-<model>-<speed>kmh``): ``result.npz`` (all
+Writes into ``--out DIR`` (default ``results/run-<model>-<speed>kmh-<key>``, ``<key>`` the
+sweep's run key of the case, a hash of its model, speed and full parameter set, so that runs
+with other parameters never share a folder; with ``--format json`` and no ``--out`` nothing is
+written): ``result.npz`` (all
 time histories, with the parameter set, solver settings and versions embedded as JSON),
 ``summary.json`` (maxima in the window, static values, impact factors Eq. 23), and
 ``force.png`` (contact force against distance, like the paper's Fig. 4). Files are written
@@ -10,7 +13,10 @@ atomically (temporary file, then rename).
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
+import sys
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -19,11 +25,20 @@ import numpy as np
 from models.errors import InputError
 from models.parameters import ParameterSet
 from models.scenario import parameters_from_args
+from models.units import kmh_to_ms
 from models.vehicle import MODELS
 from postprocess.impact import run_summary, static_passage, steady_warning
 from postprocess.io import write_json_atomic, write_npz_atomic
 from runners.layout import observation_warning
-from runners.simulate import RunResult, check_speed, result_metadata, simulate
+from runners.output_paths import output_dir
+from runners.simulate import (
+    RunPlan,
+    RunResult,
+    check_speed,
+    plan_run,
+    result_metadata,
+    simulate,
+)
 
 
 def register(subparsers, common: argparse.ArgumentParser) -> None:
@@ -34,9 +49,13 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
                    help="vehicle (car body, bogies, wheelsets), sprung (Eq. 19) or force "
                         "(moving constant wheel load); default sprung")
     p.add_argument("--speed", metavar="KMH", required=True, help="speed in km/h")
-    p.add_argument("--out", metavar="DIR", help="output folder (default results/run-...)")
+    p.add_argument("--out", metavar="DIR",
+                   help="output folder (default results/run-<model>-<speed>kmh-<key>, the key "
+                        "a hash of the parameters; with --format json: write no files)")
     p.add_argument("--format", choices=("table", "json"), default="table")
     p.add_argument("--no-plot", action="store_true", help="do not write force.png")
+    p.add_argument("--no-progress", action="store_true",
+                   help="no progress bar (by default one on stderr, by simulated distance)")
     p.set_defaults(func=run_run)
 
 
@@ -109,14 +128,61 @@ def save_run(result: RunResult, out: Path, summary: dict[str, Any],
     write_json_atomic(out / "summary.json", summary)
 
 
+@contextlib.contextmanager
+def distance_bar(plan: RunPlan, enabled: bool) -> Iterator[Callable[[float], None] | None]:
+    """A tqdm bar on stderr by the distance the vehicle has travelled (m), drawn from the
+    first step on (a run refused or failing in its static solve draws none); yields the
+    callback for :func:`runners.simulate.simulate` (None when not ``enabled``)."""
+    if not enabled:
+        yield None
+        return
+    from tqdm import tqdm
+
+    total = plan.duration * plan.speed
+    bars: list[Any] = []
+
+    def advance(fraction: float) -> None:
+        if not bars:
+            bars.append(tqdm(total=total, unit="m", desc=f"{plan.model} run",
+                             file=sys.stderr, dynamic_ncols=True,
+                             bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} m "
+                                        "[{elapsed}<{remaining}]"))
+        bars[0].update(min(fraction, 1.0) * total - bars[0].n)
+
+    try:
+        yield advance
+        if bars:
+            advance(1.0)
+    finally:
+        for bar in bars:
+            bar.close()
+
+
+def default_run_dir(params: ParameterSet, model: str, speed_kmh: float) -> Path:
+    """``results/run-<model>-<speed>kmh-<key>``: ``<key>`` is the sweep's key of the case
+    (:func:`runners.sweep.case_key`), so a run with other parameters gets another folder."""
+    from runners.sweep import case_key
+
+    key = case_key(params.to_dict(), model, speed_kmh)
+    return Path("results") / f"run-{model}-{speed_kmh:g}kmh-{key}"
+
+
 def run_run(args: argparse.Namespace) -> int:
     params = parameters_from_args(args)
     speed_kmh = parse_speed(args.speed)
-    out = Path(args.out) if args.out else Path("results") / f"run-{args.model}-{speed_kmh:g}kmh"
-    result = simulate(params, args.model, speed_kmh)
+    plan = plan_run(params, args.model, kmh_to_ms(speed_kmh))  # refuse what cannot be run
+    if args.out:
+        out: Path | None = output_dir(args.out)
+    elif args.format == "json":
+        out = None
+    else:
+        out = output_dir(default_run_dir(params, args.model, speed_kmh))
+    with distance_bar(plan, not args.no_progress) as progress:
+        result = simulate(params, args.model, speed_kmh, progress=progress)
     summary, static_obs = summarize(result)
-    save_run(result, out, summary, static_obs)
-    if not args.no_plot:
+    if out is not None:
+        save_run(result, out, summary, static_obs)
+    if out is not None and not args.no_plot:
         from postprocess.run_plots import plot_force_distance
 
         plot_force_distance(result.wheel_x, result.contact_force, result.window_mask(),

@@ -24,7 +24,10 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import math
+import signal
+import threading
 import time
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -35,9 +38,11 @@ from models.contact import MovingContacts
 from models.errors import InputError, SimulationError
 from models.irregularity import check_coverage, make_profile, shortest_wavelength
 from models.parameters import AUTO, ParameterSet
+from models.stiffness_ratios import likely_cause
 from models.track import TrackHandles, build_track
 from models.units import ms_to_kmh
 from models.vehicle import MODELS, VehicleHandles, build_vehicle
+from runners.exudyn_console import exudyn_console
 from runners.layout import Layout, resolve_layout, steady_parts
 
 MAX_SPEED_KMH = 1000.0
@@ -164,9 +169,118 @@ def plan_run(params: ParameterSet, model: str, speed: float) -> RunPlan:
                           f"{STEPS_PER_WAVELENGTH} per step"))
         dt, limit = min(rules, key=lambda rule: rule[0])
     n_steps = max(1, int(math.ceil(duration / dt - 1e-9)))
-    return RunPlan(params=params, model=model, layout=layout, speed=speed, wheel_x0=layout.wheel_x0,
-                   duration=duration, time_step=duration / n_steps, n_steps=n_steps,
-                   window=(d0 / speed, duration), time_step_limit=limit, profile=profile)
+    plan = RunPlan(params=params, model=model, layout=layout, speed=speed,
+                   wheel_x0=layout.wheel_x0, duration=duration, time_step=duration / n_steps,
+                   n_steps=n_steps, window=(d0 / speed, duration), time_step_limit=limit,
+                   profile=profile)
+    check_cost(plan)
+    return plan
+
+
+MS_PER_STEP = {"sprung": 2.5, "force": 2.5, "vehicle": 5.0}
+"""Wall time per time step of one run (ms) on the default track, for the time estimates of
+:func:`check_cost` (README, Cost: ~2.5 ms for the sprung mass, ~5 ms for the vehicle on a
+2-core machine; the moving force is not slower than the sprung mass)."""
+
+SYSTEM_BYTES_PER_COORDINATE = 1000
+"""Memory of Exudyn's system per ODE2 coordinate (B), with
+:data:`CONNECTOR_JACOBIAN_COPIES`: a fit to two measured builds of the sprung-mass system
+(``track.rail_elements_per_bay`` 40 and 200: 14 014 and 68 414 coordinates, 27 MB and 471 MB
+more resident memory than before the build)."""
+
+CONNECTOR_JACOBIAN_COPIES = 3
+"""Dense width x width blocks of 8 B each contact connector holds (width: the coordinates of
+its rail segment, 2 per node), from the same fit; they make a fine rail mesh cost memory
+quadratically."""
+
+HISTORY_COPIES = 3
+"""Copies of the recorded time histories that exist at once (the recorder's arrays, the
+result's, the summary's filtered and windowed signals)."""
+
+
+@dataclass(frozen=True)
+class RunCost:
+    """What a planned run will cost, estimated before anything is allocated."""
+
+    n_steps: int
+    wall_time_s: float
+    """Estimated wall time (s): :data:`MS_PER_STEP` times the steps."""
+    history_bytes: int
+    """Recorded time histories and their copies (B)."""
+    system_bytes: int
+    """Exudyn's system (B), from its coordinates and contact connectors."""
+    n_coordinates: int
+
+    @property
+    def memory_bytes(self) -> int:
+        return self.history_bytes + self.system_bytes
+
+
+def estimate_cost(plan: RunPlan) -> RunCost:
+    """Steps, wall time and memory of a planned run, from its layout and mesh alone.
+
+    Histories: per step the time, two values per wheel (force, rail under it), two
+    observation points and three per body (bodies <= wheels), 8 B each, times
+    :data:`HISTORY_COPIES`. System: :data:`SYSTEM_BYTES_PER_COORDINATE` per coordinate
+    (2 per rail and slab node) plus the connectors' Jacobian blocks.
+    """
+    p = plan.params
+    n_wheels = len(plan.wheel_x0)
+    columns = 3 + 5 * n_wheels
+    history = 8 * (plan.n_steps + 2) * columns * HISTORY_COPIES
+    n_bays = p.track_length / p.pads.l_p
+    per_bay = p.track.rail_elements_per_bay
+    rail_nodes = n_bays * per_bay + 1
+    slab_nodes = p.track_length / p.slab.l_s * (p.slab.l_s / p.pads.l_p
+                                               * p.track.slab_elements_per_bay + 1)
+    coordinates = int(2 * (rail_nodes + slab_nodes))
+    width = 2 * (per_bay + 1)
+    connectors = n_wheels * (plan.duration * plan.speed / p.pads.l_p + 2)
+    system = (SYSTEM_BYTES_PER_COORDINATE * coordinates
+              + 8 * CONNECTOR_JACOBIAN_COPIES * width * width * connectors)
+    return RunCost(n_steps=plan.n_steps,
+                   wall_time_s=plan.n_steps * MS_PER_STEP[plan.model] * 1e-3,
+                   history_bytes=int(history), system_bytes=int(system),
+                   n_coordinates=coordinates)
+
+
+def _duration_text(seconds: float) -> str:
+    if seconds < 120.0:
+        return f"{seconds:.0f} s"
+    if seconds < 7200.0:
+        return f"{seconds / 60.0:.0f} min"
+    if seconds < 2.0 * 86400.0:
+        return f"{seconds / 3600.0:.1f} h"
+    return f"{seconds / 86400.0:.3g} days"
+
+
+def check_cost(plan: RunPlan) -> RunCost:
+    """Refuse a planned run above ``solver.max_steps`` or ``solver.max_memory``.
+
+    Raises
+    ------
+    models.errors.InputError
+        Naming the limit, the run (model, speed), its step count and time step (with the
+        rule that set it) or its memory, the estimated wall time, and the setting that
+        allows it.
+    """
+    cost = estimate_cost(plan)
+    s = plan.params.solver
+    run = f"the {plan.model} run at {ms_to_kmh(plan.speed):g} km/h"
+    if cost.n_steps > s.max_steps:
+        raise InputError(
+            f"solver.max_steps = {s.max_steps}: {run} needs {cost.n_steps:,} time steps of "
+            f"{plan.time_step:.3g} s (set by {plan.time_step_limit}), about "
+            f"{_duration_text(cost.wall_time_s)} at ~{MS_PER_STEP[plan.model]:g} ms per step; "
+            f"give a larger time step, or set solver.max_steps >= {cost.n_steps} to allow it")
+    if cost.memory_bytes > s.max_memory:
+        raise InputError(
+            f"solver.max_memory = {s.max_memory:g}: {run} needs about "
+            f"{cost.memory_bytes / 1e9:.3g} GB (time histories of {cost.n_steps:,} steps "
+            f"{cost.history_bytes / 1e9:.3g} GB, Exudyn's system of {cost.n_coordinates:,} "
+            f"coordinates {cost.system_bytes / 1e9:.3g} GB); give a coarser step or mesh, or "
+            f"set solver.max_memory >= {cost.memory_bytes:.3g} (bytes) to allow it")
+    return cost
 
 
 @dataclass(frozen=True, eq=False)
@@ -307,6 +421,11 @@ class _Recorder:
         self.acc = np.zeros((capacity, n_b))
         self.count = 0
         self.diverged_at: float | None = None
+        self.interrupted = False
+        """Set by Ctrl-C during the solve (:func:`_interrupt_request`): the next step stops."""
+        self.progress: Callable[[float], None] | None = None
+        """Called with the simulated time every 1/:data:`PROGRESS_REPORTS` of the steps."""
+        self.progress_every = max(1, capacity // PROGRESS_REPORTS)
 
     def record(self, t: float, dynamic: bool) -> None:
         sd = self.mbs.systemData
@@ -332,30 +451,38 @@ class _Recorder:
         if not np.all(np.isfinite(forces)) or np.abs(forces).max() > 1e9:
             self.diverged_at = t
             return False
-        return True
+        if self.progress is not None and self.count % self.progress_every == 0:
+            self.progress(t)
+        return not self.interrupted
+
+
+PROGRESS_REPORTS = 200
+"""Progress reports per run (one call per 10-130 steps: no measurable cost)."""
 
 
 @contextlib.contextmanager
-def _exudyn_console(shown: bool):
-    """Keep Exudyn from printing to the console during a solve unless ``shown``.
+def _interrupt_request(recorder: _Recorder) -> Iterator[None]:
+    """During a solve, Ctrl-C (SIGINT) only sets ``recorder.interrupted``.
 
-    What these runs make Exudyn print is its heuristic warning "large amount of memory
-    allocations ... in every time step" (from the per-step Python user functions that move
-    the contacts; measured: it says nothing about the results, and it garbles sweep progress
-    bars). ``exudyn.config.suppressWarnings`` does not silence it on Exudyn 1.13.6, so the
-    console output is switched off and restored afterwards. Failures still reach the caller
-    as exceptions or a False return, which :func:`simulate` turns into
-    :class:`SimulationError` messages; ``bench --profile`` (``shown``) prints everything.
+    Python's own handler would raise KeyboardInterrupt inside whichever Python user function
+    runs when the signal arrives, and Exudyn reports that as an error of the user function.
+    With this handler the post-step function returns False at the next step, the solver
+    returns, and :func:`simulate` raises KeyboardInterrupt itself. Only the default handler
+    is replaced (in the main thread): a sweep's workers ignore SIGINT and keep doing so.
     """
-    if shown:
+    if (threading.current_thread() is not threading.main_thread()
+            or signal.getsignal(signal.SIGINT) is not signal.default_int_handler):
         yield
         return
-    previous = exu.config.printToConsole
-    exu.config.printToConsole = False
+
+    def request(signum: int, frame: Any) -> None:
+        recorder.interrupted = True
+
+    previous = signal.signal(signal.SIGINT, request)
     try:
         yield
     finally:
-        exu.config.printToConsole = previous
+        signal.signal(signal.SIGINT, previous)
 
 
 @dataclass(eq=False)
@@ -368,6 +495,8 @@ class CoupledSystem:
     vehicle: VehicleHandles
     contacts: MovingContacts
     settings: exu.SimulationSettings
+    params: ParameterSet
+    """The parameters it was built from (named when its static solve fails)."""
 
 
 def build_coupled(plan: RunPlan) -> CoupledSystem:
@@ -392,21 +521,32 @@ def build_coupled(plan: RunPlan) -> CoupledSystem:
             q[mbs.GetNodeODE2Index(node) + 1] -= delta0
         for config in (exu.ConfigurationType.Initial, exu.ConfigurationType.Current):
             sd.SetODE2Coordinates(q, configuration=config)
-    return CoupledSystem(sc, mbs, track, vehicle, contacts, _settings(params, plan))
+    return CoupledSystem(sc, mbs, track, vehicle, contacts, _settings(params, plan), params)
 
 
 def solve_coupled_static(coupled: CoupledSystem) -> None:
-    """Static equilibrium of the coupled system (Exudyn's static solver, contacts frozen)."""
+    """Static equilibrium of the coupled system (Exudyn's static solver, contacts frozen).
+
+    Raises
+    ------
+    models.errors.SimulationError
+        One line with the likely cause (:func:`models.stiffness_ratios.likely_cause`).
+    """
     try:
-        ok = coupled.mbs.SolveStatic(coupled.settings)
+        with exudyn_console():
+            ok = coupled.mbs.SolveStatic(coupled.settings)
     except (exu.SolverError, RuntimeError) as exc:
-        raise SimulationError(f"static equilibrium failed: {exc}") from None
+        first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise SimulationError(f"static equilibrium failed ({first}); "
+                              f"{likely_cause(coupled.params)}") from None
     if not ok:
-        raise SimulationError("static equilibrium did not converge")
+        raise SimulationError("static equilibrium did not converge; "
+                              f"{likely_cause(coupled.params)}")
 
 
 def simulate(params: ParameterSet, model: str, speed_kmh: float,
-             show_timers: bool = False) -> RunResult:
+             show_timers: bool = False,
+             progress: Callable[[float], None] | None = None) -> RunResult:
     """Run one vehicle model over the track at a constant speed through Exudyn's solver.
 
     Parameters
@@ -419,6 +559,9 @@ def simulate(params: ParameterSet, model: str, speed_kmh: float,
     show_timers : bool
         Let Exudyn print its CPU-time statistics of the dynamic solve (a profile: share of
         factorization, Jacobian, right-hand sides, Python user functions).
+    progress : callable, optional
+        Called with the fraction of the run done (simulated time over duration, 0 to 1)
+        :data:`PROGRESS_REPORTS` times during the run.
 
     Returns
     -------
@@ -430,6 +573,8 @@ def simulate(params: ParameterSet, model: str, speed_kmh: float,
         Bad speed, model, track too short, time step too large.
     models.errors.SimulationError
         A failed static solve or a diverged dynamic run (the message gives the time).
+    KeyboardInterrupt
+        Ctrl-C during the dynamic solve, raised once the solver has stopped.
     """
     from models.units import kmh_to_ms
 
@@ -459,10 +604,14 @@ def simulate(params: ParameterSet, model: str, speed_kmh: float,
     recorder.record(0.0, dynamic=False)
     mbs.SetPreStepUserFunction(contacts.pre_step)
     mbs.SetPostStepUserFunction(recorder.post_step)
+    if progress is not None:
+        recorder.progress = lambda t: progress(t / plan.duration)
     try:
-        with _exudyn_console(shown=show_timers):
+        with exudyn_console(shown=show_timers), _interrupt_request(recorder):
             ok = mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha)
     except Exception as exc:  # Exudyn raises its own error types from the C++ solver
+        if recorder.interrupted:
+            raise KeyboardInterrupt from None
         t_fail = recorder.t[recorder.count - 1] if recorder.count else 0.0
         if recorder.diverged_at is not None:
             raise SimulationError(f"the run diverged at t = {recorder.diverged_at:.6g} s "
@@ -470,6 +619,8 @@ def simulate(params: ParameterSet, model: str, speed_kmh: float,
         raise SimulationError(f"the dynamic run failed after t = {t_fail:.6g} s: "
                               f"{str(exc).splitlines()[0] if str(exc) else type(exc).__name__}"
                               ) from None
+    if recorder.interrupted:
+        raise KeyboardInterrupt
     if recorder.diverged_at is not None:
         raise SimulationError(f"the run diverged at t = {recorder.diverged_at:.6g} s "
                               "(non-finite or > 1e9 N contact force)")
