@@ -41,6 +41,7 @@ from postprocess.spectra import (
     distance_to_time,
     trim_to_whole_periods,
 )
+from postprocess.steady_marks import legend_handles, plot_over_speed, steady_mask
 
 History = tuple[np.ndarray, np.ndarray]
 """One wheel's history: positions x (m, shape (n,)) and contact force (N, shape (n,))."""
@@ -90,7 +91,13 @@ def _lowpass_text(curves: Sequence[SpeedCurve]) -> str:
 
 def _footnote(fig: Figure, curves: Sequence[SpeedCurve]) -> None:
     """The selected cases and their skipped failed runs, in a strip below the axes."""
-    lines = [c.describe() for c in curves]
+    lines = []
+    for c in curves:
+        unsteady = [float(r["speed_kmh"]) for r, ok in zip(c.records, steady_mask(c.records))
+                    if not ok]
+        lines.append(c.describe() + (f", {len(unsteady)} not steady (hollow: "
+                                     + ", ".join(f"{v:g}" for v in unsteady) + " km/h)"
+                                     if unsteady else ""))
     height = (0.012 * len(lines) + 0.01) * 7.5 / fig.get_figheight()
     fig.get_layout_engine().set(rect=(0.0, height, 1.0, 1.0 - height))
     fig.text(0.01, 0.005, "\n".join(lines), fontsize=6.5, va="bottom", ha="left",
@@ -98,7 +105,9 @@ def _footnote(fig: Figure, curves: Sequence[SpeedCurve]) -> None:
 
 
 def _outside_legend(ax: Axes) -> None:
-    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
+    """Legend right of the axes, with the entry of the hollow (not-steady) markers if any."""
+    ax.legend(*legend_handles(ax), fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0),
+              borderaxespad=0.0)
 
 
 def _speed_range(curves: Sequence[SpeedCurve]) -> tuple[float, float] | None:
@@ -337,20 +346,21 @@ def fig6_7_sprung_baseline(records: Sequence[Mapping[str, Any]], path: str | Pat
     _check_points(points, force_kinds)
     curve = select_curve(records, model, k_p, k_s, match)
     v = curve.speeds_kmh
+    steady = steady_mask(curve.records)
     fig = Figure(figsize=(10, 7.5), layout="constrained")
     ax_d, ax_f = fig.subplots(2, 1, sharex=True)
     for i, p in enumerate(points):
         c = COLORS[i]
-        ax_d.plot(v, curve.field(f"max_rail_deflection_{p}_m") * 1e3, "-o", ms=2.5, color=c,
-                  label=f"dynamic, {POINTS[p]}")
+        plot_over_speed(ax_d, v, curve.field(f"max_rail_deflection_{p}_m") * 1e3, steady,
+                        "-", color=c, label=f"dynamic, {POINTS[p]}", ms=2.5)
         ax_d.plot(v, curve.field(f"static_rail_deflection_{p}_m") * 1e3, "--", color=c,
                   label=f"static, {POINTS[p]}")
     lp = _lowpass_text([curve])
     for kind in force_kinds:
         name = "max_contact_force_lowpass_n" if kind == "lowpass" else "max_contact_force_n"
-        ax_f.plot(v, curve.field(name) / 1e3, LINESTYLES[kind], marker="o", ms=2.5,
-                  color="tab:blue" if kind == "lowpass" else "tab:gray",
-                  label=f"dynamic, {lp if kind == 'lowpass' else 'raw'}")
+        plot_over_speed(ax_f, v, curve.field(name) / 1e3, steady, LINESTYLES[kind],
+                        color="tab:blue" if kind == "lowpass" else "tab:gray",
+                        label=f"dynamic, {lp if kind == 'lowpass' else 'raw'}", ms=2.5)
     ax_f.plot(v, curve.field("static_contact_force_n") / 1e3, "k--", label="static")
     limits = _speed_range([curve])
     for ax in (ax_d, ax_f):
@@ -384,14 +394,15 @@ def _impact_figure(curves: Sequence[tuple[str, SpeedCurve]],
     for i, (label, curve) in enumerate(curves):
         color = COLORS[i % len(COLORS)]
         v = curve.speeds_kmh
+        steady = steady_mask(curve.records)
         for p in points:
-            ax_d.plot(v, curve.field(f"impact_rail_deflection_{p}"), LINESTYLES[p],
-                      marker="o", ms=2.0, color=color, label=f"{label}, {POINTS[p]}")
+            plot_over_speed(ax_d, v, curve.field(f"impact_rail_deflection_{p}"), steady,
+                            LINESTYLES[p], color=color, label=f"{label}, {POINTS[p]}", ms=2.0)
         for kind in force_kinds:
             name = "impact_contact_force_lowpass" if kind == "lowpass" else \
                 "impact_contact_force"
-            ax_f.plot(v, curve.field(name), LINESTYLES[kind], marker="o", ms=2.0, color=color,
-                      label=f"{label}, {lp if kind == 'lowpass' else 'raw'}")
+            plot_over_speed(ax_f, v, curve.field(name), steady, LINESTYLES[kind], color=color,
+                            label=f"{label}, {lp if kind == 'lowpass' else 'raw'}", ms=2.0)
     limits = _speed_range([c for _, c in curves])
     for ax in (ax_d, ax_f):
         for j, (speeds, color) in enumerate(bands):
