@@ -189,77 +189,207 @@ def format_design(table: Sequence[dict[str, Any]], axes: Sequence[Axis], respons
     return "\n".join(lines)
 
 
-def plot_map(rows: Sequence[dict[str, Any]], axes: Sequence[Axis], field: str, path: Any,
-             analytic: dict[int, tuple[np.ndarray, np.ndarray]] | None = None,
-             design: Sequence[dict[str, Any]] | None = None,
-             operating_kmh: tuple[float, float] | None = None, log_y: bool = False,
-             title: str = "") -> None:
-    """Heat map of ``field`` over speed (x) and the first axis (y), one panel per value of the
-    second axis; ridge peaks marked (white dots), failed runs (black x) and not-steady runs
-    (grey +) marked; ``analytic`` {n: (y values, speeds in km/h)} drawn as dashed curves
-    (Eq. 22); with ``design``, the admissible values of the first axis shaded green over the
-    operating range."""
-    import matplotlib
+RESPONSE_TEXT = {
+    "impact_contact_force_lowpass": "low-passed contact force",
+    "impact_rail_deflection_pad": "rail deflection over a pad",
+    "impact_rail_deflection_mid": "rail deflection at mid-span",
+}
+"""What each mapped field is, for the colour bar."""
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+LIMIT_GID = "limit"
+"""``gid`` of the limit contour of :func:`map_figure`."""
 
+CELL_TEXT_GID = "cell value"
+"""``gid`` of the value texts in the cells."""
+
+
+def _cell_grid(rows: Sequence[dict[str, Any]], y_name: str, y_values: Sequence[float],
+               field: str) -> tuple[np.ndarray, np.ndarray]:
+    """Every row's values interpolated onto the union of the usable speeds: (speeds (n,),
+    values (len(y_values), n), NaN where a row has fewer than one usable run)."""
+    speeds = np.array(sorted({r["speed_kmh"] for r in rows if usable(r, field)}))
+    grid = np.full((len(y_values), speeds.size), np.nan)
+    for i, y in enumerate(y_values):
+        sel = sorted((r for r in rows if _same(float(r[y_name]), y) and usable(r, field)),
+                     key=lambda r: r["speed_kmh"])
+        if sel:
+            grid[i] = np.interp(speeds, [r["speed_kmh"] for r in sel],
+                                [float(r[field]) for r in sel], left=np.nan, right=np.nan)
+    return speeds, grid
+
+
+def map_figure(rows: Sequence[dict[str, Any]], axes: Sequence[Axis], field: str,
+               analytic: dict[int, tuple[np.ndarray, np.ndarray]] | None = None,
+               design: Sequence[dict[str, Any]] | None = None,
+               operating_kmh: tuple[float, float] | None = None, log_y: bool = False,
+               title: str = "", limit: float | None = None,
+               labels: dict[str, str] | None = None) -> Any:
+    """The resonance map as a :class:`matplotlib.figure.Figure` (not saved).
+
+    Heat map of ``field`` over speed (x) and the first axis (y, ticks at its values), one
+    panel per value of the second axis. Each run is a cell; its value is written in it where
+    the text fits. Failed runs are black crosses, runs that are not steady hollow circles
+    (:func:`postprocess.steady_marks.mark_unsteady`); both are left out of the colours and
+    of the ridge. Ridge peaks are white dots; ``analytic`` {n: (y values, speeds km/h)} are
+    dashed curves (Eq. 22). With ``limit``, a red contour where the response equals it
+    (rows interpolated linearly between their speeds), with ``operating_kmh`` the operating
+    range as dotted lines, with ``design`` the admissible values' tick labels in green.
+    ``labels`` {dotted name: axis label with unit}.
+    """
+    from matplotlib.figure import Figure
+    from matplotlib.lines import Line2D
+
+    from postprocess.steady_marks import UNSTEADY_LABEL, mark_unsteady
+
+    labels = labels or {}
     y_name, y_values = axes[0]
+    y_values = tuple(float(y) for y in y_values)
     panels = list(axes[1][1]) if len(axes) > 1 else [None]
-    fig, axs = plt.subplots(1, len(panels), figsize=(6.4 * len(panels), 4.8), squeeze=False)
+    panel_width = min(max(7.5, 0.5 * len({r["speed_kmh"] for r in rows})), 12.0)
+    fig = Figure(figsize=(min(panel_width * len(panels), 20.0),
+                          1.4 + min(max(3.6, 0.55 * len(y_values)), 9.0)), layout="constrained")
+    axs = fig.subplots(1, len(panels), squeeze=False)[0]
     finite = [float(r[field]) for r in rows if usable(r, field)]
     vmin, vmax = (min(finite), max(finite)) if finite else (0.0, 1.0)
+    cmap = matplotlib_cmap("viridis")
     image = None
-    for ax, second in zip(axs[0], panels):
-        sub_axes = axes[:1]
+    extra_handles: dict[str, Any] = {}
+    admissible = {float(row[y_name]) for row in design or () if row["admissible"]}
+    for ax, second in zip(axs, panels):
+        ax.set_facecolor("0.85")
         sub_rows = [r for r in rows if second is None or _same(r[axes[1][0]], second)]
-        y_edges = _edges(np.array(y_values, dtype=float), log=log_y)
+        cells: list[tuple[float, float, float, tuple[float, float], tuple[float, float]]] = []
+        y_edges = _edges(np.array(y_values), log=log_y)
         all_speeds = np.array(sorted({r["speed_kmh"] for r in sub_rows}))
         x_edges = _edges(all_speeds, log=False)
         for i, y in enumerate(y_values):
-            # each parameter value on its own speeds (refined speeds differ between rows)
-            row = sorted((r for r in sub_rows if _same(float(r[y_name]), y) and usable(r, field)),
+            # each parameter value on its own speeds (refined speeds differ between rows);
+            # a cell for every run, coloured where it is usable
+            row = sorted((r for r in sub_rows if _same(float(r[y_name]), y)),
                          key=lambda r: r["speed_kmh"])
             if not row:
                 continue
             xs = np.array([r["speed_kmh"] for r in row])
-            values = np.array([[float(r[field]) for r in row]])
-            image = ax.pcolormesh(_edges(xs, log=False), y_edges[i:i + 2], values, vmin=vmin,
-                                  vmax=vmax, cmap="viridis", shading="flat")
-        for r in sub_rows:
-            if r.get("status") != "ok":
-                ax.plot(r["speed_kmh"], float(r[y_name]), "kx", ms=6)
-            elif r.get("steady") is False:
-                ax.plot(r["speed_kmh"], float(r[y_name]), "+", color="0.6", ms=6)
-        points = ridge(sub_rows, sub_axes, field)
+            values = np.ma.masked_invalid([[float(r[field]) if usable(r, field) else np.nan
+                                            for r in row]])
+            if values.count():
+                image = ax.pcolormesh(_edges(xs, log=False), y_edges[i:i + 2], values,
+                                      vmin=vmin, vmax=vmax, cmap=cmap, shading="flat")
+            cell_edges = _edges(xs, log=False)
+            cells += [(r["speed_kmh"], y, float(r[field]), (cell_edges[j], cell_edges[j + 1]),
+                       (y_edges[i], y_edges[i + 1])) for j, r in enumerate(row)
+                      if usable(r, field)]
+        failed = [r for r in sub_rows if r.get("status") != "ok"]
+        if failed:
+            ax.plot([r["speed_kmh"] for r in failed], [float(r[y_name]) for r in failed],
+                    "kx", ms=7, mew=1.5, gid="failed")
+            extra_handles["run failed (no value)"] = Line2D([], [], ls="none", marker="x",
+                                                           color="k", ms=7, mew=1.5)
+        done = [r for r in sub_rows if r.get("status") == "ok"]
+        line = mark_unsteady(ax, np.array([r["speed_kmh"] for r in done]),
+                             np.array([float(r[y_name]) for r in done]),
+                             np.array([r.get("steady") is not False for r in done]), ms=7)
+        if line is not None:
+            extra_handles[UNSTEADY_LABEL + ", left out"] = Line2D(
+                [], [], ls="none", marker="o", ms=7, mfc="white", mec="k", mew=1.2)
+        points = ridge(sub_rows, axes[:1], field)
         if points:
             ax.plot([p.speed_kmh for p in points], [p.combo[0] for p in points], "o",
                     mfc="white", mec="k", ms=4, label="computed peaks")
         for n, (ys, vs) in sorted((analytic or {}).items()):
             ax.plot(vs, ys, "--", color="w", lw=1.0,
                     label="Eq. (22) n·v_1" if n == min(analytic) else None)
-        if design is not None and operating_kmh is not None:
-            for row in design:
-                if row["admissible"] and (second is None or _same(row[axes[1][0]], second)):
-                    i = int(np.argmin([abs(float(row[y_name]) - y) for y in y_values]))
-                    ax.fill_between(operating_kmh, y_edges[i], y_edges[i + 1], color="lime",
-                                    alpha=0.35, lw=0)
-            ax.axvline(operating_kmh[0], color="lime", lw=0.8)
-            ax.axvline(operating_kmh[1], color="lime", lw=0.8)
+        if limit is not None:
+            speeds, grid = _cell_grid(sub_rows, y_name, y_values, field)
+            ys = np.array(y_values)
+            if ys.size == 1:  # one row: draw the crossings across its cell
+                ys, grid = np.array(y_edges), np.vstack([grid, grid])
+            if speeds.size >= 2 and np.nanmin(grid) < limit < np.nanmax(grid):
+                ax.contour(speeds, ys, np.ma.masked_invalid(grid), levels=[limit],
+                           colors="red", linewidths=1.8).set_gid(LIMIT_GID)
+            extra_handles[f"limit {limit:g}"] = Line2D([], [], color="red", lw=1.8)
+        if operating_kmh is not None:
+            for v in operating_kmh:
+                ax.axvline(v, color="red", lw=1.0, ls=":")
+            extra_handles[f"operating {operating_kmh[0]:g}-{operating_kmh[1]:g} km/h"] = \
+                Line2D([], [], color="red", lw=1.0, ls=":")
         if log_y:
             ax.set_yscale("log")
+        ax.set_yticks(y_values, [_tick(y) for y in y_values])
+        ax.minorticks_off()
+        for tick, y in zip(ax.get_yticklabels(), y_values):
+            if y in admissible:
+                tick.set_color("green")
+                tick.set_fontweight("bold")
         ax.set_xlim(x_edges[0], x_edges[-1])
         ax.set_ylim(y_edges[0], y_edges[-1])
         ax.set_xlabel("speed (km/h)")
-        ax.set_ylabel(y_name)
+        ax.set_ylabel(labels.get(y_name, y_name))
+        size_in = (0.78 * fig.get_figwidth() / len(panels), 0.8 * fig.get_figheight() - 1.0)
+        for x, y, value, x_span, y_span in cells:
+            _cell_text(ax, size_in, x, y, value, x_span, y_span, log_y,
+                       cmap((value - vmin) / ((vmax - vmin) or 1.0)))
         if second is not None:
-            ax.set_title(f"{axes[1][0]} = {second:.4g}", fontsize=9)
-        if points or analytic:
-            ax.legend(fontsize=7, loc="upper left")
-    fig.colorbar(image, ax=axs[0].tolist(), label=f"impact factor, {field}")
-    fig.suptitle(title + "\nx failed, + not steady (left out)", fontsize=9)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+            ax.set_title(f"{labels.get(axes[1][0], axes[1][0])} = {_tick(second)}", fontsize=9)
+    handles, names = axs[0].get_legend_handles_labels()
+    handles += list(extra_handles.values())
+    names += list(extra_handles)
+    if design is not None and admissible:
+        handles.append(Line2D([], []))
+        names.append("green tick: admissible value")
+    if handles:
+        fig.legend(handles, names, fontsize=7, loc="outside lower center",
+                   ncol=min(len(handles), 4), facecolor="0.7")
+    if image is not None:
+        fig.colorbar(image, ax=axs.tolist(),
+                     label=f"impact factor (Eq. 23), {RESPONSE_TEXT.get(field, field)} (-)")
+    if title:
+        fig.suptitle(title, fontsize=9)
+    return fig
+
+
+def _tick(value: float) -> str:
+    """A tick label: 3 significant digits, exponent without '+' and leading zeros (6.5e8)."""
+    text = f"{value:.3g}"
+    if "e" in text:
+        mantissa, exponent = text.split("e")
+        text = f"{mantissa}e{int(exponent)}"
+    return text
+
+
+def matplotlib_cmap(name: str) -> Any:
+    import matplotlib
+
+    return matplotlib.colormaps[name]
+
+
+def _cell_text(ax: Any, size_in: tuple[float, float], x: float, y: float, value: float,
+               x_span: tuple[float, float], y_span: tuple[float, float], log_y: bool,
+               rgba: Any) -> None:
+    """The value in its cell when it fits (the cell's size estimated from its share of the
+    axes and the axes' approximate size ``size_in`` in inches), dark or light against the
+    cell colour."""
+    text = f"{value:.3f}"
+    fontsize = 6.5
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    scale = np.log if log_y else (lambda v: v)
+    width_pt = 72.0 * size_in[0] * (x_span[1] - x_span[0]) / (x1 - x0)
+    height_pt = 72.0 * size_in[1] * ((scale(y_span[1]) - scale(y_span[0]))
+                                     / (scale(y1) - scale(y0)))
+    if width_pt < 0.62 * fontsize * len(text) + 2.0 or height_pt < 1.4 * fontsize:
+        return
+    luminance = 0.299 * rgba[0] + 0.587 * rgba[1] + 0.114 * rgba[2]
+    if height_pt >= 2.6 * fontsize:  # above the row's markers (peaks, Eq. 22) at y
+        y = float(np.exp(0.5 * (np.log(y) + np.log(y_span[1])))) if log_y \
+            else 0.5 * (y + y_span[1])
+    ax.text(x, y, text, ha="center", va="center", fontsize=fontsize,
+            color="k" if luminance > 0.5 else "w", gid=CELL_TEXT_GID)
+
+
+def plot_map(rows: Sequence[dict[str, Any]], axes: Sequence[Axis], field: str, path: Any,
+             **options: Any) -> None:
+    """Write :func:`map_figure` (same options) as a PNG."""
+    map_figure(rows, axes, field, **options).savefig(path, dpi=120)
 
 
 def _edges(centres: np.ndarray, log: bool) -> np.ndarray:

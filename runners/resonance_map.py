@@ -188,11 +188,12 @@ def run_map(base: ParameterSet, model: str, speeds_kmh: list[float], axes: list[
                                                              "admissible", "reason"]))
     log_y = _field_unit(names[0]) in LOG_UNITS
     analytic = analytic_curves(base, axes[0], max(speeds_kmh))
-    title = (f"{model} model, {field}"
-             + (f"; admissible: <= {limit:g} over {operating_kmh[0]:g}-{operating_kmh[1]:g} "
-                "km/h (green)" if design is not None else ""))
+    title = (f"{model} model: impact factor of the {rm.RESPONSE_TEXT[field]} over speed"
+             + (f"; design limit {limit:g} over {operating_kmh[0]:g}-{operating_kmh[1]:g} "
+                "km/h" if design is not None else ""))
     rm.plot_map(rows, axes, field, paths["map.png"], analytic=analytic, design=design,
-                operating_kmh=operating_kmh, log_y=log_y, title=title)
+                operating_kmh=operating_kmh, log_y=log_y, title=title, limit=limit,
+                labels=axis_labels(axes))
     return MapOutcome(
         rows=rows, design=design, ridge=rm.ridge(rows, axes, field), paths=paths,
         n_runs=len(rows), n_computed=counts["computed"],
@@ -211,3 +212,22 @@ def _csv(rows: list[dict[str, Any]], columns: list[str]) -> str:
     for row in rows:
         writer.writerow({c: csv_value(row.get(c)) for c in columns})
     return text.getvalue()
+
+
+def axis_label(dotted: str) -> str:
+    """A map axis label from the field's metadata: its description (up to the first
+    parenthesis), symbol and unit, e.g. ``"pad stiffness k_p (N/m)"``."""
+    table, _, key = dotted.partition(".")
+    for t in TABLES:
+        if t.table == table:
+            for f in fields(t):
+                if f.name == key:
+                    doc = str(f.metadata["doc"]).split(" (")[0]
+                    unit = str(f.metadata["unit"]).replace("^2", "²").replace("^4", "⁴")
+                    return f"{doc} {key}" + (f" ({unit})" if unit and unit != "-" else "")
+    return dotted
+
+
+def axis_labels(axes: list[rm.Axis]) -> dict[str, str]:
+    """:func:`axis_label` of every axis, by its dotted name."""
+    return {name: axis_label(name) for name, _ in axes}

@@ -92,3 +92,67 @@ def test_fig6_7_marks_unsteady_runs(captured):
     figures.fig6_7_sprung_baseline(recs, "unused.png", [115.76], k_s=6.5e6)
     hollow = _hollow(captured[0])
     assert hollow and all(tuple(line.get_xdata()) == UNSTEADY_KMH for line in hollow)
+
+
+# -- map.png ------------------------------------------------------------------------------------
+def test_map_figure_shows_values_limit_contour_ticks_and_marks():
+    from postprocess import resonance_map as rm
+    from postprocess.steady_marks import UNSTEADY_GID
+    from runners.resonance_map import axis_labels
+    from tests.test_resonance_map import AXES, _record, _synthetic
+
+    records = _synthetic()
+    records.append(_record(3e7, 62.5, 0.0, status="failed"))
+    records.append(_record(6e7, 47.5, 0.001, steady=False))
+    rows = rm.map_rows(records, AXES)
+    field = "impact_contact_force_lowpass"
+    design = rm.design_table(rows, AXES, field, 0.03, (40.0, 90.0))
+    fig = rm.map_figure(rows, AXES, field, design=design, operating_kmh=(40.0, 90.0),
+                        log_y=True, limit=0.03, labels=axis_labels(AXES))
+    ax = fig.axes[0]
+    # ticks at the varied values, the axis named with its unit
+    np.testing.assert_allclose(ax.get_yticks(), [3e7, 6e7, 1.2e8])
+    assert [t.get_text() for t in ax.get_yticklabels()] == ["3e7", "6e7", "1.2e8"]
+    assert ax.get_ylabel() == "pad stiffness k_p (N/m)"
+    # the numbers in the cells are the usable runs' values (3 decimals)
+    texts = {(round(t.get_position()[0], 6), t.get_text()) for t in ax.texts
+             if t.get_gid() == rm.CELL_TEXT_GID}
+    usable = [r for r in rows if rm.usable(r, field)]
+    assert texts and texts <= {(round(r["speed_kmh"], 6), f"{r[field]:.3f}") for r in usable}
+    assert (100.0, "0.050") in texts
+    assert not any(x in (62.5, 47.5) for x, _ in texts)  # failed / unsteady: no number
+    # a contour at the limit, crossing where the 6e7 row (peak 0.05 at 100 km/h) meets 0.03
+    (contour,) = [c for c in ax.collections if c.get_gid() == rm.LIMIT_GID]
+    assert list(contour.levels) == [0.03]
+    segs = np.concatenate(contour.allsegs[0])
+    on_row = segs[np.isclose(segs[:, 1], 6e7, rtol=1e-6)]
+    half = 10.0 * np.sqrt(0.05 / 0.03 - 1.0)  # 0.05 / (1 + (dv/10)^2) = 0.03
+    for v in (100.0 - half, 100.0 + half):
+        assert np.min(np.abs(on_row[:, 0] - v)) < 1.0  # linear between 5 km/h samples
+    # no tint: the only filled artists are the cells
+    assert not [p for p in ax.patches]
+    # failed cross and not-steady hollow marker, both in the legend
+    failed = [line for line in ax.get_lines() if line.get_gid() == "failed"]
+    assert failed[0].get_xdata().tolist() == [62.5]
+    hollow = [line for line in ax.get_lines() if line.get_gid() == UNSTEADY_GID]
+    assert hollow[0].get_xdata().tolist() == [47.5]
+    legend = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert "run failed (no value)" in legend and "limit 0.03" in legend
+    assert any(t.startswith(UNSTEADY_LABEL) for t in legend)
+    # admissible values have green tick labels (3e7 and 6e7 are not: a failed and a
+    # not-steady run in the range)
+    colours = {t.get_text(): t.get_color() for t in ax.get_yticklabels()}
+    assert colours == {"3e7": "black", "6e7": "black", "1.2e8": "green"}
+
+
+def test_map_figure_single_row_draws_the_crossings():
+    from postprocess import resonance_map as rm
+    from tests.test_resonance_map import _record
+
+    axes = [("pads.k_p", (6e7,))]
+    records = [_record(6e7, float(v), 0.01 * v / 100.0) for v in range(50, 151, 10)]
+    rows = rm.map_rows(records, axes)
+    fig = rm.map_figure(rows, axes, "impact_contact_force_lowpass", limit=0.012)
+    (contour,) = [c for c in fig.axes[0].collections if c.get_gid() == rm.LIMIT_GID]
+    segs = np.concatenate(contour.allsegs[0])
+    np.testing.assert_allclose(segs[:, 0], 120.0, rtol=1e-9)
