@@ -335,8 +335,8 @@ def map_figure(rows: Sequence[dict[str, Any]], axes: Sequence[Axis], field: str,
     handles += list(extra_handles.values())
     names += list(extra_handles)
     if design is not None and admissible:
-        handles.append(Line2D([], []))
-        names.append("green tick: admissible value")
+        handles.append(Line2D([], [], ls="none", marker="s", color="green"))
+        names.append("green tick label: admissible value")
     if handles:
         fig.legend(handles, names, fontsize=7, loc="outside lower center",
                    ncol=min(len(handles), 4), facecolor="0.7")
@@ -370,14 +370,17 @@ def _cell_text(ax: Any, size_in: tuple[float, float], x: float, y: float, value:
     axes and the axes' approximate size ``size_in`` in inches), dark or light against the
     cell colour."""
     text = f"{value:.3f}"
-    fontsize = 6.5
     (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
     scale = np.log if log_y else (lambda v: v)
     width_pt = 72.0 * size_in[0] * (x_span[1] - x_span[0]) / (x1 - x0)
     height_pt = 72.0 * size_in[1] * ((scale(y_span[1]) - scale(y_span[0]))
                                      / (scale(y1) - scale(y0)))
-    if width_pt < 0.62 * fontsize * len(text) + 2.0 or height_pt < 1.4 * fontsize:
+    # DejaVu Sans: digits 0.64 em wide, the point 0.32 em; 1.5 pt clear on each side
+    fits = [fs for fs in (6.5, 5.5) if fs * (0.64 * (len(text) - 1) + 0.32) + 3.0 <= width_pt
+            and 1.4 * fs <= height_pt]
+    if not fits:
         return
+    fontsize = fits[0]
     luminance = 0.299 * rgba[0] + 0.587 * rgba[1] + 0.114 * rgba[2]
     if height_pt >= 2.6 * fontsize:  # above the row's markers (peaks, Eq. 22) at y
         y = float(np.exp(0.5 * (np.log(y) + np.log(y_span[1])))) if log_y \

@@ -1,32 +1,81 @@
-"""Figures of single runs (matplotlib, Agg backend, PNG); no Exudyn import."""
+"""Figures of single runs (matplotlib Figure, Agg canvas, PNG); no Exudyn import."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from postprocess.impact import lowpass
+
+WHEEL_NAMES = {4: ("front bogie", "front bogie", "rear bogie", "rear bogie")}
+"""Which bogie each wheel is under, by the number of wheels (wheels 1, 2 under the front
+bogie, 3, 4 under the rear: Eq. (18), :mod:`models.vehicle`)."""
+
+
+def force_figure(wheel_x: np.ndarray, contact_force: np.ndarray, window: np.ndarray,
+                 title: str, static_force_n: float | None = None, dt: float | None = None,
+                 lowpass_hz: float | None = None) -> Figure:
+    """Contact force (kN) of every wheel against its position (m), like the paper's Fig. 4:
+    one panel per wheel, sharing the position axis.
+
+    Each panel has the raw force (grey), with ``dt`` and ``lowpass_hz`` the zero-phase
+    low-passed force the summary's maxima are taken from (:func:`postprocess.impact.lowpass`;
+    ``gid`` ``"lowpass"``), with ``static_force_n`` the static load as a dashed line (``gid``
+    ``"static"``), and the wheel's own evaluation window shaded (the same times for every
+    wheel, hence other positions; ``gid`` ``"window"``).
+
+    Parameters
+    ----------
+    wheel_x, contact_force : numpy.ndarray, shape (n, n_wheels)
+        Wheel positions (m) and compressive contact forces (N).
+    window : numpy.ndarray of bool, shape (n,)
+        Samples of the evaluation window.
+    title : str
+        Figure title.
+    static_force_n : float, optional
+        Static wheel load (N).
+    dt : float, optional
+        Time step of the samples (s), needed for the low-pass.
+    lowpass_hz : float, optional
+        Cut-off of the low-pass (Hz).
+    """
+    wheel_x = np.asarray(wheel_x, dtype=float)
+    force = np.asarray(contact_force, dtype=float)
+    n_wheels = force.shape[1]
+    smooth = lowpass(force, dt, lowpass_hz) if dt and lowpass_hz else None
+    names = WHEEL_NAMES.get(n_wheels)
+    fig = Figure(figsize=(9, 1.3 + 2.0 * n_wheels), layout="constrained")
+    axes = fig.subplots(n_wheels, 1, sharex=True, sharey=True, squeeze=False)[:, 0]
+    for w, ax in enumerate(axes):
+        x = wheel_x[:, w]
+        ax.plot(x, force[:, w] / 1e3, lw=0.6, color="0.55", label="raw")
+        if smooth is not None:
+            ax.plot(x, smooth[:, w] / 1e3, lw=1.1, color="tab:blue", gid="lowpass",
+                    label=f"low-passed ({lowpass_hz:g} Hz)")
+        if static_force_n is not None:
+            ax.axhline(static_force_n / 1e3, color="k", ls="--", lw=0.9, gid="static",
+                       label=f"static load {static_force_n / 1e3:.1f} kN")
+        if window.any():
+            ax.axvspan(x[window][0], x[window][-1], color="tab:green", alpha=0.12, lw=0,
+                       zorder=0, gid="window", label="evaluation window")
+        name = f"wheel {w + 1}" + (f" ({names[w]})" if names else "")
+        ax.text(0.005, 0.96, name, transform=ax.transAxes, ha="left", va="top", fontsize=8,
+                bbox=dict(facecolor="white", edgecolor="none", alpha=0.8, pad=1.5))
+        ax.set_ylabel("force (kN)")
+        ax.grid(True, lw=0.3)
+    axes[-1].set_xlabel("wheel position along the rail (m)")
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncol=len(handles), fontsize=8)
+    fig.suptitle(f"wheel-rail contact force, {title}", fontsize=10)
+    return fig
 
 
 def plot_force_distance(wheel_x: np.ndarray, contact_force: np.ndarray, window: np.ndarray,
-                        title: str, path: Path) -> None:
-    """Contact force (kN) of every wheel against its position (m), like the paper's Fig. 4.
-
-    The evaluation window (all wheels away from the rail ends) is shaded.
-    """
-    fig, ax = plt.subplots(figsize=(8, 4), constrained_layout=True)
-    for w in range(contact_force.shape[1]):
-        ax.plot(wheel_x[:, w], contact_force[:, w] / 1e3, lw=0.8, label=f"wheel {w + 1}")
-    if window.any():
-        x0, x1 = wheel_x[window, 0][0], wheel_x[window, 0][-1]
-        ax.axvspan(x0, x1, color="0.9", zorder=0, label="window (wheel 1)")
-    ax.set_xlabel("wheel position along the rail (m)")
-    ax.set_ylabel("wheel-rail contact force (kN)")
-    ax.set_title(title)
-    ax.grid(True, lw=0.3)
-    ax.legend(fontsize=8, loc="best")
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+                        title: str, path: Path, static_force_n: float | None = None,
+                        dt: float | None = None, lowpass_hz: float | None = None) -> Path:
+    """Write :func:`force_figure` (same arguments) as a PNG at ``path``; return ``path``."""
+    force_figure(wheel_x, contact_force, window, title, static_force_n, dt,
+                 lowpass_hz).savefig(path, dpi=120)
+    return Path(path)

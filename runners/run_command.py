@@ -119,7 +119,9 @@ def run_run(args: argparse.Namespace) -> int:
         from postprocess.run_plots import plot_force_distance
 
         plot_force_distance(result.wheel_x, result.contact_force, result.window_mask(),
-                            f"{args.model} model, {speed_kmh:g} km/h", out / "force.png")
+                            f"{args.model} model, {speed_kmh:g} km/h", out / "force.png",
+                            static_force_n=params.vehicle.static_wheel_load,
+                            dt=result.plan.time_step, lowpass_hz=params.solver.lowpass_hz)
     if args.format == "json":
         print(json.dumps(summary, indent=2))
     else:

@@ -156,3 +156,49 @@ def test_map_figure_single_row_draws_the_crossings():
     (contour,) = [c for c in fig.axes[0].collections if c.get_gid() == rm.LIMIT_GID]
     segs = np.concatenate(contour.allsegs[0])
     np.testing.assert_allclose(segs[:, 0], 120.0, rtol=1e-9)
+
+
+# -- force.png ----------------------------------------------------------------------------------
+def _vehicle_history():
+    dt, speed = 2e-4, 50.0
+    t = np.arange(0.0, 2.0, dt)
+    offsets = np.array([19.5 + 2.5, 19.5, 2.5, 0.0])  # front wheel first
+    wheel_x = 10.0 + speed * t[:, None] + offsets[None, :]
+    force = 85_347.0 + 3e3 * np.sin(2 * np.pi * wheel_x / 0.6) \
+        + 1e3 * np.sin(2 * np.pi * 2000.0 * t)[:, None]
+    window = (t >= 0.5) & (t <= 1.5)
+    return t, dt, wheel_x, force, window
+
+
+def test_force_figure_static_lowpass_and_every_wheels_window():
+    from postprocess.impact import lowpass
+    from postprocess.run_plots import force_figure
+
+    t, dt, wheel_x, force, window = _vehicle_history()
+    fig = force_figure(wheel_x, force, window, "vehicle model, 180 km/h",
+                       static_force_n=85_347.0, dt=dt, lowpass_hz=500.0)
+    axes = [ax for ax in fig.axes]
+    assert len(axes) == 4
+    smooth = lowpass(force, dt, 500.0)
+    for w, ax in enumerate(axes):
+        by_gid = {line.get_gid(): line for line in ax.get_lines()}
+        np.testing.assert_allclose(by_gid["static"].get_ydata(), [85.347, 85.347])
+        np.testing.assert_allclose(by_gid["lowpass"].get_ydata(), smooth[:, w] / 1e3)
+        # the 2 kHz ripple is gone from the low-passed curve, the pad passing is kept
+        assert np.ptp(smooth[window, w]) == pytest.approx(6e3, rel=0.05)
+        (span,) = [p for p in ax.patches if p.get_gid() == "window"]
+        x0, x1 = span.get_x(), span.get_x() + span.get_width()
+        assert (x0, x1) == pytest.approx((wheel_x[window, w][0], wheel_x[window, w][-1]))
+        assert f"wheel {w + 1}" in " ".join(text.get_text() for text in ax.texts)
+    # the legend is the figure's, below the panels, not over the data
+    labels = [text.get_text() for text in fig.legends[0].get_texts()]
+    assert labels == ["raw", "low-passed (500 Hz)", "static load 85.3 kN", "evaluation window"]
+
+
+def test_force_figure_without_lowpass_inputs_draws_the_raw_force_only():
+    from postprocess.run_plots import force_figure
+
+    t, dt, wheel_x, force, window = _vehicle_history()
+    fig = force_figure(wheel_x[:, :1], force[:, :1], window, "sprung model")
+    (ax,) = fig.axes
+    assert [line.get_gid() for line in ax.get_lines()] == [None]
