@@ -8,6 +8,7 @@ from __future__ import annotations
 import csv
 from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -79,16 +80,23 @@ def write_receptance_csv(path: str | Path, freqs_hz: np.ndarray,
     return path
 
 
-def plot_receptance(path: str | Path, freqs_hz: np.ndarray,
-                    receptances: Mapping[str, np.ndarray],
-                    markers: Mapping[str, tuple[float, float] | None],
-                    title: str = "") -> Path:
-    """Log-log plot of |receptance| against frequency with marked peaks, saved as PNG.
+PEAK_GID = "peak label"
+"""``gid`` of the peak labels of :func:`receptance_figure`."""
+
+
+def receptance_figure(freqs_hz: np.ndarray, receptances: Mapping[str, np.ndarray],
+                      markers: Mapping[str, tuple[float, float] | None],
+                      title: str = "") -> Any:
+    """Log-log |receptance| over frequency (phase below) with marked, labelled peaks, as a
+    :class:`matplotlib.figure.Figure`.
+
+    Each found peak gets a triangle and a one-line label ``name f Hz`` (``gid``
+    :data:`PEAK_GID`) to the upper right; the magnitude axis leaves room above the highest
+    peak, and a label that would overlap another label, the legend or leave the axes is moved
+    (up, then to the left of its peak) until it does not.
 
     Parameters
     ----------
-    path : str or Path
-        Output PNG file.
     freqs_hz : numpy.ndarray, shape (n,)
         Frequencies (Hz).
     receptances : mapping of str to numpy.ndarray of complex, shape (n,)
@@ -98,41 +106,71 @@ def plot_receptance(path: str | Path, freqs_hz: np.ndarray,
         entries (peak not found) are skipped.
     title : str
         Figure title.
-
-    Returns
-    -------
-    Path
-        The written file.
     """
-    import matplotlib
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    path = Path(path)
-    fig, (ax_m, ax_p) = plt.subplots(2, 1, figsize=(8, 7), sharex=True,
-                                     gridspec_kw={"height_ratios": [3, 1]})
+    fig = Figure(figsize=(8, 7), layout="constrained")
+    FigureCanvasAgg(fig)
+    ax_m, ax_p = fig.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": [3, 1]})
+    top = 0.0
     for name, values in receptances.items():
         v = np.asarray(values)
         ax_m.loglog(freqs_hz, np.abs(v), label=name.replace("_", " "))
         ax_p.semilogx(freqs_hz, np.degrees(np.angle(v)), label=name.replace("_", " "))
-    for name, peak in markers.items():
-        if peak is None:
-            continue
-        f, m = peak
-        ax_m.plot([f], [m], "kv", markersize=7)
-        ax_m.annotate(f"{name}\n{f:.0f} Hz", (f, m), textcoords="offset points",
-                      xytext=(0, 10), ha="center", fontsize=8)
+        top = max(top, float(np.max(np.abs(v))))
     ax_m.set_ylabel("|receptance| (m/N)")
     ax_m.grid(True, which="both", alpha=0.3)
-    ax_m.legend()
+    legend = ax_m.legend(loc="lower left")
+    ax_m.set_ylim(top=top * 6.0)  # room for the labels above the highest peak
     if title:
         ax_m.set_title(title, fontsize=9)
     ax_p.set_xlabel("frequency (Hz)")
     ax_p.set_ylabel("phase (deg)")
     ax_p.set_ylim(-185.0, 5.0)
     ax_p.grid(True, which="both", alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    labels = []
+    for name, peak in sorted(((n, p) for n, p in markers.items() if p is not None),
+                             key=lambda item: item[1][0]):
+        f, m = peak
+        ax_m.plot([f], [m], "kv", markersize=7)
+        labels.append(ax_m.annotate(f"{name} {f:.0f} Hz", (f, m), textcoords="offset points",
+                                    xytext=(6, 8), ha="left", va="bottom", fontsize=8,
+                                    gid=PEAK_GID,
+                                    bbox=dict(facecolor="white", edgecolor="none",
+                                              alpha=0.8, pad=1.0)))
+    _separate(fig, ax_m, labels, legend)
+    return fig
+
+
+def _separate(fig: Any, ax: Any, labels: list[Any], legend: Any) -> None:
+    """Move labels (annotations in offset points) so that none overlaps an earlier one or the
+    legend and each stays inside the axes: first up in steps, then to the left of its point."""
+    canvas = fig.canvas
+    fig.draw_without_rendering()
+    renderer = canvas.get_renderer()
+    inside = ax.get_window_extent(renderer)
+    placed = [legend.get_window_extent(renderer)]
+    for label in labels:
+        for dx, ha in ((6, "left"), (-6, "right")):
+            label.set_ha(ha)
+            for dy in range(8, 200, 12):
+                label.set_position((dx, dy))
+                box = label.get_window_extent(renderer)
+                if (box.x0 >= inside.x0 and box.x1 <= inside.x1 and box.y1 <= inside.y1
+                        and not any(box.overlaps(other) for other in placed)):
+                    break
+            else:
+                continue
+            break
+        placed.append(label.get_window_extent(renderer))
+
+
+def plot_receptance(path: str | Path, freqs_hz: np.ndarray,
+                    receptances: Mapping[str, np.ndarray],
+                    markers: Mapping[str, tuple[float, float] | None],
+                    title: str = "") -> Path:
+    """Write :func:`receptance_figure` (same arguments) as a PNG at ``path``; return it."""
+    path = Path(path)
+    receptance_figure(freqs_hz, receptances, markers, title).savefig(path, dpi=120)
     return path

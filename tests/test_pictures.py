@@ -202,3 +202,33 @@ def test_force_figure_without_lowpass_inputs_draws_the_raw_force_only():
     fig = force_figure(wheel_x[:, :1], force[:, :1], window, "sprung model")
     (ax,) = fig.axes
     assert [line.get_gid() for line in ax.get_lines()] == [None]
+
+
+# -- receptance.png -----------------------------------------------------------------------------
+def _extents(fig, artists):
+    renderer = fig.canvas.get_renderer()
+    return [a.get_window_extent(renderer) for a in artists]
+
+
+@pytest.mark.parametrize("peaks_hz", [(80.0, 207.0, 1427.0), (80.0, 95.0, 110.0)])
+def test_receptance_labels_neither_collide_nor_leave_the_axes(peaks_hz):
+    from postprocess.receptance_plot import PEAK_GID, receptance_figure
+
+    freqs = np.geomspace(10.0, 3000.0, 600)
+    h = sum(1.0 / (k * (1 + 0.05j) - k * (freqs / f) ** 2)
+            for f, k in zip(peaks_hz, (6e7, 1.5e7, 4e8)))
+    markers = {name: (f, float(np.abs(h)[np.argmin(np.abs(freqs - f))]))
+               for name, f in zip(("slab on bearing", "rail on pads", "pinned-pinned"), peaks_hz)}
+    fig = receptance_figure(freqs, {"above_pad": h, "mid_span": 1.01 * h}, markers,
+                            title="a long title " * 6)
+    fig.draw_without_rendering()
+    ax = fig.axes[0]
+    labels = [t for t in ax.texts if t.get_gid() == PEAK_GID]
+    assert sorted(t.get_text() for t in labels) == sorted(
+        f"{name} {f:.0f} Hz" for name, (f, _) in markers.items())
+    boxes = _extents(fig, labels)
+    title, legend, inside = _extents(fig, [ax.title, ax.get_legend(), ax])
+    for i, box in enumerate(boxes):
+        assert not box.overlaps(title) and not box.overlaps(legend)
+        assert inside.x0 <= box.x0 and box.x1 <= inside.x1 and box.y1 <= inside.y1
+        assert not any(box.overlaps(other) for other in boxes[i + 1:])

@@ -76,10 +76,13 @@ def test_peaks_of_default_track():
     peaks = receptance_peaks(result)
     f_rp, _ = peaks["rail on pads"]
     f_pp, _ = peaks["pinned-pinned"]
+    f_s, _ = peaks["slab on bearing"]
     # rail mass on the pads near sqrt(k_f / m_r) / 2π = 204 Hz; pinned-pinned just below the
     # rigid-support value of 1440 Hz (flexible pads)
     assert 180.0 < f_rp < 240.0
     assert 1300.0 < f_pp < 1460.0
+    # the slabs bouncing on their bearing near sqrt(k_s / m_s) / 2π = 81 Hz
+    assert 75.0 < f_s < 85.0
 
 
 @pytest.mark.parametrize("freqs,eta", [(np.array([0.0, 10.0]), 0.05),
