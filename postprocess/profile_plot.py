@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -46,20 +47,20 @@ def write_profile_csv(path: str | Path, x: np.ndarray, r: np.ndarray,
     return path
 
 
-def plot_profile(path: str | Path, x: np.ndarray, r: np.ndarray,
-                 estimate: tuple[np.ndarray, np.ndarray] | None = None,
-                 target: tuple[np.ndarray, np.ndarray] | None = None,
-                 band: tuple[float, float] | None = None,
-                 line_at: float | None = None, title: str = "") -> Path:
-    """Profile over x and (if given) its estimated PSD against the target, saved as PNG.
+def profile_figure(x: np.ndarray, r: np.ndarray,
+                   estimate: tuple[np.ndarray, np.ndarray] | None = None,
+                   target: tuple[np.ndarray, np.ndarray] | None = None,
+                   band: tuple[float, float] | None = None,
+                   line_at: float | None = None, title: str = "") -> Any:
+    """Profile over x and (if given) its estimated PSD against the target, as a
+    :class:`matplotlib.figure.Figure`.
 
-    The dip r is drawn in mm with the axis pointing down (a dip is drawn below the line, like
-    the running surface). The PSD panel is log-log.
+    The dip r is drawn in mm on an axis that points down, so that the line looks like the
+    running surface: a dip (r > 0) lies below the zero line, a rise above it. The axis label
+    says so. The PSD panel is log-log.
 
     Parameters
     ----------
-    path : str or Path
-        Output PNG file.
     x, r : numpy.ndarray, shape (n,)
         Positions (m) and dip (m).
     estimate : (omega, S), optional
@@ -73,24 +74,19 @@ def plot_profile(path: str | Path, x: np.ndarray, r: np.ndarray,
     title : str
         Figure title.
 
-    Returns
-    -------
-    Path
-        The written file.
     """
-    import matplotlib
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    path = Path(path)
     panels = 2 if estimate is not None else 1
-    fig, axes = plt.subplots(panels, 1, figsize=(8, 3.2 * panels + 0.6), squeeze=False)
+    fig = Figure(figsize=(8, 3.2 * panels + 0.6), layout="constrained")
+    axes = fig.subplots(panels, 1, squeeze=False)
     ax = axes[0][0]
     ax.plot(x, 1e3 * np.asarray(r), lw=0.8)
+    ax.axhline(0.0, color="k", lw=0.5)
     ax.invert_yaxis()
     ax.set_xlabel("x along the rail (m)")
-    ax.set_ylabel("dip r (mm), axis down")
+    ax.set_ylabel("dip r (mm), axis points down:\na dip (r > 0) is drawn below 0",
+                  fontsize=9)
     ax.grid(True, alpha=0.3)
     if title:
         ax.set_title(title, fontsize=9)
@@ -111,7 +107,15 @@ def plot_profile(path: str | Path, x: np.ndarray, r: np.ndarray,
         ax.set_ylabel("one-sided PSD S(Ω) (m²/(rad/m))")
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    return fig
+
+
+def plot_profile(path: str | Path, x: np.ndarray, r: np.ndarray,
+                 estimate: tuple[np.ndarray, np.ndarray] | None = None,
+                 target: tuple[np.ndarray, np.ndarray] | None = None,
+                 band: tuple[float, float] | None = None,
+                 line_at: float | None = None, title: str = "") -> Path:
+    """Write :func:`profile_figure` (same arguments after ``path``) as a PNG; return it."""
+    path = Path(path)
+    profile_figure(x, r, estimate, target, band, line_at, title).savefig(path, dpi=120)
     return path

@@ -232,3 +232,16 @@ def test_receptance_labels_neither_collide_nor_leave_the_axes(peaks_hz):
         assert not box.overlaps(title) and not box.overlaps(legend)
         assert inside.x0 <= box.x0 and box.x1 <= inside.x1 and box.y1 <= inside.y1
         assert not any(box.overlaps(other) for other in boxes[i + 1:])
+
+
+# -- profile plot -------------------------------------------------------------------------------
+def test_profile_axis_points_down_and_says_so():
+    from postprocess.profile_plot import profile_figure
+
+    x = np.linspace(0.0, 10.0, 201)
+    r = 1e-3 * np.sin(2 * np.pi * x / 5.0)
+    ax = profile_figure(x, r).axes[0]
+    assert ax.yaxis_inverted()
+    assert "axis points down" in ax.get_ylabel() and "dip (r > 0)" in ax.get_ylabel()
+    (line,) = [line for line in ax.get_lines() if len(line.get_xdata()) == x.size]
+    np.testing.assert_allclose(line.get_ydata(), 1e3 * r)  # drawn in mm, not negated
