@@ -10,6 +10,7 @@ the record first and then in a nested ``record["summary"]`` dict, so both layout
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
@@ -187,3 +188,27 @@ def select_curve(records: Iterable[Mapping[str, Any]], model: str, k_p: float | 
                          "mixes cases (narrow it with match={'table.key': value})")
     return SpeedCurve(model=model, k_p=k_p, k_s=k_s, records=tuple(ok),
                       n_failed=len(failed), failed_speeds_kmh=tuple(sorted(failed)))
+
+
+def steady_mask(records: Iterable[Mapping[str, Any]]) -> np.ndarray:
+    """True for every run record that is steady or unchecked, False where ``steady`` is false
+    (:func:`postprocess.impact.steady_check`; an irregular rail's runs have no verdict).
+
+    ``steady`` is looked up like a summary field (:func:`record_field`). Shape (n,), bool.
+    """
+    out = []
+    for rec in records:
+        try:
+            value = record_field(rec, "steady")
+        except KeyError:
+            value = None
+        out.append(value is not False)
+    return np.array(out, dtype=bool)
+
+
+def steady_only(curve: SpeedCurve) -> SpeedCurve:
+    """The curve without its runs that are not steady (what the report's claims and peak
+    lists use; the figures draw every run and mark those)."""
+    keep = steady_mask(curve.records)
+    return dataclasses.replace(curve, records=tuple(r for r, k in zip(curve.records, keep)
+                                                    if k))

@@ -292,3 +292,15 @@ def resonance_peaks(speeds_kmh: np.ndarray, values: np.ndarray,
     peaks = detect_peaks(speeds_kmh, values, refine, rel_prominence, noise_factor,
                          min_prominence)
     return compare_with_series(peaks, {HARMONIC: harmonic_kmh, SUBHARMONIC: subharmonic_kmh})
+
+
+def curve_peaks(curve: Any, field: str, noise_spacing_kmh: float | None = None
+                ) -> list[DetectedPeak]:
+    """The resonance peaks of one field of a :class:`postprocess.curves.SpeedCurve`, by the
+    report's rule: :func:`detect_peaks` on the curve's runs as given (pass
+    :func:`postprocess.curves.steady_only` of it to leave out runs that are not steady);
+    none with fewer than three runs."""
+    if len(curve.records) < 3:
+        return []
+    return detect_peaks(curve.speeds_kmh, curve.field(field),
+                        noise_spacing_kmh=noise_spacing_kmh)

@@ -15,9 +15,10 @@ from typing import Any
 import numpy as np
 
 from postprocess.curves import SpeedCurve, select_curve
+from postprocess.curves import steady_only as steady_curve
 from postprocess.io import write_text_atomic
 from postprocess.paper_reference import PEAK_SPEEDS_KMH, TABLE2_SPEEDS_KMH, TABLE3_SPEEDS_KMH
-from postprocess.peaks import detect_peaks
+from postprocess.peaks import curve_peaks
 from postprocess.spectra import distance_spectrum
 
 AGREE_KMH = 10.0
@@ -74,10 +75,7 @@ def _curve(inputs: ReportInputs, name: str, steady_only: bool = True) -> SpeedCu
     steady check failed (``steady`` false; runs without the check are kept)."""
     study = next(s for s in inputs.studies if s.name == name)
     curve = select_curve(inputs.records, study.model, match=study.match)
-    if not steady_only:
-        return curve
-    kept = tuple(r for r in curve.records if (r.get("summary") or {}).get("steady") is not False)
-    return dataclasses.replace(curve, records=kept)
+    return steady_curve(curve) if steady_only else curve
 
 
 def _unsteady(inputs: ReportInputs, name: str) -> list[dict[str, Any]]:
@@ -136,10 +134,8 @@ def _steady_section(inputs: ReportInputs) -> list[str]:
 
 
 def _peaks(inputs: ReportInputs, curve: SpeedCurve, field: str) -> list[tuple[float, float]]:
-    if len(curve.records) < 3:
-        return []
-    return [(p.speed_kmh, p.value) for p in detect_peaks(
-        curve.speeds_kmh, curve.field(field), noise_spacing_kmh=inputs.peak_noise_spacing_kmh)]
+    return [(p.speed_kmh, p.value)
+            for p in curve_peaks(curve, field, noise_spacing_kmh=inputs.peak_noise_spacing_kmh)]
 
 
 def _first_order_peak(curve: SpeedCurve, field: str, v1: float) -> tuple[float, float] | None:

@@ -11,33 +11,22 @@ steady here, as in the report.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
 from typing import Any
 
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.lines import Line2D
 
+from postprocess.curves import steady_mask
+
+__all__ = ["UNSTEADY_GID", "UNSTEADY_LABEL", "has_unsteady", "legend_handles", "mark_unsteady",
+           "plot_over_speed", "steady_mask", "unsteady_handle"]
+
 UNSTEADY_GID = "unsteady"
 """``gid`` of the hollow-marker artists (tests and callers find them by it)."""
 
 UNSTEADY_LABEL = "hollow: run not steady (not a result)"
 """Legend text of the hollow markers."""
-
-
-def steady_mask(records: Iterable[Mapping[str, Any]]) -> np.ndarray:
-    """True for every run record that is steady or unchecked, False where ``steady`` is false.
-
-    ``steady`` is looked up at the top level of a record and in ``record["summary"]`` (both
-    layouts of :mod:`postprocess.curves`). Shape (n,), bool.
-    """
-    out = []
-    for rec in records:
-        summary = rec.get("summary")
-        value = rec.get("steady", summary.get("steady") if isinstance(summary, Mapping)
-                        else None)
-        out.append(value is not False)
-    return np.array(out, dtype=bool)
 
 
 def mark_unsteady(ax: Axes, x: np.ndarray, y: np.ndarray, steady: np.ndarray,

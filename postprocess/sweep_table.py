@@ -41,6 +41,15 @@ def table_row(record: dict[str, Any]) -> dict[str, Any]:
     return row
 
 
+def varied_parameters(records: list[dict[str, Any]]) -> list[str]:
+    """The ``table.key`` names of the parameters that take more than one value among the
+    records, in the tables' order."""
+    if not records:
+        return []
+    values = [flatten_parameters(r["parameters"]) for r in records]
+    return [c for c in values[0] if len({repr(v.get(c)) for v in values}) > 1]
+
+
 def table_rows(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
     """Rows of all records, sorted by model, the values of the varied parameters, speed.
 
@@ -50,8 +59,7 @@ def table_rows(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
     rows = [table_row(r) for r in records]
     if not rows:
         return rows
-    param_columns = list(flatten_parameters(records[0]["parameters"]))
-    varied = [c for c in param_columns if len({repr(row.get(c)) for row in rows}) > 1]
+    varied = varied_parameters(records)
 
     def order(row: dict[str, Any]) -> tuple:
         return (row["model"], *[_sortable(row.get(c)) for c in varied], row["speed_kmh"])

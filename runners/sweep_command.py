@@ -5,7 +5,9 @@ cartesian product of all of them, times the speeds. Every combination is validat
 first run starts. Finished runs are kept in ``--out DIR/runs`` (one file per run, keyed by a
 hash of its parameters, model and speed, see :mod:`runners.sweep`), so running the same
 command again after an interruption recomputes only what had not finished. The results form
-``DIR/table.csv`` and ``DIR/table.json``.
+``DIR/table.csv`` and ``DIR/table.json``, ``DIR/impact.png`` (impact factor over speed per
+parameter combination and response) and ``DIR/peaks.csv`` (their resonance peaks by the
+report's rule, :mod:`postprocess.sweep_curves`).
 
 Exit status: 0 if every run succeeded, 1 if some run failed (its error is in its run file and
 the table), 2 on bad input, 130 on Ctrl-C (finished runs are kept).
@@ -24,7 +26,9 @@ from typing import Any
 from models.errors import InputError
 from models.scenario import parse_overrides, resolve_parameters
 from models.vehicle import MODELS
+from postprocess.adaptive_grid import GridRule
 from postprocess.impact import steady_warning
+from postprocess.sweep_curves import write_sweep_curves
 from runners.sweep import (
     SweepInterrupted,
     SweepOutcome,
@@ -46,7 +50,8 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
                    help="a:b:step in km/h (b included when on the grid), e.g. 20:500:5, "
                         "or a comma list 300,350,400")
     p.add_argument("--out", metavar="DIR", required=True,
-                   help="sweep folder: runs/<key>.json per run, table.csv, table.json")
+                   help="sweep folder: runs/<key>.json per run, table.csv, table.json, "
+                        "impact.png, peaks.csv")
     p.add_argument("--jobs", metavar="N", help="worker processes (default: CPU count)")
     p.add_argument("--scheduler", metavar="ADDRESS",
                    help="run on a Dask distributed cluster at ADDRESS (tcp://host:8786); "
@@ -101,6 +106,10 @@ def run_sweep_command(args: argparse.Namespace) -> int:
         return 130
     csv_path, json_path = write_sweep_table(outcome.records, out)
     print(format_outcome(outcome, csv_path, json_path))
+    impact_path, peaks_path = write_sweep_curves(
+        outcome.records, out, noise_spacing_kmh=GridRule().noise_spacing_kmh
+        if args.adaptive else None)
+    print(f"impact curves: {impact_path}; resonance peaks: {peaks_path}")
     return 1 if outcome.n_failed else 0
 
 

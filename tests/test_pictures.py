@@ -245,3 +245,101 @@ def test_profile_axis_points_down_and_says_so():
     assert "axis points down" in ax.get_ylabel() and "dip (r > 0)" in ax.get_ylabel()
     (line,) = [line for line in ax.get_lines() if len(line.get_xdata()) == x.size]
     np.testing.assert_allclose(line.get_ydata(), 1e3 * r)  # drawn in mm, not negated
+
+
+# -- sweep: impact.png and peaks.csv ------------------------------------------------------------
+def _sweep_records():
+    """Two k_p values x 40-200 km/h: each response a peak at v_1(k_p), two more at 2 v_1
+    (rail mid-span); two not-steady runs of k_p = 9e7 (one on its contact peak), one
+    failed."""
+    from models.parameters import ParameterSet
+
+    records = []
+    for k_p in (6e7, 9e7):
+        params = ParameterSet().with_overrides({"pads.k_p": k_p}).to_dict()
+        v1 = 100.0 * np.sqrt(k_p / 6e7)
+        for v in range(40, 201, 5):
+            bump = 0.05 / (1 + ((v - v1) / 8.0) ** 2)
+            second = 0.02 / (1 + ((v - 1.6 * v1) / 6.0) ** 2)
+            summary = {"impact_contact_force_lowpass": bump,
+                       "impact_rail_deflection_pad": 2.0 * bump,
+                       "impact_rail_deflection_mid": 2.0 * bump + second,
+                       "steady": not (k_p == 9e7 and v in (120, 170))}
+            status = "failed" if (k_p == 6e7 and v == 60) else "ok"
+            records.append({"key": f"{k_p:g}-{v}", "model": "sprung", "speed_kmh": float(v),
+                            "status": status, "error": None, "parameters": params,
+                            "summary": summary if status == "ok" else None})
+    return records
+
+
+def test_peaks_csv_rows_are_the_report_rule_on_the_steady_runs(tmp_path):
+    import csv
+
+    from postprocess.peaks import detect_peaks
+    from postprocess.sweep_curves import write_sweep_curves
+
+    records = _sweep_records()
+    png, peaks_csv = write_sweep_curves(records, tmp_path)
+    rows = list(csv.DictReader(peaks_csv.open()))
+    assert list(rows[0])[:2] == ["model", "pads.k_p"]
+    expected = []
+    for k_p in (6e7, 9e7):
+        runs = sorted((r for r in records if r["parameters"]["pads"]["k_p"] == k_p
+                       and r["status"] == "ok" and r["summary"]["steady"]),
+                      key=lambda r: r["speed_kmh"])
+        speeds = np.array([r["speed_kmh"] for r in runs])
+        for response, field in (("contact", "impact_contact_force_lowpass"),
+                                ("rail_pad", "impact_rail_deflection_pad"),
+                                ("rail_mid", "impact_rail_deflection_mid")):
+            for p in detect_peaks(speeds, np.array([r["summary"][field] for r in runs])):
+                expected.append((k_p, response, p.speed_kmh, p.value))
+    got = [(float(r["pads.k_p"]), r["response"], float(r["speed_kmh"]), float(r["value"]))
+           for r in rows]
+    # k_p = 6e7: three at 100 km/h and rail mid-span's second at 160; k_p = 9e7: three at
+    # 122.5 (its second rail mid-span peak, 196 km/h, is too close to the grid's end)
+    assert len(got) == len(expected) == 7
+    for g, e in zip(got, expected):
+        assert g[:2] == e[:2] and g[2:] == pytest.approx(e[2:], rel=1e-9)
+    assert {r["n_not_steady"] for r in rows if float(r["pads.k_p"]) == 9e7} == {"2"}
+    # the not-steady run at 120 km/h, beside the 9e7 contact peak, did not enter it
+    contact = next(r for r in rows if float(r["pads.k_p"]) == 9e7 and r["response"] == "contact")
+    assert float(contact["grid_speed_kmh"]) != 120.0
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_sweep_impact_figure_curves_per_combination_and_response_with_hollow_marks():
+    from postprocess.sweep_curves import PEAKS_LABEL, combinations, impact_figure, peak_rows
+
+    combos = combinations(_sweep_records())
+    assert [c.label for c in combos] == ["sprung, k_p = 6e7", "sprung, k_p = 9e7"]
+    assert combos[0].curve.n_failed == 1
+    fig = impact_figure(combos, peak_rows(combos))
+    assert len(fig.axes) == 3
+    for ax in fig.axes:
+        labels = [t.get_text() for t in ax.get_legend().get_texts()]
+        assert labels[:2] == ["sprung, k_p = 6e7", "sprung, k_p = 9e7"]
+        assert labels[-1] == PEAKS_LABEL
+        assert UNSTEADY_LABEL in labels
+        (hollow,) = [line for line in ax.get_lines() if line.get_gid() == UNSTEADY_GID]
+        assert hollow.get_xdata().tolist() == [120.0, 170.0]
+        assert [line for line in ax.get_lines() if line.get_gid() == "peaks"]
+
+
+def test_sweep_command_writes_impact_png_and_peaks_csv(tmp_path):
+    import csv
+
+    from tests.conftest import run_cli
+
+    out = tmp_path / "sweep"
+    result = run_cli("sweep", "--model", "force", "--speeds", "400,450,500", "--set",
+                     "track.n_slabs=9", "--set", "solver.settle_distance=10", "--jobs", "1",
+                     "--no-progress", "--out", str(out))
+    assert result.returncode == 0, result.stderr
+    assert f"impact curves: {out / 'impact.png'}; resonance peaks: {out / 'peaks.csv'}" \
+        in result.stdout
+    assert (out / "impact.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    with open(out / "peaks.csv", newline="", encoding="utf-8") as handle:
+        reader = csv.DictReader(handle)
+        list(reader)
+    assert reader.fieldnames == ["model", "response", "field", "speed_kmh", "value",
+                                 "prominence", "grid_speed_kmh", "n_runs", "n_not_steady"]
