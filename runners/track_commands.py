@@ -48,10 +48,16 @@ def register(subparsers: Any, common: argparse.ArgumentParser) -> None:
 
     p = subparsers.add_parser(
         "modes", parents=[common],
-        help="lowest natural frequencies of the track, each labelled by its dominant motion")
-    p.add_argument("--count", metavar="N", default="10",
-                   help="number of modes (a whole number >= 1; default 10)")
-    p.add_argument("--format", choices=("table", "json"), default="table")
+        help="natural frequencies of the track, labelled by their dominant motion and "
+             "grouped into families of repeated modes")
+    p.add_argument("--fmax", metavar="HZ",
+                   help="every mode up to this frequency, shown as families (default 1.25 x "
+                        "the pinned-pinned frequency, 1800 Hz at the baseline; at most "
+                        f"{MODES_FMAX_LIMIT_HZ:g})")
+    p.add_argument("--count", metavar="N",
+                   help="instead: the lowest N modes, listed one by one (1 to 500)")
+    p.add_argument("--format", choices=("table", "json"), default="table",
+                   help="json: the families and every mode with its energy shares")
     p.set_defaults(func=run_modes)
 
     p = subparsers.add_parser(
@@ -68,6 +74,11 @@ def register(subparsers: Any, common: argparse.ArgumentParser) -> None:
                    help="structural loss factor added to the stiffness (default 0.05; 0 for "
                         "undamped, the parameters' c_p and c_s always act)")
     p.set_defaults(func=run_receptance)
+
+
+MODES_FMAX_LIMIT_HZ = 20000.0
+"""Largest ``modes --fmax`` (Hz): beyond, the rail mesh (8 elements per bay by default) no
+longer resolves the modes, and the whole spectrum is listed."""
 
 
 # -- option parsing ----------------------------------------------------------------------------
@@ -129,18 +140,37 @@ def run_static(args: argparse.Namespace) -> int:
 def run_modes(args: argparse.Namespace) -> int:
     """Handler of ``slabtrack modes``."""
     params = parameters_from_args(args)
-    count = _whole("--count", args.count, 1, 500)
-    result = track_modes(params, count)
+    if args.count is not None and args.fmax is not None:
+        raise InputError("--count and --fmax: give one (the lowest N modes, or every mode up "
+                         "to a frequency)")
+    if args.count is not None:
+        result = track_modes(params, count=_whole("--count", args.count, 1, 500))
+    else:
+        f_max = None if args.fmax is None else _number(
+            "--fmax", args.fmax, f"a frequency in Hz, > 0 and <= {MODES_FMAX_LIMIT_HZ:g}",
+            lambda v: 0.0 < v <= MODES_FMAX_LIMIT_HZ)
+        result = track_modes(params, f_max_hz=f_max)
     if args.format == "json":
         print(json.dumps(result.to_dict(), indent=2))
         return 0
-    print(f"{'mode':>4}  {'f (Hz)':>10}  {'label':<14}  {'rail T':>7}  {'pads V':>7}  "
-          f"{'rail V':>7}  {'bearing V':>9}")
-    for i, (f, label, e) in enumerate(zip(result.frequencies_hz, result.labels,
-                                          result.energies)):
-        print(f"{i + 1:>4}  {f:>10.3f}  {label:<14}  {e.rail_kinetic:>7.3f}  "
-              f"{e.pad_strain:>7.3f}  {e.rail_strain:>7.3f}  {e.bearing_strain:>9.3f}")
-    print(f"({result.n_coordinates} coordinates; T: share of kinetic, V: of strain energy)")
+    if args.count is not None:
+        print(f"{'mode':>4}  {'f (Hz)':>10}  {'label':<14}  {'rail T':>7}  {'pads V':>7}  "
+              f"{'rail V':>7}  {'bearing V':>9}")
+        for i, (f, label, e) in enumerate(zip(result.frequencies_hz, result.labels,
+                                              result.energies)):
+            print(f"{i + 1:>4}  {f:>10.3f}  {label:<14}  {e.rail_kinetic:>7.3f}  "
+                  f"{e.pad_strain:>7.3f}  {e.rail_strain:>7.3f}  {e.bearing_strain:>9.3f}")
+        print(f"({result.n_coordinates} coordinates; T: share of kinetic, V: of strain energy)")
+        return 0
+    print(f"{'family':<14}  {'f from (Hz)':>11}  {'f to (Hz)':>10}  {'modes':>5}  "
+          f"{'first':>5}")
+    for fam in result.families:
+        print(f"{fam.label:<14}  {fam.f_min_hz:>11.1f}  {fam.f_max_hz:>10.1f}  "
+              f"{fam.count:>5}  {fam.first_index:>5}")
+    print(f"({result.frequencies_hz.size} modes up to {result.f_max_hz:.0f} Hz in "
+          f"{len(result.families)} families: consecutive modes with the same label; "
+          f"{result.n_coordinates} coordinates, solved in {result.solve_time_s:.1f} s; "
+          "--format json lists every mode, --count N the lowest N one by one)")
     return 0
 
 

@@ -46,6 +46,21 @@ def test_modes_table_and_json():
     assert data["modes"][0]["frequency_hz"] == pytest.approx(80.0, rel=0.02)
 
 
+def test_modes_families_up_to_fmax_table_and_json():
+    result = run_cli("modes", *TINY, "--fmax", "300")
+    assert result.returncode == 0, result.stderr
+    lines = result.stdout.splitlines()
+    assert lines[0].split()[:2] == ["family", "f"]
+    assert any(line.startswith("rail on pads") for line in lines)
+    assert "up to 300 Hz" in lines[-1]
+    data = json.loads(run_cli("modes", *TINY, "--fmax", "300", "--format", "json").stdout)
+    assert data["f_max_hz"] == 300.0
+    assert sum(f["count"] for f in data["families"]) == len(data["modes"])
+    assert max(m["frequency_hz"] for m in data["modes"]) <= 300.0
+    first = data["families"][0]
+    assert first["label"] in ("slab bounce", "slab pitch") and first["first_index"] == 1
+
+
 def test_receptance_writes_csv_and_png(tmp_path):
     out = tmp_path / "rec"
     result = run_cli("receptance", *TINY, "--out", str(out), "--points", "40")
@@ -61,6 +76,9 @@ def test_receptance_writes_csv_and_png(tmp_path):
     (["static", "--at", "12.5"], "--at = '12.5': a position on the rail in m, 0 to 12"),
     (["modes", "--count", "0"], "--count = '0': a whole number from 1"),
     (["modes", "--count", "2.5"], "--count = '2.5'"),
+    (["modes", "--fmax", "0"], "--fmax = '0': a frequency in Hz, > 0 and <= 20000"),
+    (["modes", "--fmax", "1e6"], "--fmax = '1e6'"),
+    (["modes", "--fmax", "500", "--count", "3"], "--count and --fmax: give one"),
     (["receptance", "--out", "x", "--fmin", "-1"], "--fmin = '-1'"),
     (["receptance", "--out", "x", "--loss-factor", "-0.1"], "--loss-factor = '-0.1'"),
     (["static", "--set", "track.rail_element_length=0.2"], "track.rail_element_length"),

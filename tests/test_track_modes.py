@@ -13,6 +13,8 @@ Tolerances:
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -23,7 +25,16 @@ from models.analytical import (
 )
 from models.errors import InputError
 from models.parameters import ParameterSet
-from runners.track_analysis import MODE_LABELS, ModeEnergy, label_mode, track_modes
+from postprocess.mode_families import mode_families
+from runners.track_analysis import (
+    MODE_LABELS,
+    ModeEnergy,
+    _assemble,
+    default_f_max,
+    eigen_below,
+    label_mode,
+    track_modes,
+)
 from tests.track_oracle import assemble, natural_frequencies, oracle_h_s
 
 
@@ -109,3 +120,66 @@ def test_label_rules(kw, label):
 def test_bad_count(count):
     with pytest.raises(InputError, match="count"):
         track_modes(ParameterSet().with_overrides({"track.n_slabs": 1}), count)
+
+
+@pytest.mark.parametrize("kw", [{"f_max_hz": 0.0}, {"f_max_hz": math.nan}, {"f_max_hz": "1e3"},
+                                {"count": 3, "f_max_hz": 500.0}])
+def test_bad_f_max(kw):
+    with pytest.raises(InputError, match="f_max_hz"):
+        track_modes(ParameterSet().with_overrides({"track.n_slabs": 1}), **kw)
+
+
+# -- every mode up to a frequency, in families -----------------------------------------------
+
+def test_spectrum_slicing_finds_every_mode_below_the_limit():
+    import scipy.linalg as sla
+
+    # 4 slabs: 430 coordinates, 104 modes below 2 kHz, found in windows of 20 (several
+    # windows, each overlapping the last); the dense solve is the oracle
+    asm = _assemble(ParameterSet().with_overrides({"track.n_slabs": 4}))
+    lam_max = (2.0 * math.pi * 2000.0) ** 2
+    dense = sla.eigh(asm.K.toarray(), asm.M.toarray(), eigvals_only=True)
+    vals, vecs = eigen_below(asm.K, asm.M, lam_max, block=20)
+    expected = dense[dense <= lam_max]
+    assert vals.size == expected.size > 4 * 20
+    np.testing.assert_allclose(vals, expected, rtol=1e-8)
+    gram = vecs.T @ (asm.M @ vecs)  # distinct modes, M-orthonormal: none found twice
+    np.testing.assert_allclose(gram, np.eye(vals.size), atol=1e-8)
+
+
+def test_default_track_families_reach_the_rail_modes():
+    params = ParameterSet()
+    result = track_modes(params)
+    f_pp = pinned_pinned_frequency(params.rail.EI, params.rail.m_r, params.pads.l_p)
+    assert result.f_max_hz == pytest.approx(1.25 * f_pp) == default_f_max(params)
+    assert result.frequencies_hz.max() <= result.f_max_hz
+    families = result.families
+    assert sum(f.count for f in families) == result.frequencies_hz.size
+    by_label: dict[str, list] = {}
+    for fam in families:
+        by_label.setdefault(fam.label, []).append(fam)
+    # 17 slabs: one bounce and one pitch mode each, all near sqrt(k_s / m_s) / 2π = 81 Hz
+    bounce = sum(f.count for f in by_label["slab bounce"] + by_label["slab pitch"])
+    assert bounce == 2 * 17
+    assert all(78.0 < f.f_min_hz <= f.f_max_hz < 84.0
+               for f in by_label["slab bounce"] + by_label["slab pitch"])
+    # the rail on its pads from the receptance's ~207 Hz peak, pinned-pinned near 1427 Hz
+    rail_on_pads = by_label["rail on pads"][0]
+    assert 200.0 < rail_on_pads.f_min_hz < 215.0 and rail_on_pads.count > 10
+    (pinned,) = by_label["pinned-pinned"]
+    assert 0.97 * f_pp < pinned.f_min_hz <= pinned.f_max_hz < 1.01 * f_pp
+    assert result.solve_time_s < 60.0
+
+
+def test_mode_families_group_consecutive_equal_labels():
+    families = mode_families([80.0, 80.1, 80.2, 84.0, 207.0, 210.0, 226.0, 229.0],
+                             ["slab bounce"] * 3 + ["slab bending", "rail on pads",
+                                                    "rail on pads", "slab bending",
+                                                    "rail on pads"])
+    assert [(f.label, f.f_min_hz, f.f_max_hz, f.count, f.first_index) for f in families] == [
+        ("slab bounce", 80.0, 80.2, 3, 1), ("slab bending", 84.0, 84.0, 1, 4),
+        ("rail on pads", 207.0, 210.0, 2, 5), ("slab bending", 226.0, 226.0, 1, 7),
+        ("rail on pads", 229.0, 229.0, 1, 8)]
+    assert mode_families([], []) == []
+    with pytest.raises(ValueError, match="increasing"):
+        mode_families([2.0, 1.0], ["a", "a"])
