@@ -251,7 +251,7 @@ def map_figure(rows: Sequence[dict[str, Any]], axes: Sequence[Axis], field: str,
     axs = fig.subplots(1, len(panels), squeeze=False)[0]
     finite = [float(r[field]) for r in rows if usable(r, field)]
     vmin, vmax = (min(finite), max(finite)) if finite else (0.0, 1.0)
-    cmap = matplotlib_cmap("viridis")
+    cmap = _cmap("viridis")
     image = None
     extra_handles: dict[str, Any] = {}
     admissible = {float(row[y_name]) for row in design or () if row["admissible"]}
@@ -315,7 +315,7 @@ def map_figure(rows: Sequence[dict[str, Any]], axes: Sequence[Axis], field: str,
                 Line2D([], [], color="red", lw=1.0, ls=":")
         if log_y:
             ax.set_yscale("log")
-        ax.set_yticks(y_values, [_tick(y) for y in y_values])
+        ax.set_yticks(y_values, [compact_number(y) for y in y_values])
         ax.minorticks_off()
         for tick, y in zip(ax.get_yticklabels(), y_values):
             if y in admissible:
@@ -330,7 +330,8 @@ def map_figure(rows: Sequence[dict[str, Any]], axes: Sequence[Axis], field: str,
             _cell_text(ax, size_in, x, y, value, x_span, y_span, log_y,
                        cmap((value - vmin) / ((vmax - vmin) or 1.0)))
         if second is not None:
-            ax.set_title(f"{labels.get(axes[1][0], axes[1][0])} = {_tick(second)}", fontsize=9)
+            ax.set_title(f"{labels.get(axes[1][0], axes[1][0])} = {compact_number(second)}",
+                         fontsize=9)
     handles, names = axs[0].get_legend_handles_labels()
     handles += list(extra_handles.values())
     names += list(extra_handles)
@@ -348,16 +349,17 @@ def map_figure(rows: Sequence[dict[str, Any]], axes: Sequence[Axis], field: str,
     return fig
 
 
-def _tick(value: float) -> str:
-    """A tick label: 3 significant digits, exponent without '+' and leading zeros (6.5e8)."""
-    text = f"{value:.3g}"
+def compact_number(value: float, digits: int = 3) -> str:
+    """``digits`` significant digits, an exponent without '+' and leading zeros: 6.5e8,
+    1.2e-5, 0.25 (tick labels, legend and panel titles)."""
+    text = f"{value:.{digits}g}"
     if "e" in text:
         mantissa, exponent = text.split("e")
         text = f"{mantissa}e{int(exponent)}"
     return text
 
 
-def matplotlib_cmap(name: str) -> Any:
+def _cmap(name: str) -> Any:
     import matplotlib
 
     return matplotlib.colormaps[name]

@@ -22,7 +22,7 @@ from typing import Any
 from postprocess.curves import SpeedCurve, parameter, select_curve, steady_mask, steady_only
 from postprocess.io import write_text_atomic
 from postprocess.peaks import curve_peaks
-from postprocess.resonance_map import RESPONSE_TEXT, RESPONSES
+from postprocess.resonance_map import RESPONSE_TEXT, RESPONSES, compact_number
 from postprocess.sweep_table import csv_value, varied_parameters
 
 PEAK_COLUMNS = ("response", "field", "speed_kmh", "value", "prominence", "grid_speed_kmh",
@@ -52,13 +52,7 @@ class Combination:
 
 
 def _short(value: Any) -> str:
-    if isinstance(value, float):
-        text = f"{value:.4g}"
-        if "e" in text:
-            mantissa, exponent = text.split("e")
-            text = f"{mantissa}e{int(exponent)}"
-        return text
-    return str(value)
+    return compact_number(value, 4) if isinstance(value, float) else str(value)
 
 
 def combinations(records: Sequence[dict[str, Any]]) -> list[Combination]:
