@@ -206,7 +206,7 @@ CELL_TEXT_GID = "cell value"
 def _cell_grid(rows: Sequence[dict[str, Any]], y_name: str, y_values: Sequence[float],
                field: str) -> tuple[np.ndarray, np.ndarray]:
     """Every row's values interpolated onto the union of the usable speeds: (speeds (n,),
-    values (len(y_values), n), NaN where a row has fewer than one usable run)."""
+    values (len(y_values), n), NaN outside a row's usable speeds)."""
     speeds = np.array(sorted({r["speed_kmh"] for r in rows if usable(r, field)}))
     grid = np.full((len(y_values), speeds.size), np.nan)
     for i, y in enumerate(y_values):
@@ -232,7 +232,7 @@ def map_figure(rows: Sequence[dict[str, Any]], axes: Sequence[Axis], field: str,
     (:func:`postprocess.steady_marks.mark_unsteady`); both are left out of the colours and
     of the ridge. Ridge peaks are white dots; ``analytic`` {n: (y values, speeds km/h)} are
     dashed curves (Eq. 22). With ``limit``, a red contour where the response equals it
-    (rows interpolated linearly between their speeds), with ``operating_kmh`` the operating
+    (linear between the samples of a row and between rows), with ``operating_kmh`` the operating
     range as dotted lines, with ``design`` the admissible values' tick labels in green.
     ``labels`` {dotted name: axis label with unit}.
     """
@@ -254,8 +254,11 @@ def map_figure(rows: Sequence[dict[str, Any]], axes: Sequence[Axis], field: str,
     cmap = _cmap("viridis")
     image = None
     extra_handles: dict[str, Any] = {}
-    admissible = {float(row[y_name]) for row in design or () if row["admissible"]}
+    any_admissible = False
     for ax, second in zip(axs, panels):
+        admissible = {float(row[y_name]) for row in design or () if row["admissible"]
+                      and (second is None or _same(row[axes[1][0]], second))}
+        any_admissible |= bool(admissible)
         ax.set_facecolor("0.85")
         sub_rows = [r for r in rows if second is None or _same(r[axes[1][0]], second)]
         cells: list[tuple[float, float, float, tuple[float, float], tuple[float, float]]] = []
@@ -335,7 +338,7 @@ def map_figure(rows: Sequence[dict[str, Any]], axes: Sequence[Axis], field: str,
     handles, names = axs[0].get_legend_handles_labels()
     handles += list(extra_handles.values())
     names += list(extra_handles)
-    if design is not None and admissible:
+    if any_admissible:
         handles.append(Line2D([], [], ls="none", marker="s", color="green"))
         names.append("green tick label: admissible value")
     if handles:

@@ -343,3 +343,29 @@ def test_sweep_command_writes_impact_png_and_peaks_csv(tmp_path):
         list(reader)
     assert reader.fieldnames == ["model", "response", "field", "speed_kmh", "value",
                                  "prominence", "grid_speed_kmh", "n_runs", "n_not_steady"]
+
+
+def test_map_figure_two_axes_marks_admissible_values_per_panel():
+    from models.parameters import ParameterSet
+    from postprocess import resonance_map as rm
+
+    axes = [("pads.k_p", (6e7, 9e7)), ("slab.k_s", (6.5e7, 6.5e8))]
+    records = []
+    for k_p, k_s in rm.combinations(axes):
+        params = ParameterSet().with_overrides({"pads.k_p": k_p, "slab.k_s": k_s}).to_dict()
+        height = 0.1 if (k_p, k_s) == (9e7, 6.5e7) else 0.01
+        for v in (100.0, 120.0, 140.0):
+            summary = {f: height for f in rm.RESPONSES.values()} | {"steady": True}
+            records.append({"model": "sprung", "speed_kmh": v, "status": "ok", "error": None,
+                            "parameters": params, "summary": summary})
+    rows = rm.map_rows(records, axes)
+    field = "impact_contact_force_lowpass"
+    design = rm.design_table(rows, axes, field, 0.05, (100.0, 140.0))
+    fig = rm.map_figure(rows, axes, field, design=design, operating_kmh=(100.0, 140.0),
+                        limit=0.05)
+    soft, stiff = fig.axes[:2]
+    assert {t.get_text(): t.get_color() for t in soft.get_yticklabels()} == {
+        "6e7": "green", "9e7": "black"}
+    assert {t.get_text(): t.get_color() for t in stiff.get_yticklabels()} == {
+        "6e7": "green", "9e7": "green"}
+    assert soft.get_title() == "slab.k_s = 6.5e7"
