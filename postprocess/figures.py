@@ -41,7 +41,12 @@ from postprocess.spectra import (
     distance_to_time,
     trim_to_whole_periods,
 )
-from postprocess.steady_marks import legend_handles, plot_over_speed, steady_mask
+from postprocess.steady_marks import (
+    clip_to_steady,
+    legend_handles,
+    plot_over_speed,
+    steady_mask,
+)
 
 History = tuple[np.ndarray, np.ndarray]
 """One wheel's history: positions x (m, shape (n,)) and contact force (N, shape (n,))."""
@@ -105,7 +110,9 @@ def _footnote(fig: Figure, curves: Sequence[SpeedCurve]) -> None:
 
 
 def _outside_legend(ax: Axes) -> None:
-    """Legend right of the axes, with the entry of the hollow (not-steady) markers if any."""
+    """Legend right of the axes, with the entry of the hollow (not-steady) markers if any;
+    the y axis kept on the steady runs (:func:`postprocess.steady_marks.clip_to_steady`)."""
+    clip_to_steady(ax)
     ax.legend(*legend_handles(ax), fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0),
               borderaxespad=0.0)
 

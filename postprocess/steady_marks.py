@@ -19,14 +19,21 @@ from matplotlib.lines import Line2D
 
 from postprocess.curves import steady_mask
 
-__all__ = ["UNSTEADY_GID", "UNSTEADY_LABEL", "has_unsteady", "legend_handles", "mark_unsteady",
-           "plot_over_speed", "steady_mask", "unsteady_handle"]
+__all__ = ["CURVE_GID", "OFF_SCALE_GID", "UNSTEADY_GID", "UNSTEADY_LABEL", "clip_to_steady",
+           "has_unsteady", "legend_handles", "mark_unsteady", "plot_over_speed", "steady_mask",
+           "unsteady_handle"]
 
 UNSTEADY_GID = "unsteady"
 """``gid`` of the hollow-marker artists (tests and callers find them by it)."""
 
 UNSTEADY_LABEL = "hollow: run not steady (not a result)"
 """Legend text of the hollow markers."""
+
+CURVE_GID = "over speed"
+"""``gid`` of the curves drawn by :func:`plot_over_speed`."""
+
+OFF_SCALE_GID = "unsteady off scale"
+"""``gid`` of the triangles of :func:`clip_to_steady`."""
 
 
 def mark_unsteady(ax: Axes, x: np.ndarray, y: np.ndarray, steady: np.ndarray,
@@ -56,8 +63,47 @@ def plot_over_speed(ax: Axes, speeds_kmh: np.ndarray, values: np.ndarray, steady
     speeds = np.asarray(speeds_kmh, dtype=float)
     steady = np.asarray(steady, dtype=bool)
     ax.plot(speeds, values, fmt, marker="o", ms=ms, color=color, label=label,
-            markevery=[int(i) for i in np.flatnonzero(steady)])
+            markevery=[int(i) for i in np.flatnonzero(steady)], gid=CURVE_GID)
     return mark_unsteady(ax, speeds, values, steady, color=color, ms=ms + 3.0)
+
+
+def clip_to_steady(ax: Axes, margin: float = 0.1) -> float | None:
+    """Keep the y axis on the steady runs when runs that are not steady rise far above them.
+
+    If a hollow marker lies above the largest steady value of the curves of
+    :func:`plot_over_speed` (and of the other data lines, e.g. static values) by more than
+    their spread, the y axis spans that data with ``margin`` of the spread on both sides
+    (down to 0 for positive data close to it); those runs are drawn as hollow triangles
+    on the upper edge (``gid`` :data:`OFF_SCALE_GID`), and :func:`legend_handles` names
+    them with the largest value. Returns that value, or None when nothing is clipped (no
+    steady value, or none far above).
+    """
+    steady, unsteady = [], []
+    for line in ax.get_lines():
+        y = np.asarray(line.get_ydata(), dtype=float)
+        if line.get_gid() == CURVE_GID:
+            steady += list(y[list(line.get_markevery() or [])])
+        elif line.get_gid() == UNSTEADY_GID:
+            unsteady += [(line, x, v) for x, v in zip(line.get_xdata(), y)]
+        elif line.get_gid() is None and line.get_transform() == ax.transData:
+            steady += list(y)  # other data drawn over speed (static values): kept in view
+    steady = [v for v in steady if np.isfinite(v)]
+    if not steady or not unsteady:
+        return None
+    lo, hi = min(steady), max(steady)
+    spread = max(hi - lo, 1e-12 * max(abs(hi), 1.0))
+    above = [(line, x, v) for line, x, v in unsteady if v > hi + spread]
+    if not above:
+        return None
+    top = hi + margin * spread
+    ax.set_ylim(min(lo - margin * spread, 0.0) if lo >= 0.0 > lo - spread else
+                lo - margin * spread, top)
+    for line, x, _ in above:
+        ax.plot([x], [top], ls="none", marker="^", ms=7, mfc="white", mec=line.get_mec(),
+                mew=1.2, clip_on=False, zorder=5, gid=OFF_SCALE_GID, label="_off scale")
+    largest = max(v for _, _, v in above)
+    ax.off_scale_max = largest  # type: ignore[attr-defined]
+    return largest
 
 
 def unsteady_handle() -> Line2D:
@@ -77,4 +123,9 @@ def legend_handles(ax: Axes) -> tuple[list[Any], list[str]]:
     if has_unsteady(ax):
         handles.append(unsteady_handle())
         labels.append(UNSTEADY_LABEL)
+    largest = getattr(ax, "off_scale_max", None)
+    if largest is not None:
+        handles.append(Line2D([], [], ls="none", marker="^", ms=7, mfc="white", mec="k",
+                              mew=1.2))
+        labels.append(f"not steady, above the axis (up to {largest:.3g})")
     return handles, labels

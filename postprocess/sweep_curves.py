@@ -101,7 +101,7 @@ def impact_figure(combos: Sequence[Combination], peaks: Sequence[dict[str, Any]]
     from matplotlib.lines import Line2D
 
     from postprocess.figures import COLORS
-    from postprocess.steady_marks import legend_handles, plot_over_speed
+    from postprocess.steady_marks import clip_to_steady, legend_handles, plot_over_speed
 
     colours = COLORS if len(combos) <= len(COLORS) else tuple(
         f"C{i}" for i in range(10))
@@ -123,6 +123,7 @@ def impact_figure(combos: Sequence[Combination], peaks: Sequence[dict[str, Any]]
         ax.axhline(0.0, color="k", lw=0.5)
         ax.grid(True, lw=0.3)
         ax.set_ylabel(f"impact factor (-)\n{RESPONSE_TEXT[field]}", fontsize=9)
+        clip_to_steady(ax)
         handles, labels = legend_handles(ax)
         if any(line.get_gid() == "peaks" for line in ax.get_lines()):
             handles.append(Line2D([], [], ls="none", marker="v", color="0.5", mec="k", ms=6))

@@ -369,3 +369,24 @@ def test_map_figure_two_axes_marks_admissible_values_per_panel():
     assert {t.get_text(): t.get_color() for t in stiff.get_yticklabels()} == {
         "6e7": "green", "9e7": "green"}
     assert soft.get_title() == "slab.k_s = 6.5e7"
+
+
+def test_runs_far_above_the_steady_ones_do_not_set_the_scale(captured):
+    from postprocess.steady_marks import OFF_SCALE_GID
+
+    recs = _unsteady_records()
+    for rec in recs:  # the unsteady runs of the soft bearing grow to ~2.8, as in paper --quick
+        if rec["summary"]["steady"] is False:
+            for key in ("impact_contact_force", "impact_contact_force_lowpass",
+                        "impact_rail_deflection_pad", "impact_rail_deflection_mid"):
+                rec["summary"][key] = 2.8
+    figures.fig12_13_impact_ks(recs, "unused.png", [115.8])
+    (fig,) = captured
+    for ax in fig.axes:
+        steady_max = max(max(line.get_ydata()[line.get_markevery()]) for line in ax.get_lines()
+                         if line.get_gid() == "over speed")
+        assert steady_max < ax.get_ylim()[1] < 1.2 * steady_max
+        off = [line for line in ax.get_lines() if line.get_gid() == OFF_SCALE_GID]
+        assert sorted(float(line.get_xdata()[0]) for line in off) == sorted(2 * UNSTEADY_KMH)
+        texts = [t.get_text() for t in ax.get_legend().get_texts()]
+        assert "not steady, above the axis (up to 2.8)" in texts
