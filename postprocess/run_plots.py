@@ -60,10 +60,8 @@ def force_figure(wheel_x: np.ndarray, contact_force: np.ndarray, window: np.ndar
         if window.any():
             ax.axvspan(x[window][0], x[window][-1], color="tab:green", alpha=0.12, lw=0,
                        zorder=0, gid="window", label="evaluation window")
-        name = f"wheel {w + 1}" + (f" ({names[w]})" if names else "")
-        ax.text(0.005, 0.96, name, transform=ax.transAxes, ha="left", va="top", fontsize=8,
-                bbox=dict(facecolor="white", edgecolor="none", alpha=0.8, pad=1.5))
-        ax.set_ylabel("force (kN)")
+        name = f"wheel {w + 1}" + (f"\n({names[w]})" if names else "")
+        ax.set_ylabel(f"{name}\nforce (kN)", fontsize=9)
         ax.grid(True, lw=0.3)
     axes[-1].set_xlabel("wheel position along the rail (m)")
     handles, labels = axes[0].get_legend_handles_labels()

@@ -189,7 +189,7 @@ def test_force_figure_static_lowpass_and_every_wheels_window():
         (span,) = [p for p in ax.patches if p.get_gid() == "window"]
         x0, x1 = span.get_x(), span.get_x() + span.get_width()
         assert (x0, x1) == pytest.approx((wheel_x[window, w][0], wheel_x[window, w][-1]))
-        assert f"wheel {w + 1}" in " ".join(text.get_text() for text in ax.texts)
+        assert ax.get_ylabel().startswith(f"wheel {w + 1}\n")
     # the legend is the figure's, below the panels, not over the data
     labels = [text.get_text() for text in fig.legends[0].get_texts()]
     assert labels == ["raw", "low-passed (500 Hz)", "static load 85.3 kN", "evaluation window"]
