@@ -206,15 +206,22 @@ CELL_TEXT_GID = "cell value"
 def _cell_grid(rows: Sequence[dict[str, Any]], y_name: str, y_values: Sequence[float],
                field: str) -> tuple[np.ndarray, np.ndarray]:
     """Every row's values interpolated onto the union of the usable speeds: (speeds (n,),
-    values (len(y_values), n), NaN outside a row's usable speeds)."""
+    values (len(y_values), n)); NaN outside a row's usable speeds and between the two runs
+    next to a failed or not-steady run of the row (its value there is not known)."""
     speeds = np.array(sorted({r["speed_kmh"] for r in rows if usable(r, field)}))
     grid = np.full((len(y_values), speeds.size), np.nan)
     for i, y in enumerate(y_values):
-        sel = sorted((r for r in rows if _same(float(r[y_name]), y) and usable(r, field)),
+        row = sorted((r for r in rows if _same(float(r[y_name]), y)),
                      key=lambda r: r["speed_kmh"])
+        sel = [r for r in row if usable(r, field)]
         if sel:
             grid[i] = np.interp(speeds, [r["speed_kmh"] for r in sel],
                                 [float(r[field]) for r in sel], left=np.nan, right=np.nan)
+        for j, r in enumerate(row):
+            if not usable(r, field):
+                lo = row[j - 1]["speed_kmh"] if j > 0 else -np.inf
+                hi = row[j + 1]["speed_kmh"] if j + 1 < len(row) else np.inf
+                grid[i, (speeds > lo) & (speeds < hi)] = np.nan
     return speeds, grid
 
 

@@ -390,3 +390,16 @@ def test_runs_far_above_the_steady_ones_do_not_set_the_scale(captured):
         assert sorted(float(line.get_xdata()[0]) for line in off) == sorted(2 * UNSTEADY_KMH)
         texts = [t.get_text() for t in ax.get_legend().get_texts()]
         assert "not steady, above the axis (up to 2.8)" in texts
+
+
+def test_limit_contour_does_not_cross_cells_of_unknown_value():
+    from postprocess import resonance_map as rm
+    from tests.test_resonance_map import _record
+
+    axes = [("pads.k_p", (6e7, 9e7))]
+    records = [_record(k_p, float(v), 0.01 * v / 100.0, steady=not (k_p == 9e7 and v == 120))
+               for k_p in (6e7, 9e7) for v in range(50, 151, 10)]
+    speeds, grid = rm._cell_grid(rm.map_rows(records, axes), "pads.k_p", (6e7, 9e7),
+                                 "impact_contact_force_lowpass")
+    assert np.isnan(grid[1, speeds == 120.0]).all() and not np.isnan(grid[0]).any()
+    assert np.isfinite(grid[1, (speeds == 110.0) | (speeds == 130.0)]).all()
