@@ -12,7 +12,8 @@ Inputs
   (N, shape (n,)). For spectra pass only the evaluation window of the run.
 - **Run records** (Figs. 6-9, 12-15): a list of sweep run records (dicts), selected and
   sorted per case with :func:`postprocess.curves.select_curve`; failed runs are skipped and
-  counted in the figure's footnote.
+  counted in the figure's footnote. Runs that are not steady are drawn with hollow markers
+  and named in the legend and the footnote (:mod:`postprocess.steady_marks`).
 - **Analytical speeds** for the grey bands are passed in km/h by the caller (e.g. from
   :func:`postprocess.peaks.series_from_estimate`), never computed here. A band is
   ``speed ± band_half_width_kmh``.

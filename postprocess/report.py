@@ -111,7 +111,8 @@ def _steady_section(inputs: ReportInputs) -> list[str]:
              "window (whole slabs of travel each); it is steady when they differ by at most "
              "`solver.steady_tolerance` in impact-factor units "
              "(`postprocess.impact.steady_check`). The claims below use steady runs only; the "
-             "figures show every run.", ""]
+             "figures draw every run, those that are not steady with hollow markers (on the "
+             "upper edge when far above the steady runs).", ""]
     total = 0
     for study in inputs.studies:
         runs = _unsteady(inputs, study.name)
