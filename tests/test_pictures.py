@@ -403,3 +403,15 @@ def test_limit_contour_does_not_cross_cells_of_unknown_value():
                                  "impact_contact_force_lowpass")
     assert np.isnan(grid[1, speeds == 120.0]).all() and not np.isnan(grid[0]).any()
     assert np.isfinite(grid[1, (speeds == 110.0) | (speeds == 130.0)]).all()
+
+
+def test_picture_modules_do_not_import_exudyn():
+    import subprocess
+    import sys
+
+    code = ("import sys, postprocess.steady_marks, postprocess.sweep_curves, "
+            "postprocess.mode_families, postprocess.run_plots, postprocess.receptance_plot, "
+            "postprocess.profile_plot, postprocess.resonance_map; print('exudyn' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True)
+    assert out.stdout.strip() == "False"
