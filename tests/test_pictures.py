@@ -1,0 +1,417 @@
+"""What the figures show (issue 19): hollow markers for runs that are not steady, ...
+
+Built on synthetic records; the assertions read the artists of the figures.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from postprocess import figures
+from postprocess.steady_marks import (
+    UNSTEADY_GID,
+    UNSTEADY_LABEL,
+    mark_unsteady,
+    steady_mask,
+)
+from tests.test_figures import make_record
+
+UNSTEADY_KMH = (120.0, 170.0)
+
+
+def _unsteady_records(speeds=tuple(range(50, 201, 10)), k_s=(6.5e8, 6.5e7, 6.5e6)):
+    recs = []
+    for v in speeds:
+        for ks in k_s:
+            rec = make_record("sprung", float(v), k_s=ks, nested=True)
+            rec["summary"]["steady"] = not (ks == 6.5e6 and v in UNSTEADY_KMH)
+            recs.append(rec)
+    return recs
+
+
+@pytest.fixture
+def captured(monkeypatch):
+    """The Figures the paper's figure functions draw, instead of PNG files."""
+    figs = []
+
+    def keep(fig, path):
+        figs.append(fig)
+        return path
+
+    monkeypatch.setattr(figures, "_save", keep)
+    return figs
+
+
+def _hollow(fig):
+    return [line for ax in fig.axes for line in ax.get_lines() if line.get_gid() == UNSTEADY_GID]
+
+
+def test_steady_mask_reads_both_layouts_and_keeps_unchecked_runs():
+    recs = [{"steady": False}, {"summary": {"steady": True}}, {"summary": {"steady": None}},
+            {"summary": {"steady": False}}, {"summary": None}]
+    assert steady_mask(recs).tolist() == [False, True, True, False, True]
+
+
+def test_mark_unsteady_draws_nothing_for_steady_runs():
+    from matplotlib.figure import Figure
+
+    ax = Figure().subplots()
+    assert mark_unsteady(ax, np.arange(3), np.arange(3), np.ones(3, bool)) is None
+    line = mark_unsteady(ax, np.arange(3), np.arange(3.0) * 2, np.array([True, False, True]))
+    assert line.get_xdata().tolist() == [1.0] and line.get_ydata().tolist() == [2.0]
+    assert line.get_markerfacecolor() == "white"
+
+
+def test_fig12_13_marks_exactly_the_unsteady_runs(captured):
+    recs = _unsteady_records()
+    figures.fig12_13_impact_ks(recs, "unused.png", [115.8 * n for n in range(1, 5)])
+    (fig,) = captured
+    hollow = _hollow(fig)
+    # one set per drawn curve of the k_s = 6.5e6 case: 2 deflection points + 2 force kinds
+    assert len(hollow) == 4
+    for line in hollow:
+        assert tuple(line.get_xdata()) == UNSTEADY_KMH
+    for ax in fig.axes:
+        texts = [t.get_text() for t in ax.get_legend().get_texts()]
+        assert UNSTEADY_LABEL in texts
+
+
+def test_fig6_7_and_14_15_without_unsteady_runs_have_no_hollow_entry(captured):
+    recs = _unsteady_records(k_s=(6.5e8,))
+    figures.fig6_7_sprung_baseline(recs, "unused.png", [115.76])
+    figures.fig8_9_impact_kp(recs, "unused.png", {}, k_p_values=(6e7,))
+    for fig in captured:
+        assert not _hollow(fig)
+        for ax in fig.axes:
+            assert UNSTEADY_LABEL not in [t.get_text() for t in ax.get_legend().get_texts()]
+
+
+def test_fig6_7_marks_unsteady_runs(captured):
+    recs = _unsteady_records(k_s=(6.5e6,))
+    figures.fig6_7_sprung_baseline(recs, "unused.png", [115.76], k_s=6.5e6)
+    hollow = _hollow(captured[0])
+    assert hollow and all(tuple(line.get_xdata()) == UNSTEADY_KMH for line in hollow)
+
+
+# -- map.png ------------------------------------------------------------------------------------
+def test_map_figure_shows_values_limit_contour_ticks_and_marks():
+    from postprocess import resonance_map as rm
+    from postprocess.steady_marks import UNSTEADY_GID
+    from runners.resonance_map import axis_labels
+    from tests.test_resonance_map import AXES, _record, _synthetic
+
+    records = _synthetic()
+    records.append(_record(3e7, 62.5, 0.0, status="failed"))
+    records.append(_record(6e7, 47.5, 0.001, steady=False))
+    rows = rm.map_rows(records, AXES)
+    field = "impact_contact_force_lowpass"
+    design = rm.design_table(rows, AXES, field, 0.03, (40.0, 90.0))
+    fig = rm.map_figure(rows, AXES, field, design=design, operating_kmh=(40.0, 90.0),
+                        log_y=True, limit=0.03, labels=axis_labels(AXES))
+    ax = fig.axes[0]
+    # ticks at the varied values, the axis named with its unit
+    np.testing.assert_allclose(ax.get_yticks(), [3e7, 6e7, 1.2e8])
+    assert [t.get_text() for t in ax.get_yticklabels()] == ["3e7", "6e7", "1.2e8"]
+    assert ax.get_ylabel() == "pad stiffness k_p (N/m)"
+    # the numbers in the cells are the usable runs' values (3 decimals)
+    texts = {(round(t.get_position()[0], 6), t.get_text()) for t in ax.texts
+             if t.get_gid() == rm.CELL_TEXT_GID}
+    usable = [r for r in rows if rm.usable(r, field)]
+    assert texts and texts <= {(round(r["speed_kmh"], 6), f"{r[field]:.3f}") for r in usable}
+    assert (100.0, "0.050") in texts
+    assert not any(x in (62.5, 47.5) for x, _ in texts)  # failed / unsteady: no number
+    # a contour at the limit, crossing where the 6e7 row (peak 0.05 at 100 km/h) meets 0.03
+    (contour,) = [c for c in ax.collections if c.get_gid() == rm.LIMIT_GID]
+    assert list(contour.levels) == [0.03]
+    segs = np.concatenate(contour.allsegs[0])
+    on_row = segs[np.isclose(segs[:, 1], 6e7, rtol=1e-6)]
+    half = 10.0 * np.sqrt(0.05 / 0.03 - 1.0)  # 0.05 / (1 + (dv/10)^2) = 0.03
+    for v in (100.0 - half, 100.0 + half):
+        assert np.min(np.abs(on_row[:, 0] - v)) < 1.0  # linear between 5 km/h samples
+    # no tint: the only filled artists are the cells
+    assert not [p for p in ax.patches]
+    # failed cross and not-steady hollow marker, both in the legend
+    failed = [line for line in ax.get_lines() if line.get_gid() == "failed"]
+    assert failed[0].get_xdata().tolist() == [62.5]
+    hollow = [line for line in ax.get_lines() if line.get_gid() == UNSTEADY_GID]
+    assert hollow[0].get_xdata().tolist() == [47.5]
+    legend = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert "run failed (no value)" in legend and "limit 0.03" in legend
+    assert any(t.startswith(UNSTEADY_LABEL) for t in legend)
+    # admissible values have green tick labels (3e7 and 6e7 are not: a failed and a
+    # not-steady run in the range)
+    colours = {t.get_text(): t.get_color() for t in ax.get_yticklabels()}
+    assert colours == {"3e7": "black", "6e7": "black", "1.2e8": "green"}
+
+
+def test_map_figure_single_row_draws_the_crossings():
+    from postprocess import resonance_map as rm
+    from tests.test_resonance_map import _record
+
+    axes = [("pads.k_p", (6e7,))]
+    records = [_record(6e7, float(v), 0.01 * v / 100.0) for v in range(50, 151, 10)]
+    rows = rm.map_rows(records, axes)
+    fig = rm.map_figure(rows, axes, "impact_contact_force_lowpass", limit=0.012)
+    (contour,) = [c for c in fig.axes[0].collections if c.get_gid() == rm.LIMIT_GID]
+    segs = np.concatenate(contour.allsegs[0])
+    np.testing.assert_allclose(segs[:, 0], 120.0, rtol=1e-9)
+
+
+# -- force.png ----------------------------------------------------------------------------------
+def _vehicle_history():
+    dt, speed = 2e-4, 50.0
+    t = np.arange(0.0, 2.0, dt)
+    offsets = np.array([19.5 + 2.5, 19.5, 2.5, 0.0])  # front wheel first
+    wheel_x = 10.0 + speed * t[:, None] + offsets[None, :]
+    force = 85_347.0 + 3e3 * np.sin(2 * np.pi * wheel_x / 0.6) \
+        + 1e3 * np.sin(2 * np.pi * 2000.0 * t)[:, None]
+    window = (t >= 0.5) & (t <= 1.5)
+    return t, dt, wheel_x, force, window
+
+
+def test_force_figure_static_lowpass_and_every_wheels_window():
+    from postprocess.impact import lowpass
+    from postprocess.run_plots import force_figure
+
+    t, dt, wheel_x, force, window = _vehicle_history()
+    fig = force_figure(wheel_x, force, window, "vehicle model, 180 km/h",
+                       static_force_n=85_347.0, dt=dt, lowpass_hz=500.0)
+    axes = [ax for ax in fig.axes]
+    assert len(axes) == 4
+    smooth = lowpass(force, dt, 500.0)
+    for w, ax in enumerate(axes):
+        by_gid = {line.get_gid(): line for line in ax.get_lines()}
+        np.testing.assert_allclose(by_gid["static"].get_ydata(), [85.347, 85.347])
+        np.testing.assert_allclose(by_gid["lowpass"].get_ydata(), smooth[:, w] / 1e3)
+        # the 2 kHz ripple is gone from the low-passed curve, the pad passing is kept
+        assert np.ptp(smooth[window, w]) == pytest.approx(6e3, rel=0.05)
+        (span,) = [p for p in ax.patches if p.get_gid() == "window"]
+        x0, x1 = span.get_x(), span.get_x() + span.get_width()
+        assert (x0, x1) == pytest.approx((wheel_x[window, w][0], wheel_x[window, w][-1]))
+        assert ax.get_ylabel().startswith(f"wheel {w + 1}\n")
+    # the legend is the figure's, below the panels, not over the data
+    labels = [text.get_text() for text in fig.legends[0].get_texts()]
+    assert labels == ["raw", "low-passed (500 Hz)", "static load 85.3 kN", "evaluation window"]
+
+
+def test_force_figure_without_lowpass_inputs_draws_the_raw_force_only():
+    from postprocess.run_plots import force_figure
+
+    t, dt, wheel_x, force, window = _vehicle_history()
+    fig = force_figure(wheel_x[:, :1], force[:, :1], window, "sprung model")
+    (ax,) = fig.axes
+    assert [line.get_gid() for line in ax.get_lines()] == [None]
+
+
+# -- receptance.png -----------------------------------------------------------------------------
+def _extents(fig, artists):
+    renderer = fig.canvas.get_renderer()
+    return [a.get_window_extent(renderer) for a in artists]
+
+
+@pytest.mark.parametrize("peaks_hz", [(80.0, 207.0, 1427.0), (80.0, 95.0, 110.0)])
+def test_receptance_labels_neither_collide_nor_leave_the_axes(peaks_hz):
+    from postprocess.receptance_plot import PEAK_GID, receptance_figure
+
+    freqs = np.geomspace(10.0, 3000.0, 600)
+    h = sum(1.0 / (k * (1 + 0.05j) - k * (freqs / f) ** 2)
+            for f, k in zip(peaks_hz, (6e7, 1.5e7, 4e8)))
+    markers = {name: (f, float(np.abs(h)[np.argmin(np.abs(freqs - f))]))
+               for name, f in zip(("slab on bearing", "rail on pads", "pinned-pinned"), peaks_hz)}
+    fig = receptance_figure(freqs, {"above_pad": h, "mid_span": 1.01 * h}, markers,
+                            title="a long title " * 6)
+    fig.draw_without_rendering()
+    ax = fig.axes[0]
+    labels = [t for t in ax.texts if t.get_gid() == PEAK_GID]
+    assert sorted(t.get_text() for t in labels) == sorted(
+        f"{name} {f:.0f} Hz" for name, (f, _) in markers.items())
+    boxes = _extents(fig, labels)
+    title, legend, inside = _extents(fig, [ax.title, ax.get_legend(), ax])
+    for i, box in enumerate(boxes):
+        assert not box.overlaps(title) and not box.overlaps(legend)
+        assert inside.x0 <= box.x0 and box.x1 <= inside.x1 and box.y1 <= inside.y1
+        assert not any(box.overlaps(other) for other in boxes[i + 1:])
+
+
+# -- profile plot -------------------------------------------------------------------------------
+def test_profile_axis_points_down_and_says_so():
+    from postprocess.profile_plot import profile_figure
+
+    x = np.linspace(0.0, 10.0, 201)
+    r = 1e-3 * np.sin(2 * np.pi * x / 5.0)
+    ax = profile_figure(x, r).axes[0]
+    assert ax.yaxis_inverted()
+    assert "axis points down" in ax.get_ylabel() and "dip (r > 0)" in ax.get_ylabel()
+    (line,) = [line for line in ax.get_lines() if len(line.get_xdata()) == x.size]
+    np.testing.assert_allclose(line.get_ydata(), 1e3 * r)  # drawn in mm, not negated
+
+
+# -- sweep: impact.png and peaks.csv ------------------------------------------------------------
+def _sweep_records():
+    """Two k_p values x 40-200 km/h: each response a peak at v_1(k_p), two more at 2 v_1
+    (rail mid-span); two not-steady runs of k_p = 9e7 (one on its contact peak), one
+    failed."""
+    from models.parameters import ParameterSet
+
+    records = []
+    for k_p in (6e7, 9e7):
+        params = ParameterSet().with_overrides({"pads.k_p": k_p}).to_dict()
+        v1 = 100.0 * np.sqrt(k_p / 6e7)
+        for v in range(40, 201, 5):
+            bump = 0.05 / (1 + ((v - v1) / 8.0) ** 2)
+            second = 0.02 / (1 + ((v - 1.6 * v1) / 6.0) ** 2)
+            summary = {"impact_contact_force_lowpass": bump,
+                       "impact_rail_deflection_pad": 2.0 * bump,
+                       "impact_rail_deflection_mid": 2.0 * bump + second,
+                       "steady": not (k_p == 9e7 and v in (120, 170))}
+            status = "failed" if (k_p == 6e7 and v == 60) else "ok"
+            records.append({"key": f"{k_p:g}-{v}", "model": "sprung", "speed_kmh": float(v),
+                            "status": status, "error": None, "parameters": params,
+                            "summary": summary if status == "ok" else None})
+    return records
+
+
+def test_peaks_csv_rows_are_the_report_rule_on_the_steady_runs(tmp_path):
+    import csv
+
+    from postprocess.peaks import detect_peaks
+    from postprocess.sweep_curves import write_sweep_curves
+
+    records = _sweep_records()
+    png, peaks_csv = write_sweep_curves(records, tmp_path)
+    rows = list(csv.DictReader(peaks_csv.open()))
+    assert list(rows[0])[:2] == ["model", "pads.k_p"]
+    expected = []
+    for k_p in (6e7, 9e7):
+        runs = sorted((r for r in records if r["parameters"]["pads"]["k_p"] == k_p
+                       and r["status"] == "ok" and r["summary"]["steady"]),
+                      key=lambda r: r["speed_kmh"])
+        speeds = np.array([r["speed_kmh"] for r in runs])
+        for response, field in (("contact", "impact_contact_force_lowpass"),
+                                ("rail_pad", "impact_rail_deflection_pad"),
+                                ("rail_mid", "impact_rail_deflection_mid")):
+            for p in detect_peaks(speeds, np.array([r["summary"][field] for r in runs])):
+                expected.append((k_p, response, p.speed_kmh, p.value))
+    got = [(float(r["pads.k_p"]), r["response"], float(r["speed_kmh"]), float(r["value"]))
+           for r in rows]
+    # k_p = 6e7: three at 100 km/h and rail mid-span's second at 160; k_p = 9e7: three at
+    # 122.5 (its second rail mid-span peak, 196 km/h, is too close to the grid's end)
+    assert len(got) == len(expected) == 7
+    for g, e in zip(got, expected):
+        assert g[:2] == e[:2] and g[2:] == pytest.approx(e[2:], rel=1e-9)
+    assert {r["n_not_steady"] for r in rows if float(r["pads.k_p"]) == 9e7} == {"2"}
+    # the not-steady run at 120 km/h, beside the 9e7 contact peak, did not enter it
+    contact = next(r for r in rows if float(r["pads.k_p"]) == 9e7 and r["response"] == "contact")
+    assert float(contact["grid_speed_kmh"]) != 120.0
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_sweep_impact_figure_curves_per_combination_and_response_with_hollow_marks():
+    from postprocess.sweep_curves import PEAKS_LABEL, combinations, impact_figure, peak_rows
+
+    combos = combinations(_sweep_records())
+    assert [c.label for c in combos] == ["sprung, k_p = 6e7", "sprung, k_p = 9e7"]
+    assert combos[0].curve.n_failed == 1
+    fig = impact_figure(combos, peak_rows(combos))
+    assert len(fig.axes) == 3
+    for ax in fig.axes:
+        labels = [t.get_text() for t in ax.get_legend().get_texts()]
+        assert labels[:2] == ["sprung, k_p = 6e7", "sprung, k_p = 9e7"]
+        assert labels[-1] == PEAKS_LABEL
+        assert UNSTEADY_LABEL in labels
+        (hollow,) = [line for line in ax.get_lines() if line.get_gid() == UNSTEADY_GID]
+        assert hollow.get_xdata().tolist() == [120.0, 170.0]
+        assert [line for line in ax.get_lines() if line.get_gid() == "peaks"]
+
+
+def test_sweep_command_writes_impact_png_and_peaks_csv(tmp_path):
+    import csv
+
+    from tests.conftest import run_cli
+
+    out = tmp_path / "sweep"
+    result = run_cli("sweep", "--model", "force", "--speeds", "400,450,500", "--set",
+                     "track.n_slabs=9", "--set", "solver.settle_distance=10", "--jobs", "1",
+                     "--no-progress", "--out", str(out))
+    assert result.returncode == 0, result.stderr
+    assert f"impact curves: {out / 'impact.png'}; resonance peaks: {out / 'peaks.csv'}" \
+        in result.stdout
+    assert (out / "impact.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    with open(out / "peaks.csv", newline="", encoding="utf-8") as handle:
+        reader = csv.DictReader(handle)
+        list(reader)
+    assert reader.fieldnames == ["model", "response", "field", "speed_kmh", "value",
+                                 "prominence", "grid_speed_kmh", "n_runs", "n_not_steady"]
+
+
+def test_map_figure_two_axes_marks_admissible_values_per_panel():
+    from models.parameters import ParameterSet
+    from postprocess import resonance_map as rm
+
+    axes = [("pads.k_p", (6e7, 9e7)), ("slab.k_s", (6.5e7, 6.5e8))]
+    records = []
+    for k_p, k_s in rm.combinations(axes):
+        params = ParameterSet().with_overrides({"pads.k_p": k_p, "slab.k_s": k_s}).to_dict()
+        height = 0.1 if (k_p, k_s) == (9e7, 6.5e7) else 0.01
+        for v in (100.0, 120.0, 140.0):
+            summary = {f: height for f in rm.RESPONSES.values()} | {"steady": True}
+            records.append({"model": "sprung", "speed_kmh": v, "status": "ok", "error": None,
+                            "parameters": params, "summary": summary})
+    rows = rm.map_rows(records, axes)
+    field = "impact_contact_force_lowpass"
+    design = rm.design_table(rows, axes, field, 0.05, (100.0, 140.0))
+    fig = rm.map_figure(rows, axes, field, design=design, operating_kmh=(100.0, 140.0),
+                        limit=0.05)
+    soft, stiff = fig.axes[:2]
+    assert {t.get_text(): t.get_color() for t in soft.get_yticklabels()} == {
+        "6e7": "green", "9e7": "black"}
+    assert {t.get_text(): t.get_color() for t in stiff.get_yticklabels()} == {
+        "6e7": "green", "9e7": "green"}
+    assert soft.get_title() == "slab.k_s = 6.5e7"
+
+
+def test_runs_far_above_the_steady_ones_do_not_set_the_scale(captured):
+    from postprocess.steady_marks import OFF_SCALE_GID
+
+    recs = _unsteady_records()
+    for rec in recs:  # the unsteady runs of the soft bearing grow to ~2.8, as in paper --quick
+        if rec["summary"]["steady"] is False:
+            for key in ("impact_contact_force", "impact_contact_force_lowpass",
+                        "impact_rail_deflection_pad", "impact_rail_deflection_mid"):
+                rec["summary"][key] = 2.8
+    figures.fig12_13_impact_ks(recs, "unused.png", [115.8])
+    (fig,) = captured
+    for ax in fig.axes:
+        steady_max = max(max(line.get_ydata()[line.get_markevery()]) for line in ax.get_lines()
+                         if line.get_gid() == "over speed")
+        assert steady_max < ax.get_ylim()[1] < 1.2 * steady_max
+        off = [line for line in ax.get_lines() if line.get_gid() == OFF_SCALE_GID]
+        assert sorted(float(line.get_xdata()[0]) for line in off) == sorted(2 * UNSTEADY_KMH)
+        texts = [t.get_text() for t in ax.get_legend().get_texts()]
+        assert "not steady, above the axis (up to 2.8)" in texts
+
+
+def test_limit_contour_does_not_cross_cells_of_unknown_value():
+    from postprocess import resonance_map as rm
+    from tests.test_resonance_map import _record
+
+    axes = [("pads.k_p", (6e7, 9e7))]
+    records = [_record(k_p, float(v), 0.01 * v / 100.0, steady=not (k_p == 9e7 and v == 120))
+               for k_p in (6e7, 9e7) for v in range(50, 151, 10)]
+    speeds, grid = rm._cell_grid(rm.map_rows(records, axes), "pads.k_p", (6e7, 9e7),
+                                 "impact_contact_force_lowpass")
+    assert np.isnan(grid[1, speeds == 120.0]).all() and not np.isnan(grid[0]).any()
+    assert np.isfinite(grid[1, (speeds == 110.0) | (speeds == 130.0)]).all()
+
+
+def test_picture_modules_do_not_import_exudyn():
+    import subprocess
+    import sys
+
+    code = ("import sys, postprocess.steady_marks, postprocess.sweep_curves, "
+            "postprocess.mode_families, postprocess.run_plots, postprocess.receptance_plot, "
+            "postprocess.profile_plot, postprocess.resonance_map; print('exudyn' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True)
+    assert out.stdout.strip() == "False"
