@@ -61,6 +61,7 @@ import numpy as np
 from models.beam_matrices import bending_stiffness, consistent_mass, winkler_foundation
 from models.errors import InputError, ParameterError
 from models.parameters import ParameterSet
+from models.track_cell import slab_nodes_local
 
 _RTOL = 1e-9
 
@@ -134,25 +135,6 @@ def track_mesh(params: ParameterSet) -> TrackMesh:
     return TrackMesh(rail_x=rail_x, rail_element_length=h_r, slab_x=slab_x,
                      slab_element_length=h_s, pad_x=pad_x, pad_rail_node=pad_rail_node,
                      pad_slab=pad_slab, pad_slab_node=pad_slab_node)
-
-
-def slab_nodes_local(l_s: float, l_p: float, per_bay: int) -> tuple[np.ndarray, np.ndarray]:
-    """Node positions along one slab (m from its left end) and the indices of its pad nodes.
-
-    ``per_bay`` elements between neighbouring pads (at l_p/2 + i l_p) and ``max(1, per_bay //
-    2)`` in each half bay at the slab ends: with 1 the nodes are the pads and the two ends
-    (end elements l_p / 2), with an even number the mesh is uniform (l_p / per_bay).
-    """
-    n_pads = int(round(l_s / l_p))
-    n_end = max(1, per_bay // 2)
-    pads = l_p / 2.0 + np.arange(n_pads) * l_p
-    parts = [np.linspace(0.0, l_p / 2.0, n_end + 1)[:-1]]
-    for i in range(n_pads - 1):
-        parts.append(pads[i] + np.arange(per_bay) * (l_p / per_bay))
-    parts.append(np.linspace(pads[-1], l_s, n_end + 1))
-    x = np.concatenate(parts)
-    pad_nodes = n_end + per_bay * np.arange(n_pads)
-    return x, pad_nodes
 
 
 def observation_points(params: ParameterSet) -> tuple[float, float]:

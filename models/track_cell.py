@@ -1,0 +1,223 @@
+"""One periodic cell of the slab track and its Floquet-Bloch receptance (numpy only).
+
+The cell is one slab of length L = l_s with its rail, exactly the finite-element
+discretisation of :mod:`models.track` (no Exudyn here):
+
+* rail: Hermite Euler-Bernoulli elements of length h = l_p / ``track.rail_elements_per_bay``
+  from x = 0 to x = L (nodes 0 ... n_e), consistent mass (Eq. 10) and bending stiffness
+  (Eq. 12) from :mod:`models.beam_matrices`;
+* slab: one free-free Hermite beam with the nodes of :func:`slab_nodes_local` (by default only
+  the pads and the two slab ends), bending E_s I_s (Eq. 12) **plus** the Winkler bearing
+  k_s ∫N^T N (Eq. 13), bearing damping c_s ∫N^T N, consistent mass m_s;
+* pads: a spring-damper k_p, c_p between the rail node and the slab node at each pad
+  x = l_p/2 + i l_p.
+
+Floquet identification: the rail node at x = L is the first node of the next cell, whose state
+in a Bloch wave of wavenumber κ (per cell) is e^{iκ} times that of node 0 (Bloch transform
+U(κ) = Σ_c u_c e^{-iκc}, so u_{c+1} = e^{iκ} u_c in one wave). With the map T_κ from the
+reduced rail coordinates (nodes 0 ... n_e − 1) to the unfolded ones (nodes 0 ... n_e) the
+rail's reduced matrices are T_κ^H K T_κ, T_κ^H M T_κ (Hermitian). Slabs are not coupled to
+each other, so the slab part does not depend on κ.
+
+Sign convention: w up, θ = dw/dx, as in :mod:`models.beam_matrices`; a receptance is the
+displacement per unit force in the same direction, so it is the same for "down per down".
+
+Loss factor: the pads' and the bearing's stiffness may carry a hysteretic loss factor η,
+k (1 + iη sgn ω) (frequency-domain only; η = 0 is the product's model).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from models.beam_matrices import bending_stiffness, consistent_mass, winkler_foundation
+from models.parameters import ParameterSet
+
+
+def slab_nodes_local(l_s: float, l_p: float, per_bay: int) -> tuple[np.ndarray, np.ndarray]:
+    """Node positions along one slab (m from its left end) and the indices of its pad nodes.
+
+    ``per_bay`` elements between neighbouring pads (at l_p/2 + i l_p) and ``max(1, per_bay //
+    2)`` in each half bay at the slab ends: with 1 the nodes are the pads and the two ends
+    (end elements l_p / 2), with an even number the mesh is uniform (l_p / per_bay).
+    """
+    n_pads = int(round(l_s / l_p))
+    n_end = max(1, per_bay // 2)
+    pads = l_p / 2.0 + np.arange(n_pads) * l_p
+    parts = [np.linspace(0.0, l_p / 2.0, n_end + 1)[:-1]]
+    for i in range(n_pads - 1):
+        parts.append(pads[i] + np.arange(per_bay) * (l_p / per_bay))
+    parts.append(np.linspace(pads[-1], l_s, n_end + 1))
+    x = np.concatenate(parts)
+    pad_nodes = n_end + per_bay * np.arange(n_pads)
+    return x, pad_nodes
+
+
+@dataclass(frozen=True, eq=False)
+class TrackCell:
+    """Matrices of one slab cell (SI units; coordinates [w, θ] per node, w up).
+
+    Attributes
+    ----------
+    length : float
+        Cell length L = l_s (m).
+    rail_element_length : float
+        Rail element length h (m).
+    n_rail_elements : int
+        Rail elements per cell n_e; the unfolded rail has n_e + 1 nodes (2 n_e + 2
+        coordinates), the reduced one n_e nodes.
+    rail_K, rail_M : numpy.ndarray, shape (2 n_e + 2, 2 n_e + 2)
+        Unfolded rail bending stiffness (N/m ...) and consistent mass (kg ...).
+    slab_K_bend, slab_K_bearing, slab_C, slab_M : numpy.ndarray, shape (n_s, n_s)
+        Slab bending stiffness (E_s I_s), bearing stiffness (k_s ∫N^T N), bearing damping
+        (c_s ∫N^T N) and consistent mass, n_s = 2 × slab nodes.
+    pad_rail_dof, pad_slab_dof : numpy.ndarray of int, shape (n_pads,)
+        w coordinate of each pad's rail node (unfolded = reduced index, pads lie inside the
+        cell) and slab node.
+    k_p, c_p : float
+        Pad stiffness (N/m) and damping (N s/m).
+    rail_x : numpy.ndarray, shape (n_e + 1,)
+        Unfolded rail node positions in the cell (m).
+    """
+
+    length: float
+    rail_element_length: float
+    n_rail_elements: int
+    rail_K: np.ndarray
+    rail_M: np.ndarray
+    slab_K_bend: np.ndarray
+    slab_K_bearing: np.ndarray
+    slab_C: np.ndarray
+    slab_M: np.ndarray
+    pad_rail_dof: np.ndarray
+    pad_slab_dof: np.ndarray
+    k_p: float
+    c_p: float
+    rail_x: np.ndarray
+
+    @property
+    def n_unfolded(self) -> int:
+        """Number of unfolded rail coordinates 2 n_e + 2."""
+        return 2 * self.n_rail_elements + 2
+
+    def rail_node(self, x: float) -> int:
+        """Index of the rail node at cell position x (m); x must be a node."""
+        i = int(round(x / self.rail_element_length))
+        if not (0 <= i <= self.n_rail_elements
+                and abs(i * self.rail_element_length - x) <= 1e-9 * self.length):
+            raise ValueError(f"x = {x!r} m is not a rail node of the cell")
+        return i
+
+
+def _assemble(n_nodes: int, lengths: np.ndarray, element) -> np.ndarray:
+    out = np.zeros((2 * n_nodes, 2 * n_nodes))
+    for e, le in enumerate(lengths):
+        out[2 * e:2 * e + 4, 2 * e:2 * e + 4] += element(le)
+    return out
+
+
+def track_cell(params: ParameterSet) -> TrackCell:
+    """The cell matrices of the track of ``params`` (mesh of :func:`models.track.track_mesh`).
+
+    Parameters
+    ----------
+    params : ParameterSet
+        ``rail``, ``pads``, ``slab`` and ``track`` (``rail_elements_per_bay``,
+        ``slab_elements_per_bay``) are used; ``track.n_slabs`` is not (the cell repeats).
+
+    Returns
+    -------
+    TrackCell
+    """
+    r, p, s, t = params.rail, params.pads, params.slab, params.track
+    L = s.l_s
+    n_pads = int(round(L / p.l_p))
+    n_e = n_pads * t.rail_elements_per_bay
+    h = L / n_e
+    rail_lengths = np.full(n_e, h)
+    rail_K = _assemble(n_e + 1, rail_lengths, lambda le: bending_stiffness(r.EI, le))
+    rail_M = _assemble(n_e + 1, rail_lengths, lambda le: consistent_mass(r.m_r, le))
+    slab_x, slab_pad_nodes = slab_nodes_local(L, p.l_p, t.slab_elements_per_bay)
+    slab_lengths = np.diff(slab_x)
+    n_sn = slab_x.size
+    slab_K_bend = _assemble(n_sn, slab_lengths, lambda le: bending_stiffness(s.EI, le))
+    slab_K_bearing = _assemble(n_sn, slab_lengths, lambda le: winkler_foundation(s.k_s, le))
+    slab_C = _assemble(n_sn, slab_lengths, lambda le: winkler_foundation(s.c_s, le))
+    slab_M = _assemble(n_sn, slab_lengths, lambda le: consistent_mass(s.m_s, le))
+    pad_rail_node = t.rail_elements_per_bay // 2 + t.rail_elements_per_bay * np.arange(n_pads)
+    return TrackCell(length=L, rail_element_length=h, n_rail_elements=n_e, rail_K=rail_K,
+                     rail_M=rail_M, slab_K_bend=slab_K_bend, slab_K_bearing=slab_K_bearing,
+                     slab_C=slab_C, slab_M=slab_M, pad_rail_dof=2 * pad_rail_node,
+                     pad_slab_dof=2 * slab_pad_nodes, k_p=p.k_p, c_p=p.c_p,
+                     rail_x=np.arange(n_e + 1) * h)
+
+
+def floquet_map(n_rail_elements: int, kappa: float) -> np.ndarray:
+    """T_κ: reduced rail coordinates (nodes 0 ... n_e − 1) to unfolded (nodes 0 ... n_e).
+
+    Returns
+    -------
+    numpy.ndarray, shape (2 n_e + 2, 2 n_e), complex
+        Identity on nodes 0 ... n_e − 1; node n_e = e^{iκ} × node 0.
+    """
+    n = 2 * n_rail_elements
+    T = np.zeros((n + 2, n), dtype=complex)
+    T[:n, :] = np.eye(n)
+    T[n, 0] = T[n + 1, 1] = np.exp(1j * kappa)
+    return T
+
+
+def rail_receptance(cell: TrackCell, kappa: float, omega: np.ndarray,
+                    loss_factor: float = 0.0) -> np.ndarray:
+    """Unfolded rail receptance T_κ D(κ, ω)^{-1} T_κ^H of the Bloch wave κ at frequencies ω.
+
+    D(κ, ω) = K_κ + iω C_κ − ω² M_κ of the reduced cell, the slab condensed exactly onto the
+    pads' rail coordinates per frequency (Schur complement); pad and bearing stiffness carry
+    k (1 + iη sgn ω).
+
+    Parameters
+    ----------
+    cell : TrackCell
+    kappa : float
+        Bloch wavenumber per cell κ (rad).
+    omega : numpy.ndarray, shape (n_ω,)
+        Circular frequencies ω (rad/s), any sign.
+    loss_factor : float
+        η (-) of pads and bearing.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n_ω, 2 n_e + 2, 2 n_e + 2), complex
+        Displacement (m, rad) of each unfolded rail coordinate per unit generalized force
+        (N, N m) on each, for the Bloch wave κ: w = N H N'^T for rows N of
+        :func:`models.beam_matrices.shape_functions` on the unfolded coordinates.
+    """
+    omega = np.asarray(omega, dtype=float)
+    sgn = np.sign(omega)
+    T = floquet_map(cell.n_rail_elements, kappa)
+    K_k = T.conj().T @ cell.rail_K @ T
+    M_k = T.conj().T @ cell.rail_M @ T
+    w2 = omega[:, None, None] ** 2
+    D = K_k[None] - w2 * M_k[None]
+    k_pad = cell.k_p * (1.0 + 1j * loss_factor * sgn) + 1j * omega * cell.c_p  # (n_ω,)
+    D_s = (cell.slab_K_bend[None]
+           + (1.0 + 1j * loss_factor * sgn)[:, None, None] * cell.slab_K_bearing[None]
+           + 1j * omega[:, None, None] * cell.slab_C[None] - w2 * cell.slab_M[None])
+    ps, pr = cell.pad_slab_dof, cell.pad_rail_dof
+    D_s[:, ps, ps] += k_pad[:, None]
+    rhs = np.zeros((omega.size, D_s.shape[1], ps.size), dtype=complex)
+    rhs[:, ps, np.arange(ps.size)] = 1.0
+    Y = np.linalg.solve(D_s, rhs)[:, ps, :]  # slab pad-point receptance (n_ω, n_pads, n_pads)
+    D[:, pr, pr] += k_pad[:, None]
+    D[np.ix_(np.arange(omega.size), pr, pr)] -= k_pad[:, None, None] ** 2 * Y
+    H = np.linalg.inv(D)
+    n = H.shape[1]
+    phase = np.exp(1j * kappa)
+    out = np.empty((omega.size, n + 2, n + 2), dtype=complex)
+    out[:, :n, :n] = H
+    out[:, n:, :n] = phase * H[:, :2, :]
+    out[:, :n, n:] = np.conj(phase) * H[:, :, :2]
+    out[:, n:, n:] = H[:, :2, :2]
+    return out

@@ -1,0 +1,637 @@
+"""The moving steady state computed directly: Floquet-Bloch over slabs, harmonic balance over T.
+
+What it solves (``model-notes.md`` §7)
+--------------------------------------
+At constant speed v the paper's model (linear track and vehicle, bilateral contact, smooth
+rail) on the infinite track of identical slabs has a moving steady state: slab c+1 at
+t + T is in the state of slab c at t (cell L = l_s, T = L / v), and every vehicle coordinate
+and contact force is T-periodic. This engine computes that state without a start, a settle
+distance or a track length, with exactly the finite-element discretisation of the Exudyn
+model (:mod:`models.track_cell`: Hermite rail elements, free-free slab beams with the Winkler
+bearing, pad spring-dampers), so that the two engines differ only by the time-domain run's
+step and transient errors and this engine's quadrature and harmonic truncation.
+
+Method (derived here; Sheng, Jones & Thompson, JSV 282 (2005) 125-149 use the same
+Floquet + moving-harmonic decomposition for infinite periodic structures)
+--------------------------------------------------------------------------------------------
+Bloch transform over the slab index, U(κ, t) = Σ_c u_c(t) e^{-iκc}, κ ∈ (−π, π]. A wheel j
+at x_j(t) = x_j0 + v t (cell c_j(t), local ξ_j(t)) with force P_j(t) gives the rail
+deflection at any point x = cL + ξ
+
+    w(x, t) = Σ_j ∫ dκ/2π ∫ dτ  e^{iκ(x − x_j(t−τ))/L} R_κ(ξ) h_κ(τ) R_κ(ξ_j(t−τ))^H P_j(t−τ),
+
+with the cell's impulse response h_κ(τ) (Fourier transform D(κ, ω)^{-1},
+:func:`models.track_cell.rail_receptance`) and the L-periodic, continuous row
+R_κ(ξ) = e^{-iκξ/L} N(ξ) T_κ. Since R_κ(ξ_j(t')) P_j(t') is T-periodic, expanding it in
+harmonics e^{imΩt'} (Ω = 2π/T) turns the τ integral into D^{-1} at ω_m = mΩ − κ/T: harmonic m
+of Bloch wave κ is one cell problem at that frequency. On N_t uniform samples t_n = nT/N_t per
+period (harmonics |m| <= N_t/2, the Nyquist term split evenly between ±N_t/2 so that the
+operator is real) this gives the moving receptance
+
+    w_k(t_n) = Σ_{j,n'} A_kj[n, n'] P_j(t_n'),
+    A_kj[n, n'] = ∫ dκ/2π e^{iκq} N(ξ_kn) G'_κ(p)[e_kn, e_jn'] N(ξ_jn')^T,
+    G'_κ(p) = (1/N_t) Σ_m e^{iω_m τ_p} H̃_κ(ω_m),  τ_p = pT/N_t,  p = (n − n') mod N_t,
+
+q = c_k(t_n) − c_j(t_n') + [n < n'] an integer cell offset, e the rail element under the wheel
+and H̃ the unfolded receptance. The m-sum is one FFT per κ. The vehicle enters by its
+dynamic stiffness condensed to the wheel coordinates, D_w(mΩ) (finite at m = 0 though
+singular alone: the vehicle's rigid bounce and pitch), and the bilateral contact z_w = −w
+gives one dense real system for the contact-force samples of all wheels,
+
+    (D_w A + I) P = Q        (Q: the static wheel loads, the body weights condensed),
+
+with D_w applied per harmonic by FFT. The rail deflection at a fixed point over a passage
+follows from the periodicity: at x_obs in cell 0 and time t_n − cT it equals the deflection at
+x_obs + cL at t_n, the same κ integral with the row of the observation node.
+
+Brillouin-zone quadrature: the trapezoidal rule with N_κ points κ = 2πn/N_κ, which is
+exactly a ring of N_κ slabs; the integrand at −κ is the complex conjugate of that at κ, so
+only κ ∈ [0, π] is evaluated. N_κ is doubled (reusing every point) until the reported impact
+factors change by at most ``PeriodicSettings.kappa_tol``; the sequence is kept as the
+convergence evidence. With Table 1's damping 8-16 slabs suffice; with light damping the
+integrand has sharp peaks where a Bloch wave meets a harmonic (ω_m(κ) on a dispersion branch)
+and the doubling goes on to more points (a dense ring resolves a peak of width δκ with
+N_κ ≳ 10/δκ; that is the cost of the η → 0 study, stated in the result).
+
+Undamped tracks (c_p = c_s = 0 and no loss factor): a steady state exists except where a
+Bloch wave travels with the load. It is decided by a loss factor η of pads and bearing
+→ 0 (``PeriodicSettings.eta_sequence``, default 1e-2, 1e-3, 1e-4): the impact factors
+converging ("bounded"; the reported values are extrapolated to η = 0 from the last two, first
+order in η) or growing like 1/η ("resonant").
+
+What it refuses: Hertz contact (``contact.law``), rail irregularities (``irregularity.kind``)
+and speeds <= 0 (:class:`models.errors.InputError`, one line naming the field). A parametric
+instability of the moving oscillator on the periodic support (Metrikine) would not be
+detected: the linear solve returns the periodic solution even where it is unstable.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy import signal
+
+from models.errors import InputError
+from models.parameters import ParameterSet
+from models.track_cell import TrackCell, rail_receptance, track_cell
+
+MODELS = ("force", "sprung", "vehicle")
+"""Vehicle models of :func:`periodic_run` (as :data:`models.vehicle.MODELS`)."""
+
+
+@dataclass(frozen=True)
+class PeriodicSettings:
+    """Numerical settings of the periodic engine (SI).
+
+    Attributes
+    ----------
+    max_frequency_hz : float
+        Highest harmonic kept (Hz): N_t >= 2 L f / v samples per period.
+    min_samples_per_element : int
+        At least this many samples per rail element crossed (sets N_t at high speed).
+    max_samples : int
+        Upper bound of N_t (the frequency rule grows as 1/v).
+    kappa_points : int
+        First ring size N_κ (even); doubled until converged.
+    kappa_max_points : int
+        Largest ring tried; if not converged there the result says so.
+    kappa_tol : float
+        Largest change of the reported impact factors (Eq. 23 units) between two ring sizes
+        for convergence.
+    loss_factor : float
+        Loss factor η (-) of pads and bearing, k (1 + iη sgn ω). 0: the product's model.
+        (A parameter-set field for it is for later.)
+    eta_sequence : tuple of float
+        Loss factors of the η → 0 decision on an undamped track, decreasing.
+    passage_margin_cells : int
+        Cells before the first and after the last wheel over which the observation points'
+        passage is evaluated.
+    lowpass_fs_hz : float or None
+        Sampling rate (Hz) of the digital Butterworth whose |H|² is applied per harmonic
+        (the time-domain run's 1/Δt for a like-for-like comparison); None: the analog
+        Butterworth (the Δt → 0 limit of ``postprocess.impact.lowpass``).
+    """
+
+    max_frequency_hz: float = 1000.0
+    min_samples_per_element: int = 3
+    max_samples: int = 480
+    kappa_points: int = 8
+    kappa_max_points: int = 4096
+    kappa_tol: float = 2e-4
+    loss_factor: float = 0.0
+    eta_sequence: tuple[float, ...] = (1e-2, 1e-3, 1e-4)
+    passage_margin_cells: int = 1
+    lowpass_fs_hz: float | None = None
+
+    def __post_init__(self) -> None:
+        if not self.max_frequency_hz > 0:
+            raise InputError(f"max_frequency_hz = {self.max_frequency_hz!r}: > 0 (Hz)")
+        if self.kappa_points < 2 or self.kappa_points % 2:
+            raise InputError(f"kappa_points = {self.kappa_points!r}: an even number >= 2")
+        if not self.loss_factor >= 0:
+            raise InputError(f"loss_factor = {self.loss_factor!r}: >= 0")
+        if any(not e > 0 for e in self.eta_sequence) or len(self.eta_sequence) < 2:
+            raise InputError(f"eta_sequence = {self.eta_sequence!r}: at least two values > 0")
+
+
+@dataclass(frozen=True)
+class KappaStep:
+    """One ring size of the Brillouin-zone doubling and what it gave."""
+
+    kappa_points: int
+    impact_contact_force_lowpass: float
+    impact_rail_deflection_pad: float
+    impact_rail_deflection_mid: float
+
+
+@dataclass(frozen=True, eq=False)
+class PeriodicResult:
+    """The moving steady state of one model at one speed (SI; forces compressive positive,
+    deflections downward positive).
+
+    Attributes
+    ----------
+    params, model, speed, settings
+        Inputs (speed in m/s).
+    period : float
+        T = L / v (s).
+    t : numpy.ndarray, shape (N_t,)
+        Sample times of one period (s); the rearmost wheel is at the start of cell 0 at t = 0.
+    wheel_x0 : numpy.ndarray, shape (n_wheels,)
+        Wheel positions at t = 0 (m), front first.
+    contact_force, contact_force_lowpass : numpy.ndarray, shape (N_t, n_wheels)
+        Contact force of each wheel over one period, raw and low-passed (N).
+    rail_under_wheel : numpy.ndarray, shape (N_t, n_wheels)
+        Rail deflection under each wheel (m).
+    obs_x : tuple of float
+        Observation points in the cell (m from the slab start): 5th pad, slab centre.
+    passage_t : numpy.ndarray, shape (n_pass,)
+        Times of the passage samples (s; the rearmost wheel over the cell-0 start at 0).
+    passage_deflection, passage_static : numpy.ndarray, shape (n_pass, 2)
+        Rail deflection at the two observation points over the passage, dynamic and static
+        (vehicle standing at the same positions) (m).
+    max_contact_force_n, max_contact_force_lowpass_n, static_contact_force_n : float
+    max_rail_deflection_pad_m, max_rail_deflection_mid_m : float
+    static_rail_deflection_pad_m, static_rail_deflection_mid_m : float
+    max_rail_under_wheel_m : float
+    impact_contact_force, impact_contact_force_lowpass : float
+    impact_rail_deflection_pad, impact_rail_deflection_mid : float
+        Eq. (23) against the static references (model-notes §5).
+    loss_factor : float
+        η of the arrays above.
+    steady_state : str
+        ``"bounded"`` or ``"resonant"`` (a damped track: ``"bounded"``).
+    eta_values : dict
+        η → impact factors (undamped track: the η → 0 sequence; else empty).
+    extrapolated : dict
+        Impact factors extrapolated to η = 0 (undamped, bounded), else empty.
+    samples_per_period : int
+    kappa_points : int
+        Ring size of the reported arrays.
+    kappa_history : tuple of KappaStep
+        The doubling sequence of the reported η.
+    kappa_converged : bool
+    wall_time_s : float
+    """
+
+    params: ParameterSet
+    model: str
+    speed: float
+    settings: PeriodicSettings
+    period: float
+    t: np.ndarray
+    wheel_x0: np.ndarray
+    contact_force: np.ndarray
+    contact_force_lowpass: np.ndarray
+    rail_under_wheel: np.ndarray
+    obs_x: tuple[float, float]
+    passage_t: np.ndarray
+    passage_deflection: np.ndarray
+    passage_static: np.ndarray
+    max_contact_force_n: float
+    max_contact_force_lowpass_n: float
+    static_contact_force_n: float
+    max_rail_deflection_pad_m: float
+    max_rail_deflection_mid_m: float
+    static_rail_deflection_pad_m: float
+    static_rail_deflection_mid_m: float
+    max_rail_under_wheel_m: float
+    impact_contact_force: float
+    impact_contact_force_lowpass: float
+    impact_rail_deflection_pad: float
+    impact_rail_deflection_mid: float
+    loss_factor: float
+    steady_state: str
+    eta_values: dict = field(default_factory=dict)
+    extrapolated: dict = field(default_factory=dict)
+    samples_per_period: int = 0
+    kappa_points: int = 0
+    kappa_history: tuple[KappaStep, ...] = ()
+    kappa_converged: bool = True
+    wall_time_s: float = 0.0
+
+    @property
+    def speed_kmh(self) -> float:
+        return self.speed * 3.6
+
+
+IMPACT_KEYS = ("impact_contact_force_lowpass", "impact_rail_deflection_pad",
+               "impact_rail_deflection_mid")
+
+
+# -- vehicle ------------------------------------------------------------------------------------
+
+def wheel_offsets(params: ParameterSet, model: str) -> np.ndarray:
+    """Wheel positions relative to the rearmost wheel (m), front first (as
+    :func:`models.vehicle.wheel_offsets`, which imports Exudyn)."""
+    if model == "vehicle":
+        v = params.vehicle
+        span = 2.0 * (v.l_c + v.l_t)
+        return np.array([span, span - 2.0 * v.l_t, 2.0 * v.l_t, 0.0])
+    return np.array([0.0])
+
+
+@dataclass(frozen=True)
+class _Vehicle:
+    """M ü + C u̇ + K u = F on u = [bodies, wheels] (z up), and the wheel count."""
+
+    M: np.ndarray
+    C: np.ndarray
+    K: np.ndarray
+    F: np.ndarray
+    n_bodies: int
+
+
+def _vehicle(params: ParameterSet, model: str) -> _Vehicle:
+    """Vehicle matrices (model-notes §3: K_v, C_v from the springs, Eq. 19 for ``sprung``)."""
+    v = params.vehicle
+    g = v.g
+    if model == "force":
+        z = np.zeros((1, 1))
+        return _Vehicle(M=z, C=z, K=z, F=np.array([-v.static_wheel_load]), n_bodies=0)
+    if model == "sprung":
+        masses = np.array([v.m_t, v.m_w])
+        F = np.array([-v.sprung_load, -v.m_w * g])
+        c_pz = v.c_pz if v.sprung_damper else 0.0
+        springs = [(np.array([1.0, -1.0]), v.k_pz, c_pz)]
+        n_b = 1
+    else:
+        # u = [z_c, θ_c, z_1, θ_1, z_2, θ_2, z_w1 ... z_w4]; a body point at x_local ahead of
+        # the centre moves by z + x_local θ
+        n_b = 6
+        masses = np.array([v.m_c, v.r_c, v.m_t, v.r_t, v.m_t, v.r_t] + [v.m_w] * 4)
+        F = -g * np.array([v.m_c, 0.0, v.m_t, 0.0, v.m_t, 0.0] + [v.m_w] * 4)
+        springs = []
+        for bogie, sign in ((0, 1.0), (1, -1.0)):
+            zb = 2 + 2 * bogie
+            d = np.zeros(10)
+            d[0], d[1], d[zb] = 1.0, sign * v.l_c, -1.0
+            springs.append((d, v.k_tz, v.c_tz))
+            for j, local in enumerate((v.l_t, -v.l_t)):
+                d = np.zeros(10)
+                d[zb], d[zb + 1], d[n_b + 2 * bogie + j] = 1.0, local, -1.0
+                springs.append((d, v.k_pz, v.c_pz))
+    n = masses.size
+    K = sum(k * np.outer(d, d) for d, k, _ in springs)
+    C = sum(c * np.outer(d, d) for d, _, c in springs)
+    return _Vehicle(M=np.diag(masses), C=np.asarray(C, dtype=float),
+                    K=np.asarray(K, dtype=float).reshape(n, n), F=F, n_bodies=n_b)
+
+
+def wheel_dynamic_stiffness(params: ParameterSet, model: str,
+                            omega: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Vehicle dynamic stiffness condensed to the wheels and the static wheel loads.
+
+    Parameters
+    ----------
+    omega : numpy.ndarray, shape (n_ω,)
+        Circular frequencies (rad/s).
+
+    Returns
+    -------
+    (D_w, Q) : (numpy.ndarray (n_ω, n_w, n_w) complex, numpy.ndarray (n_w,))
+        D_w(ω) z_w = (force on the wheels from the rail, up), z_w up (N/m); Q the static
+        downward wheel loads (N) with the body weights condensed (85 347 N each by default).
+    """
+    veh = _vehicle(params, model)
+    b = slice(0, veh.n_bodies)
+    w = slice(veh.n_bodies, None)
+    om = np.asarray(omega, dtype=float)[:, None, None]
+    D = veh.K[None] + 1j * om * veh.C[None] - om**2 * veh.M[None]
+    Q = -veh.F[w].astype(float)
+    if veh.n_bodies == 0:
+        return D[:, w, w], Q
+    D_w = D[:, w, w] - D[:, w, b] @ np.linalg.solve(D[:, b, b], D[:, b, w])
+    Q = Q + veh.K[w, b] @ np.linalg.solve(veh.K[b, b], veh.F[b])
+    return D_w, Q
+
+
+# -- the engine ---------------------------------------------------------------------------------
+
+def _check_inputs(params: ParameterSet, model: str, speed: float) -> None:
+    if model not in MODELS:
+        raise InputError(f"model = {model!r}: one of {', '.join(MODELS)}")
+    if not (isinstance(speed, (int, float)) and math.isfinite(speed) and speed > 0):
+        raise InputError(f"speed = {speed!r}: a finite speed > 0 (m/s)")
+    if params.contact.law != "bilateral":
+        raise InputError(f"contact.law = {params.contact.law!r}: the periodic engine "
+                         "solves the bilateral contact only (Hertz: use the Exudyn engine)")
+    if params.irregularity.kind != "none":
+        raise InputError(f"irregularity.kind = {params.irregularity.kind!r}: the periodic "
+                         "engine needs the smooth rail ('none'; use the Exudyn engine)")
+
+
+def samples_per_period(cell: TrackCell, speed: float, settings: PeriodicSettings) -> int:
+    """N_t: the frequency and element rules, a multiple of the rail elements per cell (so
+    that every rail node is a sample position), capped by ``settings.max_samples``."""
+    n_e = cell.n_rail_elements
+    need = max(2.0 * cell.length * settings.max_frequency_hz / speed,
+               settings.min_samples_per_element * n_e)
+    n = int(math.ceil(need / n_e - 1e-9)) * n_e
+    cap = max(n_e, (settings.max_samples // n_e) * n_e)
+    n = min(n, cap)
+    return n + (n % 2)
+
+
+@dataclass(frozen=True)
+class _Geometry:
+    """Wheel rows on the sample grid and the observation rows."""
+
+    n_t: int
+    period: float
+    cell_of: np.ndarray  # (n_w, N_t) int, cell of each wheel at each sample
+    dofs: np.ndarray  # (n_w, N_t, 4) unfolded coordinates of the element under the wheel
+    rows: np.ndarray  # (n_w, N_t, 4) Hermite row N(ξ)
+    obs_dof: np.ndarray  # (2,) unfolded w coordinates of the observation nodes
+    obs_x: tuple[float, float]
+    cells: np.ndarray  # passage cells c
+
+
+def _geometry(cell: TrackCell, params: ParameterSet, offsets: np.ndarray, speed: float,
+              n_t: int, margin: int) -> _Geometry:
+    from models.beam_matrices import shape_functions
+
+    L, h, n_e = cell.length, cell.rail_element_length, cell.n_rail_elements
+    x = offsets[:, None] + np.arange(n_t)[None, :] * (L / n_t)
+    c = np.floor(x / L + 1e-9).astype(int)
+    xi = x - c * L
+    e = np.clip(np.floor(xi / h + 1e-9).astype(int), 0, n_e - 1)
+    zeta = np.clip((xi - e * h) / h, 0.0, 1.0)
+    rows = np.stack([shape_functions(z, h) for z in zeta.ravel()]).reshape(*zeta.shape, 4)
+    dofs = 2 * e[..., None] + np.arange(4)
+    x_pad = params.pads.l_p / 2.0 + 4 * params.pads.l_p
+    obs_x = (float(x_pad), float(x_pad + params.pads.l_p / 2.0))
+    obs_dof = np.array([2 * cell.rail_node(xo) for xo in obs_x])
+    cells = np.arange(c.min() - margin, c.max() + margin + 1)
+    return _Geometry(n_t=n_t, period=L / speed, cell_of=c, dofs=dofs, rows=rows,
+                     obs_dof=obs_dof, obs_x=obs_x, cells=cells)
+
+
+class _Accumulator:
+    """Unnormalised trapezoidal sums over κ of the moving receptance, the observation
+    operator and the static influence, for rings of N_κ = 2^k N_0 slabs."""
+
+    def __init__(self, cell: TrackCell, geo: _Geometry, Q: np.ndarray, eta: float) -> None:
+        self.cell, self.geo, self.Q, self.eta = cell, geo, Q, eta
+        n_w, n_t = geo.rows.shape[:2]
+        self.n_w, self.n_t = n_w, n_t
+        self.A = np.zeros((n_w, n_t, n_w, n_t))
+        self.O = np.zeros((geo.cells.size, n_t, 2, n_w, n_t))
+        self.S = np.zeros((geo.cells.size, n_t, 2))
+        n, n2 = np.meshgrid(np.arange(n_t), np.arange(n_t), indexing="ij")
+        self.p = (n - n2) % n_t
+        self.later = (n < n2).astype(float)
+        m = np.arange(-(n_t // 2), n_t // 2 + 1)
+        self.m = m
+        self.m_weight = np.where(np.abs(m) == n_t // 2, 0.5, 1.0)
+        self.n_kappa = 0
+        self.evaluated: set[float] = set()
+
+    def add(self, kappa: float, multiplicity: float) -> None:
+        geo, n_t = self.geo, self.n_t
+        T = geo.period
+        omega = self.m * (2.0 * np.pi / T) - kappa / T
+        H = rail_receptance(self.cell, kappa, np.append(omega, 0.0), self.eta)
+        H0 = H[-1]
+        H = H[:-1] * self.m_weight[:, None, None]
+        folded = np.zeros((n_t,) + H.shape[1:], dtype=complex)
+        np.add.at(folded, self.m % n_t, H)
+        G = np.fft.ifft(folded, axis=0)  # (1/N_t) Σ_m H_m e^{2πimp/N_t}
+        G *= np.exp(-1j * kappa * np.arange(n_t) / n_t)[:, None, None]
+        rows, dofs, c = geo.rows, geo.dofs, geo.cell_of
+        for k in range(self.n_w):
+            for j in range(self.n_w):
+                sel = G[self.p[:, :, None, None], dofs[k][:, None, :, None],
+                        dofs[j][None, :, None, :]]
+                val = np.einsum("na,nmab,mb->nm", rows[k], sel, rows[j])
+                q = c[k][:, None] - c[j][None, :] + self.later
+                self.A[k, :, j, :] += multiplicity * np.real(np.exp(1j * kappa * q) * val)
+        phase_c = np.exp(1j * kappa * geo.cells)
+        for j in range(self.n_w):
+            # Y[n, o, n'] = G'(p)[obs_o, e_jn'] N_jn' e^{iκ(−c_jn' + [n<n'])}
+            sel = G[self.p[:, :, None, None], geo.obs_dof[None, None, :, None],
+                    dofs[j][None, :, None, :]]  # (n, n', o, 4)
+            Y = np.einsum("nmob,mb->nom", sel, rows[j])
+            Y *= np.exp(1j * kappa * (-c[j][None, None, :] + self.later[:, None, :]))
+            self.O[:, :, :, j, :] += multiplicity * np.real(
+                phase_c[:, None, None, None] * Y[None])
+            s0 = np.einsum("omb,mb->mo", H0[geo.obs_dof][:, dofs[j]], rows[j])  # (n, o)
+            self.S += multiplicity * self.Q[j] * np.real(
+                np.exp(1j * kappa * (geo.cells[:, None] - c[j][None, :]))[..., None] * s0[None])
+
+    def refine_to(self, n_kappa: int) -> None:
+        """Add the points of the ring of ``n_kappa`` slabs not yet evaluated."""
+        for i in range(n_kappa // 2 + 1):
+            kappa = 2.0 * np.pi * i / n_kappa
+            key = round(kappa, 12)
+            if key in self.evaluated:
+                continue
+            self.evaluated.add(key)
+            self.add(kappa, 1.0 if i in (0, n_kappa // 2) else 2.0)
+        self.n_kappa = n_kappa
+
+
+def _lowpass_gain(freq_hz: np.ndarray, cutoff_hz: float, fs_hz: float | None) -> np.ndarray:
+    """|H(f)|² of the 4th-order Butterworth low-pass (forward-backward pass: zero phase)."""
+    f = np.abs(freq_hz)
+    if fs_hz is None:
+        b, a = signal.butter(4, 2.0 * np.pi * cutoff_hz, btype="low", analog=True)
+        _, h = signal.freqs(b, a, worN=2.0 * np.pi * f)
+        return np.abs(h) ** 2
+    if cutoff_hz >= fs_hz / 2.0:
+        return np.ones_like(f)
+    sos = signal.butter(4, cutoff_hz, btype="low", fs=fs_hz, output="sos")
+    _, h = signal.sosfreqz(sos, worN=f, fs=fs_hz)
+    return np.abs(h) ** 2
+
+
+@dataclass(frozen=True)
+class _Solution:
+    contact_force: np.ndarray
+    contact_force_lowpass: np.ndarray
+    rail_under_wheel: np.ndarray
+    passage_t: np.ndarray
+    passage_deflection: np.ndarray
+    passage_static: np.ndarray
+    impacts: dict
+
+
+def _solve(acc: _Accumulator, D_w: np.ndarray, Q: np.ndarray, model: str,
+           params: ParameterSet, settings: PeriodicSettings) -> _Solution:
+    """Contact forces from the accumulated operator of the current ring, and the maxima."""
+    n_w, n_t, geo = acc.n_w, acc.n_t, acc.geo
+    scale = 1.0 / acc.n_kappa
+    A = acc.A.reshape(n_w * n_t, n_w * n_t) * scale
+    rhs = np.repeat(Q, n_t)
+    if model == "force":
+        P = rhs.copy()
+    else:
+        # D_w A applied per harmonic: FFT of the columns of A along time, per wheel
+        A_hat = np.fft.fft(A.reshape(n_w, n_t, -1), axis=1)
+        B = np.einsum("mkl,lmc->kmc", D_w, A_hat)
+        DA = np.real(np.fft.ifft(B, axis=1)).reshape(n_w * n_t, -1)
+        P = np.linalg.solve(DA + np.eye(n_w * n_t), rhs)
+    under = (A @ P).reshape(n_w, n_t).T
+    force = P.reshape(n_w, n_t).T
+    freq = np.fft.fftfreq(n_t, d=geo.period / n_t)
+    gain = _lowpass_gain(freq, params.solver.lowpass_hz, settings.lowpass_fs_hz)
+    force_lp = np.real(np.fft.ifft(np.fft.fft(force, axis=0) * gain[:, None], axis=0))
+    obs = np.einsum("cnojm,jm->cno", acc.O * scale, force.T)  # (cells, n, 2)
+    static = acc.S * scale
+    t_pass = (np.arange(n_t)[None, :] * geo.period / n_t
+              - geo.cells[:, None] * geo.period).ravel()
+    order = np.argsort(t_pass)
+    obs_flat = obs.reshape(-1, 2)[order]
+    static_flat = static.reshape(-1, 2)[order]
+    q_static = float(Q.max())
+    d_max, s_max = obs_flat.max(axis=0), static_flat.max(axis=0)
+    impacts = {
+        "max_contact_force_n": float(force.max()),
+        "max_contact_force_lowpass_n": float(force_lp.max()),
+        "static_contact_force_n": q_static,
+        "max_rail_deflection_pad_m": float(d_max[0]),
+        "max_rail_deflection_mid_m": float(d_max[1]),
+        "static_rail_deflection_pad_m": float(s_max[0]),
+        "static_rail_deflection_mid_m": float(s_max[1]),
+        "max_rail_under_wheel_m": float(under.max()),
+        "impact_contact_force": float((force.max() - q_static) / q_static),
+        "impact_contact_force_lowpass": float((force_lp.max() - q_static) / q_static),
+        "impact_rail_deflection_pad": float((d_max[0] - s_max[0]) / s_max[0]),
+        "impact_rail_deflection_mid": float((d_max[1] - s_max[1]) / s_max[1]),
+    }
+    return _Solution(contact_force=force, contact_force_lowpass=force_lp,
+                     rail_under_wheel=under, passage_t=t_pass[order],
+                     passage_deflection=obs_flat, passage_static=static_flat,
+                     impacts=impacts)
+
+
+def _run_eta(cell: TrackCell, geo: _Geometry, D_w: np.ndarray, Q: np.ndarray, model: str,
+             params: ParameterSet, settings: PeriodicSettings, eta: float
+             ) -> tuple[_Solution, int, tuple[KappaStep, ...], bool]:
+    """Ring doubling at one loss factor until the impact factors settle."""
+    acc = _Accumulator(cell, geo, Q, eta)
+    history: list[KappaStep] = []
+    n_kappa = settings.kappa_points
+    previous = None
+    while True:
+        acc.refine_to(n_kappa)
+        sol = _solve(acc, D_w, Q, model, params, settings)
+        history.append(KappaStep(n_kappa, *(sol.impacts[k] for k in IMPACT_KEYS)))
+        if previous is not None:
+            change = max(abs(sol.impacts[k] - previous.impacts[k]) for k in IMPACT_KEYS)
+            if change <= settings.kappa_tol:
+                return sol, n_kappa, tuple(history), True
+        if 2 * n_kappa > settings.kappa_max_points:
+            return sol, n_kappa, tuple(history), False
+        previous = sol
+        n_kappa *= 2
+
+
+def periodic_run(params: ParameterSet, model: str, speed: float,
+                 settings: PeriodicSettings | None = None) -> PeriodicResult:
+    """The moving steady state of ``model`` at ``speed`` on the infinite periodic track.
+
+    Parameters
+    ----------
+    params : ParameterSet
+        Track, vehicle and ``solver.lowpass_hz``; ``track.n_slabs`` and the time-domain
+        solver fields are not used.
+    model : str
+        ``"force"``, ``"sprung"`` or ``"vehicle"`` (see :mod:`models.vehicle`).
+    speed : float
+        Vehicle speed v (m/s), > 0.
+    settings : PeriodicSettings, optional
+
+    Returns
+    -------
+    PeriodicResult
+
+    Raises
+    ------
+    models.errors.InputError
+        Hertz contact, an irregular rail, a speed <= 0 or an unknown model.
+    """
+    start = time.perf_counter()
+    _check_inputs(params, model, speed)
+    settings = settings if settings is not None else PeriodicSettings()
+    speed = float(speed)
+    cell = track_cell(params)
+    n_t = samples_per_period(cell, speed, settings)
+    offsets = wheel_offsets(params, model)
+    geo = _geometry(cell, params, offsets, speed, n_t, settings.passage_margin_cells)
+    omega_m = 2.0 * np.pi * np.fft.fftfreq(n_t, d=geo.period / n_t)
+    D_w, Q = wheel_dynamic_stiffness(params, model, omega_m)
+    D_w[n_t // 2] = np.real(D_w[n_t // 2])  # Nyquist: the mean of ±N_t/2 (real operator)
+    undamped = (params.pads.c_p == 0.0 and params.slab.c_s == 0.0
+                and settings.loss_factor == 0.0)
+    eta_values: dict = {}
+    extrapolated: dict = {}
+    steady_state = "bounded"
+    if not undamped:
+        sol, n_kappa, history, converged = _run_eta(cell, geo, D_w, Q, model, params,
+                                                    settings, settings.loss_factor)
+        eta = settings.loss_factor
+    else:
+        runs = []
+        for eta in settings.eta_sequence:
+            runs.append(_run_eta(cell, geo, D_w, Q, model, params, settings, eta))
+            eta_values[eta] = dict(runs[-1][0].impacts, kappa_points=runs[-1][1],
+                                   kappa_converged=runs[-1][3])
+        sol, n_kappa, history, converged = runs[-1]
+        eta = settings.eta_sequence[-1]
+        steady_state, extrapolated = _decide(settings.eta_sequence,
+                                             [r[0].impacts for r in runs])
+    impacts = dict(sol.impacts)
+    return PeriodicResult(
+        params=params, model=model, speed=speed, settings=settings, period=geo.period,
+        t=np.arange(n_t) * geo.period / n_t, wheel_x0=offsets,
+        contact_force=sol.contact_force, contact_force_lowpass=sol.contact_force_lowpass,
+        rail_under_wheel=sol.rail_under_wheel, obs_x=geo.obs_x, passage_t=sol.passage_t,
+        passage_deflection=sol.passage_deflection, passage_static=sol.passage_static,
+        **impacts, loss_factor=eta, steady_state=steady_state, eta_values=eta_values,
+        extrapolated=extrapolated, samples_per_period=n_t, kappa_points=n_kappa,
+        kappa_history=history, kappa_converged=converged,
+        wall_time_s=time.perf_counter() - start)
+
+
+def _decide(etas: tuple[float, ...], impacts: list[dict]) -> tuple[str, dict]:
+    """Bounded or resonant from the impact factors at decreasing η.
+
+    A bounded response converges as η → 0 (the last change smaller than half the one before,
+    as for a limit approached at first order in η, change ratio ≈ η_{i+1}/η_i); a resonant
+    one grows like 1/η (ratio ≈ η_i/η_{i+1}). Bounded: the values extrapolated to η = 0,
+    first order in η, from the last two."""
+    steady = "bounded"
+    extrapolated = {}
+    for key in IMPACT_KEYS:
+        vals = [d[key] for d in impacts]
+        d_prev = abs(vals[-2] - vals[-3]) if len(vals) >= 3 else None
+        d_last = abs(vals[-1] - vals[-2])
+        if d_prev is not None and d_last > max(0.5 * d_prev, 1e-4):
+            steady = "resonant"
+        e1, e2 = etas[-2], etas[-1]
+        extrapolated[key] = vals[-1] - (vals[-2] - vals[-1]) * e2 / (e1 - e2)
+    return steady, (extrapolated if steady == "bounded" else {})
