@@ -80,6 +80,8 @@ class TrackCell:
         Pad stiffness (N/m) and damping (N s/m).
     rail_x : numpy.ndarray, shape (n_e + 1,)
         Unfolded rail node positions in the cell (m).
+    bay_K, bay_M : numpy.ndarray, shape (2 n_r + 2, 2 n_r + 2)
+        Rail stiffness and mass of one pad bay alone (n_r elements from pad to pad).
     """
 
     length: float
@@ -96,6 +98,8 @@ class TrackCell:
     k_p: float
     c_p: float
     rail_x: np.ndarray
+    bay_K: np.ndarray
+    bay_M: np.ndarray
 
     @property
     def n_unfolded(self) -> int:
@@ -139,6 +143,10 @@ def track_cell(params: ParameterSet) -> TrackCell:
     rail_lengths = np.full(n_e, h)
     rail_K = _assemble(n_e + 1, rail_lengths, lambda le: bending_stiffness(r.EI, le))
     rail_M = _assemble(n_e + 1, rail_lengths, lambda le: consistent_mass(r.m_r, le))
+    n_r = t.rail_elements_per_bay
+    bay_lengths = np.full(n_r, h)
+    rail_K_bay = _assemble(n_r + 1, bay_lengths, lambda le: bending_stiffness(r.EI, le))
+    rail_M_bay = _assemble(n_r + 1, bay_lengths, lambda le: consistent_mass(r.m_r, le))
     slab_x, slab_pad_nodes = slab_nodes_local(L, p.l_p, t.slab_elements_per_bay)
     slab_lengths = np.diff(slab_x)
     n_sn = slab_x.size
@@ -151,7 +159,7 @@ def track_cell(params: ParameterSet) -> TrackCell:
                      rail_M=rail_M, slab_K_bend=slab_K_bend, slab_K_bearing=slab_K_bearing,
                      slab_C=slab_C, slab_M=slab_M, pad_rail_dof=2 * pad_rail_node,
                      pad_slab_dof=2 * slab_pad_nodes, k_p=p.k_p, c_p=p.c_p,
-                     rail_x=np.arange(n_e + 1) * h)
+                     rail_x=np.arange(n_e + 1) * h, bay_K=rail_K_bay, bay_M=rail_M_bay)
 
 
 def floquet_map(n_rail_elements: int, kappa: float) -> np.ndarray:
@@ -169,9 +177,10 @@ def floquet_map(n_rail_elements: int, kappa: float) -> np.ndarray:
     return T
 
 
-def rail_receptance(cell: TrackCell, kappa: float, omega: np.ndarray,
+def rail_receptance_direct(cell: TrackCell, kappa: float, omega: np.ndarray,
                     loss_factor: float = 0.0) -> np.ndarray:
-    """Unfolded rail receptance T_κ D(κ, ω)^{-1} T_κ^H of the Bloch wave κ at frequencies ω.
+    """Unfolded rail receptance T_κ D(κ, ω)^{-1} T_κ^H by one inverse of the whole reduced
+    rail per frequency (the reference for :func:`rail_receptance`, which condenses the bays).
 
     D(κ, ω) = K_κ + iω C_κ − ω² M_κ of the reduced cell, the slab condensed exactly onto the
     pads' rail coordinates per frequency (Schur complement); pad and bearing stiffness carry
@@ -220,4 +229,104 @@ def rail_receptance(cell: TrackCell, kappa: float, omega: np.ndarray,
     out[:, n:, :n] = phase * H[:, :2, :]
     out[:, :n, n:] = np.conj(phase) * H[:, :, :2]
     out[:, n:, n:] = H[:, :2, :2]
+    return out
+
+
+def _slab_pad_receptance(cell: TrackCell, omega: np.ndarray, sgn: np.ndarray,
+                         k_pad: np.ndarray, loss_factor: float) -> np.ndarray:
+    """(D_slab + k* at the pads)^{-1} at the slab's pad points, shape (n_ω, n_pads, n_pads)."""
+    w2 = omega[:, None, None] ** 2
+    D_s = (cell.slab_K_bend[None]
+           + (1.0 + 1j * loss_factor * sgn)[:, None, None] * cell.slab_K_bearing[None]
+           + 1j * omega[:, None, None] * cell.slab_C[None] - w2 * cell.slab_M[None])
+    ps = cell.pad_slab_dof
+    D_s[:, ps, ps] += k_pad[:, None]
+    rhs = np.zeros((omega.size, D_s.shape[1], ps.size), dtype=complex)
+    rhs[:, ps, np.arange(ps.size)] = 1.0
+    return np.linalg.solve(D_s, rhs)[:, ps, :]
+
+
+def rail_receptance(cell: TrackCell, kappa: float, omega: np.ndarray,
+                    loss_factor: float = 0.0) -> np.ndarray:
+    """Unfolded rail receptance T_κ D(κ, ω)^{-1} T_κ^H of the Bloch wave κ at frequencies ω.
+
+    The same matrix as :func:`rail_receptance_direct` (to round-off), computed by exact
+    condensation: every pad bay (n_r rail elements between two pads; the bay across the cell
+    boundary carries the Floquet phase) is condensed to the dynamic stiffness of its two pad
+    nodes (the same 2(n_r − 1) interior block for every bay), the ten pad nodes form a
+    periodic chain with the pads and the condensed slab on their w coordinates, and the
+    interior responses are recovered from the bay's static-plus-dynamic shape
+    u = L u_pads + B^{-1} f_interior. Cost per frequency: one chain inverse of 4 n_pads²
+    entries instead of the whole rail's.
+
+    Parameters
+    ----------
+    cell : TrackCell
+    kappa : float
+        Bloch wavenumber per cell κ (rad).
+    omega : numpy.ndarray, shape (n_ω,)
+        Circular frequencies ω (rad/s), any sign.
+    loss_factor : float
+        η (-) of pads and bearing, k (1 + iη sgn ω).
+
+    Returns
+    -------
+    numpy.ndarray, shape (n_ω, 2 n_e + 2, 2 n_e + 2), complex
+        Displacement (m, rad) of each unfolded rail coordinate per unit generalized force
+        (N, N m) on each (see :func:`rail_receptance_direct`).
+    """
+    omega = np.asarray(omega, dtype=float)
+    n_w = omega.size
+    sgn = np.sign(omega)
+    n_e = cell.n_rail_elements
+    n_p = cell.pad_rail_dof.size
+    n_r = n_e // n_p
+    nb = 2 * (n_r + 1)  # bay-local coordinates: left pad, interior nodes, right pad
+    Kb, Mb = cell.bay_K, cell.bay_M
+    edge = np.array([0, 1, nb - 2, nb - 1])
+    inner = np.arange(2, nb - 2)
+    w2 = omega[:, None, None] ** 2
+    Db = Kb[None] - w2 * Mb[None]
+    B = Db[:, inner[:, None], inner[None, :]]
+    C = Db[:, inner[:, None], edge[None, :]]
+    B_inv = np.linalg.inv(B)
+    X = B_inv @ C  # (n_ω, 2(n_r-1), 4)
+    S_bay = Db[:, edge[:, None], edge[None, :]] - np.swapaxes(C, 1, 2) @ X
+    # periodic chain of the pad nodes: unfolded pads 0 ... n_p, pad n_p = e^{iκ} pad 0
+    n_c = 2 * n_p
+    D_u = np.zeros((n_w, n_c + 2, n_c + 2), dtype=complex)
+    for i in range(n_p):
+        D_u[:, 2 * i:2 * i + 4, 2 * i:2 * i + 4] += S_bay
+    Tc = floquet_map(n_p, kappa)
+    D_c = Tc.conj().T[None] @ D_u @ Tc[None]
+    k_pad = cell.k_p * (1.0 + 1j * loss_factor * sgn) + 1j * omega * cell.c_p
+    Y = _slab_pad_receptance(cell, omega, sgn, k_pad, loss_factor)
+    pw = 2 * np.arange(n_p)
+    D_c[:, pw, pw] += k_pad[:, None]
+    D_c[np.ix_(np.arange(n_w), pw, pw)] -= k_pad[:, None, None] ** 2 * Y
+    H_c = Tc[None] @ np.linalg.inv(D_c) @ Tc.conj().T[None]  # (n_ω, n_c + 2, n_c + 2)
+    idx = 2 * np.arange(n_p)[:, None] + np.arange(4)[None, :]
+    H_bb = H_c[:, idx[:, None, :, None], idx[None, :, None, :]]  # (n_ω, n_p, n_p, 4, 4)
+    L = np.zeros((n_w, nb, 4), dtype=complex)
+    L[:, [0, 1], [0, 1]] = 1.0
+    L[:, [nb - 2, nb - 1], [2, 3]] = 1.0
+    L[:, inner, :] = -X
+    # H_ext[w, i, a, j, b] = Σ_kl L[w, a, k] H_bb[w, i, j, k, l] L[w, b, l], as two batched
+    # matrix products (einsum is several times slower here)
+    LH = np.matmul(L, H_bb.transpose(0, 3, 1, 2, 4).reshape(n_w, 4, n_p * n_p * 4))
+    LHL = np.matmul(LH.reshape(n_w, nb * n_p * n_p, 4), np.swapaxes(L, 1, 2))
+    H_ext = LHL.reshape(n_w, nb, n_p, n_p, nb).transpose(0, 2, 1, 3, 4)
+    diag = np.arange(n_p)
+    H_ext[:, diag, 2:nb - 2, diag, 2:nb - 2] += B_inv[None]  # advanced axes first
+    # unfolded coordinate d -> (bay, bay-local coordinate, phase)
+    node = np.arange(n_e + 1)
+    s = node - n_r // 2
+    bay = np.where(s >= 0, s // n_r, n_p - 1)
+    loc = np.where(s >= 0, s % n_r, s + n_r)
+    phase = np.where(s >= 0, 1.0 + 0j, np.exp(-1j * kappa))
+    bay_d = np.repeat(bay, 2)
+    loc_d = 2 * np.repeat(loc, 2) + np.tile([0, 1], n_e + 1)
+    phase_d = np.repeat(phase, 2)
+    out = H_ext[:, bay_d[:, None], loc_d[:, None], bay_d[None, :], loc_d[None, :]]
+    out *= (phase_d[:, None] * np.conj(phase_d)[None, :])[None]
     return out

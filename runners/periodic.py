@@ -99,8 +99,9 @@ class PeriodicSettings:
     kappa_max_points : int
         Largest ring tried; if not converged there the result says so.
     kappa_tol : float
-        Largest change of the reported impact factors (Eq. 23 units) between two ring sizes
-        for convergence.
+        Largest change between two ring sizes for convergence, in impact-factor units: of
+        the impact factors and of the maxima (and static values) over their static
+        references.
     loss_factor : float
         Loss factor η (-) of pads and bearing, k (1 + iη sgn ω). 0: the product's model.
         (A parameter-set field for it is for later.)
@@ -113,18 +114,24 @@ class PeriodicSettings:
         Sampling rate (Hz) of the digital Butterworth whose |H|² is applied per harmonic
         (the time-domain run's 1/Δt for a like-for-like comparison); None: the analog
         Butterworth (the Δt → 0 limit of ``postprocess.impact.lowpass``).
+    upsample : int
+        The maxima of the low-passed force, the deflection under the wheels and at the
+        observation points are taken between the samples too, on ``upsample`` times finer
+        band-limited interpolation (the raw contact force, which jumps where a wheel crosses
+        a rail node, at the samples).
     """
 
     max_frequency_hz: float = 1000.0
     min_samples_per_element: int = 3
     max_samples: int = 480
-    kappa_points: int = 8
+    kappa_points: int = 4
     kappa_max_points: int = 4096
     kappa_tol: float = 2e-4
     loss_factor: float = 0.0
     eta_sequence: tuple[float, ...] = (1e-2, 1e-3, 1e-4)
     passage_margin_cells: int = 1
     lowpass_fs_hz: float | None = None
+    upsample: int = 8
 
     def __post_init__(self) -> None:
         if not self.max_frequency_hz > 0:
@@ -404,9 +411,7 @@ class _Accumulator:
         n, n2 = np.meshgrid(np.arange(n_t), np.arange(n_t), indexing="ij")
         self.p = (n - n2) % n_t
         self.later = (n < n2).astype(float)
-        m = np.arange(-(n_t // 2), n_t // 2 + 1)
-        self.m = m
-        self.m_weight = np.where(np.abs(m) == n_t // 2, 0.5, 1.0)
+        self.m = np.arange(-(n_t // 2), n_t // 2 + 1)
         self.n_kappa = 0
         self.evaluated: set[float] = set()
 
@@ -416,9 +421,12 @@ class _Accumulator:
         omega = self.m * (2.0 * np.pi / T) - kappa / T
         H = rail_receptance(self.cell, kappa, np.append(omega, 0.0), self.eta)
         H0 = H[-1]
-        H = H[:-1] * self.m_weight[:, None, None]
-        folded = np.zeros((n_t,) + H.shape[1:], dtype=complex)
-        np.add.at(folded, self.m % n_t, H)
+        # fold m = -N_t/2 ... N_t/2 onto FFT order, the Nyquist pair halved and summed
+        half = n_t // 2
+        folded = np.empty((n_t,) + H.shape[1:], dtype=complex)
+        folded[:half] = H[half:n_t]
+        folded[half + 1:] = H[1:half]
+        folded[half] = 0.5 * (H[0] + H[n_t])
         G = np.fft.ifft(folded, axis=0)  # (1/N_t) Σ_m H_m e^{2πimp/N_t}
         G *= np.exp(-1j * kappa * np.arange(n_t) / n_t)[:, None, None]
         rows, dofs, c = geo.rows, geo.dofs, geo.cell_of
@@ -468,6 +476,37 @@ def _lowpass_gain(freq_hz: np.ndarray, cutoff_hz: float, fs_hz: float | None) ->
     return np.abs(h) ** 2
 
 
+def _periodic_upsampled(x: np.ndarray, factor: int) -> np.ndarray:
+    """Trigonometric interpolation of periodic samples (axis 0) onto ``factor`` times as
+    many points (exact for the harmonics the samples carry)."""
+    n = x.shape[0]
+    if factor <= 1:
+        return x
+    X = np.fft.fft(x, axis=0)
+    half = n // 2
+    padded = np.zeros((factor * n,) + x.shape[1:], dtype=complex)
+    padded[:half] = X[:half]
+    padded[-half + 1:] = X[half + 1:]
+    padded[half] = padded[-half] = 0.5 * X[half]
+    return np.real(np.fft.ifft(padded, axis=0)) * factor
+
+
+def _passage_max(y: np.ndarray, factor: int) -> np.ndarray:
+    """Largest value of each column of a passage history sampled uniformly in time, between
+    the samples too: band-limited (FFT) interpolation after removing the straight line
+    between the two ends (which are small but not zero), so the periodic extension is
+    continuous."""
+    n = y.shape[0]
+    if factor <= 1:
+        return y.max(axis=0)
+    s = np.arange(n) / (n - 1)
+    line = y[:1] + (y[-1:] - y[:1]) * s[:, None]
+    fine = signal.resample(y - line, factor * n, axis=0)
+    s_fine = np.arange(factor * n) / (factor * n) * n / (n - 1)
+    line_fine = y[:1] + (y[-1:] - y[:1]) * s_fine[:, None]
+    return np.maximum((fine + line_fine).max(axis=0), y.max(axis=0))
+
+
 @dataclass(frozen=True)
 class _Solution:
     contact_force: np.ndarray
@@ -507,18 +546,20 @@ def _solve(acc: _Accumulator, D_w: np.ndarray, Q: np.ndarray, model: str,
     obs_flat = obs.reshape(-1, 2)[order]
     static_flat = static.reshape(-1, 2)[order]
     q_static = float(Q.max())
-    d_max, s_max = obs_flat.max(axis=0), static_flat.max(axis=0)
+    r = settings.upsample
+    d_max, s_max = _passage_max(obs_flat, r), _passage_max(static_flat, r)
+    f_lp = float(_periodic_upsampled(force_lp, r).max())
     impacts = {
         "max_contact_force_n": float(force.max()),
-        "max_contact_force_lowpass_n": float(force_lp.max()),
+        "max_contact_force_lowpass_n": f_lp,
         "static_contact_force_n": q_static,
         "max_rail_deflection_pad_m": float(d_max[0]),
         "max_rail_deflection_mid_m": float(d_max[1]),
         "static_rail_deflection_pad_m": float(s_max[0]),
         "static_rail_deflection_mid_m": float(s_max[1]),
-        "max_rail_under_wheel_m": float(under.max()),
+        "max_rail_under_wheel_m": float(_periodic_upsampled(under, r).max()),
         "impact_contact_force": float((force.max() - q_static) / q_static),
-        "impact_contact_force_lowpass": float((force_lp.max() - q_static) / q_static),
+        "impact_contact_force_lowpass": (f_lp - q_static) / q_static,
         "impact_rail_deflection_pad": float((d_max[0] - s_max[0]) / s_max[0]),
         "impact_rail_deflection_mid": float((d_max[1] - s_max[1]) / s_max[1]),
     }
@@ -526,6 +567,21 @@ def _solve(acc: _Accumulator, D_w: np.ndarray, Q: np.ndarray, model: str,
                      rail_under_wheel=under, passage_t=t_pass[order],
                      passage_deflection=obs_flat, passage_static=static_flat,
                      impacts=impacts)
+
+
+def _change(a: dict, b: dict) -> float:
+    """Largest change between two solutions in impact-factor units: the impact factors, and
+    the maxima themselves over their static references (the impact factors alone would hide
+    a quadrature error common to the dynamic and the static value)."""
+    ref = {"max_contact_force_lowpass_n": a["static_contact_force_n"],
+           "max_rail_deflection_pad_m": a["static_rail_deflection_pad_m"],
+           "max_rail_deflection_mid_m": a["static_rail_deflection_mid_m"],
+           "max_rail_under_wheel_m": a["static_rail_deflection_pad_m"],
+           "static_rail_deflection_pad_m": a["static_rail_deflection_pad_m"],
+           "static_rail_deflection_mid_m": a["static_rail_deflection_mid_m"]}
+    changes = [abs(a[k] - b[k]) for k in IMPACT_KEYS]
+    changes += [abs(a[k] - b[k]) / abs(r) for k, r in ref.items()]
+    return max(changes)
 
 
 def _run_eta(cell: TrackCell, geo: _Geometry, D_w: np.ndarray, Q: np.ndarray, model: str,
@@ -541,7 +597,7 @@ def _run_eta(cell: TrackCell, geo: _Geometry, D_w: np.ndarray, Q: np.ndarray, mo
         sol = _solve(acc, D_w, Q, model, params, settings)
         history.append(KappaStep(n_kappa, *(sol.impacts[k] for k in IMPACT_KEYS)))
         if previous is not None:
-            change = max(abs(sol.impacts[k] - previous.impacts[k]) for k in IMPACT_KEYS)
+            change = _change(sol.impacts, previous.impacts)
             if change <= settings.kappa_tol:
                 return sol, n_kappa, tuple(history), True
         if 2 * n_kappa > settings.kappa_max_points:

@@ -1,0 +1,123 @@
+"""Wall time of the periodic engine per speed, and its agreement with Exudyn runs.
+
+``python -m runners.periodic_bench [--exudyn] [--preset NAME] [--models sprung,vehicle]
+[--speeds 108,200,300]`` prints one line per model and speed: the periodic engine's wall time,
+samples per period and ring size, its impact factors, and with ``--exudyn`` the Exudyn run's
+(``runners.simulate.simulate`` + ``runners.run_command.summarize``) with its wall time and
+the differences. Not wired into the CLI yet (``bench --engine periodic`` is issue 16, item 6).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from dataclasses import dataclass, replace
+from typing import Any
+
+from models.parameters import ParameterSet
+from models.presets import preset
+from runners.periodic import PeriodicResult, PeriodicSettings, periodic_run
+
+COMPARED = ("max_contact_force_lowpass_n", "max_contact_force_n",
+            "max_rail_deflection_pad_m", "max_rail_deflection_mid_m",
+            "static_rail_deflection_pad_m", "static_rail_deflection_mid_m",
+            "impact_contact_force_lowpass", "impact_rail_deflection_pad",
+            "impact_rail_deflection_mid")
+"""Summary keys compared between the engines (the ``run --format json`` names)."""
+
+
+@dataclass(frozen=True)
+class BenchLine:
+    """One model and speed: the periodic result's numbers and, optionally, Exudyn's."""
+
+    model: str
+    speed_kmh: float
+    periodic_wall_s: float
+    samples_per_period: int
+    kappa_points: int
+    periodic: dict[str, float]
+    exudyn_wall_s: float | None = None
+    exudyn: dict[str, Any] | None = None
+
+
+def _numbers(result: PeriodicResult) -> dict[str, float]:
+    return {k: float(getattr(result, k)) for k in COMPARED}
+
+
+def bench(params: ParameterSet, models: tuple[str, ...], speeds_kmh: tuple[float, ...],
+          settings: PeriodicSettings | None = None, exudyn: bool = False,
+          exudyn_overrides: dict[str, Any] | None = None) -> list[BenchLine]:
+    """Run the periodic engine (and optionally Exudyn) for every model and speed.
+
+    Parameters
+    ----------
+    params : ParameterSet
+    models : tuple of str
+    speeds_kmh : tuple of float
+        Speeds (km/h).
+    settings : PeriodicSettings, optional
+    exudyn : bool
+        Also run Exudyn on the same case (slow: 7-90 s per run).
+    exudyn_overrides : dict, optional
+        Dotted overrides for the Exudyn run only (e.g. a halved ``solver.max_time_step``).
+    """
+    lines = []
+    for model in models:
+        for kmh in speeds_kmh:
+            result = periodic_run(params, model, kmh / 3.6, settings)
+            line = BenchLine(model=model, speed_kmh=kmh, periodic_wall_s=result.wall_time_s,
+                             samples_per_period=result.samples_per_period,
+                             kappa_points=result.kappa_points, periodic=_numbers(result))
+            if exudyn:
+                from runners.run_command import summarize
+                from runners.simulate import simulate
+
+                p = params.with_overrides(exudyn_overrides or {})
+                t0 = time.perf_counter()
+                run = simulate(p, model, kmh)
+                summary, _ = summarize(run)
+                line = replace(line, exudyn_wall_s=time.perf_counter() - t0,
+                               exudyn={k: summary[k] for k in COMPARED + ("steady",)})
+            lines.append(line)
+    return lines
+
+
+def format_line(line: BenchLine) -> str:
+    """One text line of a :class:`BenchLine`."""
+    p = line.periodic
+    text = (f"{line.model:8s} {line.speed_kmh:6.1f} km/h  periodic "
+            f"{line.periodic_wall_s:6.2f} s (N_t {line.samples_per_period}, "
+            f"N_k {line.kappa_points})  I_F {p['impact_contact_force_lowpass']:.5f} "
+            f"I_pad {p['impact_rail_deflection_pad']:.5f} "
+            f"I_mid {p['impact_rail_deflection_mid']:.5f}")
+    if line.exudyn is not None:
+        e = line.exudyn
+        text += (f" | exudyn {line.exudyn_wall_s:6.1f} s "
+                 f"I_F {e['impact_contact_force_lowpass']:.5f} "
+                 f"I_pad {e['impact_rail_deflection_pad']:.5f} "
+                 f"I_mid {e['impact_rail_deflection_mid']:.5f} steady {e['steady']}")
+    return text
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--preset", default="table1-damped")
+    ap.add_argument("--models", default="sprung,vehicle")
+    ap.add_argument("--speeds", default="108,200,300")
+    ap.add_argument("--exudyn", action="store_true")
+    ap.add_argument("--json", metavar="FILE", help="also write the lines as JSON")
+    args = ap.parse_args(argv)
+    params = preset(args.preset)
+    lines = bench(params, tuple(args.models.split(",")),
+                  tuple(float(s) for s in args.speeds.split(",")), exudyn=args.exudyn)
+    for line in lines:
+        print(format_line(line), flush=True)
+    if args.json:
+        with open(args.json, "w") as fh:
+            json.dump([line.__dict__ for line in lines], fh, indent=1)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,299 @@
+"""The periodic steady-state engine (runners/periodic.py, models/track_cell.py).
+
+How the tolerances are set
+--------------------------
+* Same linear algebra by two routes (condensed and direct cell receptance): round-off of a
+  complex solve with condition number <= ~1e7, checked to 1e-8 relative.
+* Static influence against the independent finite-track assembly of ``track_oracle``: the
+  same finite-element model; the Brillouin-zone trapezoidal rule converges exponentially for
+  the static kernel (it decays by e^{-1} within ~1 m along the track) and the finite track's
+  ends lie 48 m away, so only round-off is left: 1e-9 relative (with ``kappa_tol`` = 1e-10).
+* A slow force (5 km/h) against the static deflection: the pad passing v / l_p = 2.3 Hz lies far
+  below the lowest track mode the load drives (slab bounce 81 Hz), so the dynamic part is
+  ~ (2.3 / 81)² = 8e-4 of the static deflection: 2e-3 (as for the dynamic oracle's test).
+* Continuous-support limit (Fryba 1972, §2; ``models.analytical.moving_load_deflection``):
+  pads every 0.1 m on a rigid base approximate the Winkler foundation k_f = k_p / l_p. The
+  mean deflection differs from the continuous one at second order in the support's
+  fluctuation, ~ 4 (β l_p)⁴ / (2π)⁴ = 1e-6, the Hermite mesh (h = 0.05 m, βh = 0.07) adds
+  ~ (βh)⁴ = 2e-5 at most and the loss factor η = 1e-3 used ~ η² = 1e-6: 3e-5.
+* Against the independent time-domain oracle (``dynamic_oracle``, Newmark, same FE model) on
+  ``table1-damped``: tolerance 2 (e_oracle + e_periodic) per quantity, e_oracle the oracle's
+  change from Δt to Δt/2 (at the compared Δt), e_periodic this engine's change when its
+  harmonics are doubled (f_max 1000 -> 2000 Hz), both measured once and stated in
+  ``ESTIMATES``; the Brillouin-zone error (< 1e-5 of the static values at ``kappa_tol``) is
+  below both. The oracle's run is long enough (66 m, the maxima over its last 12 m of
+  travel) for its start transient to have decayed with Table 1's damping (its maxima in the
+  12 m before differ by < 0.1 N).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from models.errors import InputError
+from models.parameters import ParameterSet
+from models.presets import preset
+from models.track_cell import rail_receptance, rail_receptance_direct, track_cell
+from postprocess.impact import lowpass
+from runners.periodic import (
+    PeriodicSettings,
+    _decide,
+    _lowpass_gain,
+    periodic_run,
+    wheel_dynamic_stiffness,
+    wheel_offsets,
+)
+from tests import dynamic_oracle as oracle
+from tests.track_oracle import assemble
+
+P_STATIC = 85347.0  # w/4 + m_w g (N)
+
+
+# -- cell receptance ------------------------------------------------------------------------
+
+@pytest.mark.parametrize("overrides", [{}, {"track.rail_elements_per_bay": 2},
+                                       {"track.rail_elements_per_bay": 6,
+                                        "track.slab_elements_per_bay": 2}])
+def test_condensed_receptance_equals_direct(overrides):
+    params = preset("table1-damped").with_overrides(overrides)
+    cell = track_cell(params)
+    omega = 2.0 * np.pi * np.array([-950.0, -81.3, 0.0, 12.0, 204.0, 611.0])
+    for kappa in (0.0, 0.9, math.pi):
+        for eta in (0.0, 1e-3):
+            fast = rail_receptance(cell, kappa, omega, eta)
+            direct = rail_receptance_direct(cell, kappa, omega, eta)
+            err = np.abs(fast - direct).max() / np.abs(direct).max()
+            assert err <= 1e-8, (overrides, kappa, eta, err)
+
+
+# -- input checks ---------------------------------------------------------------------------
+
+@pytest.mark.parametrize("overrides,speed,field", [
+    ({"contact.law": "hertz"}, 50.0, "contact.law"),
+    ({"irregularity.kind": "harmonic", "irregularity.amplitude": 1e-4,
+      "irregularity.wavelength": 3.0}, 50.0, "irregularity.kind"),
+    ({}, 0.0, "speed"), ({}, -3.0, "speed"), ({}, float("nan"), "speed"),
+])
+def test_refuses_what_it_cannot_solve(overrides, speed, field):
+    params = ParameterSet().with_overrides(overrides)
+    with pytest.raises(InputError) as info:
+        periodic_run(params, "sprung", speed)
+    message = str(info.value)
+    assert message.startswith(field) and "\n" not in message
+
+
+def test_wheel_offsets_match_the_exudyn_vehicle():
+    from models.vehicle import wheel_offsets as exudyn_offsets
+
+    params = ParameterSet()
+    for model in ("force", "sprung", "vehicle"):
+        np.testing.assert_array_equal(wheel_offsets(params, model),
+                                      exudyn_offsets(params, model))
+
+
+def test_vehicle_static_loads_and_zero_static_stiffness():
+    # Body weights condensed to the wheels: w/4 + m_w g on each. Both models are statically
+    # determinate (a body on two springs follows any two wheel displacements), so the
+    # condensed static stiffness D_w(0) vanishes: round-off of k_pz = 1.04e6 N/m, 1e-12.
+    params = ParameterSet()
+    for model in ("force", "sprung", "vehicle"):
+        D0, Q = wheel_dynamic_stiffness(params, model, np.array([0.0]))
+        np.testing.assert_allclose(Q, P_STATIC, rtol=1e-12)
+        assert np.abs(D0).max() <= 1e-12 * params.vehicle.k_pz
+    # at 10 Hz the sprung model is the two-mass formula of Eq. (19)
+    v = params.vehicle
+    w = 2 * np.pi * 10.0
+    k = v.k_pz + 1j * w * v.c_pz
+    D, _ = wheel_dynamic_stiffness(params, "sprung", np.array([w]))
+    assert D[0, 0, 0] == pytest.approx(k - w**2 * v.m_w - k**2 / (k - w**2 * v.m_t), rel=1e-12)
+
+
+def test_lowpass_gain_is_the_postprocess_filter():
+    # One period repeated 40 times and filtered by postprocess.impact.lowpass (sosfiltfilt)
+    # equals, in its middle period, the per-harmonic |H|² of the same digital filter; the
+    # filter's memory (~ms) is far shorter than the 19 periods on each side: 1e-9.
+    fs, n = 2000.0, 50
+    t = np.arange(n) / fs
+    x = 1.0 + np.cos(2 * np.pi * 120.0 * t) + 0.5 * np.sin(2 * np.pi * 480.0 * t + 0.3) \
+        + 0.2 * np.cos(2 * np.pi * 680.0 * t)
+    long = lowpass(np.tile(x, 40), 1.0 / fs, 500.0)[20 * n:21 * n]
+    gain = _lowpass_gain(np.fft.fftfreq(n, 1.0 / fs), 500.0, fs)
+    per_harmonic = np.real(np.fft.ifft(np.fft.fft(x) * gain))
+    np.testing.assert_allclose(per_harmonic, long, rtol=0, atol=1e-9)
+
+
+# -- η -> 0 decision ------------------------------------------------------------------------
+
+def test_decision_bounded_and_resonant():
+    etas = (1e-2, 1e-3, 1e-4)
+    keys = ("impact_contact_force_lowpass", "impact_rail_deflection_pad",
+            "impact_rail_deflection_mid")
+    converging = [{k: 0.05 + 3.0 * e for k in keys} for e in etas]
+    state, limit = _decide(etas, converging)
+    assert state == "bounded"
+    for k in keys:
+        assert limit[k] == pytest.approx(0.05, abs=1e-12)  # exact for a first-order limit
+    growing = [{k: 0.05 + 1e-4 / e for k in keys} for e in etas]
+    assert _decide(etas, growing) == ("resonant", {})
+
+
+# -- static and quasi-static ----------------------------------------------------------------
+
+def _oracle_track(params: ParameterSet, n_slabs: int):
+    r, p, s = params.rail, params.pads, params.slab
+    return assemble(EI=r.EI, m_r=r.m_r, k_p=p.k_p, c_p=p.c_p, l_p=p.l_p, EI_s=s.EI,
+                    m_s=s.m_s, l_s=s.l_s, k_s=s.k_s, c_s=s.c_s, n_slabs=n_slabs,
+                    h_r=params.rail_element_length, h_s=None)
+
+
+def test_static_influence_matches_finite_track_assembly():
+    import scipy.sparse.linalg as spla
+
+    params = preset("table1-damped")
+    result = periodic_run(params, "force", 10.0 / 3.6,
+                          PeriodicSettings(max_frequency_hz=20.0, kappa_tol=1e-10))
+    track = _oracle_track(params, 17)
+    x_cell = 48.0  # slab 8 of 17
+    lu = spla.splu(track.K.tocsc())
+    for o, x_obs in enumerate(result.obs_x):
+        f = np.zeros(track.K.shape[0])
+        f[track.rail_w_dof(x_cell + x_obs)] = -1.0  # unit downward load at the point
+        q = lu.solve(f)
+        # reciprocity: deflection at the point under the wheel = the unit load's deflection
+        # at the wheel, Hermite-interpolated there
+        wheel = x_cell + result.speed * result.passage_t
+        h = track.rail_x[1]
+        e = np.floor(wheel / h + 1e-9).astype(int)
+        z = (wheel - e * h) / h
+        rows = np.stack([oracle.hermite_rows(zz, h)[0] for zz in z])
+        idx = 2 * e[:, None] + np.arange(4)[None, :]
+        expected = -P_STATIC * np.einsum("na,na->n", rows, q[idx])
+        np.testing.assert_allclose(result.passage_static[:, o], expected,
+                                   rtol=0, atol=1e-9 * expected.max())
+
+
+def test_slow_force_on_undamped_track_is_quasi_static():
+    import scipy.sparse.linalg as spla
+
+    params = ParameterSet()  # the paper's undamped track: the η -> 0 path
+    result = periodic_run(params, "force", 5.0 / 3.6,
+                          PeriodicSettings(max_frequency_hz=20.0, kappa_tol=1e-5))
+    assert result.steady_state == "bounded"
+    track = _oracle_track(params, 17)
+    lu = spla.splu(track.K.tocsc())
+    h = track.rail_x[1]
+    static = []
+    for x in 48.0 + result.speed * result.t:
+        e = int(np.floor(x / h + 1e-9))
+        row = oracle.hermite_rows((x - e * h) / h, h)[0]
+        f = np.zeros(track.K.shape[0])
+        f[2 * e:2 * e + 4] = -P_STATIC * row
+        static.append(-row @ lu.solve(f)[2 * e:2 * e + 4])
+    np.testing.assert_allclose(result.rail_under_wheel[:, 0], static, rtol=2e-3)
+
+
+@pytest.mark.parametrize("alpha", [0.3, 0.5, 0.7])
+def test_continuous_support_limit_closed_form(alpha):
+    from models.analytical import critical_speed, moving_load_deflection
+
+    params = ParameterSet().with_overrides({
+        "pads.l_p": 0.1, "slab.l_s": 0.6, "pads.k_p": 1e7, "slab.k_s": 1e14,
+        "track.rail_elements_per_bay": 2})  # k_f = 1e8 N/m², slab held by a rigid base
+    EI, m_r, k_f = params.rail.EI, params.rail.m_r, params.k_f
+    v = alpha * critical_speed(EI, k_f, m_r)
+    result = periodic_run(params, "force", v,
+                          PeriodicSettings(loss_factor=1e-3, kappa_tol=1e-6))
+    expected = moving_load_deflection(P_STATIC, EI, k_f, m_r, v)
+    assert result.rail_under_wheel[:, 0].mean() == pytest.approx(expected, rel=3e-5)
+
+
+# -- against the time-domain oracle ---------------------------------------------------------
+
+# (e_oracle, e_periodic) per case and quantity, measured once on this machine as stated in
+# the module docstring: "F" the largest 500 Hz low-passed contact force (N), "w" the largest
+# rail deflection under the wheel (m), "pad" / "mid" at the observation points (m).
+ESTIMATES = {
+    "sprung-200": {"F": (6.8, 0.24), "w": (6.8e-8, 3.5e-10), "pad": (2.4e-8, 4.0e-9),
+                   "mid": (8.3e-8, 3.5e-10)},
+}
+
+
+def _oracle_maxima(params: ParameterSet, model: str, kmh: float, dt: float) -> dict:
+    from tests.test_dynamic_oracle import _specs
+
+    n_slabs = params.n_slabs
+    track, vehicle = _specs(params, model)
+    v = kmh / 3.6
+    x0 = 6.0 + vehicle.wheel_offsets()
+    n_steps = int((n_slabs * 6.0 - 12.0 - x0[0]) / v / dt)
+    # observation points in a slab that every wheel passes after 30 m of travel
+    x_slab = 6.0 * (8 if model != "vehicle" else 10)
+    obs_x = (x_slab + 2.7, x_slab + 3.0)
+    run = oracle.simulate(track, vehicle, v, x0, dt, n_steps, obs_x=obs_x)
+    travel = run.wheel_x[:, -1] - x0[-1]
+    last = travel >= travel[-1] - 12.0
+    passed = travel >= 30.0
+    force = lowpass(run.contact_force, dt, 500.0)
+    return {"F": float(force[last].max()), "w": float(run.rail_under_wheel[last].max()),
+            "pad": float(run.rail_obs[passed, 0].max()),
+            "mid": float(run.rail_obs[passed, 1].max())}
+
+
+def _periodic_maxima(params: ParameterSet, model: str, kmh: float, dt: float) -> dict:
+    r = periodic_run(params, model, kmh / 3.6, PeriodicSettings(lowpass_fs_hz=1.0 / dt))
+    return {"F": r.max_contact_force_lowpass_n, "w": r.max_rail_under_wheel_m,
+            "pad": r.max_rail_deflection_pad_m, "mid": r.max_rail_deflection_mid_m}
+
+
+@pytest.fixture(scope="module")
+def oracle_sprung_200() -> dict:
+    params = preset("table1-damped").with_overrides({"track.n_slabs": 14})
+    return _oracle_maxima(params, "sprung", 200.0, 2.5e-4)
+
+
+def test_sprung_mass_matches_time_domain_oracle(oracle_sprung_200):
+    params = preset("table1-damped")
+    periodic = _periodic_maxima(params, "sprung", 200.0, 2.5e-4)
+    for key, (e_o, e_p) in ESTIMATES["sprung-200"].items():
+        tol = 2.0 * (e_o + e_p)
+        assert abs(periodic[key] - oracle_sprung_200[key]) <= tol, (key, periodic[key],
+                                                                    oracle_sprung_200[key])
+
+
+def test_two_percent_pad_stiffness_is_detected(oracle_sprung_200):
+    # the same comparison with k_p 2 % higher in the periodic engine must fail: the static
+    # deflection alone moves by ~1 % of 0.65 mm, thirty times the tolerances of "w", "pad",
+    # "mid"
+    params = preset("table1-damped").with_overrides({"pads.k_p": 6.0e7 * 1.02})
+    periodic = _periodic_maxima(params, "sprung", 200.0, 2.5e-4)
+    for key in ("w", "pad", "mid"):
+        e_o, e_p = ESTIMATES["sprung-200"][key]
+        assert abs(periodic[key] - oracle_sprung_200[key]) > 2.0 * (e_o + e_p), key
+
+
+# -- convergence ----------------------------------------------------------------------------
+
+def _impacts(params: ParameterSet, settings: PeriodicSettings) -> np.ndarray:
+    r = periodic_run(params, "sprung", 300.0 / 3.6, settings)
+    return np.array([r.impact_contact_force_lowpass, r.impact_rail_deflection_pad,
+                     r.impact_rail_deflection_mid])
+
+
+def test_convergence_in_harmonics_kappa_and_mesh():
+    # Bounds in impact-factor units, stated before measuring: harmonics 1000 -> 2000 Hz and a
+    # ring of 8 -> 32 slabs at most 1e-4 (a twentieth of the 0.002 steady tolerance of the
+    # time-domain runs); the rail mesh 4 -> 8 elements per bay at most 0.002 (README: 2 per bay
+    # changes the 108 km/h contact impact by 0.0027, the mesh error falls as h²-h⁴).
+    params = preset("table1-damped")
+    base = _impacts(params, PeriodicSettings())
+    harmonics = _impacts(params, PeriodicSettings(max_frequency_hz=2000.0))
+    ring_8 = _impacts(params, PeriodicSettings(kappa_points=8, kappa_max_points=8))
+    ring_32 = _impacts(params, PeriodicSettings(kappa_points=32, kappa_max_points=32))
+    mesh = _impacts(params.with_overrides({"track.rail_elements_per_bay": 8}),
+                    PeriodicSettings())
+    assert np.abs(harmonics - base).max() <= 1e-4
+    assert np.abs(ring_32 - ring_8).max() <= 1e-4
+    assert np.abs(mesh - base).max() <= 2e-3
