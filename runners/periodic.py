@@ -412,6 +412,19 @@ class _Accumulator:
         self.p = (n - n2) % n_t
         self.later = (n < n2).astype(float)
         self.m = np.arange(-(n_t // 2), n_t // 2 + 1)
+        # per wheel pair, fixed over κ: flat indices into G'(p) of the 4 x 4 element blocks,
+        # the row products N_kn ⊗ N_jn', and the integer cell offsets q (memory ~40 MB per
+        # pair at N_t = 400)
+        n_d = cell.n_unfolded
+        p_base = self.p[:, :, None, None] * (n_d * n_d)
+        self.pairs = []
+        for k in range(n_w):
+            for j in range(n_w):
+                flat = p_base + (geo.dofs[k][:, None, :, None] * n_d
+                                 + geo.dofs[j][None, :, None, :])
+                weight = geo.rows[k][:, None, :, None] * geo.rows[j][None, :, None, :]
+                q = geo.cell_of[k][:, None] - geo.cell_of[j][None, :] + self.later
+                self.pairs.append((k, j, flat, weight, q.astype(int)))
         self.n_kappa = 0
         self.evaluated: set[float] = set()
 
@@ -430,13 +443,12 @@ class _Accumulator:
         G = np.fft.ifft(folded, axis=0)  # (1/N_t) Σ_m H_m e^{2πimp/N_t}
         G *= np.exp(-1j * kappa * np.arange(n_t) / n_t)[:, None, None]
         rows, dofs, c = geo.rows, geo.dofs, geo.cell_of
-        for k in range(self.n_w):
-            for j in range(self.n_w):
-                sel = G[self.p[:, :, None, None], dofs[k][:, None, :, None],
-                        dofs[j][None, :, None, :]]
-                val = np.einsum("na,nmab,mb->nm", rows[k], sel, rows[j])
-                q = c[k][:, None] - c[j][None, :] + self.later
-                self.A[k, :, j, :] += multiplicity * np.real(np.exp(1j * kappa * q) * val)
+        G_flat = G.reshape(-1)
+        for k, j, flat, weight, q in self.pairs:
+            val = np.einsum("nmab,nmab->nm", G_flat.take(flat), weight)
+            q0 = q.min()
+            phase = np.exp(1j * kappa * np.arange(q0, q.max() + 1))[q - q0]
+            self.A[k, :, j, :] += multiplicity * np.real(phase * val)
         phase_c = np.exp(1j * kappa * geo.cells)
         for j in range(self.n_w):
             # Y[n, o, n'] = G'(p)[obs_o, e_jn'] N_jn' e^{iκ(−c_jn' + [n<n'])}

@@ -218,6 +218,9 @@ def test_continuous_support_limit_closed_form(alpha):
 ESTIMATES = {
     "sprung-200": {"F": (6.8, 0.24), "w": (6.8e-8, 3.5e-10), "pad": (2.4e-8, 4.0e-9),
                    "mid": (8.3e-8, 3.5e-10)},
+    # all four wheels (the largest over them) and both observation points
+    "vehicle-200": {"F": (9.1, 0.20), "w": (6.0e-8, 2.1e-11), "pad": (2.1e-8, 3.9e-9),
+                    "mid": (2.4e-8, 7.9e-10)},
 }
 
 
@@ -261,6 +264,19 @@ def test_sprung_mass_matches_time_domain_oracle(oracle_sprung_200):
         tol = 2.0 * (e_o + e_p)
         assert abs(periodic[key] - oracle_sprung_200[key]) <= tol, (key, periodic[key],
                                                                     oracle_sprung_200[key])
+
+
+@pytest.mark.slow
+def test_vehicle_matches_time_domain_oracle():
+    # 18 slabs: the 19.5 m wheelbase, 30 m of travel before the observation slab and 12 m
+    # of settled travel at the end (the oracle's run takes ~15-30 s)
+    params = preset("table1-damped")
+    expected = _oracle_maxima(params.with_overrides({"track.n_slabs": 18}), "vehicle",
+                              200.0, 2.5e-4)
+    periodic = _periodic_maxima(params, "vehicle", 200.0, 2.5e-4)
+    for key, (e_o, e_p) in ESTIMATES["vehicle-200"].items():
+        assert abs(periodic[key] - expected[key]) <= 2.0 * (e_o + e_p), (key, periodic[key],
+                                                                         expected[key])
 
 
 def test_two_percent_pad_stiffness_is_detected(oracle_sprung_200):
