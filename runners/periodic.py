@@ -73,6 +73,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from scipy import signal
+from scipy.linalg import blas
 
 from models.errors import InputError
 from models.parameters import ParameterSet
@@ -190,7 +191,9 @@ class PeriodicResult:
     loss_factor : float
         η of the arrays above.
     steady_state : str
-        ``"bounded"`` or ``"resonant"`` (a damped track: ``"bounded"``).
+        ``"bounded"`` or ``"resonant"`` (a damped track: ``"bounded"``); ``"undecided"``
+        on an undamped track whose smallest loss factors the ring did not resolve within
+        ``kappa_max_points`` (see ``eta_values``).
     eta_values : dict
         η → impact factors (undamped track: the η → 0 sequence; else empty).
     extrapolated : dict
@@ -398,33 +401,36 @@ def _geometry(cell: TrackCell, params: ParameterSet, offsets: np.ndarray, speed:
 
 
 class _Accumulator:
-    """Unnormalised trapezoidal sums over κ of the moving receptance, the observation
-    operator and the static influence, for rings of N_κ = 2^k N_0 slabs."""
+    """Trapezoidal sums over κ for rings of N_κ = 2^k N_0 slabs.
+
+    The κ-dependence of the moving receptance beyond G'_κ(p) is the phase e^{iκq} of the
+    integer cell offset q, so the sums Γ_q = Σ_κ w_κ e^{iκq} G'_κ are accumulated for the
+    few q that occur (and likewise for the observation rows and the static kernel); the
+    wheel rows are gathered from them once per ring size (:meth:`operators`).
+    """
 
     def __init__(self, cell: TrackCell, geo: _Geometry, Q: np.ndarray, eta: float) -> None:
         self.cell, self.geo, self.Q, self.eta = cell, geo, Q, eta
         n_w, n_t = geo.rows.shape[:2]
         self.n_w, self.n_t = n_w, n_t
-        self.A = np.zeros((n_w, n_t, n_w, n_t))
-        self.O = np.zeros((geo.cells.size, n_t, 2, n_w, n_t))
-        self.S = np.zeros((geo.cells.size, n_t, 2))
         n, n2 = np.meshgrid(np.arange(n_t), np.arange(n_t), indexing="ij")
         self.p = (n - n2) % n_t
-        self.later = (n < n2).astype(float)
+        self.later = (n < n2).astype(int)
         self.m = np.arange(-(n_t // 2), n_t // 2 + 1)
-        # per wheel pair, fixed over κ: flat indices into G'(p) of the 4 x 4 element blocks,
-        # the row products N_kn ⊗ N_jn', and the integer cell offsets q (memory ~40 MB per
-        # pair at N_t = 400)
+        c = geo.cell_of
+        # wheel-wheel offsets q = c_k(n) - c_j(n') + [n < n']
+        q_all = c[:, None, :, None] - c[None, :, None, :] + self.later[None, None]
+        self.q_values = np.arange(q_all.min(), q_all.max() + 1)
+        # observation offsets s = c - c_j(n') + [n < n'] and static ones c - c_j(n)
+        s_all = (geo.cells[:, None, None, None] - c[None, :, None, :]
+                 + self.later[None, None])
+        self.s_values = np.arange(s_all.min(), s_all.max() + 1)
+        s0_all = geo.cells[:, None, None] - c[None, :, :]
+        self.s0_values = np.arange(s0_all.min(), s0_all.max() + 1)
         n_d = cell.n_unfolded
-        p_base = self.p[:, :, None, None] * (n_d * n_d)
-        self.pairs = []
-        for k in range(n_w):
-            for j in range(n_w):
-                flat = p_base + (geo.dofs[k][:, None, :, None] * n_d
-                                 + geo.dofs[j][None, :, None, :])
-                weight = geo.rows[k][:, None, :, None] * geo.rows[j][None, :, None, :]
-                q = geo.cell_of[k][:, None] - geo.cell_of[j][None, :] + self.later
-                self.pairs.append((k, j, flat, weight, q.astype(int)))
+        self.gamma = np.zeros((self.q_values.size, n_t, n_d, n_d), dtype=complex)
+        self.gamma_obs = np.zeros((self.s_values.size, n_t, 2, n_d), dtype=complex)
+        self.gamma_static = np.zeros((self.s0_values.size, 2, n_d), dtype=complex)
         self.n_kappa = 0
         self.evaluated: set[float] = set()
 
@@ -442,25 +448,15 @@ class _Accumulator:
         folded[half] = 0.5 * (H[0] + H[n_t])
         G = np.fft.ifft(folded, axis=0)  # (1/N_t) Σ_m H_m e^{2πimp/N_t}
         G *= np.exp(-1j * kappa * np.arange(n_t) / n_t)[:, None, None]
-        rows, dofs, c = geo.rows, geo.dofs, geo.cell_of
-        G_flat = G.reshape(-1)
-        for k, j, flat, weight, q in self.pairs:
-            val = np.einsum("nmab,nmab->nm", G_flat.take(flat), weight)
-            q0 = q.min()
-            phase = np.exp(1j * kappa * np.arange(q0, q.max() + 1))[q - q0]
-            self.A[k, :, j, :] += multiplicity * np.real(phase * val)
-        phase_c = np.exp(1j * kappa * geo.cells)
-        for j in range(self.n_w):
-            # Y[n, o, n'] = G'(p)[obs_o, e_jn'] N_jn' e^{iκ(−c_jn' + [n<n'])}
-            sel = G[self.p[:, :, None, None], geo.obs_dof[None, None, :, None],
-                    dofs[j][None, :, None, :]]  # (n, n', o, 4)
-            Y = np.einsum("nmob,mb->nom", sel, rows[j])
-            Y *= np.exp(1j * kappa * (-c[j][None, None, :] + self.later[:, None, :]))
-            self.O[:, :, :, j, :] += multiplicity * np.real(
-                phase_c[:, None, None, None] * Y[None])
-            s0 = np.einsum("omb,mb->mo", H0[geo.obs_dof][:, dofs[j]], rows[j])  # (n, o)
-            self.S += multiplicity * self.Q[j] * np.real(
-                np.exp(1j * kappa * (geo.cells[:, None] - c[j][None, :]))[..., None] * s0[None])
+        # Γ_q += w e^{iκq} G' in place (BLAS axpy: one pass over memory, several times
+        # faster than numpy's temporary-and-add on these 10-40 MB arrays)
+        for gamma, values, term in ((self.gamma, self.q_values, G),
+                                    (self.gamma_obs, self.s_values, G[:, geo.obs_dof, :]),
+                                    (self.gamma_static, self.s0_values, H0[geo.obs_dof, :])):
+            x = np.ascontiguousarray(term).reshape(-1)
+            flat = gamma.reshape(gamma.shape[0], -1)
+            for i, phase in enumerate(multiplicity * np.exp(1j * kappa * values)):
+                blas.zaxpy(x, flat[i], a=phase)
 
     def refine_to(self, n_kappa: int) -> None:
         """Add the points of the ring of ``n_kappa`` slabs not yet evaluated."""
@@ -472,6 +468,41 @@ class _Accumulator:
             self.evaluated.add(key)
             self.add(kappa, 1.0 if i in (0, n_kappa // 2) else 2.0)
         self.n_kappa = n_kappa
+
+    def operators(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The ring's moving receptance A (n_w N_t, n_w N_t), observation operator
+        O (cells, N_t, 2, n_w, N_t) and static influence S (cells, N_t, 2), all real."""
+        geo, n_t, n_w = self.geo, self.n_t, self.n_w
+        scale = 1.0 / self.n_kappa
+        n_d = self.cell.n_unfolded
+        rows, dofs, c = geo.rows, geo.dofs, geo.cell_of
+        A = np.zeros((n_w, n_t, n_w, n_t))
+        g = self.gamma.reshape(-1)
+        q0 = self.q_values[0]
+        for k in range(n_w):
+            for j in range(n_w):
+                q = c[k][:, None] - c[j][None, :] + self.later - q0
+                flat = ((q * n_t + self.p)[:, :, None, None] * n_d
+                        + dofs[k][:, None, :, None]) * n_d + dofs[j][None, :, None, :]
+                A[k, :, j, :] = np.real(np.einsum("na,nmab,mb->nm", rows[k], g.take(flat),
+                                                  rows[j]))
+        n_c = geo.cells.size
+        O = np.zeros((n_c, n_t, 2, n_w, n_t))
+        S = np.zeros((n_c, n_t, 2))
+        go = self.gamma_obs.reshape(-1)
+        gs = self.gamma_static.reshape(-1)
+        s0, s00 = self.s_values[0], self.s0_values[0]
+        for j in range(n_w):
+            s = (geo.cells[:, None, None] - c[j][None, None, :] + self.later[None] - s0)
+            for o in range(2):
+                flat = (((s * n_t + self.p[None])[..., None] * 2 + o) * n_d
+                        + dofs[j][None, None, :, :])  # (cells, n, n', 4)
+                O[:, :, o, j, :] = np.real(np.einsum("cnmb,mb->cnm", go.take(flat), rows[j]))
+                flat0 = (((geo.cells[:, None] - c[j][None, :] - s00) * 2 + o)[..., None] * n_d
+                         + dofs[j][None, :, :])  # (cells, n, 4)
+                S[:, :, o] += self.Q[j] * np.real(np.einsum("cnb,nb->cn", gs.take(flat0),
+                                                            rows[j]))
+        return A.reshape(n_w * n_t, n_w * n_t) * scale, O * scale, S * scale
 
 
 def _lowpass_gain(freq_hz: np.ndarray, cutoff_hz: float, fs_hz: float | None) -> np.ndarray:
@@ -534,8 +565,7 @@ def _solve(acc: _Accumulator, D_w: np.ndarray, Q: np.ndarray, model: str,
            params: ParameterSet, settings: PeriodicSettings) -> _Solution:
     """Contact forces from the accumulated operator of the current ring, and the maxima."""
     n_w, n_t, geo = acc.n_w, acc.n_t, acc.geo
-    scale = 1.0 / acc.n_kappa
-    A = acc.A.reshape(n_w * n_t, n_w * n_t) * scale
+    A, O, static = acc.operators()
     rhs = np.repeat(Q, n_t)
     if model == "force":
         P = rhs.copy()
@@ -550,8 +580,7 @@ def _solve(acc: _Accumulator, D_w: np.ndarray, Q: np.ndarray, model: str,
     freq = np.fft.fftfreq(n_t, d=geo.period / n_t)
     gain = _lowpass_gain(freq, params.solver.lowpass_hz, settings.lowpass_fs_hz)
     force_lp = np.real(np.fft.ifft(np.fft.fft(force, axis=0) * gain[:, None], axis=0))
-    obs = np.einsum("cnojm,jm->cno", acc.O * scale, force.T)  # (cells, n, 2)
-    static = acc.S * scale
+    obs = np.einsum("cnojm,jm->cno", O, force.T)  # (cells, n, 2)
     t_pass = (np.arange(n_t)[None, :] * geo.period / n_t
               - geo.cells[:, None] * geo.period).ravel()
     order = np.argsort(t_pass)
@@ -671,7 +700,8 @@ def periodic_run(params: ParameterSet, model: str, speed: float,
         sol, n_kappa, history, converged = runs[-1]
         eta = settings.eta_sequence[-1]
         steady_state, extrapolated = _decide(settings.eta_sequence,
-                                             [r[0].impacts for r in runs])
+                                             [r[0].impacts for r in runs],
+                                             [r[3] for r in runs], settings.kappa_tol)
     impacts = dict(sol.impacts)
     return PeriodicResult(
         params=params, model=model, speed=speed, settings=settings, period=geo.period,
@@ -685,20 +715,34 @@ def periodic_run(params: ParameterSet, model: str, speed: float,
         wall_time_s=time.perf_counter() - start)
 
 
-def _decide(etas: tuple[float, ...], impacts: list[dict]) -> tuple[str, dict]:
+def _decide(etas: tuple[float, ...], impacts: list[dict], converged: list[bool] | None = None,
+            noise: float = 0.0) -> tuple[str, dict]:
     """Bounded or resonant from the impact factors at decreasing η.
 
-    A bounded response converges as η → 0 (the last change smaller than half the one before,
-    as for a limit approached at first order in η, change ratio ≈ η_{i+1}/η_i); a resonant
-    one grows like 1/η (ratio ≈ η_i/η_{i+1}). Bounded: the values extrapolated to η = 0,
-    first order in η, from the last two."""
+    Only the loss factors whose Brillouin-zone quadrature converged are used. A bounded
+    response converges as η → 0 (the last change at most half the one before, as for a limit
+    approached at first order in η, change ratio ≈ η_{i+1}/η_i, or below twice the
+    quadrature tolerance ``noise``); a resonant one grows like 1/η (ratio ≈ η_i/η_{i+1}).
+    Bounded: the values extrapolated to η = 0, first order in η, from the last two.
+    ``"undecided"`` when fewer than three converged loss factors are left (two if only two
+    were asked for) — the ring did not resolve the smallest η.
+
+    Returns
+    -------
+    (state, extrapolated) : (str, dict)
+    """
+    ok = [i for i in range(len(etas)) if converged is None or converged[i]]
+    if len(ok) < min(3, len(etas)):
+        return "undecided", {}
+    etas = tuple(etas[i] for i in ok)
+    impacts = [impacts[i] for i in ok]
     steady = "bounded"
     extrapolated = {}
     for key in IMPACT_KEYS:
         vals = [d[key] for d in impacts]
         d_prev = abs(vals[-2] - vals[-3]) if len(vals) >= 3 else None
         d_last = abs(vals[-1] - vals[-2])
-        if d_prev is not None and d_last > max(0.5 * d_prev, 1e-4):
+        if d_prev is not None and d_last > max(0.5 * d_prev, 2.0 * noise):
             steady = "resonant"
         e1, e2 = etas[-2], etas[-1]
         extrapolated[key] = vals[-1] - (vals[-2] - vals[-1]) * e2 / (e1 - e2)

@@ -138,6 +138,11 @@ def test_decision_bounded_and_resonant():
         assert limit[k] == pytest.approx(0.05, abs=1e-12)  # exact for a first-order limit
     growing = [{k: 0.05 + 1e-4 / e for k in keys} for e in etas]
     assert _decide(etas, growing) == ("resonant", {})
+    # a smallest η the ring did not resolve leaves the question open, whatever its value
+    assert _decide(etas, converging, [True, True, False])[0] == "undecided"
+    # changes within the quadrature noise are not growth
+    noisy = [{k: 0.05 + d for k in keys} for d in (0.0, 1e-5, -4e-5)]
+    assert _decide(etas, noisy, noise=2e-4)[0] == "bounded"
 
 
 # -- static and quasi-static ----------------------------------------------------------------
