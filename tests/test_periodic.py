@@ -318,3 +318,45 @@ def test_convergence_in_harmonics_kappa_and_mesh():
     assert np.abs(harmonics - base).max() <= 1e-4
     assert np.abs(ring_32 - ring_8).max() <= 1e-4
     assert np.abs(mesh - base).max() <= 2e-3
+
+
+# -- undamped: bounded or resonant ------------------------------------------------------------
+
+def _winkler_cell() -> ParameterSet:
+    return ParameterSet().with_overrides({
+        "pads.l_p": 0.1, "slab.l_s": 0.6, "pads.k_p": 1e7, "slab.k_s": 1e14,
+        "track.rail_elements_per_bay": 2})
+
+
+@pytest.mark.slow
+def test_critical_speed_is_resonant_and_grows_as_inverse_root_eta():
+    # A constant load at the critical speed of the (nearly continuous) Winkler support: the
+    # bending wave of the minimum phase velocity travels with the load, and the undamped
+    # steady state does not exist; with a loss factor the deflection grows as η^(-1/2) as
+    # η -> 0 (the double root of the dispersion relation in the moving frame), so the
+    # exponent between successive η must approach 1/2; at η = 1e-2 ... 4e-2 the next order
+    # (relative √η <= 0.2) leaves it within 0.4-0.6. The engine must call it resonant.
+    from models.analytical import critical_speed
+
+    params = _winkler_cell()
+    v = critical_speed(params.rail.EI, params.k_f, params.rail.m_r)
+    etas = (4e-2, 2e-2, 1e-2)
+    result = periodic_run(params, "force", v, PeriodicSettings(eta_sequence=etas))
+    assert result.steady_state == "resonant"
+    w = [result.eta_values[e]["max_rail_under_wheel_m"] for e in etas]
+    for a, b in zip(w[:-1], w[1:]):
+        assert 0.4 <= math.log(b / a) / math.log(2.0) <= 0.6
+
+
+def test_subcritical_undamped_is_bounded():
+    from models.analytical import critical_speed, moving_load_deflection
+
+    params = _winkler_cell()
+    v = 0.5 * critical_speed(params.rail.EI, params.k_f, params.rail.m_r)
+    result = periodic_run(params, "force", v, PeriodicSettings(kappa_tol=1e-5))
+    assert result.steady_state == "bounded"
+    # the η -> 0 value is Fryba's undamped one (tolerance as in the continuous-support test,
+    # plus the ring's convergence tolerance 1e-5)
+    expected = moving_load_deflection(P_STATIC, params.rail.EI, params.k_f,
+                                      params.rail.m_r, v)
+    assert result.rail_under_wheel[:, 0].mean() == pytest.approx(expected, rel=4e-5)
