@@ -73,7 +73,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from scipy import signal
-from scipy.linalg import blas
 
 from models.errors import InputError
 from models.parameters import ParameterSet
@@ -96,7 +95,7 @@ class PeriodicSettings:
     max_samples : int
         Upper bound of N_t (the frequency rule grows as 1/v).
     kappa_points : int
-        First ring size N_κ (even); doubled until converged.
+        Smallest first ring size N_κ (even; :func:`first_ring`); doubled until converged.
     kappa_max_points : int
         Largest ring tried; if not converged there the result says so.
     kappa_tol : float
@@ -433,6 +432,7 @@ class _Accumulator:
         self.gamma_static = np.zeros((self.s0_values.size, 2, n_d), dtype=complex)
         self.n_kappa = 0
         self.evaluated: set[float] = set()
+        self.pending: list = []
 
     def add(self, kappa: float, multiplicity: float) -> None:
         geo, n_t = self.geo, self.n_t
@@ -448,15 +448,29 @@ class _Accumulator:
         folded[half] = 0.5 * (H[0] + H[n_t])
         G = np.fft.ifft(folded, axis=0)  # (1/N_t) Σ_m H_m e^{2πimp/N_t}
         G *= np.exp(-1j * kappa * np.arange(n_t) / n_t)[:, None, None]
-        # Γ_q += w e^{iκq} G' in place (BLAS axpy: one pass over memory, several times
-        # faster than numpy's temporary-and-add on these 10-40 MB arrays)
-        for gamma, values, term in ((self.gamma, self.q_values, G),
-                                    (self.gamma_obs, self.s_values, G[:, geo.obs_dof, :]),
-                                    (self.gamma_static, self.s0_values, H0[geo.obs_dof, :])):
-            x = np.ascontiguousarray(term).reshape(-1)
-            flat = gamma.reshape(gamma.shape[0], -1)
-            for i, phase in enumerate(multiplicity * np.exp(1j * kappa * values)):
-                blas.zaxpy(x, flat[i], a=phase)
+        self.pending.append((kappa, multiplicity, G, np.ascontiguousarray(G[:, geo.obs_dof, :]),
+                             H0[geo.obs_dof, :].copy()))
+        if len(self.pending) >= self.CHUNK:
+            self.flush()
+
+    CHUNK = 16
+    """κ points held before they are summed into the Γ's (memory: CHUNK × N_t × (2 n_e + 2)²
+    complex, ~0.7 GB at N_t = 400)."""
+
+    def flush(self) -> None:
+        """Γ_q += Σ_κ w_κ e^{iκq} G'_κ over the pending κ points, as one matrix product
+        (phases (n_q, n_κ) @ stacked G' (n_κ, ...))."""
+        if not self.pending:
+            return
+        kappa = np.array([item[0] for item in self.pending])
+        weight = np.array([item[1] for item in self.pending])
+        for slot, gamma, values in ((2, self.gamma, self.q_values),
+                                    (3, self.gamma_obs, self.s_values),
+                                    (4, self.gamma_static, self.s0_values)):
+            stack = np.stack([item[slot].reshape(-1) for item in self.pending])
+            phases = weight[None, :] * np.exp(1j * values[:, None] * kappa[None, :])
+            gamma.reshape(gamma.shape[0], -1)[...] += phases @ stack
+        self.pending = []
 
     def refine_to(self, n_kappa: int) -> None:
         """Add the points of the ring of ``n_kappa`` slabs not yet evaluated."""
@@ -472,6 +486,7 @@ class _Accumulator:
     def operators(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The ring's moving receptance A (n_w N_t, n_w N_t), observation operator
         O (cells, N_t, 2, n_w, N_t) and static influence S (cells, N_t, 2), all real."""
+        self.flush()
         geo, n_t, n_w = self.geo, self.n_t, self.n_w
         scale = 1.0 / self.n_kappa
         n_d = self.cell.n_unfolded
@@ -625,13 +640,24 @@ def _change(a: dict, b: dict) -> float:
     return max(changes)
 
 
+def first_ring(cell: TrackCell, geo: _Geometry, settings: PeriodicSettings) -> int:
+    """First ring size: ``settings.kappa_points``, doubled until the ring is longer than the
+    wheels' span plus two cells (a shorter ring puts a wheel's periodic image under the
+    vehicle)."""
+    span_cells = int(geo.cell_of.max() - geo.cell_of.min()) + 1
+    n = settings.kappa_points
+    while n < span_cells + 2 and 2 * n <= settings.kappa_max_points:
+        n *= 2
+    return n
+
+
 def _run_eta(cell: TrackCell, geo: _Geometry, D_w: np.ndarray, Q: np.ndarray, model: str,
              params: ParameterSet, settings: PeriodicSettings, eta: float
              ) -> tuple[_Solution, int, tuple[KappaStep, ...], bool]:
     """Ring doubling at one loss factor until the impact factors settle."""
     acc = _Accumulator(cell, geo, Q, eta)
     history: list[KappaStep] = []
-    n_kappa = settings.kappa_points
+    n_kappa = first_ring(cell, geo, settings)
     previous = None
     while True:
         acc.refine_to(n_kappa)
