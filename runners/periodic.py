@@ -59,6 +59,13 @@ Bloch wave travels with the load. It is decided by a loss factor η of pads and 
 converging ("bounded"; the reported values are extrapolated to η = 0 from the last two, first
 order in η) or growing like 1/η ("resonant").
 
+Cost (measured 2026-12-17 on the shared 2-core machine, load 4-6, table1-damped): sprung mass
+0.5-1.4 s wall at 300-108 km/h when the machine was least loaded (1.2-3.8 s under load 5),
+vehicle 3.6-13 s; per κ point the cell receptance at N_t + 2 frequencies (bay-condensed,
+:func:`models.track_cell.rail_receptance`), one FFT of N_t × (2 n_e + 2)² entries, and the
+Brillouin sums Γ_q (one per cell offset q, ten for the vehicle). The η → 0 study of an
+undamped track needs rings of ~2000 slabs at η = 1e-4 (minutes for the sprung mass).
+
 What it refuses: Hertz contact (``contact.law``), rail irregularities (``irregularity.kind``)
 and speeds <= 0 (:class:`models.errors.InputError`, one line naming the field). A parametric
 instability of the moving oscillator on the periodic support (Metrikine) would not be

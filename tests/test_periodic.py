@@ -360,3 +360,12 @@ def test_subcritical_undamped_is_bounded():
     expected = moving_load_deflection(P_STATIC, params.rail.EI, params.k_f,
                                       params.rail.m_r, v)
     assert result.rail_under_wheel[:, 0].mean() == pytest.approx(expected, rel=4e-5)
+
+
+def test_bench_smoke():
+    from runners.periodic_bench import bench, format_line
+
+    lines = bench(_winkler_cell(), ("force",), (300.0,), PeriodicSettings(loss_factor=1e-2))
+    assert len(lines) == 1 and lines[0].exudyn is None
+    assert lines[0].periodic["static_rail_deflection_pad_m"] > 0.0
+    assert "periodic" in format_line(lines[0])
