@@ -205,6 +205,9 @@ class PeriodicResult:
     extrapolated : dict
         Impact factors extrapolated to η = 0 (undamped, bounded), else empty.
     samples_per_period : int
+    highest_harmonic_hz : float
+        N_t / (2T): the highest harmonic kept (Hz); below ``max_frequency_hz`` where
+        ``max_samples`` capped N_t (low speeds).
     kappa_points : int
         Ring size of the reported arrays.
     kappa_history : tuple of KappaStep
@@ -244,6 +247,7 @@ class PeriodicResult:
     eta_values: dict = field(default_factory=dict)
     extrapolated: dict = field(default_factory=dict)
     samples_per_period: int = 0
+    highest_harmonic_hz: float = 0.0
     kappa_points: int = 0
     kappa_history: tuple[KappaStep, ...] = ()
     kappa_converged: bool = True
@@ -743,7 +747,8 @@ def periodic_run(params: ParameterSet, model: str, speed: float,
         rail_under_wheel=sol.rail_under_wheel, obs_x=geo.obs_x, passage_t=sol.passage_t,
         passage_deflection=sol.passage_deflection, passage_static=sol.passage_static,
         **impacts, loss_factor=eta, steady_state=steady_state, eta_values=eta_values,
-        extrapolated=extrapolated, samples_per_period=n_t, kappa_points=n_kappa,
+        extrapolated=extrapolated, samples_per_period=n_t,
+        highest_harmonic_hz=n_t / (2.0 * geo.period), kappa_points=n_kappa,
         kappa_history=history, kappa_converged=converged,
         wall_time_s=time.perf_counter() - start)
 

@@ -187,6 +187,7 @@ def test_slow_force_on_undamped_track_is_quasi_static():
     result = periodic_run(params, "force", 5.0 / 3.6,
                           PeriodicSettings(max_frequency_hz=20.0, kappa_tol=1e-5))
     assert result.steady_state == "bounded"
+    assert result.highest_harmonic_hz >= 20.0  # what was asked for, at 120 samples
     track = _oracle_track(params, 17)
     lu = spla.splu(track.K.tocsc())
     h = track.rail_x[1]
