@@ -80,6 +80,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from scipy import signal
+from scipy.linalg import blas
+from threadpoolctl import threadpool_limits
 
 from models.errors import InputError
 from models.parameters import ParameterSet
@@ -126,6 +128,11 @@ class PeriodicSettings:
         observation points are taken between the samples too, on ``upsample`` times finer
         band-limited interpolation (the raw contact force, which jumps where a wheel crosses
         a rail node, at the samples).
+    blas_threads : int or None
+        BLAS threads during the run (``threadpoolctl``); None leaves them as they are.
+        Measured on the shared 2-core machine: a 240 x 240 solve took 171 ms with
+        OpenBLAS's default threads under load and 0.9 ms with one; the whole run about half
+        the wall time with one.
     """
 
     max_frequency_hz: float = 1000.0
@@ -139,6 +146,7 @@ class PeriodicSettings:
     passage_margin_cells: int = 1
     lowpass_fs_hz: float | None = None
     upsample: int = 8
+    blas_threads: int | None = 1
 
     def __post_init__(self) -> None:
         if not self.max_frequency_hz > 0:
@@ -444,6 +452,8 @@ class _Accumulator:
         self.n_kappa = 0
         self.evaluated: set[float] = set()
         self.pending: list = []
+        self._pairs: list | None = None
+        self._obs: np.ndarray | None = None
 
     def add(self, kappa: float, multiplicity: float) -> None:
         geo, n_t = self.geo, self.n_t
@@ -480,7 +490,11 @@ class _Accumulator:
                                     (4, self.gamma_static, self.s0_values)):
             stack = np.stack([item[slot].reshape(-1) for item in self.pending])
             phases = weight[None, :] * np.exp(1j * values[:, None] * kappa[None, :])
-            gamma.reshape(gamma.shape[0], -1)[...] += phases @ stack
+            # in place: Γ^T (F-ordered view of the C-ordered Γ) += stack^T phases^T
+            flat = gamma.reshape(gamma.shape[0], -1)
+            out = blas.zgemm(1.0, stack.T, phases.T, beta=1.0, c=flat.T, overwrite_c=True)
+            if not np.shares_memory(out, gamma):  # the wrapper copied: write it back
+                flat[...] = out.T
         self.pending = []
 
     def refine_to(self, n_kappa: int) -> None:
@@ -494,6 +508,38 @@ class _Accumulator:
             self.add(kappa, 1.0 if i in (0, n_kappa // 2) else 2.0)
         self.n_kappa = n_kappa
 
+    def _pair_indices(self) -> list[tuple[int, int, np.ndarray]]:
+        """Flat indices into the stacked Γ_q of every wheel pair's 4 x 4 element blocks,
+        shape (N_t, N_t, 4, 4) each; computed once and kept for the next ring sizes
+        (~20 MB per pair at N_t = 400)."""
+        if self._pairs is None:
+            geo, n_t, n_d = self.geo, self.n_t, self.cell.n_unfolded
+            c, dofs = geo.cell_of, geo.dofs
+            q0 = self.q_values[0]
+            self._pairs = []
+            for k in range(self.n_w):
+                for j in range(self.n_w):
+                    q = c[k][:, None] - c[j][None, :] + self.later - q0
+                    flat = ((q * n_t + self.p)[:, :, None, None] * n_d
+                            + dofs[k][:, None, :, None]) * n_d + dofs[j][None, :, None, :]
+                    self._pairs.append((k, j, flat))
+        return self._pairs
+
+    def _obs_indices(self) -> np.ndarray:
+        """Flat indices into the stacked observation Γ_s, shape (n_w, 2, cells, N_t, N_t, 4);
+        computed once."""
+        if self._obs is None:
+            geo, n_t, n_d = self.geo, self.n_t, self.cell.n_unfolded
+            c, dofs = geo.cell_of, geo.dofs
+            s0 = self.s_values[0]
+            out = []
+            for j in range(self.n_w):
+                s = geo.cells[:, None, None] - c[j][None, None, :] + self.later[None] - s0
+                out.append([(((s * n_t + self.p[None])[..., None] * 2 + o) * n_d
+                             + dofs[j][None, None, :, :]) for o in range(2)])
+            self._obs = np.array(out)
+        return self._obs
+
     def operators(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The ring's moving receptance A (n_w N_t, n_w N_t), observation operator
         O (cells, N_t, 2, n_w, N_t) and static influence S (cells, N_t, 2), all real."""
@@ -504,26 +550,19 @@ class _Accumulator:
         rows, dofs, c = geo.rows, geo.dofs, geo.cell_of
         A = np.zeros((n_w, n_t, n_w, n_t))
         g = self.gamma.reshape(-1)
-        q0 = self.q_values[0]
-        for k in range(n_w):
-            for j in range(n_w):
-                q = c[k][:, None] - c[j][None, :] + self.later - q0
-                flat = ((q * n_t + self.p)[:, :, None, None] * n_d
-                        + dofs[k][:, None, :, None]) * n_d + dofs[j][None, :, None, :]
-                A[k, :, j, :] = np.real(np.einsum("na,nmab,mb->nm", rows[k], g.take(flat),
-                                                  rows[j]))
+        for k, j, flat in self._pair_indices():
+            A[k, :, j, :] = np.real(np.einsum("na,nmab,mb->nm", rows[k], g.take(flat), rows[j]))
         n_c = geo.cells.size
         O = np.zeros((n_c, n_t, 2, n_w, n_t))
         S = np.zeros((n_c, n_t, 2))
         go = self.gamma_obs.reshape(-1)
         gs = self.gamma_static.reshape(-1)
-        s0, s00 = self.s_values[0], self.s0_values[0]
+        s00 = self.s0_values[0]
+        obs_flat = self._obs_indices()
         for j in range(n_w):
-            s = (geo.cells[:, None, None] - c[j][None, None, :] + self.later[None] - s0)
             for o in range(2):
-                flat = (((s * n_t + self.p[None])[..., None] * 2 + o) * n_d
-                        + dofs[j][None, None, :, :])  # (cells, n, n', 4)
-                O[:, :, o, j, :] = np.real(np.einsum("cnmb,mb->cnm", go.take(flat), rows[j]))
+                O[:, :, o, j, :] = np.real(np.einsum("cnmb,mb->cnm", go.take(obs_flat[j, o]),
+                                                     rows[j]))
                 flat0 = (((geo.cells[:, None] - c[j][None, :] - s00) * 2 + o)[..., None] * n_d
                          + dofs[j][None, :, :])  # (cells, n, 4)
                 S[:, :, o] += self.Q[j] * np.real(np.einsum("cnb,nb->cn", gs.take(flat0),
@@ -711,7 +750,15 @@ def periodic_run(params: ParameterSet, model: str, speed: float,
     start = time.perf_counter()
     _check_inputs(params, model, speed)
     settings = settings if settings is not None else PeriodicSettings()
-    speed = float(speed)
+    if settings.blas_threads is None:
+        return _periodic_run(params, model, float(speed), settings, start)
+    with threadpool_limits(settings.blas_threads, user_api="blas"):
+        return _periodic_run(params, model, float(speed), settings, start)
+
+
+def _periodic_run(params: ParameterSet, model: str, speed: float, settings: PeriodicSettings,
+                  start: float) -> PeriodicResult:
+    """Body of :func:`periodic_run` (inputs checked; ``start`` its perf_counter at entry)."""
     cell = track_cell(params)
     n_t = samples_per_period(cell, speed, settings)
     offsets = wheel_offsets(params, model)
