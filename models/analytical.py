@@ -1,7 +1,7 @@
 """Analytical resonant speeds (paper §3, Eqs. 20-22) and the closed forms used to verify models.
 
 All inputs and outputs are SI (speeds in m/s); convert at the user's edge with
-:mod:`models.units`. The garbled Eq. (20) is read as in ``model-notes.md`` §4:
+:mod:`models.units`. The garbled Eq. (20) is read as in ``docs/paper-reading.md`` §4:
 
     k_tr = 2 (4 EI k_f³)^(1/4),  m_tr = 3 m_r (EI / k_tr)^(1/3),  k_f = k_p / l_p,
     f_w/t = sqrt(k_tr / (m_tr + m_w)) / (2π),  v_n = n · L_e · f_w/t,  L_e = l_p.
@@ -95,7 +95,7 @@ class ResonanceEstimate:
 
 
 def resonance_estimate(params: ParameterSet, n_max: int = 7) -> ResonanceEstimate:
-    """Eqs. (20)-(22) evaluated for a parameter set (model-notes §4)."""
+    """Eqs. (20)-(22) evaluated for a parameter set (paper-reading §4)."""
     EI = params.rail.EI
     k_f = foundation_stiffness(params.pads.k_p, params.pads.l_p)
     k_tr = effective_stiffness(EI, k_f)

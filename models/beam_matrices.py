@@ -1,6 +1,6 @@
 """Element matrices of the 2-node Hermite (Euler-Bernoulli) beam element, paper §2.1.2.
 
-One sign convention throughout (``model-notes.md`` §3): the element coordinates are
+One sign convention throughout (``docs/paper-reading.md`` §3): the element coordinates are
 ``q_e = [w_1, θ_1, w_2, θ_2]`` with the deflection w positive **up** and the rotation
 θ = dw/dx (x along the beam). The shape functions are the textbook Hermite cubics
 
@@ -89,7 +89,7 @@ def winkler_foundation(k_c: float, length: float) -> np.ndarray:
 
     k_f,e = (k_c l / 420) [same coefficients as Eq. (10)] = k_c ∫ N^T N dx. Used with the
     bearing stiffness k_s (N/m²) for the slab's stiffness and, with c_s (N s/m²), for its
-    damping matrix (``model-notes.md`` §3: the slab element is Eq. (12) with E_s I_s **plus**
+    damping matrix (``docs/paper-reading.md`` §3: the slab element is Eq. (12) with E_s I_s **plus**
     this matrix).
 
     Parameters

@@ -2,12 +2,12 @@
 
 One frozen dataclass per subsystem, each a table of a scenario file (``[vehicle]``, ``[rail]``,
 ``[pads]``, ``[slab]``, ``[track]``, ``[solver]``), combined into :class:`ParameterSet`. Field
-names are the symbols of ``shared/model-notes.md`` §2; every field carries its unit and a short
+names are the symbols of ``docs/paper-reading.md`` §2; every field carries its unit and a short
 description in its metadata, and every value is checked when the object is created, so an
 invalid set cannot exist. Variants are made with :func:`dataclasses.replace` or
 :meth:`ParameterSet.with_overrides`.
 
-Defaults are the paper baseline of Sections 4-5 (``model-notes.md`` §2): k_p = 6.0e7 N/m,
+Defaults are the paper baseline of Sections 4-5 (``docs/paper-reading.md`` §2): k_p = 6.0e7 N/m,
 k_s = 6.5e8 N/m², no track damping (c_p = c_s = 0), m_s = 2500 kg/m, 17 slabs of 6 m.
 """
 
@@ -42,7 +42,7 @@ SETTLE_DISTANCE_M = 36.0
 ("Run layout")."""
 
 PAPER_N_SLABS = 17
-"""The paper's track: 17 slabs of 6 m (model-notes §1); ``track.n_slabs = "auto"`` never
+"""The paper's track: 17 slabs of 6 m (paper-reading §1); ``track.n_slabs = "auto"`` never
 gives less, and the track-only analyses use it."""
 
 _ALLOWED_TEXT = {
@@ -148,7 +148,7 @@ class VehicleParams(_Table):
     r_c: float = _p(1.35e6, "kg m^2", "car body pitch moment of inertia")
     m_t: float = _p(1600.0, "kg", "bogie mass (sprung mass of Eq. 19)")
     r_t: float = _p(3600.0, "kg m^2", "bogie pitch moment of inertia")
-    m_w: float = _p(1200.0, "kg", "wheelset mass (full wheelset on one rail, model-notes 1)")
+    m_w: float = _p(1200.0, "kg", "wheelset mass (full wheelset on one rail, paper-reading §1)")
     l_c: float = _p(8.5, "m", "half distance between bogie centres")
     l_t: float = _p(1.25, "m", "half wheelbase of a bogie")
     k_tz: float = _p(4.0e5, "N/m", "secondary vertical stiffness (per bogie)")
@@ -166,13 +166,13 @@ class VehicleParams(_Table):
 
     @property
     def static_wheel_load(self) -> float:
-        """Static wheel-rail force w/4 + m_w g (model-notes §3), in N (85 347 N by default)."""
+        """Static wheel-rail force w/4 + m_w g (paper-reading §3), in N (85 347 N by default)."""
         return self.sprung_load + self.m_w * self.g
 
 
 @dataclass(frozen=True)
 class RailParams(_Table):
-    """Rail as an Euler-Bernoulli beam (Table 1; one rail line, model-notes §1)."""
+    """Rail as an Euler-Bernoulli beam (Table 1; one rail line, paper-reading §1)."""
 
     table: ClassVar[str] = "rail"
     E: float = _p(2.059e11, "Pa", "Young's modulus (the paper's 'bending stiffness')")
@@ -203,7 +203,7 @@ class SlabParams(_Table):
     table: ClassVar[str] = "slab"
     E_s: float = _p(3.5e10, "Pa", "slab Young's modulus")
     I_s: float = _p(4.05e-3, "m^4", "slab second moment of area")
-    m_s: float = _p(2500.0, "kg/m", "slab mass per metre (paper prints 2.5e-3 kg, model-notes 2)")
+    m_s: float = _p(2500.0, "kg/m", "slab mass per metre (paper prints 2.5e-3 kg, paper-reading 2)")
     l_s: float = _p(6.0, "m", "slab length")
     k_s: float = _p(6.5e8, "N/m^2", "bearing stiffness per metre of slab (k_c of Eq. 13)")
     c_s: float = _p(0.0, "N s/m^2", "bearing damping per metre of slab (0: paper default)",

@@ -1,4 +1,4 @@
-"""Named parameter presets: the paper's cases (Sections 4-5, ``model-notes.md`` §2).
+"""Named parameter presets: the paper's cases (Sections 4-5, ``docs/paper-reading.md`` §2).
 
 Each preset is a set of dotted overrides on the baseline :class:`ParameterSet`.
 """

@@ -2,7 +2,7 @@
 
 Resolution order: the baseline (or a named preset), then the scenario file, then each
 ``--set table.key=value`` in the order given. A scenario file has the tables of
-:mod:`models.parameters`, keys named as the symbols of ``model-notes.md`` §2::
+:mod:`models.parameters`, keys named as the symbols of ``docs/paper-reading.md`` §2::
 
     [pads]
     k_p = 7.5e7

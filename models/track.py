@@ -1,10 +1,10 @@
 """The slab track substructure in Exudyn: rail on discrete pads on free slabs on a bearing.
 
-Model (paper §2.1.2 read with ``model-notes.md`` §1-3): one Euler-Bernoulli rail over the
+Model (paper §2.1.2 read with ``docs/paper-reading.md`` §1-3): one Euler-Bernoulli rail over the
 whole length with free ends; a pad spring-damper (k_p, c_p) every l_p at x = l_p/2 + i l_p
 within each slab; ``n_slabs`` separate free-ended slab beams (E_s I_s bending, Eq. 12, plus the
 consistent Winkler bearing of Eq. 13 with k_s, and c_s likewise as damping). Track self-weight
-is not applied (model-notes §3): only applied loads act.
+is not applied (paper-reading §3): only applied loads act.
 
 Sign convention inside the model: the generalized coordinates of every beam node are
 ``[w, θ]`` with w positive **up** (Exudyn's y) and θ = dw/dx. Reports (runners) turn this into
@@ -138,7 +138,7 @@ def track_mesh(params: ParameterSet) -> TrackMesh:
 
 
 def observation_points(params: ParameterSet) -> tuple[float, float]:
-    """Rail observation points near the track centre (model-notes §5), in m.
+    """Rail observation points near the track centre (paper-reading §5), in m.
 
     Returns
     -------

@@ -11,7 +11,7 @@ suspension acts vertically, so the bodies' x never enters a force).
     four wheelsets as ``ObjectMassPoint2D`` (mass m_w, vertical motion). Secondary suspension
     k_tz, c_tz between the car body at x = ±l_c and each bogie centre, primary k_pz, c_pz between
     each bogie at ±l_t and its wheelsets, all ``ObjectConnectorCartesianSpringDamper`` acting in
-    y only (model-notes §3: K_v and C_v derived from the springs, not from the misprinted
+    y only (paper-reading §3: K_v and C_v derived from the springs, not from the misprinted
     Eq. 4). Gravity on every mass.
 ``sprung``
     Eq. (19): the sprung mass m_t on k_pz (and c_pz unless ``vehicle.sprung_damper`` is false)

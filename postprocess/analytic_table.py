@@ -33,7 +33,7 @@ def format_table(estimates: list[Any], EI: float, m_r: float) -> str:
     first = estimates[0]
     n = len(first.speeds)
     lines = [
-        "Analytical resonant speeds, Eqs. (20)-(22) read as model-notes §4",
+        "Analytical resonant speeds, Eqs. (20)-(22) read as paper-reading §4",
         f"  L_e = l_p = {first.l_p:g} m, EI = {EI:.5g} N m^2, m_r = {m_r:g} kg/m, "
         f"m_w = {first.m_w:g} kg",
         "",

@@ -53,7 +53,7 @@ History = tuple[np.ndarray, np.ndarray]
 """One wheel's history: positions x (m, shape (n,)) and contact force (N, shape (n,))."""
 
 POINTS = MappingProxyType({"pad": "over a pad", "mid": "mid-span between pads"})
-"""Rail-deflection observation points: summary-field suffix -> legend text (model-notes §5)."""
+"""Rail-deflection observation points: summary-field suffix -> legend text (paper-reading §5)."""
 
 LINESTYLES = MappingProxyType({"pad": "-", "mid": "--", "lowpass": "-", "raw": ":"})
 """Line style per observation point (deflection) and per force variant."""
@@ -226,7 +226,7 @@ def fig4_force_histories(histories: Mapping[float, History], path: str | Path,
     path : str or Path
         Output PNG.
     static_force_n : float, optional
-        Static wheel-rail force (N) drawn as a dashed line (85 347 N, model-notes §3).
+        Static wheel-rail force (N) drawn as a dashed line (85 347 N, paper-reading §3).
     model : str
         Model name for the title.
 

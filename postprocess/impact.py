@@ -12,7 +12,7 @@ from scipy import signal
 
 
 def impact_factor(dynamic_max: float, static_max: float) -> float:
-    """Impact factor I = (R_d − R_s) / R_s, Eq. (23) (model-notes §5).
+    """Impact factor I = (R_d − R_s) / R_s, Eq. (23) (paper-reading §5).
 
     Parameters
     ----------
@@ -30,7 +30,7 @@ def lowpass(values: np.ndarray, dt: float, cutoff_hz: float, order: int = 4) -> 
     """Zero-phase Butterworth low-pass (``scipy.signal.sosfiltfilt``) along axis 0.
 
     ``order`` is the order of the designed filter; the forward-backward pass doubles its
-    attenuation and has zero phase (model-notes §3: 4th order at 500 Hz). A cutoff at or
+    attenuation and has zero phase (paper-reading §3: 4th order at 500 Hz). A cutoff at or
     above the Nyquist frequency 1/(2 dt) returns the signal unchanged (nothing to remove).
     """
     values = np.asarray(values, dtype=float)
@@ -77,7 +77,7 @@ def static_passage(x_nodes: np.ndarray, w_unit: np.ndarray, theta_unit: np.ndarr
 def steady_check(t: np.ndarray, parts: tuple[tuple[float, float], tuple[float, float]] | None,
                  force_lowpass: np.ndarray, rail_under_wheel: np.ndarray, static_force: float,
                  static_deflection: float, tolerance: float) -> dict[str, Any]:
-    """Is the evaluation window in the moving steady state? (issue 8, model-notes §5)
+    """Is the evaluation window in the moving steady state? (issue 8, paper-reading §5)
 
     In the moving steady state on identical slabs every response under a wheel is periodic
     over a slab length, so its maximum over any whole number of slabs of travel is the same.

@@ -1,7 +1,8 @@
 """Values printed in the paper, kept as data for side-by-side comparison (never for tuning).
 
-Source: ``shared/seeds/000_961b0acadddad8b6.txt`` ("Resonance response analysis of the slab
-track caused by moving vehicle", JVE 2016). Speeds in km/h as printed.
+Source: the paper ("Resonance response analysis of the slab track caused by moving vehicle",
+Journal of Vibroengineering 2016, DOI 10.21595/jve.2016.16786; ``docs/paper-reading.md``).
+Speeds in km/h as printed.
 """
 
 from __future__ import annotations
@@ -9,7 +10,7 @@ from __future__ import annotations
 TABLE2_SPEEDS_KMH: dict[float, tuple[int, ...]] = {
     6.0e7: (116, 232, 348, 463, 579, 695, 811),
 }
-"""Table 2: resonant speeds n = 1..7 for l_p = 0.6 m, k_p = 6.0e7 N/m (model-notes §2)."""
+"""Table 2: resonant speeds n = 1..7 for l_p = 0.6 m, k_p = 6.0e7 N/m (paper-reading §2)."""
 
 TABLE3_SPEEDS_KMH: dict[float, tuple[int, ...]] = {
     6.0e7: (116, 232, 348, 463),

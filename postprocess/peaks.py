@@ -15,7 +15,7 @@ that separate it from a higher peak or the curve's end) exceeds the largest of
 - ``min_prominence`` (absolute, in the unit of the curve; default 0),
 - 1e-12 × max|y| (rounding).
 
-The analytical comparison uses two series (model-notes §4): the paper's n·v_1 (Tables 2-3)
+The analytical comparison uses two series (paper-reading §4): the paper's n·v_1 (Tables 2-3)
 and the diagnostic v_1/n (the n-th pad-passing harmonic meets f_w/t). Each peak gets one
 :class:`PeakComparison` per series, naming the nearest member of that series.
 """

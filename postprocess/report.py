@@ -1,6 +1,6 @@
 """``report.md`` of the paper reproduction: paper and computed results side by side.
 
-Pure post-processing of plain records (no Exudyn import). Every claim of ``model-notes.md``
+Pure post-processing of plain records (no Exudyn import). Every claim of ``docs/paper-reading.md``
 §6 is stated with the numbers that support or contradict it; a verdict is derived by a stated
 rule from those numbers, never tuned. Differences to the paper are reported as found.
 """
@@ -179,7 +179,7 @@ def _verdict(ok: bool | None) -> str:
 
 def _table_section(inputs: ReportInputs) -> list[str]:
     lines = ["## Tables 2-3: analytical resonant speeds (Eqs. 20-22)", "",
-             "Computed with Eq. (20) as read in model-notes §4 (rounded to 1 km/h) beside the "
+             "Computed with Eq. (20) as read in paper-reading §4 (rounded to 1 km/h) beside the "
              "printed values; the paper is consistently ~0.1 % high (its own rounding).", "",
              "| table | k_p (N/m) | f_w/t (Hz) | n | computed (km/h) | paper (km/h) "
              "| paper − computed |",
@@ -219,7 +219,7 @@ def _peak_section(inputs: ReportInputs, v1: dict[float, float]) -> list[str]:
 
 
 def _claims(inputs: ReportInputs, v1: dict[float, float]) -> list[str]:
-    lines = ["## The paper's claims (model-notes §6) against the computed results", ""]
+    lines = ["## The paper's claims (paper-reading §6) against the computed results", ""]
     base = _curve(inputs, "sprung-baseline")
 
     # C1: peaks of rail deflection at 108, 237, 343, 480 km/h
@@ -395,7 +395,7 @@ def _undamped_section(inputs: ReportInputs) -> list[str]:
     damped = _curve(inputs, "sprung-baseline", steady_only=False)
     undamped = _curve(inputs, "sprung-undamped", steady_only=False)
     lines = ["## Eq. (19) with and without the primary damper c_pz", "",
-             "model-notes §2 keeps c_pz on in the sprung-mass model; the literal Eq. (19) has "
+             "paper-reading §2 keeps c_pz on in the sprung-mass model; the literal Eq. (19) has "
              "no damper, so nothing damps the wheel-on-track mode. Every run is listed; a * "
              "marks a run that is not steady (its response still grows or changes along the "
              "window, so its impact factor depends on the track length).", "",
@@ -440,7 +440,7 @@ def write_report(path: Path | str, inputs: ReportInputs) -> Path:
                      "factorization of the coupled system dominate: `slabtrack bench --profile`)")
     lines += ["- **responses**: rail deflection at the observation points over a pad and at "
               "mid-span near the track centre; impact factor I = (R_d − R_s)/R_s (Eq. 23) with "
-              "R_s from static solves (model-notes §5).", ""]
+              "R_s from static solves (paper-reading §5).", ""]
     lines += _table_section(inputs)
     lines += _peak_section(inputs, v1)
     lines += _steady_section(inputs)

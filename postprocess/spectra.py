@@ -1,6 +1,6 @@
 """Amplitude spectra of contact-force histories, over distance (cycles/m) or time (Hz).
 
-The paper's Figs. 5, 10 and 11 are spectra over distance (model-notes §5): its "1.67 Hz
+The paper's Figs. 5, 10 and 11 are spectra over distance (paper-reading §5): its "1.67 Hz
 (0.6 m)" is the pad-passing wavenumber 1/0.6 cycles/m and its "0.17 Hz (6 m)" the slab-length
 wavenumber 1/6 cycles/m. At constant speed v a wavenumber κ (cycles/m) is the frequency
 f = κ v (Hz), so the two spectra of one run differ only by that factor on the frequency axis.
@@ -242,7 +242,7 @@ def distance_spectrum(x: np.ndarray, values: np.ndarray, window: str = "hann",
                       rtol: float = 1e-6) -> Spectrum:
     """Spectrum over distance (cycles/m) of a contact force sampled at wheel positions x.
 
-    Used for the paper's Figs. 5, 10 and 11 (model-notes §5). Pass only the evaluation window
+    Used for the paper's Figs. 5, 10 and 11 (paper-reading §5). Pass only the evaluation window
     of a run, so that the lead-in and the track ends are left out.
 
     Parameters

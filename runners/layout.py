@@ -1,5 +1,5 @@
 """Run layout: where the wheels start, from when they count, where the rail is observed, and
-how long the track must be for that (``model-notes.md`` §5).
+how long the track must be for that (``docs/paper-reading.md`` §5).
 
 All distances are along the rail (m). Every wheel starts at t = 0 and moves at the same speed,
 so every wheel has travelled the same distance d = v t at any time; the layout is therefore a

@@ -1,6 +1,6 @@
 """The paper reproduction: every table and figure of the paper's §3-5 from one call.
 
-:func:`reproduce` runs the study cases of ``model-notes.md`` §2 (sprung-mass baseline, the
+:func:`reproduce` runs the study cases of ``docs/paper-reading.md`` §2 (sprung-mass baseline, the
 three rail-pad and three slab-bearing stiffnesses, the vehicle at the baseline, and the
 undamped Eq. (19) variant) over a speed grid through :mod:`runners.sweep` (finished runs are
 reused, so an interrupted reproduction resumes), refines the speed grid around the resonance
@@ -54,9 +54,9 @@ STUDY_CASES: tuple[StudyCase, ...] = (
     StudyCase("sprung-ks-6.5e6", "sprung", {"slab.k_s": 6.5e6}, "sprung mass, k_s = 6.5e6 (§5.2)"),
     StudyCase("vehicle-baseline", "vehicle", {}, "vehicle at the baseline (§5.3, Figs. 14-15)"),
     StudyCase("sprung-undamped", "sprung", {"vehicle.sprung_damper": False},
-              "sprung mass without c_pz, the literal Eq. (19) (model-notes §2)"),
+              "sprung mass without c_pz, the literal Eq. (19) (paper-reading §2)"),
 )
-"""The paper's study cases (model-notes §2)."""
+"""The paper's study cases (paper-reading §2)."""
 
 FIG4_SPEEDS_KMH = (50.0, 120.0, 300.0)
 """Speeds of Figs. 4-5 (vehicle model, baseline)."""

@@ -1,6 +1,6 @@
 """The moving steady state computed directly: Floquet-Bloch over slabs, harmonic balance over T.
 
-What it solves (``model-notes.md`` §7)
+What it solves (``docs/paper-reading.md`` §7)
 --------------------------------------
 At constant speed v the paper's model (linear track and vehicle, bilateral contact, smooth
 rail) on the infinite track of identical slabs has a moving steady state: slab c+1 at
@@ -201,7 +201,7 @@ class PeriodicResult:
     max_rail_under_wheel_m : float
     impact_contact_force, impact_contact_force_lowpass : float
     impact_rail_deflection_pad, impact_rail_deflection_mid : float
-        Eq. (23) against the static references (model-notes §5).
+        Eq. (23) against the static references (paper-reading §5).
     loss_factor : float
         η of the arrays above.
     steady_state : str
@@ -294,7 +294,7 @@ class _Vehicle:
 
 
 def _vehicle(params: ParameterSet, model: str) -> _Vehicle:
-    """Vehicle matrices (model-notes §3: K_v, C_v from the springs, Eq. 19 for ``sprung``)."""
+    """Vehicle matrices (paper-reading §3: K_v, C_v from the springs, Eq. 19 for ``sprung``)."""
     v = params.vehicle
     g = v.g
     if model == "force":

@@ -73,7 +73,7 @@ def static_observation(params: ParameterSet, result: RunResult) -> np.ndarray:
 
     One static solve per observation point (unit load there, Exudyn's static solver) gives
     the influence line; the static response of the standing vehicle follows by superposition
-    of the static wheel loads (model-notes §5: a static solve, not a slow dynamic run).
+    of the static wheel loads (paper-reading §5: a static solve, not a slow dynamic run).
     """
     from runners.track_analysis import static_response
 

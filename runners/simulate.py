@@ -6,7 +6,7 @@ of the coupled system with the vehicle at its start position (Exudyn's static so
 contacts frozen at t = 0), and then integrates in time with generalized-α (spectral radius
 ``solver.spectral_radius``, full Newton, sparse LU with reused pattern).
 
-Run layout (``model-notes.md`` §5, :mod:`runners.layout`): the rearmost wheel starts
+Run layout (``docs/paper-reading.md`` §5, :mod:`runners.layout`): the rearmost wheel starts
 ``solver.lead_in`` from the rail start; the run ends when the front wheel is
 ``solver.end_margin`` from the rail end; the evaluation window opens once the wheels have
 travelled ``solver.settle_distance`` (and are ``end_margin`` from the rail start), so that it

@@ -2,7 +2,7 @@
 
 It does not import the model code (``models``, ``runners``, ``postprocess``); the track comes
 from :mod:`tests.track_oracle` (its own assembly of rail, pads, slabs and bearing), the vehicle
-matrices and the moving contact are set up here from the description in ``model-notes.md``.
+matrices and the moving contact are set up here from the description in ``docs/paper-reading.md``.
 
 Formulation
 -----------

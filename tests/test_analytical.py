@@ -21,7 +21,7 @@ K_F = 1.0e8
 
 
 def test_eq20_baseline_values_from_model_notes():
-    # model-notes §4 gives k_tr = 1.4349e8 N/m, m_tr = 65.43 kg, f = 53.59 Hz, v_1 = 115.76
+    # paper-reading §4 gives k_tr = 1.4349e8 N/m, m_tr = 65.43 kg, f = 53.59 Hz, v_1 = 115.76
     # km/h, printed to 4-5 significant digits: tolerance is half a unit in the last digit.
     est = an.resonance_estimate(ParameterSet())
     assert est.k_tr == pytest.approx(1.4349e8, abs=0.00005e8)
@@ -31,7 +31,7 @@ def test_eq20_baseline_values_from_model_notes():
 
 
 def test_eq20_to_22_equal_the_formula_exactly():
-    # Independent evaluation of the model-notes §4 reading; only round-off may differ.
+    # Independent evaluation of the paper-reading §4 reading; only round-off may differ.
     k_tr = 2 * (4 * EI * K_F**3) ** 0.25
     m_tr = 3 * 60.8 * (EI / k_tr) ** (1 / 3)
     f = math.sqrt(k_tr / (m_tr + 1200.0)) / (2 * math.pi)
@@ -50,7 +50,7 @@ def _all_printed():
 
 
 def test_tables_2_and_3_within_1_kmh_and_10_of_15_exact():
-    # The paper rounds to 1 km/h and is consistently ~0.1 % high (model-notes §4): every value
+    # The paper rounds to 1 km/h and is consistently ~0.1 % high (paper-reading §4): every value
     # must lie within 1 km/h; exactly 10 of the 15 distinct printed values match our rounding.
     exact = total = 0
     for k_p, printed in _all_printed().items():

@@ -114,7 +114,7 @@ def test_analytic_json_paper_tables():
     for key in ("k_p", "frequency_hz", "k_tr", "m_tr", "speeds_kmh", "parameters"):
         assert key in first
     assert len(first["speeds_kmh"]) == 7
-    # Eq. (22) at k_p = 6e7: v_1 = 115.76 km/h (model-notes §4, 5 significant digits)
+    # Eq. (22) at k_p = 6e7: v_1 = 115.76 km/h (paper-reading §4, 5 significant digits)
     assert first["speeds_kmh"][0] == pytest.approx(115.76, abs=0.005)
     assert first["paper_speeds_kmh"] == [116, 232, 348, 463, 579, 695, 811]
     assert all(abs(d) <= 1 for r in records for d in r["paper_minus_computed_kmh"])

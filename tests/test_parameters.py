@@ -18,7 +18,7 @@ def test_defaults_are_paper_baseline():
     assert (p.pads.k_p, p.pads.c_p, p.pads.l_p) == (6.0e7, 0.0, 0.6)
     assert (p.slab.k_s, p.slab.c_s, p.slab.m_s, p.slab.l_s) == (6.5e8, 0.0, 2500.0, 6.0)
     assert p.track.n_slabs == "auto" and p.n_slabs == 17 and p.track_length == 102.0
-    # model-notes §3: static wheel-rail force w/4 + m_w g = 85 347 N (exact in these inputs)
+    # paper-reading §3: static wheel-rail force w/4 + m_w g = 85 347 N (exact in these inputs)
     assert p.vehicle.static_wheel_load == pytest.approx(85347.0, rel=1e-12)
 
 

@@ -18,7 +18,7 @@ from runners.simulate import build_coupled, plan_run, simulate, solve_coupled_st
 from runners.track_analysis import static_response
 from tests.conftest import run_cli
 
-P_STATIC = 85347.0  # w/4 + m_w g (model-notes §3)
+P_STATIC = 85347.0  # w/4 + m_w g (paper-reading §3)
 SHORT = {"track.n_slabs": 6, "solver.lead_in": 6.0, "solver.end_margin": 9.0,
          "solver.settle_distance": 0.0}
 NINE = {"track.n_slabs": 9, "solver.settle_distance": 10.0}

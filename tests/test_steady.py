@@ -1,4 +1,4 @@
-"""The moving steady state on the default run layout (issue 8, model-notes §5).
+"""The moving steady state on the default run layout (issue 8, paper-reading §5).
 
 * lead-in independence: where the run starts is a numerical choice, so off resonance the
   impact factors of the default layout must change by less than the refinement bound 0.002

@@ -2,8 +2,8 @@
 
 It does not import the model code: element matrices are integrated here from the Hermite shape
 functions by 4-point Gauss quadrature (exact for the cubic products), the mesh and the pad
-positions are laid out from the paper's description (``model-notes.md`` §1), and the system is
-assembled into scipy sparse matrices with its own coordinate order:
+positions are laid out from the paper's description (``docs/paper-reading.md`` §1), and the
+system is assembled into scipy sparse matrices with its own coordinate order:
 rail nodes first ([w, θ] each, w up), then the slab nodes, slab by slab.
 """
 
@@ -69,7 +69,7 @@ def slab_local_nodes(l_s: float, l_p: float, h_s: float | None) -> np.ndarray:
 def assemble(*, EI: float, m_r: float, k_p: float, c_p: float, l_p: float, EI_s: float,
              m_s: float, l_s: float, k_s: float, c_s: float, n_slabs: int, h_r: float,
              h_s: float | None) -> OracleTrack:
-    """Assemble the track of ``model-notes.md`` §1 (all arguments SI, as in Table 1).
+    """Assemble the track of ``docs/paper-reading.md`` §1 (all arguments SI, as in Table 1).
 
     ``h_s``: slab element length, or None for slab nodes only at the pads and the ends."""
     n_rail_el = int(round(n_slabs * l_s / h_r))
