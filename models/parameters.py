@@ -34,6 +34,10 @@ NONNEGATIVE_INT = "nonnegative_int"  # a whole number >= 0 (a random seed)
 FINITE = "finite"  # any finite number (a phase angle)
 TEXT = "text"  # any string (a file path; "" when unused)
 
+ENGINES = ("exudyn", "periodic")
+"""Values of ``solver.engine``: the time-domain run (:mod:`runners.simulate`) or the periodic
+steady-state engine (:mod:`runners.periodic`)."""
+
 AUTO = "auto"
 """Value of a field that the run layout chooses itself (``track.n_slabs``)."""
 
@@ -261,6 +265,10 @@ class SolverParams(_Table):
                         "200 000 are ~8 min sprung, ~17 min vehicle)", POSITIVE_INT)
     max_memory: float = _p(4.0e9, "B", "most memory a run may plan (time histories and "
                            "Exudyn's system, estimated); a default run needs < 0.05 GB")
+    engine: str = _p("exudyn", "-", "'exudyn': time integration from the static state "
+                     "(every model, contact law and irregularity); 'periodic': the moving "
+                     "steady state computed directly (runners/periodic.py; bilateral contact "
+                     "on the smooth rail only)", CHOICE, ENGINES)
 
 
 @dataclass(frozen=True)
@@ -346,6 +354,12 @@ TABLES: tuple[type[_Table], ...] = (
 COST_LIMITS: dict[str, tuple[str, ...]] = {"solver": ("max_steps", "max_memory")}
 """Fields, by table, that bound what a run may cost and never change its result; a run's key
 (:func:`runners.sweep.case_key`) leaves them out, so raising a limit reuses finished runs."""
+
+
+KEY_DEFAULTS: dict[str, dict[str, Any]] = {"solver": {"engine": "exudyn"}}
+"""Fields, by table, added after runs were stored, with the value every stored run had; a
+run's key leaves them out at that value (so stored runs keep their keys) and includes them
+otherwise (a periodic run never shares the key of an Exudyn run)."""
 
 
 RENAMED = {

@@ -16,7 +16,8 @@ bogie, 3, 4 under the rear: Eq. (18), :mod:`models.vehicle`)."""
 
 def force_figure(wheel_x: np.ndarray, contact_force: np.ndarray, window: np.ndarray,
                  title: str, static_force_n: float | None = None, dt: float | None = None,
-                 lowpass_hz: float | None = None) -> Figure:
+                 lowpass_hz: float | None = None,
+                 lowpassed: np.ndarray | None = None) -> Figure:
     """Contact force (kN) of every wheel against its position (m), like the paper's Fig. 4:
     one panel per wheel, sharing the position axis.
 
@@ -40,11 +41,15 @@ def force_figure(wheel_x: np.ndarray, contact_force: np.ndarray, window: np.ndar
         Time step of the samples (s), needed for the low-pass.
     lowpass_hz : float, optional
         Cut-off of the low-pass (Hz).
+    lowpassed : numpy.ndarray, shape (n, n_wheels), optional
+        The low-passed force already computed (the periodic engine filters its harmonics);
+        drawn instead of filtering with ``dt``.
     """
     wheel_x = np.asarray(wheel_x, dtype=float)
     force = np.asarray(contact_force, dtype=float)
     n_wheels = force.shape[1]
-    smooth = lowpass(force, dt, lowpass_hz) if dt and lowpass_hz else None
+    smooth = (np.asarray(lowpassed, dtype=float) if lowpassed is not None
+              else lowpass(force, dt, lowpass_hz) if dt and lowpass_hz else None)
     names = WHEEL_NAMES.get(n_wheels)
     fig = Figure(figsize=(9, 1.3 + 2.0 * n_wheels), layout="constrained")
     axes = fig.subplots(n_wheels, 1, sharex=True, sharey=True, squeeze=False)[:, 0]
@@ -72,8 +77,9 @@ def force_figure(wheel_x: np.ndarray, contact_force: np.ndarray, window: np.ndar
 
 def plot_force_distance(wheel_x: np.ndarray, contact_force: np.ndarray, window: np.ndarray,
                         title: str, path: Path, static_force_n: float | None = None,
-                        dt: float | None = None, lowpass_hz: float | None = None) -> Path:
+                        dt: float | None = None, lowpass_hz: float | None = None,
+                        lowpassed: np.ndarray | None = None) -> Path:
     """Write :func:`force_figure` (same arguments) as a PNG at ``path``; return ``path``."""
     force_figure(wheel_x, contact_force, window, title, static_force_n, dt,
-                 lowpass_hz).savefig(path, dpi=120)
+                 lowpass_hz, lowpassed).savefig(path, dpi=120)
     return Path(path)

@@ -359,7 +359,15 @@ def wheel_dynamic_stiffness(params: ParameterSet, model: str,
 
 # -- the engine ---------------------------------------------------------------------------------
 
-def _check_inputs(params: ParameterSet, model: str, speed: float) -> None:
+def check_periodic_inputs(params: ParameterSet, model: str, speed: float) -> None:
+    """Refuse, before any computation, what this engine cannot solve (module docstring):
+    an unknown model, a speed <= 0 (m/s), Hertz contact, an irregular rail.
+
+    Raises
+    ------
+    models.errors.InputError
+        One line naming the field, the value and what is allowed.
+    """
     if model not in MODELS:
         raise InputError(f"model = {model!r}: one of {', '.join(MODELS)}")
     if not (isinstance(speed, (int, float)) and math.isfinite(speed) and speed > 0):
@@ -748,7 +756,7 @@ def periodic_run(params: ParameterSet, model: str, speed: float,
         Hertz contact, an irregular rail, a speed <= 0 or an unknown model.
     """
     start = time.perf_counter()
-    _check_inputs(params, model, speed)
+    check_periodic_inputs(params, model, speed)
     settings = settings if settings is not None else PeriodicSettings()
     if settings.blas_threads is None:
         return _periodic_run(params, model, float(speed), settings, start)

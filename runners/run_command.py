@@ -23,14 +23,21 @@ from typing import Any
 import numpy as np
 
 from models.errors import InputError
-from models.parameters import ParameterSet
-from models.scenario import parameters_from_args
+from models.parameters import ENGINES, ParameterSet, SolverParams
+from models.scenario import parameters_from_args, parse_overrides
 from models.units import kmh_to_ms
 from models.vehicle import MODELS
 from postprocess.impact import run_summary, static_passage, steady_warning
 from postprocess.io import write_json_atomic, write_npz_atomic
 from runners.layout import observation_warning
 from runners.output_paths import output_dir
+from runners.periodic import check_periodic_inputs, periodic_run
+from runners.periodic_summary import (
+    ENGINE,
+    periodic_summary,
+    save_periodic,
+    steady_state_warning,
+)
 from runners.simulate import (
     RunPlan,
     RunResult,
@@ -44,7 +51,8 @@ from runners.simulate import (
 def register(subparsers, common: argparse.ArgumentParser) -> None:
     p = subparsers.add_parser(
         "run", parents=[common],
-        help="one run of a vehicle model over the track at one speed (Exudyn)")
+        help="one run of a vehicle model over the track at one speed (Exudyn, or the "
+             "periodic steady-state engine)")
     p.add_argument("--model", choices=MODELS, default="sprung",
                    help="vehicle (car body, bogies, wheelsets), sprung (Eq. 19) or force "
                         "(moving constant wheel load); default sprung")
@@ -53,9 +61,14 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
                    help="output folder (default results/run-<model>-<speed>kmh-<key>, the key "
                         "a hash of the parameters; with --format json: write no files)")
     p.add_argument("--format", choices=("table", "json"), default="table")
+    p.add_argument("--engine", choices=ENGINES,
+                   help="shorthand for --set solver.engine=...: exudyn (default; time "
+                        "integration) or periodic (the moving steady state computed directly, "
+                        "seconds; bilateral contact on the smooth rail only)")
     p.add_argument("--no-plot", action="store_true", help="do not write force.png")
     p.add_argument("--no-progress", action="store_true",
-                   help="no progress bar (by default one on stderr, by simulated distance)")
+                   help="no progress bar (by default one on stderr, by simulated distance; "
+                        "the periodic engine draws none)")
     p.set_defaults(func=run_run)
 
 
@@ -167,16 +180,36 @@ def default_run_dir(params: ParameterSet, model: str, speed_kmh: float) -> Path:
     return Path("results") / f"run-{model}-{speed_kmh:g}kmh-{key}"
 
 
-def run_run(args: argparse.Namespace) -> int:
+def engine_parameters(args: argparse.Namespace) -> ParameterSet:
+    """The parameter set of the command line with ``--engine`` applied (refused when it
+    contradicts a ``solver.engine`` given by --set, --scenario or --preset)."""
     params = parameters_from_args(args)
-    speed_kmh = parse_speed(args.speed)
-    plan = plan_run(params, args.model, kmh_to_ms(speed_kmh))  # refuse what cannot be run
+    engine = getattr(args, "engine", None)
+    if engine is None or engine == params.solver.engine:
+        return params
+    given = parse_overrides(getattr(args, "overrides", None)).get("solver.engine")
+    if given is not None or params.solver.engine != SolverParams().engine:
+        raise InputError(f"--engine = {engine!r}: contradicts solver.engine = "
+                         f"{params.solver.engine!r} of the parameters; give one of them")
+    return params.with_overrides({"solver.engine": engine})
+
+
+def _out_dir(args: argparse.Namespace, params: ParameterSet, speed_kmh: float) -> Path | None:
+    """``--out``, else the default folder, else (``--format json``) None: write nothing."""
     if args.out:
-        out: Path | None = output_dir(args.out)
-    elif args.format == "json":
-        out = None
-    else:
-        out = output_dir(default_run_dir(params, args.model, speed_kmh))
+        return output_dir(args.out)
+    if args.format == "json":
+        return None
+    return output_dir(default_run_dir(params, args.model, speed_kmh))
+
+
+def run_run(args: argparse.Namespace) -> int:
+    params = engine_parameters(args)
+    speed_kmh = parse_speed(args.speed)
+    if params.solver.engine == ENGINE:
+        return _run_periodic(args, params, speed_kmh)
+    plan = plan_run(params, args.model, kmh_to_ms(speed_kmh))  # refuse what cannot be run
+    out = _out_dir(args, params, speed_kmh)
     with distance_bar(plan, not args.no_progress) as progress:
         result = simulate(params, args.model, speed_kmh, progress=progress)
     summary, static_obs = summarize(result)
@@ -196,6 +229,43 @@ def run_run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _run_periodic(args: argparse.Namespace, params: ParameterSet, speed_kmh: float) -> int:
+    """``run`` with the periodic engine: refusals first, then the run, summary and files."""
+    check_periodic_inputs(params, args.model, kmh_to_ms(speed_kmh))
+    out = _out_dir(args, params, speed_kmh)
+    result = periodic_run(params, args.model, kmh_to_ms(speed_kmh))
+    summary = periodic_summary(result)
+    if out is not None:
+        save_periodic(result, out, summary, plot=not args.no_plot)
+    warning = steady_state_warning(summary)
+    if warning:
+        print(f"slabtrack run: {warning}", file=sys.stderr)
+    if args.format == "json":
+        print(json.dumps(summary, indent=2))
+    else:
+        print(format_periodic_summary(summary, out))
+    return 0
+
+
+def format_periodic_summary(s: dict[str, Any], out: Path | None) -> str:
+    """Human-readable summary of a periodic run (kN, mm, km/h at the user's edge)."""
+    n = s["numerics"]
+    lines = [
+        f"{s['model']} model at {s['speed_kmh']:g} km/h, periodic engine: moving steady state "
+        f"on the infinite track, period {s['period_s'] * 1e3:.4g} ms, {n['samples_per_period']}"
+        f" samples (harmonics to {n['highest_harmonic_hz']:.0f} Hz), ring of "
+        f"{n['kappa_points']} slabs" + ("" if n["kappa_converged"] else " (NOT converged)"),
+        *response_lines(s),
+        f"  rail under wheel max {s['max_rail_under_wheel_m'] * 1e3:9.4f} mm",
+        f"  steady state    {s['steady_state']} ({s['steady_state_evidence']['reason']})",
+        f"  wall time {s['wall_time_s']:.2f} s" + (f"; files in {out}" if out else ""),
+    ]
+    warning = steady_state_warning(s)
+    if warning:
+        lines.append("  " + warning)
+    return "\n".join(lines)
+
+
 def _irregularity_lines(s: dict[str, Any]) -> list[str]:
     """One line naming the rail irregularity of the run (none: no line)."""
     irr = s.get("irregularity") or {}
@@ -213,14 +283,9 @@ def _irregularity_lines(s: dict[str, Any]) -> list[str]:
     return [f"  rail irregularity: {what} (r > 0 a dip; r under each wheel in result.npz)"]
 
 
-def format_summary(s: dict[str, Any], out: Path) -> str:
-    """Human-readable summary of a run (kN, mm, km/h at the user's edge)."""
-    w0, w1 = s["window_s"]
-    lines = [
-        f"{s['model']} model at {s['speed_kmh']:g} km/h: {s['n_steps']} steps of "
-        f"{s['time_step_s'] * 1e3:.3g} ms, start '{s['start']}', window {w0:.3f}-{w1:.3f} s "
-        f"(wheels settled {s['layout']['settle_distance_m']:g} m, >= end_margin from the rail "
-        f"ends; track {s['layout']['n_slabs']} slabs = {s['layout']['track_length_m']:g} m)",
+def response_lines(s: dict[str, Any]) -> list[str]:
+    """The contact-force and rail-deflection lines of a summary of either engine."""
+    return [
         f"  contact force   max {s['max_contact_force_n'] / 1e3:9.2f} kN   low-pass "
         f"{s['max_contact_force_lowpass_n'] / 1e3:9.2f} kN   static "
         f"{s['static_contact_force_n'] / 1e3:8.2f} kN   impact {s['impact_contact_force']:.4f}"
@@ -231,6 +296,18 @@ def format_summary(s: dict[str, Any], out: Path) -> str:
         f"  rail mid-span   max {s['max_rail_deflection_mid_m'] * 1e3:9.4f} mm   static "
         f"{s['static_rail_deflection_mid_m'] * 1e3:9.4f} mm   impact "
         f"{s['impact_rail_deflection_mid']:.4f}   at x = {s['obs_x_m'][1]:g} m",
+    ]
+
+
+def format_summary(s: dict[str, Any], out: Path) -> str:
+    """Human-readable summary of a run (kN, mm, km/h at the user's edge)."""
+    w0, w1 = s["window_s"]
+    lines = [
+        f"{s['model']} model at {s['speed_kmh']:g} km/h: {s['n_steps']} steps of "
+        f"{s['time_step_s'] * 1e3:.3g} ms, start '{s['start']}', window {w0:.3f}-{w1:.3f} s "
+        f"(wheels settled {s['layout']['settle_distance_m']:g} m, >= end_margin from the rail "
+        f"ends; track {s['layout']['n_slabs']} slabs = {s['layout']['track_length_m']:g} m)",
+        *response_lines(s),
         _steady_line(s),
         f"  time step set by {s.get('time_step_limit', 'solver.time_step')}",
         *_irregularity_lines(s),

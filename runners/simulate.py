@@ -134,8 +134,13 @@ class RunPlan:
 def plan_run(params: ParameterSet, model: str, speed: float) -> RunPlan:
     """Lay out a run (:func:`runners.layout.resolve_layout`) and choose its time step.
 
-    Raises :class:`InputError` if the track or the step do not fit.
+    Raises :class:`InputError` if the track or the step do not fit, or if the parameter set
+    asks for another engine (``solver.engine``).
     """
+    if params.solver.engine != "exudyn":
+        raise InputError(f"solver.engine = {params.solver.engine!r}: this command runs the "
+                         "Exudyn engine only ('exudyn'; the periodic engine: slabtrack run "
+                         "--engine periodic, slabtrack bench --engine periodic)")
     layout = resolve_layout(params, model)
     params = layout.params
     if params.solver.max_time_step == AUTO:

@@ -45,7 +45,7 @@ from typing import Any
 import numpy as np
 
 from models.errors import InputError
-from models.parameters import COST_LIMITS, ParameterSet
+from models.parameters import COST_LIMITS, KEY_DEFAULTS, ParameterSet
 from models.units import kmh_to_ms
 from models.vehicle import MODELS
 from postprocess.io import write_json_atomic, write_npz_atomic
@@ -140,7 +140,8 @@ def case_key(parameters: dict[str, dict[str, Any]], model: str, speed_kmh: float
     ----------
     parameters : dict
         Full parameter dict ``{table: {key: value}}`` (:meth:`ParameterSet.to_dict`); the
-    cost limits (:data:`models.parameters.COST_LIMITS`) are left out.
+    cost limits (:data:`models.parameters.COST_LIMITS`) are left out, and so are the fields
+    of :data:`models.parameters.KEY_DEFAULTS` at their old value.
     model : str
     speed_kmh : float
         Speed in km/h.
@@ -151,7 +152,9 @@ def case_key(parameters: dict[str, dict[str, Any]], model: str, speed_kmh: float
         16 lower-case hex digits, independent of dict order and of the process.
     """
     defining = {table: {key: value for key, value in values.items()
-                        if key not in COST_LIMITS.get(table, ())}
+                        if key not in COST_LIMITS.get(table, ())
+                        and not (key in KEY_DEFAULTS.get(table, {})
+                                 and value == KEY_DEFAULTS[table][key])}
                 for table, values in parameters.items()}
     canonical = json.dumps({"schema": SCHEMA_VERSION, "model": model,
                             "speed_kmh": float(speed_kmh), "parameters": defining},

@@ -1,0 +1,160 @@
+"""The summary, files and warning of one periodic-engine run (``run --engine periodic``).
+
+The summary holds the keys of an Exudyn ``run --format json`` wherever they mean the same
+thing here, under the same names: the response keys are the scalar fields of
+:class:`runners.periodic.PeriodicResult` (:data:`RESPONSE_KEYS`, one declaration), which carry
+the names of :func:`postprocess.impact.run_summary`. Keys that only a time-domain run has
+(the steady check, the evaluation window, the run layout, the contact-loss count, the time
+step) are absent; ``time_domain_only`` names each group and why. In their place the engine's
+own evidence: ``steady_state`` (``"bounded"`` | ``"resonant"`` | ``"undecided"``) with
+``steady_state_evidence`` (the impact factors at each loss factor η of the η → 0 sequence on
+an undamped track) and ``numerics`` (harmonics, Brillouin-zone ring sizes, cell mesh and the
+:class:`runners.periodic.PeriodicSettings`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from postprocess.io import write_json_atomic, write_npz_atomic
+from runners.periodic import PeriodicResult
+
+ENGINE = "periodic"
+"""Value of ``solver.engine`` and of the summary's ``engine`` for this engine."""
+
+RESPONSE_KEYS = tuple(f.name for f in dataclasses.fields(PeriodicResult)
+                      if f.name.startswith(("max_", "static_", "impact_")))
+"""Scalar responses of a periodic run: the maxima, static references and impact factors
+(Eq. 23) of the contact force and the rail deflection, named as in an Exudyn summary, and
+the rail deflection under the wheels (``max_rail_under_wheel_m``)."""
+
+TIME_DOMAIN_ONLY = {
+    "steady": "the steady check compares two parts of a time-domain window; this engine "
+              "computes the steady state itself: see steady_state",
+    "window_s": "no evaluation window: every response is over one period (the force) or a "
+                "whole passage (the rail at the observation points)",
+    "layout": "no finite track, start or settle distance: the track is the infinite "
+              "periodic one",
+    "contact_loss": "no samples counted; min_contact_force_n <= 0 is where the bilateral "
+                    "contact would pull the wheel down",
+    "time_step": "no time step: see numerics (harmonics, ring size)",
+}
+"""Groups of Exudyn summary keys that a periodic summary leaves out, each with the reason
+(written into the summary as ``time_domain_only``)."""
+
+
+def versions() -> dict[str, str]:
+    """Versions of the software a periodic result depends on (no Exudyn)."""
+    import scipy
+
+    return {"numpy": np.__version__, "scipy": scipy.__version__}
+
+
+def _evidence(result: PeriodicResult) -> dict[str, Any]:
+    """Why ``steady_state`` is what it is: the η → 0 sequence, or the track's damping."""
+    if not result.eta_values:
+        return {"reason": "damped track (pads.c_p, slab.c_s or a loss factor > 0): the "
+                          "steady state exists and is bounded",
+                "loss_factor": result.loss_factor}
+    return {"reason": "undamped track: impact factors at loss factors eta -> 0 of pads and "
+                      "bearing; converging: bounded (extrapolated to eta = 0), growing like "
+                      "1/eta: resonant (a Bloch wave of the track travels with the load)",
+            "eta_values": [{"loss_factor": eta, **values}
+                           for eta, values in result.eta_values.items()],
+            "extrapolated": dict(result.extrapolated),
+            "loss_factor": result.loss_factor}
+
+
+def _numerics(result: PeriodicResult) -> dict[str, Any]:
+    """The numerical settings and convergence record of the run."""
+    p = result.params
+    return {
+        "samples_per_period": result.samples_per_period,
+        "highest_harmonic_hz": result.highest_harmonic_hz,
+        "kappa_points": result.kappa_points,
+        "kappa_converged": result.kappa_converged,
+        "kappa_history": [dataclasses.asdict(step) for step in result.kappa_history],
+        "cell": {"length_m": p.slab.l_s,
+                 "rail_elements_per_bay": p.track.rail_elements_per_bay,
+                 "slab_elements_per_bay": p.track.slab_elements_per_bay,
+                 "rail_element_length_m": p.rail_element_length},
+        "settings": dataclasses.asdict(result.settings),
+    }
+
+
+def periodic_summary(result: PeriodicResult) -> dict[str, Any]:
+    """The summary.json of a periodic run (module docstring; SI, speeds also in km/h)."""
+    return {
+        "engine": ENGINE,
+        "model": result.model,
+        "speed_kmh": result.speed_kmh,
+        "speed_ms": result.speed,
+        **{key: float(getattr(result, key)) for key in RESPONSE_KEYS},
+        "min_contact_force_n": float(result.contact_force.min()),
+        "obs_x_m": list(result.obs_x),
+        "lowpass": (f"zero-phase Butterworth, order 4 (|H|^2 applied to each harmonic), "
+                    f"cutoff {result.params.solver.lowpass_hz:g} Hz"),
+        "steady_state": result.steady_state,
+        "steady_state_evidence": _evidence(result),
+        "period_s": result.period,
+        "wheel_x0_m": [float(x) for x in result.wheel_x0],
+        "numerics": _numerics(result),
+        "wall_time_s": result.wall_time_s,
+        "time_domain_only": dict(TIME_DOMAIN_ONLY),
+        "parameters": result.params.to_dict(),
+        "versions": versions(),
+    }
+
+
+def periodic_arrays(result: PeriodicResult, summary: dict[str, Any]) -> dict[str, np.ndarray]:
+    """The period histories saved in ``periodic.npz`` (with the summary as JSON)."""
+    return {
+        "t": result.t, "wheel_x": result.wheel_x0[None, :] + result.speed * result.t[:, None],
+        "contact_force": result.contact_force,
+        "contact_force_lowpass": result.contact_force_lowpass,
+        "rail_under_wheel": result.rail_under_wheel, "obs_x": np.array(result.obs_x),
+        "passage_t": result.passage_t, "passage_deflection": result.passage_deflection,
+        "passage_static": result.passage_static,
+        "metadata": np.array(json.dumps(summary)),
+    }
+
+
+def save_periodic(result: PeriodicResult, out: Path, summary: dict[str, Any],
+                  plot: bool = True) -> None:
+    """Write ``periodic.npz``, ``summary.json`` and (``plot``) ``force.png`` into ``out``,
+    each atomically."""
+    out.mkdir(parents=True, exist_ok=True)
+    arrays = periodic_arrays(result, summary)
+    write_npz_atomic(out / "periodic.npz", arrays)
+    write_json_atomic(out / "summary.json", summary)
+    if plot:
+        from postprocess.run_plots import plot_force_distance
+
+        p = result.params
+        plot_force_distance(arrays["wheel_x"], result.contact_force,
+                            np.zeros(result.t.size, dtype=bool),
+                            f"{result.model} model, {result.speed_kmh:g} km/h, one period "
+                            f"(periodic engine)", out / "force.png",
+                            static_force_n=p.vehicle.static_wheel_load,
+                            lowpass_hz=p.solver.lowpass_hz,
+                            lowpassed=result.contact_force_lowpass)
+
+
+def steady_state_warning(summary: dict[str, Any]) -> str | None:
+    """One warning line for a resonant or undecided periodic run (None if bounded)."""
+    state = summary["steady_state"]
+    if state == "bounded":
+        return None
+    speed = f"{summary['speed_kmh']:g} km/h"
+    if state == "resonant":
+        return (f"WARNING: resonant at {speed}: no steady state exists on the undamped track "
+                "(a Bloch wave of the track travels with the load; the response grows like "
+                "1/eta as the loss factor eta -> 0); the values are those at the smallest eta")
+    return (f"WARNING: undecided at {speed}: the Brillouin-zone ring did not resolve the "
+            "smallest loss factors (numerics.kappa_converged); add track damping "
+            "(pads.c_p, slab.c_s)")
