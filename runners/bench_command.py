@@ -4,16 +4,23 @@ Prints, per run, the wall time of the whole run (build, static equilibrium, time
 integration), the wall time per simulated second and per step, the ODE2 and algebraic
 coordinate counts and the number of steps; with ``--profile`` also the split of the dynamic
 solve's CPU time (Exudyn's timers: factorization, Jacobians, right-hand sides, Python user
-functions, ...). Tests never assert on these numbers.
+functions, ...). With ``--engine periodic``: per model and speed the wall time of the
+periodic steady-state engine beside that of the Exudyn run of the same case (run and summary,
+as ``slabtrack run``; ``--no-exudyn`` skips it), their ratio and both engines' impact
+factors (:func:`runners.periodic_bench.bench`). Tests never assert on these numbers.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import time
 
+from models.parameters import ENGINES
 from models.scenario import parameters_from_args
+from models.units import kmh_to_ms
+from runners.periodic import IMPACT_KEYS, check_periodic_inputs
 from runners.simulate import simulate
 
 
@@ -24,6 +31,11 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
                    choices=("sprung", "vehicle", "force"))
     p.add_argument("--speeds", nargs="+", default=["120", "300"], metavar="KMH")
     p.add_argument("--format", choices=("table", "json"), default="table")
+    p.add_argument("--engine", choices=ENGINES, default="exudyn",
+                   help="periodic: time the periodic engine beside the Exudyn run of the "
+                        "same case and print the ratio (default exudyn: Exudyn runs only)")
+    p.add_argument("--no-exudyn", action="store_true",
+                   help="with --engine periodic: time the periodic engine only")
     p.add_argument("--profile", action="store_true",
                    help="also print Exudyn's CPU-time statistics of each run (where time goes)")
     p.add_argument("--paper", choices=("quick", "default"),
@@ -40,6 +52,8 @@ def run_bench(args: argparse.Namespace) -> int:
     if args.paper:
         return _bench_paper(params, args)
     speeds = [parse_speed(s) for s in args.speeds]
+    if args.engine == "periodic":
+        return _bench_periodic(params, args, speeds)
     rows = []
     if args.format == "table":
         print(f"{'model':<8} {'km/h':>6} {'ODE2':>6} {'AE':>5} {'steps':>6} {'dt (ms)':>8} "
@@ -69,6 +83,42 @@ def run_bench(args: argparse.Namespace) -> int:
     if args.format == "json":
         print(json.dumps(rows, indent=2))
     return 0
+
+
+def _bench_periodic(params, args: argparse.Namespace, speeds: list[float]) -> int:
+    """Wall time of the periodic engine beside Exudyn's, per model and speed."""
+    from runners.periodic_bench import bench
+
+    for model in args.models:
+        check_periodic_inputs(params, model, kmh_to_ms(max(speeds)))
+    if args.format == "table":
+        print(f"{'model':<8} {'km/h':>6} {'periodic (s)':>12} {'exudyn (s)':>10} "
+              f"{'ratio':>7}   {'I_F lp':>8} {'exudyn':>8} {'I_pad':>8} {'exudyn':>8} "
+              f"{'I_mid':>8} {'exudyn':>8}  steady")
+    rows = []
+    for model in args.models:
+        for speed in speeds:
+            line = bench(params, (model,), (speed,), exudyn=not args.no_exudyn)[0]
+            ratio = (line.exudyn_wall_s / line.periodic_wall_s
+                     if line.exudyn_wall_s is not None else None)
+            rows.append({**dataclasses.asdict(line), "ratio": ratio})
+            if args.format == "table":
+                print(_periodic_row(line, ratio), flush=True)
+    if args.format == "json":
+        print(json.dumps(rows, indent=2))
+    return 0
+
+
+def _periodic_row(line, ratio: float | None) -> str:
+    """One table row of :func:`_bench_periodic` (impact factors: periodic, then Exudyn)."""
+    p, e = line.periodic, line.exudyn
+    cells = []
+    for key in IMPACT_KEYS:
+        cells.append(f"{p[key]:>8.5f} " + (f"{e[key]:>8.5f}" if e else f"{'-':>8}"))
+    ex = f"{line.exudyn_wall_s:>10.2f}" if e else f"{'-':>10}"
+    rt = f"{ratio:>7.1f}" if ratio is not None else f"{'-':>7}"
+    return (f"{line.model:<8} {line.speed_kmh:>6g} {line.periodic_wall_s:>12.2f} {ex} {rt}   "
+            + " ".join(cells) + f"  {e['steady'] if e else '-'}")
 
 
 def profile_split(timers: dict[str, float], n_steps: int) -> str:

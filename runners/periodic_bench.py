@@ -4,7 +4,8 @@
 [--speeds 108,200,300]`` prints one line per model and speed: the periodic engine's wall time,
 samples per period and ring size, its impact factors, and with ``--exudyn`` the Exudyn run's
 (``runners.simulate.simulate`` + ``runners.run_command.summarize``) with its wall time and
-the differences. Not wired into the CLI yet (``bench --engine periodic`` is issue 16, item 6).
+the differences. The command line's ``slabtrack bench --engine periodic``
+(:mod:`runners.bench_command`) calls :func:`bench`.
 """
 
 from __future__ import annotations
@@ -18,13 +19,11 @@ from typing import Any
 from models.parameters import ParameterSet
 from models.presets import preset
 from runners.periodic import PeriodicResult, PeriodicSettings, periodic_run
+from runners.periodic_summary import RESPONSE_KEYS
 
-COMPARED = ("max_contact_force_lowpass_n", "max_contact_force_n",
-            "max_rail_deflection_pad_m", "max_rail_deflection_mid_m",
-            "static_rail_deflection_pad_m", "static_rail_deflection_mid_m",
-            "impact_contact_force_lowpass", "impact_rail_deflection_pad",
-            "impact_rail_deflection_mid")
-"""Summary keys compared between the engines (the ``run --format json`` names)."""
+COMPARED = tuple(k for k in RESPONSE_KEYS if k != "max_rail_under_wheel_m")
+"""Summary keys compared between the engines (the ``run --format json`` names; the rail
+under the wheel is not in an Exudyn summary)."""
 
 
 @dataclass(frozen=True)
@@ -73,7 +72,8 @@ def bench(params: ParameterSet, models: tuple[str, ...], speeds_kmh: tuple[float
                 from runners.run_command import summarize
                 from runners.simulate import simulate
 
-                p = params.with_overrides(exudyn_overrides or {})
+                p = params.with_overrides({"solver.engine": "exudyn",
+                                           **(exudyn_overrides or {})})
                 t0 = time.perf_counter()
                 run = simulate(p, model, kmh)
                 summary, _ = summarize(run)

@@ -169,3 +169,21 @@ def test_engine_keys_runs_apart_and_keeps_exudyn_keys():
     legacy = base.to_dict()
     del legacy["solver"]["engine"]  # a run stored before the field existed
     assert case_key(legacy, "sprung", 200) == case_key(base.to_dict(), "sprung", 200)
+
+
+def test_bench_periodic_prints_the_periodic_wall_time(capsys):
+    status = cli.main(["bench", "--engine", "periodic", "--preset", "table1-damped",
+                       "--models", "sprung", "--speeds", "300", "--no-exudyn",
+                       "--format", "json"])
+    rows = json.loads(capsys.readouterr().out)
+    assert status == 0 and len(rows) == 1
+    row = rows[0]
+    assert row["model"] == "sprung" and row["speed_kmh"] == 300.0
+    assert row["periodic_wall_s"] > 0 and row["exudyn_wall_s"] is None and row["ratio"] is None
+    assert 0.0 < row["periodic"]["impact_contact_force_lowpass"] < 0.1
+
+
+def test_bench_periodic_refuses_hertz_before_computing(capsys):
+    status = cli.main(["bench", "--engine", "periodic", "--models", "sprung", "--speeds",
+                       "300", "--set", "contact.law=hertz"])
+    assert status == 2 and "contact.law" in capsys.readouterr().err
