@@ -204,6 +204,21 @@ def test_force_figure_without_lowpass_inputs_draws_the_raw_force_only():
     assert [line.get_gid() for line in ax.get_lines()] == [None]
 
 
+def test_force_figure_draws_a_given_lowpassed_force_and_no_window():
+    # the periodic engine filters its harmonics itself and has no evaluation window
+    from postprocess.run_plots import force_figure
+
+    t, dt, wheel_x, force, window = _vehicle_history()
+    given = force[:, :1] - 1e3
+    fig = force_figure(wheel_x[:, :1], force[:, :1], np.zeros(t.size, dtype=bool),
+                       "one period", static_force_n=85_347.0, lowpass_hz=500.0,
+                       lowpassed=given)
+    (ax,) = fig.axes
+    by_gid = {line.get_gid(): line for line in ax.get_lines()}
+    np.testing.assert_allclose(by_gid["lowpass"].get_ydata(), given[:, 0] / 1e3)
+    assert not [p for p in ax.patches if p.get_gid() == "window"]
+
+
 # -- receptance.png -----------------------------------------------------------------------------
 def _extents(fig, artists):
     renderer = fig.canvas.get_renderer()
