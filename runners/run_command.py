@@ -8,6 +8,11 @@ time histories, with the parameter set, solver settings and versions embedded as
 ``summary.json`` (maxima in the window, static values, impact factors Eq. 23), and
 ``force.png`` (contact force against distance, like the paper's Fig. 4). Files are written
 atomically (temporary file, then rename).
+
+With ``--engine periodic`` (``solver.engine = "periodic"``) the run is the periodic
+steady-state engine's (:mod:`runners.periodic`): its refusals come first, then the same
+folder rule, with ``periodic.npz``, ``summary.json`` and a one-period ``force.png``
+(:mod:`runners.periodic_summary`).
 """
 
 from __future__ import annotations
