@@ -17,7 +17,8 @@ bogie, 3, 4 under the rear: Eq. (18), :mod:`models.vehicle`)."""
 def force_figure(wheel_x: np.ndarray, contact_force: np.ndarray, window: np.ndarray,
                  title: str, static_force_n: float | None = None, dt: float | None = None,
                  lowpass_hz: float | None = None,
-                 lowpassed: np.ndarray | None = None) -> Figure:
+                 lowpassed: np.ndarray | None = None,
+                 x_label: str = "wheel position along the rail (m)") -> Figure:
     """Contact force (kN) of every wheel against its position (m), like the paper's Fig. 4:
     one panel per wheel, sharing the position axis.
 
@@ -44,6 +45,8 @@ def force_figure(wheel_x: np.ndarray, contact_force: np.ndarray, window: np.ndar
     lowpassed : numpy.ndarray, shape (n, n_wheels), optional
         The low-passed force already computed (the periodic engine filters its harmonics);
         drawn instead of filtering with ``dt``.
+    x_label : str, optional
+        Label of the position axis (the periodic engine draws the position within a slab).
     """
     wheel_x = np.asarray(wheel_x, dtype=float)
     force = np.asarray(contact_force, dtype=float)
@@ -68,7 +71,7 @@ def force_figure(wheel_x: np.ndarray, contact_force: np.ndarray, window: np.ndar
         name = f"wheel {w + 1}" + (f"\n({names[w]})" if names else "")
         ax.set_ylabel(f"{name}\nforce (kN)", fontsize=9)
         ax.grid(True, lw=0.3)
-    axes[-1].set_xlabel("wheel position along the rail (m)")
+    axes[-1].set_xlabel(x_label)
     handles, labels = axes[0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="outside lower center", ncol=len(handles), fontsize=8)
     fig.suptitle(f"wheel-rail contact force, {title}", fontsize=10)
@@ -78,8 +81,9 @@ def force_figure(wheel_x: np.ndarray, contact_force: np.ndarray, window: np.ndar
 def plot_force_distance(wheel_x: np.ndarray, contact_force: np.ndarray, window: np.ndarray,
                         title: str, path: Path, static_force_n: float | None = None,
                         dt: float | None = None, lowpass_hz: float | None = None,
-                        lowpassed: np.ndarray | None = None) -> Path:
+                        lowpassed: np.ndarray | None = None,
+                        x_label: str = "wheel position along the rail (m)") -> Path:
     """Write :func:`force_figure` (same arguments) as a PNG at ``path``; return ``path``."""
     force_figure(wheel_x, contact_force, window, title, static_force_n, dt,
-                 lowpass_hz, lowpassed).savefig(path, dpi=120)
+                 lowpass_hz, lowpassed, x_label).savefig(path, dpi=120)
     return Path(path)

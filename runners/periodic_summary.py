@@ -136,13 +136,22 @@ def save_periodic(result: PeriodicResult, out: Path, summary: dict[str, Any],
         from postprocess.run_plots import plot_force_distance
 
         p = result.params
-        plot_force_distance(arrays["wheel_x"], result.contact_force,
+        # one period = one slab of travel: every wheel over the same slab coordinate, each
+        # wheel's samples ordered by it (a periodic state, so the curve closes on itself)
+        local = np.mod(arrays["wheel_x"], p.slab.l_s)
+        order = np.argsort(local, axis=0)
+
+        def pick(a: np.ndarray) -> np.ndarray:
+            return np.take_along_axis(np.asarray(a), order, axis=0)
+
+        plot_force_distance(pick(local), pick(result.contact_force),
                             np.zeros(result.t.size, dtype=bool),
                             f"{result.model} model, {result.speed_kmh:g} km/h, one period "
                             f"(periodic engine)", out / "force.png",
                             static_force_n=p.vehicle.static_wheel_load,
                             lowpass_hz=p.solver.lowpass_hz,
-                            lowpassed=result.contact_force_lowpass)
+                            lowpassed=pick(result.contact_force_lowpass),
+                            x_label="wheel position within its slab (m, 0 = slab start)")
 
 
 def steady_state_warning(summary: dict[str, Any]) -> str | None:
