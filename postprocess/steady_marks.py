@@ -55,28 +55,30 @@ def mark_unsteady(ax: Axes, x: np.ndarray, y: np.ndarray, steady: np.ndarray,
 def plot_over_speed(ax: Axes, speeds_kmh: np.ndarray, values: np.ndarray, steady: np.ndarray,
                     fmt: str = "-", color: str = "tab:blue", label: str | None = None,
                     ms: float = 3.0) -> Line2D | None:
-    """One response-over-speed curve: a line through every run, filled markers at the steady
-    runs, hollow markers (:func:`mark_unsteady`) at the others.
+    """One response-over-speed curve: a line joining the steady runs only (broken where a run
+    is not steady, so that no line segment leads to a number that is not a result), filled
+    markers at the steady runs, hollow markers (:func:`mark_unsteady`) at the others.
 
     Returns the hollow-marker artist or None.
     """
     speeds = np.asarray(speeds_kmh, dtype=float)
     steady = np.asarray(steady, dtype=bool)
-    ax.plot(speeds, values, fmt, marker="o", ms=ms, color=color, label=label,
+    joined = np.where(steady, np.asarray(values, dtype=float), np.nan)
+    ax.plot(speeds, joined, fmt, marker="o", ms=ms, color=color, label=label,
             markevery=[int(i) for i in np.flatnonzero(steady)], gid=CURVE_GID)
     return mark_unsteady(ax, speeds, values, steady, color=color, ms=ms + 3.0)
 
 
 def clip_to_steady(ax: Axes, margin: float = 0.1) -> float | None:
-    """Keep the y axis on the steady runs when runs that are not steady rise far above them.
+    """Keep the y axis on the steady runs when runs that are not steady lie far outside them.
 
-    If a hollow marker lies above the largest steady value of the curves of
-    :func:`plot_over_speed` (and of the other data lines, e.g. static values) by more than
-    their spread, the y axis spans that data with ``margin`` of the spread on both sides
-    (down to 0 for positive data close to it); those runs are drawn as hollow triangles
-    on the upper edge (``gid`` :data:`OFF_SCALE_GID`), and :func:`legend_handles` names
-    them with the largest value. Returns that value, or None when nothing is clipped (no
-    steady value, or none far above).
+    If a hollow marker lies above the largest or below the smallest steady value of the
+    curves of :func:`plot_over_speed` (and of the other data lines, e.g. static values) by
+    more than their spread, the y axis spans that data with ``margin`` of the spread on both
+    sides (down to 0 for positive data close to it); those runs are drawn as hollow triangles
+    on the upper (``^``) or lower (``v``) edge (``gid`` :data:`OFF_SCALE_GID`), and
+    :func:`legend_handles` names them with their extreme values. Returns the largest
+    off-scale value, or None when nothing is clipped (no steady value, or none far off).
     """
     steady, unsteady = [], []
     for line in ax.get_lines():
@@ -93,17 +95,23 @@ def clip_to_steady(ax: Axes, margin: float = 0.1) -> float | None:
     lo, hi = min(steady), max(steady)
     spread = max(hi - lo, 1e-12 * max(abs(hi), 1.0))
     above = [(line, x, v) for line, x, v in unsteady if v > hi + spread]
-    if not above:
+    below = [(line, x, v) for line, x, v in unsteady if v < lo - spread]
+    if not above and not below:
         return None
     top = hi + margin * spread
-    ax.set_ylim(min(lo - margin * spread, 0.0) if lo >= 0.0 > lo - spread else
-                lo - margin * spread, top)
-    for line, x, _ in above:
-        ax.plot([x], [top], ls="none", marker="^", ms=7, mfc="white", mec=line.get_mec(),
-                mew=1.2, clip_on=False, zorder=5, gid=OFF_SCALE_GID, label="_off scale")
-    largest = max(v for _, _, v in above)
-    ax.off_scale_max = largest  # type: ignore[attr-defined]
-    return largest
+    bottom = (min(lo - margin * spread, 0.0) if lo >= 0.0 > lo - spread else
+              lo - margin * spread)
+    ax.set_ylim(bottom, top)
+    for points, edge, marker in ((above, top, "^"), (below, bottom, "v")):
+        for line, x, _ in points:
+            ax.plot([x], [edge], ls="none", marker=marker, ms=7, mfc="white",
+                    mec=line.get_mec(), mew=1.2, clip_on=False, zorder=5, gid=OFF_SCALE_GID,
+                    label="_off scale")
+    if above:
+        ax.off_scale_max = max(v for _, _, v in above)  # type: ignore[attr-defined]
+    if below:
+        ax.off_scale_min = min(v for _, _, v in below)  # type: ignore[attr-defined]
+    return max((v for _, _, v in above), default=None)
 
 
 def unsteady_handle() -> Line2D:
@@ -123,9 +131,11 @@ def legend_handles(ax: Axes) -> tuple[list[Any], list[str]]:
     if has_unsteady(ax):
         handles.append(unsteady_handle())
         labels.append(UNSTEADY_LABEL)
-    largest = getattr(ax, "off_scale_max", None)
-    if largest is not None:
-        handles.append(Line2D([], [], ls="none", marker="^", ms=7, mfc="white", mec="k",
-                              mew=1.2))
-        labels.append(f"not steady, above the axis (up to {largest:.3g})")
+    for attr, marker, text in (("off_scale_max", "^", "above the axis (up to {:.3g})"),
+                               ("off_scale_min", "v", "below the axis (down to {:.3g})")):
+        extreme = getattr(ax, attr, None)
+        if extreme is not None:
+            handles.append(Line2D([], [], ls="none", marker=marker, ms=7, mfc="white",
+                                  mec="k", mew=1.2))
+            labels.append("not steady, " + text.format(extreme))
     return handles, labels

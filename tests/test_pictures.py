@@ -430,3 +430,34 @@ def test_picture_modules_do_not_import_exudyn():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_curves_join_only_steady_runs_and_runs_far_off_either_side_sit_on_the_edges():
+    # a line segment leading to a run that is not steady would read as a result (issue 19)
+    from matplotlib.figure import Figure
+
+    from postprocess.steady_marks import (
+        CURVE_GID,
+        OFF_SCALE_GID,
+        clip_to_steady,
+        legend_handles,
+        plot_over_speed,
+    )
+
+    ax = Figure().subplots()
+    speeds = np.array([100.0, 120.0, 140.0, 160.0, 180.0])
+    values = np.array([0.010, 0.012, 3.0, 0.011, -2.0])
+    steady = np.array([True, True, False, True, False])
+    plot_over_speed(ax, speeds, values, steady)
+    (curve,) = [line for line in ax.get_lines() if line.get_gid() == CURVE_GID]
+    y = np.asarray(curve.get_ydata(), dtype=float)
+    assert np.isnan(y[~steady]).all() and np.allclose(y[steady], values[steady])
+    clip_to_steady(ax)
+    lo, hi = ax.get_ylim()
+    assert lo < 0.010 and 0.012 < hi < 0.02 and lo > -0.01
+    off = {(float(line.get_xdata()[0]), line.get_marker()) for line in ax.get_lines()
+           if line.get_gid() == OFF_SCALE_GID}
+    assert off == {(140.0, "^"), (180.0, "v")}
+    labels = legend_handles(ax)[1]
+    assert "not steady, above the axis (up to 3)" in labels
+    assert "not steady, below the axis (down to -2)" in labels
