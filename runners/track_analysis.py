@@ -25,6 +25,7 @@ import exudyn.itemInterface as eii
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
+from threadpoolctl import threadpool_limits
 
 from models.analytical import pinned_pinned_frequency
 from models.beam_matrices import (
@@ -628,7 +629,10 @@ def track_modes(params: ParameterSet, count: int | None = None,
                 or not math.isfinite(f_max_hz) or f_max_hz <= 0.0):
             raise InputError(f"f_max_hz = {f_max_hz!r}: a frequency in Hz, a finite number > 0")
         f_max_hz = float(f_max_hz)
-        vals, vecs = eigen_below(asm.K, asm.M, (2.0 * math.pi * f_max_hz) ** 2)
+        # one BLAS thread: the windows' small dense Lanczos steps lose to thread overhead
+        # (measured 3.0 s against 3.7-3.9 s with OpenBLAS's threads, 2 cores, partly loaded)
+        with threadpool_limits(1, user_api="blas"):
+            vals, vecs = eigen_below(asm.K, asm.M, (2.0 * math.pi * f_max_hz) ** 2)
         method = ("scipy eigsh (shift-invert, spectrum slicing up to "
                   f"{f_max_hz:g} Hz) on M, K from Exudyn ComputeLinearizedSystem")
     energies = tuple(_mode_energies(asm, vecs))
