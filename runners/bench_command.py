@@ -51,7 +51,7 @@ def run_bench(args: argparse.Namespace) -> int:
     params = parameters_from_args(args)
     if args.paper:
         return _bench_paper(params, args)
-    speeds = [parse_speed(s) for s in args.speeds]
+    speeds = [parse_speed(s, "--speeds") for s in args.speeds]
     if args.engine == "periodic":
         return _bench_periodic(params, args, speeds)
     rows = []

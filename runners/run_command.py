@@ -77,13 +77,13 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
     p.set_defaults(func=run_run)
 
 
-def parse_speed(text: str) -> float:
-    """A speed from the command line (km/h), validated."""
+def parse_speed(text: str, option: str = "--speed") -> float:
+    """A speed from the command line (km/h), validated; errors name ``option``."""
     try:
         value = float(text)
     except ValueError:
-        raise InputError(f"--speed = {text!r}: a speed in km/h, > 0 and <= 1000") from None
-    return check_speed(value, "--speed")
+        raise InputError(f"{option} = {text!r}: a speed in km/h, > 0 and <= 1000") from None
+    return check_speed(value, option)
 
 
 def static_observation(params: ParameterSet, result: RunResult) -> np.ndarray:

@@ -142,3 +142,12 @@ def test_analytic_takes_any_pad_spacing_and_ignores_the_mesh():
     row = rows_a[0]
     assert row["l_p"] == 0.65
     assert row["speeds_kmh"][0] == pytest.approx(3.6 * 0.65 * row["frequency_hz"], rel=1e-12)
+
+
+@pytest.mark.parametrize("args,option", [
+    (["run", "--speed", "-5"], "--speed = -5.0"),
+    (["bench", "--speeds", "-5"], "--speeds = -5.0"),
+    (["bench", "--engine", "periodic", "--speeds", "fast"], "--speeds = 'fast'"),
+])
+def test_bad_speed_names_the_option_given(args, option):
+    _assert_rejected(run_cli(*args), option, "a speed in km/h")
