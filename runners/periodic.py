@@ -86,6 +86,8 @@ from threadpoolctl import threadpool_limits
 from models.errors import InputError
 from models.parameters import ParameterSet
 from models.track_cell import TrackCell, rail_receptance, track_cell
+from models.units import ms_to_kmh
+from postprocess.impact import impact_factor
 
 MODELS = ("force", "sprung", "vehicle")
 """Vehicle models of :func:`periodic_run` (as :data:`models.vehicle.MODELS`)."""
@@ -263,7 +265,7 @@ class PeriodicResult:
 
     @property
     def speed_kmh(self) -> float:
-        return self.speed * 3.6
+        return ms_to_kmh(self.speed)
 
 
 IMPACT_KEYS = ("impact_contact_force_lowpass", "impact_rail_deflection_pad",
@@ -672,10 +674,10 @@ def _solve(acc: _Accumulator, D_w: np.ndarray, Q: np.ndarray, model: str,
         "static_rail_deflection_pad_m": float(s_max[0]),
         "static_rail_deflection_mid_m": float(s_max[1]),
         "max_rail_under_wheel_m": float(_periodic_upsampled(under, r).max()),
-        "impact_contact_force": float((force.max() - q_static) / q_static),
-        "impact_contact_force_lowpass": (f_lp - q_static) / q_static,
-        "impact_rail_deflection_pad": float((d_max[0] - s_max[0]) / s_max[0]),
-        "impact_rail_deflection_mid": float((d_max[1] - s_max[1]) / s_max[1]),
+        "impact_contact_force": impact_factor(float(force.max()), q_static),
+        "impact_contact_force_lowpass": impact_factor(f_lp, q_static),
+        "impact_rail_deflection_pad": impact_factor(float(d_max[0]), float(s_max[0])),
+        "impact_rail_deflection_mid": impact_factor(float(d_max[1]), float(s_max[1])),
     }
     return _Solution(contact_force=force, contact_force_lowpass=force_lp,
                      rail_under_wheel=under, passage_t=t_pass[order],

@@ -1,23 +1,19 @@
 """Wall time of the periodic engine per speed, and its agreement with Exudyn runs.
 
-``python -m runners.periodic_bench [--exudyn] [--preset NAME] [--models sprung,vehicle]
-[--speeds 108,200,300]`` prints one line per model and speed: the periodic engine's wall time,
-samples per period and ring size, its impact factors, and with ``--exudyn`` the Exudyn run's
-(``runners.simulate.simulate`` + ``runners.run_command.summarize``) with its wall time and
-the differences. The command line's ``slabtrack bench --engine periodic``
-(:mod:`runners.bench_command`) calls :func:`bench`.
+:func:`bench` runs the periodic engine per model and speed and, optionally, the Exudyn run
+of the same case (``runners.simulate.simulate`` + ``runners.run_command.summarize``) with its
+wall time; :func:`format_line` gives one text line of a result. The command line is
+``slabtrack bench --engine periodic`` (:mod:`runners.bench_command`).
 """
 
 from __future__ import annotations
 
-import argparse
-import json
 import time
 from dataclasses import dataclass, replace
 from typing import Any
 
 from models.parameters import ParameterSet
-from models.presets import preset
+from models.units import kmh_to_ms
 from runners.periodic import PeriodicResult, PeriodicSettings, periodic_run
 from runners.periodic_summary import RESPONSE_KEYS
 
@@ -64,7 +60,7 @@ def bench(params: ParameterSet, models: tuple[str, ...], speeds_kmh: tuple[float
     lines = []
     for model in models:
         for kmh in speeds_kmh:
-            result = periodic_run(params, model, kmh / 3.6, settings)
+            result = periodic_run(params, model, kmh_to_ms(kmh), settings)
             line = BenchLine(model=model, speed_kmh=kmh, periodic_wall_s=result.wall_time_s,
                              samples_per_period=result.samples_per_period,
                              kappa_points=result.kappa_points, periodic=_numbers(result))
@@ -98,26 +94,3 @@ def format_line(line: BenchLine) -> str:
                  f"I_pad {e['impact_rail_deflection_pad']:.5f} "
                  f"I_mid {e['impact_rail_deflection_mid']:.5f} steady {e['steady']}")
     return text
-
-
-def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--preset", default="table1-damped")
-    ap.add_argument("--models", default="sprung,vehicle")
-    ap.add_argument("--speeds", default="108,200,300")
-    ap.add_argument("--exudyn", action="store_true")
-    ap.add_argument("--json", metavar="FILE", help="also write the lines as JSON")
-    args = ap.parse_args(argv)
-    params = preset(args.preset)
-    lines = bench(params, tuple(args.models.split(",")),
-                  tuple(float(s) for s in args.speeds.split(",")), exudyn=args.exudyn)
-    for line in lines:
-        print(format_line(line), flush=True)
-    if args.json:
-        with open(args.json, "w") as fh:
-            json.dump([line.__dict__ for line in lines], fh, indent=1)
-    return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())
