@@ -38,12 +38,12 @@ from models.contact import MovingContacts
 from models.errors import InputError, SimulationError
 from models.irregularity import check_coverage, make_profile, shortest_wavelength
 from models.parameters import AUTO, ParameterSet
-from models.stiffness_ratios import likely_cause
 from models.track import TrackHandles, build_track
 from models.units import ms_to_kmh
 from models.vehicle import MODELS, VehicleHandles, build_vehicle
 from runners.exudyn_console import exudyn_console
 from runners.layout import Layout, resolve_layout, steady_parts
+from runners.static_solve import solve_static
 
 MAX_SPEED_KMH = 1000.0
 """Highest speed a run accepts (km/h)."""
@@ -537,16 +537,7 @@ def solve_coupled_static(coupled: CoupledSystem) -> None:
     models.errors.SimulationError
         One line with the likely cause (:func:`models.stiffness_ratios.likely_cause`).
     """
-    try:
-        with exudyn_console():
-            ok = coupled.mbs.SolveStatic(coupled.settings)
-    except (exu.SolverError, RuntimeError) as exc:
-        first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        raise SimulationError(f"static equilibrium failed ({first}); "
-                              f"{likely_cause(coupled.params)}") from None
-    if not ok:
-        raise SimulationError("static equilibrium did not converge; "
-                              f"{likely_cause(coupled.params)}")
+    solve_static(coupled.mbs, coupled.settings, coupled.params, "static equilibrium")
 
 
 def simulate(params: ParameterSet, model: str, speed_kmh: float,

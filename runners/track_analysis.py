@@ -36,11 +36,11 @@ from models.beam_matrices import (
 )
 from models.errors import InputError, SimulationError
 from models.parameters import ParameterSet
-from models.stiffness_ratios import likely_cause
 from models.track import TrackHandles, build_track, observation_points
 from postprocess.impact import hermite_interpolate
 from postprocess.mode_families import ModeFamily, mode_families
 from runners.exudyn_console import exudyn_console
+from runners.static_solve import solve_static
 
 
 def _versions() -> dict[str, str]:
@@ -217,16 +217,7 @@ def static_response(params: ParameterSet, load_n: float | None = None,
     _add_point_load(mbs, handles, float(load), x)
     mbs.Assemble()
     t1 = time.perf_counter()
-    try:
-        with exudyn_console():
-            converged = mbs.SolveStatic(_settings())
-    except (exu.SolverError, RuntimeError) as exc:
-        first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        raise SimulationError(f"static solve of the track failed ({first}); "
-                              f"{likely_cause(params)}") from None
-    if not converged:
-        raise SimulationError(f"static solve of the track did not converge; "
-                              f"{likely_cause(params)}")
+    solve_static(mbs, _settings(), params, "static solve of the track")
     t2 = time.perf_counter()
 
     q = mbs.systemData.GetODE2Coordinates()
