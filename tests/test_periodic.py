@@ -213,6 +213,9 @@ def test_continuous_support_limit_closed_form(alpha):
     result = periodic_run(params, "force", v,
                           PeriodicSettings(loss_factor=1e-3, kappa_tol=1e-6))
     expected = moving_load_deflection(P_STATIC, EI, k_f, m_r, v)
+    # rel 3e-5: the Hermite mesh's error on a beam on a foundation, ~(h/L)^4 with h = 0.05 m
+    # and L = (4 EI/k_f)^(1/4) = 0.72 m (2.4e-5); the discreteness of the supports is
+    # k_f/(EI (2 pi/l_p)^4) ~ 1e-6, the loss factor's O(eta^2) 1e-6
     assert result.rail_under_wheel[:, 0].mean() == pytest.approx(expected, rel=3e-5)
 
 
