@@ -1,0 +1,381 @@
+"""The periodic engine against Exudyn runs that settle (issue 16, item 5a).
+
+Cases: the sprung mass and the vehicle on ``table1-damped`` at 108, 200, 300 km/h; the same
+on ``ks-6.5e7`` with Table 1's damping (c_p = c_s = 7.5e4) at 200 and 340 km/h; the undamped
+``baseline`` sprung mass at 200 and 300 km/h. Compared, per case, six numbers in
+impact-factor units: the impact factors of the 500 Hz low-passed contact force and of the
+rail deflection at the 5th pad and at the slab centre, and the three maxima themselves over
+Exudyn's static references (a common static error would cancel in the impact factors).
+
+How the tolerance is derived (not fitted)
+-----------------------------------------
+tol = e_exudyn + e_periodic + d_model, per quantity, each computed in the test:
+
+* **e_exudyn**, the error of the Exudyn run at step dt/2, from a step-halving pair
+  (dt the run's default step, :func:`runners.simulate.plan_run`): |X(dt) − X(dt/2)|, plus
+  the |change| of its steady check (first against last part of the settled window, in the
+  summary: ``steady_change_contact`` for the force, ``steady_change_rail`` for the rail),
+  which bounds what is left of the start transient. Why the change bounds the finer run's
+  error: everything in Exudyn's reported number that depends on dt vanishes as dt → 0 at
+  second order: generalized-α (Chung & Hulbert 1993; for the constrained index-3 system,
+  Arnold & Brüls 2007) has a period error ∝ (ω dt)², the digital Butterworth at fs = 1/dt
+  (prewarped bilinear) differs from the analog one by O((f/fs)²), and a maximum taken at the
+  samples misses the continuous one by O((ω dt)²). For order p the fine run's error is
+  change / (2^p − 1): a third of the change for p = 2, the change itself if the contact force
+  (a Lagrange multiplier) showed order reduction to p = 1. Taking the change is the bound
+  for every p >= 1. The periodic engine is therefore compared with the analog filter
+  (its default, the dt → 0 limit of the time-domain filter) and its maxima between samples.
+* **e_periodic**, the error of the periodic run at ``max_frequency_hz`` = 1400 Hz: the change
+  from 1000 to 1400 Hz (harmonic truncation converges geometrically, with the spectrum of the
+  periodic response falling by far more than half from one band to the next above the 500 Hz
+  low-pass, so the finer run's error is below the change) plus the ring's: the change of
+  the last doubling in ``kappa_history`` for the impact factors, ``kappa_tol`` for the maxima
+  (the doubling stops when every compared quantity changed by at most ``kappa_tol``; the
+  trapezoidal rule of the periodic Brillouin integrand converges exponentially, so the
+  last change bounds the final ring's error).
+* **d_model** = 0: both engines use the same finite-element model (Hermite rail elements per
+  bay, the slab beams, pad and bearing spring-dampers, the bilateral contact through the
+  rail's shape functions; ``runners/periodic.py``'s docstring). What Exudyn has and the
+  infinite periodic track has not, the rail ends, lies >= 48 m from the observation points
+  and the settled window; the static influence decays by e^{-1} per ~1 m of rail, and what
+  returns dynamically from the ends is part of the steady-check change.
+* Undamped ``baseline``: the periodic engine decides the steady state through a loss factor
+  η → 0 and reports the η = 0 limit extrapolated at first order from the last two loss
+  factors; its error is taken as that extrapolation step |X(η_last) − X(0)| (the next order
+  is smaller when the sequence converges), plus ``kappa_tol``, plus the harmonics change
+  measured at η = 1e-2 (the truncation error is set by the pad passing and stiffness, not by
+  light damping). Only the impact factors are extrapolated, so only they are compared.
+
+Default suite (budget <= ~60 s on 2 cores) and the ``agreement`` set
+--------------------------------------------------------------------
+By default: the sprung mass on ``table1-damped`` at 200 km/h with its step-halving pair, and
+at 108 and 300 km/h at the default step only. Their e_exudyn is the 200 km/h change scaled by
+the rule of a second-order scheme: the error of a run at its default step dt is
+change_200 · 2^p / (2^p − 1) <= 2 change_200 at dt_200 (p >= 1), and it scales as
+(ω dt)² with the pad-passing frequency ω = 2π v / l_p that drives the response, i.e. by
+(v dt)² / (v_200 dt_200)². (Not covered by that rule: a different sensitivity to the
+period error near a resonance; the ``agreement`` set measures every case's own pair.) The
+2 % check (k_p × 1.02 on the periodic side must leave at least one quantity outside the
+tolerance) runs by default on the 200 km/h pair. ``pytest -m agreement -n 0`` runs the full
+5a set with a step-halving pair per case (about half an hour on 2 cores).
+
+Every test prints its rows (``pytest -s``): case, quantity, Exudyn, periodic, difference,
+tolerance, pass, and both engines' wall times.
+"""
+
+from __future__ import annotations
+
+import fcntl
+import json
+import os
+import tempfile
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import pytest
+
+from models.presets import preset
+from models.units import kmh_to_ms
+from runners.periodic import IMPACT_KEYS, PeriodicSettings, periodic_run
+
+TABLE1_DAMPING = {"pads.c_p": 7.5e4, "slab.c_s": 7.5e4}
+"""Table 1's damping of pads and bearing (N s/m, N s/m²), as in ``table1-damped``."""
+
+RATIO_KEYS = {
+    "max_contact_force_lowpass/static": ("max_contact_force_lowpass_n",
+                                         "static_contact_force_n"),
+    "max_rail_deflection_pad/static": ("max_rail_deflection_pad_m",
+                                       "static_rail_deflection_pad_m"),
+    "max_rail_deflection_mid/static": ("max_rail_deflection_mid_m",
+                                       "static_rail_deflection_mid_m"),
+}
+"""The maxima over Exudyn's static reference: key -> (maximum, static reference)."""
+
+STEADY_KEY = {"impact_contact_force_lowpass": "steady_change_contact",
+              "max_contact_force_lowpass/static": "steady_change_contact"}
+"""Which steady-check change belongs to a quantity (the rail ones: ``steady_change_rail``)."""
+
+HARMONICS = (1000.0, 1400.0)
+"""max_frequency_hz of the periodic pair (Hz): the default and the finer one compared."""
+
+
+@dataclass(frozen=True)
+class Case:
+    name: str
+    preset: str
+    model: str
+    kmh: float
+    overrides: dict = field(default_factory=dict)
+
+    def params(self):
+        return preset(self.preset).with_overrides(self.overrides)
+
+    @property
+    def undamped(self) -> bool:
+        p = self.params()
+        return p.pads.c_p == 0.0 and p.slab.c_s == 0.0
+
+
+CASES = [Case(f"table1-damped {m} {v:g}", "table1-damped", m, v)
+         for m in ("sprung", "vehicle") for v in (108.0, 200.0, 300.0)]
+CASES += [Case(f"ks-6.5e7+Table1 damping {m} {v:g}", "ks-6.5e7", m, v, TABLE1_DAMPING)
+          for m in ("sprung", "vehicle") for v in (200.0, 340.0)]
+UNDAMPED = [Case(f"baseline sprung {v:g}", "baseline", "sprung", v) for v in (200.0, 300.0)]
+SPRUNG_200, SPRUNG_300 = CASES[1], CASES[2]
+
+
+# -- the two engines ---------------------------------------------------------------------------
+
+def default_step(case: Case) -> float:
+    """The step an Exudyn run of the case takes by default (s)."""
+    from runners.simulate import plan_run
+
+    return plan_run(case.params(), case.model, kmh_to_ms(case.kmh)).time_step
+
+
+def exudyn_run(case: Case, dt: float) -> dict:
+    """The summary of ``slabtrack run --format json`` at the step ``dt``, with its wall time."""
+    from runners.run_command import summarize
+    from runners.simulate import simulate
+
+    start = time.perf_counter()
+    params = case.params().with_overrides({"solver.time_step": dt})
+    summary, _ = summarize(simulate(params, case.model, case.kmh))
+    summary["wall_time_s"] = time.perf_counter() - start
+    summary["time_step_s"] = dt
+    return summary
+
+
+def exudyn_values(summary: dict) -> dict:
+    """The six compared numbers of an Exudyn summary."""
+    values = {k: summary[k] for k in IMPACT_KEYS}
+    values.update({k: summary[m] / summary[s] for k, (m, s) in RATIO_KEYS.items()})
+    return values
+
+
+def periodic_values(result, static: dict) -> dict:
+    """The six compared numbers of a periodic result, maxima over Exudyn's ``static``."""
+    values = {k: getattr(result, k) for k in IMPACT_KEYS}
+    values.update({k: getattr(result, m) / static[s] for k, (m, s) in RATIO_KEYS.items()})
+    return values
+
+
+def periodic_pair(case: Case, k_p_factor: float = 1.0, loss_factor: float = 0.0):
+    """Periodic runs at the two harmonic limits (the same ``max_samples`` headroom for both,
+    so that each reaches its limit at every speed of the cases)."""
+    params = case.params()
+    if k_p_factor != 1.0:
+        params = params.with_overrides({"pads.k_p": params.pads.k_p * k_p_factor})
+    runs = []
+    for f_max in HARMONICS:
+        settings = PeriodicSettings(max_frequency_hz=f_max, max_samples=2048,
+                                    loss_factor=loss_factor)
+        r = periodic_run(params, case.model, kmh_to_ms(case.kmh), settings)
+        assert r.highest_harmonic_hz >= f_max, (case.name, r.highest_harmonic_hz)
+        runs.append(r)
+    return runs
+
+
+def ring_error(result) -> dict:
+    """The Brillouin-zone error estimate of a periodic result (see the module docstring)."""
+    assert result.kappa_converged, result.kappa_history
+    last, before = result.kappa_history[-1], result.kappa_history[-2]
+    errors = {k: abs(getattr(last, k) - getattr(before, k)) for k in IMPACT_KEYS}
+    errors.update(dict.fromkeys(RATIO_KEYS, result.settings.kappa_tol))
+    return errors
+
+
+def _curvature_at_max(t: np.ndarray, x: np.ndarray, dt: float, period: float | None) -> float:
+    """|x''| near the largest sample of x(t): the largest |x''| within dt of it (s, and
+    x's units / s²); ``period``: x is periodic (one period sampled uniformly), else the
+    passage curve, finite differences on its samples."""
+    if period is not None:
+        omega = 2.0 * np.pi * np.fft.fftfreq(t.size, period / t.size)
+        curv = np.real(np.fft.ifft(-(omega**2) * np.fft.fft(x)))
+        gap = np.abs((t - t[np.argmax(x)] + 0.5 * period) % period - 0.5 * period)
+    else:
+        curv = np.gradient(np.gradient(x, t), t)
+        gap = np.abs(t - t[np.argmax(x)])
+    return float(np.abs(curv[gap <= dt]).max())
+
+
+def sampling_error(result, static: dict, dt: float) -> dict:
+    """How far below the continuous maximum a maximum over samples dt apart can lie, from the
+    periodic solution's curvature there: dt² |x''| / 8 (x(t* + s) >= x* − s² |x''| / 2 with
+    |s| <= dt / 2), in the units of the compared quantities; the impact factors add the same
+    bound of their static reference (a sampled maximum too)."""
+    force = result.contact_force_lowpass
+    j = int(np.argmax(force.max(axis=0)))
+    f = dt**2 / 8.0 * _curvature_at_max(result.t, force[:, j], dt, result.period)
+    errors = {"impact_contact_force_lowpass": f / static["static_contact_force_n"],
+              "max_contact_force_lowpass/static": f / static["static_contact_force_n"]}
+    for o, name in enumerate(("pad", "mid")):
+        ref = static[f"static_rail_deflection_{name}_m"]
+        d, s = (dt**2 / 8.0 * _curvature_at_max(result.passage_t, y[:, o], dt, None) / ref
+                for y in (result.passage_deflection, result.passage_static))
+        errors[f"max_rail_deflection_{name}/static"] = d
+        errors[f"impact_rail_deflection_{name}"] = d + s
+    return errors
+
+
+def periodic_estimate(pair, static: dict) -> tuple[dict, dict]:
+    """(values of the finer periodic run, its error estimate e_periodic)."""
+    coarse, fine = (periodic_values(r, static) for r in pair)
+    ring = ring_error(pair[1])
+    return fine, {k: abs(fine[k] - coarse[k]) + ring[k] for k in fine}
+
+
+def steady_change(summary: dict, key: str) -> float:
+    """|steady-check change| of the run for a quantity (impact-factor units)."""
+    return abs(summary[STEADY_KEY.get(key, "steady_change_rail")])
+
+
+# -- comparison and its table --------------------------------------------------------------------
+
+@dataclass
+class Row:
+    case: str
+    key: str
+    exudyn: float
+    periodic: float
+    tol: float
+
+    @property
+    def diff(self) -> float:
+        return self.exudyn - self.periodic
+
+    @property
+    def ok(self) -> bool:
+        return abs(self.diff) <= self.tol
+
+
+def compare(case: Case, exu: dict, e_exu: dict, per: dict, e_per: dict,
+            keys=None) -> list[Row]:
+    keys = keys or list(exu)
+    return [Row(case.name, k, exu[k], per[k], e_exu[k] + e_per[k]) for k in keys]
+
+
+def report(rows: list[Row], wall: str) -> None:
+    """Print the rows as markdown (``pytest -s``) with the wall times."""
+    for r in rows:
+        print(f"\n| {r.case} | {r.key} | {r.exudyn:.5f} | {r.periodic:.5f} | {r.diff:+.5f} | "
+              f"{r.tol:.5f} | {'pass' if r.ok else 'FAIL'} | {wall} |")
+
+
+def assert_agree(rows: list[Row]) -> None:
+    bad = [(r.key, r.exudyn, r.periodic, r.tol) for r in rows if not r.ok]
+    assert not bad, (rows[0].case, bad)
+
+
+def wall_text(exudyn_s: list[float], periodic_s: list[float]) -> str:
+    return ("Exudyn " + " / ".join(f"{s:.1f}" for s in exudyn_s) + " s; periodic "
+            + " / ".join(f"{s:.1f}" for s in periodic_s) + " s")
+
+
+# -- measurements ------------------------------------------------------------------------------
+
+def halving_pair(case: Case) -> list[dict]:
+    """Exudyn at the default step and at half of it."""
+    dt = default_step(case)
+    return [exudyn_run(case, dt), exudyn_run(case, 0.5 * dt)]
+
+
+def exudyn_estimate(coarse: dict, fine: dict, periodic) -> tuple[dict, dict]:
+    """(values of the finer Exudyn run, e_exudyn): the step-halving change, the steady-check
+    change and the sampling bound (module docstring)."""
+    a, b = exudyn_values(coarse), exudyn_values(fine)
+    sampled = sampling_error(periodic, fine, fine["time_step_s"])
+    return b, {k: abs(a[k] - b[k]) + steady_change(fine, k) + sampled[k] for k in b}
+
+
+def measure(case: Case, exudyn_pair: list[dict], k_p_factor: float = 1.0
+            ) -> tuple[list[Row], str]:
+    """The rows of a damped case from its step-halving pair and the periodic pair."""
+    coarse, fine = exudyn_pair
+    pair = periodic_pair(case, k_p_factor)
+    exu, e_exu = exudyn_estimate(coarse, fine, pair[1])
+    per, e_per = periodic_estimate(pair, fine)
+    wall = wall_text([coarse["wall_time_s"], fine["wall_time_s"]],
+                     [r.wall_time_s for r in pair])
+    return compare(case, exu, e_exu, per, e_per), wall
+
+
+def _shared(name: str, compute):
+    """``compute()`` once per test session, shared by the xdist workers through a file named
+    by the run's id (without xdist the caller's fixture scope shares it)."""
+    uid = os.environ.get("PYTEST_XDIST_TESTRUNUID")
+    if uid is None:
+        return compute()
+    path = os.path.join(tempfile.gettempdir(), f"slabtrack-agreement-{uid}-{name}.json")
+    with open(path + ".lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if os.path.exists(path):
+            with open(path) as f:
+                return json.load(f)
+        value = compute()
+        with open(path + ".tmp", "w") as f:
+            json.dump(value, f)
+        os.replace(path + ".tmp", path)
+        return value
+
+
+@pytest.fixture(scope="module")
+def sprung_200_pair() -> list[dict]:
+    """The step-halving pair of the sprung mass on ``table1-damped`` at 200 km/h."""
+    return _shared("sprung-200", lambda: halving_pair(SPRUNG_200))
+
+
+# -- default suite -------------------------------------------------------------------------------
+
+def test_sprung_200_agrees(sprung_200_pair):
+    rows, wall = measure(SPRUNG_200, sprung_200_pair)
+    report(rows, wall)
+    assert_agree(rows)
+
+
+def test_sprung_300_agrees():
+    rows, wall = measure(SPRUNG_300, halving_pair(SPRUNG_300))
+    report(rows, wall)
+    assert_agree(rows)
+
+
+def test_two_percent_pad_stiffness_leaves_the_tolerance(sprung_200_pair):
+    # the 200 km/h comparison with k_p 2 % higher on the periodic side only: the static rail
+    # deflection alone moves by ~1 % (the pads carry about half of the track's flexibility
+    # under the wheel), twenty times the rail tolerances, so it must fail somewhere
+    rows, _ = measure(SPRUNG_200, sprung_200_pair, k_p_factor=1.02)
+    report([Row(r.case + " (periodic k_p x1.02)", r.key, r.exudyn, r.periodic, r.tol)
+            for r in rows], "")
+    assert any(not r.ok for r in rows), [(r.key, r.diff, r.tol) for r in rows]
+
+
+# -- the full 5a set (pytest -m agreement) -------------------------------------------------------
+
+@pytest.mark.agreement
+@pytest.mark.parametrize("case", CASES, ids=[c.name for c in CASES])
+def test_agreement_damped(case):
+    rows, wall = measure(case, halving_pair(case))
+    report(rows, wall)
+    assert_agree(rows)
+
+
+@pytest.mark.agreement
+@pytest.mark.parametrize("case", UNDAMPED, ids=[c.name for c in UNDAMPED])
+def test_agreement_undamped_baseline(case):
+    coarse, fine = halving_pair(case)
+    t0 = time.perf_counter()
+    result = periodic_run(case.params(), case.model, kmh_to_ms(case.kmh))
+    wall_eta = time.perf_counter() - t0
+    assert result.steady_state == "bounded", (case.name, result.eta_values)
+    exu, e_exu = exudyn_estimate(coarse, fine, result)
+    last = result.eta_values[result.settings.eta_sequence[-1]]
+    # the harmonics change at η = 1e-2 (module docstring)
+    lossy = periodic_pair(case, loss_factor=1e-2)
+    per = dict(result.extrapolated)
+    e_per = {k: abs(last[k] - per[k]) + result.settings.kappa_tol
+             + abs(getattr(lossy[1], k) - getattr(lossy[0], k)) for k in IMPACT_KEYS}
+    rows = compare(case, exu, e_exu, per, e_per, keys=list(IMPACT_KEYS))
+    report(rows, wall_text([coarse["wall_time_s"], fine["wall_time_s"]],
+                           [wall_eta] + [r.wall_time_s for r in lossy]))
+    assert_agree(rows)
