@@ -25,6 +25,10 @@ tol = e_exudyn + e_periodic + d_model, per quantity, each computed in the test:
   (a Lagrange multiplier) showed order reduction to p = 1. Taking the change is the bound
   for every p >= 1. The periodic engine is therefore compared with the analog filter
   (its default, the dt → 0 limit of the time-domain filter) and its maxima between samples.
+  As the dt/2 samples include the dt ones, the sampled maxima need not change smoothly
+  with dt, so the bound of a maximum over samples dt/2 apart is added on top:
+  dt² |x''| / 8 with x'' the periodic solution's curvature at its maximum
+  (:func:`sampling_error`; for an impact factor also that of its static reference).
 * **e_periodic**, the error of the periodic run at ``max_frequency_hz`` = 1400 Hz: the change
   from 1000 to 1400 Hz (harmonic truncation converges geometrically, with the spectrum of the
   periodic response falling by far more than half from one band to the next above the 500 Hz
@@ -36,9 +40,10 @@ tol = e_exudyn + e_periodic + d_model, per quantity, each computed in the test:
 * **d_model** = 0: both engines use the same finite-element model (Hermite rail elements per
   bay, the slab beams, pad and bearing spring-dampers, the bilateral contact through the
   rail's shape functions; ``runners/periodic.py``'s docstring). What Exudyn has and the
-  infinite periodic track has not, the rail ends, lies >= 48 m from the observation points
-  and the settled window; the static influence decays by e^{-1} per ~1 m of rail, and what
-  returns dynamically from the ends is part of the steady-check change.
+  infinite periodic track has not, the rail ends, lie >= 45 m from the observation points
+  and >= 20 m from the wheels in the settled window (``solver.end_margin``); the static
+  influence decays by e^{-1} per ~1 m of rail, and what returns dynamically from the ends is
+  part of the steady-check change.
 * Undamped ``baseline``: the periodic engine decides the steady state through a loss factor
   η → 0 and reports the η = 0 limit extrapolated at first order from the last two loss
   factors; its error is taken as that extrapolation step |X(η_last) − X(0)| (the next order
@@ -48,16 +53,15 @@ tol = e_exudyn + e_periodic + d_model, per quantity, each computed in the test:
 
 Default suite (budget <= ~60 s on 2 cores) and the ``agreement`` set
 --------------------------------------------------------------------
-By default: the sprung mass on ``table1-damped`` at 200 km/h with its step-halving pair, and
-at 108 and 300 km/h at the default step only. Their e_exudyn is the 200 km/h change scaled by
-the rule of a second-order scheme: the error of a run at its default step dt is
-change_200 · 2^p / (2^p − 1) <= 2 change_200 at dt_200 (p >= 1), and it scales as
-(ω dt)² with the pad-passing frequency ω = 2π v / l_p that drives the response, i.e. by
-(v dt)² / (v_200 dt_200)². (Not covered by that rule: a different sensitivity to the
-period error near a resonance; the ``agreement`` set measures every case's own pair.) The
-2 % check (k_p × 1.02 on the periodic side must leave at least one quantity outside the
-tolerance) runs by default on the 200 km/h pair. ``pytest -m agreement -n 0`` runs the full
-5a set with a step-halving pair per case (about half an hour on 2 cores).
+By default: the sprung mass on ``table1-damped`` at 200 and 300 km/h, each with its own
+step-halving pair (~40 s on one core in all), and the 2 % check on the 200 km/h pair
+(k_p × 1.02 on the periodic side must leave at least one quantity outside the tolerance).
+A cheaper default was tried and dropped: the other speeds at the default step only, with
+the 200 km/h change scaled by (v dt)² (the pad passing's (ω dt)² of a second-order scheme).
+It fails at 108 km/h, next to the first resonance (v_1 = 116 km/h), where the response's
+sensitivity to the integrator's period error is larger: the rail-mid impact changes by
+2e-4 on halving the step there against 1e-5 at 200 km/h. Hence no scaled estimates.
+``pytest -m agreement -n 0`` runs the full 5a set, a step-halving pair per case.
 
 Every test prints its rows (``pytest -s``): case, quantity, Exudyn, periodic, difference,
 tolerance, pass, and both engines' wall times.
@@ -259,8 +263,8 @@ def compare(case: Case, exu: dict, e_exu: dict, per: dict, e_per: dict,
 def report(rows: list[Row], wall: str) -> None:
     """Print the rows as markdown (``pytest -s``) with the wall times."""
     for r in rows:
-        print(f"\n| {r.case} | {r.key} | {r.exudyn:.5f} | {r.periodic:.5f} | {r.diff:+.5f} | "
-              f"{r.tol:.5f} | {'pass' if r.ok else 'FAIL'} | {wall} |")
+        print(f"\n| {r.case} | {r.key} | {r.exudyn:.6f} | {r.periodic:.6f} | {r.diff:+.1e} | "
+              f"{r.tol:.1e} | {'pass' if r.ok else 'FAIL'} | {wall} |")
 
 
 def assert_agree(rows: list[Row]) -> None:
