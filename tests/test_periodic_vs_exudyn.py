@@ -61,7 +61,8 @@ the 200 km/h change scaled by (v dt)² (the pad passing's (ω dt)² of a second-
 It fails at 108 km/h, next to the first resonance (v_1 = 116 km/h), where the response's
 sensitivity to the integrator's period error is larger: the rail-mid impact changes by
 2e-4 on halving the step there against 1e-5 at 200 km/h. Hence no scaled estimates.
-``pytest -m agreement -n 0`` runs the full 5a set, a step-halving pair per case.
+``pytest -m agreement -n 0`` runs the full 5a set, a step-halving pair per case (24 min on
+2 shared cores; the η → 0 study of the undamped cases takes 3-4 min each).
 
 Every test prints its rows (``pytest -s``): case, quantity, Exudyn, periodic, difference,
 tolerance, pass, and both engines' wall times.
@@ -72,7 +73,6 @@ from __future__ import annotations
 import fcntl
 import json
 import os
-import tempfile
 import time
 from dataclasses import dataclass, field
 
@@ -305,29 +305,26 @@ def measure(case: Case, exudyn_pair: list[dict], k_p_factor: float = 1.0
     return compare(case, exu, e_exu, per, e_per), wall
 
 
-def _shared(name: str, compute):
-    """``compute()`` once per test session, shared by the xdist workers through a file named
-    by the run's id (without xdist the caller's fixture scope shares it)."""
-    uid = os.environ.get("PYTEST_XDIST_TESTRUNUID")
-    if uid is None:
+def _shared(name: str, compute, tmp_path_factory):
+    """``compute()`` once per test session, shared by the xdist workers through a file in the
+    session's common temporary folder (pytest-xdist's documented pattern, with a lock);
+    without xdist the caller's fixture scope shares it."""
+    if "PYTEST_XDIST_WORKER" not in os.environ:
         return compute()
-    path = os.path.join(tempfile.gettempdir(), f"slabtrack-agreement-{uid}-{name}.json")
-    with open(path + ".lock", "w") as lock:
+    path = tmp_path_factory.getbasetemp().parent / f"agreement-{name}.json"
+    with open(f"{path}.lock", "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)
-        if os.path.exists(path):
-            with open(path) as f:
-                return json.load(f)
+        if path.exists():
+            return json.loads(path.read_text())
         value = compute()
-        with open(path + ".tmp", "w") as f:
-            json.dump(value, f)
-        os.replace(path + ".tmp", path)
+        path.write_text(json.dumps(value))
         return value
 
 
 @pytest.fixture(scope="module")
-def sprung_200_pair() -> list[dict]:
+def sprung_200_pair(tmp_path_factory) -> list[dict]:
     """The step-halving pair of the sprung mass on ``table1-damped`` at 200 km/h."""
-    return _shared("sprung-200", lambda: halving_pair(SPRUNG_200))
+    return _shared("sprung-200", lambda: halving_pair(SPRUNG_200), tmp_path_factory)
 
 
 # -- default suite -------------------------------------------------------------------------------
@@ -371,8 +368,14 @@ def test_agreement_undamped_baseline(case):
     t0 = time.perf_counter()
     result = periodic_run(case.params(), case.model, kmh_to_ms(case.kmh))
     wall_eta = time.perf_counter() - t0
-    assert result.steady_state == "bounded", (case.name, result.eta_values)
     exu, e_exu = exudyn_estimate(coarse, fine, result)
+    if result.steady_state != "bounded":
+        rings = {e: (d["kappa_points"], d["kappa_converged"])
+                 for e, d in result.eta_values.items()}
+        print(f"\n| {case.name} | Exudyn {[round(exu[k], 6) for k in IMPACT_KEYS]} | periodic "
+              f"{result.steady_state}, η -> (ring, converged) {rings} | "
+              f"{wall_text([coarse['wall_time_s'], fine['wall_time_s']], [wall_eta])} |")
+    assert result.steady_state == "bounded", (case.name, result.eta_values)
     last = result.eta_values[result.settings.eta_sequence[-1]]
     # the harmonics change at η = 1e-2 (module docstring)
     lossy = periodic_pair(case, loss_factor=1e-2)
