@@ -115,11 +115,6 @@ class Case:
     def params(self):
         return preset(self.preset).with_overrides(self.overrides)
 
-    @property
-    def undamped(self) -> bool:
-        p = self.params()
-        return p.pads.c_p == 0.0 and p.slab.c_s == 0.0
-
 
 CASES = [Case(f"table1-damped {m} {v:g}", "table1-damped", m, v)
          for m in ("sprung", "vehicle") for v in (108.0, 200.0, 300.0)]
