@@ -178,7 +178,7 @@ def floquet_map(n_rail_elements: int, kappa: float) -> np.ndarray:
 
 
 def rail_receptance_direct(cell: TrackCell, kappa: float, omega: np.ndarray,
-                    loss_factor: float = 0.0) -> np.ndarray:
+                           loss_factor: float = 0.0, decay: float = 0.0) -> np.ndarray:
     """Unfolded rail receptance T_κ D(κ, ω)^{-1} T_κ^H by one inverse of the whole reduced
     rail per frequency (the reference for :func:`rail_receptance`, which condenses the bays).
 
@@ -195,6 +195,8 @@ def rail_receptance_direct(cell: TrackCell, kappa: float, omega: np.ndarray,
         Circular frequencies ω (rad/s), any sign.
     loss_factor : float
         η (-) of pads and bearing.
+    decay : float
+        ε (1/s): the receptance at ω − iε (see :func:`rail_receptance`).
 
     Returns
     -------
@@ -203,8 +205,7 @@ def rail_receptance_direct(cell: TrackCell, kappa: float, omega: np.ndarray,
         (N, N m) on each, for the Bloch wave κ: w = N H N'^T for rows N of
         :func:`models.beam_matrices.shape_functions` on the unfolded coordinates.
     """
-    omega = np.asarray(omega, dtype=float)
-    sgn = np.sign(omega)
+    sgn, omega = _shifted(omega, decay)
     T = floquet_map(cell.n_rail_elements, kappa)
     K_k = T.conj().T @ cell.rail_K @ T
     M_k = T.conj().T @ cell.rail_M @ T
@@ -232,6 +233,15 @@ def rail_receptance_direct(cell: TrackCell, kappa: float, omega: np.ndarray,
     return out
 
 
+def _shifted(omega: np.ndarray, decay: float) -> tuple[np.ndarray, np.ndarray]:
+    """sgn ω of the real frequencies and the frequencies ω − iε of the decay ε (1/s; 0: ω
+    itself, real)."""
+    omega = np.asarray(omega, dtype=float)
+    if not decay:
+        return np.sign(omega), omega
+    return np.sign(omega), omega - 1j * decay
+
+
 def _slab_pad_receptance(cell: TrackCell, omega: np.ndarray, sgn: np.ndarray,
                          k_pad: np.ndarray, loss_factor: float) -> np.ndarray:
     """(D_slab + k* at the pads)^{-1} at the slab's pad points, shape (n_ω, n_pads, n_pads)."""
@@ -247,7 +257,7 @@ def _slab_pad_receptance(cell: TrackCell, omega: np.ndarray, sgn: np.ndarray,
 
 
 def rail_receptance(cell: TrackCell, kappa: float, omega: np.ndarray,
-                    loss_factor: float = 0.0) -> np.ndarray:
+                    loss_factor: float = 0.0, decay: float = 0.0) -> np.ndarray:
     """Unfolded rail receptance T_κ D(κ, ω)^{-1} T_κ^H of the Bloch wave κ at frequencies ω.
 
     The same matrix as :func:`rail_receptance_direct` (to round-off), computed by exact
@@ -268,6 +278,10 @@ def rail_receptance(cell: TrackCell, kappa: float, omega: np.ndarray,
         Circular frequencies ω (rad/s), any sign.
     loss_factor : float
         η (-) of pads and bearing, k (1 + iη sgn ω).
+    decay : float
+        ε (1/s) >= 0: the receptance at the complex frequencies ω − iε (the whole track's
+        impulse response times e^{−εt}, a causal regularisation of an undamped track: its
+        limit ε → 0+ is the undamped track's steady response, see :mod:`runners.periodic`).
 
     Returns
     -------
@@ -275,9 +289,8 @@ def rail_receptance(cell: TrackCell, kappa: float, omega: np.ndarray,
         Displacement (m, rad) of each unfolded rail coordinate per unit generalized force
         (N, N m) on each (see :func:`rail_receptance_direct`).
     """
-    omega = np.asarray(omega, dtype=float)
+    sgn, omega = _shifted(omega, decay)
     n_w = omega.size
-    sgn = np.sign(omega)
     n_e = cell.n_rail_elements
     n_p = cell.pad_rail_dof.size
     n_r = n_e // n_p
@@ -305,28 +318,34 @@ def rail_receptance(cell: TrackCell, kappa: float, omega: np.ndarray,
     D_c[:, pw, pw] += k_pad[:, None]
     D_c[np.ix_(np.arange(n_w), pw, pw)] -= k_pad[:, None, None] ** 2 * Y
     H_c = Tc[None] @ np.linalg.inv(D_c) @ Tc.conj().T[None]  # (n_ω, n_c + 2, n_c + 2)
-    idx = 2 * np.arange(n_p)[:, None] + np.arange(4)[None, :]
-    H_bb = H_c[:, idx[:, None, :, None], idx[None, :, None, :]]  # (n_ω, n_p, n_p, 4, 4)
+    idx = 2 * np.arange(n_p)[:, None] + np.arange(4)[None, :]  # bay i's chain coordinates
+    # H_bb[w, k, i, j, l] = H_c[w, idx[i, k], idx[j, l]]: the bays' 4 x 4 blocks
+    H_bb = H_c[:, idx.T[:, :, None, None], idx[None, None, :, :]]
     L = np.zeros((n_w, nb, 4), dtype=complex)
     L[:, [0, 1], [0, 1]] = 1.0
     L[:, [nb - 2, nb - 1], [2, 3]] = 1.0
     L[:, inner, :] = -X
     # H_ext[w, i, a, j, b] = Σ_kl L[w, a, k] H_bb[w, i, j, k, l] L[w, b, l], as two batched
     # matrix products (einsum is several times slower here)
-    LH = np.matmul(L, H_bb.transpose(0, 3, 1, 2, 4).reshape(n_w, 4, n_p * n_p * 4))
+    LH = np.matmul(L, H_bb.reshape(n_w, 4, n_p * n_p * 4))
     LHL = np.matmul(LH.reshape(n_w, nb * n_p * n_p, 4), np.swapaxes(L, 1, 2))
     H_ext = LHL.reshape(n_w, nb, n_p, n_p, nb).transpose(0, 2, 1, 3, 4)
     diag = np.arange(n_p)
     H_ext[:, diag, 2:nb - 2, diag, 2:nb - 2] += B_inv[None]  # advanced axes first
-    # unfolded coordinate d -> (bay, bay-local coordinate, phase)
+    # unfolded coordinate d -> (bay, bay-local coordinate); the rail nodes before the first
+    # pad belong to the last bay of the previous cell (phase e^{-iκ})
     node = np.arange(n_e + 1)
     s = node - n_r // 2
     bay = np.where(s >= 0, s // n_r, n_p - 1)
     loc = np.where(s >= 0, s % n_r, s + n_r)
-    phase = np.where(s >= 0, 1.0 + 0j, np.exp(-1j * kappa))
+    loc_d = (2 * loc[:, None] + np.array([0, 1])[None, :]).reshape(-1)
     bay_d = np.repeat(bay, 2)
-    loc_d = 2 * np.repeat(loc, 2) + np.tile([0, 1], n_e + 1)
-    phase_d = np.repeat(phase, 2)
-    out = H_ext[:, bay_d[:, None], loc_d[:, None], bay_d[None, :], loc_d[None, :]]
-    out *= (phase_d[:, None] * np.conj(phase_d)[None, :])[None]
+    # H_ext is a view of LHL laid out [ω, a, i, j, b]: rows (a, i), columns (j, b)
+    flat = ((loc_d * n_p + bay_d)[:, None] * (n_p * nb) + (bay_d * nb + loc_d)[None, :])
+    out = np.take(LHL.reshape(n_w, -1), flat.reshape(-1), axis=1).reshape(n_w, 2 * n_e + 2,
+                                                                         2 * n_e + 2)
+    wrapped = 2 * np.flatnonzero(s < 0)[:, None] + np.array([0, 1])[None, :]
+    wrapped = wrapped.reshape(-1)
+    out[:, wrapped, :] *= np.exp(-1j * kappa)
+    out[:, :, wrapped] *= np.exp(1j * kappa)
     return out

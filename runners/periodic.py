@@ -79,6 +79,7 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy import fft as sp_fft
 from scipy import signal
 from scipy.linalg import blas
 from threadpoolctl import threadpool_limits
@@ -437,14 +438,18 @@ class _Accumulator:
     wheel rows are gathered from them once per ring size (:meth:`operators`).
     """
 
-    def __init__(self, cell: TrackCell, geo: _Geometry, Q: np.ndarray, eta: float) -> None:
-        self.cell, self.geo, self.Q, self.eta = cell, geo, Q, eta
+    def __init__(self, cell: TrackCell, geo: _Geometry, Q: np.ndarray, eta: float,
+                 decay: float = 0.0) -> None:
+        self.cell, self.geo, self.Q, self.eta, self.decay = cell, geo, Q, eta, decay
         n_w, n_t = geo.rows.shape[:2]
         self.n_w, self.n_t = n_w, n_t
         n, n2 = np.meshgrid(np.arange(n_t), np.arange(n_t), indexing="ij")
         self.p = (n - n2) % n_t
         self.later = (n < n2).astype(int)
-        self.m = np.arange(-(n_t // 2), n_t // 2 + 1)
+        half = n_t // 2
+        # harmonics in FFT order (0 ... N_t/2 - 1, -N_t/2 ... -1), then +N_t/2 (the Nyquist
+        # pair is halved and summed) and the static receptance
+        self.m = np.concatenate([np.arange(half), np.arange(-half, 0), [half]])
         c = geo.cell_of
         # wheel-wheel offsets q = c_k(n) - c_j(n') + [n < n']
         q_all = c[:, None, :, None] - c[None, :, None, :] + self.later[None, None]
@@ -456,56 +461,65 @@ class _Accumulator:
         s0_all = geo.cells[:, None, None] - c[None, :, :]
         self.s0_values = np.arange(s0_all.min(), s0_all.max() + 1)
         n_d = cell.n_unfolded
-        self.gamma = np.zeros((self.q_values.size, n_t, n_d, n_d), dtype=complex)
-        self.gamma_obs = np.zeros((self.s_values.size, n_t, 2, n_d), dtype=complex)
-        self.gamma_static = np.zeros((self.s0_values.size, 2, n_d), dtype=complex)
+        # the sums are real: the integrand at -κ is the complex conjugate of that at κ, so the
+        # zone's sum is Σ_{κ in [0, π]} w_κ Re(e^{iκq} G'_κ) (w = 2 inside, 1 at 0 and π)
+        self.gamma = np.zeros((self.q_values.size, n_t, n_d, n_d))
+        self.gamma_obs = np.zeros((self.s_values.size, n_t, 2, n_d))
+        self.gamma_static = np.zeros((self.s0_values.size, 2, n_d))
         self.n_kappa = 0
         self.evaluated: set[float] = set()
-        self.pending: list = []
+        sizes = (self.gamma[0].size, self.gamma_obs[0].size, self.gamma_static[0].size)
+        # pending κ points: rows [Re G'_1 ... Re G'_n, Im G'_1 ... Im G'_n] per operator
+        self._buffers = [np.empty((2 * self.CHUNK, size)) for size in sizes]
+        self._pending: list[tuple[float, float]] = []
         self._pairs: list | None = None
         self._obs: np.ndarray | None = None
+
+    CHUNK = 8
+    """κ points held before they are summed into the Γ's (memory: 2 CHUNK × N_t × (2 n_e + 2)²
+    reals, ~0.2 GB at N_t = 400)."""
 
     def add(self, kappa: float, multiplicity: float) -> None:
         geo, n_t = self.geo, self.n_t
         T = geo.period
         omega = self.m * (2.0 * np.pi / T) - kappa / T
-        H = rail_receptance(self.cell, kappa, np.append(omega, 0.0), self.eta)
-        H0 = H[-1]
-        # fold m = -N_t/2 ... N_t/2 onto FFT order, the Nyquist pair halved and summed
+        H = rail_receptance(self.cell, kappa, np.append(omega, 0.0), self.eta, self.decay)
         half = n_t // 2
-        folded = np.empty((n_t,) + H.shape[1:], dtype=complex)
-        folded[:half] = H[half:n_t]
-        folded[half + 1:] = H[1:half]
-        folded[half] = 0.5 * (H[0] + H[n_t])
-        G = np.fft.ifft(folded, axis=0)  # (1/N_t) Σ_m H_m e^{2πimp/N_t}
+        H[half] += H[n_t]
+        H[half] *= 0.5
+        # (1/N_t) Σ_m H_m e^{2πimp/N_t}, in place over the first N_t frequencies
+        G = sp_fft.ifft(H[:n_t], axis=0, overwrite_x=True, workers=1)
         G *= np.exp(-1j * kappa * np.arange(n_t) / n_t)[:, None, None]
-        self.pending.append((kappa, multiplicity, G, np.ascontiguousarray(G[:, geo.obs_dof, :]),
-                             H0[geo.obs_dof, :].copy()))
-        if len(self.pending) >= self.CHUNK:
+        i = len(self._pending)
+        for buf, part in zip(self._buffers, (G, G[:, geo.obs_dof, :], H[n_t + 1][geo.obs_dof, :])):
+            flat = part.reshape(-1)
+            buf[i] = flat.real
+            buf[self.CHUNK + i] = flat.imag
+        self._pending.append((kappa, multiplicity))
+        if len(self._pending) == self.CHUNK:
             self.flush()
 
-    CHUNK = 16
-    """κ points held before they are summed into the Γ's (memory: CHUNK × N_t × (2 n_e + 2)²
-    complex, ~0.7 GB at N_t = 400)."""
-
     def flush(self) -> None:
-        """Γ_q += Σ_κ w_κ e^{iκq} G'_κ over the pending κ points, as one matrix product
-        (phases (n_q, n_κ) @ stacked G' (n_κ, ...))."""
-        if not self.pending:
+        """Γ_q += Σ_κ w_κ Re(e^{iκq} G'_κ) over the pending κ points, as one real matrix
+        product ([w cos κq, -w sin κq] (n_q, 2 n_κ) @ [Re G'; Im G'] (2 n_κ, ...))."""
+        n = len(self._pending)
+        if not n:
             return
-        kappa = np.array([item[0] for item in self.pending])
-        weight = np.array([item[1] for item in self.pending])
-        for slot, gamma, values in ((2, self.gamma, self.q_values),
-                                    (3, self.gamma_obs, self.s_values),
-                                    (4, self.gamma_static, self.s0_values)):
-            stack = np.stack([item[slot].reshape(-1) for item in self.pending])
-            phases = weight[None, :] * np.exp(1j * values[:, None] * kappa[None, :])
+        kappa = np.array([k for k, _ in self._pending])
+        weight = np.array([w for _, w in self._pending])
+        rows = np.r_[np.arange(n), self.CHUNK + np.arange(n)]
+        for buf, gamma, values in zip(self._buffers,
+                                      (self.gamma, self.gamma_obs, self.gamma_static),
+                                      (self.q_values, self.s_values, self.s0_values)):
+            arg = values[:, None] * kappa[None, :]
+            phases = np.hstack([weight * np.cos(arg), -weight * np.sin(arg)])
+            stack = buf if n == self.CHUNK else buf[rows]
             # in place: Γ^T (F-ordered view of the C-ordered Γ) += stack^T phases^T
             flat = gamma.reshape(gamma.shape[0], -1)
-            out = blas.zgemm(1.0, stack.T, phases.T, beta=1.0, c=flat.T, overwrite_c=True)
+            out = blas.dgemm(1.0, stack.T, phases.T, beta=1.0, c=flat.T, overwrite_c=True)
             if not np.shares_memory(out, gamma):  # the wrapper copied: write it back
                 flat[...] = out.T
-        self.pending = []
+        self._pending = []
 
     def refine_to(self, n_kappa: int) -> None:
         """Add the points of the ring of ``n_kappa`` slabs not yet evaluated."""
@@ -521,7 +535,7 @@ class _Accumulator:
     def _pair_indices(self) -> list[tuple[int, int, np.ndarray]]:
         """Flat indices into the stacked Γ_q of every wheel pair's 4 x 4 element blocks,
         shape (N_t, N_t, 4, 4) each; computed once and kept for the next ring sizes
-        (~20 MB per pair at N_t = 400)."""
+        (int32, ~10 MB per pair at N_t = 400)."""
         if self._pairs is None:
             geo, n_t, n_d = self.geo, self.n_t, self.cell.n_unfolded
             c, dofs = geo.cell_of, geo.dofs
@@ -532,7 +546,7 @@ class _Accumulator:
                     q = c[k][:, None] - c[j][None, :] + self.later - q0
                     flat = ((q * n_t + self.p)[:, :, None, None] * n_d
                             + dofs[k][:, None, :, None]) * n_d + dofs[j][None, :, None, :]
-                    self._pairs.append((k, j, flat))
+                    self._pairs.append((k, j, flat.astype(np.int32)))
         return self._pairs
 
     def _obs_indices(self) -> np.ndarray:
@@ -542,12 +556,12 @@ class _Accumulator:
             geo, n_t, n_d = self.geo, self.n_t, self.cell.n_unfolded
             c, dofs = geo.cell_of, geo.dofs
             s0 = self.s_values[0]
-            out = []
+            self._obs = np.empty((self.n_w, 2, geo.cells.size, n_t, n_t, 4), dtype=np.int32)
             for j in range(self.n_w):
                 s = geo.cells[:, None, None] - c[j][None, None, :] + self.later[None] - s0
-                out.append([(((s * n_t + self.p[None])[..., None] * 2 + o) * n_d
-                             + dofs[j][None, None, :, :]) for o in range(2)])
-            self._obs = np.array(out)
+                for o in range(2):
+                    self._obs[j, o] = (((s * n_t + self.p[None])[..., None] * 2 + o) * n_d
+                                       + dofs[j][None, None, :, :])
         return self._obs
 
     def operators(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -561,7 +575,7 @@ class _Accumulator:
         A = np.zeros((n_w, n_t, n_w, n_t))
         g = self.gamma.reshape(-1)
         for k, j, flat in self._pair_indices():
-            A[k, :, j, :] = np.real(np.einsum("na,nmab,mb->nm", rows[k], g.take(flat), rows[j]))
+            A[k, :, j, :] = np.einsum("na,nmab,mb->nm", rows[k], g.take(flat), rows[j])
         n_c = geo.cells.size
         O = np.zeros((n_c, n_t, 2, n_w, n_t))
         S = np.zeros((n_c, n_t, 2))
@@ -571,12 +585,10 @@ class _Accumulator:
         obs_flat = self._obs_indices()
         for j in range(n_w):
             for o in range(2):
-                O[:, :, o, j, :] = np.real(np.einsum("cnmb,mb->cnm", go.take(obs_flat[j, o]),
-                                                     rows[j]))
+                O[:, :, o, j, :] = np.einsum("cnmb,mb->cnm", go.take(obs_flat[j, o]), rows[j])
                 flat0 = (((geo.cells[:, None] - c[j][None, :] - s00) * 2 + o)[..., None] * n_d
                          + dofs[j][None, :, :])  # (cells, n, 4)
-                S[:, :, o] += self.Q[j] * np.real(np.einsum("cnb,nb->cn", gs.take(flat0),
-                                                            rows[j]))
+                S[:, :, o] += self.Q[j] * np.einsum("cnb,nb->cn", gs.take(flat0), rows[j])
         return A.reshape(n_w * n_t, n_w * n_t) * scale, O * scale, S * scale
 
 
@@ -701,21 +713,19 @@ def _change(a: dict, b: dict) -> float:
 
 
 def first_ring(cell: TrackCell, geo: _Geometry, settings: PeriodicSettings) -> int:
-    """First ring size: ``settings.kappa_points``, doubled until the ring is longer than the
-    wheels' span plus two cells (a shorter ring puts a wheel's periodic image under the
-    vehicle)."""
+    """First ring size: the smallest even number of cells at least ``settings.kappa_points``
+    and longer than the wheels' span plus two cells (a shorter ring puts a wheel's periodic
+    image under the vehicle); at most ``settings.kappa_max_points``."""
     span_cells = int(geo.cell_of.max() - geo.cell_of.min()) + 1
-    n = settings.kappa_points
-    while n < span_cells + 2 and 2 * n <= settings.kappa_max_points:
-        n *= 2
-    return n
+    n = max(settings.kappa_points, span_cells + 2)
+    return min(n + n % 2, settings.kappa_max_points)
 
 
 def _run_eta(cell: TrackCell, geo: _Geometry, D_w: np.ndarray, Q: np.ndarray, model: str,
-             params: ParameterSet, settings: PeriodicSettings, eta: float
+             params: ParameterSet, settings: PeriodicSettings, eta: float, decay: float = 0.0
              ) -> tuple[_Solution, int, tuple[KappaStep, ...], bool]:
     """Ring doubling at one loss factor until the impact factors settle."""
-    acc = _Accumulator(cell, geo, Q, eta)
+    acc = _Accumulator(cell, geo, Q, eta, decay)
     history: list[KappaStep] = []
     n_kappa = first_ring(cell, geo, settings)
     previous = None
