@@ -23,7 +23,8 @@ Sign convention: w up, θ = dw/dx, as in :mod:`models.beam_matrices`; a receptan
 displacement per unit force in the same direction, so it is the same for "down per down".
 
 Loss factor: the pads' and the bearing's stiffness may carry a hysteretic loss factor η,
-k (1 + iη sgn ω) (frequency-domain only; η = 0 is the product's model).
+k (1 + iη sgn ω), and the rail's and slab's bending stiffness another (frequency-domain
+only; η = 0 is the product's model).
 """
 
 from __future__ import annotations
@@ -178,7 +179,7 @@ def floquet_map(n_rail_elements: int, kappa: float) -> np.ndarray:
 
 
 def rail_receptance_direct(cell: TrackCell, kappa: float, omega: np.ndarray,
-                           loss_factor: float = 0.0, decay: float = 0.0) -> np.ndarray:
+                           loss_factor: float = 0.0, bending_loss: float = 0.0) -> np.ndarray:
     """Unfolded rail receptance T_κ D(κ, ω)^{-1} T_κ^H by one inverse of the whole reduced
     rail per frequency (the reference for :func:`rail_receptance`, which condenses the bays).
 
@@ -195,8 +196,8 @@ def rail_receptance_direct(cell: TrackCell, kappa: float, omega: np.ndarray,
         Circular frequencies ω (rad/s), any sign.
     loss_factor : float
         η (-) of pads and bearing.
-    decay : float
-        ε (1/s): the receptance at ω − iε (see :func:`rail_receptance`).
+    bending_loss : float
+        η (-) of the rail's and the slab's bending stiffness.
 
     Returns
     -------
@@ -205,14 +206,16 @@ def rail_receptance_direct(cell: TrackCell, kappa: float, omega: np.ndarray,
         (N, N m) on each, for the Bloch wave κ: w = N H N'^T for rows N of
         :func:`models.beam_matrices.shape_functions` on the unfolded coordinates.
     """
-    sgn, omega = _shifted(omega, decay)
+    omega = np.asarray(omega, dtype=float)
+    sgn = np.sign(omega)
     T = floquet_map(cell.n_rail_elements, kappa)
     K_k = T.conj().T @ cell.rail_K @ T
     M_k = T.conj().T @ cell.rail_M @ T
     w2 = omega[:, None, None] ** 2
-    D = K_k[None] - w2 * M_k[None]
+    bend = (1.0 + 1j * bending_loss * sgn)[:, None, None]
+    D = bend * K_k[None] - w2 * M_k[None]
     k_pad = cell.k_p * (1.0 + 1j * loss_factor * sgn) + 1j * omega * cell.c_p  # (n_ω,)
-    D_s = (cell.slab_K_bend[None]
+    D_s = (bend * cell.slab_K_bend[None]
            + (1.0 + 1j * loss_factor * sgn)[:, None, None] * cell.slab_K_bearing[None]
            + 1j * omega[:, None, None] * cell.slab_C[None] - w2 * cell.slab_M[None])
     ps, pr = cell.pad_slab_dof, cell.pad_rail_dof
@@ -233,20 +236,12 @@ def rail_receptance_direct(cell: TrackCell, kappa: float, omega: np.ndarray,
     return out
 
 
-def _shifted(omega: np.ndarray, decay: float) -> tuple[np.ndarray, np.ndarray]:
-    """sgn ω of the real frequencies and the frequencies ω − iε of the decay ε (1/s; 0: ω
-    itself, real)."""
-    omega = np.asarray(omega, dtype=float)
-    if not decay:
-        return np.sign(omega), omega
-    return np.sign(omega), omega - 1j * decay
-
-
 def _slab_pad_receptance(cell: TrackCell, omega: np.ndarray, sgn: np.ndarray,
-                         k_pad: np.ndarray, loss_factor: float) -> np.ndarray:
+                         k_pad: np.ndarray, loss_factor: float,
+                         bending_loss: float) -> np.ndarray:
     """(D_slab + k* at the pads)^{-1} at the slab's pad points, shape (n_ω, n_pads, n_pads)."""
     w2 = omega[:, None, None] ** 2
-    D_s = (cell.slab_K_bend[None]
+    D_s = ((1.0 + 1j * bending_loss * sgn)[:, None, None] * cell.slab_K_bend[None]
            + (1.0 + 1j * loss_factor * sgn)[:, None, None] * cell.slab_K_bearing[None]
            + 1j * omega[:, None, None] * cell.slab_C[None] - w2 * cell.slab_M[None])
     ps = cell.pad_slab_dof
@@ -257,7 +252,7 @@ def _slab_pad_receptance(cell: TrackCell, omega: np.ndarray, sgn: np.ndarray,
 
 
 def rail_receptance(cell: TrackCell, kappa: float, omega: np.ndarray,
-                    loss_factor: float = 0.0, decay: float = 0.0) -> np.ndarray:
+                    loss_factor: float = 0.0, bending_loss: float = 0.0) -> np.ndarray:
     """Unfolded rail receptance T_κ D(κ, ω)^{-1} T_κ^H of the Bloch wave κ at frequencies ω.
 
     The same matrix as :func:`rail_receptance_direct` (to round-off), computed by exact
@@ -278,10 +273,9 @@ def rail_receptance(cell: TrackCell, kappa: float, omega: np.ndarray,
         Circular frequencies ω (rad/s), any sign.
     loss_factor : float
         η (-) of pads and bearing, k (1 + iη sgn ω).
-    decay : float
-        ε (1/s) >= 0: the receptance at the complex frequencies ω − iε (the whole track's
-        impulse response times e^{−εt}, a causal regularisation of an undamped track: its
-        limit ε → 0+ is the undamped track's steady response, see :mod:`runners.periodic`).
+    bending_loss : float
+        η (-) of the rail's and the slab's bending stiffness, EI (1 + iη sgn ω) (the
+        periodic engine's regularisation of an undamped track, :mod:`runners.periodic`).
 
     Returns
     -------
@@ -289,8 +283,9 @@ def rail_receptance(cell: TrackCell, kappa: float, omega: np.ndarray,
         Displacement (m, rad) of each unfolded rail coordinate per unit generalized force
         (N, N m) on each (see :func:`rail_receptance_direct`).
     """
-    sgn, omega = _shifted(omega, decay)
+    omega = np.asarray(omega, dtype=float)
     n_w = omega.size
+    sgn = np.sign(omega)
     n_e = cell.n_rail_elements
     n_p = cell.pad_rail_dof.size
     n_r = n_e // n_p
@@ -299,7 +294,10 @@ def rail_receptance(cell: TrackCell, kappa: float, omega: np.ndarray,
     edge = np.array([0, 1, nb - 2, nb - 1])
     inner = np.arange(2, nb - 2)
     w2 = omega[:, None, None] ** 2
-    Db = Kb[None] - w2 * Mb[None]
+    if bending_loss:
+        Db = (1.0 + 1j * bending_loss * sgn)[:, None, None] * Kb[None] - w2 * Mb[None]
+    else:
+        Db = Kb[None] - w2 * Mb[None]
     B = Db[:, inner[:, None], inner[None, :]]
     C = Db[:, inner[:, None], edge[None, :]]
     B_inv = np.linalg.inv(B)
@@ -313,7 +311,7 @@ def rail_receptance(cell: TrackCell, kappa: float, omega: np.ndarray,
     Tc = floquet_map(n_p, kappa)
     D_c = Tc.conj().T[None] @ D_u @ Tc[None]
     k_pad = cell.k_p * (1.0 + 1j * loss_factor * sgn) + 1j * omega * cell.c_p
-    Y = _slab_pad_receptance(cell, omega, sgn, k_pad, loss_factor)
+    Y = _slab_pad_receptance(cell, omega, sgn, k_pad, loss_factor, bending_loss)
     pw = 2 * np.arange(n_p)
     D_c[:, pw, pw] += k_pad[:, None]
     D_c[np.ix_(np.arange(n_w), pw, pw)] -= k_pad[:, None, None] ** 2 * Y

@@ -439,8 +439,9 @@ class _Accumulator:
     """
 
     def __init__(self, cell: TrackCell, geo: _Geometry, Q: np.ndarray, eta: float,
-                 decay: float = 0.0) -> None:
-        self.cell, self.geo, self.Q, self.eta, self.decay = cell, geo, Q, eta, decay
+                 bending_loss: float = 0.0) -> None:
+        self.cell, self.geo, self.Q, self.eta = cell, geo, Q, eta
+        self.bending_loss = bending_loss
         n_w, n_t = geo.rows.shape[:2]
         self.n_w, self.n_t = n_w, n_t
         n, n2 = np.meshgrid(np.arange(n_t), np.arange(n_t), indexing="ij")
@@ -483,7 +484,8 @@ class _Accumulator:
         geo, n_t = self.geo, self.n_t
         T = geo.period
         omega = self.m * (2.0 * np.pi / T) - kappa / T
-        H = rail_receptance(self.cell, kappa, np.append(omega, 0.0), self.eta, self.decay)
+        H = rail_receptance(self.cell, kappa, np.append(omega, 0.0), self.eta,
+                             self.bending_loss)
         half = n_t // 2
         H[half] += H[n_t]
         H[half] *= 0.5
@@ -722,10 +724,11 @@ def first_ring(cell: TrackCell, geo: _Geometry, settings: PeriodicSettings) -> i
 
 
 def _run_eta(cell: TrackCell, geo: _Geometry, D_w: np.ndarray, Q: np.ndarray, model: str,
-             params: ParameterSet, settings: PeriodicSettings, eta: float, decay: float = 0.0
+             params: ParameterSet, settings: PeriodicSettings, eta: float,
+             bending_loss: float = 0.0
              ) -> tuple[_Solution, int, tuple[KappaStep, ...], bool]:
     """Ring doubling at one loss factor until the impact factors settle."""
-    acc = _Accumulator(cell, geo, Q, eta, decay)
+    acc = _Accumulator(cell, geo, Q, eta, bending_loss)
     history: list[KappaStep] = []
     n_kappa = first_ring(cell, geo, settings)
     previous = None
