@@ -18,6 +18,8 @@ from typing import Any
 
 import numpy as np
 
+from postprocess.steady_verdict import steady_verdict
+
 
 @dataclass(frozen=True)
 class SpeedCurve:
@@ -191,19 +193,10 @@ def select_curve(records: Iterable[Mapping[str, Any]], model: str, k_p: float | 
 
 
 def steady_mask(records: Iterable[Mapping[str, Any]]) -> np.ndarray:
-    """True for every run record that is steady or unchecked, False where ``steady`` is false
-    (:func:`postprocess.impact.steady_check`; an irregular rail's runs have no verdict).
-
-    ``steady`` is looked up like a summary field (:func:`record_field`). Shape (n,), bool.
-    """
-    out = []
-    for rec in records:
-        try:
-            value = record_field(rec, "steady")
-        except KeyError:
-            value = None
-        out.append(value is not False)
-    return np.array(out, dtype=bool)
+    """True for every run record whose numbers are usable (steady, or without a verdict),
+    False where it is not steady (:func:`postprocess.steady_verdict.steady_verdict`: the
+    steady check of an Exudyn run, ``steady_state`` of a periodic one). Shape (n,), bool."""
+    return np.array([steady_verdict(rec).usable for rec in records], dtype=bool)
 
 
 def steady_only(curve: SpeedCurve) -> SpeedCurve:

@@ -10,6 +10,8 @@ from typing import Any
 import numpy as np
 from scipy import signal
 
+from postprocess.steady_verdict import steady_verdict
+
 
 def impact_factor(dynamic_max: float, static_max: float) -> float:
     """Impact factor I = (R_d − R_s) / R_s, Eq. (23) (paper-reading §5).
@@ -141,7 +143,8 @@ def steady_check(t: np.ndarray, parts: tuple[tuple[float, float], tuple[float, f
 def steady_warning(summary: dict[str, Any]) -> str | None:
     """One-line warning for a summary whose window is not steady (None if it is, or if the
     check was not made)."""
-    if summary.get("steady") is not False:
+    verdict = steady_verdict(summary)
+    if verdict.engine != "exudyn" or not verdict.not_steady:
         return None
     contact, rail = summary["steady_change_contact"], summary["steady_change_rail"]
     if abs(contact) >= abs(rail):

@@ -20,6 +20,7 @@ from postprocess.io import write_text_atomic
 from postprocess.paper_reference import PEAK_SPEEDS_KMH, TABLE2_SPEEDS_KMH, TABLE3_SPEEDS_KMH
 from postprocess.peaks import curve_peaks
 from postprocess.spectra import distance_spectrum
+from postprocess.steady_verdict import is_not_steady
 
 AGREE_KMH = 10.0
 """A computed peak 'agrees' with a printed speed within this distance (two 5 km/h steps)."""
@@ -80,7 +81,7 @@ def _curve(inputs: ReportInputs, name: str, steady_only: bool = True) -> SpeedCu
 
 def _unsteady(inputs: ReportInputs, name: str) -> list[dict[str, Any]]:
     return [r for r in _curve(inputs, name, steady_only=False).records
-            if (r.get("summary") or {}).get("steady") is False]
+            if is_not_steady(r)]
 
 
 def _mostly_steady(inputs: ReportInputs, name: str) -> bool:
@@ -405,8 +406,8 @@ def _undamped_section(inputs: ReportInputs) -> list[str]:
     for v in common:
         d = damped.records[int(np.where(damped.speeds_kmh == v)[0][0])]["summary"]
         u = undamped.records[int(np.where(undamped.speeds_kmh == v)[0][0])]["summary"]
-        dm = "*" if d.get("steady") is False else ""
-        um = "*" if u.get("steady") is False else ""
+        dm = "*" if is_not_steady(d) else ""
+        um = "*" if is_not_steady(u) else ""
         lines.append(f"| {v:g} | {d['impact_contact_force_lowpass']:.4f}{dm} | "
                      f"{u['impact_contact_force_lowpass']:.4f}{um} | "
                      f"{d['impact_rail_deflection_pad']:.4f}{dm} | "

@@ -17,6 +17,7 @@ import numpy as np
 
 from postprocess.curves import parameter
 from postprocess.peaks import detect_peaks
+from postprocess.steady_verdict import steady_verdict
 
 RESPONSES = {
     "contact": "impact_contact_force_lowpass",
@@ -79,7 +80,7 @@ def rows_of(rows: Sequence[dict[str, Any]], axes: Sequence[Axis],
 def usable(row: dict[str, Any], field: str) -> bool:
     """A row that enters ridges and design verdicts: finished, steady (or unchecked), finite."""
     value = row.get(field)
-    return (row.get("status") == "ok" and row.get("steady") is not False
+    return (row.get("status") == "ok" and steady_verdict(row).usable
             and value is not None and math.isfinite(float(value)))
 
 
@@ -298,7 +299,7 @@ def map_figure(rows: Sequence[dict[str, Any]], axes: Sequence[Axis], field: str,
         done = [r for r in sub_rows if r.get("status") == "ok"]
         line = mark_unsteady(ax, np.array([r["speed_kmh"] for r in done]),
                              np.array([float(r[y_name]) for r in done]),
-                             np.array([r.get("steady") is not False for r in done]), ms=7)
+                             np.array([steady_verdict(r).usable for r in done]), ms=7)
         if line is not None:
             extra_handles[UNSTEADY_LABEL + ", left out"] = Line2D(
                 [], [], ls="none", marker="o", ms=7, mfc="white", mec="k", mew=1.2)

@@ -19,6 +19,7 @@ from typing import Any
 from models.parameters import ParameterSet
 from models.vehicle import CONSTANT_FORCE_MODELS
 from postprocess.adaptive_grid import GridRule, refinement_speeds
+from postprocess.steady_verdict import is_not_steady
 from runners.sweep import Case, expand_cases
 
 ADAPTIVE_FIELDS = ("impact_contact_force_lowpass", "impact_rail_deflection_pad",
@@ -60,7 +61,7 @@ def curve_value(record: dict[str, Any], name: str) -> float:
     if record.get("status") != "ok":
         return math.nan
     summary = record.get("summary") or {}
-    if summary.get("steady") is False:
+    if is_not_steady(summary):
         return math.nan
     value = summary.get(name)
     return float(value) if isinstance(value, (int, float)) else math.nan

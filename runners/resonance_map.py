@@ -27,6 +27,7 @@ from models.units import ms_to_kmh
 from models.vehicle import CONSTANT_FORCE_MODELS
 from postprocess import resonance_map as rm
 from postprocess.io import write_text_atomic
+from postprocess.steady_verdict import is_not_steady
 from postprocess.sweep_table import csv_value
 from runners.layout import partial_layouts
 from runners.sweep import expand_cases, run_sweep
@@ -226,7 +227,7 @@ def run_map(base: ParameterSet, model: str, speeds_kmh: list[float], axes: list[
         rows=rows, design=design, ridge=rm.ridge(rows, axes, field), paths=paths,
         n_runs=len(rows), n_computed=counts["computed"],
         n_failed=sum(r["status"] != "ok" for r in rows),
-        n_not_steady=sum(r["status"] == "ok" and r["steady"] is False for r in rows),
+        n_not_steady=sum(r["status"] == "ok" and is_not_steady(r) for r in rows),
         wall_time_s=time.perf_counter() - wall0, unreadable=tuple(unreadable),
         partial_layouts=tuple(partial_layouts(records)))
 

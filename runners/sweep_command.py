@@ -28,6 +28,7 @@ from models.scenario import parse_overrides, resolve_parameters
 from models.vehicle import MODELS
 from postprocess.adaptive_grid import GridRule
 from postprocess.impact import steady_warning
+from postprocess.steady_verdict import is_not_steady
 from postprocess.sweep_curves import write_sweep_curves
 from runners.layout import observation_warning, partial_layouts
 from runners.output_paths import output_dir
@@ -222,7 +223,7 @@ def format_outcome(outcome: SweepOutcome, csv_path: Path, json_path: Path,
     if len(failed) > 5:
         lines.append(f"  ... and {len(failed) - 5} more (column 'error' of the table)")
     unsteady = [r for r in outcome.records
-                if r["status"] == "ok" and (r.get("summary") or {}).get("steady") is False]
+                if r["status"] == "ok" and is_not_steady(r)]
     if unsteady:
         lines.append(f"WARNING: {len(unsteady)} runs are not steady (column 'steady' of the "
                      "table is false); their impact factors hold a start transient or a "
