@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from postprocess.cross_check import cross_check_columns
 from postprocess.curves import parameter
 from postprocess.peaks import detect_peaks
 from postprocess.steady_verdict import steady_verdict
@@ -31,9 +32,12 @@ SUMMARY_COLUMNS = (
     "impact_rail_deflection_mid", "max_contact_force_lowpass_n", "max_contact_force_n",
     "min_contact_force_n", "max_rail_deflection_pad_m", "max_rail_deflection_mid_m",
     "steady", "steady_change_contact", "steady_change_rail", "contact_loss_samples_in_window",
-    "track_length_m", "time_step_s", "n_steps", "wall_time_s",
+    "track_length_m", "time_step_s", "n_steps", "wall_time_s", "engine", "steady_state",
 )
-"""Summary keys of ``run --format json`` copied into every map row, under the same names."""
+"""Summary keys of ``run --format json`` copied into every map row, under the same names
+(``engine`` and ``steady_state``: those of a periodic-engine run, blank for an Exudyn run);
+a row of a cross-checked Exudyn run also has the ``periodic_*`` columns
+(:mod:`postprocess.cross_check`)."""
 
 Axis = tuple[str, tuple[float, ...]]
 
@@ -65,6 +69,7 @@ def map_rows(records: Sequence[dict[str, Any]], axes: Sequence[Axis]) -> list[di
         summary = rec.get("summary") or {}
         for key in SUMMARY_COLUMNS:
             row[key] = summary.get(key) if rec.get("status") == "ok" else None
+        row.update(cross_check_columns(rec))
         rows.append(row)
     names = [name for name, _ in axes]
     return sorted(rows, key=lambda r: (*[float(r[n]) for n in names], r["speed_kmh"]))

@@ -8,7 +8,9 @@ summary's own ``wall_time_s`` (the time of :func:`runners.simulate.simulate` alo
 ``simulate_wall_time_s``; list-valued summary fields (``window_s``, ``obs_x_m``, ...) stay in
 the run files only, except ``obs_wheels``: the wheels that observe the rail (``"1 2 3 4"``;
 fewer on a given track too short for every wheel, :mod:`runners.layout`). Failed runs have
-empty summary columns.
+empty summary columns. A periodic-engine run's row has its summary's ``engine`` and
+``steady_state``; an Exudyn run cross-checked by the periodic engine has the ``periodic_*``
+columns of :mod:`postprocess.cross_check`.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ import io
 from pathlib import Path
 from typing import Any
 
+from postprocess.cross_check import cross_check_columns
 from postprocess.io import write_json_atomic, write_text_atomic
 
 RECORD_COLUMNS = ("key", "model", "speed_kmh", "status", "error", "wall_time_s")
@@ -43,6 +46,7 @@ def table_row(record: dict[str, Any]) -> dict[str, Any]:
     layout = (record.get("summary") or {}).get("layout")
     if isinstance(layout, dict) and "obs_wheels" in layout:
         row["obs_wheels"] = " ".join(str(w) for w in layout["obs_wheels"])
+    row.update(cross_check_columns(record))
     return row
 
 

@@ -14,14 +14,20 @@ import math
 import sys
 
 from models.errors import InputError
-from models.scenario import parse_overrides, resolve_parameters
+from models.scenario import parse_overrides
 from models.vehicle import MODELS
 from postprocess.resonance_map import RESPONSES, format_design
 from runners.layout import observation_warning
 from runners.output_paths import output_dir
 from runners.resonance_map import model_responses, parse_vary, run_map
 from runners.sweep import MAX_SPEED_KMH, RUNS_DIR, SweepInterrupted, parse_speeds
-from runners.sweep_command import dask_executor, format_unreadable, parse_jobs
+from runners.sweep_command import (
+    add_engine_options,
+    dask_executor,
+    format_unreadable,
+    parse_jobs,
+    sweep_parameters,
+)
 
 
 def register(subparsers, common: argparse.ArgumentParser) -> None:
@@ -52,6 +58,7 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
     p.add_argument("--jobs", metavar="N", help="worker processes (default: CPU count)")
     p.add_argument("--scheduler", metavar="ADDRESS",
                    help="run on a Dask distributed cluster at ADDRESS (tcp://host:8786)")
+    add_engine_options(p)
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=run_map_command)
 
@@ -99,11 +106,11 @@ def run_map_command(args: argparse.Namespace) -> int:
             raise InputError(f"--vary {name}: also given with --set {name}={text}; give a key "
                              "either as a map axis (--vary) or fixed (--set), not both")
     jobs = parse_jobs(args.jobs)
-    base = resolve_parameters(args.preset, args.scenario, fixed)
+    base = sweep_parameters(args, fixed)
     response = args.response or model_responses(args.model)[0]
     options = dict(response=response, limit=parse_limit(args.limit),
                    operating_kmh=parse_operating(args.operating), refine=args.refine,
-                   progress=not args.no_progress)
+                   progress=not args.no_progress, cross_check=not args.no_periodic)
     out = output_dir(args.out)
     try:
         if args.scheduler:

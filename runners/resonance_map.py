@@ -26,6 +26,7 @@ from models.scenario import parse_value
 from models.units import ms_to_kmh
 from models.vehicle import CONSTANT_FORCE_MODELS
 from postprocess import resonance_map as rm
+from postprocess.cross_check import column_names as cross_check_names
 from postprocess.io import write_text_atomic
 from postprocess.steady_verdict import is_not_steady
 from postprocess.sweep_table import csv_value
@@ -162,9 +163,10 @@ def run_map(base: ParameterSet, model: str, speeds_kmh: list[float], axes: list[
             out_dir: Path | str, response: str = "contact", limit: float | None = None,
             operating_kmh: tuple[float, float] | None = None, refine: bool = False,
             jobs: int | None = None, executor: cf.Executor | None = None,
-            progress: bool = True) -> MapOutcome:
+            progress: bool = True, cross_check: bool = False) -> MapOutcome:
     """Compute and write a resonance map (module docstring). Raises InputError on bad input
-    before any run starts."""
+    before any run starts. ``cross_check``: the periodic engine beside every Exudyn run
+    (:func:`runners.sweep.run_sweep`), its columns in ``map.csv``."""
     import time
 
     wall0 = time.perf_counter()
@@ -187,7 +189,7 @@ def run_map(base: ParameterSet, model: str, speeds_kmh: list[float], axes: list[
 
     def sweep(batch: list) -> list[dict[str, Any]]:
         outcome = run_sweep(batch, out / "sweep", jobs=jobs, executor=executor,
-                            progress=progress)
+                            progress=progress, cross_check=cross_check)
         counts["computed"] += outcome.n_computed
         unreadable.extend(outcome.unreadable)
         return outcome.records
@@ -206,7 +208,8 @@ def run_map(base: ParameterSet, model: str, speeds_kmh: list[float], axes: list[
             records = records + sweep(batch)
     rows = rm.map_rows(records, axes)
     paths = {"map.csv": out / "map.csv", "map.png": out / "map.png"}
-    columns = ["speed_kmh", *names, "status", "error", *rm.SUMMARY_COLUMNS]
+    columns = ["speed_kmh", *names, "status", "error", *rm.SUMMARY_COLUMNS,
+               *[c for c in cross_check_names() if any(c in r for r in rows)]]
     write_text_atomic(paths["map.csv"], _csv(rows, columns))
     design = None
     if limit is not None and operating_kmh is not None:

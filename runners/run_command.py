@@ -189,11 +189,17 @@ def engine_parameters(args: argparse.Namespace) -> ParameterSet:
     """The parameter set of the command line with ``--engine`` applied (refused when it
     contradicts a ``solver.engine`` given by --set, --scenario or --preset)."""
     params = parameters_from_args(args)
-    engine = getattr(args, "engine", None)
+    given = parse_overrides(getattr(args, "overrides", None)).get("solver.engine")
+    return with_engine(params, getattr(args, "engine", None), given is not None)
+
+
+def with_engine(params: ParameterSet, engine: str | None, given: bool) -> ParameterSet:
+    """``params`` with the ``--engine`` option applied; refused when it contradicts a
+    ``solver.engine`` of the parameters (``given``: one in ``--set``; or one of the scenario
+    or preset other than the default)."""
     if engine is None or engine == params.solver.engine:
         return params
-    given = parse_overrides(getattr(args, "overrides", None)).get("solver.engine")
-    if given is not None or params.solver.engine != SolverParams().engine:
+    if given or params.solver.engine != SolverParams().engine:
         raise InputError(f"--engine = {engine!r}: contradicts solver.engine = "
                          f"{params.solver.engine!r} of the parameters; give one of them")
     return params.with_overrides({"solver.engine": engine})

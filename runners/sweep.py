@@ -22,7 +22,20 @@ Record (``runs/<key>.json``)::
      "model": "sprung", "speed_kmh": 300.0, "parameters": {table: {key: value}},
      "summary": {... all fields of summarize() ...} | null,
      "wall_time_s": 2.1, "versions": {"slabtrack": ..., "exudyn": ..., "python": ...},
-     "series": "0123abcd....npz" | null}
+     "series": "0123abcd....npz" | null,
+     "periodic": {...}}   (optional: the cross-check, below)
+
+Engines. A case whose parameters say ``solver.engine = "periodic"`` is run by the periodic
+steady-state engine (:func:`runners.periodic.periodic_run`, its summary
+:func:`runners.periodic_summary.periodic_summary`, with ``engine`` and ``steady_state``);
+the engine is a parameter, so it is part of the key and the two engines never share a run
+file. Its refusals (Hertz contact, an irregular rail) come from :func:`expand_cases`, before
+any run. With ``cross_check`` (the default of ``sweep``, ``map`` and ``paper`` on the
+command line; ``--no-periodic`` turns it off) every Exudyn run whose case the periodic engine
+solves also gets the periodic engine's answer, computed in the same worker after the Exudyn
+run and kept in the run file as ``"periodic"`` (:mod:`runners.periodic_check`); a resumed
+sweep computes it for the finished Exudyn runs whose files lack it (older files, or files of a
+sweep run with ``--no-periodic``) and rewrites those files.
 """
 
 from __future__ import annotations
@@ -50,6 +63,10 @@ from models.units import kmh_to_ms
 from models.vehicle import MODELS
 from postprocess.io import write_json_atomic, write_npz_atomic
 from postprocess.sweep_table import write_table
+from runners.periodic import check_periodic_inputs, periodic_run
+from runners.periodic_check import periodic_check
+from runners.periodic_summary import ENGINE as PERIODIC
+from runners.periodic_summary import periodic_arrays, periodic_summary
 from runners.run_command import run_arrays, summarize
 from runners.simulate import check_speed, plan_run, simulate, versions
 
@@ -232,7 +249,7 @@ def expand_cases(base: ParameterSet, model: str, speeds_kmh: list[float],
         params = base.with_overrides(dict(zip(names, combo)))
         for speed in speeds:
             try:
-                plan_run(params, model, kmh_to_ms(speed))
+                check_case(params, model, speed)
             except InputError as exc:
                 if not names:
                     raise
@@ -241,6 +258,16 @@ def expand_cases(base: ParameterSet, model: str, speeds_kmh: list[float],
             case = Case(params, model, speed)
             cases.setdefault(case.key, case)
     return list(cases.values())
+
+
+def check_case(params: ParameterSet, model: str, speed_kmh: float) -> None:
+    """Refuse what the case's engine (``solver.engine``) cannot run: the periodic engine's
+    refusals (:func:`runners.periodic.check_periodic_inputs`), or the Exudyn run's layout and
+    step (:func:`runners.simulate.plan_run`)."""
+    if params.solver.engine == PERIODIC:
+        check_periodic_inputs(params, model, kmh_to_ms(speed_kmh))
+    else:
+        plan_run(params, model, kmh_to_ms(speed_kmh))
 
 
 # -- worker -----------------------------------------------------------------------------------
@@ -255,9 +282,10 @@ def software_versions() -> dict[str, str]:
     return {"slabtrack": own, "python": platform.python_version(), **versions()}
 
 
-def run_case(case: Case, save_series: bool = False, progress_dir: Path | None = None
+def run_case(case: Case, save_series: bool = False, progress_dir: Path | None = None,
+             cross_check: bool = False
              ) -> tuple[dict[str, Any], dict[str, np.ndarray] | None]:
-    """Run one case in a worker; never raises for a failed run.
+    """Run one case in a worker (with its engine); never raises for a failed run.
 
     Parameters
     ----------
@@ -266,6 +294,9 @@ def run_case(case: Case, save_series: bool = False, progress_dir: Path | None = 
         Also return the time histories.
     progress_dir : Path, optional
         Where to write the run's progress file while it steps (:class:`_StepReports`).
+    cross_check : bool
+        After a successful Exudyn run, also the periodic engine's answer for the case
+        (``record["periodic"]``, :func:`runners.periodic_check.periodic_check`).
 
     Returns
     -------
@@ -283,20 +314,42 @@ def run_case(case: Case, save_series: bool = False, progress_dir: Path | None = 
     }
     arrays = None
     try:
-        result = simulate(case.params, case.model, case.speed_kmh,
-                          progress=_reporter(progress_dir, case.key))
-        summary, static_obs = summarize(result)
-        record["summary"] = summary
-        if save_series:
-            arrays = run_arrays(result, static_obs)
+        if case.params.solver.engine == PERIODIC:
+            result = periodic_run(case.params, case.model, kmh_to_ms(case.speed_kmh))
+            record["summary"] = periodic_summary(result)
+            if save_series:
+                arrays = periodic_arrays(result, record["summary"])
+        else:
+            result = simulate(case.params, case.model, case.speed_kmh,
+                              progress=_reporter(progress_dir, case.key))
+            summary, static_obs = summarize(result)
+            record["summary"] = summary
+            if save_series:
+                arrays = run_arrays(result, static_obs)
     except Exception as exc:  # a failed run is a result of the sweep, recorded and skipped
         record["status"] = "failed"
         message = str(exc).splitlines()[0] if str(exc) else ""
         record["error"] = f"{type(exc).__name__}: {message}".rstrip(": ")
+    if cross_check and wants_cross_check(record):
+        record["periodic"] = periodic_check(case.params, case.model, case.speed_kmh)
     record["wall_time_s"] = time.perf_counter() - wall0
     record["versions"] = software_versions()
     record["series"] = f"{case.key}.npz" if arrays is not None else None
     return record, arrays
+
+
+def wants_cross_check(record: dict[str, Any]) -> bool:
+    """A finished Exudyn run without the periodic engine's answer yet."""
+    summary = record.get("summary") or {}
+    return (record.get("status") == "ok" and summary.get("engine", "exudyn") != PERIODIC
+            and "periodic" not in record)
+
+
+def add_cross_check(case: Case, record: dict[str, Any]
+                    ) -> tuple[dict[str, Any], dict[str, np.ndarray] | None]:
+    """The worker job of a resumed sweep: the periodic answer for a finished Exudyn run whose
+    file lacks it (the record otherwise unchanged; its series file stays as it is)."""
+    return {**record, "periodic": periodic_check(case.params, case.model, case.speed_kmh)}, None
 
 
 PROGRESS_POLL_S = 0.5
@@ -464,6 +517,8 @@ class SweepOutcome:
     unreadable : tuple of str
         Keys of the runs whose run file existed but could not be used (not JSON, truncated,
         another schema, another key inside) and that were therefore computed again.
+    n_cross_checked : int
+        Reused Exudyn runs whose file lacked the periodic cross-check and got it now.
     """
 
     records: list[dict[str, Any]]
@@ -472,6 +527,7 @@ class SweepOutcome:
     n_failed: int
     wall_time_s: float
     unreadable: tuple[str, ...] = ()
+    n_cross_checked: int = 0
 
 
 class SweepInterrupted(KeyboardInterrupt):
@@ -485,7 +541,8 @@ class SweepInterrupted(KeyboardInterrupt):
 
 def run_sweep(cases: list[Case], out_dir: Path | str, jobs: int | None = None,
               executor: cf.Executor | None = None, progress: bool = True,
-              save_series: bool = False, retry_failed: bool = False) -> SweepOutcome:
+              save_series: bool = False, retry_failed: bool = False,
+              cross_check: bool = False) -> SweepOutcome:
     """Run all cases that have no run file yet, save each as it finishes, return all records.
 
     Parameters
@@ -507,6 +564,9 @@ def run_sweep(cases: list[Case], out_dir: Path | str, jobs: int | None = None,
         without its ``.npz`` is then recomputed.
     retry_failed : bool
         Recompute runs recorded as failed (by default they count as finished).
+    cross_check : bool
+        The periodic engine's answer beside every Exudyn run (module docstring), also for
+        the reused runs whose files lack it.
 
     Returns
     -------
@@ -535,12 +595,16 @@ def run_sweep(cases: list[Case], out_dir: Path | str, jobs: int | None = None,
             if (record is None or record.get("key") != case.key) and path.exists():
                 unreadable.append(case.key)
     n_reused = len(records)
+    jobs_list: list[_Job] = [_Job(case, None) for case in pending]
+    if cross_check:
+        jobs_list += [_Job(c, records[c.key]) for c in cases
+                      if c.key in records and wants_cross_check(records[c.key])]
     workers = jobs or os.cpu_count() or 1
     own_pool = None
-    if pending and executor is None:
+    if jobs_list and executor is None:
         import multiprocessing
 
-        own_pool = cf.ProcessPoolExecutor(max_workers=min(workers, len(pending)),
+        own_pool = cf.ProcessPoolExecutor(max_workers=min(workers, len(jobs_list)),
                                           mp_context=multiprocessing.get_context("spawn"),
                                           initializer=_init_worker,
                                           initargs=(os.getpid(),))
@@ -551,7 +615,11 @@ def run_sweep(cases: list[Case], out_dir: Path | str, jobs: int | None = None,
     reports = (_StepReports(bar, steps, runs.resolve())
                if bar is not None and own_pool is not None else None)
 
-    def advance(key: str) -> None:
+    def advance(key: str, ran: bool) -> None:
+        if not ran:  # a cross-check added to a reused run: its steps are counted already
+            if bar is not None:
+                bar.refresh()
+            return
         if reports is not None:
             reports.finish(key)
         elif bar is not None:
@@ -561,8 +629,8 @@ def run_sweep(cases: list[Case], out_dir: Path | str, jobs: int | None = None,
 
     previous = _sigterm_as_interrupt()
     try:
-        _compute(pending, own_pool or executor, 2 * workers, runs, save_series, records,
-                 advance, reports)
+        _compute(jobs_list, own_pool or executor, 2 * workers, runs, save_series, records,
+                 advance, reports, cross_check)
     except KeyboardInterrupt:
         if own_pool is not None:
             _stop_pool(own_pool)
@@ -580,7 +648,8 @@ def run_sweep(cases: list[Case], out_dir: Path | str, jobs: int | None = None,
     return SweepOutcome(records=ordered, n_computed=len(pending), n_reused=n_reused,
                         n_failed=sum(r["status"] == "failed" for r in ordered),
                         wall_time_s=time.perf_counter() - wall0,
-                        unreadable=tuple(unreadable))
+                        unreadable=tuple(unreadable),
+                        n_cross_checked=len(jobs_list) - len(pending))
 
 
 def _sigterm_as_interrupt() -> Any:
@@ -599,52 +668,78 @@ def _sigterm_as_interrupt() -> Any:
 
 def _case_steps(case: Case) -> int:
     """Time steps of a case's run: the progress bar's weight (the cost per step is nearly
-    the same for every run, the steps differ tenfold between 20 and 500 km/h)."""
+    the same for every run, the steps differ tenfold between 20 and 500 km/h); a periodic-
+    engine run, which has no time steps, weighs 1."""
+    if case.params.solver.engine == PERIODIC:
+        return 1
     return plan_run(case.params, case.model, kmh_to_ms(case.speed_kmh)).n_steps
 
 
-def _compute(pending: list[Case], executor: cf.Executor | None, window: int, runs: Path,
+@dataclass(frozen=True)
+class _Job:
+    """One job of a sweep's workers: a case to run, or (``record`` given) the periodic
+    cross-check to add to the finished Exudyn run of that case."""
+
+    case: Case
+    record: dict[str, Any] | None
+
+
+def _submit(executor: cf.Executor, job: _Job, save_series: bool, progress_dir: Path | None,
+            cross_check: bool) -> cf.Future:
+    if job.record is not None:
+        return executor.submit(add_cross_check, job.case, job.record)
+    return executor.submit(run_case, job.case, save_series, progress_dir, cross_check)
+
+
+def _compute(pending: list[_Job], executor: cf.Executor | None, window: int, runs: Path,
              save_series: bool, records: dict[str, dict[str, Any]],
-             advance: Callable[[str], None], reports: _StepReports | None = None) -> None:
-    """Submit at most ``window`` runs at a time; save each record as its run finishes, then
-    call ``advance`` with its key (the progress bar); with ``reports``, the bar also follows
-    the runs in flight (:class:`_StepReports`)."""
+             advance: Callable[[str, bool], None], reports: _StepReports | None = None,
+             cross_check: bool = False) -> None:
+    """Submit at most ``window`` jobs at a time; save each record as its job finishes, then
+    call ``advance`` with its key and whether a run was made (the progress bar); with
+    ``reports``, the bar also follows the runs in flight (:class:`_StepReports`)."""
     queue = iter(pending)
-    in_flight: dict[cf.Future, Case] = {}
+    in_flight: dict[cf.Future, _Job] = {}
     try:
         while True:
             while len(in_flight) < window:
-                case = next(queue, None)
-                if case is None:
+                job = next(queue, None)
+                if job is None:
                     break
-                in_flight[executor.submit(run_case, case, save_series,
-                                          runs if reports is not None else None)] = case
+                in_flight[_submit(executor, job, save_series,
+                                  runs if reports is not None else None, cross_check)] = job
             if not in_flight:
                 return
             done, _ = cf.wait(in_flight, return_when=cf.FIRST_COMPLETED,
                               timeout=PROGRESS_POLL_S if reports is not None else None)
             if reports is not None:
-                reports.poll([c.key for f, c in in_flight.items() if f not in done])
+                reports.poll([j.case.key for f, j in in_flight.items()
+                              if f not in done and j.record is None])
             for future in done:
-                case = in_flight.pop(future)
-                record, arrays = _outcome(future, case)
+                job = in_flight.pop(future)
+                record, arrays = _outcome(future, job)
                 _save(runs, record, arrays)
-                records[case.key] = record
-                advance(case.key)
+                records[job.case.key] = record
+                advance(job.case.key, job.record is None)
     except BaseException:
         for future in in_flight:
             future.cancel()
         raise
 
 
-def _outcome(future: cf.Future, case: Case
+def _outcome(future: cf.Future, job: _Job
              ) -> tuple[dict[str, Any], dict[str, np.ndarray] | None]:
-    """The worker's record, or a failed record if the worker itself died or raised."""
+    """The worker's record, or a failed record if the worker itself died or raised (for a
+    cross-check job: the finished run with a failed cross-check)."""
+    case = job.case
     try:
         return future.result()
     except Exception as exc:  # e.g. BrokenProcessPool, a lost Dask worker, an unpicklable result
+        error = f"{type(exc).__name__}: {exc}".rstrip(": ")
+        if job.record is not None:
+            return {**job.record, "periodic": {"status": "failed", "error": error}}, None
         record = {"schema": SCHEMA_VERSION, "key": case.key, "status": "failed",
-                  "error": f"{type(exc).__name__}: {exc}".rstrip(": "), "model": case.model,
+                  "error": error, "model": case.model,
                   "speed_kmh": case.speed_kmh, "parameters": case.params.to_dict(),
                   "summary": None, "wall_time_s": None, "versions": software_versions(),
                   "series": None}

@@ -24,6 +24,7 @@ from pathlib import Path
 from typing import Any
 
 from models.errors import InputError
+from models.parameters import ENGINES, ParameterSet
 from models.scenario import parse_overrides, resolve_parameters
 from models.vehicle import MODELS
 from postprocess.adaptive_grid import GridRule
@@ -32,6 +33,8 @@ from postprocess.steady_verdict import is_not_steady
 from postprocess.sweep_curves import write_sweep_curves
 from runners.layout import observation_warning, partial_layouts
 from runners.output_paths import output_dir
+from runners.periodic_summary import steady_state_warning
+from runners.run_command import with_engine
 from runners.sweep import (
     RUNS_DIR,
     SweepInterrupted,
@@ -69,8 +72,34 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
                         "resonance peak (to 2.5 km/h) and where the impact curves bend (a "
                         "sample > 0.002 off its neighbours' chord, to 2.5 km/h), per parameter "
                         "combination")
+    add_engine_options(p)
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=run_sweep_command)
+
+
+NO_PERIODIC_HELP = (
+    "skip the periodic engine's cross-check beside every Exudyn run (columns periodic_* and "
+    "periodic_change_*); it adds ~0.5-5 s per run on a damped track, minutes per run on an "
+    "undamped one (the default presets)")
+
+
+def add_engine_options(p: argparse.ArgumentParser, engine: bool = True) -> None:
+    """``--engine`` (sweep, map) and ``--no-periodic`` (sweep, map, paper)."""
+    if engine:
+        p.add_argument("--engine", choices=ENGINES,
+                       help="shorthand for --set solver.engine=...: exudyn (default; time "
+                            "integration) or periodic (the moving steady state computed "
+                            "directly; bilateral contact on the smooth rail only)")
+    p.add_argument("--no-periodic", action="store_true", help=NO_PERIODIC_HELP)
+
+
+def sweep_parameters(args: argparse.Namespace, fixed: dict[str, Any] | None = None
+                     ) -> ParameterSet:
+    """The base parameters of a sweep or map (preset, scenario, ``fixed``) with ``--engine``
+    applied (refused when it contradicts a ``solver.engine`` of them)."""
+    given = "solver.engine" in (fixed or {})
+    base = resolve_parameters(args.preset, args.scenario, fixed)
+    return with_engine(base, getattr(args, "engine", None), given)
 
 
 def parse_jobs(text: str | None) -> int | None:
@@ -89,13 +118,17 @@ def parse_jobs(text: str | None) -> int | None:
 def run_sweep_command(args: argparse.Namespace) -> int:
     speeds = parse_speeds(args.speeds)
     jobs = parse_jobs(args.jobs)
-    base = resolve_parameters(args.preset, args.scenario)
     grid = parse_overrides(args.overrides, allow_lists=True)
+    if args.engine is not None and "solver.engine" in grid:
+        raise InputError(f"--engine = {args.engine!r}: contradicts --set solver.engine="
+                         f"{','.join(str(v) for v in grid['solver.engine'])}; give one of them")
+    base = sweep_parameters(args)
     cases = expand_cases(base, args.model, speeds, grid)
     out = output_dir(args.out)
     options: dict[str, Any] = {"progress": not args.no_progress,
                                "save_series": args.save_series,
-                               "retry_failed": args.retry_failed}
+                               "retry_failed": args.retry_failed,
+                               "cross_check": not args.no_periodic}
     try:
         if args.adaptive:
             outcome = _run_adaptive(args, cases, out, jobs, options)
@@ -153,7 +186,7 @@ def _run_adaptive(args: argparse.Namespace, cases: list, out: Path, jobs: int | 
         if tag not in groups:
             speeds = tuple(c.speed_kmh for c in cases if c.params == case.params)
             groups[tag] = Group(case.params, case.model, speeds)
-    totals = {"computed": 0, "reused": 0}
+    totals = {"computed": 0, "reused": 0, "cross_checked": 0}
     unreadable: list[str] = []
     wall0 = time.perf_counter()
 
@@ -164,6 +197,7 @@ def _run_adaptive(args: argparse.Namespace, cases: list, out: Path, jobs: int | 
             result = run_sweep(round_cases, out, jobs=jobs, **options)
         totals["computed"] += result.n_computed
         totals["reused"] += result.n_reused
+        totals["cross_checked"] += result.n_cross_checked
         unreadable.extend(result.unreadable)
         return result.records
 
@@ -175,7 +209,8 @@ def _run_adaptive(args: argparse.Namespace, cases: list, out: Path, jobs: int | 
     return SweepOutcome(records=records, n_computed=totals["computed"],
                         n_reused=totals["reused"],
                         n_failed=sum(r["status"] == "failed" for r in records),
-                        wall_time_s=time.perf_counter() - wall0, unreadable=tuple(unreadable))
+                        wall_time_s=time.perf_counter() - wall0, unreadable=tuple(unreadable),
+                        n_cross_checked=totals["cross_checked"])
 
 
 def _run_on_dask(address: str, cases: list, out: Path, jobs: int | None,
@@ -207,6 +242,26 @@ def format_partial_observation(records: list[dict[str, Any]]) -> list[str]:
             for layout, count in partial_layouts(records)]
 
 
+def format_cross_check(records: list[dict[str, Any]], n_added: int = 0) -> str | None:
+    """One line on the periodic cross-check of the runs (None if none has one): how many
+    it solved and their summed and mean wall time, resonant, refused and failed ones."""
+    checks = [r["periodic"] for r in records if isinstance(r.get("periodic"), dict)]
+    if not checks:
+        return None
+    ok = [c for c in checks if c.get("status") == "ok"]
+    wall = sum(float(c.get("wall_time_s") or 0.0) for c in ok)
+    counts = {s: sum(c.get("status") == s for c in checks) for s in ("refused", "failed")}
+    resonant = sum(c.get("steady_state") == "resonant" for c in ok)
+    text = (f"periodic cross-check: {len(ok)} runs solved ({wall:.1f} s of worker time, "
+            f"{wall / len(ok) if ok else 0.0:.2f} s per run; {resonant} resonant), "
+            f"{counts['refused']} refused (Hertz contact or an irregular rail: its columns "
+            f"blank), {counts['failed']} failed; columns periodic_* and periodic_change_* "
+            "(Exudyn minus periodic)")
+    if n_added:
+        text += f"; added now to {n_added} reused runs"
+    return text
+
+
 def format_outcome(outcome: SweepOutcome, csv_path: Path, json_path: Path,
                    runs_dir: Path) -> str:
     """Short report of a sweep: counts, wall time, unreadable and failed runs, table paths."""
@@ -226,13 +281,17 @@ def format_outcome(outcome: SweepOutcome, csv_path: Path, json_path: Path,
                 if r["status"] == "ok" and is_not_steady(r)]
     if unsteady:
         lines.append(f"WARNING: {len(unsteady)} runs are not steady (column 'steady' of the "
-                     "table is false); their impact factors hold a start transient or a "
-                     "growing response:")
+                     "table is false, or 'steady_state' resonant); their impact factors hold "
+                     "a start transient or a growing response:")
         for record in unsteady[:5]:
+            s = record["summary"]
             lines.append(f"  {record['key']} ({record['model']}, {record['speed_kmh']:g} "
-                         f"km/h): {steady_warning(record['summary'])}")
+                         f"km/h): {steady_warning(s) or steady_state_warning(s)}")
         if len(unsteady) > 5:
             lines.append(f"  ... and {len(unsteady) - 5} more")
     lines += format_partial_observation(outcome.records)
+    cross = format_cross_check(outcome.records, outcome.n_cross_checked)
+    if cross:
+        lines.append(cross)
     lines.append(f"table: {csv_path}, {json_path}")
     return "\n".join(lines)

@@ -348,7 +348,7 @@ def test_sweep_command_writes_impact_png_and_peaks_csv(tmp_path):
     out = tmp_path / "sweep"
     result = run_cli("sweep", "--model", "force", "--speeds", "400,450,500", "--set",
                      "track.n_slabs=9", "--set", "solver.settle_distance=10", "--jobs", "1",
-                     "--no-progress", "--out", str(out))
+                     "--no-progress", "--no-periodic", "--out", str(out))
     assert result.returncode == 0, result.stderr
     assert f"impact curves: {out / 'impact.png'}; resonance peaks: {out / 'peaks.csv'}" \
         in result.stdout

@@ -131,7 +131,7 @@ def test_tiny_map_end_to_end(tmp_path):
     out = tmp_path / "map"
     result = run_cli("map", "--model", "sprung", "--speeds", "300,340", "--vary",
                      "pads.k_p=6e7,9e7", *TINY, "--out", str(out), "--limit", "0.05",
-                     "--operating", "300:340", "--jobs", "2", "--no-progress")
+                     "--operating", "300:340", "--jobs", "2", "--no-progress", "--no-periodic")
     assert result.returncode == 0, result.stderr
     rows = list(csv.DictReader((out / "map.csv").open()))
     assert len(rows) == 4
@@ -152,7 +152,8 @@ def test_tiny_map_end_to_end(tmp_path):
         single["impact_contact_force_lowpass"], rel=1e-9)
     # and resuming computes nothing
     again = run_cli("map", "--model", "sprung", "--speeds", "300,340", "--vary",
-                    "pads.k_p=6e7,9e7", *TINY, "--out", str(out), "--no-progress")
+                    "pads.k_p=6e7,9e7", *TINY, "--out", str(out), "--no-progress",
+                    "--no-periodic")
     assert again.returncode == 0 and "0 computed now" in again.stdout
 
 

@@ -165,7 +165,7 @@ def test_run_and_sweep_on_a_given_short_track_report_the_observing_wheels(tmp_pa
 
     sweep = tmp_path / "sweep"
     result = run_cli("sweep", *SHORT_VEHICLE, "--speeds", "500", "--jobs", "1",
-                     "--no-progress", "--out", str(sweep))
+                     "--no-progress", "--no-periodic", "--out", str(sweep))
     assert result.returncode == 0, result.stderr
     assert f"{warning}" in result.stdout and "(1 runs; column obs_wheels)" in result.stdout
     rows = json.loads((sweep / "table.json").read_text())["rows"]
@@ -187,8 +187,8 @@ def test_sigkill_of_the_sweep_leaves_no_worker(tmp_path):
     out = tmp_path / "sweep"
     proc = subprocess.Popen([sys.executable, "-m", "runners.cli", "sweep", "--model", "force",
                              "--speeds", "60,70,80,90", *NINE, "--jobs", "2", "--no-progress",
-                             "--out", str(out)], cwd=REPO, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.PIPE)
+                             "--no-periodic", "--out", str(out)], cwd=REPO,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     children: list[int] = []
     try:
         deadline = time.monotonic() + 120.0
@@ -216,7 +216,7 @@ def test_sigkill_of_the_sweep_leaves_no_worker(tmp_path):
 def test_resumed_sweep_reports_unreadable_run_files(tmp_path):
     out = tmp_path / "sweep"
     args = ("sweep", "--model", "force", "--speeds", "400,450,500", *NINE, "--jobs", "1",
-            "--no-progress", "--out", str(out))
+            "--no-progress", "--no-periodic", "--out", str(out))
     first = run_cli(*args)
     assert first.returncode == 0, first.stderr
     assert "WARNING" not in first.stdout

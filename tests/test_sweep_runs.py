@@ -23,7 +23,7 @@ from tests.conftest import REPO, child_pids, process_alive, run_cli
 
 SPEEDS = "350,400,450,500"
 NINE = ("--set", "track.n_slabs=9", "--set", "solver.settle_distance=10")
-SWEEP = ("sweep", "--model", "force", "--speeds", SPEEDS, *NINE)
+SWEEP = ("sweep", "--model", "force", "--speeds", SPEEDS, *NINE, "--no-periodic")
 
 
 def _run_files(out: Path) -> dict[str, tuple[bytes, int]]:
@@ -79,7 +79,7 @@ def test_failing_run_is_recorded_and_others_complete(tmp_path):
     out = tmp_path / "sweep"
     result = run_cli("sweep", "--model", "sprung", "--speeds", "450", *NINE,
                      "--set", "vehicle.m_c=26800,1e12", "--jobs", "2", "--no-progress",
-                     "--out", str(out))
+                     "--no-periodic", "--out", str(out))
     assert result.returncode == 1, result.stderr
     assert "2 computed now, 0 reused, 1 failed" in result.stdout
     records = {r["parameters"]["vehicle"]["m_c"]: r for r in collect(out)}
@@ -104,7 +104,7 @@ def test_sweep_on_dask_cluster(tmp_path):
                                   dashboard_address=None) as cluster:
         result = run_cli("sweep", "--model", "sprung", "--speeds", "450,500",
                          *NINE, "--scheduler", cluster.scheduler_address,
-                         "--no-progress", "--out", str(out), timeout=300.0)
+                         "--no-progress", "--no-periodic", "--out", str(out), timeout=300.0)
     assert result.returncode == 0, result.stderr
     assert "2 computed now, 0 reused, 0 failed" in result.stdout
     records = collect(out)
@@ -151,7 +151,7 @@ def test_progress_bar_counts_time_steps_and_runs(tmp_path):
     total = sum(plan_run(base, "force", kmh_to_ms(v)).n_steps for v in (400.0, 500.0))
     out = tmp_path / "sweep"
     args = ("sweep", "--model", "force", "--speeds", "400,500", *NINE,
-            "--jobs", "1", "--out", str(out))
+            "--jobs", "1", "--no-periodic", "--out", str(out))
     first = run_cli(*args)
     assert first.returncode == 0, first.stderr
     last = first.stderr.replace("\r", "\n").strip().splitlines()
