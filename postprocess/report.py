@@ -14,6 +14,14 @@ from typing import Any
 
 import numpy as np
 
+from postprocess.cross_check import (
+    DecidedCurve,
+    decided_curve,
+    periodic_change,
+    periodic_of,
+    periodic_state,
+    periodic_value,
+)
 from postprocess.curves import SpeedCurve, select_curve
 from postprocess.curves import steady_only as steady_curve
 from postprocess.io import write_text_atomic
@@ -133,6 +141,77 @@ def _steady_section(inputs: ReportInputs) -> list[str]:
         lines.append("- none: every run is steady.")
     lines.append("")
     return lines
+
+
+CROSS_FIELDS = ("impact_contact_force_lowpass", "impact_rail_deflection_pad",
+                "impact_rail_deflection_mid")
+"""Responses of the cross-check section."""
+
+
+def _has_cross_check(records: Any) -> bool:
+    return any(periodic_of(r) is not None for r in records)
+
+
+def _periodic_text(record: dict[str, Any], field: str) -> str:
+    """The periodic engine's number for a run (bounded), else its state, else why none."""
+    state = periodic_state(record)
+    if state == "bounded":
+        return f"{periodic_value(record, field):.4f}"
+    if state is not None:
+        return state
+    periodic = periodic_of(record)
+    return "no cross-check" if periodic is None else f"periodic {periodic.get('status')}"
+
+
+def _cross_check_section(inputs: ReportInputs) -> list[str]:
+    """The periodic engine beside every Exudyn run (issue 16 item 4), per study."""
+    lines = ["## Cross-check: the periodic engine beside every Exudyn run", "",
+             "The periodic steady-state engine (`runners/periodic.py`: the moving steady state "
+             "on the infinite periodic track, computed directly) solved the case of every "
+             "Exudyn run (columns `periodic_*` and `periodic_change_*` = Exudyn − periodic of "
+             "`table.csv`). Per study: the largest |Exudyn − periodic| over the steady Exudyn "
+             "runs, and for the Exudyn runs that are not steady the periodic engine's value "
+             "(contact force, low-passed) where its steady state is bounded, or `resonant` "
+             "(no steady state exists) / `undecided`.", ""]
+    if not _has_cross_check(inputs.records):
+        return lines + ["- not computed (the runs were made with `--no-periodic`, or before "
+                        "the cross-check existed).", ""]
+    for study in inputs.studies:
+        records = _curve(inputs, study.name, steady_only=False).records
+        checked = [r for r in records if periodic_state(r) is not None]
+        if not checked:
+            lines.append(f"- {study.label}: no run cross-checked.")
+            continue
+        steady = [r for r in checked if not is_not_steady(r)]
+        parts = []
+        for field in CROSS_FIELDS:
+            changes = [(abs(c), c, r["speed_kmh"]) for r in steady
+                       if periodic_state(r) == "bounded"
+                       and (c := periodic_change(r, field)) is not None]
+            if changes:
+                _, change, speed = max(changes)
+                parts.append(f"{FIELD_LABELS[field]} {change:+.4f} at {speed:g} km/h")
+        text = (f"- {study.label}: {len(checked)} of {len(records)} runs cross-checked; "
+                f"largest Exudyn − periodic over the {len(steady)} steady runs: "
+                + ("; ".join(parts) or "none bounded"))
+        unsteady = [r for r in records if is_not_steady(r)]
+        if unsteady:
+            field = "impact_contact_force_lowpass"
+            text += ("; not steady (Exudyn → periodic, contact force low-passed): "
+                     + ", ".join(f"{r['speed_kmh']:g} km/h {r['summary'][field]:.4f} → "
+                                 f"{_periodic_text(r, field)}" for r in unsteady))
+        lines.append(text)
+    lines.append("")
+    return lines
+
+
+def _decided_text(curve: DecidedCurve) -> str:
+    """Where a decided curve's numbers come from, e.g. ``"40 Exudyn, 12 periodic"``."""
+    text = f"{curve.count('exudyn')} Exudyn, {curve.count('periodic')} periodic"
+    if curve.undecided:
+        text += ("; no number at " + ", ".join(f"{v:g} km/h ({why})"
+                                               for v, why in curve.undecided))
+    return text
 
 
 def _peaks(inputs: ReportInputs, curve: SpeedCurve, field: str) -> list[tuple[float, float]]:
@@ -307,6 +386,7 @@ def _claims(inputs: ReportInputs, v1: dict[float, float]) -> list[str]:
                      + " are steady (on the undamped track the soft bearing's response keeps "
                      "changing along the run); the maxima over all runs are shown for "
                      "information only.")
+        lines += _ks_from_periodic(inputs, ks_names)
     for speed, by_ks in sorted(inputs.histories_fig10.items()):
         rows = []
         slab, low, pad = [], [], []
@@ -365,9 +445,54 @@ def _claims(inputs: ReportInputs, v1: dict[float, float]) -> list[str]:
             lines.append(f"   growth of the contact-force impact factor with speed (linear "
                          f"fit, {hi[0]:g}-{hi[-1]:g} km/h): vehicle {sv * 100:.4f}, sprung "
                          f"{ss * 100:.4f} per 100 km/h: {_verdict(sv > ss)}.")
+        lines += _growth_from_periodic(inputs)
     else:
         lines.append(f"   {_verdict(None)}: fewer than 3 common speeds.")
     lines.append("")
+    return lines
+
+
+def _growth_from_periodic(inputs: ReportInputs) -> list[str]:
+    """Claim 5's growth with speed over every run from 200 km/h, each number from the engine
+    that decides it (the Exudyn runs that are not steady by the periodic engine's value)."""
+    names = ("vehicle-baseline", "sprung-baseline")
+    records = [_curve(inputs, n, steady_only=False).records for n in names]
+    if not any(_has_cross_check(r) for r in records):
+        return []
+    field = "impact_contact_force_lowpass"
+    curves = [decided_curve([r for r in rs if r["speed_kmh"] >= 200.0], field)
+              for rs in records]
+    if any(c.speeds_kmh.size < 2 for c in curves):
+        return [f"   the same with the periodic engine where Exudyn is not steady: "
+                f"{_verdict(None)} (fewer than 2 numbers from 200 km/h)."]
+    sv, ss = (float(np.polyfit(c.speeds_kmh, c.values, 1)[0]) for c in curves)
+    ok = None if any(c.undecided for c in curves) else sv > ss
+    return [f"   the same over every run from 200 km/h, the periodic engine's value where "
+            f"Exudyn is not steady: vehicle {sv * 100:.4f}, sprung {ss * 100:.4f} per 100 km/h: "
+            f"{_verdict(ok)} (numbers: vehicle {_decided_text(curves[0])}; sprung "
+            f"{_decided_text(curves[1])})."]
+
+
+def _ks_from_periodic(inputs: ReportInputs, names: tuple[str, ...]) -> list[str]:
+    """Claim 4's magnitudes decided with the periodic engine where Exudyn is not steady:
+    each run's number from the engine that decides it (:func:`decided_curve`); not decidable
+    while some run has neither (the periodic engine resonant or undecided there too)."""
+    records = [_curve(inputs, n, steady_only=False).records for n in names]
+    if not any(_has_cross_check(r) for r in records):
+        return []
+    lines = ["   With the periodic engine's value where the Exudyn run is not steady "
+             "(the engine of each number in brackets):"]
+    for field in ("impact_rail_deflection_pad", "impact_rail_deflection_mid",
+                  "impact_contact_force_lowpass"):
+        curves = [decided_curve(r, field) for r in records]
+        largest = [c.largest() for c in curves]
+        ok = (None if any(c.undecided for c in curves) or None in largest
+              else _monotonic([m[0] for m in largest], True))
+        shown = ", ".join("none" if m is None else f"{m[0]:.4f} ({m[2]}, {m[1]:g} km/h)"
+                          for m in largest)
+        lines.append(f"   largest {FIELD_LABELS[field]} impact factor: {shown}: "
+                     f"{_verdict(ok)} (numbers: "
+                     + "; ".join(_decided_text(c) for c in curves) + ").")
     return lines
 
 
@@ -395,25 +520,45 @@ def _contact_loss_section(inputs: ReportInputs) -> list[str]:
 def _undamped_section(inputs: ReportInputs) -> list[str]:
     damped = _curve(inputs, "sprung-baseline", steady_only=False)
     undamped = _curve(inputs, "sprung-undamped", steady_only=False)
+    crossed = _has_cross_check(undamped.records)
     lines = ["## Eq. (19) with and without the primary damper c_pz", "",
              "paper-reading §2 keeps c_pz on in the sprung-mass model; the literal Eq. (19) has "
              "no damper, so nothing damps the wheel-on-track mode. Every run is listed; a * "
              "marks a run that is not steady (its response still grows or changes along the "
              "window, so its impact factor depends on the track length).", "",
              "| speed (km/h) | impact, contact force (c_pz on) | impact, contact force "
-             "(no c_pz) | impact, rail over pad (on) | (no c_pz) |", "|---|---|---|---|---|"]
+             "(no c_pz) | impact, rail over pad (on) | (no c_pz) |"
+             + (" periodic engine, contact force (no c_pz) |" if crossed else ""),
+             "|---|---|---|---|---|" + ("---|" if crossed else "")]
     common = np.intersect1d(damped.speeds_kmh, undamped.speeds_kmh)
     for v in common:
-        d = damped.records[int(np.where(damped.speeds_kmh == v)[0][0])]["summary"]
-        u = undamped.records[int(np.where(undamped.speeds_kmh == v)[0][0])]["summary"]
+        d, u = (_record_at(c, v)["summary"] for c in (damped, undamped))
         dm = "*" if is_not_steady(d) else ""
         um = "*" if is_not_steady(u) else ""
         lines.append(f"| {v:g} | {d['impact_contact_force_lowpass']:.4f}{dm} | "
                      f"{u['impact_contact_force_lowpass']:.4f}{um} | "
                      f"{d['impact_rail_deflection_pad']:.4f}{dm} | "
-                     f"{u['impact_rail_deflection_pad']:.4f}{um} |")
+                     f"{u['impact_rail_deflection_pad']:.4f}{um} |"
+                     + (f" {_periodic_text(_record_at(undamped, v), CROSS_FIELDS[0])} |"
+                        if crossed else ""))
     lines.append("")
+    if crossed:
+        for field in ("impact_contact_force_lowpass", "impact_rail_deflection_pad"):
+            curve = decided_curve(undamped.records, field)
+            top = curve.largest()
+            value = ("none" if top is None else
+                     f"{top[0]:.4f} at {top[1]:g} km/h (from the {top[2]} engine)")
+            decided = top is not None and not curve.undecided
+            lines.append(f"- literal Eq. (19), largest {FIELD_LABELS[field]} impact factor, "
+                         f"the periodic engine's value where the Exudyn run is not steady: "
+                         f"{value}" + ("" if decided else f": {_verdict(None)}")
+                         + f" (numbers: {_decided_text(curve)}).")
+        lines.append("")
     return lines
+
+
+def _record_at(curve: SpeedCurve, speed: float) -> dict[str, Any]:
+    return curve.records[int(np.where(curve.speeds_kmh == speed)[0][0])]
 
 
 def write_report(path: Path | str, inputs: ReportInputs) -> Path:
@@ -445,6 +590,7 @@ def write_report(path: Path | str, inputs: ReportInputs) -> Path:
     lines += _table_section(inputs)
     lines += _peak_section(inputs, v1)
     lines += _steady_section(inputs)
+    lines += _cross_check_section(inputs)
     lines += _claims(inputs, v1)
     lines += _contact_loss_section(inputs)
     lines += _undamped_section(inputs)
