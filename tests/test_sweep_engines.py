@@ -7,6 +7,7 @@ run there, minutes on the undamped default track), the Exudyn runs on a short tr
 
 from __future__ import annotations
 
+import csv
 import json
 import math
 
@@ -150,3 +151,27 @@ def test_a_failing_periodic_engine_leaves_the_exudyn_record_standing(monkeypatch
     assert columns["periodic_status"] == "failed"
     assert columns["periodic_change_impact_contact_force"] is None
     assert cross_check_columns({"status": "ok", "summary": {}}) == {}
+
+
+def test_map_with_the_periodic_engine_and_map_cross_check_columns(tmp_path, capsys):
+    out = tmp_path / "m"
+    status = cli.main(["map", "--engine", "periodic", *DAMPED, "--model", "sprung",
+                       "--speeds", "300", "--vary", "pads.k_p=6e7,9e7", "--jobs", "1",
+                       "--no-progress", "--out", str(out)])
+    assert status == 0, capsys.readouterr().err
+    rows = list(csv.DictReader((out / "map.csv").open()))
+    assert [r["engine"] for r in rows] == ["periodic", "periodic"]
+    assert [r["steady_state"] for r in rows] == ["bounded", "bounded"]
+    assert [float(r["pads.k_p"]) for r in rows] == [6e7, 9e7]
+    assert rows[0]["impact_contact_force_lowpass"] != rows[1]["impact_contact_force_lowpass"]
+    # an Exudyn map: its rows carry the cross-check
+    out = tmp_path / "e"
+    status = cli.main(["map", *DAMPED, "--model", "sprung", "--speeds", "300", "--vary",
+                       "pads.k_p=6e7", *SHORT, "--jobs", "1", "--no-progress", "--out",
+                       str(out)])
+    assert status == 0, capsys.readouterr().err
+    (row,) = list(csv.DictReader((out / "map.csv").open()))
+    assert row["engine"] == "" and row["periodic_steady_state"] == "bounded"
+    assert float(row["periodic_change_impact_contact_force_lowpass"]) == pytest.approx(
+        float(row["impact_contact_force_lowpass"])
+        - float(row["periodic_impact_contact_force_lowpass"]), abs=1e-15)
