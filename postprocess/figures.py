@@ -45,6 +45,7 @@ from postprocess.spectra import (
 from postprocess.steady_marks import (
     clip_to_steady,
     legend_handles,
+    mark_unsteady,
     plot_over_speed,
     steady_mask,
 )
@@ -507,6 +508,77 @@ def fig12_13_impact_ks(records: Sequence[Mapping[str, Any]], path: str | Path,
     return _impact_figure(curves, [(band_speeds_kmh, None)], path,
                           f"Figs. 12-13: slab bearing stiffness k_s, {model} model, "
                           f"k_p = {_sci(k_p)} N/m", points, force_kinds, band_half_width_kmh)
+
+
+ENGINE_FIELDS = MappingProxyType({
+    "impact_rail_deflection_pad": "impact factor, rail over a pad (-)",
+    "impact_contact_force_lowpass": "impact factor, contact force (low-passed) (-)"})
+"""Rows of :func:`fig_engines_ks`: summary field -> y-axis label."""
+
+PERIODIC_NO_VALUE_GID = "periodic no value"
+"""``gid`` of the crosses of :func:`fig_engines_ks` at speeds where the periodic engine gives
+no value (resonant or undecided)."""
+
+
+def fig_engines_ks(records: Sequence[Mapping[str, Any]], path: str | Path,
+                   k_s_values: Sequence[float] = (6.5e8, 6.5e7, 6.5e6), k_p: float = 6.0e7,
+                   model: str = "sprung", match: Mapping[str, Any] | None = None) -> Path:
+    """Beyond the paper: impact factor over speed from both engines, one column per k_s.
+
+    Exudyn runs are markers (filled where steady, hollow where not,
+    :mod:`postprocess.steady_marks`); the periodic engine's value of the same case
+    (``record["periodic"]``, :mod:`postprocess.cross_check`) is a line through its bounded
+    values, broken where it is resonant or undecided, which are marked by crosses at the
+    bottom of the panel. Rows: rail deflection over a pad, low-passed contact force.
+    """
+    from matplotlib.lines import Line2D
+
+    from postprocess.cross_check import periodic_state, periodic_value
+
+    curves = [select_curve(records, model, k_p, ks, match) for ks in k_s_values]
+    fig = Figure(figsize=(15, 7.5), layout="constrained")
+    axes = fig.subplots(len(ENGINE_FIELDS), len(curves), sharex=True, squeeze=False)
+    limits = _speed_range(curves)
+    for j, (ks, curve) in enumerate(zip(k_s_values, curves)):
+        v = curve.speeds_kmh
+        states = [periodic_state(r) for r in curve.records]
+        for i, (field, ylabel) in enumerate(ENGINE_FIELDS.items()):
+            ax = axes[i, j]
+            values, steady = curve.field(field), steady_mask(curve.records)
+            ax.plot(v[steady], values[steady], "o", ms=3.5, color="tab:blue",
+                    label="Exudyn run (time domain),\nsteady")
+            mark_unsteady(ax, v, values, steady, color="tab:blue", ms=6.0)
+            periodic = np.array([periodic_value(r, field) if s == "bounded" else np.nan
+                                 for r, s in zip(curve.records, states)], dtype=float)
+            if np.isfinite(periodic).any():
+                ax.plot(v, periodic, "-", color="tab:red", lw=1.2, gid="periodic",
+                        label="periodic engine,\nbounded steady state")
+            missing = [s for s, st in zip(v, states) if st in ("resonant", "undecided")]
+            if missing:
+                ax.plot(missing, [0.02] * len(missing), "x", color="tab:red", ms=5,
+                        transform=ax.get_xaxis_transform(), gid=PERIODIC_NO_VALUE_GID,
+                        label="periodic engine resonant\nor undecided (no value)")
+            ax.axhline(0.0, color="k", lw=0.5)
+            ax.grid(True, lw=0.3)
+            clip_to_steady(ax)
+            if j == 0:
+                ax.set_ylabel(ylabel)
+            if i == 0:
+                ax.set_title(f"k_s = {_sci(ks)} N/m²", fontsize=9)
+        _set_speed_axis(axes[-1, j], limits)
+        axes[-1, j].set_xlabel("speed (km/h)")
+    handles: dict[str, Any] = {}
+    for ax in axes.flat:
+        for h, label in zip(*legend_handles(ax)):
+            handles.setdefault(label, h)
+    if not any("periodic engine" in label for label in handles):
+        handles["periodic engine: no cross-check in these runs"] = Line2D([], [],
+                                                                          color="tab:red")
+    fig.legend(list(handles.values()), list(handles), loc="outside right upper", fontsize=7)
+    fig.suptitle(f"Beyond the paper: both engines, {model} model, k_p = {_sci(k_p)} N/m; "
+                 "impact factor I = (R_d − R_s)/R_s (Eq. 23)", fontsize=10)
+    _footnote(fig, curves)
+    return _save(fig, path)
 
 
 def fig14_15_impact_models(records: Sequence[Mapping[str, Any]], path: str | Path,

@@ -276,7 +276,8 @@ def _histories(records: list[dict[str, Any]], sweep_dir: Path, window_only: bool
 
 def reproduce(out_dir: Path | str, plan: PaperPlan, base: ParameterSet | None = None,
               jobs: int | None = None, executor: cf.Executor | None = None,
-              progress: bool = True, compute: bool = True) -> PaperOutcome:
+              progress: bool = True, compute: bool = True,
+              cross_check: bool = False) -> PaperOutcome:
     """Run the reproduction and write figures, the run table and ``report.md`` to out_dir.
 
     Parameters
@@ -292,6 +293,10 @@ def reproduce(out_dir: Path | str, plan: PaperPlan, base: ParameterSet | None = 
     compute : bool
         False: compute nothing, build the figures and the report from the runs already in
         ``out_dir/sweep/runs`` (missing runs are left out and counted in the report).
+    cross_check : bool
+        The periodic engine beside every Exudyn run it can solve (:mod:`runners.sweep`;
+        ``slabtrack paper`` does it unless ``--no-periodic``): columns ``periodic_*`` of the
+        table, the report's cross-check section and decided claims, ``fig_engines_ks.png``.
     """
     wall0 = time.perf_counter()
     out = Path(out_dir)
@@ -308,7 +313,7 @@ def reproduce(out_dir: Path | str, plan: PaperPlan, base: ParameterSet | None = 
             counts["missing"] += len(cases) - len(records)
             return records
         outcome = run_sweep(cases, sweep_dir, jobs=jobs, executor=executor, progress=progress,
-                            save_series=save_series)
+                            save_series=save_series, cross_check=cross_check)
         counts["computed"] += outcome.n_computed
         counts["reused"] += outcome.n_reused
         unreadable.extend(outcome.unreadable)
@@ -474,6 +479,7 @@ def _figures(out: Path, records: list[dict[str, Any]],
                                    band_speeds_kmh=baseline, match=damped),
         figures.fig14_15_impact_models(main, out / "fig14_15_impact_models.png",
                                        band_speeds_kmh=baseline, match=damped),
+        figures.fig_engines_ks(main, out / "fig_engines_ks.png", match=damped),
     ]
     return [Path(p) for p in paths]
 

@@ -6,6 +6,7 @@ import argparse
 
 from models.scenario import parameters_from_args
 from runners.output_paths import output_dir
+from runners.sweep_command import add_engine_options
 
 
 def register(subparsers, common: argparse.ArgumentParser) -> None:
@@ -30,6 +31,7 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
                    help="also the rail-irregularity study (beyond the paper): sprung mass and "
                         "vehicle on four german-low random profiles, Hertz contact "
                         "(--quick includes a two-seed version of it)")
+    add_engine_options(p, engine=False)
     p.set_defaults(func=run_paper)
 
 
@@ -54,10 +56,12 @@ def run_paper(args: argparse.Namespace) -> int:
 
         with dask_executor(args.scheduler) as (executor, threads):
             outcome = reproduce(args.out, plan, base=base, jobs=jobs or threads,
-                                executor=executor, progress=not args.no_progress)
+                                executor=executor, progress=not args.no_progress,
+                                cross_check=not args.no_periodic)
     else:
         outcome = reproduce(args.out, plan, base=base, jobs=jobs,
-                            progress=not args.no_progress, compute=not args.report_only)
+                            progress=not args.no_progress, compute=not args.report_only,
+                            cross_check=not args.no_periodic)
     print(f"paper reproduction ({plan.name}): {outcome.n_runs} runs in the table, "
           f"{outcome.n_computed} computed, {outcome.n_reused} reused, {outcome.n_failed} failed; "
           f"wall time {outcome.wall_time_s:.0f} s")

@@ -139,8 +139,10 @@ def plan_run(params: ParameterSet, model: str, speed: float) -> RunPlan:
     """
     if params.solver.engine != "exudyn":
         raise InputError(f"solver.engine = {params.solver.engine!r}: this command runs the "
-                         "Exudyn engine only ('exudyn'; the periodic engine: slabtrack run "
-                         "--engine periodic, slabtrack bench --engine periodic)")
+                         "Exudyn engine only ('exudyn'; the periodic engine: slabtrack run, "
+                         "sweep, map or bench --engine periodic; the paper's figures need "
+                         "Exudyn's time histories, and the paper cross-checks every run with "
+                         "the periodic engine itself)")
     layout = resolve_layout(params, model)
     params = layout.params
     if params.solver.max_time_step == AUTO:

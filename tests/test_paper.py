@@ -21,7 +21,7 @@ def test_reproduce_tiny_plan_writes_everything_and_resumes(tmp_path):
     # 13 slabs without settle distance: the vehicle's rear bogie observes the rail, and says so
     assert [(lay["obs_wheels"], lay["n_slabs_every_wheel"]) for lay, _ in
             outcome.partial_layouts] == [([3, 4], 15)]
-    assert len(outcome.figures) == 8
+    assert len(outcome.figures) == 9
     assert any(p.name == "fig_irregularity.png" for p in outcome.figures)
     for path in outcome.figures:
         assert path.exists() and path.stat().st_size > 5000
