@@ -338,11 +338,15 @@ def run_case(case: Case, save_series: bool = False, progress_dir: Path | None = 
     return record, arrays
 
 
-def wants_cross_check(record: dict[str, Any]) -> bool:
-    """A finished Exudyn run without the periodic engine's answer yet."""
+def wants_cross_check(record: dict[str, Any], retry_failed: bool = False) -> bool:
+    """A finished Exudyn run without the periodic engine's answer yet (with
+    ``retry_failed``: or with a cross-check that failed)."""
     summary = record.get("summary") or {}
-    return (record.get("status") == "ok" and summary.get("engine", "exudyn") != PERIODIC
-            and "periodic" not in record)
+    if record.get("status") != "ok" or summary.get("engine", "exudyn") == PERIODIC:
+        return False
+    periodic = record.get("periodic")
+    return periodic is None or (retry_failed and isinstance(periodic, dict)
+                                and periodic.get("status") == "failed")
 
 
 def add_cross_check(case: Case, record: dict[str, Any]
@@ -563,7 +567,8 @@ def run_sweep(cases: list[Case], out_dir: Path | str, jobs: int | None = None,
         Also save the time histories of each run to ``runs/<key>.npz``; an ``ok`` run file
         without its ``.npz`` is then recomputed.
     retry_failed : bool
-        Recompute runs recorded as failed (by default they count as finished).
+        Recompute runs recorded as failed (by default they count as finished), and the
+        failed cross-checks of finished runs.
     cross_check : bool
         The periodic engine's answer beside every Exudyn run (module docstring), also for
         the reused runs whose files lack it.
@@ -598,7 +603,7 @@ def run_sweep(cases: list[Case], out_dir: Path | str, jobs: int | None = None,
     jobs_list: list[_Job] = [_Job(case, None) for case in pending]
     if cross_check:
         jobs_list += [_Job(c, records[c.key]) for c in cases
-                      if c.key in records and wants_cross_check(records[c.key])]
+                      if c.key in records and wants_cross_check(records[c.key], retry_failed)]
     workers = jobs or os.cpu_count() or 1
     own_pool = None
     if jobs_list and executor is None:

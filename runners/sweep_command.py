@@ -66,7 +66,8 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
     p.add_argument("--save-series", action="store_true",
                    help="also save each run's time histories as runs/<key>.npz")
     p.add_argument("--retry-failed", action="store_true",
-                   help="recompute runs recorded as failed (default: keep them)")
+                   help="recompute runs recorded as failed and failed periodic "
+                        "cross-checks (default: keep them)")
     p.add_argument("--adaptive", action="store_true",
                    help="--speeds is a coarse grid: add speeds in rounds around every "
                         "resonance peak (to 2.5 km/h) and where the impact curves bend (a "

@@ -175,3 +175,15 @@ def test_map_with_the_periodic_engine_and_map_cross_check_columns(tmp_path, caps
     assert float(row["periodic_change_impact_contact_force_lowpass"]) == pytest.approx(
         float(row["impact_contact_force_lowpass"])
         - float(row["periodic_impact_contact_force_lowpass"]), abs=1e-15)
+
+
+def test_which_finished_runs_get_the_cross_check():
+    from runners.sweep import wants_cross_check
+
+    ok = {"status": "ok", "summary": {"steady": True}}
+    assert wants_cross_check(ok)  # an Exudyn run without one (an older run file)
+    assert not wants_cross_check({**ok, "periodic": {"status": "refused", "reason": "x"}})
+    failed = {**ok, "periodic": {"status": "failed", "error": "E"}}
+    assert not wants_cross_check(failed) and wants_cross_check(failed, retry_failed=True)
+    assert not wants_cross_check({"status": "failed", "summary": None})
+    assert not wants_cross_check({"status": "ok", "summary": {"engine": "periodic"}})
