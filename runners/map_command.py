@@ -24,6 +24,7 @@ from runners.sweep import MAX_SPEED_KMH, RUNS_DIR, SweepInterrupted, parse_speed
 from runners.sweep_command import (
     add_engine_options,
     dask_executor,
+    format_cross_check,
     format_unreadable,
     parse_jobs,
     sweep_parameters,
@@ -132,6 +133,9 @@ def run_map_command(args: argparse.Namespace) -> int:
         print(unreadable)
     for layout, count in outcome.partial_layouts:
         print(f"{observation_warning(layout)} ({count} runs)")
+    cross = format_cross_check(list(outcome.records), outcome.n_cross_checked)
+    if cross:
+        print(cross)
     for point in outcome.ridge:
         combo = ", ".join(f"{name} = {v:.4g}" for (name, _), v in zip(axes, point.combo))
         print(f"  peak at {point.speed_kmh:.1f} km/h ({point.value:.4f}) for {combo}")

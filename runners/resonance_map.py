@@ -157,6 +157,10 @@ class MapOutcome:
     partial_layouts: tuple[tuple[dict, int], ...] = ()
     """Layouts that observe the rail with some wheels only, with their numbers of runs
     (:func:`runners.layout.partial_layouts`)."""
+    records: tuple[dict[str, Any], ...] = ()
+    """The run records of the map (with their periodic cross-checks)."""
+    n_cross_checked: int = 0
+    """Reused runs that got the periodic cross-check now (:attr:`SweepOutcome.n_cross_checked`)."""
 
 
 def run_map(base: ParameterSet, model: str, speeds_kmh: list[float], axes: list[rm.Axis],
@@ -184,13 +188,14 @@ def run_map(base: ParameterSet, model: str, speeds_kmh: list[float], axes: list[
     out = Path(out_dir)
     grid = {name: list(values) for name, values in axes}
     cases = expand_cases(base, model, speeds_kmh, grid)
-    counts = {"computed": 0}
+    counts = {"computed": 0, "cross_checked": 0}
     unreadable: list[str] = []
 
     def sweep(batch: list) -> list[dict[str, Any]]:
         outcome = run_sweep(batch, out / "sweep", jobs=jobs, executor=executor,
                             progress=progress, cross_check=cross_check)
         counts["computed"] += outcome.n_computed
+        counts["cross_checked"] += outcome.n_cross_checked
         unreadable.extend(outcome.unreadable)
         return outcome.records
 
@@ -232,7 +237,8 @@ def run_map(base: ParameterSet, model: str, speeds_kmh: list[float], axes: list[
         n_failed=sum(r["status"] != "ok" for r in rows),
         n_not_steady=sum(r["status"] == "ok" and is_not_steady(r) for r in rows),
         wall_time_s=time.perf_counter() - wall0, unreadable=tuple(unreadable),
-        partial_layouts=tuple(partial_layouts(records)))
+        partial_layouts=tuple(partial_layouts(records)), records=tuple(records),
+        n_cross_checked=counts["cross_checked"])
 
 
 def _csv(rows: list[dict[str, Any]], columns: list[str]) -> str:

@@ -170,6 +170,7 @@ def test_map_with_the_periodic_engine_and_map_cross_check_columns(tmp_path, caps
                        "pads.k_p=6e7", *SHORT, "--jobs", "1", "--no-progress", "--out",
                        str(out)])
     assert status == 0, capsys.readouterr().err
+    assert "periodic cross-check: 1 runs solved" in capsys.readouterr().out
     (row,) = list(csv.DictReader((out / "map.csv").open()))
     assert row["engine"] == "" and row["periodic_steady_state"] == "bounded"
     assert float(row["periodic_change_impact_contact_force_lowpass"]) == pytest.approx(
