@@ -80,8 +80,8 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
 
 NO_PERIODIC_HELP = (
     "skip the periodic engine's cross-check beside every Exudyn run (columns periodic_* and "
-    "periodic_change_*); it adds ~0.5-5 s per run on a damped track, minutes per run on an "
-    "undamped one (the default presets)")
+    "periodic_change_*); measured: +9 %% on table1-damped (0.6-2 s beside sprung-mass runs "
+    "of 7-23 s), minutes per run on an undamped track (the default presets)")
 
 
 def add_engine_options(p: argparse.ArgumentParser, engine: bool = True) -> None:
