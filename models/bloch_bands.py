@@ -254,3 +254,70 @@ def crossings(cell: TrackCell, period: float, max_harmonic: int, loss_factor: fl
                                         group_velocity=slope * L, margin=margin,
                                         width=dw / h1, weight=phi2 / (2.0 * max(w, 1e-12) * h1)))
     return sorted(out, key=lambda c: c.kappa)
+
+
+@dataclass(frozen=True)
+class Tangency:
+    """A Bloch wave that travels with the load and how far it is from the load's harmonics.
+
+    Attributes
+    ----------
+    kappa : float
+        κ* in [0, π] (rad per cell) where the band's group velocity c_g = L dω_b/dκ equals
+        the load's (the harmonic lines ω = ±(2πm − κ)/T are parallel to the band there).
+    band : int
+    omega : float
+        ω_b(κ*) (rad/s).
+    harmonic : int
+        The load harmonic m nearest to the band there.
+    detuning_hz : float
+        |ω_b(κ*) − |ω_m(κ*)|| / 2π: 0 is a resonance (the load feeds a wave that moves with
+        it and radiates nothing away; the undamped steady state does not exist); small is
+        near one.
+    """
+
+    kappa: float
+    band: int
+    omega: float
+    harmonic: int
+    detuning_hz: float
+
+
+def nearest_tangency(cell: TrackCell, period: float, max_harmonic: int,
+                     n_kappa: int = 65) -> Tangency | None:
+    """The Bloch wave travelling with the load whose frequency is nearest to one of the
+    load's harmonics |m| <= ``max_harmonic`` (None if no band below the highest harmonic
+    has the load's group velocity).
+
+    Where dh/dκ = dω_b/dκ ± 1/T changes sign on the κ grid the zero is refined by Brent's
+    method (a sign change at a kink of the sorted bands, where the slope jumps, is no
+    tangency and is dropped); there the detuning from the nearest harmonic line is measured.
+    """
+    T = period
+    w_max = 2.0 * np.pi * max_harmonic / T
+    grid = bands(cell, 1.05 * w_max + 2.0 * np.pi / T, n_kappa)
+    best: Tangency | None = None
+    for b in range(grid.omega.shape[1]):
+        for sign in (1.0, -1.0):
+            du = grid.slope[:, b] * T + sign
+            for i in np.flatnonzero(np.sign(du[1:]) != np.sign(du[:-1])):
+                def f(k: float, b=b, sign=sign) -> float:
+                    return _band_at(cell, k, b, 0.0)[1] * T + sign
+
+                lo, hi = float(grid.kappa[i]), float(grid.kappa[i + 1])
+                if np.sign(f(lo)) == np.sign(f(hi)):
+                    continue
+                k = optimize.brentq(f, lo, hi, xtol=1e-12)
+                w, slope, _, _ = _band_at(cell, k, b, 0.0)
+                if abs(slope * T + sign) > 1e-6 or w > w_max:
+                    continue  # a kink between two sorted bands, not a smooth tangency
+                u = (w * T + sign * k) / (2.0 * np.pi)
+                level = int(round(u))
+                m = level if sign > 0 else -level
+                if abs(m) > max_harmonic or (sign > 0 and m < 1) or (sign < 0 and level < 0):
+                    continue
+                detuning = abs(u - level) / T
+                if best is None or detuning < best.detuning_hz:
+                    best = Tangency(kappa=k, band=b, omega=w, harmonic=m,
+                                    detuning_hz=detuning)
+    return best

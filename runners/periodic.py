@@ -54,17 +54,20 @@ and the doubling goes on to more points (a dense ring resolves a peak of width �
 N_κ ≳ 10/δκ; that is the cost of the η → 0 study, stated in the result).
 
 Undamped tracks (c_p = c_s = 0 and no loss factor): a steady state exists except where a
-Bloch wave travels with the load. It is decided by a loss factor η of pads and bearing
-→ 0 (``PeriodicSettings.eta_sequence``, default 1e-2, 1e-3, 1e-4): the impact factors
-converging ("bounded"; the reported values are extrapolated to η = 0 from the last two, first
-order in η) or growing like 1/η ("resonant").
-
-Cost (measured 2026-12-17 on the shared 2-core machine, load 4-6, table1-damped): sprung mass
-0.5-1.4 s wall at 300-108 km/h when the machine was least loaded (1.2-3.8 s under load 5),
-vehicle 3.6-13 s; per κ point the cell receptance at N_t + 2 frequencies (bay-condensed,
-:func:`models.track_cell.rail_receptance`), one FFT of N_t × (2 n_e + 2)² entries, and the
-Brillouin sums Γ_q (one per cell offset q, ten for the vehicle). The η → 0 study of an
-undamped track needs rings of ~2000 slabs at η = 1e-4 (minutes for the sprung mass).
+Bloch wave travels with the load. It is decided by a regularising loss factor η on every
+stiffness of the track (pads, bearing, rail and slab bending; its η → 0+ limit is the
+undamped track's causal steady state whichever parts carry it) at decreasing η
+(``PeriodicSettings.eta_sequence``, default 4e-2, 2e-2, 1e-2; :func:`_decide`): the impact
+factors converging ("bounded": the reported values are extrapolated to η = 0 by a quadratic
+in η, with an error estimate), growing like η^-a ("resonant"), or neither within the
+sequence ("undecided"). Beside it :func:`models.bloch_bands.nearest_tangency` names the
+Bloch wave that travels with the load (group velocity ∓v) and its detuning from the load's
+harmonics, the physical cause of a resonance. Why not η = 1e-3, 1e-4: the peaks of the Brillouin integrand narrow like η, and
+at η <= 1e-3 about 200 of them (every band below the highest harmonic, most of them the
+rail's, with little strain in the pads) are narrower than 0.03 rad, so neither a uniform ring
+(~4000 slabs at 1e-4) nor a quadrature mapped onto the peaks (~200 × 8 points) is cheap;
+measured on the baseline sprung mass at 200 km/h the extrapolation from 4e-2 ... 1e-2
+differs from the η = 1e-4 run by 1-2e-4 in the impact factors.
 
 What it refuses: Hertz contact (``contact.law``), rail irregularities (``irregularity.kind``)
 and speeds <= 0 (:class:`models.errors.InputError`, one line naming the field). A parametric
@@ -85,6 +88,7 @@ from scipy.linalg import blas
 from threadpoolctl import threadpool_limits
 
 from models.errors import InputError
+from models.bloch_bands import Tangency, nearest_tangency
 from models.parameters import ParameterSet
 from models.track_cell import TrackCell, rail_receptance, track_cell
 from models.units import ms_to_kmh
@@ -145,7 +149,7 @@ class PeriodicSettings:
     kappa_max_points: int = 4096
     kappa_tol: float = 2e-4
     loss_factor: float = 0.0
-    eta_sequence: tuple[float, ...] = (1e-2, 1e-3, 1e-4)
+    eta_sequence: tuple[float, ...] = (4e-2, 2e-2, 1e-2)
     passage_margin_cells: int = 1
     lowpass_fs_hz: float | None = None
     upsample: int = 8
@@ -214,7 +218,15 @@ class PeriodicResult:
     eta_values : dict
         η → impact factors (undamped track: the η → 0 sequence; else empty).
     extrapolated : dict
-        Impact factors extrapolated to η = 0 (undamped, bounded), else empty.
+        Every response value of ``eta_values`` (impact factors, maxima, static values)
+        extrapolated to η = 0 (undamped, bounded; quadratic in η through the three smallest
+        η), and for each its error estimate under ``"<key>_error"`` (the change from the
+        linear extrapolation of the two smallest); else empty.
+    nearest_tangency : models.bloch_bands.Tangency or None
+        Undamped track: the Bloch wave that travels with the load (group velocity ∓v)
+        nearest in frequency to a load harmonic (detuning 0: resonance), the physical
+        evidence beside the η sequence; None on a damped track or if no band has a group
+        velocity of v.
     samples_per_period : int
     highest_harmonic_hz : float
         N_t / (2T): the highest harmonic kept (Hz); below ``max_frequency_hz`` where
@@ -257,6 +269,7 @@ class PeriodicResult:
     steady_state: str
     eta_values: dict = field(default_factory=dict)
     extrapolated: dict = field(default_factory=dict)
+    nearest_tangency: Tangency | None = None
     samples_per_period: int = 0
     highest_harmonic_hz: float = 0.0
     kappa_points: int = 0
@@ -794,14 +807,19 @@ def _periodic_run(params: ParameterSet, model: str, speed: float, settings: Peri
     eta_values: dict = {}
     extrapolated: dict = {}
     steady_state = "bounded"
+    tangency = None
     if not undamped:
         sol, n_kappa, history, converged = _run_eta(cell, geo, D_w, Q, model, params,
                                                     settings, settings.loss_factor)
         eta = settings.loss_factor
     else:
+        # the regularising loss factor acts on every stiffness of the track (pads, bearing,
+        # rail and slab bending): its limit η -> 0 is the undamped track's causal steady
+        # state whichever parts carry it, and damping the bending too keeps the ring small
         runs = []
         for eta in settings.eta_sequence:
-            runs.append(_run_eta(cell, geo, D_w, Q, model, params, settings, eta))
+            runs.append(_run_eta(cell, geo, D_w, Q, model, params, settings, eta,
+                                 bending_loss=eta))
             eta_values[eta] = dict(runs[-1][0].impacts, kappa_points=runs[-1][1],
                                    kappa_converged=runs[-1][3])
         sol, n_kappa, history, converged = runs[-1]
@@ -809,7 +827,10 @@ def _periodic_run(params: ParameterSet, model: str, speed: float, settings: Peri
         steady_state, extrapolated = _decide(settings.eta_sequence,
                                              [r[0].impacts for r in runs],
                                              [r[3] for r in runs], settings.kappa_tol)
+        tangency = nearest_tangency(cell, geo.period, n_t // 2)
     impacts = dict(sol.impacts)
+    if extrapolated:  # undamped and bounded: the values of the undamped track, η -> 0
+        impacts = {key: extrapolated[key] for key in impacts}
     return PeriodicResult(
         params=params, model=model, speed=speed, settings=settings, period=geo.period,
         t=np.arange(n_t) * geo.period / n_t, wheel_x0=offsets,
@@ -817,7 +838,7 @@ def _periodic_run(params: ParameterSet, model: str, speed: float, settings: Peri
         rail_under_wheel=sol.rail_under_wheel, obs_x=geo.obs_x, passage_t=sol.passage_t,
         passage_deflection=sol.passage_deflection, passage_static=sol.passage_static,
         **impacts, loss_factor=eta, steady_state=steady_state, eta_values=eta_values,
-        extrapolated=extrapolated, samples_per_period=n_t,
+        extrapolated=extrapolated, nearest_tangency=tangency, samples_per_period=n_t,
         highest_harmonic_hz=n_t / (2.0 * geo.period), kappa_points=n_kappa,
         kappa_history=history, kappa_converged=converged,
         wall_time_s=time.perf_counter() - start)
@@ -825,15 +846,24 @@ def _periodic_run(params: ParameterSet, model: str, speed: float, settings: Peri
 
 def _decide(etas: tuple[float, ...], impacts: list[dict], converged: list[bool] | None = None,
             noise: float = 0.0) -> tuple[str, dict]:
-    """Bounded or resonant from the impact factors at decreasing η.
+    """Bounded, resonant or undecided from the responses at decreasing loss factors η.
 
-    Only the loss factors whose Brillouin-zone quadrature converged are used. A bounded
-    response converges as η → 0 (the last change at most half the one before, as for a limit
-    approached at first order in η, change ratio ≈ η_{i+1}/η_i, or below twice the
-    quadrature tolerance ``noise``); a resonant one grows like 1/η (ratio ≈ η_i/η_{i+1}).
-    Bounded: the values extrapolated to η = 0, first order in η, from the last two.
-    ``"undecided"`` when fewer than three converged loss factors are left (two if only two
-    were asked for) — the ring did not resolve the smallest η.
+    Only the η whose Brillouin-zone quadrature converged are used; fewer than three left
+    (two if only two were asked for): ``"undecided"``. For each impact factor the changes
+    d_i between successive η give the rate ρ = |d_last| / |d_prev|: a response bounded as
+    η -> 0 and smooth in η changes in proportion to η (ρ ≈ η_last / η_prev, 1/2 for halving
+    steps); one growing like η^-a has ρ = (η_prev / η_last)^a (1/η: 2, 1/√η: √2 at halving
+    steps; a moving load at a critical speed grows like 1/√η). Changes within twice the
+    quadrature tolerance ``noise`` are no change.
+
+    * ``"bounded"``: every impact factor converges, ρ <= 0.75 (or its changes are noise);
+    * ``"resonant"``: some impact factor grows, ρ >= 1.3 (faster than η^-0.38);
+    * ``"undecided"``: anything between (the η sequence has not reached the response's
+      limit; a nearly flat band of the slabs converges that slowly).
+
+    Bounded: every numeric key of the responses extrapolated to η = 0 by the quadratic in η
+    through the last three points (the line through the last two if only two), with
+    ``"<key>_error"`` the difference between the two extrapolations.
 
     Returns
     -------
@@ -845,13 +875,30 @@ def _decide(etas: tuple[float, ...], impacts: list[dict], converged: list[bool] 
     etas = tuple(etas[i] for i in ok)
     impacts = [impacts[i] for i in ok]
     steady = "bounded"
-    extrapolated = {}
     for key in IMPACT_KEYS:
         vals = [d[key] for d in impacts]
-        d_prev = abs(vals[-2] - vals[-3]) if len(vals) >= 3 else None
         d_last = abs(vals[-1] - vals[-2])
-        if d_prev is not None and d_last > max(0.5 * d_prev, 2.0 * noise):
-            steady = "resonant"
-        e1, e2 = etas[-2], etas[-1]
-        extrapolated[key] = vals[-1] - (vals[-2] - vals[-1]) * e2 / (e1 - e2)
-    return steady, (extrapolated if steady == "bounded" else {})
+        if len(vals) < 3 or d_last <= 2.0 * noise:
+            continue
+        d_prev = abs(vals[-2] - vals[-3])
+        rate = d_last / max(d_prev, 1e-300)
+        if rate >= 1.3:
+            return "resonant", {}
+        if rate > 0.75 and d_prev > 2.0 * noise:
+            steady = "undecided"
+    if steady != "bounded":
+        return steady, {}
+    extrapolated: dict = {}
+    for key, value in impacts[-1].items():
+        if not isinstance(value, float):
+            continue
+        vals = np.array([d[key] for d in impacts])
+        e = np.array(etas)
+        linear = vals[-1] - (vals[-2] - vals[-1]) * e[-1] / (e[-2] - e[-1])
+        if len(vals) >= 3:
+            quad = float(np.polyval(np.polyfit(e[-3:], vals[-3:], 2), 0.0))
+        else:
+            quad = linear
+        extrapolated[key] = quad
+        extrapolated[f"{key}_error"] = abs(quad - linear)
+    return steady, extrapolated

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 from pathlib import Path
 from typing import Any
 
@@ -55,18 +56,31 @@ def versions() -> dict[str, str]:
     return {"numpy": np.__version__, "scipy": scipy.__version__}
 
 
+def _tangency(result: PeriodicResult) -> dict[str, Any] | None:
+    """The Bloch wave travelling with the load nearest to a harmonic, as JSON (or None)."""
+    t = result.nearest_tangency
+    if t is None:
+        return None
+    return {"band": t.band, "frequency_hz": t.omega / (2.0 * math.pi), "kappa_rad": t.kappa,
+            "harmonic": t.harmonic, "detuning_hz": t.detuning_hz,
+            "detuning_per_harmonic_spacing": t.detuning_hz * result.period}
+
+
 def _evidence(result: PeriodicResult) -> dict[str, Any]:
     """Why ``steady_state`` is what it is: the η → 0 sequence, or the track's damping."""
     if not result.eta_values:
         return {"reason": "damped track (pads.c_p, slab.c_s or a loss factor > 0): the "
                           "steady state exists and is bounded",
                 "loss_factor": result.loss_factor}
-    return {"reason": "undamped track: impact factors at loss factors eta -> 0 of pads and "
-                      "bearing; converging: bounded (extrapolated to eta = 0), growing like "
-                      "1/eta: resonant (a Bloch wave of the track travels with the load)",
+    return {"reason": "undamped track: responses at regularising loss factors eta (on every "
+                      "stiffness of the track) -> 0; converging: bounded (the reported values "
+                      "extrapolated to eta = 0, with error estimates), growing like eta^-a: "
+                      "resonant (a Bloch wave of the track travels with the load), neither "
+                      "within the sequence: undecided",
             "eta_values": [{"loss_factor": eta, **values}
                            for eta, values in result.eta_values.items()],
             "extrapolated": dict(result.extrapolated),
+            "nearest_tangency": _tangency(result),
             "loss_factor": result.loss_factor}
 
 
@@ -160,10 +174,21 @@ def steady_state_warning(summary: dict[str, Any]) -> str | None:
     if state == "bounded":
         return None
     speed = f"{summary['speed_kmh']:g} km/h"
+    evidence = summary["steady_state_evidence"]
+    etas = [e["loss_factor"] for e in evidence.get("eta_values", [])]
+    smallest = f"eta = {min(etas):g}" if etas else "the smallest eta"
+    t = evidence.get("nearest_tangency")
+    wave = (f"; the Bloch wave travelling with the load: band {t['band']} at "
+            f"{t['frequency_hz']:.1f} Hz, {t['detuning_hz']:.3g} Hz from load harmonic "
+            f"{t['harmonic']}" if t else "")
     if state == "resonant":
-        return (f"WARNING: resonant at {speed}: no steady state exists on the undamped track "
-                "(a Bloch wave of the track travels with the load; the response grows like "
-                "1/eta as the loss factor eta -> 0); the values are those at the smallest eta")
-    return (f"WARNING: undecided at {speed}: the Brillouin-zone ring did not resolve the "
-            "smallest loss factors (numerics.kappa_converged); add track damping "
-            "(pads.c_p, slab.c_s)")
+        return (f"WARNING: resonant at {speed}: no steady state on the undamped track (the "
+                f"response grows as the loss factor eta -> 0{wave}); the values are those at "
+                f"{smallest}")
+    if not summary["numerics"]["kappa_converged"]:
+        return (f"WARNING: undecided at {speed}: the Brillouin-zone ring did not resolve the "
+                f"smallest loss factors (numerics.kappa_converged){wave}; the values are "
+                f"those at {smallest}")
+    return (f"WARNING: undecided at {speed}: the responses neither converge nor grow over "
+            f"the loss factors eta = {', '.join(f'{e:g}' for e in etas)}{wave}; the values "
+            f"are those at {smallest}")

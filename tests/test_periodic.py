@@ -359,11 +359,18 @@ def test_subcritical_undamped_is_bounded():
     v = 0.5 * critical_speed(params.rail.EI, params.k_f, params.rail.m_r)
     result = periodic_run(params, "force", v, PeriodicSettings(kappa_tol=1e-5))
     assert result.steady_state == "bounded"
-    # the η -> 0 value is Fryba's undamped one (tolerance as in the continuous-support test,
-    # plus the ring's convergence tolerance 1e-5)
+    # the η -> 0 value is Fryba's undamped one: tolerance as in the continuous-support test
+    # (4e-5, with the ring's convergence tolerance 1e-5), plus the discrete supports' ripple
+    # of the deflection under the wheel (its maximum against its mean, measured on the
+    # smallest η's history) and the extrapolation's own error estimate
     expected = moving_load_deflection(P_STATIC, params.rail.EI, params.k_f,
                                       params.rail.m_r, v)
-    assert result.rail_under_wheel[:, 0].mean() == pytest.approx(expected, rel=4e-5)
+    under = result.rail_under_wheel[:, 0]
+    ripple = (under.max() - under.mean()) / under.mean()
+    error = result.extrapolated["max_rail_under_wheel_m_error"] / expected
+    assert result.max_rail_under_wheel_m == pytest.approx(expected,
+                                                          rel=4e-5 + ripple + error)
+    assert ripple + error < 1e-3  # the test stays sharp
 
 
 def test_bench_smoke():

@@ -20,7 +20,7 @@ from models.parameters import ParameterSet
 from models.presets import preset
 from postprocess.impact import run_summary
 from runners import cli, run_command
-from runners.periodic import periodic_run
+from runners.periodic import PeriodicSettings, periodic_run
 from runners.periodic_summary import (
     ENGINE,
     RESPONSE_KEYS,
@@ -89,7 +89,7 @@ def test_json_summary_has_the_exudyn_keys_and_only_json_on_stdout(json_run):
     for key in ("samples_per_period", "highest_harmonic_hz", "kappa_points", "cell",
                 "settings"):
         assert key in s["numerics"]
-    assert s["numerics"]["settings"]["eta_sequence"] == [1e-2, 1e-3, 1e-4]
+    assert s["numerics"]["settings"]["eta_sequence"] == list(PeriodicSettings().eta_sequence)
     assert s["wall_time_s"] > 0
     assert list(cwd.iterdir()) == []  # --format json without --out writes nothing
     assert "Traceback" not in err
