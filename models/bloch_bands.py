@@ -78,7 +78,7 @@ def cell_matrices(cell: TrackCell, kappa: float) -> CellMatrices:
         pad[i, j] -= 1.0
         pad[j, i] -= 1.0
     K += cell.k_p * pad
-    K_d += cell.k_p * pad
+    K_d += cell.k_p * pad  # the loss factor's stiffness (the cell's own eta_p, eta_s aside)
     C += cell.c_p * pad
     return CellMatrices(K=K, M=M, C=C, K_d=K_d, dK=dK, dM=dM, rail_w=np.arange(0, n_r, 2))
 

@@ -198,6 +198,8 @@ class PadParams(_Table):
     c_p: float = _p(0.0, "N s/m", "pad damping (0: paper runs without track damping)",
                     NONNEGATIVE)
     l_p: float = _p(0.6, "m", "pad spacing")
+    eta_p: float = _p(0.0, "-", "pad loss factor: hysteretic damping k_p (1 + i eta_p sgn w), "
+                      "periodic engine only (the Exudyn engine refuses eta_p > 0)", NONNEGATIVE)
 
 
 @dataclass(frozen=True)
@@ -212,6 +214,9 @@ class SlabParams(_Table):
     k_s: float = _p(6.5e8, "N/m^2", "bearing stiffness per metre of slab (k_c of Eq. 13)")
     c_s: float = _p(0.0, "N s/m^2", "bearing damping per metre of slab (0: paper default)",
                     NONNEGATIVE)
+    eta_s: float = _p(0.0, "-", "bearing loss factor: hysteretic damping k_s (1 + i eta_s "
+                      "sgn w), periodic engine only (the Exudyn engine refuses eta_s > 0)",
+                      NONNEGATIVE)
 
     @property
     def EI(self) -> float:
@@ -356,7 +361,8 @@ COST_LIMITS: dict[str, tuple[str, ...]] = {"solver": ("max_steps", "max_memory")
 (:func:`runners.sweep.case_key`) leaves them out, so raising a limit reuses finished runs."""
 
 
-KEY_DEFAULTS: dict[str, dict[str, Any]] = {"solver": {"engine": "exudyn"}}
+KEY_DEFAULTS: dict[str, dict[str, Any]] = {"solver": {"engine": "exudyn"},
+                                           "pads": {"eta_p": 0.0}, "slab": {"eta_s": 0.0}}
 """Fields, by table, added after runs were stored, with the value every stored run had; a
 run's key leaves them out at that value (so stored runs keep their keys) and includes them
 otherwise (a periodic run never shares the key of an Exudyn run)."""

@@ -22,9 +22,9 @@ each other, so the slab part does not depend on κ.
 Sign convention: w up, θ = dw/dx, as in :mod:`models.beam_matrices`; a receptance is the
 displacement per unit force in the same direction, so it is the same for "down per down".
 
-Loss factor: the pads' and the bearing's stiffness may carry a hysteretic loss factor η,
-k (1 + iη sgn ω), and the rail's and slab's bending stiffness another (frequency-domain
-only; η = 0 is the product's model).
+Loss factor: the pads' and the bearing's stiffness may carry a hysteretic loss factor η
+(``pads.eta_p``, ``slab.eta_s``, plus the engine's own), k (1 + iη sgn ω), and the rail's and
+slab's bending stiffness another (frequency-domain only; η = 0 is the paper's model).
 """
 
 from __future__ import annotations
@@ -79,6 +79,8 @@ class TrackCell:
         cell) and slab node.
     k_p, c_p : float
         Pad stiffness (N/m) and damping (N s/m).
+    eta_p, eta_s : float
+        Loss factors (-) of the pads and of the bearing (``pads.eta_p``, ``slab.eta_s``).
     rail_x : numpy.ndarray, shape (n_e + 1,)
         Unfolded rail node positions in the cell (m).
     bay_K, bay_M : numpy.ndarray, shape (2 n_r + 2, 2 n_r + 2)
@@ -98,6 +100,8 @@ class TrackCell:
     pad_slab_dof: np.ndarray
     k_p: float
     c_p: float
+    eta_p: float
+    eta_s: float
     rail_x: np.ndarray
     bay_K: np.ndarray
     bay_M: np.ndarray
@@ -160,6 +164,7 @@ def track_cell(params: ParameterSet) -> TrackCell:
                      rail_M=rail_M, slab_K_bend=slab_K_bend, slab_K_bearing=slab_K_bearing,
                      slab_C=slab_C, slab_M=slab_M, pad_rail_dof=2 * pad_rail_node,
                      pad_slab_dof=2 * slab_pad_nodes, k_p=p.k_p, c_p=p.c_p,
+                     eta_p=p.eta_p, eta_s=s.eta_s,
                      rail_x=np.arange(n_e + 1) * h, bay_K=rail_K_bay, bay_M=rail_M_bay)
 
 
@@ -195,7 +200,7 @@ def rail_receptance_direct(cell: TrackCell, kappa: float, omega: np.ndarray,
     omega : numpy.ndarray, shape (n_ω,)
         Circular frequencies ω (rad/s), any sign.
     loss_factor : float
-        η (-) of pads and bearing.
+        η (-) added to the pads' and the bearing's own.
     bending_loss : float
         η (-) of the rail's and the slab's bending stiffness.
 
@@ -214,9 +219,11 @@ def rail_receptance_direct(cell: TrackCell, kappa: float, omega: np.ndarray,
     w2 = omega[:, None, None] ** 2
     bend = (1.0 + 1j * bending_loss * sgn)[:, None, None]
     D = bend * K_k[None] - w2 * M_k[None]
-    k_pad = cell.k_p * (1.0 + 1j * loss_factor * sgn) + 1j * omega * cell.c_p  # (n_ω,)
+    k_pad = (cell.k_p * (1.0 + 1j * (cell.eta_p + loss_factor) * sgn)
+             + 1j * omega * cell.c_p)  # (n_ω,)
     D_s = (bend * cell.slab_K_bend[None]
-           + (1.0 + 1j * loss_factor * sgn)[:, None, None] * cell.slab_K_bearing[None]
+           + (1.0 + 1j * (cell.eta_s + loss_factor) * sgn)[:, None, None]
+           * cell.slab_K_bearing[None]
            + 1j * omega[:, None, None] * cell.slab_C[None] - w2 * cell.slab_M[None])
     ps, pr = cell.pad_slab_dof, cell.pad_rail_dof
     D_s[:, ps, ps] += k_pad[:, None]
@@ -242,7 +249,8 @@ def _slab_pad_receptance(cell: TrackCell, omega: np.ndarray, sgn: np.ndarray,
     """(D_slab + k* at the pads)^{-1} at the slab's pad points, shape (n_ω, n_pads, n_pads)."""
     w2 = omega[:, None, None] ** 2
     D_s = ((1.0 + 1j * bending_loss * sgn)[:, None, None] * cell.slab_K_bend[None]
-           + (1.0 + 1j * loss_factor * sgn)[:, None, None] * cell.slab_K_bearing[None]
+           + (1.0 + 1j * (cell.eta_s + loss_factor) * sgn)[:, None, None]
+           * cell.slab_K_bearing[None]
            + 1j * omega[:, None, None] * cell.slab_C[None] - w2 * cell.slab_M[None])
     ps = cell.pad_slab_dof
     D_s[:, ps, ps] += k_pad[:, None]
@@ -272,7 +280,8 @@ def rail_receptance(cell: TrackCell, kappa: float, omega: np.ndarray,
     omega : numpy.ndarray, shape (n_ω,)
         Circular frequencies ω (rad/s), any sign.
     loss_factor : float
-        η (-) of pads and bearing, k (1 + iη sgn ω).
+        η (-) added to the pads' and the bearing's own (``cell.eta_p``, ``cell.eta_s``),
+        k (1 + i(η_cell + η) sgn ω).
     bending_loss : float
         η (-) of the rail's and the slab's bending stiffness, EI (1 + iη sgn ω) (the
         periodic engine's regularisation of an undamped track, :mod:`runners.periodic`).
@@ -310,7 +319,7 @@ def rail_receptance(cell: TrackCell, kappa: float, omega: np.ndarray,
         D_u[:, 2 * i:2 * i + 4, 2 * i:2 * i + 4] += S_bay
     Tc = floquet_map(n_p, kappa)
     D_c = Tc.conj().T[None] @ D_u @ Tc[None]
-    k_pad = cell.k_p * (1.0 + 1j * loss_factor * sgn) + 1j * omega * cell.c_p
+    k_pad = cell.k_p * (1.0 + 1j * (cell.eta_p + loss_factor) * sgn) + 1j * omega * cell.c_p
     Y = _slab_pad_receptance(cell, omega, sgn, k_pad, loss_factor, bending_loss)
     pw = 2 * np.arange(n_p)
     D_c[:, pw, pw] += k_pad[:, None]

@@ -119,8 +119,8 @@ class PeriodicSettings:
         the impact factors and of the maxima (and static values) over their static
         references.
     loss_factor : float
-        Loss factor η (-) of pads and bearing, k (1 + iη sgn ω). 0: the product's model.
-        (A parameter-set field for it is for later.)
+        Loss factor η (-) added to both the pads' and the bearing's own (the parameter
+        fields ``pads.eta_p``, ``slab.eta_s``), k (1 + iη sgn ω); 0 by default.
     eta_sequence : tuple of float
         Loss factors of the η → 0 decision on an undamped track, decreasing.
     passage_margin_cells : int
@@ -803,6 +803,7 @@ def _periodic_run(params: ParameterSet, model: str, speed: float, settings: Peri
     D_w, Q = wheel_dynamic_stiffness(params, model, omega_m)
     D_w[n_t // 2] = np.real(D_w[n_t // 2])  # Nyquist: the mean of ±N_t/2 (real operator)
     undamped = (params.pads.c_p == 0.0 and params.slab.c_s == 0.0
+                and params.pads.eta_p == 0.0 and params.slab.eta_s == 0.0
                 and settings.loss_factor == 0.0)
     eta_values: dict = {}
     extrapolated: dict = {}

@@ -39,6 +39,7 @@ from models.presets import preset
 from models.track_cell import rail_receptance, rail_receptance_direct, track_cell
 from postprocess.impact import lowpass
 from runners.periodic import (
+    IMPACT_KEYS,
     PeriodicSettings,
     _decide,
     _lowpass_gain,
@@ -371,6 +372,24 @@ def test_subcritical_undamped_is_bounded():
     assert result.max_rail_under_wheel_m == pytest.approx(expected,
                                                           rel=4e-5 + ripple + error)
     assert ripple + error < 1e-3  # the test stays sharp
+
+
+def test_loss_factor_fields_are_the_engines_loss_factor():
+    # pads.eta_p = slab.eta_s = η is the same track as the engine's own loss factor η
+    params = _winkler_cell()
+    a = periodic_run(params, "force", 300.0 / 3.6, PeriodicSettings(loss_factor=1e-2))
+    b = periodic_run(params.with_overrides({"pads.eta_p": 1e-2, "slab.eta_s": 1e-2}),
+                     "force", 300.0 / 3.6)
+    assert b.steady_state == "bounded" and not b.eta_values  # damped: no η sequence
+    for key in IMPACT_KEYS:
+        assert getattr(b, key) == pytest.approx(getattr(a, key), abs=1e-12)
+
+
+def test_exudyn_refuses_a_loss_factor():
+    from runners.simulate import plan_run
+
+    with pytest.raises(InputError, match=r"^pads.eta_p = 0.02: a loss factor"):
+        plan_run(preset("baseline").with_overrides({"pads.eta_p": 0.02}), "sprung", 50.0)
 
 
 def test_bench_smoke():
