@@ -62,12 +62,22 @@ factors converging ("bounded": the reported values are extrapolated to η = 0 by
 in η, with an error estimate), growing like η^-a ("resonant"), or neither within the
 sequence ("undecided"). Beside it :func:`models.bloch_bands.nearest_tangency` names the
 Bloch wave that travels with the load (group velocity ∓v) and its detuning from the load's
-harmonics, the physical cause of a resonance. Why not η = 1e-3, 1e-4: the peaks of the Brillouin integrand narrow like η, and
-at η <= 1e-3 about 200 of them (every band below the highest harmonic, most of them the
-rail's, with little strain in the pads) are narrower than 0.03 rad, so neither a uniform ring
-(~4000 slabs at 1e-4) nor a quadrature mapped onto the peaks (~200 × 8 points) is cheap;
-measured on the baseline sprung mass at 200 km/h the extrapolation from 4e-2 ... 1e-2
-differs from the η = 1e-4 run by 1-2e-4 in the impact factors.
+harmonics, the physical cause of a resonance. Why not η = 1e-3, 1e-4: the peaks of the
+Brillouin integrand narrow like η, and at η <= 1e-3 about 200 of them (every band below the
+highest harmonic, most of them the rail's, with little strain in the pads) are narrower than
+0.03 rad, so neither a uniform ring (~4000 slabs at 1e-4) nor a quadrature mapped onto the
+peaks (~200 × 8 points) is cheap; measured on the baseline sprung mass at 200 km/h the
+extrapolation from 4e-2 ... 1e-2 differs from the η = 1e-4 run by 0.4-2.3e-4 in the impact
+factors (about 3 times its error estimate).
+
+Cost (measured 2026-12-17 on the shared 2-core machine, table1-damped, one BLAS thread):
+sprung mass 0.33-0.98 s at 300-108 km/h, vehicle 0.8-4.5 s; per κ point the cell receptance
+at N_t + 2 frequencies (bay-condensed, :func:`models.track_cell.rail_receptance`), one FFT of
+N_t × (2 n_e + 2)² entries and the Brillouin sums Γ_q (one per cell offset q, ten for the
+vehicle), then per ring size the gathers of the moving receptance (n_w² N_t² 4 × 4 blocks)
+and one dense solve of n_w N_t unknowns. An undamped track costs three rings per run
+(measured at 200 km/h, sprung mass: 8-64 slabs and 3-6 s on the baseline, 64-256 and 20 s at
+k_s = 6.5e7, 256-1024 and 90 s at k_s = 6.5e6; the vehicle on the baseline 7.5 s).
 
 What it refuses: Hertz contact (``contact.law``), rail irregularities (``irregularity.kind``)
 and speeds <= 0 (:class:`models.errors.InputError`, one line naming the field). A parametric
