@@ -118,7 +118,9 @@ def bands(cell: TrackCell, omega_max: float, n_kappa: int = 65,
         mats = cell_matrices(cell, float(k))
         w2, phi = linalg.eigh(mats.K, mats.M)
         w = np.sqrt(np.clip(w2, 0.0, None))
-        quad = lambda A: np.real(np.sum(phi.conj() * (A @ phi), axis=0))  # noqa: E731
+        def quad(A: np.ndarray, phi: np.ndarray = phi) -> np.ndarray:
+            return np.real(np.sum(phi.conj() * (A @ phi), axis=0))
+
         dw2 = quad(mats.dK) - w2 * quad(mats.dM)
         with np.errstate(divide="ignore", invalid="ignore"):
             slope = np.where(w > 0, dw2 / (2.0 * w), 0.0)

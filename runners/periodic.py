@@ -97,8 +97,8 @@ from scipy import signal
 from scipy.linalg import blas
 from threadpoolctl import threadpool_limits
 
-from models.errors import InputError
 from models.bloch_bands import Tangency, nearest_tangency
+from models.errors import InputError
 from models.parameters import ParameterSet
 from models.track_cell import TrackCell, rail_receptance, track_cell
 from models.units import ms_to_kmh
@@ -115,7 +115,12 @@ class PeriodicSettings:
     Attributes
     ----------
     max_frequency_hz : float
-        Highest harmonic kept (Hz): N_t >= 2 L f / v samples per period.
+        Highest harmonic kept (Hz): N_t >= 2 L f / v samples per period. 800 Hz: the 500 Hz
+        low-pass passes 2.3 % of |H|² there; measured on table1-damped, 800 against 1000 Hz
+        changes the low-passed force and deflection impact factors by <= 3e-5 (sprung mass
+        and vehicle, 108 and 300 km/h), the raw force's by up to 4e-4 (it jumps where a wheel
+        crosses a rail node, so it never converges in harmonics, as it does not in Exudyn's
+        step).
     min_samples_per_element : int
         At least this many samples per rail element crossed (sets N_t at high speed).
     max_samples : int
@@ -152,7 +157,7 @@ class PeriodicSettings:
         the wall time with one.
     """
 
-    max_frequency_hz: float = 1000.0
+    max_frequency_hz: float = 800.0
     min_samples_per_element: int = 3
     max_samples: int = 480
     kappa_points: int = 4

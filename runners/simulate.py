@@ -137,9 +137,9 @@ def plan_run(params: ParameterSet, model: str, speed: float) -> RunPlan:
     Raises :class:`InputError` if the track or the step do not fit, or if the parameter set
     asks for another engine (``solver.engine``).
     """
-    for field, value in (("pads.eta_p", params.pads.eta_p), ("slab.eta_s", params.slab.eta_s)):
+    for name, value in (("pads.eta_p", params.pads.eta_p), ("slab.eta_s", params.slab.eta_s)):
         if value:
-            raise InputError(f"{field} = {value!r}: a loss factor (hysteretic damping) has no "
+            raise InputError(f"{name} = {value!r}: a loss factor (hysteretic damping) has no "
                              "time-domain form in the Exudyn engine; use the periodic engine "
                              "(--engine periodic) or viscous damping (pads.c_p, slab.c_s)")
     if params.solver.engine != "exudyn":
