@@ -22,8 +22,9 @@ each other, so the slab part does not depend on κ.
 Sign convention: w up, θ = dw/dx, as in :mod:`models.beam_matrices`; a receptance is the
 displacement per unit force in the same direction, so it is the same for "down per down".
 
-Loss factor: the pads' and the bearing's stiffness may carry a hysteretic loss factor η,
-k (1 + iη sgn ω) (frequency-domain only; η = 0 is the product's model).
+Loss factor: the pads' and the bearing's stiffness may carry a hysteretic loss factor η
+(``pads.eta_p``, ``slab.eta_s``, plus the engine's own), k (1 + iη sgn ω), and the rail's and
+slab's bending stiffness another (frequency-domain only; η = 0 is the paper's model).
 """
 
 from __future__ import annotations
@@ -78,6 +79,8 @@ class TrackCell:
         cell) and slab node.
     k_p, c_p : float
         Pad stiffness (N/m) and damping (N s/m).
+    eta_p, eta_s : float
+        Loss factors (-) of the pads and of the bearing (``pads.eta_p``, ``slab.eta_s``).
     rail_x : numpy.ndarray, shape (n_e + 1,)
         Unfolded rail node positions in the cell (m).
     bay_K, bay_M : numpy.ndarray, shape (2 n_r + 2, 2 n_r + 2)
@@ -97,6 +100,8 @@ class TrackCell:
     pad_slab_dof: np.ndarray
     k_p: float
     c_p: float
+    eta_p: float
+    eta_s: float
     rail_x: np.ndarray
     bay_K: np.ndarray
     bay_M: np.ndarray
@@ -159,6 +164,7 @@ def track_cell(params: ParameterSet) -> TrackCell:
                      rail_M=rail_M, slab_K_bend=slab_K_bend, slab_K_bearing=slab_K_bearing,
                      slab_C=slab_C, slab_M=slab_M, pad_rail_dof=2 * pad_rail_node,
                      pad_slab_dof=2 * slab_pad_nodes, k_p=p.k_p, c_p=p.c_p,
+                     eta_p=p.eta_p, eta_s=s.eta_s,
                      rail_x=np.arange(n_e + 1) * h, bay_K=rail_K_bay, bay_M=rail_M_bay)
 
 
@@ -178,7 +184,7 @@ def floquet_map(n_rail_elements: int, kappa: float) -> np.ndarray:
 
 
 def rail_receptance_direct(cell: TrackCell, kappa: float, omega: np.ndarray,
-                    loss_factor: float = 0.0) -> np.ndarray:
+                           loss_factor: float = 0.0, bending_loss: float = 0.0) -> np.ndarray:
     """Unfolded rail receptance T_κ D(κ, ω)^{-1} T_κ^H by one inverse of the whole reduced
     rail per frequency (the reference for :func:`rail_receptance`, which condenses the bays).
 
@@ -194,7 +200,9 @@ def rail_receptance_direct(cell: TrackCell, kappa: float, omega: np.ndarray,
     omega : numpy.ndarray, shape (n_ω,)
         Circular frequencies ω (rad/s), any sign.
     loss_factor : float
-        η (-) of pads and bearing.
+        η (-) added to the pads' and the bearing's own.
+    bending_loss : float
+        η (-) of the rail's and the slab's bending stiffness.
 
     Returns
     -------
@@ -209,10 +217,13 @@ def rail_receptance_direct(cell: TrackCell, kappa: float, omega: np.ndarray,
     K_k = T.conj().T @ cell.rail_K @ T
     M_k = T.conj().T @ cell.rail_M @ T
     w2 = omega[:, None, None] ** 2
-    D = K_k[None] - w2 * M_k[None]
-    k_pad = cell.k_p * (1.0 + 1j * loss_factor * sgn) + 1j * omega * cell.c_p  # (n_ω,)
-    D_s = (cell.slab_K_bend[None]
-           + (1.0 + 1j * loss_factor * sgn)[:, None, None] * cell.slab_K_bearing[None]
+    bend = (1.0 + 1j * bending_loss * sgn)[:, None, None]
+    D = bend * K_k[None] - w2 * M_k[None]
+    k_pad = (cell.k_p * (1.0 + 1j * (cell.eta_p + loss_factor) * sgn)
+             + 1j * omega * cell.c_p)  # (n_ω,)
+    D_s = (bend * cell.slab_K_bend[None]
+           + (1.0 + 1j * (cell.eta_s + loss_factor) * sgn)[:, None, None]
+           * cell.slab_K_bearing[None]
            + 1j * omega[:, None, None] * cell.slab_C[None] - w2 * cell.slab_M[None])
     ps, pr = cell.pad_slab_dof, cell.pad_rail_dof
     D_s[:, ps, ps] += k_pad[:, None]
@@ -233,11 +244,13 @@ def rail_receptance_direct(cell: TrackCell, kappa: float, omega: np.ndarray,
 
 
 def _slab_pad_receptance(cell: TrackCell, omega: np.ndarray, sgn: np.ndarray,
-                         k_pad: np.ndarray, loss_factor: float) -> np.ndarray:
+                         k_pad: np.ndarray, loss_factor: float,
+                         bending_loss: float) -> np.ndarray:
     """(D_slab + k* at the pads)^{-1} at the slab's pad points, shape (n_ω, n_pads, n_pads)."""
     w2 = omega[:, None, None] ** 2
-    D_s = (cell.slab_K_bend[None]
-           + (1.0 + 1j * loss_factor * sgn)[:, None, None] * cell.slab_K_bearing[None]
+    D_s = ((1.0 + 1j * bending_loss * sgn)[:, None, None] * cell.slab_K_bend[None]
+           + (1.0 + 1j * (cell.eta_s + loss_factor) * sgn)[:, None, None]
+           * cell.slab_K_bearing[None]
            + 1j * omega[:, None, None] * cell.slab_C[None] - w2 * cell.slab_M[None])
     ps = cell.pad_slab_dof
     D_s[:, ps, ps] += k_pad[:, None]
@@ -247,7 +260,7 @@ def _slab_pad_receptance(cell: TrackCell, omega: np.ndarray, sgn: np.ndarray,
 
 
 def rail_receptance(cell: TrackCell, kappa: float, omega: np.ndarray,
-                    loss_factor: float = 0.0) -> np.ndarray:
+                    loss_factor: float = 0.0, bending_loss: float = 0.0) -> np.ndarray:
     """Unfolded rail receptance T_κ D(κ, ω)^{-1} T_κ^H of the Bloch wave κ at frequencies ω.
 
     The same matrix as :func:`rail_receptance_direct` (to round-off), computed by exact
@@ -267,7 +280,11 @@ def rail_receptance(cell: TrackCell, kappa: float, omega: np.ndarray,
     omega : numpy.ndarray, shape (n_ω,)
         Circular frequencies ω (rad/s), any sign.
     loss_factor : float
-        η (-) of pads and bearing, k (1 + iη sgn ω).
+        η (-) added to the pads' and the bearing's own (``cell.eta_p``, ``cell.eta_s``),
+        k (1 + i(η_cell + η) sgn ω).
+    bending_loss : float
+        η (-) of the rail's and the slab's bending stiffness, EI (1 + iη sgn ω) (the
+        periodic engine's regularisation of an undamped track, :mod:`runners.periodic`).
 
     Returns
     -------
@@ -286,7 +303,10 @@ def rail_receptance(cell: TrackCell, kappa: float, omega: np.ndarray,
     edge = np.array([0, 1, nb - 2, nb - 1])
     inner = np.arange(2, nb - 2)
     w2 = omega[:, None, None] ** 2
-    Db = Kb[None] - w2 * Mb[None]
+    if bending_loss:
+        Db = (1.0 + 1j * bending_loss * sgn)[:, None, None] * Kb[None] - w2 * Mb[None]
+    else:
+        Db = Kb[None] - w2 * Mb[None]
     B = Db[:, inner[:, None], inner[None, :]]
     C = Db[:, inner[:, None], edge[None, :]]
     B_inv = np.linalg.inv(B)
@@ -299,34 +319,40 @@ def rail_receptance(cell: TrackCell, kappa: float, omega: np.ndarray,
         D_u[:, 2 * i:2 * i + 4, 2 * i:2 * i + 4] += S_bay
     Tc = floquet_map(n_p, kappa)
     D_c = Tc.conj().T[None] @ D_u @ Tc[None]
-    k_pad = cell.k_p * (1.0 + 1j * loss_factor * sgn) + 1j * omega * cell.c_p
-    Y = _slab_pad_receptance(cell, omega, sgn, k_pad, loss_factor)
+    k_pad = cell.k_p * (1.0 + 1j * (cell.eta_p + loss_factor) * sgn) + 1j * omega * cell.c_p
+    Y = _slab_pad_receptance(cell, omega, sgn, k_pad, loss_factor, bending_loss)
     pw = 2 * np.arange(n_p)
     D_c[:, pw, pw] += k_pad[:, None]
     D_c[np.ix_(np.arange(n_w), pw, pw)] -= k_pad[:, None, None] ** 2 * Y
     H_c = Tc[None] @ np.linalg.inv(D_c) @ Tc.conj().T[None]  # (n_ω, n_c + 2, n_c + 2)
-    idx = 2 * np.arange(n_p)[:, None] + np.arange(4)[None, :]
-    H_bb = H_c[:, idx[:, None, :, None], idx[None, :, None, :]]  # (n_ω, n_p, n_p, 4, 4)
+    idx = 2 * np.arange(n_p)[:, None] + np.arange(4)[None, :]  # bay i's chain coordinates
+    # H_bb[w, k, i, j, l] = H_c[w, idx[i, k], idx[j, l]]: the bays' 4 x 4 blocks
+    H_bb = H_c[:, idx.T[:, :, None, None], idx[None, None, :, :]]
     L = np.zeros((n_w, nb, 4), dtype=complex)
     L[:, [0, 1], [0, 1]] = 1.0
     L[:, [nb - 2, nb - 1], [2, 3]] = 1.0
     L[:, inner, :] = -X
     # H_ext[w, i, a, j, b] = Σ_kl L[w, a, k] H_bb[w, i, j, k, l] L[w, b, l], as two batched
     # matrix products (einsum is several times slower here)
-    LH = np.matmul(L, H_bb.transpose(0, 3, 1, 2, 4).reshape(n_w, 4, n_p * n_p * 4))
+    LH = np.matmul(L, H_bb.reshape(n_w, 4, n_p * n_p * 4))
     LHL = np.matmul(LH.reshape(n_w, nb * n_p * n_p, 4), np.swapaxes(L, 1, 2))
     H_ext = LHL.reshape(n_w, nb, n_p, n_p, nb).transpose(0, 2, 1, 3, 4)
     diag = np.arange(n_p)
     H_ext[:, diag, 2:nb - 2, diag, 2:nb - 2] += B_inv[None]  # advanced axes first
-    # unfolded coordinate d -> (bay, bay-local coordinate, phase)
+    # unfolded coordinate d -> (bay, bay-local coordinate); the rail nodes before the first
+    # pad belong to the last bay of the previous cell (phase e^{-iκ})
     node = np.arange(n_e + 1)
     s = node - n_r // 2
     bay = np.where(s >= 0, s // n_r, n_p - 1)
     loc = np.where(s >= 0, s % n_r, s + n_r)
-    phase = np.where(s >= 0, 1.0 + 0j, np.exp(-1j * kappa))
+    loc_d = (2 * loc[:, None] + np.array([0, 1])[None, :]).reshape(-1)
     bay_d = np.repeat(bay, 2)
-    loc_d = 2 * np.repeat(loc, 2) + np.tile([0, 1], n_e + 1)
-    phase_d = np.repeat(phase, 2)
-    out = H_ext[:, bay_d[:, None], loc_d[:, None], bay_d[None, :], loc_d[None, :]]
-    out *= (phase_d[:, None] * np.conj(phase_d)[None, :])[None]
+    # H_ext is a view of LHL laid out [ω, a, i, j, b]: rows (a, i), columns (j, b)
+    flat = ((loc_d * n_p + bay_d)[:, None] * (n_p * nb) + (bay_d * nb + loc_d)[None, :])
+    out = np.take(LHL.reshape(n_w, -1), flat.reshape(-1), axis=1).reshape(n_w, 2 * n_e + 2,
+                                                                         2 * n_e + 2)
+    wrapped = 2 * np.flatnonzero(s < 0)[:, None] + np.array([0, 1])[None, :]
+    wrapped = wrapped.reshape(-1)
+    out[:, wrapped, :] *= np.exp(-1j * kappa)
+    out[:, :, wrapped] *= np.exp(1j * kappa)
     return out

@@ -54,17 +54,30 @@ and the doubling goes on to more points (a dense ring resolves a peak of width �
 N_κ ≳ 10/δκ; that is the cost of the η → 0 study, stated in the result).
 
 Undamped tracks (c_p = c_s = 0 and no loss factor): a steady state exists except where a
-Bloch wave travels with the load. It is decided by a loss factor η of pads and bearing
-→ 0 (``PeriodicSettings.eta_sequence``, default 1e-2, 1e-3, 1e-4): the impact factors
-converging ("bounded"; the reported values are extrapolated to η = 0 from the last two, first
-order in η) or growing like 1/η ("resonant").
+Bloch wave travels with the load. It is decided by a regularising loss factor η on every
+stiffness of the track (pads, bearing, rail and slab bending; its η → 0+ limit is the
+undamped track's causal steady state whichever parts carry it) at decreasing η
+(``PeriodicSettings.eta_sequence``, default 4e-2, 2e-2, 1e-2; :func:`_decide`): the impact
+factors converging ("bounded": the reported values are extrapolated to η = 0 by a quadratic
+in η, with an error estimate), growing like η^-a ("resonant"), or neither within the
+sequence ("undecided"). Beside it :func:`models.bloch_bands.nearest_tangency` names the
+Bloch wave that travels with the load (group velocity ∓v) and its detuning from the load's
+harmonics, the physical cause of a resonance. Why not η = 1e-3, 1e-4: the peaks of the
+Brillouin integrand narrow like η, and at η <= 1e-3 about 200 of them (every band below the
+highest harmonic, most of them the rail's, with little strain in the pads) are narrower than
+0.03 rad, so neither a uniform ring (~4000 slabs at 1e-4) nor a quadrature mapped onto the
+peaks (~200 × 8 points) is cheap; measured on the baseline sprung mass at 200 km/h the
+extrapolation from 4e-2 ... 1e-2 differs from the η = 1e-4 run by 0.4-2.3e-4 in the impact
+factors (about 3 times its error estimate).
 
-Cost (measured 2026-12-17 on the shared 2-core machine, load 4-6, table1-damped): sprung mass
-0.5-1.4 s wall at 300-108 km/h when the machine was least loaded (1.2-3.8 s under load 5),
-vehicle 3.6-13 s; per κ point the cell receptance at N_t + 2 frequencies (bay-condensed,
-:func:`models.track_cell.rail_receptance`), one FFT of N_t × (2 n_e + 2)² entries, and the
-Brillouin sums Γ_q (one per cell offset q, ten for the vehicle). The η → 0 study of an
-undamped track needs rings of ~2000 slabs at η = 1e-4 (minutes for the sprung mass).
+Cost (measured 2026-12-17 on the shared 2-core machine, table1-damped, one BLAS thread):
+sprung mass 0.33-0.98 s at 300-108 km/h, vehicle 0.8-4.5 s; per κ point the cell receptance
+at N_t + 2 frequencies (bay-condensed, :func:`models.track_cell.rail_receptance`), one FFT of
+N_t × (2 n_e + 2)² entries and the Brillouin sums Γ_q (one per cell offset q, ten for the
+vehicle), then per ring size the gathers of the moving receptance (n_w² N_t² 4 × 4 blocks)
+and one dense solve of n_w N_t unknowns. An undamped track costs three rings per run
+(measured at 200 km/h, sprung mass: 8-64 slabs and 3-6 s on the baseline, 64-256 and 20 s at
+k_s = 6.5e7, 256-1024 and 90 s at k_s = 6.5e6; the vehicle on the baseline 7.5 s).
 
 What it refuses: Hertz contact (``contact.law``), rail irregularities (``irregularity.kind``)
 and speeds <= 0 (:class:`models.errors.InputError`, one line naming the field). A parametric
@@ -79,10 +92,12 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy import fft as sp_fft
 from scipy import signal
 from scipy.linalg import blas
 from threadpoolctl import threadpool_limits
 
+from models.bloch_bands import Tangency, nearest_tangency
 from models.errors import InputError
 from models.parameters import ParameterSet
 from models.track_cell import TrackCell, rail_receptance, track_cell
@@ -100,7 +115,12 @@ class PeriodicSettings:
     Attributes
     ----------
     max_frequency_hz : float
-        Highest harmonic kept (Hz): N_t >= 2 L f / v samples per period.
+        Highest harmonic kept (Hz): N_t >= 2 L f / v samples per period. 800 Hz: the 500 Hz
+        low-pass passes 2.3 % of |H|² there; measured on table1-damped, 800 against 1000 Hz
+        changes the low-passed force and deflection impact factors by <= 3e-5 (sprung mass
+        and vehicle, 108 and 300 km/h), the raw force's by up to 4e-4 (it jumps where a wheel
+        crosses a rail node, so it never converges in harmonics, as it does not in Exudyn's
+        step).
     min_samples_per_element : int
         At least this many samples per rail element crossed (sets N_t at high speed).
     max_samples : int
@@ -114,8 +134,8 @@ class PeriodicSettings:
         the impact factors and of the maxima (and static values) over their static
         references.
     loss_factor : float
-        Loss factor η (-) of pads and bearing, k (1 + iη sgn ω). 0: the product's model.
-        (A parameter-set field for it is for later.)
+        Loss factor η (-) added to both the pads' and the bearing's own (the parameter
+        fields ``pads.eta_p``, ``slab.eta_s``), k (1 + iη sgn ω); 0 by default.
     eta_sequence : tuple of float
         Loss factors of the η → 0 decision on an undamped track, decreasing.
     passage_margin_cells : int
@@ -137,14 +157,14 @@ class PeriodicSettings:
         the wall time with one.
     """
 
-    max_frequency_hz: float = 1000.0
+    max_frequency_hz: float = 800.0
     min_samples_per_element: int = 3
     max_samples: int = 480
     kappa_points: int = 4
     kappa_max_points: int = 4096
     kappa_tol: float = 2e-4
     loss_factor: float = 0.0
-    eta_sequence: tuple[float, ...] = (1e-2, 1e-3, 1e-4)
+    eta_sequence: tuple[float, ...] = (4e-2, 2e-2, 1e-2)
     passage_margin_cells: int = 1
     lowpass_fs_hz: float | None = None
     upsample: int = 8
@@ -213,7 +233,15 @@ class PeriodicResult:
     eta_values : dict
         η → impact factors (undamped track: the η → 0 sequence; else empty).
     extrapolated : dict
-        Impact factors extrapolated to η = 0 (undamped, bounded), else empty.
+        Every response value of ``eta_values`` (impact factors, maxima, static values)
+        extrapolated to η = 0 (undamped, bounded; quadratic in η through the three smallest
+        η), and for each its error estimate under ``"<key>_error"`` (the change from the
+        linear extrapolation of the two smallest); else empty.
+    nearest_tangency : models.bloch_bands.Tangency or None
+        Undamped track: the Bloch wave that travels with the load (group velocity ∓v)
+        nearest in frequency to a load harmonic (detuning 0: resonance), the physical
+        evidence beside the η sequence; None on a damped track or if no band has a group
+        velocity of v.
     samples_per_period : int
     highest_harmonic_hz : float
         N_t / (2T): the highest harmonic kept (Hz); below ``max_frequency_hz`` where
@@ -256,6 +284,7 @@ class PeriodicResult:
     steady_state: str
     eta_values: dict = field(default_factory=dict)
     extrapolated: dict = field(default_factory=dict)
+    nearest_tangency: Tangency | None = None
     samples_per_period: int = 0
     highest_harmonic_hz: float = 0.0
     kappa_points: int = 0
@@ -437,14 +466,19 @@ class _Accumulator:
     wheel rows are gathered from them once per ring size (:meth:`operators`).
     """
 
-    def __init__(self, cell: TrackCell, geo: _Geometry, Q: np.ndarray, eta: float) -> None:
+    def __init__(self, cell: TrackCell, geo: _Geometry, Q: np.ndarray, eta: float,
+                 bending_loss: float = 0.0) -> None:
         self.cell, self.geo, self.Q, self.eta = cell, geo, Q, eta
+        self.bending_loss = bending_loss
         n_w, n_t = geo.rows.shape[:2]
         self.n_w, self.n_t = n_w, n_t
         n, n2 = np.meshgrid(np.arange(n_t), np.arange(n_t), indexing="ij")
         self.p = (n - n2) % n_t
         self.later = (n < n2).astype(int)
-        self.m = np.arange(-(n_t // 2), n_t // 2 + 1)
+        half = n_t // 2
+        # harmonics in FFT order (0 ... N_t/2 - 1, -N_t/2 ... -1), then +N_t/2 (the Nyquist
+        # pair is halved and summed) and the static receptance
+        self.m = np.concatenate([np.arange(half), np.arange(-half, 0), [half]])
         c = geo.cell_of
         # wheel-wheel offsets q = c_k(n) - c_j(n') + [n < n']
         q_all = c[:, None, :, None] - c[None, :, None, :] + self.later[None, None]
@@ -456,56 +490,66 @@ class _Accumulator:
         s0_all = geo.cells[:, None, None] - c[None, :, :]
         self.s0_values = np.arange(s0_all.min(), s0_all.max() + 1)
         n_d = cell.n_unfolded
-        self.gamma = np.zeros((self.q_values.size, n_t, n_d, n_d), dtype=complex)
-        self.gamma_obs = np.zeros((self.s_values.size, n_t, 2, n_d), dtype=complex)
-        self.gamma_static = np.zeros((self.s0_values.size, 2, n_d), dtype=complex)
+        # the sums are real: the integrand at -κ is the complex conjugate of that at κ, so the
+        # zone's sum is Σ_{κ in [0, π]} w_κ Re(e^{iκq} G'_κ) (w = 2 inside, 1 at 0 and π)
+        self.gamma = np.zeros((self.q_values.size, n_t, n_d, n_d))
+        self.gamma_obs = np.zeros((self.s_values.size, n_t, 2, n_d))
+        self.gamma_static = np.zeros((self.s0_values.size, 2, n_d))
         self.n_kappa = 0
         self.evaluated: set[float] = set()
-        self.pending: list = []
+        sizes = (self.gamma[0].size, self.gamma_obs[0].size, self.gamma_static[0].size)
+        # pending κ points: rows [Re G'_1 ... Re G'_n, Im G'_1 ... Im G'_n] per operator
+        self._buffers = [np.empty((2 * self.CHUNK, size)) for size in sizes]
+        self._pending: list[tuple[float, float]] = []
         self._pairs: list | None = None
         self._obs: np.ndarray | None = None
+
+    CHUNK = 8
+    """κ points held before they are summed into the Γ's (memory: 2 CHUNK × N_t × (2 n_e + 2)²
+    reals, ~0.2 GB at N_t = 400)."""
 
     def add(self, kappa: float, multiplicity: float) -> None:
         geo, n_t = self.geo, self.n_t
         T = geo.period
         omega = self.m * (2.0 * np.pi / T) - kappa / T
-        H = rail_receptance(self.cell, kappa, np.append(omega, 0.0), self.eta)
-        H0 = H[-1]
-        # fold m = -N_t/2 ... N_t/2 onto FFT order, the Nyquist pair halved and summed
+        H = rail_receptance(self.cell, kappa, np.append(omega, 0.0), self.eta,
+                             self.bending_loss)
         half = n_t // 2
-        folded = np.empty((n_t,) + H.shape[1:], dtype=complex)
-        folded[:half] = H[half:n_t]
-        folded[half + 1:] = H[1:half]
-        folded[half] = 0.5 * (H[0] + H[n_t])
-        G = np.fft.ifft(folded, axis=0)  # (1/N_t) Σ_m H_m e^{2πimp/N_t}
+        H[half] += H[n_t]
+        H[half] *= 0.5
+        # (1/N_t) Σ_m H_m e^{2πimp/N_t}, in place over the first N_t frequencies
+        G = sp_fft.ifft(H[:n_t], axis=0, overwrite_x=True, workers=1)
         G *= np.exp(-1j * kappa * np.arange(n_t) / n_t)[:, None, None]
-        self.pending.append((kappa, multiplicity, G, np.ascontiguousarray(G[:, geo.obs_dof, :]),
-                             H0[geo.obs_dof, :].copy()))
-        if len(self.pending) >= self.CHUNK:
+        i = len(self._pending)
+        for buf, part in zip(self._buffers, (G, G[:, geo.obs_dof, :], H[n_t + 1][geo.obs_dof, :])):
+            flat = part.reshape(-1)
+            buf[i] = flat.real
+            buf[self.CHUNK + i] = flat.imag
+        self._pending.append((kappa, multiplicity))
+        if len(self._pending) == self.CHUNK:
             self.flush()
 
-    CHUNK = 16
-    """κ points held before they are summed into the Γ's (memory: CHUNK × N_t × (2 n_e + 2)²
-    complex, ~0.7 GB at N_t = 400)."""
-
     def flush(self) -> None:
-        """Γ_q += Σ_κ w_κ e^{iκq} G'_κ over the pending κ points, as one matrix product
-        (phases (n_q, n_κ) @ stacked G' (n_κ, ...))."""
-        if not self.pending:
+        """Γ_q += Σ_κ w_κ Re(e^{iκq} G'_κ) over the pending κ points, as one real matrix
+        product ([w cos κq, -w sin κq] (n_q, 2 n_κ) @ [Re G'; Im G'] (2 n_κ, ...))."""
+        n = len(self._pending)
+        if not n:
             return
-        kappa = np.array([item[0] for item in self.pending])
-        weight = np.array([item[1] for item in self.pending])
-        for slot, gamma, values in ((2, self.gamma, self.q_values),
-                                    (3, self.gamma_obs, self.s_values),
-                                    (4, self.gamma_static, self.s0_values)):
-            stack = np.stack([item[slot].reshape(-1) for item in self.pending])
-            phases = weight[None, :] * np.exp(1j * values[:, None] * kappa[None, :])
+        kappa = np.array([k for k, _ in self._pending])
+        weight = np.array([w for _, w in self._pending])
+        rows = np.r_[np.arange(n), self.CHUNK + np.arange(n)]
+        for buf, gamma, values in zip(self._buffers,
+                                      (self.gamma, self.gamma_obs, self.gamma_static),
+                                      (self.q_values, self.s_values, self.s0_values)):
+            arg = values[:, None] * kappa[None, :]
+            phases = np.hstack([weight * np.cos(arg), -weight * np.sin(arg)])
+            stack = buf if n == self.CHUNK else buf[rows]
             # in place: Γ^T (F-ordered view of the C-ordered Γ) += stack^T phases^T
             flat = gamma.reshape(gamma.shape[0], -1)
-            out = blas.zgemm(1.0, stack.T, phases.T, beta=1.0, c=flat.T, overwrite_c=True)
+            out = blas.dgemm(1.0, stack.T, phases.T, beta=1.0, c=flat.T, overwrite_c=True)
             if not np.shares_memory(out, gamma):  # the wrapper copied: write it back
                 flat[...] = out.T
-        self.pending = []
+        self._pending = []
 
     def refine_to(self, n_kappa: int) -> None:
         """Add the points of the ring of ``n_kappa`` slabs not yet evaluated."""
@@ -521,7 +565,7 @@ class _Accumulator:
     def _pair_indices(self) -> list[tuple[int, int, np.ndarray]]:
         """Flat indices into the stacked Γ_q of every wheel pair's 4 x 4 element blocks,
         shape (N_t, N_t, 4, 4) each; computed once and kept for the next ring sizes
-        (~20 MB per pair at N_t = 400)."""
+        (int32, ~10 MB per pair at N_t = 400)."""
         if self._pairs is None:
             geo, n_t, n_d = self.geo, self.n_t, self.cell.n_unfolded
             c, dofs = geo.cell_of, geo.dofs
@@ -532,7 +576,7 @@ class _Accumulator:
                     q = c[k][:, None] - c[j][None, :] + self.later - q0
                     flat = ((q * n_t + self.p)[:, :, None, None] * n_d
                             + dofs[k][:, None, :, None]) * n_d + dofs[j][None, :, None, :]
-                    self._pairs.append((k, j, flat))
+                    self._pairs.append((k, j, flat.astype(np.int32)))
         return self._pairs
 
     def _obs_indices(self) -> np.ndarray:
@@ -542,12 +586,12 @@ class _Accumulator:
             geo, n_t, n_d = self.geo, self.n_t, self.cell.n_unfolded
             c, dofs = geo.cell_of, geo.dofs
             s0 = self.s_values[0]
-            out = []
+            self._obs = np.empty((self.n_w, 2, geo.cells.size, n_t, n_t, 4), dtype=np.int32)
             for j in range(self.n_w):
                 s = geo.cells[:, None, None] - c[j][None, None, :] + self.later[None] - s0
-                out.append([(((s * n_t + self.p[None])[..., None] * 2 + o) * n_d
-                             + dofs[j][None, None, :, :]) for o in range(2)])
-            self._obs = np.array(out)
+                for o in range(2):
+                    self._obs[j, o] = (((s * n_t + self.p[None])[..., None] * 2 + o) * n_d
+                                       + dofs[j][None, None, :, :])
         return self._obs
 
     def operators(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -561,7 +605,7 @@ class _Accumulator:
         A = np.zeros((n_w, n_t, n_w, n_t))
         g = self.gamma.reshape(-1)
         for k, j, flat in self._pair_indices():
-            A[k, :, j, :] = np.real(np.einsum("na,nmab,mb->nm", rows[k], g.take(flat), rows[j]))
+            A[k, :, j, :] = np.einsum("na,nmab,mb->nm", rows[k], g.take(flat), rows[j])
         n_c = geo.cells.size
         O = np.zeros((n_c, n_t, 2, n_w, n_t))
         S = np.zeros((n_c, n_t, 2))
@@ -571,12 +615,10 @@ class _Accumulator:
         obs_flat = self._obs_indices()
         for j in range(n_w):
             for o in range(2):
-                O[:, :, o, j, :] = np.real(np.einsum("cnmb,mb->cnm", go.take(obs_flat[j, o]),
-                                                     rows[j]))
+                O[:, :, o, j, :] = np.einsum("cnmb,mb->cnm", go.take(obs_flat[j, o]), rows[j])
                 flat0 = (((geo.cells[:, None] - c[j][None, :] - s00) * 2 + o)[..., None] * n_d
                          + dofs[j][None, :, :])  # (cells, n, 4)
-                S[:, :, o] += self.Q[j] * np.real(np.einsum("cnb,nb->cn", gs.take(flat0),
-                                                            rows[j]))
+                S[:, :, o] += self.Q[j] * np.einsum("cnb,nb->cn", gs.take(flat0), rows[j])
         return A.reshape(n_w * n_t, n_w * n_t) * scale, O * scale, S * scale
 
 
@@ -701,21 +743,20 @@ def _change(a: dict, b: dict) -> float:
 
 
 def first_ring(cell: TrackCell, geo: _Geometry, settings: PeriodicSettings) -> int:
-    """First ring size: ``settings.kappa_points``, doubled until the ring is longer than the
-    wheels' span plus two cells (a shorter ring puts a wheel's periodic image under the
-    vehicle)."""
+    """First ring size: the smallest even number of cells at least ``settings.kappa_points``
+    and longer than the wheels' span plus two cells (a shorter ring puts a wheel's periodic
+    image under the vehicle); at most ``settings.kappa_max_points``."""
     span_cells = int(geo.cell_of.max() - geo.cell_of.min()) + 1
-    n = settings.kappa_points
-    while n < span_cells + 2 and 2 * n <= settings.kappa_max_points:
-        n *= 2
-    return n
+    n = max(settings.kappa_points, span_cells + 2)
+    return min(n + n % 2, settings.kappa_max_points)
 
 
 def _run_eta(cell: TrackCell, geo: _Geometry, D_w: np.ndarray, Q: np.ndarray, model: str,
-             params: ParameterSet, settings: PeriodicSettings, eta: float
+             params: ParameterSet, settings: PeriodicSettings, eta: float,
+             bending_loss: float = 0.0
              ) -> tuple[_Solution, int, tuple[KappaStep, ...], bool]:
     """Ring doubling at one loss factor until the impact factors settle."""
-    acc = _Accumulator(cell, geo, Q, eta)
+    acc = _Accumulator(cell, geo, Q, eta, bending_loss)
     history: list[KappaStep] = []
     n_kappa = first_ring(cell, geo, settings)
     previous = None
@@ -777,18 +818,24 @@ def _periodic_run(params: ParameterSet, model: str, speed: float, settings: Peri
     D_w, Q = wheel_dynamic_stiffness(params, model, omega_m)
     D_w[n_t // 2] = np.real(D_w[n_t // 2])  # Nyquist: the mean of ±N_t/2 (real operator)
     undamped = (params.pads.c_p == 0.0 and params.slab.c_s == 0.0
+                and params.pads.eta_p == 0.0 and params.slab.eta_s == 0.0
                 and settings.loss_factor == 0.0)
     eta_values: dict = {}
     extrapolated: dict = {}
     steady_state = "bounded"
+    tangency = None
     if not undamped:
         sol, n_kappa, history, converged = _run_eta(cell, geo, D_w, Q, model, params,
                                                     settings, settings.loss_factor)
         eta = settings.loss_factor
     else:
+        # the regularising loss factor acts on every stiffness of the track (pads, bearing,
+        # rail and slab bending): its limit η -> 0 is the undamped track's causal steady
+        # state whichever parts carry it, and damping the bending too keeps the ring small
         runs = []
         for eta in settings.eta_sequence:
-            runs.append(_run_eta(cell, geo, D_w, Q, model, params, settings, eta))
+            runs.append(_run_eta(cell, geo, D_w, Q, model, params, settings, eta,
+                                 bending_loss=eta))
             eta_values[eta] = dict(runs[-1][0].impacts, kappa_points=runs[-1][1],
                                    kappa_converged=runs[-1][3])
         sol, n_kappa, history, converged = runs[-1]
@@ -796,7 +843,10 @@ def _periodic_run(params: ParameterSet, model: str, speed: float, settings: Peri
         steady_state, extrapolated = _decide(settings.eta_sequence,
                                              [r[0].impacts for r in runs],
                                              [r[3] for r in runs], settings.kappa_tol)
+        tangency = nearest_tangency(cell, geo.period, n_t // 2)
     impacts = dict(sol.impacts)
+    if extrapolated:  # undamped and bounded: the values of the undamped track, η -> 0
+        impacts = {key: extrapolated[key] for key in impacts}
     return PeriodicResult(
         params=params, model=model, speed=speed, settings=settings, period=geo.period,
         t=np.arange(n_t) * geo.period / n_t, wheel_x0=offsets,
@@ -804,7 +854,7 @@ def _periodic_run(params: ParameterSet, model: str, speed: float, settings: Peri
         rail_under_wheel=sol.rail_under_wheel, obs_x=geo.obs_x, passage_t=sol.passage_t,
         passage_deflection=sol.passage_deflection, passage_static=sol.passage_static,
         **impacts, loss_factor=eta, steady_state=steady_state, eta_values=eta_values,
-        extrapolated=extrapolated, samples_per_period=n_t,
+        extrapolated=extrapolated, nearest_tangency=tangency, samples_per_period=n_t,
         highest_harmonic_hz=n_t / (2.0 * geo.period), kappa_points=n_kappa,
         kappa_history=history, kappa_converged=converged,
         wall_time_s=time.perf_counter() - start)
@@ -812,15 +862,24 @@ def _periodic_run(params: ParameterSet, model: str, speed: float, settings: Peri
 
 def _decide(etas: tuple[float, ...], impacts: list[dict], converged: list[bool] | None = None,
             noise: float = 0.0) -> tuple[str, dict]:
-    """Bounded or resonant from the impact factors at decreasing η.
+    """Bounded, resonant or undecided from the responses at decreasing loss factors η.
 
-    Only the loss factors whose Brillouin-zone quadrature converged are used. A bounded
-    response converges as η → 0 (the last change at most half the one before, as for a limit
-    approached at first order in η, change ratio ≈ η_{i+1}/η_i, or below twice the
-    quadrature tolerance ``noise``); a resonant one grows like 1/η (ratio ≈ η_i/η_{i+1}).
-    Bounded: the values extrapolated to η = 0, first order in η, from the last two.
-    ``"undecided"`` when fewer than three converged loss factors are left (two if only two
-    were asked for) — the ring did not resolve the smallest η.
+    Only the η whose Brillouin-zone quadrature converged are used; fewer than three left
+    (two if only two were asked for): ``"undecided"``. For each impact factor the changes
+    d_i between successive η give the rate ρ = |d_last| / |d_prev|: a response bounded as
+    η -> 0 and smooth in η changes in proportion to η (ρ ≈ η_last / η_prev, 1/2 for halving
+    steps); one growing like η^-a has ρ = (η_prev / η_last)^a (1/η: 2, 1/√η: √2 at halving
+    steps; a moving load at a critical speed grows like 1/√η). Changes within twice the
+    quadrature tolerance ``noise`` are no change.
+
+    * ``"bounded"``: every impact factor converges, ρ <= 0.75 (or its changes are noise);
+    * ``"resonant"``: some impact factor grows, ρ >= 1.3 (faster than η^-0.38);
+    * ``"undecided"``: anything between (the η sequence has not reached the response's
+      limit; a nearly flat band of the slabs converges that slowly).
+
+    Bounded: every numeric key of the responses extrapolated to η = 0 by the quadratic in η
+    through the last three points (the line through the last two if only two), with
+    ``"<key>_error"`` the difference between the two extrapolations.
 
     Returns
     -------
@@ -832,13 +891,30 @@ def _decide(etas: tuple[float, ...], impacts: list[dict], converged: list[bool] 
     etas = tuple(etas[i] for i in ok)
     impacts = [impacts[i] for i in ok]
     steady = "bounded"
-    extrapolated = {}
     for key in IMPACT_KEYS:
         vals = [d[key] for d in impacts]
-        d_prev = abs(vals[-2] - vals[-3]) if len(vals) >= 3 else None
         d_last = abs(vals[-1] - vals[-2])
-        if d_prev is not None and d_last > max(0.5 * d_prev, 2.0 * noise):
-            steady = "resonant"
-        e1, e2 = etas[-2], etas[-1]
-        extrapolated[key] = vals[-1] - (vals[-2] - vals[-1]) * e2 / (e1 - e2)
-    return steady, (extrapolated if steady == "bounded" else {})
+        if len(vals) < 3 or d_last <= 2.0 * noise:
+            continue
+        d_prev = abs(vals[-2] - vals[-3])
+        rate = d_last / max(d_prev, 1e-300)
+        if rate >= 1.3:
+            return "resonant", {}
+        if rate > 0.75 and d_prev > 2.0 * noise:
+            steady = "undecided"
+    if steady != "bounded":
+        return steady, {}
+    extrapolated: dict = {}
+    for key, value in impacts[-1].items():
+        if not isinstance(value, float):
+            continue
+        vals = np.array([d[key] for d in impacts])
+        e = np.array(etas)
+        linear = vals[-1] - (vals[-2] - vals[-1]) * e[-1] / (e[-2] - e[-1])
+        if len(vals) >= 3:
+            quad = float(np.polyval(np.polyfit(e[-3:], vals[-3:], 2), 0.0))
+        else:
+            quad = linear
+        extrapolated[key] = quad
+        extrapolated[f"{key}_error"] = abs(quad - linear)
+    return steady, extrapolated

@@ -26,7 +26,9 @@ from models.scenario import parse_value
 from models.units import ms_to_kmh
 from models.vehicle import CONSTANT_FORCE_MODELS
 from postprocess import resonance_map as rm
+from postprocess.cross_check import column_names as cross_check_names
 from postprocess.io import write_text_atomic
+from postprocess.steady_verdict import is_not_steady
 from postprocess.sweep_table import csv_value
 from runners.layout import partial_layouts
 from runners.sweep import expand_cases, run_sweep
@@ -155,15 +157,20 @@ class MapOutcome:
     partial_layouts: tuple[tuple[dict, int], ...] = ()
     """Layouts that observe the rail with some wheels only, with their numbers of runs
     (:func:`runners.layout.partial_layouts`)."""
+    records: tuple[dict[str, Any], ...] = ()
+    """The run records of the map (with their periodic cross-checks)."""
+    n_cross_checked: int = 0
+    """Reused runs that got the periodic cross-check now (:attr:`SweepOutcome.n_cross_checked`)."""
 
 
 def run_map(base: ParameterSet, model: str, speeds_kmh: list[float], axes: list[rm.Axis],
             out_dir: Path | str, response: str = "contact", limit: float | None = None,
             operating_kmh: tuple[float, float] | None = None, refine: bool = False,
             jobs: int | None = None, executor: cf.Executor | None = None,
-            progress: bool = True) -> MapOutcome:
+            progress: bool = True, cross_check: bool = False) -> MapOutcome:
     """Compute and write a resonance map (module docstring). Raises InputError on bad input
-    before any run starts."""
+    before any run starts. ``cross_check``: the periodic engine beside every Exudyn run
+    (:func:`runners.sweep.run_sweep`), its columns in ``map.csv``."""
     import time
 
     wall0 = time.perf_counter()
@@ -181,13 +188,14 @@ def run_map(base: ParameterSet, model: str, speeds_kmh: list[float], axes: list[
     out = Path(out_dir)
     grid = {name: list(values) for name, values in axes}
     cases = expand_cases(base, model, speeds_kmh, grid)
-    counts = {"computed": 0}
+    counts = {"computed": 0, "cross_checked": 0}
     unreadable: list[str] = []
 
     def sweep(batch: list) -> list[dict[str, Any]]:
         outcome = run_sweep(batch, out / "sweep", jobs=jobs, executor=executor,
-                            progress=progress)
+                            progress=progress, cross_check=cross_check)
         counts["computed"] += outcome.n_computed
+        counts["cross_checked"] += outcome.n_cross_checked
         unreadable.extend(outcome.unreadable)
         return outcome.records
 
@@ -205,7 +213,8 @@ def run_map(base: ParameterSet, model: str, speeds_kmh: list[float], axes: list[
             records = records + sweep(batch)
     rows = rm.map_rows(records, axes)
     paths = {"map.csv": out / "map.csv", "map.png": out / "map.png"}
-    columns = ["speed_kmh", *names, "status", "error", *rm.SUMMARY_COLUMNS]
+    columns = ["speed_kmh", *names, "status", "error", *rm.SUMMARY_COLUMNS,
+               *[c for c in cross_check_names() if any(c in r for r in rows)]]
     write_text_atomic(paths["map.csv"], _csv(rows, columns))
     design = None
     if limit is not None and operating_kmh is not None:
@@ -226,9 +235,10 @@ def run_map(base: ParameterSet, model: str, speeds_kmh: list[float], axes: list[
         rows=rows, design=design, ridge=rm.ridge(rows, axes, field), paths=paths,
         n_runs=len(rows), n_computed=counts["computed"],
         n_failed=sum(r["status"] != "ok" for r in rows),
-        n_not_steady=sum(r["status"] == "ok" and r["steady"] is False for r in rows),
+        n_not_steady=sum(r["status"] == "ok" and is_not_steady(r) for r in rows),
         wall_time_s=time.perf_counter() - wall0, unreadable=tuple(unreadable),
-        partial_layouts=tuple(partial_layouts(records)))
+        partial_layouts=tuple(partial_layouts(records)), records=tuple(records),
+        n_cross_checked=counts["cross_checked"])
 
 
 def _csv(rows: list[dict[str, Any]], columns: list[str]) -> str:

@@ -39,6 +39,7 @@ from models.presets import preset
 from models.track_cell import rail_receptance, rail_receptance_direct, track_cell
 from postprocess.impact import lowpass
 from runners.periodic import (
+    IMPACT_KEYS,
     PeriodicSettings,
     _decide,
     _lowpass_gain,
@@ -308,10 +309,11 @@ def _impacts(params: ParameterSet, settings: PeriodicSettings) -> np.ndarray:
 
 
 def test_convergence_in_harmonics_kappa_and_mesh():
-    # Bounds in impact-factor units, stated before measuring: harmonics 1000 -> 2000 Hz and a
-    # ring of 8 -> 32 slabs at most 1e-4 (a twentieth of the 0.002 steady tolerance of the
-    # time-domain runs); the rail mesh 4 -> 8 elements per bay at most 0.002 (README: 2 per bay
-    # changes the 108 km/h contact impact by 0.0027, the mesh error falls as h²-h⁴).
+    # Bounds in impact-factor units, stated before measuring: harmonics 800 (the default) ->
+    # 2000 Hz and a ring of 8 -> 32 slabs at most 1e-4 (a twentieth of the 0.002 steady
+    # tolerance of the time-domain runs); the rail mesh 4 -> 8 elements per bay at most 0.002
+    # (README: 2 per bay changes the 108 km/h contact impact by 0.0027, the mesh error falls
+    # as h²-h⁴).
     params = preset("table1-damped")
     base = _impacts(params, PeriodicSettings())
     harmonics = _impacts(params, PeriodicSettings(max_frequency_hz=2000.0))
@@ -359,11 +361,36 @@ def test_subcritical_undamped_is_bounded():
     v = 0.5 * critical_speed(params.rail.EI, params.k_f, params.rail.m_r)
     result = periodic_run(params, "force", v, PeriodicSettings(kappa_tol=1e-5))
     assert result.steady_state == "bounded"
-    # the η -> 0 value is Fryba's undamped one (tolerance as in the continuous-support test,
-    # plus the ring's convergence tolerance 1e-5)
+    # the η -> 0 value is Fryba's undamped one: tolerance as in the continuous-support test
+    # (4e-5, with the ring's convergence tolerance 1e-5), plus the discrete supports' ripple
+    # of the deflection under the wheel (its maximum against its mean, measured on the
+    # smallest η's history) and the extrapolation's own error estimate
     expected = moving_load_deflection(P_STATIC, params.rail.EI, params.k_f,
                                       params.rail.m_r, v)
-    assert result.rail_under_wheel[:, 0].mean() == pytest.approx(expected, rel=4e-5)
+    under = result.rail_under_wheel[:, 0]
+    ripple = (under.max() - under.mean()) / under.mean()
+    error = result.extrapolated["max_rail_under_wheel_m_error"] / expected
+    assert result.max_rail_under_wheel_m == pytest.approx(expected,
+                                                          rel=4e-5 + ripple + error)
+    assert ripple + error < 1e-3  # the test stays sharp
+
+
+def test_loss_factor_fields_are_the_engines_loss_factor():
+    # pads.eta_p = slab.eta_s = η is the same track as the engine's own loss factor η
+    params = _winkler_cell()
+    a = periodic_run(params, "force", 300.0 / 3.6, PeriodicSettings(loss_factor=1e-2))
+    b = periodic_run(params.with_overrides({"pads.eta_p": 1e-2, "slab.eta_s": 1e-2}),
+                     "force", 300.0 / 3.6)
+    assert b.steady_state == "bounded" and not b.eta_values  # damped: no η sequence
+    for key in IMPACT_KEYS:
+        assert getattr(b, key) == pytest.approx(getattr(a, key), abs=1e-12)
+
+
+def test_exudyn_refuses_a_loss_factor():
+    from runners.simulate import plan_run
+
+    with pytest.raises(InputError, match=r"^pads.eta_p = 0.02: a loss factor"):
+        plan_run(preset("baseline").with_overrides({"pads.eta_p": 0.02}), "sprung", 50.0)
 
 
 def test_bench_smoke():
