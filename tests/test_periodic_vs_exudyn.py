@@ -44,12 +44,14 @@ tol = e_exudyn + e_periodic + d_model, per quantity, each computed in the test:
   and >= 20 m from the wheels in the settled window (``solver.end_margin``); the static
   influence decays by e^{-1} per ~1 m of rail, and what returns dynamically from the ends is
   part of the steady-check change.
-* Undamped ``baseline``: the periodic engine decides the steady state through a loss factor
-  η → 0 and reports the η = 0 limit extrapolated at first order from the last two loss
-  factors; its error is taken as that extrapolation step |X(η_last) − X(0)| (the next order
-  is smaller when the sequence converges), plus ``kappa_tol``, plus the harmonics change
-  measured at η = 1e-2 (the truncation error is set by the pad passing and stiffness, not by
-  light damping). Only the impact factors are extrapolated, so only they are compared.
+* Undamped ``baseline``: the periodic engine decides the steady state through a
+  regularising loss factor η → 0 (``PeriodicSettings.eta_sequence``) and reports the η = 0
+  limit extrapolated from the sequence, with ``<key>_error`` (quadratic against linear
+  extrapolation) in ``result.extrapolated``. Its error is taken as the whole extrapolation
+  step |X(η_last) − X(0)| (the remainder of a converging expansion in η is below its first
+  step) plus ``<key>_error``, plus ``kappa_tol``, plus the harmonics change measured at
+  η = 1e-2 (the truncation error is set by the pad passing and stiffness, not by light
+  damping).
 
 Default suite (budget <= ~60 s on 2 cores) and the ``agreement`` set
 --------------------------------------------------------------------
@@ -101,7 +103,8 @@ STEADY_KEY = {"impact_contact_force_lowpass": "steady_change_contact",
 """Which steady-check change belongs to a quantity (the rail ones: ``steady_change_rail``)."""
 
 HARMONICS = (1000.0, 1400.0)
-"""max_frequency_hz of the periodic pair (Hz): the default and the finer one compared."""
+"""max_frequency_hz of the periodic pair (Hz): the finer one is compared, the change from
+the coarser is its error estimate."""
 
 
 @dataclass(frozen=True)
@@ -371,13 +374,19 @@ def test_agreement_undamped_baseline(case):
               f"{result.steady_state}, η -> (ring, converged) {rings} | "
               f"{wall_text([coarse['wall_time_s'], fine['wall_time_s']], [wall_eta])} |")
     assert result.steady_state == "bounded", (case.name, result.eta_values)
+    # the result's responses are the η -> 0 values (result.extrapolated)
+    per = periodic_values(result, fine)
     last = result.eta_values[result.settings.eta_sequence[-1]]
-    # the harmonics change at η = 1e-2 (module docstring)
-    lossy = periodic_pair(case, loss_factor=1e-2)
-    per = dict(result.extrapolated)
-    e_per = {k: abs(last[k] - per[k]) + result.settings.kappa_tol
-             + abs(getattr(lossy[1], k) - getattr(lossy[0], k)) for k in IMPACT_KEYS}
-    rows = compare(case, exu, e_exu, per, e_per, keys=list(IMPACT_KEYS))
+    at_last = {k: last[k] for k in IMPACT_KEYS}
+    at_last.update({k: last[m] / fine[s] for k, (m, s) in RATIO_KEYS.items()})
+    error_of = {k: abs(result.extrapolated[k + "_error"]) for k in IMPACT_KEYS}
+    error_of.update({k: abs(result.extrapolated[m + "_error"]) / fine[s]
+                     for k, (m, s) in RATIO_KEYS.items()})
+    lossy = periodic_pair(case, loss_factor=1e-2)  # the harmonics change at η = 1e-2
+    coarse_h, fine_h = (periodic_values(r, fine) for r in lossy)
+    e_per = {k: abs(at_last[k] - per[k]) + error_of[k] + result.settings.kappa_tol
+             + abs(fine_h[k] - coarse_h[k]) for k in per}
+    rows = compare(case, exu, e_exu, per, e_per)
     report(rows, wall_text([coarse["wall_time_s"], fine["wall_time_s"]],
                            [wall_eta] + [r.wall_time_s for r in lossy]))
     assert_agree(rows)
