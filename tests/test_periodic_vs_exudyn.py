@@ -63,8 +63,8 @@ the 200 km/h change scaled by (v dt)² (the pad passing's (ω dt)² of a second-
 It fails at 108 km/h, next to the first resonance (v_1 = 116 km/h), where the response's
 sensitivity to the integrator's period error is larger: the rail-mid impact changes by
 2e-4 on halving the step there against 1e-5 at 200 km/h. Hence no scaled estimates.
-``pytest -m agreement -n 0`` runs the full 5a set, a step-halving pair per case (24 min on
-2 shared cores; the η → 0 study of the undamped cases takes 3-4 min each).
+``pytest -m agreement -n 0`` runs the full 5a set, a step-halving pair per case (16 min on
+2 shared cores).
 
 Every test prints its rows (``pytest -s``): case, quantity, Exudyn, periodic, difference,
 tolerance, pass, and both engines' wall times.
