@@ -59,9 +59,9 @@ stiffness of the track (pads, bearing, rail and slab bending; its η → 0+ limi
 undamped track's causal steady state whichever parts carry it) at decreasing η
 (``PeriodicSettings.eta_sequence``, default 4e-2, 2e-2, 1e-2; :func:`_decide`): the impact
 factors converging ("bounded": the reported values are extrapolated to η = 0 by a quadratic
-in η, with an error estimate), growing like η^-a where a Bloch wave travels with the load
-on one of its harmonics ("resonant"), or neither ("undecided": also growth without such a
-wave, the approach to a limit that lies below the smallest η). Beside it :func:`models.bloch_bands.nearest_tangency` names the
+in η, with an error estimate), growing like η^-a, by a tenth of the response per halving at
+least ("resonant"), or neither ("undecided": also a small part that grows, the approach to a
+limit below the smallest η). Beside it :func:`models.bloch_bands.nearest_tangency` names the
 Bloch wave that travels with the load (group velocity ∓v) and its detuning from the load's
 harmonics, the physical cause of a resonance. Why not η = 1e-3, 1e-4: the peaks of the
 Brillouin integrand narrow like η, and at η <= 1e-3 about 200 of them (every band below the
@@ -845,10 +845,6 @@ def _periodic_run(params: ParameterSet, model: str, speed: float, settings: Peri
                                              [r[0].impacts for r in runs],
                                              [r[3] for r in runs], settings.kappa_tol)
         tangency = nearest_tangency(cell, geo.period, n_t // 2)
-        if steady_state == "resonant" and not _within_reach(tangency, min(eta_values)):
-            # growing over the sequence, but no Bloch wave travels with the load near a
-            # harmonic: the approach to a limit below the smallest η, not a resonance
-            steady_state = "undecided"
     impacts = dict(sol.impacts)
     if extrapolated:  # undamped and bounded: the values of the undamped track, η -> 0
         impacts = {key: extrapolated[key] for key in impacts}
@@ -865,13 +861,6 @@ def _periodic_run(params: ParameterSet, model: str, speed: float, settings: Peri
         wall_time_s=time.perf_counter() - start)
 
 
-def _within_reach(tangency: Tangency | None, eta: float) -> bool:
-    """Whether the Bloch wave travelling with the load lies on a load harmonic within the
-    half-power bandwidth η f_b that a loss factor η gives it: only then can a response that
-    grows as η falls be that wave's resonance."""
-    return tangency is not None and tangency.detuning_hz <= eta * tangency.omega / (2 * np.pi)
-
-
 def _decide(etas: tuple[float, ...], impacts: list[dict], converged: list[bool] | None = None,
             noise: float = 0.0) -> tuple[str, dict]:
     """Bounded, resonant or undecided from the responses at decreasing loss factors η.
@@ -885,9 +874,10 @@ def _decide(etas: tuple[float, ...], impacts: list[dict], converged: list[bool] 
     quadrature tolerance ``noise`` are no change.
 
     * ``"bounded"``: every impact factor converges, ρ <= 0.75 (or its changes are noise);
-    * ``"resonant"``: some impact factor grows, ρ >= 1.3 (faster than η^-0.38; the caller
-      keeps the verdict only if a Bloch wave travels with the load on a harmonic within the
-      loss factor's bandwidth, :func:`_within_reach`, and says ``"undecided"`` otherwise);
+    * ``"resonant"``: some impact factor grows, ρ >= 1.3 (faster than η^-0.38), by at least
+      a tenth of itself at the last halving (a resonance makes the response itself diverge,
+      η^-1/2 adds 29 % per halving; a small part growing, as a nearly flat slab band does
+      before its limit, is no absence of a steady state);
     * ``"undecided"``: anything between (the η sequence has not reached the response's
       limit; a nearly flat band of the slabs converges that slowly).
 
@@ -912,8 +902,10 @@ def _decide(etas: tuple[float, ...], impacts: list[dict], converged: list[bool] 
             continue
         d_prev = abs(vals[-2] - vals[-3])
         rate = d_last / max(d_prev, 1e-300)
-        if rate >= 1.3:
+        if rate >= 1.3 and d_last >= 0.1 * abs(vals[-1]):
             return "resonant", {}
+        if rate >= 1.3:
+            steady = "undecided"
         if rate > 0.75 and d_prev > 2.0 * noise:
             steady = "undecided"
     if steady != "bounded":
