@@ -874,10 +874,10 @@ def _decide(etas: tuple[float, ...], impacts: list[dict], converged: list[bool] 
     quadrature tolerance ``noise`` are no change.
 
     * ``"bounded"``: every impact factor converges, ρ <= 0.75 (or its changes are noise);
-    * ``"resonant"``: some impact factor grows, ρ >= 1.3 (faster than η^-0.38), by at least
-      a tenth of itself at the last halving (a resonance makes the response itself diverge,
-      η^-1/2 adds 29 % per halving; a small part growing, as a nearly flat slab band does
-      before its limit, is no absence of a steady state);
+    * ``"resonant"``: some impact factor I grows, ρ >= 1.3 (faster than η^-0.38), by at least
+      a tenth of the response ratio 1 + I at the last halving (a resonance makes the
+      response itself diverge, η^-1/2 adds 29 % per halving; a small part growing, as a
+      nearly flat slab band does before its limit, is no absence of a steady state);
     * ``"undecided"``: anything between (the η sequence has not reached the response's
       limit; a nearly flat band of the slabs converges that slowly).
 
@@ -902,7 +902,7 @@ def _decide(etas: tuple[float, ...], impacts: list[dict], converged: list[bool] 
             continue
         d_prev = abs(vals[-2] - vals[-3])
         rate = d_last / max(d_prev, 1e-300)
-        if rate >= 1.3 and d_last >= 0.1 * abs(vals[-1]):
+        if rate >= 1.3 and d_last >= 0.1 * (1.0 + abs(vals[-1])):
             return "resonant", {}
         if rate >= 1.3:
             steady = "undecided"

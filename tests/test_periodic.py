@@ -139,8 +139,8 @@ def test_decision_bounded_and_resonant():
         assert limit[k] == pytest.approx(0.05, abs=1e-12)  # exact for a first-order limit
     growing = [{k: 0.05 + 1e-4 / e for k in keys} for e in etas]
     assert _decide(etas, growing) == ("resonant", {})
-    # a small part growing (under a tenth of the response per step) is not the absence of a
-    # steady state: undecided
+    # a small part growing (under a tenth of the response ratio 1 + I per step) is not the
+    # absence of a steady state: undecided
     creeping = [{k: 1.0 + 1e-6 / e for k in keys} for e in etas]
     assert _decide(etas, creeping)[0] == "undecided"
     # a smallest η the ring did not resolve leaves the question open, whatever its value
