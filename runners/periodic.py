@@ -59,8 +59,9 @@ stiffness of the track (pads, bearing, rail and slab bending; its η → 0+ limi
 undamped track's causal steady state whichever parts carry it) at decreasing η
 (``PeriodicSettings.eta_sequence``, default 4e-2, 2e-2, 1e-2; :func:`_decide`): the impact
 factors converging ("bounded": the reported values are extrapolated to η = 0 by a quadratic
-in η, with an error estimate), growing like η^-a ("resonant"), or neither within the
-sequence ("undecided"). Beside it :func:`models.bloch_bands.nearest_tangency` names the
+in η, with an error estimate), growing like η^-a, by a tenth of the response per halving at
+least ("resonant"), or neither ("undecided": also a small part that grows, the approach to a
+limit below the smallest η). Beside it :func:`models.bloch_bands.nearest_tangency` names the
 Bloch wave that travels with the load (group velocity ∓v) and its detuning from the load's
 harmonics, the physical cause of a resonance. Why not η = 1e-3, 1e-4: the peaks of the
 Brillouin integrand narrow like η, and at η <= 1e-3 about 200 of them (every band below the
@@ -873,7 +874,10 @@ def _decide(etas: tuple[float, ...], impacts: list[dict], converged: list[bool] 
     quadrature tolerance ``noise`` are no change.
 
     * ``"bounded"``: every impact factor converges, ρ <= 0.75 (or its changes are noise);
-    * ``"resonant"``: some impact factor grows, ρ >= 1.3 (faster than η^-0.38);
+    * ``"resonant"``: some impact factor I grows, ρ >= 1.3 (faster than η^-0.38), by at least
+      a tenth of the response ratio 1 + I at the last halving (a resonance makes the
+      response itself diverge, η^-1/2 adds 29 % per halving; a small part growing, as a
+      nearly flat slab band does before its limit, is no absence of a steady state);
     * ``"undecided"``: anything between (the η sequence has not reached the response's
       limit; a nearly flat band of the slabs converges that slowly).
 
@@ -898,8 +902,10 @@ def _decide(etas: tuple[float, ...], impacts: list[dict], converged: list[bool] 
             continue
         d_prev = abs(vals[-2] - vals[-3])
         rate = d_last / max(d_prev, 1e-300)
-        if rate >= 1.3:
+        if rate >= 1.3 and d_last >= 0.1 * (1.0 + abs(vals[-1])):
             return "resonant", {}
+        if rate >= 1.3:
+            steady = "undecided"
         if rate > 0.75 and d_prev > 2.0 * noise:
             steady = "undecided"
     if steady != "bounded":
