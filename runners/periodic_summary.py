@@ -75,8 +75,8 @@ def _evidence(result: PeriodicResult) -> dict[str, Any]:
     return {"reason": "undamped track: responses at regularising loss factors eta (on every "
                       "stiffness of the track) -> 0; converging: bounded (the reported values "
                       "extrapolated to eta = 0, with error estimates), growing like eta^-a: "
-                      "resonant (a Bloch wave of the track travels with the load), neither "
-                      "within the sequence: undecided",
+                      "resonant (a Bloch wave of the track travels with the load), not "
+                      "settling within the sequence: undecided",
             "eta_values": [{"loss_factor": eta, **values}
                            for eta, values in result.eta_values.items()],
             "extrapolated": dict(result.extrapolated),
@@ -178,7 +178,7 @@ def steady_state_warning(summary: dict[str, Any]) -> str | None:
     etas = [e["loss_factor"] for e in evidence.get("eta_values", [])]
     smallest = f"eta = {min(etas):g}" if etas else "the smallest eta"
     t = evidence.get("nearest_tangency")
-    wave = (f"; the Bloch wave travelling with the load: band {t['band']} at "
+    wave = (f"; the nearest Bloch wave travelling with the load: band {t['band']} at "
             f"{t['frequency_hz']:.1f} Hz, {t['detuning_hz']:.3g} Hz from load harmonic "
             f"{t['harmonic']}" if t else "")
     if state == "resonant":
@@ -189,6 +189,6 @@ def steady_state_warning(summary: dict[str, Any]) -> str | None:
         return (f"WARNING: undecided at {speed}: the Brillouin-zone ring did not resolve the "
                 f"smallest loss factors (numerics.kappa_converged){wave}; the values are "
                 f"those at {smallest}")
-    return (f"WARNING: undecided at {speed}: the responses neither converge nor grow over "
-            f"the loss factors eta = {', '.join(f'{e:g}' for e in etas)}{wave}; the values "
-            f"are those at {smallest}")
+    return (f"WARNING: undecided at {speed}: the responses do not settle over the loss "
+            f"factors eta = {', '.join(f'{e:g}' for e in etas)} (their limit eta -> 0 lies "
+            f"below){wave}; the values are those at {smallest}")
