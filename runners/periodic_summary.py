@@ -158,10 +158,14 @@ def save_periodic(result: PeriodicResult, out: Path, summary: dict[str, Any],
         def pick(a: np.ndarray) -> np.ndarray:
             return np.take_along_axis(np.asarray(a), order, axis=0)
 
+        state = ("" if result.steady_state == "bounded" else
+                 f"; {result.steady_state.upper()}: at loss factor {result.loss_factor:g}")
+        if result.extrapolated:
+            state = f"; at loss factor {result.loss_factor:g} (impact factors: eta -> 0)"
         plot_force_distance(pick(local), pick(result.contact_force),
                             np.zeros(result.t.size, dtype=bool),
                             f"{result.model} model, {result.speed_kmh:g} km/h, one period "
-                            f"(periodic engine)", out / "force.png",
+                            f"(periodic engine{state})", out / "force.png",
                             static_force_n=p.vehicle.static_wheel_load,
                             lowpass_hz=p.solver.lowpass_hz,
                             lowpassed=pick(result.contact_force_lowpass),
