@@ -9,10 +9,11 @@ the real κ axis; a light damping moves it off by
 
 (φ mass-normalised; C the viscous pad and bearing damping, K_d the pad and bearing stiffness
 that carry the loss factor η). That is a peak of half-width δκ in the Brillouin-zone
-integrand, which a uniform ring resolves only with N ≳ 10/δκ cells; :func:`crossings` gives
-its place and width, so that the quadrature of :mod:`runners.periodic` can put its points
-there (a Lorentzian density per peak maps each peak onto a smooth integrand; Trefethen &
-Weideman, SIAM Rev. 56 (2014), on the trapezoidal rule after a conformal change of variable).
+integrand, which a uniform ring resolves only with N ≳ 10/δκ cells. :func:`crossings` gives
+every peak's place and width: the engine does not call it (a quadrature mapped onto ~200 such
+peaks would be no cheaper than the ring, :mod:`runners.periodic`), it is the measurement
+behind that choice and its test. :func:`nearest_tangency`, which the engine reports on an
+undamped track, names the Bloch wave that travels with the load.
 
 The cell's matrices are those of :mod:`models.track_cell` (rail reduced by the Floquet map,
 slab with its bearing, the pads between), here assembled whole for the eigenproblem

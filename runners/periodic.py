@@ -68,8 +68,8 @@ Brillouin integrand narrow like η, and at η <= 1e-3 about 200 of them (every b
 highest harmonic, most of them the rail's, with little strain in the pads) are narrower than
 0.03 rad, so neither a uniform ring (~4000 slabs at 1e-4) nor a quadrature mapped onto the
 peaks (~200 × 8 points) is cheap; measured on the baseline sprung mass at 200 km/h the
-extrapolation from 4e-2 ... 1e-2 differs from the η = 1e-4 run by 0.4-2.3e-4 in the impact
-factors (about 3 times its error estimate).
+extrapolation from 4e-2 ... 1e-2 differs from the η = 1e-4 run by 0.4-2.0e-4 in the impact
+factors (up to 2.5 times its error estimate).
 
 Cost (measured 2026-12-17 on the shared 2-core machine, table1-damped, one BLAS thread):
 sprung mass 0.33-0.98 s at 300-108 km/h, vehicle 0.8-4.5 s; per κ point the cell receptance
