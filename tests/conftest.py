@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 from dataclasses import dataclass
@@ -9,7 +10,44 @@ from pathlib import Path
 
 import pytest
 
+from tests.exudyn_guard import guard
+
 REPO = Path(__file__).resolve().parents[1]
+
+# Every test that creates an Exudyn system must carry @pytest.mark.exudyn
+# (tests/exudyn_guard/guard.py): checked in this process and, through sitecustomize on
+# PYTHONPATH, in every Python subprocess a test starts. SLABTRACK_EXUDYN_GUARD=record (with
+# SLABTRACK_EXUDYN_GUARD_LOG=FILE) lists the unmarked ones instead of failing them.
+os.environ.setdefault(guard.MODE, "forbid")
+os.environ["PYTHONPATH"] = os.pathsep.join(
+    [str(Path(guard.__file__).parent)] + [p for p in [os.environ.get("PYTHONPATH")] if p])
+guard.install()
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_runtest_setup(item):
+    """Tell the guard which test runs now, before its fixtures are set up."""
+    os.environ[guard.TEST] = item.nodeid
+    marked = item.get_closest_marker("exudyn") is not None
+    os.environ[guard.MARKED] = "1" if marked else "0"
+    shared = sorted(set(item.fixturenames) & guard.CREATING_FIXTURES)
+    if shared and not marked:
+        guard.report(item.nodeid, f"uses fixture {shared[0]}, which creates an Exudyn system")
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_fixture_setup(fixturedef, request):
+    """Tell the guard which fixture is being set up (a module-scoped fixture that runs Exudyn
+    makes every test using it an Exudyn test)."""
+    outer = os.environ.get(guard.FIXTURE)
+    os.environ[guard.FIXTURE] = fixturedef.argname
+    try:
+        yield
+    finally:
+        if outer is None:
+            os.environ.pop(guard.FIXTURE, None)
+        else:
+            os.environ[guard.FIXTURE] = outer
 
 
 @dataclass(frozen=True)

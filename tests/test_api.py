@@ -79,6 +79,7 @@ def test_periodic_summary_is_the_cli_json(model, damped, capsys):
 
 
 @pytest.mark.slow
+@pytest.mark.exudyn
 def test_exudyn_summary_is_the_cli_json(damped):
     # the command line in a subprocess beside the API in this process (two cores)
     proc = subprocess.Popen([sys.executable, "-m", "slabtrack.runners.cli", "run", *CASE,

@@ -187,6 +187,7 @@ def test_likely_cause_names_the_fields(setting, field):
 @pytest.mark.parametrize("command,in_process", [
     (["static"], False), (["run", "--speed", "400", *NINE_CLI], True)])
 @pytest.mark.slow
+@pytest.mark.exudyn
 def test_failed_solve_json_stdout_and_one_line(cli, command, in_process):
     args = (*command, "--set", "pads.k_p=1", "--format", "json")
     result = cli(*args) if in_process else run_cli(*args, timeout=QUICK)
@@ -211,6 +212,7 @@ def test_default_run_folder_unique_per_parameter_set():
 
 
 @pytest.mark.slow
+@pytest.mark.exudyn
 def test_json_run_writes_no_file(tmp_path):
     result = run_cli("run", "--speed", "400", *NINE_CLI, "--format", "json", "--no-progress",
                      cwd=tmp_path, timeout=300)
@@ -244,6 +246,7 @@ def _interrupt(args: list[str], ready, cwd=REPO) -> tuple[int, str, str]:
 
 
 @pytest.mark.slow
+@pytest.mark.exudyn
 def test_ctrl_c_during_a_run_exits_130():
     # the bar is drawn at the first step report; a second drawing: the run is stepping
     status, stdout, err = _interrupt(
@@ -263,6 +266,7 @@ def test_ctrl_c_during_a_run_exits_130():
     (["map", "--speeds", "100,110", "--vary", "pads.k_p=6e7,7e7", "--jobs", "1"], "runs=0/"),
 ])
 @pytest.mark.slow
+@pytest.mark.exudyn
 def test_ctrl_c_everywhere_exits_130(tmp_path, args, ready):
     start = time.monotonic()
     if args[0] in ("sweep", "paper", "map"):
@@ -306,6 +310,7 @@ def test_sweep_bar_follows_a_run_in_flight(tmp_path):
     ({"slab.k_s": 3e4}, True), ({"slab.k_s": 1e4}, False),
 ])
 @pytest.mark.slow
+@pytest.mark.exudyn
 def test_static_solve_fails_where_the_ratios_say(setting, works):
     # the measured boundaries of models.stiffness_ratios, on both sides
     from slabtrack.models.errors import SimulationError

@@ -17,6 +17,7 @@ P_STATIC = 85347.0
 SHORT = {"track.n_slabs": 9, "solver.settle_distance": 10.0}
 
 
+@pytest.mark.exudyn
 def test_hertz_static_force_and_compression():
     # Static: P = w/4 + m_w g on every wheel; the wheel sits delta0 = (P/K_H)^(2/3) below
     # the rail surface (Hertz law), to the static solver's tolerance (1e-10 relative).
@@ -34,6 +35,7 @@ def test_hertz_static_force_and_compression():
 
 
 @pytest.mark.slow
+@pytest.mark.exudyn
 def test_hertz_converges_to_bilateral_with_order_two_thirds():
     # The Hertz spring linearised at the static load, k_H = 1.5 K_H^(2/3) P^(1/3), is in series
     # with the track; its effect on the force history scales with 1/k_H ~ K_H^(-2/3). Fit the

@@ -264,6 +264,7 @@ def sprung_300() -> Case:
 
 
 @pytest.mark.parametrize("name", ["sprung-120", "sprung-300"])
+@pytest.mark.exudyn
 def test_sprung_mass_matches_oracle(name, request):
     case = request.getfixturevalue(name.replace("-", "_"))
     # both start from the same static equilibrium, 85 347 N exact to the solvers' tolerance
@@ -272,6 +273,7 @@ def test_sprung_mass_matches_oracle(name, request):
 
 
 @pytest.mark.slow
+@pytest.mark.exudyn
 def test_vehicle_front_wheels_match_oracle_on_undamped_track():
     # Paper's undamped track: the front bogie's wheels (1, 2) only, see the module docstring.
     case = _run_case(VEHICLE, "vehicle", 200.0)
@@ -280,6 +282,7 @@ def test_vehicle_front_wheels_match_oracle_on_undamped_track():
 
 
 @pytest.mark.slow
+@pytest.mark.exudyn
 def test_vehicle_with_bearing_damping_matches_oracle():
     # c_s = 7.5e4 N s/m² damps the slab bounce; all four wheels and the observation points.
     case = _run_case({**VEHICLE, **BEARING_DAMPING}, "vehicle", 200.0)
@@ -287,6 +290,7 @@ def test_vehicle_with_bearing_damping_matches_oracle():
 
 
 @pytest.mark.slow
+@pytest.mark.exudyn
 def test_step_convergence_estimates(sprung_300):
     # The tolerances rest on the step-error estimates in ESTIMATES; re-measure them for the
     # sprung mass at 300 km/h (Exudyn at Δt/2, the oracle at Δt/4) and check that none is

@@ -84,6 +84,7 @@ def _simulated_amplitude(params, speed_kmh: float, wavelength: float) -> float:
 @pytest.mark.parametrize("speed_kmh,wavelength,narrow", [
     (100.0, 3.0, True), (120.0, 1.2, True), (200.0, 0.9, False), (200.0, 0.4, False)])
 @pytest.mark.slow
+@pytest.mark.exudyn
 def test_harmonic_irregularity_force_against_the_receptance_model(speed_kmh, wavelength,
                                                                   narrow):
     from slabtrack.models.analytical import winkler_beta
@@ -105,6 +106,7 @@ def test_harmonic_irregularity_force_against_the_receptance_model(speed_kmh, wav
 
 
 @pytest.mark.slow
+@pytest.mark.exudyn
 def test_very_stiff_track_gives_base_excitation_of_the_sprung_mass():
     # Rigid pads and bearing: the rail hardly moves, the wheel follows r(x) exactly, and the
     # contact force is the force that moves the wheel and, through k_pz and c_pz, the sprung

@@ -347,6 +347,7 @@ def test_sweep_impact_figure_curves_per_combination_and_response_with_hollow_mar
 
 
 @pytest.mark.slow
+@pytest.mark.exudyn
 def test_sweep_command_writes_impact_png_and_peaks_csv(tmp_path):
     import csv
 

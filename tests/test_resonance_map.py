@@ -129,6 +129,7 @@ def test_overlay_is_eq22_of_each_parameter_value():
 
 # -- end to end ---------------------------------------------------------------------------------
 @pytest.mark.slow
+@pytest.mark.exudyn
 def test_tiny_map_end_to_end(tmp_path):
     out = tmp_path / "map"
     result = run_cli("map", "--model", "sprung", "--speeds", "300,340", "--vary",

@@ -57,6 +57,7 @@ def quasi_static():
     return params, simulate(params, "sprung", 5.0)
 
 
+@pytest.mark.exudyn
 def test_quasi_static_contact_force(quasi_static):
     # At 5 km/h the pad-passing frequency (2.3 Hz) is far below the wheel-track resonance
     # (54 Hz): the dynamic amplification is ~ (2.3/54)^2 ~ 0.2 %, so 0.5 % holds.
@@ -65,6 +66,7 @@ def test_quasi_static_contact_force(quasi_static):
     np.testing.assert_allclose(force, P_STATIC, rtol=5e-3)
 
 
+@pytest.mark.exudyn
 def test_a_run_and_its_summary_write_no_files(tmp_path, monkeypatch):
     # Exudyn's solvers write solution/coordinatesSolution.txt into the working folder unless
     # told not to; a run (dynamic solve) and its summary (static solves of the influence
@@ -75,6 +77,7 @@ def test_a_run_and_its_summary_write_no_files(tmp_path, monkeypatch):
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.exudyn
 def test_exudyn_console_restored_after_a_run(quasi_static):
     # simulate() silences Exudyn's console during the solve (its allocation warning) and must
     # leave the library as it found it.
@@ -83,6 +86,7 @@ def test_exudyn_console_restored_after_a_run(quasi_static):
     assert exu.config.printToConsole
 
 
+@pytest.mark.exudyn
 def test_quasi_static_deflection_equals_static_solve(quasi_static):
     params, r = quasi_static
     m = r.window_mask()
@@ -92,6 +96,7 @@ def test_quasi_static_deflection_equals_static_solve(quasi_static):
         assert r.rail_under_wheel[m][k, 0] == pytest.approx(static, rel=5e-3)
 
 
+@pytest.mark.exudyn
 def test_no_force_jump_at_element_and_slab_boundaries(quasi_static):
     # The Hermite contact is C1 across nodes: crossing an element (every 4th step here) or a
     # slab joint must not change the force by more than the smooth pad-passing variation,
@@ -110,6 +115,7 @@ def test_no_force_jump_at_element_and_slab_boundaries(quasi_static):
     assert steps[joint].max() <= 2.0 * np.median(steps[~crossing]) + 1.0
 
 
+@pytest.mark.exudyn
 def test_moving_constant_force_on_continuous_support():
     # Continuous-support limit (pads every 0.1 m, k_p/l_p unchanged, rigid bearing): under a
     # constant load at 0.3 v_cr the steady deflection is w0 / sqrt(1 - 0.09) (Fryba). The run
@@ -128,6 +134,7 @@ def test_moving_constant_force_on_continuous_support():
     assert abs(w.mean() - w0) > 0.03 * w0
 
 
+@pytest.mark.exudyn
 def test_time_step_convergence_at_300_kmh():
     # Halving the default step (a quarter of a rail element per step) must change the maximum
     # contact force by < 0.5 % and the impact factors by < 0.002 (issue 4 acceptance).
@@ -137,6 +144,7 @@ def test_time_step_convergence_at_300_kmh():
     _assert_converged(a, b)
 
 
+@pytest.mark.exudyn
 def test_vehicle_static_state():
     # The vehicle is statically determinate (car on two bogies, bogie on two wheels): all
     # four static wheel forces are w/4 + m_w g, exactly up to the solver's 1e-10 tolerance.
@@ -148,6 +156,7 @@ def test_vehicle_static_state():
     np.testing.assert_allclose(forces, P_STATIC, rtol=1e-6)
 
 
+@pytest.mark.exudyn
 def test_vehicle_static_pitch_zero_on_symmetric_state():
     # Symmetric static state: wheel spacings that are whole numbers of pad spacings (2 l_t =
     # 2.4 m, 2 l_c = 16.8 m), every wheel over a pad (rear wheel at x = 10.2 m) and stiff pads
@@ -176,6 +185,7 @@ def test_vehicle_static_pitch_zero_on_symmetric_state():
         assert abs(values[2]) < 1e-8
 
 
+@pytest.mark.exudyn
 def test_vehicle_run_smoke():
     # 13 slabs without settle distance: the shortest track on which a vehicle wheel passes
     # the observation points inside the window (see
@@ -223,6 +233,7 @@ def test_vehicle_on_track_too_short_for_observation():
                                             "solver.settle_distance": 0.0}), "vehicle", 200 / 3.6)
 
 
+@pytest.mark.exudyn
 def test_cli_run_writes_summary_and_result(tmp_path):
     out = tmp_path / "run"
     result = run_cli("run", "--model", "sprung", "--speed", "250", *NINE_CLI,
@@ -248,6 +259,7 @@ def test_cli_run_writes_summary_and_result(tmp_path):
     assert (out / "force.png").stat().st_size > 1000
 
 
+@pytest.mark.exudyn
 def test_divergence_is_reported_with_time(monkeypatch, capsys):
     # Force a non-finite contact force half way through to exercise the divergence path.
     import slabtrack.runners.simulate as sim
@@ -271,6 +283,7 @@ def test_divergence_is_reported_with_time(monkeypatch, capsys):
     assert exu.config.printToConsole
 
 
+@pytest.mark.exudyn
 def test_bench_smoke():
     result = run_cli("bench", "--models", "sprung", "--speeds", "400", *NINE_CLI,
                      "--format", "json")
@@ -285,6 +298,7 @@ def test_bench_smoke():
     assert 1 <= n_bays_path <= 9 * 10 + 1
 
 
+@pytest.mark.exudyn
 def test_rail_mesh_convergence_in_a_moving_run():
     # Halving the rail elements (0.15 -> 0.075 m) at a fixed step must change the impact
     # factors by < 0.002, the bound used for the step (measured on 102 m: < 2e-4 at 108 km/h,
@@ -295,6 +309,7 @@ def test_rail_mesh_convergence_in_a_moving_run():
     _assert_converged(a, b)
 
 
+@pytest.mark.exudyn
 def test_slab_mesh_at_the_pads_is_converged_in_a_moving_run():
     # Slab nodes only at the pads and the slab ends (the default, 1 element per pad spacing:
     # 0.6 m between pads, 0.3 m at the ends) against the uniform 0.3 m and 0.15 m meshes at a
@@ -306,6 +321,7 @@ def test_slab_mesh_at_the_pads_is_converged_in_a_moving_run():
     _assert_converged(a, c)
 
 
+@pytest.mark.exudyn
 def test_time_step_convergence_at_resonance():
     # At the first pad-passing resonance (108 km/h, paper §4) the response is phase-sensitive:
     # the wheel-on-track mode (54 Hz, ~5 % damping from c_pz) resonates, and the integrator's
@@ -319,6 +335,7 @@ def test_time_step_convergence_at_resonance():
     _assert_converged(a, b, force=False)
 
 
+@pytest.mark.exudyn
 def test_time_step_convergence_at_low_speed_with_the_grown_cap():
     # Below 72 km/h the automatic cap grows as 1/v (runners.run_plan.auto_time_step_cap): at
     # 30 km/h it is 1.2e-3 s, 2.4 times the cap at the resonance. Halving it must change every
@@ -331,6 +348,7 @@ def test_time_step_convergence_at_low_speed_with_the_grown_cap():
     _assert_converged(a, b)
 
 
+@pytest.mark.exudyn
 def test_bench_profile_prints_exudyn_timers():
     result = run_cli("bench", "--models", "sprung", "--speeds", "450", *NINE_CLI, "--profile")
     assert result.returncode == 0, result.stderr

@@ -47,6 +47,7 @@ def sprung_300():
     return _summary(ParameterSet(), "sprung", 300.0)
 
 
+@pytest.mark.exudyn
 def test_sprung_lead_in_independence(sprung_300):
     # 300 km/h is off every resonance of the baseline; a 10 m longer lead-in moves the
     # settled window and the observation points by 10 m or more along the same track.
@@ -55,12 +56,14 @@ def test_sprung_lead_in_independence(sprung_300):
     _assert_close(sprung_300, later)
 
 
+@pytest.mark.exudyn
 def test_steady_check_passes_a_steady_run(sprung_300):
     assert sprung_300["steady"] is True
     assert abs(sprung_300["steady_change_contact"]) < BOUND
 
 
 @pytest.mark.slow
+@pytest.mark.exudyn
 def test_vehicle_lead_in_independence():
     # The vehicle at 300 km/h: with a 10 m longer lead-in the automatic track is longer and
     # the observation points move; the impact factors must not.
@@ -74,6 +77,7 @@ def test_vehicle_lead_in_independence():
 
 @pytest.mark.slow
 @pytest.mark.parametrize("speed_kmh", [200.0, 300.0])
+@pytest.mark.exudyn
 def test_vehicle_time_step_convergence(speed_kmh):
     # On 0.1.0 this failed on the undamped track (contact impact 0.0458 / 0.0425 / 0.0446 at
     # 200 km/h with 5e-4 / 2.5e-4 / 1.25e-4 s): the trailing bogie runs over slabs that ring
@@ -95,6 +99,7 @@ def test_vehicle_time_step_convergence(speed_kmh):
 
 
 @pytest.mark.slow
+@pytest.mark.exudyn
 def test_steady_check_flags_the_start_transient():
     # Without a settle distance the vehicle's window opens 10 m after the start, where the
     # trailing bogie's wheels still carry the start transient (contact impact ~0.04 at

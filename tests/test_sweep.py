@@ -184,6 +184,7 @@ def test_table_has_every_parameter_column_and_one_row_per_run(tmp_path):
 
 # -- failures ---------------------------------------------------------------------------------
 @pytest.mark.slow
+@pytest.mark.exudyn
 def test_any_worker_exception_is_recorded_and_the_sweep_goes_on(tmp_path, monkeypatch):
     # An unexpected error inside the worker (not a SimulationError) stands for any bug or
     # library failure; a thread executor lets the monkeypatch reach the worker.
@@ -214,6 +215,7 @@ def test_any_worker_exception_is_recorded_and_the_sweep_goes_on(tmp_path, monkey
 
 
 @pytest.mark.slow
+@pytest.mark.exudyn
 def test_retry_failed_recomputes_only_failed(tmp_path, monkeypatch):
     def failing(params, model, speed_kmh, **options):
         raise SimulationError("the run diverged at t = 0.01 s")

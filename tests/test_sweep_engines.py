@@ -37,6 +37,7 @@ def _rows(out) -> list[dict]:
 
 
 @pytest.mark.slow
+@pytest.mark.exudyn
 def test_cross_check_columns_are_the_periodic_engine_and_exudyn_minus_it(tmp_path, capsys):
     out = tmp_path / "s"
     status, stdout, _ = _sweep(capsys, "--model", "sprung", "--speeds", "300", *SHORT,
@@ -67,6 +68,7 @@ def test_cross_check_columns_are_the_periodic_engine_and_exudyn_minus_it(tmp_pat
 
 
 @pytest.mark.slow
+@pytest.mark.exudyn
 def test_old_run_files_load_and_get_the_cross_check_on_resume(tmp_path, capsys):
     out = tmp_path / "s"
     args = ("--model", "force", "--speeds", "400", *SHORT, "--out", str(out))
@@ -129,6 +131,7 @@ def test_engine_option_contradicting_set_is_refused(tmp_path, capsys):
 
 
 @pytest.mark.slow
+@pytest.mark.exudyn
 def test_hertz_exudyn_run_has_blank_cross_check(tmp_path, capsys):
     out = tmp_path / "s"
     status, stdout, _ = _sweep(capsys, "--model", "force", "--speeds", "400", *SHORT,
@@ -159,6 +162,7 @@ def test_a_failing_periodic_engine_leaves_the_exudyn_record_standing(monkeypatch
 
 
 @pytest.mark.slow
+@pytest.mark.exudyn
 def test_map_with_the_periodic_engine_and_map_cross_check_columns(tmp_path, capsys):
     out = tmp_path / "m"
     status = cli.main(["map", "--engine", "periodic", *DAMPED, "--model", "sprung",

@@ -153,6 +153,7 @@ SHORT_VEHICLE = ("--model", "vehicle", "--set", "track.n_slabs=12",
 
 
 @pytest.mark.slow
+@pytest.mark.exudyn
 def test_run_and_sweep_on_a_given_short_track_report_the_observing_wheels(tmp_path):
     out = tmp_path / "run"
     run = run_cli("run", *SHORT_VEHICLE, "--speed", "500", "--no-plot", "--out", str(out))
@@ -216,6 +217,7 @@ def test_sigkill_of_the_sweep_leaves_no_worker(tmp_path):
 
 
 @pytest.mark.slow
+@pytest.mark.exudyn
 def test_resumed_sweep_reports_unreadable_run_files(tmp_path):
     out = tmp_path / "sweep"
     args = ("sweep", "--model", "force", "--speeds", "400,450,500", *NINE, "--jobs", "1",

@@ -36,6 +36,7 @@ def _run_files(out: Path) -> dict[str, tuple[bytes, int]]:
 
 
 @pytest.mark.slow
+@pytest.mark.exudyn
 def test_killed_sweep_resumes_without_recomputing(tmp_path):
     out = tmp_path / "sweep"
     proc = subprocess.Popen([sys.executable, "-m", "slabtrack.runners.cli", *SWEEP, "--jobs", "1",
@@ -77,6 +78,7 @@ def test_killed_sweep_resumes_without_recomputing(tmp_path):
 
 
 @pytest.mark.slow
+@pytest.mark.exudyn
 def test_failing_run_is_recorded_and_others_complete(tmp_path):
     # A car body of 1e12 kg is a valid (positive, finite) mass, but its static wheel load of
     # ~2.5e12 N exceeds simulate's divergence guard (|force| > 1e9 N), so that run really
@@ -103,6 +105,7 @@ def test_failing_run_is_recorded_and_others_complete(tmp_path):
 
 
 @pytest.mark.slow
+@pytest.mark.exudyn
 def test_sweep_on_dask_cluster(tmp_path):
     distributed = pytest.importorskip("distributed")
     out = tmp_path / "sweep"
@@ -145,6 +148,7 @@ def test_sigterm_stops_the_workers_too(tmp_path):
 
 
 @pytest.mark.slow
+@pytest.mark.exudyn
 def test_progress_bar_counts_time_steps_and_runs(tmp_path):
     # Runs differ tenfold in steps between 20 and 500 km/h, so the bar advances by each run's
     # time steps (its time left is then right) and shows runs done in its postfix; a second

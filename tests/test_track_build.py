@@ -35,6 +35,7 @@ def test_default_mesh_layout():
     assert observation_points(p) == pytest.approx((50.7, 51.0), abs=1e-9)
 
 
+@pytest.mark.exudyn
 def test_handles_and_coordinate_count():
     p = ParameterSet().with_overrides({"track.n_slabs": 2})
     _sc, mbs, h = _build(p)
@@ -61,6 +62,7 @@ def test_handles_and_coordinate_count():
     assert total == pytest.approx(p.rail.m_r * 12.0, rel=1e-12)
 
 
+@pytest.mark.exudyn
 def test_rail_element_at():
     _sc, _mbs, h = _build(ParameterSet().with_overrides({"track.n_slabs": 1}))
     assert h.rail_element_at(0.0) == (0, 0.0)

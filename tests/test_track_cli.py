@@ -12,6 +12,7 @@ TINY = ["--set", "track.n_slabs=2"]
 
 
 @pytest.mark.slow
+@pytest.mark.exudyn
 def test_static_json():
     result = run_cli("static", *TINY, "--format", "json", "--load", "1e5", "--at", "6.0")
     assert result.returncode == 0, result.stderr
@@ -26,6 +27,7 @@ def test_static_json():
 
 
 @pytest.mark.slow
+@pytest.mark.exudyn
 def test_static_table_and_scenario_file(tmp_path):
     scenario = tmp_path / "soft.toml"
     scenario.write_text("[track]\nn_slabs = 2\n\n[slab]\nk_s = 6.5e6\n", encoding="utf-8")
@@ -40,6 +42,7 @@ def test_static_table_and_scenario_file(tmp_path):
 
 
 @pytest.mark.slow
+@pytest.mark.exudyn
 def test_modes_table_and_json():
     result = run_cli("modes", *TINY, "--count", "4")
     assert result.returncode == 0, result.stderr
@@ -50,6 +53,7 @@ def test_modes_table_and_json():
 
 
 @pytest.mark.slow
+@pytest.mark.exudyn
 def test_modes_families_up_to_fmax_table_and_json():
     result = run_cli("modes", *TINY, "--fmax", "300")
     assert result.returncode == 0, result.stderr
@@ -66,6 +70,7 @@ def test_modes_families_up_to_fmax_table_and_json():
 
 
 @pytest.mark.slow
+@pytest.mark.exudyn
 def test_receptance_writes_csv_and_png(tmp_path):
     out = tmp_path / "rec"
     result = run_cli("receptance", *TINY, "--out", str(out), "--points", "40")

@@ -39,6 +39,7 @@ from tests.track_oracle import assemble, natural_frequencies, oracle_h_s
 
 
 @pytest.mark.parametrize("k_s", [6.5e8, 6.5e6])
+@pytest.mark.exudyn
 def test_free_slab_on_bearing(k_s):
     params = ParameterSet().with_overrides({"track.n_slabs": 1, "pads.k_p": 1.0,
                                             "slab.k_s": k_s})
@@ -58,6 +59,7 @@ def test_free_slab_on_bearing(k_s):
         assert slab[1 + mode][1] == "slab bending"
 
 
+@pytest.mark.exudyn
 def test_pinned_pinned_with_stiff_pads():
     params = ParameterSet().with_overrides({"track.n_slabs": 4, "pads.k_p": 1e12,
                                             "track.rail_elements_per_bay": 8})
@@ -69,6 +71,7 @@ def test_pinned_pinned_with_stiff_pads():
     assert first == pytest.approx(f_pp, rel=1e-2)
 
 
+@pytest.mark.exudyn
 def test_matches_oracle_and_sorted():
     params = ParameterSet().with_overrides({"track.n_slabs": 2, "slab.k_s": 6.5e7})
     result = track_modes(params, 8)
@@ -84,6 +87,7 @@ def test_matches_oracle_and_sorted():
     assert result.rail_shapes.shape == (8, result.rail_x.size)
 
 
+@pytest.mark.exudyn
 def test_energy_fractions_add_up():
     result = track_modes(ParameterSet().with_overrides({"track.n_slabs": 2}), 5)
     for e in result.energies:
@@ -117,6 +121,7 @@ def test_label_rules(kw, label):
 
 
 @pytest.mark.parametrize("count", [0, -3, 2.5, True])
+@pytest.mark.exudyn
 def test_bad_count(count):
     with pytest.raises(InputError, match="count"):
         track_modes(ParameterSet().with_overrides({"track.n_slabs": 1}), count)
@@ -124,6 +129,7 @@ def test_bad_count(count):
 
 @pytest.mark.parametrize("kw", [{"f_max_hz": 0.0}, {"f_max_hz": math.nan}, {"f_max_hz": "1e3"},
                                 {"count": 3, "f_max_hz": 500.0}])
+@pytest.mark.exudyn
 def test_bad_f_max(kw):
     with pytest.raises(InputError, match="f_max_hz"):
         track_modes(ParameterSet().with_overrides({"track.n_slabs": 1}), **kw)
@@ -131,6 +137,7 @@ def test_bad_f_max(kw):
 
 # -- every mode up to a frequency, in families -----------------------------------------------
 
+@pytest.mark.exudyn
 def test_spectrum_slicing_finds_every_mode_below_the_limit():
     import scipy.linalg as sla
 
@@ -148,6 +155,7 @@ def test_spectrum_slicing_finds_every_mode_below_the_limit():
 
 
 @pytest.mark.slow
+@pytest.mark.exudyn
 def test_default_track_families_reach_the_rail_modes():
     params = ParameterSet()
     result = track_modes(params)

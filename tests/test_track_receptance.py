@@ -32,6 +32,7 @@ from tests.track_oracle import assemble, oracle_h_s
 SMALL = {"track.n_slabs": 3}
 
 
+@pytest.mark.exudyn
 def test_quasi_static_limit_equals_static_flexibility():
     params = ParameterSet().with_overrides(SMALL)
     result = receptance(params, np.array([1.0]), loss_factor=0.0)
@@ -41,6 +42,7 @@ def test_quasi_static_limit_equals_static_flexibility():
         assert abs(value.imag) <= 1e-12 * abs(value)
 
 
+@pytest.mark.exudyn
 def test_damped_receptance_matches_oracle():
     params = ParameterSet().with_overrides({**SMALL, "pads.c_p": 7.5e4, "slab.c_s": 7.5e4})
     freqs = np.array([20.0, 81.0, 207.0, 900.0, 1430.0])
@@ -66,6 +68,7 @@ def test_damped_receptance_matches_oracle():
     assert np.all(result.values.imag < 0.0)
 
 
+@pytest.mark.exudyn
 def test_pad_damping_is_honoured():
     freqs = np.array([207.0])
     undamped = ParameterSet().with_overrides(SMALL)
@@ -76,6 +79,7 @@ def test_pad_damping_is_honoured():
     assert np.all(b.imag < -1e-3 * np.abs(b))
 
 
+@pytest.mark.exudyn
 def test_peaks_of_default_track():
     result = receptance(ParameterSet())
     peaks = receptance_peaks(result)

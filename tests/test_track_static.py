@@ -41,6 +41,7 @@ def _rigid_slab(**more):
 
 
 @pytest.mark.parametrize("n_r", [2, 4])
+@pytest.mark.exudyn
 def test_continuous_support_limit(n_r):
     # pads every 0.1 m with k_p / l_p = 1e8 N/m² unchanged; rail elements 0.05 / 0.025 m,
     # slab elements 0.05 m
@@ -54,6 +55,7 @@ def test_continuous_support_limit(n_r):
         assert result.rail_deflection_m == pytest.approx(w0, rel=5e-3)
 
 
+@pytest.mark.exudyn
 def test_discrete_pads_over_pad_below_and_mid_span_above_winkler():
     params = _rigid_slab()
     w0 = winkler_static_deflection(P, params.rail.EI, params.k_f)
@@ -68,6 +70,7 @@ def test_discrete_pads_over_pad_below_and_mid_span_above_winkler():
 
 
 @pytest.mark.parametrize("x", [8.775, 8.8123])
+@pytest.mark.exudyn
 def test_load_between_nodes_matches_oracle(x):
     params = ParameterSet().with_overrides({"track.n_slabs": 3, "slab.k_s": 6.5e7})
     result = static_response(params, P, x)
@@ -76,6 +79,7 @@ def test_load_between_nodes_matches_oracle(x):
 
 
 @pytest.mark.parametrize("k_s", [6.5e8, 6.5e7, 6.5e6])
+@pytest.mark.exudyn
 def test_equilibrium(k_s):
     params = ParameterSet().with_overrides({"slab.k_s": k_s, "track.n_slabs": 3})
     result = static_response(params, P, 8.85)
@@ -85,6 +89,7 @@ def test_equilibrium(k_s):
     assert result.rail_deflection_m > result.slab_deflection_m > 0.0
 
 
+@pytest.mark.exudyn
 def test_default_track_defaults():
     result = static_response(ParameterSet())
     assert result.load_n == pytest.approx(85347.0, rel=1e-4)
@@ -97,6 +102,7 @@ def test_default_track_defaults():
 
 
 @pytest.mark.parametrize("x", [8.7, 9.0])
+@pytest.mark.exudyn
 def test_rail_mesh_convergence(x):
     base = ParameterSet().with_overrides({"track.n_slabs": 3, "slab.k_s": 6.5e6})
     fine = base.with_overrides({"track.rail_elements_per_bay": 8})
@@ -104,6 +110,7 @@ def test_rail_mesh_convergence(x):
     assert static_response(fine, P, x).rail_deflection_m == pytest.approx(coarse, rel=5e-4)
 
 
+@pytest.mark.exudyn
 def test_slab_mesh_convergence():
     base = ParameterSet().with_overrides({"track.n_slabs": 3, "slab.k_s": 6.5e6})
     fine = base.with_overrides({"track.slab_elements_per_bay": 4})
