@@ -21,6 +21,7 @@ from dataclasses import dataclass, field, fields
 from typing import Any, ClassVar
 
 from slabtrack.models.errors import InputError, ParameterError
+from slabtrack.models.trains import Train, train_from_scenario, train_table
 
 # Kinds of constraint a field can carry.
 POSITIVE = "positive"
@@ -42,6 +43,11 @@ steady-state engine (:mod:`runners.periodic`)."""
 MODELS = ("vehicle", "sprung", "force")
 """Vehicle model names of :func:`models.vehicle.build_vehicle` (here, without Exudyn, so that
 the command line can list them without importing it)."""
+
+VEHICLE_MODELS = ("auto", "train")
+"""Values of ``vehicle.model``: ``"auto"``, the run's model argument (:data:`MODELS`) decides,
+as before trains; ``"train"``, the parameter set's train (:attr:`ParameterSet.train`, the
+scenario's ``[train]`` table or ``--train NAME``) is the vehicle."""
 
 CONSTANT_FORCE_MODELS = ("force",)
 """Models whose wheel-rail force is the static wheel load by construction (a massless wheel):
@@ -171,6 +177,9 @@ class VehicleParams(_Table):
     g: float = _p(9.81, "m/s^2", "gravitational acceleration")
     sprung_damper: bool = _p(True, "-", "primary damper c_pz on in the sprung-mass model "
                              "(false: the undamped Eq. 19)", BOOL)
+    model: str = _p(AUTO, "-", "'auto': the run's model (sprung, vehicle, force) is the "
+                    "vehicle; 'train': the [train] table (or --train NAME) is, and of this "
+                    "table only g is used", CHOICE, VEHICLE_MODELS)
 
     @property
     def sprung_load(self) -> float:
@@ -365,13 +374,18 @@ TABLES: tuple[type[_Table], ...] = (
 """The tables of a scenario file, in the order they are printed."""
 
 
+TRAIN_TABLE = "train"
+"""Name of the scenario table that holds the train (:attr:`ParameterSet.train`)."""
+
+
 COST_LIMITS: dict[str, tuple[str, ...]] = {"solver": ("max_steps", "max_memory")}
 """Fields, by table, that bound what a run may cost and never change its result; a run's key
 (:func:`runners.sweep_cases.case_key`) leaves them out, so raising a limit reuses finished runs."""
 
 
 KEY_DEFAULTS: dict[str, dict[str, Any]] = {"solver": {"engine": "exudyn"},
-                                           "pads": {"eta_p": 0.0}, "slab": {"eta_s": 0.0}}
+                                           "pads": {"eta_p": 0.0}, "slab": {"eta_s": 0.0},
+                                           "vehicle": {"model": AUTO}}
 """Fields, by table, added after runs were stored, with the value every stored run had; a
 run's key leaves them out at that value (so stored runs keep their keys) and includes them
 otherwise (a periodic run never shares the key of an Exudyn run)."""
@@ -398,10 +412,16 @@ class ParameterSet:
     """The full, validated parameter set of one case.
 
     Attribute names are the scenario tables: ``vehicle``, ``rail``, ``pads``, ``slab``,
-    ``track``, ``solver``, ``contact``. Cross-field rules are checked on creation: the slab
-    length must be a whole number of pad spacings; the beam meshes follow the pads
-    (``track.rail_elements_per_bay``, ``track.slab_elements_per_bay``: even, so every pad is on
-    a rail node and a slab node for any l_p).
+    ``track``, ``solver``, ``contact``, ``irregularity`` and ``train``. Cross-field rules are
+    checked on creation: the slab length must be a whole number of pad spacings; the beam
+    meshes follow the pads (``track.rail_elements_per_bay``, ``track.slab_elements_per_bay``:
+    even, so every pad is on a rail node and a slab node for any l_p); a train is given
+    exactly when ``vehicle.model = "train"`` (:meth:`with_train` sets both).
+
+    ``train`` is a :class:`models.trains.Train` (the scenario's ``[train]`` table) or ``None``
+    (no train: the run's model is the vehicle, as before trains). :meth:`to_dict` writes it as
+    a ``[train]`` table (:func:`models.trains.train_table`) only when there is one, so a set
+    without a train gives the dict, and the run keys, it gave before trains.
     """
 
     vehicle: VehicleParams = field(default_factory=VehicleParams)
@@ -412,12 +432,21 @@ class ParameterSet:
     solver: SolverParams = field(default_factory=SolverParams)
     contact: ContactParams = field(default_factory=ContactParams)
     irregularity: IrregularityParams = field(default_factory=IrregularityParams)
+    train: Train | None = None
 
     def __post_init__(self) -> None:
         for table in TABLES:
             if not isinstance(getattr(self, table.table), table):
                 raise ParameterError(table.table, getattr(self, table.table),
                                      f"a {table.__name__}")
+        if self.train is not None and not isinstance(self.train, Train):
+            raise ParameterError("train", self.train, "a models.trains.Train or None")
+        if (self.train is not None) != (self.vehicle.model == "train"):
+            if self.train is None:
+                raise ParameterError("vehicle.model", self.vehicle.model, "'train' needs a "
+                                     "train: a [train] table or --train NAME (or 'auto')")
+            raise ParameterError("vehicle.model", self.vehicle.model, "'train' when a train "
+                                 f"({self.train.name!r}) is given; drop the train for 'auto'")
         if not _whole_multiple(self.slab.l_s, self.pads.l_p):
             raise ParameterError(
                 "slab.l_s", self.slab.l_s,
@@ -467,16 +496,37 @@ class ParameterSet:
         """Equivalent foundation stiffness per unit length k_p / l_p in N/m² (Eq. 20)."""
         return self.pads.k_p / self.pads.l_p
 
+    def with_train(self, train: Train | None) -> ParameterSet:
+        """This set with ``train`` as its vehicle (``vehicle.model = "train"``), or without a
+        train (``None``: ``vehicle.model = "auto"``).
+
+        Parameters
+        ----------
+        train : models.trains.Train or None
+            E.g. ``models.trains.train("HSLM-A3")``.
+        """
+        model = AUTO if train is None else "train"
+        return dataclasses.replace(self, train=train,
+                                   vehicle=dataclasses.replace(self.vehicle, model=model))
+
     # -- conversion ---------------------------------------------------------------------------
     def to_dict(self) -> dict[str, dict[str, Any]]:
-        """Nested plain dict ``{table: {key: value}}`` (JSON/TOML-serialisable)."""
-        return {t.table: getattr(self, t.table).to_dict() for t in TABLES}
+        """Nested plain dict ``{table: {key: value}}`` (JSON/TOML-serialisable); with a
+        ``train`` table (:func:`models.trains.train_table`) only when the set has a train."""
+        out = {t.table: getattr(self, t.table).to_dict() for t in TABLES}
+        if self.train is not None:
+            out[TRAIN_TABLE] = train_table(self.train)
+        return out
 
     @classmethod
     def from_dict(cls, data: dict[str, Any], base: ParameterSet | None = None) -> ParameterSet:
         """Build a set from ``{table: {key: value}}`` on top of ``base`` (default: baseline).
 
         Unknown tables or keys raise :class:`ParameterError` naming the closest valid name.
+        A ``train`` table (:func:`models.trains.train_from_scenario`: a library name or a
+        user train) replaces the base's train and sets ``vehicle.model = "train"`` unless
+        ``data`` sets ``vehicle.model`` itself; ``vehicle.model = "auto"`` without a ``train``
+        table drops the base's train.
         """
         base = base if base is not None else cls()
         if not isinstance(data, dict):
@@ -484,9 +534,12 @@ class ParameterSet:
         by_name = {t.table: t for t in TABLES}
         updates: dict[str, Any] = {}
         for table_name, values in data.items():
+            if table_name == TRAIN_TABLE:
+                updates[TRAIN_TABLE] = train_from_scenario(values, where=TRAIN_TABLE)
+                continue
             if table_name not in by_name:
-                raise ParameterError(table_name, "[table]", _unknown(table_name, by_name,
-                                                                     "table"))
+                raise ParameterError(table_name, "[table]", _unknown(
+                    table_name, list(by_name) + [TRAIN_TABLE], "table"))
             if not isinstance(values, dict):
                 raise ParameterError(table_name, values, "a table of key = value pairs")
             table_cls = by_name[table_name]
@@ -499,6 +552,12 @@ class ParameterSet:
                     raise ParameterError(f"{table_name}.{key}", values[key],
                                          _unknown(key, names, f"key of [{table_name}]"))
             updates[table_name] = dataclasses.replace(getattr(base, table_name), **values)
+        model_given = isinstance(data.get("vehicle"), dict) and "model" in data["vehicle"]
+        if TRAIN_TABLE in updates and not model_given:
+            vehicle = updates.get("vehicle", base.vehicle)
+            updates["vehicle"] = dataclasses.replace(vehicle, model="train")
+        elif TRAIN_TABLE not in updates and model_given and updates["vehicle"].model == AUTO:
+            updates[TRAIN_TABLE] = None
         return dataclasses.replace(base, **updates)
 
     def with_values(self, values: Mapping[str, Any]) -> ParameterSet:

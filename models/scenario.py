@@ -10,6 +10,10 @@ Resolution order: the baseline (or a named preset), then the scenario file, then
     [slab]
     k_s = 6.5e7
 
+A ``[train]`` table makes a train the vehicle (``vehicle.model = "train"``): ``name =
+"HSLM-A3"`` alone for a library train (``slabtrack trains``), or a user train's
+``composition`` and ``car_types`` (:func:`models.trains.train_from_scenario`).
+
 Every problem (missing or unreadable file, malformed TOML, unknown table or key, wrong type,
 non-finite or out-of-range value) raises :class:`models.errors.InputError` with one line naming
 the field, the value and what is allowed. The command-line options that name them
@@ -18,12 +22,13 @@ the field, the value and what is allowed. The command-line options that name the
 
 from __future__ import annotations
 
+import json
 import sys
 from pathlib import Path
 from typing import Any
 
 from slabtrack.models.errors import InputError, ParameterError
-from slabtrack.models.parameters import TABLES, ParameterSet, field_info
+from slabtrack.models.parameters import TABLES, TRAIN_TABLE, ParameterSet, field_info
 from slabtrack.models.presets import preset
 
 if sys.version_info >= (3, 11):
@@ -106,8 +111,24 @@ def resolve_parameters(preset_name: str | None = None, scenario: str | Path | No
     return params
 
 
+def _toml_value(value: Any) -> str:
+    """One value as TOML: booleans, numbers, strings (JSON's escapes are TOML's), lists and
+    inline tables of them."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, float)):
+        return repr(value)
+    if isinstance(value, str):
+        return json.dumps(value)
+    if isinstance(value, dict):
+        return "{" + ", ".join(f"{json.dumps(k)} = {_toml_value(v)}"
+                               for k, v in value.items()) + "}"
+    return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+
+
 def to_toml(params: ParameterSet) -> str:
-    """The full parameter set as a scenario file (units as comments)."""
+    """The full parameter set as a scenario file (units as comments; the ``[train]`` table
+    when the set has a train, which :func:`load_scenario` reads back to an equal set)."""
     lines: list[str] = []
     for table in TABLES:
         values = getattr(params, table.table)
@@ -117,4 +138,14 @@ def to_toml(params: ParameterSet) -> str:
             text = ("true" if value else "false") if isinstance(value, bool) else repr(value)
             lines.append(f"{name} = {text}  # {unit}: {doc}")
         lines.append("")
+    train = params.to_dict().get(TRAIN_TABLE)
+    if train is not None:
+        lines.append(f"[{TRAIN_TABLE}]  # the vehicle (vehicle.model = 'train'), SI units")
+        lines += [f"{key} = {_toml_value(value)}" for key, value in train.items()
+                  if key != "car_types"]
+        lines.append("")
+        for name, car in train["car_types"].items():
+            lines.append(f"[{TRAIN_TABLE}.car_types.{json.dumps(name)}]")
+            lines += [f"{key} = {_toml_value(value)}" for key, value in car.items()]
+            lines.append("")
     return "\n".join(lines)

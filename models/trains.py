@@ -551,6 +551,7 @@ class Train:
 # the library
 
 _CAR_KEYS = SuspendedCar.VEHICLE_FIELDS + ("front_overhang", "rear_overhang")
+_AXLE_CAR_KEYS = ("axle_positions", "axle_loads", "length")
 _TRAIN_KEYS = ("description", "source", "reduction", "composition", "car_types", "missing",
                "couplings")
 _HSLM_KEYS = ("N", "D", "d", "P")
@@ -602,8 +603,58 @@ def suspended_car_from_table(where: str, table: Mapping[str, Any],
         raise _reprefix(err, "car", where) from None
 
 
+def axle_load_car_from_table(where: str, table: Mapping[str, Any],
+                             name: str = "") -> AxleLoadCar:
+    """An :class:`AxleLoadCar` from a TOML table (keys ``axle_positions``, ``axle_loads``,
+    ``length``).
+
+    Parameters
+    ----------
+    where : str
+        Dotted name of the table, for messages (e.g. ``"train.car_types.coach"``).
+    table : mapping
+        The table's keys and values.
+    name : str
+        Label of the car.
+    """
+    table = _table(where, table)
+    for key in table:
+        if key not in _AXLE_CAR_KEYS:
+            raise _unknown(where, key, table[key], _AXLE_CAR_KEYS)
+    for key, unit in zip(_AXLE_CAR_KEYS, ("a list of numbers (m)", "a list of numbers (N)",
+                                          "a finite number > 0 (m)")):
+        if key not in table:
+            raise ParameterError(f"{where}.{key}", None, f"required: {unit}")
+    try:
+        return AxleLoadCar(**table, name=name)
+    except ParameterError as err:
+        raise _reprefix(err, "car", where) from None
+
+
+def car_from_table(where: str, table: Mapping[str, Any], name: str = "") -> Car:
+    """Either kind of car from a TOML table: an axle-load car when the table has any of
+    ``axle_positions``, ``axle_loads``, ``length``, otherwise a suspended car.
+
+    Parameters
+    ----------
+    where : str
+        Dotted name of the table, for messages.
+    table : mapping
+        The car's keys and values; an optional ``name`` key (a string) labels the car
+        instead of ``name``.
+    name : str
+        Label of the car when the table has no ``name``.
+    """
+    table = dict(_table(where, table))
+    if "name" in table:
+        name = _text(f"{where}.name", table.pop("name"))
+    if any(key in table for key in _AXLE_CAR_KEYS):
+        return axle_load_car_from_table(where, table, name=name)
+    return suspended_car_from_table(where, table, name=name)
+
+
 def train_from_table(name: str, table: Mapping[str, Any], where: str | None = None) -> Train:
-    """A suspended :class:`Train` from a ``[trains.NAME]`` table of the library's layout.
+    """A :class:`Train` from a ``[trains.NAME]`` table of the library's layout.
 
     Parameters
     ----------
@@ -611,8 +662,9 @@ def train_from_table(name: str, table: Mapping[str, Any], where: str | None = No
         The train's name.
     table : mapping
         ``composition`` (car type names, front first), ``car_types`` (one table per type, as
-        :func:`suspended_car_from_table`), optional ``couplings`` (one ``{articulated, gap}``
-        table per joint), ``description``, ``source``, ``reduction``, ``missing``.
+        :func:`car_from_table`: suspended or axle-load cars), optional ``couplings`` (one
+        ``{articulated, gap}`` table per joint), ``description``, ``source``, ``reduction``,
+        ``missing``.
     where : str, optional
         Dotted name of the table for messages (default ``trains."NAME"``).
     """
@@ -626,8 +678,7 @@ def train_from_table(name: str, table: Mapping[str, Any], where: str | None = No
     if not isinstance(comp, list) or not comp:
         raise ParameterError(f"{where}.composition", comp,
                              "a list of at least one car type name")
-    built = {t: suspended_car_from_table(f"{where}.car_types.{t}", v, name=t)
-             for t, v in types.items()}
+    built = {t: car_from_table(f"{where}.car_types.{t}", v, name=t) for t, v in types.items()}
     cars = []
     for i, t in enumerate(comp):
         if t not in built:
@@ -635,7 +686,11 @@ def train_from_table(name: str, table: Mapping[str, Any], where: str | None = No
                                  "one of the car types " + (", ".join(built) or "(none)"))
         cars.append(built[t])
     couplings = []
-    for i, c in enumerate(table.get("couplings", [])):
+    joints = table.get("couplings", [])
+    if not isinstance(joints, list):
+        raise ParameterError(f"{where}.couplings", joints, "a list of {articulated, gap} "
+                             "tables, one per joint")
+    for i, c in enumerate(joints):
         c = _table(f"{where}.couplings[{i}]", c)
         for key in c:
             if key not in ("articulated", "gap"):
@@ -769,3 +824,131 @@ def train(name: str) -> Train:
         raise ParameterError("train", name, "one of the library's trains: "
                              + ", ".join(lib) + hint)
     return lib[name]
+
+
+# ------------------------------------------------------------------------------------------
+# a train as a scenario's [train] table
+
+
+_SCENARIO_KEYS = ("name",) + _TRAIN_KEYS
+
+
+def train_from_scenario(table: Mapping[str, Any], where: str = "train") -> Train:
+    """The train of a scenario's ``[train]`` table.
+
+    Two forms:
+
+    * ``name = "HSLM-A3"`` alone: the library train of that name (:func:`train`);
+    * a user train: ``composition`` (car type names, front first), ``car_types`` (one table
+      per type: a suspended car's eleven ``[vehicle]`` fields and overhangs, or an axle-load
+      car's ``axle_positions``, ``axle_loads``, ``length``), optional ``couplings`` (one
+      ``{articulated, gap}`` per joint), ``name``, ``description``, ``source`` (the layout of
+      :func:`train_from_table`; :func:`train_table` writes it).
+
+    Parameters
+    ----------
+    table : mapping
+        The ``[train]`` table.
+    where : str
+        Its name in messages (``"train"``; ``"--train"`` on the command line).
+
+    Raises
+    ------
+    models.errors.InputError
+        One line naming the key (``train.car_types.a.k_pz``), the value and what is allowed;
+        an unknown library name names the closest one.
+    """
+    table = _table(where, table)
+    for key in table:
+        if key not in _SCENARIO_KEYS:
+            raise _unknown(where, key, table[key], _SCENARIO_KEYS)
+    name = table.get("name", "train")
+    if not isinstance(name, str) or not name:
+        raise ParameterError(f"{where}.name", name, "a non-empty string: a library train ("
+                             + ", ".join(names()) + ") or the name of the user train")
+    if "composition" not in table:
+        for key in table:
+            if key != "name":
+                raise ParameterError(f"{where}.{key}", table[key], "only with "
+                                     f"{where}.composition (a user train); a library train "
+                                     "takes its name alone")
+        if "name" not in table:
+            raise ParameterError(f"{where}.name", None, "required: a library train ("
+                                 + ", ".join(names()) + ") or a user train's composition "
+                                 "and car_types")
+        try:
+            return train(name)
+        except ParameterError as err:
+            raise ParameterError(f"{where}.name", err.value, err.allowed) from None
+    rest = {k: v for k, v in table.items() if k != "name"}
+    return train_from_table(name, rest, where=where)
+
+
+def _car_table(car: Car) -> dict[str, Any]:
+    if isinstance(car, AxleLoadCar):
+        return {"axle_positions": list(car.axle_positions), "axle_loads": list(car.axle_loads),
+                "length": car.length}
+    out: dict[str, Any] = car.vehicle_fields()
+    for f in ("front_overhang", "rear_overhang"):
+        if getattr(car, f) is not None:
+            out[f] = getattr(car, f)
+    return out
+
+
+def train_table(tr: Train) -> dict[str, Any]:
+    """The train as a ``[train]`` table (plain data; :func:`train_from_scenario` reads it back
+    to an equal :class:`Train`).
+
+    Equal cars share one car type, named by the car's label (``-2``, ``-3`` ... appended
+    where different cars share a label; the label itself is kept in the type's ``name``).
+
+    Parameters
+    ----------
+    tr : Train
+        The train.
+
+    Returns
+    -------
+    dict
+        ``name``, ``description``, ``source``, ``composition``, ``car_types``, ``couplings``.
+    """
+    types: dict[str, dict[str, Any]] = {}
+    by_car: list[tuple[Car, str]] = []
+    composition = []
+    for car in tr.cars:
+        key = next((k for c, k in by_car if c == car), None)
+        if key is None:
+            label = car.name or "car"
+            key, k = label, 1
+            while key in types:
+                k += 1
+                key = f"{label}-{k}"
+            types[key] = _car_table(car)
+            if key != car.name:
+                types[key]["name"] = car.name
+            by_car.append((car, key))
+        composition.append(key)
+    return {"name": tr.name, "description": tr.description, "source": tr.source,
+            "composition": composition, "car_types": types,
+            "couplings": [{"articulated": j.articulated, "gap": j.gap} for j in tr.couplings]}
+
+
+def train_from_vehicle(vehicle: Any, name: str = "vehicle") -> Train:
+    """The one-car train of a ``[vehicle]`` table: today's vehicle as a :class:`Train`.
+
+    Parameters
+    ----------
+    vehicle : VehicleParams or like
+        Has the eleven :attr:`SuspendedCar.VEHICLE_FIELDS`.
+    name : str
+        The train's (and the car's) name.
+
+    Returns
+    -------
+    Train
+        One :class:`SuspendedCar` (no car ends: ``VehicleParams`` has none); its axles and
+        static loads (at ``vehicle.g``) are those of the paper's vehicle model.
+    """
+    return Train(name=name, cars=(SuspendedCar.from_vehicle(vehicle, name=name),),
+                 description="the [vehicle] table as a one-car train",
+                 source="models.parameters.VehicleParams")

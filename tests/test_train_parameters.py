@@ -1,0 +1,161 @@
+"""A train in the parameter set (issue 18, item 1): the scenario's ``[train]`` table and
+``vehicle.model = "train"``, its round trip through saved results, the run keys of sets
+without a train, a one-car train against today's vehicle, and validation."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import tomllib
+
+from slabtrack.models import trains
+from slabtrack.models.errors import InputError
+from slabtrack.models.parameters import ParameterSet, VehicleParams
+from slabtrack.models.scenario import resolve_parameters, to_toml
+from slabtrack.runners.periodic import wheel_offsets
+from slabtrack.runners.sweep_cases import case_key
+
+
+def _scenario(tmp_path, text: str) -> ParameterSet:
+    path = tmp_path / "s.toml"
+    path.write_text(text, encoding="utf-8")
+    return resolve_parameters(scenario=path)
+
+
+def _one_line(err: pytest.ExceptionInfo, field: str) -> str:
+    text = str(err.value)
+    assert "\n" not in text
+    assert text.startswith(field + " = "), text
+    return text
+
+
+def _vehicle_lines(vehicle: VehicleParams) -> str:
+    return "\n".join(f"{f} = {getattr(vehicle, f)!r}" for f in trains.SuspendedCar.VEHICLE_FIELDS)
+
+
+def test_library_train_by_name(tmp_path):
+    params = _scenario(tmp_path, '[train]\nname = "HSLM-A3"\n')
+    assert params.vehicle.model == "train"
+    assert params.train == trains.train("HSLM-A3")
+    assert params.train.n_axles == 2 * 16 + 14  # EN 1991-2 Annex E: 2 N + 14 axles
+
+
+def test_one_car_train_from_todays_vehicle_table_is_todays_vehicle(tmp_path):
+    """A [train] of one car with the [vehicle] table's values has today's vehicle's axles,
+    loads and masses (the data the engines take), also for a changed vehicle."""
+    for vehicle in (VehicleParams(), VehicleParams(m_c=3.0e4, l_c=9.0, l_t=1.5, m_w=1500.0,
+                                                   g=9.80665)):
+        params = _scenario(tmp_path, f"[vehicle]\ng = {vehicle.g!r}\n[train]\nname = 'one'\n"
+                                     f"composition = ['car']\n[train.car_types.car]\n"
+                                     f"{_vehicle_lines(vehicle)}\n")
+        today = ParameterSet(vehicle=vehicle)
+        tr = params.train
+        assert tr.n_axles == 4
+        # positions: the runners' wheel offsets of the vehicle model (from the rearmost)
+        np.testing.assert_array_equal(tr.wheel_offsets(), wheel_offsets(today, "vehicle"))
+        np.testing.assert_array_equal(tr.axle_positions(), [0.0, 2 * vehicle.l_t,
+                                                            2 * vehicle.l_c,
+                                                            2 * (vehicle.l_c + vehicle.l_t)])
+        # loads: w/4 + m_w g per wheelset; the same sum in another order, so round-off only
+        np.testing.assert_allclose(tr.axle_loads(params.vehicle.g), vehicle.static_wheel_load,
+                                   rtol=1e-15)
+        car = tr.cars[0]
+        assert car.vehicle_fields() == {f: getattr(vehicle, f)
+                                        for f in trains.SuspendedCar.VEHICLE_FIELDS}
+        assert (car.m_c, car.m_t, car.m_w) == (vehicle.m_c, vehicle.m_t, vehicle.m_w)
+        assert tr.cars == trains.train_from_vehicle(vehicle, name="car").cars
+
+
+@pytest.mark.parametrize("name", trains.names())
+def test_train_round_trips_through_saved_results(name):
+    params = ParameterSet().with_train(trains.train(name))
+    data = params.to_dict()
+    assert data["vehicle"]["model"] == "train"
+    assert ParameterSet.from_dict(data) == params
+    assert ParameterSet.from_dict(tomllib.loads(to_toml(params))) == params
+    hash(params)
+
+
+def test_user_axle_load_train_round_trips(tmp_path):
+    params = _scenario(tmp_path, """
+[train]
+name = "two loads"
+composition = ["a", "a"]
+couplings = [{articulated = false, gap = 1.5}]
+[train.car_types.a]
+axle_positions = [1.0, 3.5]
+axle_loads = [1.0e5, 1.2e5]
+length = 6.0
+""")
+    tr = params.train
+    np.testing.assert_array_equal(tr.axle_positions(), [0.0, 2.5, 7.5, 10.0])
+    np.testing.assert_array_equal(tr.axle_loads(), [1.0e5, 1.2e5, 1.0e5, 1.2e5])
+    assert ParameterSet.from_dict(params.to_dict()) == params
+    assert ParameterSet.from_dict(tomllib.loads(to_toml(params))) == params
+
+
+def test_sets_without_a_train_keep_their_dict_and_run_keys():
+    plain = ParameterSet()
+    assert plain.train is None and plain.vehicle.model == "auto"
+    assert "train" not in plain.to_dict()
+    # the key of tests/test_cli_faults.py, computed before trains existed
+    assert case_key(plain.to_dict(), "sprung", 300) == "81c9d9a43f2ee87f"
+    legacy = plain.to_dict()
+    del legacy["vehicle"]["model"]
+    assert case_key(legacy, "sprung", 300) == case_key(plain.to_dict(), "sprung", 300)
+    with_train = plain.with_train(trains.train("HSLM-A1"))
+    assert case_key(with_train.to_dict(), "sprung", 300) != case_key(legacy, "sprung", 300)
+    assert with_train.with_train(None) == plain
+    assert with_train.with_overrides({"vehicle.model": "auto"}) == plain
+
+
+def test_train_replaces_the_base_train():
+    base = ParameterSet().with_train(trains.train("HSLM-A1"))
+    other = base.with_overrides({"train.name": "AVE-S103"})
+    assert other.train == trains.train("AVE-S103") and other.vehicle.model == "train"
+
+
+@pytest.mark.parametrize(("data", "field", "words"), [
+    ({"train": {"name": "HSLM-A33"}}, "train.name", "did you mean 'HSLM-A3'"),
+    ({"train": {"name": "AVE-S130"}}, "train.name", "did you mean 'AVE-S103'"),
+    ({"train": {"nme": "HSLM-A3"}}, "train.nme", "did you mean 'name'"),
+    ({"train": {}}, "train.name", "required"),
+    ({"train": {"name": "HSLM-A3", "source": "x"}}, "train.source", "library train"),
+    ({"train": {"name": 3}}, "train.name", "non-empty string"),
+    ({"train": "HSLM-A3"}, "train", "a table"),
+    ({"train": {"name": "HSLM-A3"}, "vehicle": {"model": "auto"}}, "vehicle.model",
+     "'HSLM-A3'"),
+    ({"vehicle": {"model": "train"}}, "vehicle.model", "--train NAME"),
+    ({"vehicle": {"model": "trains"}}, "vehicle.model", "'auto', 'train'"),
+    ({"trian": {"name": "HSLM-A3"}}, "trian", "did you mean 'train'"),
+    ({"train": {"composition": ["a"], "couplings": {"gap": 1.0},
+                "car_types": {"a": {"axle_positions": [0.0], "axle_loads": [1e5],
+                                    "length": 2.0}}}}, "train.couplings", "a list"),
+    ({"train": {"composition": ["a"],
+                "car_types": {"a": {"axle_positions": [0.0], "axle_loads": [-1e5],
+                                    "length": 2.0}}}}, "train.car_types.a.axle_loads[0]",
+     "> 0 (N)"),
+    ({"train": {"composition": ["a"],
+                "car_types": {"a": {"axle_positions": [0.0], "axle_loads": [1e5]}}}},
+     "train.car_types.a.length", "required"),
+    ({"train": {"composition": ["a"],
+                "car_types": {"a": {"axle_positions": [0.0], "axle_load": [1e5],
+                                    "length": 2.0}}}}, "train.car_types.a.axle_load",
+     "did you mean 'axle_loads'"),
+    ({"train": {"composition": ["a"], "car_types": {"a": dict(
+        trains.train("Paper-Table1").cars[0].vehicle_fields(), k_pz=-1.0)}}},
+     "train.car_types.a.k_pz", "> 0 (N/m)"),
+])
+def test_bad_train_tables_name_the_field(data, field, words):
+    with pytest.raises(InputError) as err:
+        ParameterSet.from_dict(data)
+    assert words in _one_line(err, field)
+
+
+def test_train_field_is_typed():
+    with pytest.raises(InputError) as err:
+        ParameterSet(train="HSLM-A3")
+    _one_line(err, "train")
+    with pytest.raises(InputError) as err:
+        ParameterSet(train=trains.train("HSLM-A3"))
+    _one_line(err, "vehicle.model")
