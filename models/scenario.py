@@ -30,6 +30,7 @@ from typing import Any
 from slabtrack.models.errors import InputError, ParameterError
 from slabtrack.models.parameters import TABLES, TRAIN_TABLE, ParameterSet, field_info
 from slabtrack.models.presets import preset
+from slabtrack.models.trains import Train
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -101,11 +102,15 @@ def parse_overrides(items: list[str] | None, allow_lists: bool = False) -> dict[
 
 
 def resolve_parameters(preset_name: str | None = None, scenario: str | Path | None = None,
-                       overrides: dict[str, Any] | None = None) -> ParameterSet:
-    """Baseline or preset, then scenario file, then dotted overrides -> validated set."""
+                       overrides: dict[str, Any] | None = None,
+                       train: Train | None = None) -> ParameterSet:
+    """Baseline or preset, then scenario file, then ``train`` (the command line's ``--train``,
+    replacing a ``[train]`` of the scenario), then dotted overrides -> validated set."""
     params = preset(preset_name) if preset_name else ParameterSet()
     if scenario is not None:
         params = ParameterSet.from_dict(load_scenario(scenario), base=params)
+    if train is not None:
+        params = params.with_train(train)
     if overrides:
         params = params.with_overrides(overrides)
     return params

@@ -494,6 +494,35 @@ class Train:
                 out[k] = (body + car.m_t) * g / 2.0 + car.m_w * g
         return out
 
+    def bogies(self) -> tuple[tuple[int, ...], ...]:
+        """Axle indices (front first) of every bogie of the train, front first.
+
+        A suspended car's bogies are its wheelset pairs (a shared bogie once, with the car
+        ahead). An axle-load car has no bogies of its own; they are read from its axles: runs
+        of consecutive axles at the car's smallest axle gap (to 1e-9 m), so HSLM's power cars
+        give two bogies of 3 m and each coach its bogies of d; a car of one axle is one bogie.
+        """
+        out: list[tuple[int, ...]] = []
+        car_axles: dict[int, list[int]] = {}
+        for k, a in enumerate(self._axles):
+            car_axles.setdefault(a.car, []).append(k)
+        for i, ks in car_axles.items():
+            if isinstance(self.cars[i], SuspendedCar):
+                out += [tuple(ks[j:j + 2]) for j in range(0, len(ks), 2)]
+                continue
+            x = [self._axles[k].x for k in ks]
+            gaps = np.diff(x)
+            smallest = float(gaps.min()) if len(gaps) else 0.0
+            run = [ks[0]]
+            for k, gap in zip(ks[1:], gaps):
+                if gap <= smallest + _GEOMETRY_TOL:
+                    run.append(k)
+                else:
+                    out.append(tuple(run))
+                    run = [k]
+            out.append(tuple(run))
+        return tuple(out)
+
     def wheel_offsets(self) -> np.ndarray:
         """Axle positions (m) from the rearmost axle, front first, as
         :func:`runners.periodic.wheel_offsets`."""
@@ -521,20 +550,30 @@ class Train:
         Returns
         -------
         dict
-            ``name``, ``description``, ``source``, ``n_axles``, ``length_m``, ``cars`` (the
-            car labels), ``articulated`` (per coupling), ``gaps_m`` and ``axles``: one
+            ``name``, ``description``, ``source``, ``kind``, ``n_axles``, ``length_m``,
+            ``cars`` (the car labels), ``articulated`` (per coupling), ``gaps_m`` and ``axles``: one
             ``{"car", "position_m", "load_N"}`` per axle, front first.
         """
         x, p, c = self.axle_positions(), self.axle_loads(g), self.axle_cars
         return {
             "name": self.name, "description": self.description, "source": self.source,
-            "n_axles": self.n_axles, "length_m": self.length,
+            "kind": self.kind, "n_axles": self.n_axles, "length_m": self.length,
             "cars": [car.name for car in self.cars],
             "articulated": [j.articulated for j in self.couplings],
             "gaps_m": [j.gap for j in self.couplings],
             "axles": [{"car": int(ci), "position_m": float(xi), "load_N": float(pi)}
                       for ci, xi, pi in zip(c, x, p)],
         }
+
+    @property
+    def kind(self) -> str:
+        """``"suspended"`` (every car a :class:`SuspendedCar`), ``"axle-load"`` (every car an
+        :class:`AxleLoadCar`) or ``"mixed"``."""
+        if self.is_suspended:
+            return "suspended"
+        if all(isinstance(c, AxleLoadCar) for c in self.cars):
+            return "axle-load"
+        return "mixed"
 
     @property
     def is_suspended(self) -> bool:
@@ -824,6 +863,46 @@ def train(name: str) -> Train:
         raise ParameterError("train", name, "one of the library's trains: "
                              + ", ".join(lib) + hint)
     return lib[name]
+
+
+@dataclass(frozen=True)
+class TrainSummary:
+    """One line of ``slabtrack trains``: what a train is, in SI units.
+
+    Attributes
+    ----------
+    name, kind, description, source : str
+        As :class:`Train` (``kind``: ``suspended``, ``axle-load`` or ``mixed``).
+    n_cars, n_axles : int
+        Number of cars and of axles (a shared bogie's count once).
+    length_m : float
+        First to last axle (m).
+    axle_load_min_N, axle_load_max_N : float
+        Smallest and largest static axle load (N) at Table 1's g.
+    """
+
+    name: str
+    kind: str
+    n_cars: int
+    n_axles: int
+    length_m: float
+    axle_load_min_N: float
+    axle_load_max_N: float
+    description: str
+    source: str
+
+    def to_dict(self) -> dict[str, Any]:
+        """The fields as a plain dict (``trains --format json``)."""
+        return {f: getattr(self, f) for f in self.__dataclass_fields__}
+
+
+def summary(tr: Train, g: float = G_STANDARD) -> TrainSummary:
+    """The :class:`TrainSummary` of ``tr`` (static loads at ``g``, m/s²)."""
+    loads = tr.axle_loads(g)
+    return TrainSummary(name=tr.name, kind=tr.kind, n_cars=len(tr.cars), n_axles=tr.n_axles,
+                        length_m=tr.length, axle_load_min_N=float(loads.min()),
+                        axle_load_max_N=float(loads.max()), description=tr.description,
+                        source=tr.source)
 
 
 # ------------------------------------------------------------------------------------------

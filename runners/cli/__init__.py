@@ -25,6 +25,7 @@ from slabtrack.runners.cli.options import common_parser
 
 COMMAND_MODULES = (
     "slabtrack.runners.cli.params_command",
+    "slabtrack.runners.cli.trains_command",
     "slabtrack.runners.cli.analytic_command",
     "slabtrack.runners.cli.track_commands",
     "slabtrack.runners.cli.run_command",

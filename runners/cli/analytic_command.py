@@ -1,4 +1,6 @@
-"""``slabtrack analytic``: the paper's analytical resonant speeds (Eqs. 20-22, Tables 2-3)."""
+"""``slabtrack analytic``: the paper's analytical resonant speeds (Eqs. 20-22, Tables 2-3),
+or, with a train (``--train NAME`` or a ``[train]`` table), the resonance families where the
+train's and the track's spacings meet the track's frequencies (:mod:`models.train_resonance`)."""
 
 from __future__ import annotations
 
@@ -9,7 +11,12 @@ from typing import Any
 from slabtrack.models.analytical import resonance_estimate
 from slabtrack.models.errors import InputError, ParameterError
 from slabtrack.postprocess.analytic_table import estimate_record
-from slabtrack.runners.cli.options import parameters_from_args
+from slabtrack.models.units import kmh_to_ms
+from slabtrack.runners.cli.options import (
+    add_train_option,
+    parameters_from_args,
+    parse_speed_range,
+)
 
 
 def register(subparsers, common: argparse.ArgumentParser) -> None:
@@ -20,8 +27,16 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
                    help="rail pad stiffness values k_p (N/m); default: the parameter set's")
     p.add_argument("--n-max", type=str, default="7",
                    help="highest order n of the resonant speeds n * v_1 (default 7)")
+    add_train_option(p)
+    p.add_argument("--speed-range", metavar="A:B", default=TRAIN_SPEED_RANGE,
+                   help="with a train: the speeds (km/h) of its resonance families listed "
+                        f"(default {TRAIN_SPEED_RANGE})")
     p.add_argument("--format", choices=("table", "json"), default="table")
     p.set_defaults(func=run_analytic)
+
+
+TRAIN_SPEED_RANGE = "50:500"
+"""Default ``--speed-range`` (km/h) of a train's resonance families: line speeds."""
 
 
 def _n_max(text: str) -> int:
@@ -54,6 +69,8 @@ def run_analytic(args: argparse.Namespace) -> int:
             sets.append(params.with_overrides({"pads.k_p": k_p}))
         except ParameterError as exc:
             raise ParameterError("--kp", k_p, exc.allowed) from None
+    if params.train is not None:
+        return _print_train_families(args, sets, n_max)
     estimates = [resonance_estimate(p, n_max) for p in sets]
     if args.format == "json":
         records = []
@@ -97,4 +114,61 @@ def format_table(estimates: list[Any], EI: float, m_r: float) -> str:
     lines.append("")
     lines.append("paper: Table 2 (k_p = 6.0e7, n = 1..7) and Table 3 (n = 1..4); "
                  "paper-calc compares with the computed speed rounded to 1 km/h.")
+    return "\n".join(lines)
+
+
+def _print_train_families(args: argparse.Namespace, sets: list[Any], n_max: int) -> int:
+    """The train's resonance families per k_p, as a table or JSON (one record per k_p)."""
+    from slabtrack.models.train_resonance import train_resonances
+
+    lo, hi = parse_speed_range(args.speed_range, "--speed-range")
+    results = [train_resonances(p, p.train, kmh_to_ms(lo), kmh_to_ms(hi), n_max)
+               for p in sets]
+    if args.format == "json":
+        records = []
+        for res, p in zip(results, sets):
+            rec = res.to_dict()
+            rec["parameters"] = p.to_dict()
+            records.append(rec)
+        print(json.dumps(records, indent=2))
+    else:
+        print("\n\n".join(format_train_families(res) for res in results))
+    return 0
+
+
+def format_train_families(res: Any) -> str:
+    """One track's families of a train: per (spacing, frequency) the speeds v = f L / n in
+    km/h for n = 1..n_max, '-' outside the speed range; families with none in it left out.
+
+    Parameters
+    ----------
+    res : models.train_resonance.TrainResonance
+    """
+    from slabtrack.models.units import ms_to_kmh
+
+    lo, hi = ms_to_kmh(res.speed_min), ms_to_kmh(res.speed_max)
+    lines = [f"Resonance families of {res.train} at k_p = {res.k_p:.3g} N/m: "
+             f"v = f L / n (n-th harmonic of v / L meets f), {lo:g}-{hi:g} km/h",
+             "  frequencies: " + "; ".join(f"{f.kind} {f.frequency_hz:.2f} Hz ({f.label})"
+                                          for f in res.frequencies),
+             "",
+             f"{'spacing':>8} {'L (m)':>8} {'count':>5} {'frequency':<13} {'f (Hz)':>7}   "
+             + " ".join(f"{'n=' + str(n):>6}" for n in range(1, res.n_max + 1)) + "   (km/h)"]
+    shown = 0
+    for s in res.spacings:
+        for f in res.frequencies:
+            family = {x.order: x.speed_kmh for x in res.family(s, f)}
+            if not family:
+                continue
+            shown += 1
+            count = str(s.count) if s.count else "track"
+            lines.append(f"{s.kind:>8} {s.length:>8.4g} {count:>5} {f.kind:<13} "
+                         f"{f.frequency_hz:>7.2f}   "
+                         + " ".join(f"{family[n]:>6.1f}" if n in family else f"{'-':>6}"
+                                    for n in range(1, res.n_max + 1)))
+    if not shown:
+        lines.append("  (no family has a speed in the range)")
+    lines += ["", "spacings: axle (within a bogie), bogie (consecutive bogie centres), car "
+                  "(consecutive cars of equal geometry), count = pairs in the train; pad l_p "
+                  "and slab l_s of the track. pad with loaded-track at n = 1 is Eq. (22)'s v_1."]
     return "\n".join(lines)

@@ -2,7 +2,8 @@
 share and of its rules (errors name the option).
 
 Parameters (``--scenario``, ``--preset``, ``--set``: :func:`common_parser`,
-:func:`parameters_from_args`), the engine (``--engine``, ``--no-periodic``), speeds
+:func:`parameters_from_args`; ``--train`` where a command adds it: :func:`add_train_option`),
+the engine (``--engine``, ``--no-periodic``), speeds
 (``--speed``, ``--speeds``), grids (``--vary``), ``--jobs``, ``--scheduler`` (a Dask
 cluster), and the map's ``--limit`` and ``--operating``. Light: no Exudyn, no SciPy (numpy
 only inside :func:`parse_vary`), so that ``slabtrack --help`` starts at once.
@@ -18,7 +19,7 @@ from collections.abc import Iterator
 from decimal import Decimal, InvalidOperation
 from typing import Any
 
-from slabtrack.models.errors import InputError
+from slabtrack.models.errors import InputError, ParameterError
 from slabtrack.models.parameters import (
     ENGINES,
     LOG_UNITS,
@@ -28,6 +29,7 @@ from slabtrack.models.parameters import (
 )
 from slabtrack.models.presets import PRESETS
 from slabtrack.models.scenario import parse_overrides, parse_value, resolve_parameters
+from slabtrack.models.trains import Train, train
 from slabtrack.models.units import MAX_SPEED_KMH, check_speed
 
 
@@ -47,9 +49,32 @@ def common_parser() -> argparse.ArgumentParser:
 
 
 def parameters_from_args(args: argparse.Namespace) -> ParameterSet:
-    """The validated parameter set named by --preset, --scenario and --set."""
+    """The validated parameter set named by --preset, --scenario, --train (on the commands
+    that take it: :func:`add_train_option`) and --set."""
     return resolve_parameters(getattr(args, "preset", None), getattr(args, "scenario", None),
-                              parse_overrides(getattr(args, "overrides", None)))
+                              parse_overrides(getattr(args, "overrides", None)),
+                              train=parse_train(getattr(args, "train", None)))
+
+
+# -- trains -----------------------------------------------------------------------------------
+TRAIN_HELP = ("a library train as the vehicle (slabtrack trains lists them), e.g. HSLM-A3; "
+              "sets vehicle.model = train and replaces a [train] table of --scenario")
+
+
+def add_train_option(p: argparse.ArgumentParser) -> None:
+    """``--train NAME`` (params, analytic): read by :func:`parameters_from_args`."""
+    p.add_argument("--train", metavar="NAME", help=TRAIN_HELP)
+
+
+def parse_train(name: str | None) -> Train | None:
+    """The library train named by ``--train`` (or None); an unknown name is refused in one
+    line naming ``--train``, the library's names and the closest one."""
+    if name is None:
+        return None
+    try:
+        return train(name)
+    except ParameterError as err:
+        raise ParameterError("--train", name, err.allowed) from None
 
 
 # -- engine -----------------------------------------------------------------------------------
@@ -251,14 +276,20 @@ def parse_operating(text: str | None) -> tuple[float, float] | None:
     highest speed of a run (or None)."""
     if text is None:
         return None
+    return parse_speed_range(text, "--operating")
+
+
+def parse_speed_range(text: str, option: str) -> tuple[float, float]:
+    """A speed range ``A:B`` in km/h, finite, 0 < A <= B <= the highest speed of a run;
+    errors name ``option``."""
     allowed = f"a speed range A:B in km/h, 0 < A <= B <= {MAX_SPEED_KMH:g}"
     parts = str(text).split(":")
     try:
         a, b = (float(p) for p in parts)
     except ValueError:
-        raise InputError(f"--operating = {text!r}: {allowed}") from None
+        raise InputError(f"{option} = {text!r}: {allowed}") from None
     if not (math.isfinite(a) and math.isfinite(b) and 0.0 < a <= b <= MAX_SPEED_KMH):
-        raise InputError(f"--operating = {text!r}: {allowed}")
+        raise InputError(f"{option} = {text!r}: {allowed}")
     return a, b
 
 
