@@ -854,12 +854,14 @@ def train(name: str) -> Train:
     Raises
     ------
     models.errors.InputError
-        For an unknown name; the message lists the library's names.
+        For an unknown name; the message lists the library's names and the closest one
+        (letter case aside).
     """
     lib = library()
     if not isinstance(name, str) or name not in lib:
-        close = difflib.get_close_matches(str(name), list(lib), n=1)
-        hint = f" (did you mean {close[0]!r}?)" if close else ""
+        lower = {n.lower(): n for n in lib}
+        close = difflib.get_close_matches(str(name).lower(), list(lower), n=1)
+        hint = f" (did you mean {lower[close[0]]!r}?)" if close else ""
         raise ParameterError("train", name, "one of the library's trains: "
                              + ", ".join(lib) + hint)
     return lib[name]

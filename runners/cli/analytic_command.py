@@ -10,8 +10,8 @@ from typing import Any
 
 from slabtrack.models.analytical import resonance_estimate
 from slabtrack.models.errors import InputError, ParameterError
-from slabtrack.postprocess.analytic_table import estimate_record
 from slabtrack.models.units import kmh_to_ms
+from slabtrack.postprocess.analytic_table import estimate_record
 from slabtrack.runners.cli.options import (
     add_train_option,
     parameters_from_args,

@@ -1,0 +1,137 @@
+"""Resonance families of a train (issue 18, item 4): closed-form speeds v = f L / n, the
+spacings read from the axles against EN 1991-2's HSLM-A geometry, and validation."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from slabtrack.models import trains
+from slabtrack.models.analytical import resonance_estimate
+from slabtrack.models.errors import InputError
+from slabtrack.models.parameters import ParameterSet
+from slabtrack.models.train_resonance import (
+    Spacing,
+    train_resonances,
+    train_spacings,
+)
+
+# Round-off: a speed is two products and a quotient of doubles from the same formulas, and
+# the frequencies repeat a few elementary operations: ~1e-15 relative; 1e-12 leaves room for
+# the different order of operations in the checks below, and catches any formula error.
+RTOL = 1e-12
+
+# EN 1991-2:2003 Table E.1 (N, D m, d m), as in tests/test_trains.py
+TABLE_E1 = {
+    "HSLM-A1": (18, 18.0, 2.0), "HSLM-A2": (17, 19.0, 3.5), "HSLM-A3": (16, 20.0, 2.0),
+    "HSLM-A4": (15, 21.0, 3.0), "HSLM-A5": (14, 22.0, 2.0), "HSLM-A6": (13, 23.0, 2.0),
+    "HSLM-A7": (13, 24.0, 2.0), "HSLM-A8": (12, 25.0, 2.5), "HSLM-A9": (11, 26.0, 2.0),
+    "HSLM-A10": (11, 27.0, 2.0),
+}
+KMH = 1.0 / 3.6  # m/s per km/h
+
+
+def _kinds(spacings, kind):
+    return {round(s.length, 9): s.count for s in spacings if s.kind == kind}
+
+
+def test_car_family_order_one_is_f_times_D():
+    """On the soft bearing (k_s = 6.5e6 N/m², issue 18: about 8 Hz) the slab bounce meets
+    AVE S-103's car length D = 24.775 m (ICE 3 intermediate car) at v = f D for n = 1."""
+    params = ParameterSet().with_overrides({"slab.k_s": 6.5e6})
+    res = train_resonances(params, trains.train("AVE-S103"), 50 * KMH, 1000 * KMH, n_max=3)
+    f = math.sqrt(6.5e6 / 2500.0) / (2.0 * math.pi)
+    assert f == pytest.approx(8.11, abs=0.01)
+    (D,) = [s for s in res.spacings if s.kind == "car"]
+    (bounce,) = [f for f in res.frequencies if f.kind == "slab-bounce"]
+    car = res.family(D, bounce)
+    assert [s.order for s in car] == [1, 2, 3]
+    assert car[0].spacing.length == pytest.approx(24.775, abs=1e-9)
+    assert car[0].speed == pytest.approx(f * 24.775, rel=RTOL)
+    assert car[1].speed == pytest.approx(f * 24.775 / 2, rel=RTOL)
+
+
+@pytest.mark.parametrize("name", ["Paper-Table1", "AVE-S103", "HSLM-A4"])
+@pytest.mark.parametrize("k_s", [6.5e8, 6.5e6])
+def test_every_listed_speed_satisfies_its_definition_and_none_is_missing(name, k_s):
+    params = ParameterSet().with_overrides({"slab.k_s": k_s})
+    lo, hi, n_max = 50 * KMH, 500 * KMH, 9
+    res = train_resonances(params, trains.train(name), lo, hi, n_max=n_max)
+    for s in res.speeds:
+        assert 1 <= s.order <= n_max and lo <= s.speed <= hi
+        assert s.speed * s.order / s.spacing.length == pytest.approx(s.frequency.frequency_hz,
+                                                                     rel=RTOL)
+        assert s.speed_kmh == pytest.approx(s.speed * 3.6, rel=RTOL)
+    expected = sum(1 for sp in res.spacings for f in res.frequencies for n in range(1, n_max + 1)
+                   if lo <= f.frequency_hz * sp.length / n <= hi)
+    assert len(res.speeds) == expected
+    assert [s.speed for s in res.speeds] == sorted(s.speed for s in res.speeds)
+    # the track's spacings are the parameter set's
+    assert [(s.kind, s.length) for s in res.spacings if s.count == 0] == [("pad", 0.6),
+                                                                          ("slab", 6.0)]
+
+
+def test_frequencies_are_the_closed_forms():
+    params = ParameterSet()
+    res = train_resonances(params, trains.train("AVE-S103"), 1.0, 300.0)
+    by_kind = {f.kind: f for f in res.frequencies}
+    assert by_kind["slab-bounce"].frequency_hz == pytest.approx(
+        math.sqrt(6.5e8 / 2500.0) / (2 * math.pi), rel=RTOL)
+    assert by_kind["rail-on-pad"].frequency_hz == pytest.approx(
+        math.sqrt(6.0e7 / 0.6 / 60.8) / (2 * math.pi), rel=RTOL)
+    assert by_kind["loaded-track"].m_w == 1800.0  # TTB-2D / Goicolea: the wheelset mass
+
+
+def test_pad_family_order_one_is_eq_22():
+    """The pad spacing with Eq. (20)'s frequency at n = 1 is Eq. (22)'s v_1 for the same m_w."""
+    params = ParameterSet()
+    res = train_resonances(params, trains.train("Paper-Table1"), 1.0, 300.0)
+    v1 = resonance_estimate(params).speeds[0]
+    pad = [s for s in res.speeds if s.spacing.kind == "pad" and s.order == 1
+           and s.frequency.kind == "loaded-track"]
+    assert len(pad) == 1 and pad[0].speed == pytest.approx(v1, rel=RTOL)
+
+
+def test_a_train_with_one_axle_spacing_lists_only_that_family():
+    one = trains.Train("pair", (trains.AxleLoadCar((0.0, 2.5), (1e5, 1e5), 2.5),))
+    assert train_spacings(one) == (Spacing("axle", 2.5, 1),)
+    res = train_resonances(ParameterSet(), one, 10 * KMH, 1000 * KMH, n_max=5)
+    assert {s.spacing.kind for s in res.speeds} - {"pad", "slab"} == {"axle"}
+    assert {s.spacing.length for s in res.speeds if s.spacing.kind == "axle"} == {2.5}
+    # a single axle has no spacing at all
+    single = trains.Train("one", (trains.AxleLoadCar((1.0,), (1e5,), 2.0),))
+    assert train_spacings(single) == ()
+
+
+def test_one_car_spacings_are_its_wheelbase_and_bogie_centres():
+    v = ParameterSet().vehicle
+    sp = train_spacings(trains.train_from_vehicle(v))
+    assert sp == (Spacing("axle", 2 * v.l_t, 2), Spacing("bogie", 2 * v.l_c, 1))
+
+
+@pytest.mark.parametrize("name", list(TABLE_E1))
+def test_hslm_spacings_follow_annex_e(name):
+    """Figure E.2: power cars with bogies of 3 m (4 of them), N + 1 shared coach bogies and
+    the 2 outer end-coach bogies of d, the shared bogie centres D apart (N times) and N
+    intermediate coaches repeating with D (N - 1 pairs)."""
+    N, D, d = TABLE_E1[name]
+    sp = train_spacings(trains.train(name))
+    axle = {3.0: 4, d: N + 3} if d != 3.0 else {3.0: N + 7}
+    assert _kinds(sp, "axle") == axle
+    assert _kinds(sp, "car") == {D: N - 1}
+    assert _kinds(sp, "bogie")[D] == N
+
+
+@pytest.mark.parametrize(("args", "words"), [
+    ((10.0, 5.0, 3), "speed_max = 5.0"),
+    ((0.0, 5.0, 3), "speed_min = 0.0"),
+    ((1.0, float("inf"), 3), "speed_max = inf"),
+    ((1.0, 5.0, 0), "n_max = 0"),
+    ((1.0, 5.0, 2.0), "n_max = 2.0"),
+])
+def test_bad_arguments_name_the_argument(args, words):
+    with pytest.raises(InputError, match=words.replace(".", r"\.")):
+        train_resonances(ParameterSet(), trains.train("HSLM-A1"), *args)
+    with pytest.raises(InputError, match="train = 'HSLM-A1'"):
+        train_resonances(ParameterSet(), "HSLM-A1", 1.0, 5.0)
