@@ -162,7 +162,7 @@ def format_train_families(res: Any) -> str:
                 continue
             shown += 1
             count = str(s.count) if s.count else "track"
-            lines.append(f"{s.kind:>8} {s.length:>8.4g} {count:>5} {f.kind:<13} "
+            lines.append(f"{s.kind:>8} {s.length:>8.3f} {count:>5} {f.kind:<13} "
                          f"{f.frequency_hz:>7.2f}   "
                          + " ".join(f"{family[n]:>6.1f}" if n in family else f"{'-':>6}"
                                     for n in range(1, res.n_max + 1)))
