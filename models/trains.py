@@ -628,18 +628,9 @@ def suspended_car_from_table(where: str, table: Mapping[str, Any],
     name : str
         Label of the car.
     """
-    table = _table(where, table)
-    for key in table:
-        if key not in _CAR_KEYS:
-            raise _unknown(where, key, table[key], _CAR_KEYS)
-    for key in SuspendedCar.VEHICLE_FIELDS:
-        if key not in table:
-            raise ParameterError(f"{where}.{key}", None, "required: a finite number "
-                                 f"({SuspendedCar.UNITS[key]})")
-    try:
-        return SuspendedCar(**table, name=name)
-    except ParameterError as err:
-        raise _reprefix(err, "car", where) from None
+    required = {k: f"a finite number ({SuspendedCar.UNITS[k]})"
+                for k in SuspendedCar.VEHICLE_FIELDS}
+    return _car_of_table(SuspendedCar, where, table, _CAR_KEYS, required, name)
 
 
 def axle_load_car_from_table(where: str, table: Mapping[str, Any],
@@ -656,16 +647,24 @@ def axle_load_car_from_table(where: str, table: Mapping[str, Any],
     name : str
         Label of the car.
     """
+    required = dict(zip(_AXLE_CAR_KEYS, ("a list of numbers (m)", "a list of numbers (N)",
+                                         "a finite number > 0 (m)")))
+    return _car_of_table(AxleLoadCar, where, table, _AXLE_CAR_KEYS, required, name)
+
+
+def _car_of_table(cls: type, where: str, table: Mapping[str, Any], keys: Sequence[str],
+                  required: Mapping[str, str], name: str) -> Any:
+    """A ``cls`` car from a table: unknown keys (with the closest one), missing required keys
+    (``required``: key -> what is allowed) and bad values refused, naming ``where.key``."""
     table = _table(where, table)
     for key in table:
-        if key not in _AXLE_CAR_KEYS:
-            raise _unknown(where, key, table[key], _AXLE_CAR_KEYS)
-    for key, unit in zip(_AXLE_CAR_KEYS, ("a list of numbers (m)", "a list of numbers (N)",
-                                          "a finite number > 0 (m)")):
+        if key not in keys:
+            raise _unknown(where, key, table[key], keys)
+    for key, allowed in required.items():
         if key not in table:
-            raise ParameterError(f"{where}.{key}", None, f"required: {unit}")
+            raise ParameterError(f"{where}.{key}", None, f"required: {allowed}")
     try:
-        return AxleLoadCar(**table, name=name)
+        return cls(**table, name=name)
     except ParameterError as err:
         raise _reprefix(err, "car", where) from None
 
