@@ -107,13 +107,18 @@ def plan_run(params: ParameterSet, model: str, speed: float) -> RunPlan:
     """Lay out a run (:func:`models.layout.resolve_layout`) and choose its time step.
 
     Raises :class:`InputError` if the track or the step do not fit, or if the parameter set
-    asks for another engine (``solver.engine``).
+    asks for another engine (``solver.engine``) or has a train (``vehicle.model = "train"``:
+    the Exudyn engine carries the run's one model).
     """
     for name, value in (("pads.eta_p", params.pads.eta_p), ("slab.eta_s", params.slab.eta_s)):
         if value:
             raise InputError(f"{name} = {value!r}: a loss factor (hysteretic damping) has no "
                              "time-domain form in the Exudyn engine; use the periodic engine "
                              "(--engine periodic) or viscous damping (pads.c_p, slab.c_s)")
+    if params.train is not None:
+        raise InputError(f"vehicle.model = 'train' (train {params.train.name!r}): the Exudyn "
+                         "engine does not run trains yet (issue 18); drop the [train] table "
+                         "or set vehicle.model = 'auto' to run the --model vehicle")
     if params.solver.engine != "exudyn":
         raise InputError(f"solver.engine = {params.solver.engine!r}: this command runs the "
                          "Exudyn engine only ('exudyn'; the periodic engine: slabtrack run, "

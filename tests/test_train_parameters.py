@@ -159,3 +159,15 @@ def test_train_field_is_typed():
     with pytest.raises(InputError) as err:
         ParameterSet(train=trains.train("HSLM-A3"))
     _one_line(err, "vehicle.model")
+
+
+def test_exudyn_engine_refuses_a_train_rather_than_run_another_vehicle():
+    """Until the Exudyn engine carries trains, a set with one is refused before the run (a
+    run of --model vehicle would otherwise be saved under the train's parameters)."""
+    from slabtrack.runners.run_plan import plan_run
+
+    params = ParameterSet().with_train(trains.train("HSLM-A1"))
+    with pytest.raises(InputError) as err:
+        plan_run(params, "vehicle", 50.0)
+    assert "HSLM-A1" in _one_line(err, "vehicle.model")
+    plan_run(params.with_train(None), "vehicle", 50.0)
