@@ -124,9 +124,9 @@ def _toml_value(value: Any) -> str:
     if isinstance(value, (int, float)):
         return repr(value)
     if isinstance(value, str):
-        return json.dumps(value)
+        return json.dumps(value, ensure_ascii=False)
     if isinstance(value, dict):
-        return "{" + ", ".join(f"{json.dumps(k)} = {_toml_value(v)}"
+        return "{" + ", ".join(f"{_toml_value(k)} = {_toml_value(v)}"
                                for k, v in value.items()) + "}"
     return "[" + ", ".join(_toml_value(v) for v in value) + "]"
 
@@ -150,7 +150,7 @@ def to_toml(params: ParameterSet) -> str:
                   if key != "car_types"]
         lines.append("")
         for name, car in train["car_types"].items():
-            lines.append(f"[{TRAIN_TABLE}.car_types.{json.dumps(name)}]")
+            lines.append(f"[{TRAIN_TABLE}.car_types.{_toml_value(name)}]")
             lines += [f"{key} = {_toml_value(value)}" for key, value in car.items()]
             lines.append("")
     return "\n".join(lines)

@@ -171,3 +171,12 @@ def test_exudyn_engine_refuses_a_train_rather_than_run_another_vehicle():
         plan_run(params, "vehicle", 50.0)
     assert "HSLM-A1" in _one_line(err, "vehicle.model")
     plan_run(params.with_train(None), "vehicle", 50.0)
+
+
+def test_toml_of_a_train_with_awkward_text_reads_back():
+    import dataclasses
+
+    odd = dataclasses.replace(trains.train("AVE-S103"), name='ICE "3" m², 😀',
+                              description="two\nlines \\ backslash")
+    params = ParameterSet().with_train(odd)
+    assert ParameterSet.from_dict(tomllib.loads(to_toml(params))) == params
