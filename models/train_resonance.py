@@ -237,6 +237,36 @@ def train_spacings(train: Train) -> tuple[Spacing, ...]:
                  + _distinct("car", car))
 
 
+FREQUENCY_KEYS = ("pads.k_p", "pads.l_p", "rail.E", "rail.I", "rail.m_r", "slab.k_s",
+                  "slab.m_s")
+"""The parameters the track's frequencies depend on (:func:`track_frequencies`)."""
+
+
+def _track_values(params: ParameterSet) -> dict[str, float]:
+    """The values of :data:`FREQUENCY_KEYS` of a parameter set."""
+    return {key: float(getattr(getattr(params, key.split(".")[0]), key.split(".")[1]))
+            for key in FREQUENCY_KEYS}
+
+
+def _frequencies(values: dict[str, float], train: Train) -> tuple[TrackFrequency, ...]:
+    """:func:`track_frequencies` from the values of :data:`FREQUENCY_KEYS` (SI)."""
+    EI = values["rail.E"] * values["rail.I"]
+    m_r, k_s, m_s = values["rail.m_r"], values["slab.k_s"], values["slab.m_s"]
+    k_f = foundation_stiffness(values["pads.k_p"], values["pads.l_p"])
+    k_tr = effective_stiffness(EI, k_f)
+    m_tr = effective_mass(m_r, EI, k_tr)
+    masses = sorted({c.m_w if isinstance(c, SuspendedCar) else 0.0 for c in train.cars})
+    out = [TrackFrequency("loaded-track", loaded_track_frequency(k_tr, m_tr, m_w),
+                          f"Eq. (20) f_w/t, m_w = {m_w:g} kg"
+                          + (" (moving forces)" if m_w == 0.0 else ""), m_w)
+           for m_w in masses]
+    out.append(TrackFrequency("slab-bounce", slab_bounce_frequency(k_s, m_s),
+                              f"sqrt(k_s / m_s) / 2 pi, k_s = {k_s:g} N/m^2"))
+    out.append(TrackFrequency("rail-on-pad", rail_on_pad_frequency(k_f, m_r),
+                              f"sqrt(k_f / m_r) / 2 pi, k_f = {k_f:g} N/m^2"))
+    return tuple(out)
+
+
 def track_frequencies(params: ParameterSet, train: Train) -> tuple[TrackFrequency, ...]:
     """The track's frequencies that a train meets (Hz): Eq. (20)'s loaded-track frequency
     per wheelset mass of the train, the slab bounce and the rail-on-pad cut-on.
@@ -248,21 +278,7 @@ def track_frequencies(params: ParameterSet, train: Train) -> tuple[TrackFrequenc
     train : models.trains.Train
         Its suspended cars' distinct m_w, and m_w = 0 if it has axle-load cars.
     """
-    EI = params.rail.EI
-    k_f = foundation_stiffness(params.pads.k_p, params.pads.l_p)
-    k_tr = effective_stiffness(EI, k_f)
-    m_tr = effective_mass(params.rail.m_r, EI, k_tr)
-    masses = sorted({c.m_w if isinstance(c, SuspendedCar) else 0.0 for c in train.cars})
-    out = [TrackFrequency("loaded-track", loaded_track_frequency(k_tr, m_tr, m_w),
-                          f"Eq. (20) f_w/t, m_w = {m_w:g} kg"
-                          + (" (moving forces)" if m_w == 0.0 else ""), m_w)
-           for m_w in masses]
-    out.append(TrackFrequency("slab-bounce", slab_bounce_frequency(params.slab.k_s,
-                                                                   params.slab.m_s),
-                              f"sqrt(k_s / m_s) / 2 pi, k_s = {params.slab.k_s:g} N/m^2"))
-    out.append(TrackFrequency("rail-on-pad", rail_on_pad_frequency(k_f, params.rail.m_r),
-                              f"sqrt(k_f / m_r) / 2 pi, k_f = {k_f:g} N/m^2"))
-    return tuple(out)
+    return _frequencies(_track_values(params), train)
 
 
 def train_resonances(params: ParameterSet, train: Train, speed_min: float, speed_max: float,
@@ -311,3 +327,103 @@ def train_resonances(params: ParameterSet, train: Train, speed_min: float, speed
     return TrainResonance(train=train.name, k_p=params.pads.k_p, spacings=spacings,
                           frequencies=frequencies, speed_min=float(speed_min),
                           speed_max=float(speed_max), n_max=n_max, speeds=tuple(speeds))
+
+
+@dataclass(frozen=True)
+class FamilyCurve:
+    """One family's speed v = f L / n against a map axis (the track parameter varied).
+
+    Attributes
+    ----------
+    spacing : Spacing
+        The train's spacing L (it does not depend on the track).
+    frequency : TrackFrequency
+        The frequency at the base parameter set (its kind and label).
+    order : int
+        The harmonic n.
+    axis_values : numpy.ndarray
+        Values of the axis parameter (its SI unit), shape (P,).
+    speeds : numpy.ndarray
+        v (m/s) at each axis value, shape (P,).
+    """
+
+    spacing: Spacing
+    frequency: TrackFrequency
+    order: int
+    axis_values: np.ndarray
+    speeds: np.ndarray
+
+    @property
+    def label(self) -> str:
+        """The family's name: spacing and frequency, e.g. ``"car 24.775 m x slab-bounce"``."""
+        return f"{self.spacing.kind} {self.spacing.length:g} m x {self.frequency.kind}"
+
+    @property
+    def speeds_kmh(self) -> np.ndarray:
+        """The speeds in km/h, shape (P,)."""
+        return np.asarray(ms_to_kmh(self.speeds))
+
+    def as_map_family(self) -> tuple[str, int, np.ndarray, np.ndarray]:
+        """``(label, order, axis values, speeds km/h)``: one of
+        :func:`postprocess.map_analysis.map_figure`'s ``families``."""
+        return (self.label, self.order, self.axis_values, self.speeds_kmh)
+
+
+def dominant_spacings(train: Train) -> tuple[Spacing, ...]:
+    """Per kind (axle, bogie, car) the spacing that occurs most often (the longer one of a
+    tie): the families a map draws (HSLM: d, D and D)."""
+    out = []
+    for kind in TRAIN_SPACINGS:
+        of_kind = [s for s in train_spacings(train) if s.kind == kind]
+        if of_kind:
+            out.append(max(of_kind, key=lambda s: (s.count, s.length)))
+    return tuple(out)
+
+
+def family_curves(base: ParameterSet, train: Train, axis: str, values: tuple[float, ...],
+                  speed_max: float, n_max: int = 3, points: int = 60
+                  ) -> tuple[FamilyCurve, ...]:
+    """The train's dominant families (:func:`dominant_spacings` with every track frequency,
+    n = 1..n_max) against a map axis, for drawing beside Eq. (22)'s n·v_1.
+
+    Parameters
+    ----------
+    base : ParameterSet
+        The track at the map's base.
+    train : models.trains.Train
+    axis : str
+        The axis parameter (``"pads.k_p"``); one of :data:`FREQUENCY_KEYS` moves the
+        frequencies (evaluated on ``points`` values from its lowest to its highest value,
+        geometric for positive values), any other leaves them at the base (a constant speed).
+    values : tuple of float
+        The axis values (their SI unit).
+    speed_max : float
+        Curves whose speeds all exceed it (m/s) are left out.
+    n_max : int
+        Highest harmonic, >= 1.
+    points : int
+        Number of axis values of a curve that moves, >= 2.
+
+    Returns
+    -------
+    tuple of FamilyCurve
+    """
+    if isinstance(n_max, bool) or not isinstance(n_max, int) or n_max < 1:
+        raise InputError(f"n_max = {n_max!r}: a whole number >= 1")
+    lo, hi = min(values), max(values)
+    if axis in FREQUENCY_KEYS and hi > lo:
+        ys = np.geomspace(lo, hi, points) if lo > 0 else np.linspace(lo, hi, points)
+    else:
+        ys = np.array([lo, hi], dtype=float)
+    values_at = _track_values(base)
+    per_y = [_frequencies({**values_at, axis: float(y)} if axis in FREQUENCY_KEYS
+                          else values_at, train) for y in ys]
+    out = []
+    for spacing in dominant_spacings(train):
+        for j, frequency in enumerate(_frequencies(values_at, train)):
+            f = np.array([fs[j].frequency_hz for fs in per_y])
+            for n in range(1, n_max + 1):
+                v = f * spacing.length / n
+                if v.min() <= speed_max:
+                    out.append(FamilyCurve(spacing, frequency, n, ys, v))
+    return tuple(out)

@@ -222,7 +222,9 @@ def map_figure(rows: Sequence[dict[str, Any]], axes: Sequence[Axis], field: str,
                design: Sequence[dict[str, Any]] | None = None,
                operating_kmh: tuple[float, float] | None = None, log_y: bool = False,
                title: str = "", limit: float | None = None,
-               labels: dict[str, str] | None = None) -> Any:
+               labels: dict[str, str] | None = None,
+               families: Sequence[tuple[str, int, np.ndarray, np.ndarray]] | None = None
+               ) -> Any:
     """The resonance map as a :class:`matplotlib.figure.Figure` (not saved).
 
     Heat map of ``field`` over speed (x) and the first axis (y, ticks at its values), one
@@ -233,7 +235,10 @@ def map_figure(rows: Sequence[dict[str, Any]], axes: Sequence[Axis], field: str,
     dashed curves (Eq. 22). With ``limit``, a red contour where the response equals it
     (linear between the samples of a row and between rows), with ``operating_kmh`` the operating
     range as dotted lines, with ``design`` the admissible values' tick labels in green.
-    ``labels`` {dotted name: axis label with unit}.
+    ``labels`` {dotted name: axis label with unit}. ``families`` (a train's resonance
+    families, :func:`models.train_resonance.family_curves`): ``(label, order n, y values,
+    speeds km/h)`` each, dash-dotted beside Eq. (22), one colour and legend entry per label,
+    the order written at the curve's upper end.
     """
     from matplotlib.figure import Figure
     from matplotlib.lines import Line2D
@@ -301,6 +306,7 @@ def map_figure(rows: Sequence[dict[str, Any]], axes: Sequence[Axis], field: str,
         for n, (ys, vs) in sorted((analytic or {}).items()):
             ax.plot(vs, ys, "--", color="w", lw=1.0,
                     label="Eq. (22) n·v_1" if n == min(analytic) else None)
+        _draw_families(ax, families or (), extra_handles, x_edges)
         if limit is not None:
             speeds, grid = _cell_grid(sub_rows, y_name, y_values, field)
             ys = np.array(y_values)
@@ -391,6 +397,34 @@ def _cell_text(ax: Any, size_in: tuple[float, float], x: float, y: float, value:
             else 0.5 * (y + y_span[1])
     ax.text(x, y, text, ha="center", va="center", fontsize=fontsize,
             color="k" if luminance > 0.5 else "w", gid=CELL_TEXT_GID)
+
+
+FAMILY_COLOURS = ("tab:orange", "tab:red", "magenta", "tab:cyan", "yellow", "tab:pink",
+                  "lime", "tab:olive", "tab:brown")
+"""Colours of the train's family labels on the map, in order (cycled)."""
+
+FAMILY_GID = "train-family"
+"""``gid`` of a train family's line on the map (tests find the lines by it)."""
+
+
+def _draw_families(ax: Any, families: Sequence[tuple[str, int, np.ndarray, np.ndarray]],
+                   handles: dict[str, Any], x_edges: np.ndarray) -> None:
+    """Draw a train's families (``(label, n, ys, speeds km/h)``) dash-dotted; a legend entry
+    per label in ``handles``; ``n`` at the upper end of each curve inside the speed range."""
+    from matplotlib.lines import Line2D
+
+    colours: dict[str, str] = {}
+    for label, order, ys, vs in families:
+        colour = colours.setdefault(label, FAMILY_COLOURS[len(colours) % len(FAMILY_COLOURS)])
+        ys, vs = np.asarray(ys, dtype=float), np.asarray(vs, dtype=float)
+        ax.plot(vs, ys, "-.", color=colour, lw=1.1, gid=FAMILY_GID)
+        inside = (vs >= x_edges[0]) & (vs <= x_edges[-1])
+        if inside.any():
+            k = int(np.flatnonzero(inside)[np.argmax(ys[inside])])
+            ax.annotate(f"{order}", (vs[k], ys[k]), color=colour, fontsize=7,
+                        xytext=(2, -8), textcoords="offset points")
+        handles.setdefault(f"train: {label}, v = f L / n (n written)",
+                           Line2D([], [], color=colour, lw=1.1, ls="-."))
 
 
 def plot_map(rows: Sequence[dict[str, Any]], axes: Sequence[Axis], field: str, path: Any,

@@ -22,7 +22,7 @@ from slabtrack.models.analytical import resonance_estimate
 from slabtrack.models.errors import InputError
 from slabtrack.models.layout import partial_layouts
 from slabtrack.models.parameters import LOG_UNITS, TABLES, ParameterSet, field_unit
-from slabtrack.models.units import ms_to_kmh
+from slabtrack.models.units import kmh_to_ms, ms_to_kmh
 from slabtrack.models.vehicle import CONSTANT_FORCE_MODELS
 from slabtrack.postprocess import map_analysis as rm
 from slabtrack.postprocess.cross_check import column_names as cross_check_names
@@ -55,6 +55,20 @@ def analytic_curves(base: ParameterSet, axis: rm.Axis, speed_max_kmh: float, n_m
         if v.min() <= speed_max_kmh:
             out[n] = (ys, v)
     return out
+
+
+def train_families(base: ParameterSet, axis: rm.Axis, speed_max_kmh: float
+                   ) -> list[tuple[str, int, np.ndarray, np.ndarray]] | None:
+    """The base's train's dominant resonance families against the first axis
+    (:func:`models.train_resonance.family_curves`, n = 1..3) for the map, beside Eq. (22);
+    None without a train."""
+    if base.train is None:
+        return None
+    from slabtrack.models.train_resonance import family_curves
+
+    name, values = axis
+    curves = family_curves(base, base.train, name, tuple(values), kmh_to_ms(speed_max_kmh))
+    return [c.as_map_family() for c in curves]
 
 
 def model_responses(model: str) -> tuple[str, ...]:
@@ -166,7 +180,8 @@ def run_map(base: ParameterSet, model: str, speeds_kmh: list[float], axes: list[
                 "km/h" if design is not None else ""))
     rm.plot_map(rows, axes, field, paths["map.png"], analytic=analytic, design=design,
                 operating_kmh=operating_kmh, log_y=log_y, title=title, limit=limit,
-                labels=axis_labels(axes))
+                labels=axis_labels(axes),
+                families=train_families(base, axes[0], max(speeds_kmh)))
     return MapOutcome(
         rows=rows, design=design, ridge=rm.ridge(rows, axes, field), paths=paths,
         n_runs=len(rows), n_computed=counts["computed"],

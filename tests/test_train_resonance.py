@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
 from slabtrack.models import trains
@@ -13,6 +14,8 @@ from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.models.train_resonance import (
     Spacing,
+    dominant_spacings,
+    family_curves,
     train_resonances,
     train_spacings,
 )
@@ -135,3 +138,81 @@ def test_bad_arguments_name_the_argument(args, words):
         train_resonances(ParameterSet(), trains.train("HSLM-A1"), *args)
     with pytest.raises(InputError, match="train = 'HSLM-A1'"):
         train_resonances(ParameterSet(), "HSLM-A1", 1.0, 5.0)
+
+
+# ------------------------------------------------------------------------------------------
+# the families against a map axis
+
+
+def test_family_curves_follow_eq_20_over_k_p():
+    """Over a k_p axis the loaded-track family of the paper's car is Eq. (20)'s f_w/t(k_p)
+    times L / n (the same m_w = 1200 kg as the [vehicle] table's)."""
+    base = ParameterSet()
+    curves = family_curves(base, trains.train("Paper-Table1"), "pads.k_p", (3e7, 1.5e8),
+                           speed_max=1000 * KMH, n_max=3)
+    loaded = [c for c in curves if c.frequency.kind == "loaded-track"]
+    # f_w/t grows with k_p, so a family is drawn when its speed at the softest pad is in range
+    f_soft = resonance_estimate(base.with_overrides({"pads.k_p": 3e7})).frequency_hz
+    expected = {(kind, length, n) for kind, length in (("axle", 2.5), ("bogie", 17.0))
+                for n in (1, 2, 3) if f_soft * length / n <= 1000 * KMH}
+    assert {(c.spacing.kind, c.spacing.length, c.order) for c in loaded} == expected
+    assert ("bogie", 17.0, 1) not in expected and ("axle", 2.5, 1) in expected
+    for c in loaded:
+        assert c.axis_values[0] == pytest.approx(3e7) and c.axis_values[-1] == pytest.approx(1.5e8)
+        for y, v in zip(c.axis_values[::13], c.speeds[::13]):
+            f = resonance_estimate(base.with_overrides({"pads.k_p": float(y)})).frequency_hz
+            assert v == pytest.approx(f * c.spacing.length / c.order, rel=RTOL)
+    # the slab bounce does not depend on k_p: a constant speed
+    bounce = [c for c in curves if c.frequency.kind == "slab-bounce"]
+    assert bounce and all(np.ptp(c.speeds) == 0.0 for c in bounce)
+    label, order, ys, kmh = bounce[0].as_map_family()
+    assert label == f"{bounce[0].spacing.kind} {bounce[0].spacing.length:g} m x slab-bounce"
+    np.testing.assert_allclose(kmh, bounce[0].speeds * 3.6, rtol=RTOL)
+
+
+def test_family_curves_over_l_p_need_no_valid_parameter_set():
+    """l_p between 0.5 and 0.6 m is mostly not a divisor of l_s = 6 m: the frequencies are
+    evaluated from the values, so the curve exists; k_f = k_p / l_p moves f_w/t."""
+    curves = family_curves(ParameterSet(), trains.train("AVE-S103"), "pads.l_p", (0.5, 0.6),
+                           speed_max=500 * KMH)
+    loaded = [c for c in curves if c.frequency.kind == "loaded-track"]
+    assert loaded and all(np.all(np.diff(c.speeds) < 0) for c in loaded)  # softer: lower f
+
+
+def test_dominant_spacings_of_hslm():
+    N, D, d = TABLE_E1["HSLM-A8"]
+    dom = dominant_spacings(trains.train("HSLM-A8"))
+    assert [s.kind for s in dom] == ["axle", "bogie", "car"]
+    # bogie centres are means of axle positions: round-off of a few 1e-15 relative
+    assert [s.length for s in dom] == pytest.approx([d, D, D], rel=RTOL)
+
+
+def test_map_figure_draws_the_families():
+    from slabtrack.postprocess import map_analysis as rm
+    from tests.test_resonance_map import AXES, _synthetic
+
+    rows = rm.map_rows(_synthetic(), AXES)
+    curves = family_curves(ParameterSet(), trains.train("AVE-S103"), "pads.k_p",
+                           AXES[0][1], speed_max=500 * KMH)
+    families = [c.as_map_family() for c in curves]
+    fig = rm.map_figure(rows, AXES, "impact_contact_force_lowpass", families=families,
+                        log_y=True)
+    ax = fig.axes[0]
+    lines = [ln for ln in ax.get_lines() if ln.get_gid() == rm.FAMILY_GID]
+    assert len(lines) == len(families)
+    for ln, (_, _, ys, kmh) in zip(lines, families):
+        np.testing.assert_array_equal(ln.get_xdata(), kmh)
+        np.testing.assert_array_equal(ln.get_ydata(), ys)
+    legend = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert {f"train: {label}, v = f L / n (n written)" for label, *_ in families} <= set(legend)
+
+
+def test_map_draws_the_base_train_only():
+    from slabtrack.runners.map_sweep import train_families
+
+    axis = ("pads.k_p", (3e7, 1.2e8))
+    assert train_families(ParameterSet(), axis, 500.0) is None
+    with_train = ParameterSet().with_train(trains.train("AVE-S103"))
+    families = train_families(with_train, axis, 500.0)
+    expected = family_curves(with_train, with_train.train, *axis, speed_max=500 * KMH)
+    assert [f[:2] for f in families] == [(c.label, c.order) for c in expected] and families
