@@ -494,6 +494,35 @@ class Train:
                 out[k] = (body + car.m_t) * g / 2.0 + car.m_w * g
         return out
 
+    def bogies(self) -> tuple[tuple[int, ...], ...]:
+        """Axle indices (front first) of every bogie of the train, front first.
+
+        A suspended car's bogies are its wheelset pairs (a shared bogie once, with the car
+        ahead). An axle-load car has no bogies of its own; they are read from its axles: runs
+        of consecutive axles at the car's smallest axle gap (to 1e-9 m), so HSLM's power cars
+        give two bogies of 3 m and each coach its bogies of d; a car of one axle is one bogie.
+        """
+        out: list[tuple[int, ...]] = []
+        car_axles: dict[int, list[int]] = {}
+        for k, a in enumerate(self._axles):
+            car_axles.setdefault(a.car, []).append(k)
+        for i, ks in car_axles.items():
+            if isinstance(self.cars[i], SuspendedCar):
+                out += [tuple(ks[j:j + 2]) for j in range(0, len(ks), 2)]
+                continue
+            x = [self._axles[k].x for k in ks]
+            gaps = np.diff(x)
+            smallest = float(gaps.min()) if len(gaps) else 0.0
+            run = [ks[0]]
+            for k, gap in zip(ks[1:], gaps):
+                if gap <= smallest + _GEOMETRY_TOL:
+                    run.append(k)
+                else:
+                    out.append(tuple(run))
+                    run = [k]
+            out.append(tuple(run))
+        return tuple(out)
+
     def wheel_offsets(self) -> np.ndarray:
         """Axle positions (m) from the rearmost axle, front first, as
         :func:`runners.periodic.wheel_offsets`."""
@@ -521,20 +550,30 @@ class Train:
         Returns
         -------
         dict
-            ``name``, ``description``, ``source``, ``n_axles``, ``length_m``, ``cars`` (the
-            car labels), ``articulated`` (per coupling), ``gaps_m`` and ``axles``: one
+            ``name``, ``description``, ``source``, ``kind``, ``n_axles``, ``length_m``,
+            ``cars`` (the car labels), ``articulated`` (per coupling), ``gaps_m`` and ``axles``: one
             ``{"car", "position_m", "load_N"}`` per axle, front first.
         """
         x, p, c = self.axle_positions(), self.axle_loads(g), self.axle_cars
         return {
             "name": self.name, "description": self.description, "source": self.source,
-            "n_axles": self.n_axles, "length_m": self.length,
+            "kind": self.kind, "n_axles": self.n_axles, "length_m": self.length,
             "cars": [car.name for car in self.cars],
             "articulated": [j.articulated for j in self.couplings],
             "gaps_m": [j.gap for j in self.couplings],
             "axles": [{"car": int(ci), "position_m": float(xi), "load_N": float(pi)}
                       for ci, xi, pi in zip(c, x, p)],
         }
+
+    @property
+    def kind(self) -> str:
+        """``"suspended"`` (every car a :class:`SuspendedCar`), ``"axle-load"`` (every car an
+        :class:`AxleLoadCar`) or ``"mixed"``."""
+        if self.is_suspended:
+            return "suspended"
+        if all(isinstance(c, AxleLoadCar) for c in self.cars):
+            return "axle-load"
+        return "mixed"
 
     @property
     def is_suspended(self) -> bool:
@@ -551,6 +590,7 @@ class Train:
 # the library
 
 _CAR_KEYS = SuspendedCar.VEHICLE_FIELDS + ("front_overhang", "rear_overhang")
+_AXLE_CAR_KEYS = ("axle_positions", "axle_loads", "length")
 _TRAIN_KEYS = ("description", "source", "reduction", "composition", "car_types", "missing",
                "couplings")
 _HSLM_KEYS = ("N", "D", "d", "P")
@@ -588,22 +628,71 @@ def suspended_car_from_table(where: str, table: Mapping[str, Any],
     name : str
         Label of the car.
     """
+    required = {k: f"a finite number ({SuspendedCar.UNITS[k]})"
+                for k in SuspendedCar.VEHICLE_FIELDS}
+    return _car_of_table(SuspendedCar, where, table, _CAR_KEYS, required, name)
+
+
+def axle_load_car_from_table(where: str, table: Mapping[str, Any],
+                             name: str = "") -> AxleLoadCar:
+    """An :class:`AxleLoadCar` from a TOML table (keys ``axle_positions``, ``axle_loads``,
+    ``length``).
+
+    Parameters
+    ----------
+    where : str
+        Dotted name of the table, for messages (e.g. ``"train.car_types.coach"``).
+    table : mapping
+        The table's keys and values.
+    name : str
+        Label of the car.
+    """
+    required = dict(zip(_AXLE_CAR_KEYS, ("a list of numbers (m)", "a list of numbers (N)",
+                                         "a finite number > 0 (m)")))
+    return _car_of_table(AxleLoadCar, where, table, _AXLE_CAR_KEYS, required, name)
+
+
+def _car_of_table(cls: type, where: str, table: Mapping[str, Any], keys: Sequence[str],
+                  required: Mapping[str, str], name: str) -> Any:
+    """A ``cls`` car from a table: unknown keys (with the closest one), missing required keys
+    (``required``: key -> what is allowed) and bad values refused, naming ``where.key``."""
     table = _table(where, table)
     for key in table:
-        if key not in _CAR_KEYS:
-            raise _unknown(where, key, table[key], _CAR_KEYS)
-    for key in SuspendedCar.VEHICLE_FIELDS:
+        if key not in keys:
+            raise _unknown(where, key, table[key], keys)
+    for key, allowed in required.items():
         if key not in table:
-            raise ParameterError(f"{where}.{key}", None, "required: a finite number "
-                                 f"({SuspendedCar.UNITS[key]})")
+            raise ParameterError(f"{where}.{key}", None, f"required: {allowed}")
     try:
-        return SuspendedCar(**table, name=name)
+        return cls(**table, name=name)
     except ParameterError as err:
         raise _reprefix(err, "car", where) from None
 
 
+def car_from_table(where: str, table: Mapping[str, Any], name: str = "") -> Car:
+    """Either kind of car from a TOML table: an axle-load car when the table has any of
+    ``axle_positions``, ``axle_loads``, ``length``, otherwise a suspended car.
+
+    Parameters
+    ----------
+    where : str
+        Dotted name of the table, for messages.
+    table : mapping
+        The car's keys and values; an optional ``name`` key (a string) labels the car
+        instead of ``name``.
+    name : str
+        Label of the car when the table has no ``name``.
+    """
+    table = dict(_table(where, table))
+    if "name" in table:
+        name = _text(f"{where}.name", table.pop("name"))
+    if any(key in table for key in _AXLE_CAR_KEYS):
+        return axle_load_car_from_table(where, table, name=name)
+    return suspended_car_from_table(where, table, name=name)
+
+
 def train_from_table(name: str, table: Mapping[str, Any], where: str | None = None) -> Train:
-    """A suspended :class:`Train` from a ``[trains.NAME]`` table of the library's layout.
+    """A :class:`Train` from a ``[trains.NAME]`` table of the library's layout.
 
     Parameters
     ----------
@@ -611,8 +700,9 @@ def train_from_table(name: str, table: Mapping[str, Any], where: str | None = No
         The train's name.
     table : mapping
         ``composition`` (car type names, front first), ``car_types`` (one table per type, as
-        :func:`suspended_car_from_table`), optional ``couplings`` (one ``{articulated, gap}``
-        table per joint), ``description``, ``source``, ``reduction``, ``missing``.
+        :func:`car_from_table`: suspended or axle-load cars), optional ``couplings`` (one
+        ``{articulated, gap}`` table per joint), ``description``, ``source``, ``reduction``,
+        ``missing``.
     where : str, optional
         Dotted name of the table for messages (default ``trains."NAME"``).
     """
@@ -626,8 +716,7 @@ def train_from_table(name: str, table: Mapping[str, Any], where: str | None = No
     if not isinstance(comp, list) or not comp:
         raise ParameterError(f"{where}.composition", comp,
                              "a list of at least one car type name")
-    built = {t: suspended_car_from_table(f"{where}.car_types.{t}", v, name=t)
-             for t, v in types.items()}
+    built = {t: car_from_table(f"{where}.car_types.{t}", v, name=t) for t, v in types.items()}
     cars = []
     for i, t in enumerate(comp):
         if t not in built:
@@ -635,7 +724,11 @@ def train_from_table(name: str, table: Mapping[str, Any], where: str | None = No
                                  "one of the car types " + (", ".join(built) or "(none)"))
         cars.append(built[t])
     couplings = []
-    for i, c in enumerate(table.get("couplings", [])):
+    joints = table.get("couplings", [])
+    if not isinstance(joints, list):
+        raise ParameterError(f"{where}.couplings", joints, "a list of {articulated, gap} "
+                             "tables, one per joint")
+    for i, c in enumerate(joints):
         c = _table(f"{where}.couplings[{i}]", c)
         for key in c:
             if key not in ("articulated", "gap"):
@@ -760,12 +853,182 @@ def train(name: str) -> Train:
     Raises
     ------
     models.errors.InputError
-        For an unknown name; the message lists the library's names.
+        For an unknown name; the message lists the library's names and the closest one
+        (letter case aside).
     """
     lib = library()
     if not isinstance(name, str) or name not in lib:
-        close = difflib.get_close_matches(str(name), list(lib), n=1)
-        hint = f" (did you mean {close[0]!r}?)" if close else ""
+        lower = {n.lower(): n for n in lib}
+        close = difflib.get_close_matches(str(name).lower(), list(lower), n=1)
+        hint = f" (did you mean {lower[close[0]]!r}?)" if close else ""
         raise ParameterError("train", name, "one of the library's trains: "
                              + ", ".join(lib) + hint)
     return lib[name]
+
+
+@dataclass(frozen=True)
+class TrainSummary:
+    """One line of ``slabtrack trains``: what a train is, in SI units.
+
+    Attributes
+    ----------
+    name, kind, description, source : str
+        As :class:`Train` (``kind``: ``suspended``, ``axle-load`` or ``mixed``).
+    n_cars, n_axles : int
+        Number of cars and of axles (a shared bogie's count once).
+    length_m : float
+        First to last axle (m).
+    axle_load_min_N, axle_load_max_N : float
+        Smallest and largest static axle load (N) at Table 1's g.
+    """
+
+    name: str
+    kind: str
+    n_cars: int
+    n_axles: int
+    length_m: float
+    axle_load_min_N: float
+    axle_load_max_N: float
+    description: str
+    source: str
+
+    def to_dict(self) -> dict[str, Any]:
+        """The fields as a plain dict (``trains --format json``)."""
+        return {f: getattr(self, f) for f in self.__dataclass_fields__}
+
+
+def summary(tr: Train, g: float = G_STANDARD) -> TrainSummary:
+    """The :class:`TrainSummary` of ``tr`` (static loads at ``g``, m/s²)."""
+    loads = tr.axle_loads(g)
+    return TrainSummary(name=tr.name, kind=tr.kind, n_cars=len(tr.cars), n_axles=tr.n_axles,
+                        length_m=tr.length, axle_load_min_N=float(loads.min()),
+                        axle_load_max_N=float(loads.max()), description=tr.description,
+                        source=tr.source)
+
+
+# ------------------------------------------------------------------------------------------
+# a train as a scenario's [train] table
+
+
+_SCENARIO_KEYS = ("name",) + _TRAIN_KEYS
+
+
+def train_from_scenario(table: Mapping[str, Any], where: str = "train") -> Train:
+    """The train of a scenario's ``[train]`` table.
+
+    Two forms:
+
+    * ``name = "HSLM-A3"`` alone: the library train of that name (:func:`train`);
+    * a user train: ``composition`` (car type names, front first), ``car_types`` (one table
+      per type: a suspended car's eleven ``[vehicle]`` fields and overhangs, or an axle-load
+      car's ``axle_positions``, ``axle_loads``, ``length``), optional ``couplings`` (one
+      ``{articulated, gap}`` per joint), ``name``, ``description``, ``source`` (the layout of
+      :func:`train_from_table`; :func:`train_table` writes it).
+
+    Parameters
+    ----------
+    table : mapping
+        The ``[train]`` table.
+    where : str
+        Its name in messages (``"train"``; ``"--train"`` on the command line).
+
+    Raises
+    ------
+    models.errors.InputError
+        One line naming the key (``train.car_types.a.k_pz``), the value and what is allowed;
+        an unknown library name names the closest one.
+    """
+    table = _table(where, table)
+    for key in table:
+        if key not in _SCENARIO_KEYS:
+            raise _unknown(where, key, table[key], _SCENARIO_KEYS)
+    name = table.get("name", "train")
+    if not isinstance(name, str) or not name:
+        raise ParameterError(f"{where}.name", name, "a non-empty string: a library train ("
+                             + ", ".join(names()) + ") or the name of the user train")
+    if "composition" not in table:
+        for key in table:
+            if key != "name":
+                raise ParameterError(f"{where}.{key}", table[key], "only with "
+                                     f"{where}.composition (a user train); a library train "
+                                     "takes its name alone")
+        if "name" not in table:
+            raise ParameterError(f"{where}.name", None, "required: a library train ("
+                                 + ", ".join(names()) + ") or a user train's composition "
+                                 "and car_types")
+        try:
+            return train(name)
+        except ParameterError as err:
+            raise ParameterError(f"{where}.name", err.value, err.allowed) from None
+    rest = {k: v for k, v in table.items() if k != "name"}
+    return train_from_table(name, rest, where=where)
+
+
+def _car_table(car: Car) -> dict[str, Any]:
+    if isinstance(car, AxleLoadCar):
+        return {"axle_positions": list(car.axle_positions), "axle_loads": list(car.axle_loads),
+                "length": car.length}
+    out: dict[str, Any] = car.vehicle_fields()
+    for f in ("front_overhang", "rear_overhang"):
+        if getattr(car, f) is not None:
+            out[f] = getattr(car, f)
+    return out
+
+
+def train_table(tr: Train) -> dict[str, Any]:
+    """The train as a ``[train]`` table (plain data; :func:`train_from_scenario` reads it back
+    to an equal :class:`Train`).
+
+    Equal cars share one car type, named by the car's label (``-2``, ``-3`` ... appended
+    where different cars share a label; the label itself is kept in the type's ``name``).
+
+    Parameters
+    ----------
+    tr : Train
+        The train.
+
+    Returns
+    -------
+    dict
+        ``name``, ``description``, ``source``, ``composition``, ``car_types``, ``couplings``.
+    """
+    types: dict[str, dict[str, Any]] = {}
+    by_car: list[tuple[Car, str]] = []
+    composition = []
+    for car in tr.cars:
+        key = next((k for c, k in by_car if c == car), None)
+        if key is None:
+            label = car.name or "car"
+            key, k = label, 1
+            while key in types:
+                k += 1
+                key = f"{label}-{k}"
+            types[key] = _car_table(car)
+            if key != car.name:
+                types[key]["name"] = car.name
+            by_car.append((car, key))
+        composition.append(key)
+    return {"name": tr.name, "description": tr.description, "source": tr.source,
+            "composition": composition, "car_types": types,
+            "couplings": [{"articulated": j.articulated, "gap": j.gap} for j in tr.couplings]}
+
+
+def train_from_vehicle(vehicle: Any, name: str = "vehicle") -> Train:
+    """The one-car train of a ``[vehicle]`` table: today's vehicle as a :class:`Train`.
+
+    Parameters
+    ----------
+    vehicle : VehicleParams or like
+        Has the eleven :attr:`SuspendedCar.VEHICLE_FIELDS`.
+    name : str
+        The train's (and the car's) name.
+
+    Returns
+    -------
+    Train
+        One :class:`SuspendedCar` (no car ends: ``VehicleParams`` has none); its axles and
+        static loads (at ``vehicle.g``) are those of the paper's vehicle model.
+    """
+    return Train(name=name, cars=(SuspendedCar.from_vehicle(vehicle, name=name),),
+                 description="the [vehicle] table as a one-car train",
+                 source="models.parameters.VehicleParams")
