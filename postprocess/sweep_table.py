@@ -91,6 +91,24 @@ def table_columns(rows: list[dict[str, Any]]) -> list[str]:
     return list(columns)
 
 
+def table_data(records: list[dict[str, Any]]) -> dict[str, list[Any]]:
+    """The sweep's table as ``table.json`` holds it: ``{"columns": [...], "rows": [...]}``
+    (:func:`table_rows`, :func:`table_columns`).
+
+    Parameters
+    ----------
+    records : list of dict
+        Run records.
+
+    Returns
+    -------
+    dict
+        ``"columns"``: the column names; ``"rows"``: one flat dict per run.
+    """
+    rows = table_rows(records)
+    return {"columns": table_columns(rows), "rows": rows}
+
+
 def write_table(records: list[dict[str, Any]], out_dir: Path) -> tuple[Path, Path]:
     """Write ``table.csv`` and ``table.json`` (the same rows) into ``out_dir`` atomically.
 
@@ -107,8 +125,8 @@ def write_table(records: list[dict[str, Any]], out_dir: Path) -> tuple[Path, Pat
         The CSV and JSON paths.
     """
     out_dir = Path(out_dir)
-    rows = table_rows(records)
-    columns = table_columns(rows)
+    table = table_data(records)
+    rows, columns = table["rows"], table["columns"]
     text = io.StringIO()
     writer = csv.DictWriter(text, fieldnames=columns, lineterminator="\n")
     writer.writeheader()
@@ -116,7 +134,7 @@ def write_table(records: list[dict[str, Any]], out_dir: Path) -> tuple[Path, Pat
         writer.writerow({c: csv_value(row.get(c)) for c in columns})
     csv_path, json_path = out_dir / "table.csv", out_dir / "table.json"
     write_text_atomic(csv_path, text.getvalue())
-    write_json_atomic(json_path, {"columns": columns, "rows": rows})
+    write_json_atomic(json_path, table)
     return csv_path, json_path
 
 

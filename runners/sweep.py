@@ -109,7 +109,7 @@ class SweepInterrupted(KeyboardInterrupt):
         super().__init__(f"{n_finished} of {n_total} runs finished and saved")
 
 
-def run_sweep(cases: list[Case], out_dir: Path | str, jobs: int | None = None,
+def run_sweep(cases: list[Case], out_dir: Path | str | None, jobs: int | None = None,
               executor: cf.Executor | None = None, progress: bool = True,
               save_series: bool = False, retry_failed: bool = False,
               cross_check: bool = False) -> SweepOutcome:
@@ -119,8 +119,9 @@ def run_sweep(cases: list[Case], out_dir: Path | str, jobs: int | None = None,
     ----------
     cases : list of Case
         From :func:`expand_cases`.
-    out_dir : Path or str
-        Sweep folder; run files go to ``out_dir/runs``.
+    out_dir : Path or str or None
+        Sweep folder; run files go to ``out_dir/runs``. None: no files, the records are
+        kept in memory only (nothing to resume from; ``save_series`` refused).
     jobs : int, optional
         Worker processes of the local pool (default ``os.cpu_count()``); with ``executor``,
         the number of runs kept in flight is twice this (default 2 x cpu count).
@@ -151,12 +152,15 @@ def run_sweep(cases: list[Case], out_dir: Path | str, jobs: int | None = None,
     wall0 = time.perf_counter()
     if jobs is not None and (isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1):
         raise InputError(f"--jobs = {jobs!r}: a whole number >= 1")
-    runs = Path(out_dir) / RUNS_DIR
-    runs.mkdir(parents=True, exist_ok=True)
+    if out_dir is None and save_series:
+        raise InputError("save_series = True: needs out_dir, the folder of the series files")
+    runs = None if out_dir is None else Path(out_dir) / RUNS_DIR
+    if runs is not None:
+        runs.mkdir(parents=True, exist_ok=True)
     records: dict[str, dict[str, Any]] = {}
     pending: list[Case] = []
     unreadable: list[str] = []
-    for case in cases:
+    for case in cases if runs is not None else ():
         path = runs / f"{case.key}.json"
         record = read_record(path)
         if _is_done(record, case, runs, save_series, retry_failed):
@@ -165,6 +169,8 @@ def run_sweep(cases: list[Case], out_dir: Path | str, jobs: int | None = None,
             pending.append(case)
             if (record is None or record.get("key") != case.key) and path.exists():
                 unreadable.append(case.key)
+    if runs is None:
+        pending = list({case.key: case for case in cases}.values())
     n_reused = len(records)
     jobs_list: list[_Job] = [_Job(case, None) for case in pending]
     if cross_check:
@@ -184,7 +190,7 @@ def run_sweep(cases: list[Case], out_dir: Path | str, jobs: int | None = None,
     _show_failures(bar, records, len(cases))
     # in-run progress from the local workers (they share this machine's folders)
     reports = (_StepReports(bar, steps, runs.resolve())
-               if bar is not None and own_pool is not None else None)
+               if bar is not None and own_pool is not None and runs is not None else None)
 
     def advance(key: str, ran: bool) -> None:
         if not ran:  # a cross-check added to a reused run: its steps are counted already
@@ -262,12 +268,13 @@ def _submit(executor: cf.Executor, job: _Job, save_series: bool, progress_dir: P
     return executor.submit(run_case, job.case, save_series, progress_dir, cross_check)
 
 
-def _compute(pending: list[_Job], executor: cf.Executor | None, window: int, runs: Path,
+def _compute(pending: list[_Job], executor: cf.Executor | None, window: int, runs: Path | None,
              save_series: bool, records: dict[str, dict[str, Any]],
              advance: Callable[[str, bool], None], reports: _StepReports | None = None,
              cross_check: bool = False) -> None:
     """Submit at most ``window`` jobs at a time; save each record as its job finishes, then
-    call ``advance`` with its key and whether a run was made (the progress bar); with
+    call ``advance`` with its key and whether a run was made (the progress bar; no file
+    when ``runs`` is None); with
     ``reports``, the bar also follows the runs in flight (:class:`_StepReports`)."""
     queue = iter(pending)
     in_flight: dict[cf.Future, _Job] = {}
@@ -289,7 +296,8 @@ def _compute(pending: list[_Job], executor: cf.Executor | None, window: int, run
             for future in done:
                 job = in_flight.pop(future)
                 record, arrays = _outcome(future, job)
-                _save(runs, record, arrays)
+                if runs is not None:
+                    _save(runs, record, arrays)
                 records[job.case.key] = record
                 advance(job.case.key, job.record is None)
     except BaseException:

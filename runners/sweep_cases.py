@@ -82,8 +82,13 @@ class Case:
                                                  self.speed_kmh))
 
 
+CLI_NAMES = {"model": "--model", "speeds": "--speeds", "grid": "--set"}
+"""What the command line calls the arguments of :func:`expand_cases` (its errors name them)."""
+
+
 def expand_cases(base: ParameterSet, model: str, speeds_kmh: list[float],
-                 grid: dict[str, list[Any]] | None = None) -> list[Case]:
+                 grid: dict[str, list[Any]] | None = None,
+                 names: dict[str, str] = CLI_NAMES) -> list[Case]:
     """All cases of a sweep: the cartesian product of the grid values, times the speeds.
 
     Every combination is validated here (parameter rules, and that each run fits on the
@@ -100,6 +105,9 @@ def expand_cases(base: ParameterSet, model: str, speeds_kmh: list[float],
         Speeds in km/h (innermost loop).
     grid : dict of str to list, optional
         Dotted parameter names to their values, e.g. ``{"pads.k_p": [6e7, 7.5e7]}``.
+    names : dict of str to str
+        What the errors call ``model``, the speeds and the grid (default
+        :data:`CLI_NAMES`; :func:`slabtrack.cases` names its own arguments).
 
     Returns
     -------
@@ -112,14 +120,14 @@ def expand_cases(base: ParameterSet, model: str, speeds_kmh: list[float],
         An unknown model, an invalid speed or parameter value, a run that does not fit.
     """
     if model not in MODELS:
-        raise InputError(f"--model = {model!r}: one of {', '.join(MODELS)}")
-    speeds = [check_speed(s, "--speeds") for s in speeds_kmh]
+        raise InputError(f"{names['model']} = {model!r}: one of {', '.join(MODELS)}")
+    speeds = [check_speed(s, names["speeds"]) for s in speeds_kmh]
     if not speeds:
-        raise InputError("--speeds: no speed given; give at least one speed in km/h")
+        raise InputError(f"{names['speeds']}: no speed given; give at least one speed in km/h")
     grid = dict(grid or {})
     for name, values in grid.items():
         if not isinstance(values, (list, tuple)) or not values:
-            raise InputError(f"--set {name}: {values!r}: a non-empty list of values")
+            raise InputError(f"{names['grid']} {name}: {values!r}: a non-empty list of values")
     names = list(grid)
     cases: dict[str, Case] = {}
     for combo in itertools.product(*(grid[n] for n in names)):

@@ -35,22 +35,40 @@ from slabtrack.models.presets import preset as _preset
 from slabtrack.models.scenario import load_scenario as _read_scenario
 from slabtrack.runners.one_run import RunHistories, RunResult, run
 from slabtrack.runners.run_summary_type import RunSummary
+from slabtrack.runners.sweep_result import SweepResult, SweepRow, cases, sweep
 
 __version__ = "0.2.0"
 
 __all__ = [
+    "Case",
     "InputError",
     "ParameterSet",
     "ResonanceEstimate",
     "RunHistories",
     "RunResult",
     "RunSummary",
+    "SweepResult",
+    "SweepRow",
     "analytic",
+    "cases",
     "load_scenario",
     "preset",
     "presets",
     "run",
+    "sweep",
 ]
+
+_LAZY = {"Case": "slabtrack.runners.sweep_cases"}
+"""Public types whose modules import an engine (SciPy): imported on first use, so that
+``import slabtrack`` stays light."""
+
+
+def __getattr__(name: str) -> object:
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'slabtrack' has no attribute {name!r}")
 
 
 def presets() -> tuple[str, ...]:

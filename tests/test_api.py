@@ -212,3 +212,99 @@ def test_exudyn_keys_and_the_optional_steady_note():
     assert slabtrack.RunSummary.from_dict(noted).to_dict() == noted
     with pytest.raises(ValueError, match="missing keys \\['window_s'\\]"):
         slabtrack.RunSummary.from_dict({k: v for k, v in plain.items() if k != "window_s"})
+
+
+# -- sweep ------------------------------------------------------------------------------------
+SWEEP_SPEEDS = [150.0, 200.0]
+SWEEP_VARY = {"pads.k_p": [6e7, 7.5e7]}
+SWEEP_CLI = ["sweep", "--preset", "table1-damped", "--engine", "periodic", "--speeds",
+             "150,200", "--set", "pads.k_p=6e7,7.5e7", "--no-progress", "--jobs", "1"]
+TIMES = {"wall_time_s", "simulate_wall_time_s"}
+"""Table columns that are measured times (differ between two computations of a run)."""
+
+
+@pytest.fixture(scope="module")
+def sweep_cases(damped):
+    return slabtrack.cases(damped, "sprung", speeds_kmh=SWEEP_SPEEDS, vary=SWEEP_VARY,
+                           engine="periodic")
+
+
+def json_copy(value):
+    """``value`` as written to and read back from a JSON file."""
+    return json.loads(json.dumps(value))
+
+
+def test_sweep_in_memory_rows_are_runs(sweep_cases, damped):
+    result = slabtrack.sweep(sweep_cases)
+    assert result.out_dir is None and (result.n_computed, result.n_reused) == (4, 0)
+    assert [(r.params.pads.k_p, r.speed_kmh) for r in result.rows] == [
+        (6e7, 150.0), (6e7, 200.0), (7.5e7, 150.0), (7.5e7, 200.0)]
+    row = result.rows[3]
+    single = slabtrack.run(damped.with_values({"pads.k_p": 7.5e7}), speed_kmh=200,
+                           engine="periodic").summary.to_dict()
+    assert row.status == "ok" and row.error is None
+    # the same case, the same engine, in the same process: equal to rounding
+    assert_same(row.summary.to_dict(), single, rel=1e-12)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        result.rows = ()
+    records = result.to_dicts()
+    records[0]["summary"]["max_contact_force_n"] = 0.0
+    assert result.to_dicts()[0]["summary"]["max_contact_force_n"] > 0.0
+
+
+def test_sweep_table_is_the_cli_table_json(sweep_cases, tmp_path, capsys):
+    # the API into a folder, then the command over the same folder: it reuses every run file
+    # (the same keys), so even the measured times of its table.json are the API's
+    out = tmp_path / "sweep"
+    in_memory = slabtrack.sweep(sweep_cases).table()
+    on_disk = slabtrack.sweep(sweep_cases[:2], out_dir=out)
+    assert (on_disk.n_computed, on_disk.n_reused) == (2, 0)
+    resumed = slabtrack.sweep(sweep_cases, out_dir=out)
+    assert (resumed.n_computed, resumed.n_reused) == (2, 2)
+    for row in resumed.to_dicts():
+        assert json.loads((out / "runs" / f"{row['key']}.json").read_text()) == json_copy(row)
+    assert cli.main([*SWEEP_CLI, "--out", str(out)]) == 0
+    assert "0 computed" in capsys.readouterr().out
+    table = json.loads((out / "table.json").read_text())
+    assert table == json_copy(resumed.table())
+    assert table["columns"] == in_memory["columns"]
+    for a, b in zip(table["rows"], json_copy(in_memory["rows"])):
+        assert_same({k: v for k, v in a.items() if k not in TIMES},
+                    {k: v for k, v in b.items() if k not in TIMES}, rel=1e-12, where="row")
+
+
+def test_sweep_takes_any_executor(sweep_cases):
+    import concurrent.futures as cf
+
+    serial = slabtrack.sweep(sweep_cases[:2])
+    with cf.ThreadPoolExecutor(2) as pool:
+        threaded = slabtrack.sweep(sweep_cases[:2], executor=pool)
+    for a, b in zip(serial.rows, threaded.rows):
+        assert a.key == b.key
+        assert_same(a.summary.to_dict(), b.summary.to_dict(), rel=1e-12)
+
+
+@pytest.mark.parametrize("call, message", [
+    (lambda: slabtrack.cases(speeds_kmh=200), r"^speeds_kmh = 200: a sequence of speeds"),
+    (lambda: slabtrack.cases(speeds_kmh=[]), r"^speeds_kmh: no speed given"),
+    (lambda: slabtrack.cases(speeds_kmh=[-5]), r"^speeds_kmh = -5: a speed in km/h"),
+    (lambda: slabtrack.cases(model="x", speeds_kmh=[200]), r"^model = 'x': one of"),
+    (lambda: slabtrack.cases(speeds_kmh=[200], vary={"pads.k_p": 6e7}),
+     r"^vary pads.k_p: 60000000.0: a non-empty list"),
+    (lambda: slabtrack.cases(speeds_kmh=[200], vary=[("pads.k_p", [6e7])]), r"^vary = \["),
+    (lambda: slabtrack.cases(speeds_kmh=[200], vary={"pads.k_p": [0.0]}),
+     r"^pads.k_p = 0.0: a finite number > 0"),
+    (lambda: slabtrack.cases(speeds_kmh=[200], vary={"solver.engine": ["periodic"]},
+                             engine="exudyn"),
+     r"^engine = 'exudyn': contradicts vary\['solver.engine'\]"),
+    (lambda: slabtrack.cases(slabtrack.preset("baseline").with_values({"pads.eta_p": 0.02}),
+                             speeds_kmh=[100]), r"^pads.eta_p = 0.02: .*\(engine='periodic'\)"),
+    (lambda: slabtrack.sweep([1]), r"^cases: 1 is not a run made by slabtrack.cases"),
+    (lambda: slabtrack.sweep([], executor=object()), r"^executor = <object"),
+    (lambda: slabtrack.sweep([], save_series=True), r"^save_series = True: needs out_dir"),
+    (lambda: slabtrack.sweep([], out_dir=__file__), r"^out_dir = '.*test_api.py': .* is a file"),
+])
+def test_sweep_errors_name_the_api_arguments(call, message):
+    with pytest.raises(slabtrack.InputError, match=message) as info:
+        call()
+    assert "--" not in str(info.value)

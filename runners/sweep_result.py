@@ -1,0 +1,310 @@
+"""The public sweep: :func:`cases` (a grid of runs, validated), :func:`sweep` (them over any
+``concurrent.futures`` executor, in memory or resumable in a folder) and its typed
+:class:`SweepResult`.
+
+The same machinery as ``slabtrack sweep``: the cases and keys of
+:func:`runners.sweep_cases.expand_cases`, the pool, run files and resumption of
+:func:`runners.sweep.run_sweep`, the table of :func:`postprocess.sweep_table.table_data`
+(``table.json``). Only the defaults differ: no executor runs the cases one after the other in
+this process (the command line starts a process pool), no folder keeps the records in memory.
+
+The engines (Exudyn, SciPy) are imported when :func:`cases` or :func:`sweep` is called, not
+with this module.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from slabtrack.models.errors import InputError
+from slabtrack.models.parameters import ParameterSet
+from slabtrack.runners.one_run import API_WORDS, _checked_params, _number, _with_engine
+from slabtrack.runners.run_summary_type import RunSummary, _frozen, _plain
+
+if TYPE_CHECKING:
+    from slabtrack.runners.sweep import SweepOutcome
+    from slabtrack.runners.sweep_cases import Case
+
+API_NAMES = {"model": "model", "speeds": "speeds_kmh", "grid": "vary"}
+"""What :func:`cases` calls the arguments of :func:`runners.sweep_cases.expand_cases`."""
+
+
+def api_error(exc: InputError) -> InputError:
+    """``exc`` with the command-line words of an engine message in the API's words
+    (:data:`runners.one_run.API_WORDS`)."""
+    message = str(exc)
+    for cli_words, api_words in API_WORDS:
+        message = message.replace(cli_words, api_words)
+    return InputError(message)
+
+
+def cases(params: ParameterSet | None = None, model: str = "sprung", *,
+          speeds_kmh: Sequence[float], vary: Mapping[str, Sequence[Any]] | None = None,
+          engine: str | None = None) -> tuple[Case, ...]:
+    """The runs of a sweep: every combination of the ``vary`` values, times the speeds, each
+    checked before any run starts.
+
+    Parameters
+    ----------
+    params : ParameterSet, optional
+        The base case (default: the paper's baseline).
+    model : {"sprung", "vehicle", "force"}
+        The vehicle model of every run (as for :func:`slabtrack.run`).
+    speeds_kmh : sequence of float
+        Speeds in km/h, each > 0 and <= 1000 (the innermost loop).
+    vary : mapping of str to sequence, optional
+        Dotted parameter names to their values, e.g. ``{"pads.k_p": [6e7, 7.5e7]}``; the
+        cartesian product of all of them (first name outermost).
+    engine : {"exudyn", "periodic"}, optional
+        The engine of every run (default: ``params.solver.engine``).
+
+    Returns
+    -------
+    tuple of Case
+        One :class:`runners.sweep_cases.Case` per run (parameter set, model, speed in km/h,
+        its run-file key), duplicates kept once: the input of :func:`sweep`.
+
+    Raises
+    ------
+    InputError
+        A bad argument, parameter value or run (one that does not fit on the track, or that
+        the engine refuses), naming it: ``speeds_kmh = ...``, ``vary pads.k_p: ...``,
+        ``pads.k_p = 0.0: ...``.
+    """
+    from slabtrack.runners.sweep_cases import expand_cases
+
+    params = _checked_params(params)
+    speeds = _speed_list(speeds_kmh)
+    grid = _grid(vary)
+    if engine is not None and "solver.engine" in grid:
+        raise InputError(f"engine = {engine!r}: contradicts vary['solver.engine'] = "
+                         f"{grid['solver.engine']!r}; give one of them")
+    params = _with_engine(params, engine)
+    try:
+        return tuple(expand_cases(params, model, speeds, grid, names=API_NAMES))
+    except InputError as exc:
+        raise api_error(exc) from None
+
+
+def _speed_list(speeds_kmh: Any) -> list[Any]:
+    if isinstance(speeds_kmh, (str, bytes, Mapping)) or not hasattr(speeds_kmh, "__iter__"):
+        raise InputError(f"speeds_kmh = {speeds_kmh!r}: a sequence of speeds in km/h, "
+                         "e.g. [200, 250] or numpy.arange(20, 505, 5)")
+    return [_number(s) for s in speeds_kmh]
+
+
+def _grid(vary: Any) -> dict[str, list[Any]]:
+    if vary is None:
+        return {}
+    if not isinstance(vary, Mapping):
+        raise InputError(f"vary = {vary!r}: a mapping of dotted parameter names to lists of "
+                         "values, e.g. {'pads.k_p': [6e7, 7.5e7]}")
+    grid = {}
+    for name, values in vary.items():
+        if hasattr(values, "tolist"):  # a numpy array: its Python numbers
+            values = values.tolist()
+        if not isinstance(values, (list, tuple)) or not values:
+            raise InputError(f"vary {name}: {values!r}: a non-empty list of values")
+        grid[name] = [_number(v) for v in values]
+    return grid
+
+
+@dataclass(frozen=True, eq=False)
+class SweepRow:
+    """One run of a sweep: its case and what it gave.
+
+    Attributes
+    ----------
+    params : ParameterSet
+        The run's parameter set.
+    model : str
+        ``"vehicle"``, ``"sprung"`` or ``"force"``.
+    speed_kmh : float
+        Speed (km/h).
+    key : str
+        The run's key (its run file is ``runs/<key>.json``).
+    status : str
+        ``"ok"`` or ``"failed"``.
+    error : str or None
+        Why a failed run failed (``"SimulationError: ..."``), None for an ``ok`` one.
+    summary : RunSummary or None
+        The run's summary (as :func:`slabtrack.run` gives it), None for a failed run.
+    wall_time_s : float or None
+        Wall time of the run in its worker (s).
+    periodic : mapping or None
+        The periodic engine's cross-check of an Exudyn run (sweep with ``cross_check``),
+        read-only; None without one.
+    """
+
+    params: ParameterSet
+    model: str
+    speed_kmh: float
+    key: str
+    status: str
+    error: str | None
+    summary: RunSummary | None
+    wall_time_s: float | None
+    periodic: Mapping[str, Any] | None
+
+
+@dataclass(frozen=True, eq=False)
+class SweepResult:
+    """The result of :func:`sweep`: one :class:`SweepRow` per case, the table of ``slabtrack
+    sweep`` and what was computed.
+
+    Attributes
+    ----------
+    rows : tuple of SweepRow
+        One per case, in the order of the cases.
+    out_dir : pathlib.Path or None
+        The sweep folder (``runs/<key>.json`` per run), None for a sweep in memory.
+    n_computed, n_reused, n_failed : int
+        Runs computed now, taken from existing run files, and failed (of all rows).
+    n_cross_checked : int
+        Reused Exudyn runs that got the periodic cross-check now.
+    unreadable : tuple of str
+        Keys whose run file existed but could not be used, and that were computed again.
+    wall_time_s : float
+        Wall time of the sweep (s).
+    """
+
+    rows: tuple[SweepRow, ...]
+    out_dir: Path | None
+    n_computed: int
+    n_reused: int
+    n_failed: int
+    n_cross_checked: int
+    unreadable: tuple[str, ...]
+    wall_time_s: float
+    _records: tuple[Mapping[str, Any], ...]
+
+    @classmethod
+    def from_outcome(cls, sweep_cases: Sequence[Case], outcome: SweepOutcome,
+                     out_dir: Path | None) -> SweepResult:
+        """The result of :func:`runners.sweep.run_sweep`'s ``outcome`` for ``sweep_cases``
+        (its records are in the order of the cases)."""
+        rows = tuple(
+            SweepRow(params=case.params, model=case.model, speed_kmh=case.speed_kmh,
+                     key=case.key, status=record["status"], error=record.get("error"),
+                     summary=(RunSummary.from_dict(record["summary"])
+                              if record.get("summary") is not None else None),
+                     wall_time_s=record.get("wall_time_s"),
+                     periodic=_frozen(record["periodic"]) if record.get("periodic") else None)
+            for case, record in zip(sweep_cases, outcome.records))
+        return cls(rows=rows, out_dir=out_dir, n_computed=outcome.n_computed,
+                   n_reused=outcome.n_reused, n_failed=outcome.n_failed,
+                   n_cross_checked=outcome.n_cross_checked, unreadable=outcome.unreadable,
+                   wall_time_s=outcome.wall_time_s,
+                   _records=tuple(_frozen(r) for r in outcome.records))
+
+    def to_dicts(self) -> list[dict[str, Any]]:
+        """The run records, one per row: what ``runs/<key>.json`` holds (module docstring
+        of :mod:`runners.sweep`: key, status, error, model, speed_kmh, parameters, summary,
+        wall_time_s, versions, series, and the periodic cross-check if any); fresh copies.
+
+        Returns
+        -------
+        list of dict
+        """
+        return [_plain(r) for r in self._records]
+
+    def table(self) -> dict[str, list[Any]]:
+        """The sweep's table: exactly what ``slabtrack sweep`` writes to ``table.json``.
+
+        Returns
+        -------
+        dict
+            ``"columns"``: the column names (record fields, every parameter as
+            ``table.key``, the summary's scalars, the cross-check's ``periodic_*``);
+            ``"rows"``: one flat dict per run, sorted by model, the varied parameters and
+            speed (:mod:`postprocess.sweep_table`). ``pandas.DataFrame(t["rows"],
+            columns=t["columns"])`` makes a data frame of it.
+        """
+        from slabtrack.postprocess.sweep_table import table_data
+
+        return table_data(self.to_dicts())
+
+
+def sweep(cases: Sequence[Case], *, executor: cf.Executor | None = None,
+          out_dir: str | Path | None = None, progress: bool = False,
+          save_series: bool = False, retry_failed: bool = False,
+          cross_check: bool = False) -> SweepResult:
+    """Run the cases of a sweep, in memory or resumable in a folder.
+
+    Parameters
+    ----------
+    cases : sequence of Case
+        From :func:`slabtrack.cases`.
+    executor : concurrent.futures.Executor, optional
+        Where the runs go: e.g. ``concurrent.futures.ProcessPoolExecutor(4)`` (in a script
+        guarded by ``if __name__ == "__main__":``) or a Dask client's ``get_executor()``;
+        the caller owns it and shuts it down. Default: one run after the other in this
+        process.
+    out_dir : str or pathlib.Path, optional
+        A sweep folder as ``slabtrack sweep --out`` makes: every finished run is saved to
+        ``out_dir/runs/<key>.json`` at once, and a sweep started again (after Ctrl-C, a
+        crash, or with more cases) computes only the runs that have no file. The table
+        files are not written here (:meth:`SweepResult.table`). Default: nothing written.
+    progress : bool
+        A progress bar on stderr.
+    save_series : bool
+        Also save each run's time histories as ``out_dir/runs/<key>.npz`` (needs
+        ``out_dir``).
+    retry_failed : bool
+        Run again the runs whose files record a failure (default: they count as finished).
+    cross_check : bool
+        Also the periodic engine's answer beside every Exudyn run it can solve
+        (:attr:`SweepRow.periodic`; ``slabtrack sweep`` does it unless ``--no-periodic``).
+
+    Returns
+    -------
+    SweepResult
+        ``.rows`` (a typed :class:`SweepRow` per case), ``.table()`` (``table.json``),
+        ``.to_dicts()`` (the run records).
+
+    Raises
+    ------
+    InputError
+        ``cases`` not Case objects, ``executor`` without ``submit``, an ``out_dir`` that
+        cannot be written, ``save_series`` without ``out_dir``.
+    runners.sweep.SweepInterrupted
+        On Ctrl-C (a ``KeyboardInterrupt``); with ``out_dir`` the finished runs are saved.
+
+    Examples
+    --------
+    >>> runs = slabtrack.cases(slabtrack.preset("table1-damped"), speeds_kmh=[150, 200],
+    ...                        vary={"pads.k_p": [6e7, 7.5e7]}, engine="periodic")
+    >>> result = slabtrack.sweep(runs)
+    >>> [round(r.summary.impact_contact_force_lowpass, 4) for r in result.rows]
+    [0.0093, 0.0133, 0.0119, 0.0167]
+    """
+    from slabtrack.runners.in_process import InProcessExecutor
+    from slabtrack.runners.output_paths import output_dir
+    from slabtrack.runners.sweep import run_sweep
+    from slabtrack.runners.sweep_cases import Case
+
+    if isinstance(cases, (str, bytes, Mapping)) or not hasattr(cases, "__iter__"):
+        raise InputError(f"cases = {cases!r}: a sequence of runs made by slabtrack.cases")
+    cases = list(cases)
+    for case in cases:
+        if not isinstance(case, Case):
+            raise InputError(f"cases: {case!r} is not a run made by slabtrack.cases")
+    if executor is not None and not callable(getattr(executor, "submit", None)):
+        raise InputError(f"executor = {executor!r}: a concurrent.futures.Executor (with "
+                         "submit) or None")
+    for name, value in (("progress", progress), ("save_series", save_series),
+                        ("retry_failed", retry_failed), ("cross_check", cross_check)):
+        if not isinstance(value, bool):
+            raise InputError(f"{name} = {value!r}: True or False")
+    folder = None if out_dir is None else output_dir(out_dir, option="out_dir")
+    if folder is None and save_series:
+        raise InputError("save_series = True: needs out_dir, the folder of the series files")
+    outcome = run_sweep(cases, folder, executor=executor or InProcessExecutor(),
+                        progress=progress, save_series=save_series,
+                        retry_failed=retry_failed, cross_check=cross_check)
+    return SweepResult.from_outcome(cases, outcome, folder)
+
