@@ -393,10 +393,14 @@ def _cell_text(ax: Any, size_in: tuple[float, float], x: float, y: float, value:
             color="k" if luminance > 0.5 else "w", gid=CELL_TEXT_GID)
 
 
+MAP_DPI = 120
+"""Resolution of ``map.png`` (dots per inch)."""
+
+
 def plot_map(rows: Sequence[dict[str, Any]], axes: Sequence[Axis], field: str, path: Any,
              **options: Any) -> None:
     """Write :func:`map_figure` (same options) as a PNG."""
-    map_figure(rows, axes, field, **options).savefig(path, dpi=120)
+    map_figure(rows, axes, field, **options).savefig(path, dpi=MAP_DPI)
 
 
 def _edges(centres: np.ndarray, log: bool) -> np.ndarray:

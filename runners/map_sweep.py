@@ -65,19 +65,28 @@ def model_responses(model: str) -> tuple[str, ...]:
     return tuple(rm.RESPONSES)
 
 
-def check_response(model: str, response: str) -> None:
-    """Raise :class:`InputError` naming ``--response`` unless ``model`` has ``response``."""
+CLI_NAMES = {"response": "--response", "model": "--model", "vary": "--vary",
+             "limit": "--limit", "operating": "--operating", "speeds": "--speeds",
+             "grid": "--set"}
+"""What the command line calls the arguments of :func:`run_map` (its errors name them)."""
+
+
+def check_response(model: str, response: str, names: dict[str, str] = CLI_NAMES) -> None:
+    """Raise :class:`InputError` naming ``--response`` (``names["response"]``) unless
+    ``model`` has ``response``."""
     allowed = model_responses(model)
     if response not in allowed:
         why = (f"the {model} model's contact force is the static wheel load by construction "
                "(no dynamic contact force); " if response in rm.RESPONSES else "")
-        raise InputError(f"--response = {response!r} with --model {model}: {why}give one of "
+        given = (f"{names['model']} {model}" if names["model"].startswith("--")
+                 else f"{names['model']} = {model!r}")
+        raise InputError(f"{names['response']} = {response!r} with {given}: {why}give one of "
                          f"{', '.join(allowed)}")
 
 
 @dataclass(frozen=True)
 class MapOutcome:
-    """What :func:`run_map` wrote."""
+    """What :func:`run_map` computed and wrote (``paths``: empty without a folder)."""
 
     rows: list[dict[str, Any]]
     design: list[dict[str, Any]] | None
@@ -97,39 +106,45 @@ class MapOutcome:
     """The run records of the map (with their periodic cross-checks)."""
     n_cross_checked: int = 0
     """Reused runs that got the periodic cross-check now (:attr:`SweepOutcome.n_cross_checked`)."""
+    columns: tuple[str, ...] = ()
+    """The columns of ``map.csv`` (:func:`map_columns`)."""
 
 
 def run_map(base: ParameterSet, model: str, speeds_kmh: list[float], axes: list[rm.Axis],
-            out_dir: Path | str, response: str = "contact", limit: float | None = None,
+            out_dir: Path | str | None, response: str = "contact", limit: float | None = None,
             operating_kmh: tuple[float, float] | None = None, refine: bool = False,
             jobs: int | None = None, executor: cf.Executor | None = None,
-            progress: bool = True, cross_check: bool = False) -> MapOutcome:
+            progress: bool = True, cross_check: bool = False,
+            names: dict[str, str] = CLI_NAMES) -> MapOutcome:
     """Compute and write a resonance map (module docstring). Raises InputError on bad input
     before any run starts. ``cross_check``: the periodic engine beside every Exudyn run
-    (:func:`runners.sweep.run_sweep`), its columns in ``map.csv``."""
+    (:func:`runners.sweep.run_sweep`), its columns in ``map.csv``. ``out_dir`` None: the
+    runs in memory (:func:`runners.sweep.run_sweep` without a folder), no files. ``names``:
+    what the errors call the arguments (:data:`CLI_NAMES`)."""
     import time
 
     wall0 = time.perf_counter()
-    check_response(model, response)
+    check_response(model, response, names)
     if not 1 <= len(axes) <= 2:
-        raise InputError(f"--vary: {len(axes)} axes given; give one or two")
-    names = [name for name, _ in axes]
-    for i, name in enumerate(names):
-        if name in names[:i]:
-            raise InputError(f"--vary {name}: given twice; give each key once (a second axis "
-                             "is another key)")
+        raise InputError(f"{names['vary']}: {len(axes)} axes given; give one or two")
+    keys = [name for name, _ in axes]
+    for i, name in enumerate(keys):
+        if name in keys[:i]:
+            raise InputError(f"{names['vary']} {name}: given twice; give each key once (a "
+                             "second axis is another key)")
     if (limit is None) != (operating_kmh is None):
-        raise InputError("--limit and --operating go together: give both or neither")
+        raise InputError(f"{names['limit']} and {names['operating']} go together: give both "
+                         "or neither")
     field = rm.RESPONSES[response]
-    out = Path(out_dir)
+    out = None if out_dir is None else Path(out_dir)
     grid = {name: list(values) for name, values in axes}
-    cases = expand_cases(base, model, speeds_kmh, grid)
+    cases = expand_cases(base, model, speeds_kmh, grid, names=names)
     counts = {"computed": 0, "cross_checked": 0}
     unreadable: list[str] = []
 
     def sweep(batch: list) -> list[dict[str, Any]]:
-        outcome = run_sweep(batch, out / "sweep", jobs=jobs, executor=executor,
-                            progress=progress, cross_check=cross_check)
+        outcome = run_sweep(batch, None if out is None else out / "sweep", jobs=jobs,
+                            executor=executor, progress=progress, cross_check=cross_check)
         counts["computed"] += outcome.n_computed
         counts["cross_checked"] += outcome.n_cross_checked
         unreadable.extend(outcome.unreadable)
@@ -142,31 +157,25 @@ def run_map(base: ParameterSet, model: str, speeds_kmh: list[float], axes: list[
             extra = rm.refinement_speeds(rows, axes, field)
             batch = []
             for combo, speeds in extra.items():
-                params = base.with_overrides(dict(zip(names, combo)))
-                batch += expand_cases(params, model, speeds)
+                params = base.with_overrides(dict(zip(keys, combo)))
+                batch += expand_cases(params, model, speeds, names=names)
             if not batch:
                 break
             records = records + sweep(batch)
     rows = rm.map_rows(records, axes)
-    paths = {"map.csv": out / "map.csv", "map.png": out / "map.png"}
-    columns = ["speed_kmh", *names, "status", "error", *rm.SUMMARY_COLUMNS,
-               *[c for c in cross_check_names() if any(c in r for r in rows)]]
-    write_text_atomic(paths["map.csv"], _csv(rows, columns))
+    columns = map_columns(rows, axes)
     design = None
     if limit is not None and operating_kmh is not None:
         design = rm.design_table(rows, axes, field, limit, operating_kmh)
-        paths["design.csv"] = out / "design.csv"
-        write_text_atomic(paths["design.csv"], _csv(design, [*names, "worst",
-                                                             "worst_speed_kmh", "n_speeds",
-                                                             "admissible", "reason"]))
-    log_y = field_unit(names[0]) in LOG_UNITS
-    analytic = analytic_curves(base, axes[0], max(speeds_kmh))
-    title = (f"{model} model: impact factor of the {rm.RESPONSE_TEXT[field]} over speed"
-             + (f"; design limit {limit:g} over {operating_kmh[0]:g}-{operating_kmh[1]:g} "
-                "km/h" if design is not None else ""))
-    rm.plot_map(rows, axes, field, paths["map.png"], analytic=analytic, design=design,
-                operating_kmh=operating_kmh, log_y=log_y, title=title, limit=limit,
-                labels=axis_labels(axes))
+    paths: dict[str, Path] = {}
+    if out is not None:
+        paths = {"map.csv": out / "map.csv", "map.png": out / "map.png"}
+        write_text_atomic(paths["map.csv"], _csv(rows, columns))
+        if design is not None:
+            paths["design.csv"] = out / "design.csv"
+            write_text_atomic(paths["design.csv"], _csv(design, design_columns(axes)))
+        plot_map_file(paths["map.png"], base, model, max(speeds_kmh), axes, field, rows,
+                      design, limit, operating_kmh)
     return MapOutcome(
         rows=rows, design=design, ridge=rm.ridge(rows, axes, field), paths=paths,
         n_runs=len(rows), n_computed=counts["computed"],
@@ -174,7 +183,42 @@ def run_map(base: ParameterSet, model: str, speeds_kmh: list[float], axes: list[
         n_not_steady=sum(r["status"] == "ok" and is_not_steady(r) for r in rows),
         wall_time_s=time.perf_counter() - wall0, unreadable=tuple(unreadable),
         partial_layouts=tuple(partial_layouts(records)), records=tuple(records),
-        n_cross_checked=counts["cross_checked"])
+        n_cross_checked=counts["cross_checked"], columns=tuple(columns))
+
+
+def map_columns(rows: list[dict[str, Any]], axes: list[rm.Axis]) -> list[str]:
+    """The columns of ``map.csv``: speed, the axes, status, error, the summary's
+    (:data:`postprocess.map_analysis.SUMMARY_COLUMNS`) and the cross-check's that occur."""
+    return ["speed_kmh", *[name for name, _ in axes], "status", "error", *rm.SUMMARY_COLUMNS,
+            *[c for c in cross_check_names() if any(c in r for r in rows)]]
+
+
+def design_columns(axes: list[rm.Axis]) -> list[str]:
+    """The columns of ``design.csv``: the axes, then the verdict's."""
+    return [*[name for name, _ in axes], "worst", "worst_speed_kmh", "n_speeds", "admissible",
+            "reason"]
+
+
+def map_plot(base: ParameterSet, model: str, speed_max_kmh: float, axes: list[rm.Axis],
+             field: str, rows: list[dict[str, Any]], design: list[dict[str, Any]] | None,
+             limit: float | None, operating_kmh: tuple[float, float] | None) -> Any:
+    """The map of ``field`` as a figure (:func:`postprocess.map_analysis.map_figure`), with
+    the Eq. (22) curves of the first axis (:func:`analytic_curves` up to ``speed_max_kmh``)
+    and, with ``design``, the limit and the operating range: what ``map.png`` shows."""
+    log_y = field_unit(axes[0][0]) in LOG_UNITS
+    analytic = analytic_curves(base, axes[0], speed_max_kmh)
+    title = (f"{model} model: impact factor of the {rm.RESPONSE_TEXT[field]} over speed"
+             + (f"; design limit {limit:g} over {operating_kmh[0]:g}-{operating_kmh[1]:g} "
+                "km/h" if design is not None and operating_kmh is not None else ""))
+    return rm.map_figure(rows, axes, field, analytic=analytic, design=design,
+                         operating_kmh=operating_kmh, log_y=log_y, title=title, limit=limit,
+                         labels=axis_labels(axes))
+
+
+def plot_map_file(path: Path, *args: Any) -> None:
+    """Write ``map.png``: :func:`map_plot` of ``args`` as a PNG (the dpi of
+    :func:`postprocess.map_analysis.plot_map`)."""
+    map_plot(*args).savefig(path, dpi=rm.MAP_DPI)
 
 
 def _csv(rows: list[dict[str, Any]], columns: list[str]) -> str:

@@ -33,6 +33,7 @@ from slabtrack.models.parameters import ParameterSet
 from slabtrack.models.presets import PRESETS
 from slabtrack.models.presets import preset as _preset
 from slabtrack.models.scenario import load_scenario as _read_scenario
+from slabtrack.runners.map_result import DesignVerdict, ResonanceMap, resonance_map
 from slabtrack.runners.one_run import RunHistories, RunResult, run
 from slabtrack.runners.run_summary_type import RunSummary
 from slabtrack.runners.sweep_result import SweepResult, SweepRow, cases, sweep
@@ -41,9 +42,11 @@ __version__ = "0.2.0"
 
 __all__ = [
     "Case",
+    "DesignVerdict",
     "InputError",
     "ParameterSet",
     "ResonanceEstimate",
+    "ResonanceMap",
     "RunHistories",
     "RunResult",
     "RunSummary",
@@ -54,6 +57,7 @@ __all__ = [
     "load_scenario",
     "preset",
     "presets",
+    "resonance_map",
     "run",
     "sweep",
 ]

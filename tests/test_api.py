@@ -13,8 +13,10 @@ arguments, not command-line options; ``import slabtrack`` imports no engine; eve
 
 from __future__ import annotations
 
+import csv
 import dataclasses
 import inspect
+import io
 import json
 import math
 import subprocess
@@ -24,6 +26,7 @@ import numpy as np
 import pytest
 
 import slabtrack
+from slabtrack.postprocess.sweep_table import csv_value
 from slabtrack.runners import cli
 from tests.conftest import REPO
 
@@ -307,4 +310,71 @@ def test_sweep_takes_any_executor(sweep_cases):
 def test_sweep_errors_name_the_api_arguments(call, message):
     with pytest.raises(slabtrack.InputError, match=message) as info:
         call()
+    assert "--" not in str(info.value)
+
+
+# -- resonance map ----------------------------------------------------------------------------
+MAP_ARGS = dict(speeds_kmh=[150.0, 200.0, 250.0], vary={"pads.k_p": [6e7, 7.5e7]},
+                engine="periodic", limit=0.015, operating_kmh=(140.0, 210.0))
+MAP_CLI = ["map", "--preset", "table1-damped", "--engine", "periodic", "--speeds",
+           "150,200,250", "--vary", "pads.k_p=6e7,7.5e7", "--limit", "0.015", "--operating",
+           "140:210", "--no-progress", "--jobs", "1"]
+MAP_FILES = ("map.csv", "design.csv", "map.png")
+
+
+def test_resonance_map_is_the_cli_map(damped, tmp_path, capsys):
+    # the API into a folder, then the command over it: it reuses every run (the same keys)
+    # and writes the same map.csv, design.csv and map.png, byte for byte
+    out = tmp_path / "map"
+    result = slabtrack.resonance_map(damped, **MAP_ARGS, out_dir=out)
+    written = {name: (out / name).read_bytes() for name in MAP_FILES}
+    assert cli.main([*MAP_CLI, "--out", str(out)]) == 0
+    assert "(0 computed now" in capsys.readouterr().out
+    for name in MAP_FILES:
+        assert (out / name).read_bytes() == written[name], name
+    assert result.plot(tmp_path / "api.png").read_bytes() == written["map.png"]
+    table = result.table()
+    csv_rows = list(csv.DictReader(io.StringIO(written["map.csv"].decode())))
+    assert list(csv_rows[0]) == table["columns"] and len(csv_rows) == result.n_runs == 6
+    for row, typed in zip(csv_rows, table["rows"]):
+        assert row == {c: str(csv_value(typed.get(c))) for c in table["columns"]}
+    design = list(csv.DictReader(io.StringIO(written["design.csv"].decode())))
+    assert design == [{k: str(csv_value(v)) for k, v in d.to_dict().items()}
+                      for d in result.design]
+    # the verdicts follow from the rows: the worst over the operating speeds against the limit
+    for verdict in result.design:
+        inside = [r for r in result.rows if r["pads.k_p"] == verdict.values["pads.k_p"]
+                  and 140.0 <= r["speed_kmh"] <= 210.0]
+        worst = max(inside, key=lambda r: r[result.field])
+        assert (verdict.worst, verdict.worst_speed_kmh, verdict.n_speeds) == (
+            worst[result.field], worst["speed_kmh"], len(inside))
+        assert verdict.admissible == (verdict.worst <= 0.015)
+    assert result.admissible() == tuple(v.values for v in result.design if v.admissible)
+    single = slabtrack.run(damped, speed_kmh=result.design[0].worst_speed_kmh,
+                           engine="periodic").summary
+    # a map point is the single run of the same case (same engine, same process)
+    assert result.design[0].worst == pytest.approx(single.impact_contact_force_lowpass,
+                                                   rel=1e-12)
+    assert json_copy(result.to_dict())["design"] == json_copy(
+        [d.to_dict() for d in result.design])
+
+
+@pytest.mark.parametrize("change, message", [
+    (dict(vary={}), r"^vary = \{\}: one or two axes"),
+    (dict(vary={"pads.k_p": [6e7], "slab.k_s": [6.5e8], "pads.c_p": [1e4]}),
+     r"^vary: 3 axes given; give one or two$"),
+    (dict(vary={"contact.law": ["hertz"]}), r"^vary contact.law: \['hertz'\]: a map axis"),
+    (dict(limit=None), r"^limit and operating_kmh go together"),
+    (dict(limit=-1.0), r"^limit = -1.0: the largest admissible impact factor"),
+    (dict(operating_kmh=(210.0, 140.0)), r"^operating_kmh = \(210.0, 140.0\): a speed range"),
+    (dict(operating_kmh=200.0), r"^operating_kmh = 200.0: a speed range"),
+    (dict(model="force", response="contact"),
+     r"^response = 'contact' with model = 'force': the force model's contact force"),
+    (dict(response="rail"), r"^response = 'rail' with model = 'sprung': give one of"),
+    (dict(model="x"), r"^model = 'x': one of"),
+    (dict(speeds_kmh=[0.0]), r"^speeds_kmh = 0.0: a speed in km/h"),
+])
+def test_resonance_map_errors_name_the_api_arguments(damped, change, message):
+    with pytest.raises(slabtrack.InputError, match=message) as info:
+        slabtrack.resonance_map(damped, **{**MAP_ARGS, **change})
     assert "--" not in str(info.value)
