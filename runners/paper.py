@@ -11,6 +11,7 @@ peaks it finds, and writes the figures (:mod:`postprocess.figures`), the run tab
 from __future__ import annotations
 
 import concurrent.futures as cf
+import dataclasses
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -161,6 +162,18 @@ def quick_plan() -> PaperPlan:
                      {"solver.max_time_step": 1.0e-3},
                      irregularity=IrregularityPlan(
                          seeds=(1, 2), speeds_kmh={"sprung": (60.0, 300.0), "vehicle": (60.0,)}))
+
+
+def plan_for(quick: bool = False, adaptive: bool = False,
+             irregularity: bool = False) -> PaperPlan:
+    """The plan of ``slabtrack paper`` (``--quick``, ``--adaptive``, ``--irregularity``)
+    and :func:`slabtrack.reproduce_paper`: :func:`quick_plan`, else :func:`adaptive_plan`,
+    else :func:`default_plan`; with ``irregularity`` the irregularity study added to a plan
+    that has none (the quick plan has a two-seed one)."""
+    plan = quick_plan() if quick else adaptive_plan() if adaptive else default_plan()
+    if irregularity and plan.irregularity is None:
+        plan = dataclasses.replace(plan, irregularity=IrregularityPlan())
+    return plan
 
 
 @dataclass(frozen=True)

@@ -3,8 +3,10 @@
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 import scipy.sparse.linalg as spla
@@ -12,13 +14,12 @@ import scipy.sparse.linalg as spla
 from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.models.track import observation_points
+from slabtrack.runners.output_paths import output_dir
+from slabtrack.runners.track_limits import DEFAULT_LOSS_FACTOR
 from slabtrack.runners.track_system import (
     assemble,
     track_versions,
 )
-
-DEFAULT_LOSS_FACTOR = 0.05
-"""Structural loss factor η added to the whole stiffness matrix in :func:`receptance` (-)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -117,3 +118,34 @@ def receptance(params: ParameterSet, freqs: np.ndarray | None = None,
                             point_names=("above_pad", "mid_span"), values=values,
                             loss_factor=float(loss_factor), damping=damping,
                             versions=track_versions())
+
+
+def write_receptance(result: ReceptanceResult, out_dir: str | Path, option: str = "--out"
+                     ) -> tuple[Path, Path]:
+    """Write ``receptance.csv`` and ``receptance.png`` (what ``slabtrack receptance`` writes)
+    into ``out_dir``, checked first (errors name ``option``); return both paths."""
+    from slabtrack.postprocess.receptance_plot import (
+        plot_receptance,
+        receptance_peaks,
+        write_receptance_csv,
+    )
+
+    out = output_dir(out_dir, option)
+    out.mkdir(parents=True, exist_ok=True)
+    peaks = receptance_peaks(result)
+    named = dict(zip(result.point_names, result.values))
+    header = [
+        "slabtrack receptance: rail vertical point receptance w/F (m/N), both positive down",
+        f"points: above_pad x = {result.points_m[0]:g} m, mid_span x = {result.points_m[1]:g} m",
+        f"damping: {result.damping}",
+        "peaks: " + ", ".join(f"{k} {v[0]:.1f} Hz" if v else f"{k} not found"
+                              for k, v in peaks.items()),
+        "parameters: " + json.dumps(result.params.to_dict()),
+    ]
+    csv_path = write_receptance_csv(out / "receptance.csv", result.frequencies_hz, named,
+                                    header)
+    png_path = plot_receptance(
+        out / "receptance.png", result.frequencies_hz, named, peaks,
+        title=f"rail receptance, k_p = {result.params.pads.k_p:g} N/m, "
+              f"k_s = {result.params.slab.k_s:g} N/m², η = {result.loss_factor:g}")
+    return csv_path, png_path

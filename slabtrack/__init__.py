@@ -35,8 +35,11 @@ from slabtrack.models.presets import preset as _preset
 from slabtrack.models.scenario import load_scenario as _read_scenario
 from slabtrack.runners.map_result import DesignVerdict, ResonanceMap, resonance_map
 from slabtrack.runners.one_run import RunHistories, RunResult, run
+from slabtrack.runners.paper_api import reproduce_paper
+from slabtrack.runners.rail_profile import ProfileResult
 from slabtrack.runners.run_summary_type import RunSummary
 from slabtrack.runners.sweep_result import SweepResult, SweepRow, cases, sweep
+from slabtrack.runners.track_analyses import modes, profile, receptance, static
 
 __version__ = "0.2.0"
 
@@ -44,25 +47,41 @@ __all__ = [
     "Case",
     "DesignVerdict",
     "InputError",
+    "ModesResult",
+    "PaperOutcome",
     "ParameterSet",
+    "ProfileResult",
+    "ReceptanceResult",
     "ResonanceEstimate",
     "ResonanceMap",
     "RunHistories",
     "RunResult",
     "RunSummary",
+    "StaticResult",
     "SweepResult",
     "SweepRow",
     "analytic",
     "cases",
     "load_scenario",
+    "modes",
     "preset",
     "presets",
+    "profile",
+    "receptance",
+    "reproduce_paper",
     "resonance_map",
     "run",
+    "static",
     "sweep",
 ]
 
-_LAZY = {"Case": "slabtrack.runners.sweep_cases"}
+_LAZY = {
+    "Case": "slabtrack.runners.sweep_cases",
+    "ModesResult": "slabtrack.runners.track_modes",
+    "PaperOutcome": "slabtrack.runners.paper",
+    "ReceptanceResult": "slabtrack.runners.track_receptance",
+    "StaticResult": "slabtrack.runners.track_static",
+}
 """Public types whose modules import an engine (SciPy): imported on first use, so that
 ``import slabtrack`` stays light."""
 

@@ -237,6 +237,7 @@ def json_copy(value):
     return json.loads(json.dumps(value))
 
 
+@pytest.mark.slow
 def test_sweep_in_memory_rows_are_runs(sweep_cases, damped):
     result = slabtrack.sweep(sweep_cases)
     assert result.out_dir is None and (result.n_computed, result.n_reused) == (4, 0)
@@ -255,6 +256,7 @@ def test_sweep_in_memory_rows_are_runs(sweep_cases, damped):
     assert result.to_dicts()[0]["summary"]["max_contact_force_n"] > 0.0
 
 
+@pytest.mark.slow
 def test_sweep_table_is_the_cli_table_json(sweep_cases, tmp_path, capsys):
     # the API into a folder, then the command over the same folder: it reuses every run file
     # (the same keys), so even the measured times of its table.json are the API's
@@ -276,6 +278,7 @@ def test_sweep_table_is_the_cli_table_json(sweep_cases, tmp_path, capsys):
                     {k: v for k, v in b.items() if k not in TIMES}, rel=1e-12, where="row")
 
 
+@pytest.mark.slow
 def test_sweep_takes_any_executor(sweep_cases):
     import concurrent.futures as cf
 
@@ -322,6 +325,7 @@ MAP_CLI = ["map", "--preset", "table1-damped", "--engine", "periodic", "--speeds
 MAP_FILES = ("map.csv", "design.csv", "map.png")
 
 
+@pytest.mark.slow
 def test_resonance_map_is_the_cli_map(damped, tmp_path, capsys):
     # the API into a folder, then the command over it: it reuses every run (the same keys)
     # and writes the same map.csv, design.csv and map.png, byte for byte
@@ -378,3 +382,154 @@ def test_resonance_map_errors_name_the_api_arguments(damped, change, message):
     with pytest.raises(slabtrack.InputError, match=message) as info:
         slabtrack.resonance_map(damped, **{**MAP_ARGS, **change})
     assert "--" not in str(info.value)
+
+
+# -- the track alone, the profile, the paper, the parameters ----------------------------------
+TINY_TRACK = {"track.n_slabs": 2}
+"""A two-slab track: the track analyses in about a second (the default track: 5-30 s)."""
+TIMED = {"build_time_s", "solve_time_s"}
+"""Keys of the track analyses' JSON that are measured times."""
+
+
+@pytest.fixture(scope="module")
+def tiny():
+    return slabtrack.preset("baseline").with_values(TINY_TRACK)
+
+
+def printed_json(capsys, *args: str):
+    assert cli.main([*args, "--set", "track.n_slabs=2"]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def untimed(data: dict) -> dict:
+    return {k: v for k, v in data.items() if k not in TIMED}
+
+
+def test_static_is_the_cli_json(tiny, capsys):
+    printed = printed_json(capsys, "static", "--format", "json", "--load", "5e4", "--at", "3.2")
+    result = slabtrack.static(tiny, load_n=5e4, at_m=3.2)
+    # one static solve of the same system in the same process: equal to rounding
+    assert_same(untimed(printed), untimed(result.to_dict()), rel=1e-12, where="static")
+    assert result.load_n == 5e4 and result.at_m == 3.2
+    default = slabtrack.static(tiny)
+    assert default.load_n == tiny.vehicle.static_wheel_load
+
+
+@pytest.mark.parametrize("cli_args, api_args", [
+    (["--count", "5"], {"count": 5}),
+    (["--fmax", "500"], {"f_max_hz": 500.0}),
+])
+def test_modes_are_the_cli_json(tiny, capsys, cli_args, api_args):
+    printed = printed_json(capsys, "modes", "--format", "json", *cli_args)
+    result = slabtrack.modes(tiny, **api_args)
+    # ARPACK (scipy eigsh) starts from a random vector: two solves agree to its convergence
+    # tolerance (machine precision on the eigenvalues, the square root of it on the vectors
+    # from which the energy shares come), not bit for bit
+    assert_same(untimed(printed), untimed(result.to_dict()), rel=1e-6, where="modes")
+    assert [m["frequency_hz"] for m in printed["modes"]] == pytest.approx(
+        list(result.frequencies_hz), rel=1e-10)
+
+
+@pytest.mark.slow
+def test_receptance_writes_the_cli_files(tiny, tmp_path, capsys):
+    assert cli.main(["receptance", "--set", "track.n_slabs=2", "--points", "20", "--fmin",
+                     "20", "--fmax", "2000", "--out", str(tmp_path / "cli")]) == 0
+    capsys.readouterr()
+    result = slabtrack.receptance(tiny, frequencies_hz=np.geomspace(20, 2000, 20),
+                                  out_dir=tmp_path / "api")
+    for name in ("receptance.csv", "receptance.png"):
+        assert (tmp_path / "api" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes()
+    assert result.values.shape == (2, 20) and result.loss_factor == 0.05
+
+
+@pytest.mark.slow
+def test_profile_writes_the_cli_csv(tmp_path, capsys):
+    rough = slabtrack.preset("baseline").with_values(
+        {"irregularity.kind": "psd", "irregularity.psd": "german-low", "irregularity.seed": 3})
+    args = ["--set", "irregularity.kind=psd", "--set", "irregularity.psd=german-low",
+            "--set", "irregularity.seed=3", "--length", "40", "--start", "5"]
+    assert cli.main(["profile", *args, "--out", str(tmp_path / "cli.csv"), "--plot"]) == 0
+    capsys.readouterr()
+    result = slabtrack.profile(rough, length_m=40, start_m=5, out=tmp_path / "api.csv",
+                               plot=True)
+    assert (tmp_path / "api.csv").read_bytes() == (tmp_path / "cli.csv").read_bytes()
+    assert (tmp_path / "api.png").read_bytes() == (tmp_path / "cli.png").read_bytes()
+    lines = [line for line in (tmp_path / "api.csv").read_text().splitlines()
+             if not line.startswith("#")]
+    assert lines[0] == "x_m,r_m"
+    data = np.array([[float(v) for v in line.split(",")] for line in lines[1:]])
+    assert np.array_equal(data[:, 0], result.x_m) and np.array_equal(data[:, 1], result.r_m)
+    assert (result.x_m[0], result.x_m[-1]) == (5.0, 45.0)
+    assert result.rms_m == pytest.approx(float(np.sqrt(np.mean(data[:, 1] ** 2))), rel=1e-12)
+    smooth = slabtrack.profile(length_m=2.0)
+    assert not np.any(smooth.r_m) and smooth.max_dip_m == smooth.max_rise_m == 0.0
+
+
+def test_params_and_analytic_are_the_cli_json(capsys):
+    from slabtrack.postprocess.analytic_table import estimate_record
+
+    damped = slabtrack.preset("table1-damped")
+    assert cli.main(["params", "--preset", "table1-damped", "--format", "json"]) == 0
+    assert json.loads(capsys.readouterr().out) == json_copy(damped.to_dict())
+    assert cli.main(["analytic", "--preset", "table1-damped", "--n-max", "4", "--format",
+                     "json"]) == 0
+    (printed,) = json.loads(capsys.readouterr().out)
+    estimate = slabtrack.analytic(damped, n_max=4)
+    assert printed == json_copy({**estimate_record(estimate), "parameters": damped.to_dict()})
+
+
+@pytest.mark.parametrize("call, message", [
+    (lambda: slabtrack.static(load_n=-1.0), r"^load_n = -1.0: a finite load in N > 0$"),
+    (lambda: slabtrack.static(load_n="5e4"), r"^load_n = '5e4': a finite load"),
+    (lambda: slabtrack.static(at_m=1e4), r"^at_m = 10000.0: a position on the rail in m"),
+    (lambda: slabtrack.modes(count=5, f_max_hz=100.0), r"^count and f_max_hz: give one"),
+    (lambda: slabtrack.modes(count=0), r"^count = 0: a whole number from 1 to 500$"),
+    (lambda: slabtrack.modes(f_max_hz=3e4), r"^f_max_hz = 30000.0: a frequency in Hz"),
+    (lambda: slabtrack.receptance(frequencies_hz=[0.0, 10.0]), r"^frequencies_hz = \[0.0"),
+    (lambda: slabtrack.receptance(frequencies_hz="x"), r"^frequencies_hz = 'x'"),
+    (lambda: slabtrack.receptance(loss_factor=-0.1), r"^loss_factor = -0.1: a finite number"),
+    (lambda: slabtrack.receptance(out_dir=__file__), r"^out_dir = '.*': .* is a file"),
+    (lambda: slabtrack.profile(length_m=0.0), r"^length_m = 0.0: the profile length in m"),
+    (lambda: slabtrack.profile(length_m=1.0, start_m=math.inf), r"^start_m = inf: a position"),
+    (lambda: slabtrack.profile(length_m=1.0, out="p.txt"), r"^out = 'p.txt': a file name"),
+    (lambda: slabtrack.profile(length_m=1.0, plot=True), r"^plot = True: needs out"),
+    (lambda: slabtrack.profile(slabtrack.preset("baseline").with_values(
+        {"irregularity.kind": "harmonic", "irregularity.amplitude": 1e-4,
+         "irregularity.wavelength": 0.05}), length_m=1e5),
+     r"^irregularity.wavelength = 0.05: x = 0 to 100000 m would need \d+ samples"),
+    (lambda: slabtrack.reproduce_paper("x", quick=True, adaptive=True),
+     r"^quick and adaptive: give one"),
+    (lambda: slabtrack.reproduce_paper("x", jobs=0), r"^jobs = 0: a whole number >= 1"),
+    (lambda: slabtrack.reproduce_paper(__file__), r"^out_dir = '.*': .* is a file"),
+    (lambda: slabtrack.reproduce_paper("x", quick="yes"), r"^quick = 'yes': True or False"),
+])
+def test_track_errors_name_the_api_arguments(call, message):
+    with pytest.raises(slabtrack.InputError, match=message) as info:
+        call()
+    assert "--" not in str(info.value)
+
+
+class StopError(Exception):
+    """Raised by a stand-in engine once it has seen its arguments."""
+
+
+def test_paper_plan_is_the_cli_plan(monkeypatch, tmp_path):
+    # reproduce_paper and 'slabtrack paper' hand the same plan and options to reproduce()
+    from slabtrack.runners import paper
+
+    seen = []
+
+    def record(out, plan, **options):
+        seen.append((plan, options))
+        raise StopError
+
+    monkeypatch.setattr(paper, "reproduce", record)
+    with pytest.raises(StopError):
+        slabtrack.reproduce_paper(tmp_path / "api", quick=True, report_only=True,
+                                  progress=True)
+    with pytest.raises(StopError):
+        cli.main(["paper", "--quick", "--report-only", "--out", str(tmp_path / "cli")])
+    (api_plan, api_options), (cli_plan, cli_options) = seen
+    assert api_options.pop("executor") is None  # the command passes one with --scheduler only
+    assert api_plan == cli_plan and api_plan.name == "quick"
+    assert api_options == cli_options and api_options["compute"] is False

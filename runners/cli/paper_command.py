@@ -43,19 +43,13 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
 
 def run_paper(args: argparse.Namespace) -> int:
     from slabtrack.models.layout import observation_warning
-    from slabtrack.runners.paper import adaptive_plan, default_plan, quick_plan, reproduce
+    from slabtrack.runners.paper import plan_for, reproduce
     from slabtrack.runners.sweep_files import RUNS_DIR
 
     base = parameters_from_args(args)
     jobs = parse_jobs(args.jobs)
     output_dir(args.out)
-    plan = quick_plan() if args.quick else adaptive_plan() if args.adaptive else default_plan()
-    if args.irregularity and plan.irregularity is None:
-        import dataclasses
-
-        from slabtrack.runners.paper import IrregularityPlan
-
-        plan = dataclasses.replace(plan, irregularity=IrregularityPlan())
+    plan = plan_for(args.quick, args.adaptive, args.irregularity)
     if args.scheduler:
         with dask_executor(args.scheduler) as (executor, threads):
             outcome = reproduce(args.out, plan, base=base, jobs=jobs or threads,

@@ -11,16 +11,13 @@ from __future__ import annotations
 import argparse
 import json
 import math
-from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.runners.cli.options import parameters_from_args
 from slabtrack.runners.output_paths import output_dir
-
-if TYPE_CHECKING:
-    from slabtrack.runners.track_receptance import ReceptanceResult
+from slabtrack.runners.track_limits import MODES_COUNT_LIMIT, MODES_FMAX_LIMIT_HZ
 
 
 def register(subparsers: Any, common: argparse.ArgumentParser) -> None:
@@ -47,7 +44,8 @@ def register(subparsers: Any, common: argparse.ArgumentParser) -> None:
                         "the pinned-pinned frequency, 1800 Hz at the baseline; at most "
                         f"{MODES_FMAX_LIMIT_HZ:g})")
     p.add_argument("--count", metavar="N",
-                   help="instead: the lowest N modes, listed one by one (1 to 500)")
+                   help="instead: the lowest N modes, listed one by one (1 to "
+                        f"{MODES_COUNT_LIMIT})")
     p.add_argument("--format", choices=("table", "json"), default="table",
                    help="json: the families and every mode with its energy shares")
     p.set_defaults(func=run_modes)
@@ -66,11 +64,6 @@ def register(subparsers: Any, common: argparse.ArgumentParser) -> None:
                    help="structural loss factor added to the stiffness (default 0.05; 0 for "
                         "undamped, the parameters' c_p and c_s always act)")
     p.set_defaults(func=run_receptance)
-
-
-MODES_FMAX_LIMIT_HZ = 20000.0
-"""Largest ``modes --fmax`` (Hz): beyond, the rail mesh (8 elements per bay by default) no
-longer resolves the modes, and the whole spectrum is listed."""
 
 
 # -- option parsing ----------------------------------------------------------------------------
@@ -140,7 +133,7 @@ def run_modes(args: argparse.Namespace) -> int:
         raise InputError("--count and --fmax: give one (the lowest N modes, or every mode up "
                          "to a frequency)")
     if args.count is not None:
-        result = track_modes(params, count=_whole("--count", args.count, 1, 500))
+        result = track_modes(params, count=_whole("--count", args.count, 1, MODES_COUNT_LIMIT))
     else:
         f_max = None if args.fmax is None else _number(
             "--fmax", args.fmax, f"a frequency in Hz, > 0 and <= {MODES_FMAX_LIMIT_HZ:g}",
@@ -172,39 +165,14 @@ def run_modes(args: argparse.Namespace) -> int:
 
 # -- receptance --------------------------------------------------------------------------------
 
-def write_receptance(result: ReceptanceResult, out_dir: str | Path) -> tuple[Path, Path]:
-    """Write ``receptance.csv`` and ``receptance.png`` into ``out_dir``; return both paths."""
-    from slabtrack.postprocess.receptance_plot import (
-        plot_receptance,
-        receptance_peaks,
-        write_receptance_csv,
-    )
-
-    out = output_dir(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    peaks = receptance_peaks(result)
-    named = dict(zip(result.point_names, result.values))
-    header = [
-        "slabtrack receptance: rail vertical point receptance w/F (m/N), both positive down",
-        f"points: above_pad x = {result.points_m[0]:g} m, mid_span x = {result.points_m[1]:g} m",
-        f"damping: {result.damping}",
-        "peaks: " + ", ".join(f"{k} {v[0]:.1f} Hz" if v else f"{k} not found"
-                              for k, v in peaks.items()),
-        "parameters: " + json.dumps(result.params.to_dict()),
-    ]
-    csv_path = write_receptance_csv(out / "receptance.csv", result.frequencies_hz, named,
-                                    header)
-    png_path = plot_receptance(
-        out / "receptance.png", result.frequencies_hz, named, peaks,
-        title=f"rail receptance, k_p = {result.params.pads.k_p:g} N/m, "
-              f"k_s = {result.params.slab.k_s:g} N/m², η = {result.loss_factor:g}")
-    return csv_path, png_path
-
-
 def run_receptance(args: argparse.Namespace) -> int:
     """Handler of ``slabtrack receptance``."""
     from slabtrack.postprocess.receptance_plot import receptance_peaks
-    from slabtrack.runners.track_receptance import default_frequencies, receptance
+    from slabtrack.runners.track_receptance import (
+        default_frequencies,
+        receptance,
+        write_receptance,
+    )
 
     params: ParameterSet = parameters_from_args(args)
     f_min = _number("--fmin", args.fmin, "a frequency in Hz > 0", lambda v: v > 0.0)

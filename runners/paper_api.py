@@ -1,0 +1,86 @@
+"""The public paper reproduction, :func:`reproduce_paper` (``slabtrack paper``): the argument
+checks over :func:`runners.paper.reproduce` with the plan of :func:`runners.paper.plan_for`.
+Exudyn is imported when the reproduction starts, not with this module."""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import numbers
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from slabtrack.models.errors import InputError
+from slabtrack.models.parameters import ParameterSet
+from slabtrack.runners.one_run import _checked_params
+
+if TYPE_CHECKING:
+    from slabtrack.runners.paper import PaperOutcome
+
+
+def reproduce_paper(out_dir: str | Path, quick: bool = False, *,
+                    params: ParameterSet | None = None, adaptive: bool = False,
+                    irregularity: bool = False, report_only: bool = False,
+                    jobs: int | None = None, executor: cf.Executor | None = None,
+                    progress: bool = False, cross_check: bool = True) -> PaperOutcome:
+    """Reproduce every table and figure of the paper and write ``report.md``, as
+    ``slabtrack paper`` does (the same plans, run files and report).
+
+    Parameters
+    ----------
+    out_dir : str or pathlib.Path
+        The output folder; finished runs are kept in ``out_dir/sweep/runs`` and reused when
+        it is started again.
+    quick : bool
+        The coarse version (8 speeds, a twice coarser time step, minutes instead of about
+        40 min on two cores): its numbers show the trends, not converged peaks.
+    params : ParameterSet, optional
+        The parameters the study cases are applied to (default: the paper's baseline).
+    adaptive : bool
+        The adaptive speed grid instead of the uniform one (not with ``quick``).
+    irregularity : bool
+        Also the rail-irregularity study (beyond the paper; ``quick`` has a two-seed one).
+    report_only : bool
+        Compute nothing: rebuild the figures and the report from the finished runs.
+    jobs : int, optional
+        Worker processes of the local pool (default: all cores).
+    executor : concurrent.futures.Executor, optional
+        Run on this executor instead of a local pool (e.g. a Dask client's
+        ``get_executor()``); the caller owns it.
+    progress : bool
+        Progress bars on stderr.
+    cross_check : bool
+        The periodic engine beside every Exudyn run it can solve (``slabtrack paper``
+        without ``--no-periodic``).
+
+    Returns
+    -------
+    runners.paper.PaperOutcome
+        ``report`` (the path of report.md), ``figures``, the counts of runs and the wall
+        time.
+
+    Raises
+    ------
+    InputError
+        An argument not allowed, naming it, before any run.
+    """
+    from slabtrack.runners.output_paths import output_dir
+    from slabtrack.runners.paper import plan_for, reproduce
+
+    base = _checked_params(params)
+    flags = {"quick": quick, "adaptive": adaptive, "irregularity": irregularity,
+             "report_only": report_only, "progress": progress, "cross_check": cross_check}
+    for name, value in flags.items():
+        if not isinstance(value, bool):
+            raise InputError(f"{name} = {value!r}: True or False")
+    if quick and adaptive:
+        raise InputError("quick and adaptive: give one (the quick plan has its own grid)")
+    if jobs is not None and (isinstance(jobs, bool) or not isinstance(jobs, numbers.Integral)
+                             or jobs < 1):
+        raise InputError(f"jobs = {jobs!r}: a whole number >= 1 or None")
+    if executor is not None and not callable(getattr(executor, "submit", None)):
+        raise InputError(f"executor = {executor!r}: a concurrent.futures.Executor (with "
+                         "submit) or None")
+    folder = output_dir(out_dir, "out_dir")
+    return reproduce(folder, plan_for(quick, adaptive, irregularity), base=base,
+                     jobs=None if jobs is None else int(jobs), executor=executor,
+                     progress=progress, compute=not report_only, cross_check=cross_check)
