@@ -1,8 +1,10 @@
 """slabtrack: resonance of slab track under moving vehicles.
 
-The public API is this flat namespace (:data:`__all__`): parameter sets and their variants,
-one run through either engine with its typed summary, and the paper's analytical resonant
-speeds. Speeds cross this edge in km/h (``speed_kmh``); everything else is SI. Errors caused
+The public API is this flat namespace (:data:`__all__`, ``docs/api.md``): parameter sets
+and their variants, one run through either engine with its typed summary, sweeps on any
+executor (in memory or resumable), the resonance map with the design query, the analyses of
+the track alone (static, modes, receptance), the rail profile, the paper reproduction and
+the paper's analytical resonant speeds. Speeds cross this edge in km/h (``speed_kmh``); everything else is SI. Errors caused
 by an argument or a parameter are :class:`InputError`, in one line naming it::
 
     import slabtrack
@@ -82,8 +84,8 @@ _LAZY = {
     "ReceptanceResult": "slabtrack.runners.track_receptance",
     "StaticResult": "slabtrack.runners.track_static",
 }
-"""Public types whose modules import an engine (SciPy): imported on first use, so that
-``import slabtrack`` stays light."""
+"""Public types whose modules import an engine (SciPy, Exudyn): imported on first use, so
+that ``import slabtrack`` stays light."""
 
 
 def __getattr__(name: str) -> object:

@@ -533,3 +533,14 @@ def test_paper_plan_is_the_cli_plan(monkeypatch, tmp_path):
     assert api_options.pop("executor") is None  # the command passes one with --scheduler only
     assert api_plan == cli_plan and api_plan.name == "quick"
     assert api_options == cli_options and api_options["compute"] is False
+
+
+@pytest.mark.slow
+def test_api_page_example_runs():
+    # docs/api.md's Python block (12 periodic-engine runs, ~5 s of CPU) prints what it shows
+    from tests.test_readme import _fenced_blocks, assert_example_prints
+
+    text = (REPO / "docs" / "api.md").read_text()
+    (code,) = _fenced_blocks(text, "python")
+    (shown,) = _fenced_blocks(text, "text")
+    assert_example_prints(code, shown)

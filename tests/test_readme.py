@@ -153,6 +153,12 @@ def test_readme_python_example_runs():
     text = (REPO / "README.md").read_text()
     (code,) = _fenced_blocks(text, "python")
     shown = next(b for b in _fenced_blocks(text, "text") if "impact factor" in b)
+    assert_example_prints(code, shown)
+
+
+def assert_example_prints(code: str, shown: str) -> None:
+    """Run ``code`` in a fresh interpreter as a user would; it prints the lines of
+    ``shown``: the same words, the numbers to their fourth decimal."""
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           cwd=REPO, timeout=600)
     assert proc.returncode == 0, proc.stderr
