@@ -20,6 +20,8 @@ from slabtrack.models.scenario import parse_overrides
 from slabtrack.postprocess.map_analysis import RESPONSES
 from slabtrack.runners.cli.options import (
     add_engine_options,
+    add_pool_options,
+    add_progress_option,
     dask_executor,
     parse_jobs,
     parse_limit,
@@ -57,11 +59,9 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
     p.add_argument("--refine", action="store_true",
                    help="add speeds around every ridge peak until they are <= 2 km/h apart "
                         "there (peaks located to +-1 km/h)")
-    p.add_argument("--jobs", metavar="N", help="worker processes (default: CPU count)")
-    p.add_argument("--scheduler", metavar="ADDRESS",
-                   help="run on a Dask distributed cluster at ADDRESS (tcp://host:8786)")
+    add_pool_options(p)
     add_engine_options(p)
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    add_progress_option(p)
     p.set_defaults(func=run_map_command)
 
 

@@ -263,6 +263,24 @@ def parse_operating(text: str | None) -> tuple[float, float] | None:
 
 
 # -- jobs and scheduler -----------------------------------------------------------------------
+JOBS_HELP = "worker processes (default: CPU count)"
+SCHEDULER_HELP = "run on a Dask distributed cluster at ADDRESS (tcp://host:8786)"
+NO_PROGRESS_HELP = "no progress bar"
+
+
+def add_pool_options(p: argparse.ArgumentParser, jobs_help: str = JOBS_HELP,
+                     scheduler_help: str = SCHEDULER_HELP) -> None:
+    """``--jobs N`` and ``--scheduler ADDRESS`` (sweep, map, paper), read with
+    :func:`parse_jobs` and :func:`dask_executor`; the help texts are the command's."""
+    p.add_argument("--jobs", metavar="N", help=jobs_help)
+    p.add_argument("--scheduler", metavar="ADDRESS", help=scheduler_help)
+
+
+def add_progress_option(p: argparse.ArgumentParser, help_text: str = NO_PROGRESS_HELP) -> None:
+    """``--no-progress`` (run, sweep, map, paper): no progress bar on stderr."""
+    p.add_argument("--no-progress", action="store_true", help=help_text)
+
+
 def parse_jobs(text: str | None) -> int | None:
     """``--jobs``: a whole number >= 1, or None for the default."""
     if text is None:

@@ -6,6 +6,8 @@ import argparse
 
 from slabtrack.runners.cli.options import (
     add_engine_options,
+    add_pool_options,
+    add_progress_option,
     dask_executor,
     parameters_from_args,
     parse_jobs,
@@ -22,10 +24,9 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
                    help="output folder (default results/paper); finished runs are reused")
     p.add_argument("--quick", action="store_true",
                    help="coarse version (8 speeds, coarser time step) that finishes in minutes")
-    p.add_argument("--jobs", metavar="N", help="worker processes (default: all cores)")
-    p.add_argument("--scheduler", metavar="ADDRESS",
-                   help="run the runs on a Dask distributed cluster at ADDRESS")
-    p.add_argument("--no-progress", action="store_true", help="no progress bars")
+    add_pool_options(p, jobs_help="worker processes (default: all cores)",
+                     scheduler_help="run the runs on a Dask distributed cluster at ADDRESS")
+    add_progress_option(p, "no progress bars")
     p.add_argument("--report-only", action="store_true",
                    help="compute nothing: rebuild figures and report from the finished runs")
     p.add_argument("--adaptive", action="store_true",

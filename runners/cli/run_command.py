@@ -27,7 +27,7 @@ from pathlib import Path
 from typing import Any
 
 from slabtrack.models.parameters import ENGINES, MODELS, ParameterSet
-from slabtrack.runners.cli.options import engine_parameters, parse_speed
+from slabtrack.runners.cli.options import add_progress_option, engine_parameters, parse_speed
 from slabtrack.runners.cli.run_text import format_periodic_summary, format_summary
 from slabtrack.runners.one_run import ENGINE_FUNCTIONS, check_case, run_case
 from slabtrack.runners.output_paths import output_dir
@@ -76,9 +76,8 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
                         "integration) or periodic (the moving steady state computed directly, "
                         "seconds; bilateral contact on the smooth rail only)")
     p.add_argument("--no-plot", action="store_true", help="do not write force.png")
-    p.add_argument("--no-progress", action="store_true",
-                   help="no progress bar (by default one on stderr, by simulated distance; "
-                        "the periodic engine draws none)")
+    add_progress_option(p, "no progress bar (by default one on stderr, by simulated "
+                           "distance; the periodic engine draws none)")
     p.set_defaults(func=run_run)
 
 

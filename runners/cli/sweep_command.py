@@ -24,7 +24,10 @@ from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import MODELS
 from slabtrack.models.scenario import parse_overrides
 from slabtrack.runners.cli.options import (
+    SCHEDULER_HELP,
     add_engine_options,
+    add_pool_options,
+    add_progress_option,
     dask_executor,
     parse_jobs,
     parse_speeds,
@@ -47,10 +50,7 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
     p.add_argument("--out", metavar="DIR", required=True,
                    help="sweep folder: runs/<key>.json per run, table.csv, table.json, "
                         "impact.png, peaks.csv")
-    p.add_argument("--jobs", metavar="N", help="worker processes (default: CPU count)")
-    p.add_argument("--scheduler", metavar="ADDRESS",
-                   help="run on a Dask distributed cluster at ADDRESS (tcp://host:8786); "
-                        "needs the 'dask' extra")
+    add_pool_options(p, scheduler_help=f"{SCHEDULER_HELP}; needs the 'dask' extra")
     p.add_argument("--save-series", action="store_true",
                    help="also save each run's time histories as runs/<key>.npz")
     p.add_argument("--retry-failed", action="store_true",
@@ -62,7 +62,7 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
                         "sample > 0.002 off its neighbours' chord, to 2.5 km/h), per parameter "
                         "combination")
     add_engine_options(p)
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    add_progress_option(p)
     p.set_defaults(func=run_sweep_command)
 
 
