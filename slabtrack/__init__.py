@@ -4,8 +4,9 @@ The public API is this flat namespace (:data:`__all__`, ``docs/api.md``): parame
 and their variants, one run through either engine with its typed summary, sweeps on any
 executor (in memory or resumable), the resonance map with the design query, the analyses of
 the track alone (static, modes, receptance), the rail profile, the paper reproduction and
-the paper's analytical resonant speeds. Speeds cross this edge in km/h (``speed_kmh``); everything else is SI. Errors caused
-by an argument or a parameter are :class:`InputError`, in one line naming it::
+the paper's analytical resonant speeds. Speeds cross this edge in km/h (``speed_kmh``);
+everything else is SI. Errors caused by an argument or a parameter are :class:`InputError`,
+in one line naming it::
 
     import slabtrack
 
