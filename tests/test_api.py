@@ -406,6 +406,7 @@ def untimed(data: dict) -> dict:
     return {k: v for k, v in data.items() if k not in TIMED}
 
 
+@pytest.mark.exudyn
 def test_static_is_the_cli_json(tiny, capsys):
     printed = printed_json(capsys, "static", "--format", "json", "--load", "5e4", "--at", "3.2")
     result = slabtrack.static(tiny, load_n=5e4, at_m=3.2)
@@ -420,6 +421,7 @@ def test_static_is_the_cli_json(tiny, capsys):
     (["--count", "5"], {"count": 5}),
     (["--fmax", "500"], {"f_max_hz": 500.0}),
 ])
+@pytest.mark.exudyn
 def test_modes_are_the_cli_json(tiny, capsys, cli_args, api_args):
     printed = printed_json(capsys, "modes", "--format", "json", *cli_args)
     result = slabtrack.modes(tiny, **api_args)
@@ -432,6 +434,7 @@ def test_modes_are_the_cli_json(tiny, capsys, cli_args, api_args):
 
 
 @pytest.mark.slow
+@pytest.mark.exudyn
 def test_receptance_writes_the_cli_files(tiny, tmp_path, capsys):
     assert cli.main(["receptance", "--set", "track.n_slabs=2", "--points", "20", "--fmin",
                      "20", "--fmax", "2000", "--out", str(tmp_path / "cli")]) == 0
