@@ -399,6 +399,10 @@ def _cell_text(ax: Any, size_in: tuple[float, float], x: float, y: float, value:
             color="k" if luminance > 0.5 else "w", gid=CELL_TEXT_GID)
 
 
+MAP_DPI = 120
+"""Resolution of ``map.png`` (dots per inch)."""
+
+
 FAMILY_COLOURS = ("tab:orange", "tab:red", "magenta", "tab:cyan", "yellow", "tab:pink",
                   "lime", "tab:olive", "tab:brown")
 """Colours of the train's family labels on the map, in order (cycled)."""
@@ -430,7 +434,7 @@ def _draw_families(ax: Any, families: Sequence[tuple[str, int, np.ndarray, np.nd
 def plot_map(rows: Sequence[dict[str, Any]], axes: Sequence[Axis], field: str, path: Any,
              **options: Any) -> None:
     """Write :func:`map_figure` (same options) as a PNG."""
-    map_figure(rows, axes, field, **options).savefig(path, dpi=120)
+    map_figure(rows, axes, field, **options).savefig(path, dpi=MAP_DPI)
 
 
 def _edges(centres: np.ndarray, log: bool) -> np.ndarray:

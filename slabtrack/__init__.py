@@ -1,9 +1,12 @@
 """slabtrack: resonance of slab track under moving vehicles.
 
-The public API is this flat namespace (:data:`__all__`): parameter sets and their variants,
-one run through either engine with its typed summary, and the paper's analytical resonant
-speeds. Speeds cross this edge in km/h (``speed_kmh``); everything else is SI. Errors caused
-by an argument or a parameter are :class:`InputError`, in one line naming it::
+The public API is this flat namespace (:data:`__all__`, ``docs/api.md``): parameter sets
+and their variants, one run through either engine with its typed summary, sweeps on any
+executor (in memory or resumable), the resonance map with the design query, the analyses of
+the track alone (static, modes, receptance), the rail profile, the paper reproduction and
+the paper's analytical resonant speeds. Speeds cross this edge in km/h (``speed_kmh``);
+everything else is SI. Errors caused by an argument or a parameter are :class:`InputError`,
+in one line naming it::
 
     import slabtrack
 
@@ -33,24 +36,65 @@ from slabtrack.models.parameters import ParameterSet
 from slabtrack.models.presets import PRESETS
 from slabtrack.models.presets import preset as _preset
 from slabtrack.models.scenario import load_scenario as _read_scenario
+from slabtrack.runners.map_result import DesignVerdict, ResonanceMap, resonance_map
 from slabtrack.runners.one_run import RunHistories, RunResult, run
+from slabtrack.runners.paper_api import reproduce_paper
+from slabtrack.runners.rail_profile import ProfileResult
 from slabtrack.runners.run_summary_type import RunSummary
+from slabtrack.runners.sweep_result import SweepResult, SweepRow, cases, sweep
+from slabtrack.runners.track_analyses import modes, profile, receptance, static
 
 __version__ = "0.2.0"
 
 __all__ = [
+    "Case",
+    "DesignVerdict",
     "InputError",
+    "ModesResult",
+    "PaperOutcome",
     "ParameterSet",
+    "ProfileResult",
+    "ReceptanceResult",
     "ResonanceEstimate",
+    "ResonanceMap",
     "RunHistories",
     "RunResult",
     "RunSummary",
+    "StaticResult",
+    "SweepResult",
+    "SweepRow",
     "analytic",
+    "cases",
     "load_scenario",
+    "modes",
     "preset",
     "presets",
+    "profile",
+    "receptance",
+    "reproduce_paper",
+    "resonance_map",
     "run",
+    "static",
+    "sweep",
 ]
+
+_LAZY = {
+    "Case": "slabtrack.runners.sweep_cases",
+    "ModesResult": "slabtrack.runners.track_modes",
+    "PaperOutcome": "slabtrack.runners.paper",
+    "ReceptanceResult": "slabtrack.runners.track_receptance",
+    "StaticResult": "slabtrack.runners.track_static",
+}
+"""Public types whose modules import an engine (SciPy, Exudyn): imported on first use, so
+that ``import slabtrack`` stays light."""
+
+
+def __getattr__(name: str) -> object:
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'slabtrack' has no attribute {name!r}")
 
 
 def presets() -> tuple[str, ...]:

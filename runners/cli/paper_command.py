@@ -6,6 +6,8 @@ import argparse
 
 from slabtrack.runners.cli.options import (
     add_engine_options,
+    add_pool_options,
+    add_progress_option,
     dask_executor,
     parameters_from_args,
     parse_jobs,
@@ -22,10 +24,9 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
                    help="output folder (default results/paper); finished runs are reused")
     p.add_argument("--quick", action="store_true",
                    help="coarse version (8 speeds, coarser time step) that finishes in minutes")
-    p.add_argument("--jobs", metavar="N", help="worker processes (default: all cores)")
-    p.add_argument("--scheduler", metavar="ADDRESS",
-                   help="run the runs on a Dask distributed cluster at ADDRESS")
-    p.add_argument("--no-progress", action="store_true", help="no progress bars")
+    add_pool_options(p, jobs_help="worker processes (default: all cores)",
+                     scheduler_help="run the runs on a Dask distributed cluster at ADDRESS")
+    add_progress_option(p, "no progress bars")
     p.add_argument("--report-only", action="store_true",
                    help="compute nothing: rebuild figures and report from the finished runs")
     p.add_argument("--adaptive", action="store_true",
@@ -43,19 +44,13 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
 
 def run_paper(args: argparse.Namespace) -> int:
     from slabtrack.models.layout import observation_warning
-    from slabtrack.runners.paper import adaptive_plan, default_plan, quick_plan, reproduce
+    from slabtrack.runners.paper import plan_for, reproduce
     from slabtrack.runners.sweep_files import RUNS_DIR
 
     base = parameters_from_args(args)
     jobs = parse_jobs(args.jobs)
     output_dir(args.out)
-    plan = quick_plan() if args.quick else adaptive_plan() if args.adaptive else default_plan()
-    if args.irregularity and plan.irregularity is None:
-        import dataclasses
-
-        from slabtrack.runners.paper import IrregularityPlan
-
-        plan = dataclasses.replace(plan, irregularity=IrregularityPlan())
+    plan = plan_for(args.quick, args.adaptive, args.irregularity)
     if args.scheduler:
         with dask_executor(args.scheduler) as (executor, threads):
             outcome = reproduce(args.out, plan, base=base, jobs=jobs or threads,
