@@ -21,7 +21,7 @@ def test_unmarked_test_may_not_create_a_system(monkeypatch):
     monkeypatch.setenv(guard.MODE, "forbid")
     monkeypatch.setenv(guard.MARKED, "0")
     monkeypatch.delenv(guard.FIXTURE, raising=False)
-    with pytest.raises(guard.UnmarkedExudynRun, match="not marked @pytest.mark.exudyn"):
+    with pytest.raises(guard.UnmarkedExudynRunError, match="not marked @pytest.mark.exudyn"):
         exudyn.SystemContainer()
 
 
@@ -45,6 +45,6 @@ def test_guard_reaches_subprocesses(marked, fails):
             "import exudyn; exudyn.SystemContainer(); print('created')")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
     if fails:
-        assert out.returncode != 0 and "UnmarkedExudynRun" in out.stderr
+        assert out.returncode != 0 and "UnmarkedExudynRunError" in out.stderr
     else:
         assert out.returncode == 0 and out.stdout.strip() == "created"

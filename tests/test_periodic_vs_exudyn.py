@@ -85,7 +85,8 @@ from slabtrack.models.presets import preset
 from slabtrack.models.units import kmh_to_ms
 from slabtrack.runners.periodic import IMPACT_KEYS, PeriodicSettings, periodic_run
 
-pytestmark = [pytest.mark.slow, pytest.mark.exudyn]  # Exudyn runs in module-scoped fixtures and most tests
+# Exudyn runs in module-scoped fixtures and most tests
+pytestmark = [pytest.mark.slow, pytest.mark.exudyn]
 
 TABLE1_DAMPING = {"pads.c_p": 7.5e4, "slab.c_s": 7.5e4}
 """Table 1's damping of pads and bearing (N s/m, N s/m²), as in ``table1-damped``."""

@@ -11,7 +11,7 @@ running and whether it is marked reach the patch through environment variables t
 sets before each test:
 
 - ``SLABTRACK_EXUDYN_GUARD``: ``forbid`` (the default of every test run: a system created by
-  a test without the marker raises :class:`UnmarkedExudynRun`) or ``record`` (appends the
+  a test without the marker raises :class:`UnmarkedExudynRunError`) or ``record`` (appends the
   test's node id to the file ``SLABTRACK_EXUDYN_GUARD_LOG`` instead; to find the tests to mark)
   or ``probe`` (logs like ``record``, then raises for every test, marked or not, so that a
   whole-suite probe skips the solves and takes minutes);
@@ -37,7 +37,7 @@ CREATING_FIXTURES: set[str] = set()
 Exudyn too, even when an earlier test paid for the (module-scoped) fixture."""
 
 
-class UnmarkedExudynRun(RuntimeError):
+class UnmarkedExudynRunError(RuntimeError):
     """A test without the ``exudyn`` marker created an Exudyn system."""
 
 
@@ -48,7 +48,7 @@ def report(test: str, how: str) -> None:
             log.write(f"{test} {how}\n")
         if os.environ.get(MODE) == "record":
             return
-    raise UnmarkedExudynRun(f"{test} {how} but is not marked @pytest.mark.exudyn "
+    raise UnmarkedExudynRunError(f"{test} {how} but is not marked @pytest.mark.exudyn "
                             "(tests/exudyn_guard/guard.py)")
 
 
