@@ -312,6 +312,12 @@ def reproduce(out_dir: Path | str, plan: PaperPlan, base: ParameterSet | None = 
         The periodic engine beside every Exudyn run it can solve (:mod:`runners.sweep`;
         ``slabtrack paper`` does it unless ``--no-periodic``): columns ``periodic_*`` of the
         table, the report's cross-check section and decided claims, ``fig_engines_ks.png``.
+
+    Raises
+    ------
+    InputError
+        ``compute=False`` and a history run of Figs. 4-5 or 10-11 is missing from
+        ``out_dir`` (nothing to draw them from: compute first).
     """
     wall0 = time.perf_counter()
     out = Path(out_dir)
@@ -347,6 +353,11 @@ def reproduce(out_dir: Path | str, plan: PaperPlan, base: ParameterSet | None = 
         check_plan(base, plan)
     series = _series_cases(base, plan)
     series_records = {name: sweep(cases, True) for name, cases in series.items()}
+    if not compute and not all(series_records.values()):
+        missing = [name for name, found in series_records.items() if not found]
+        raise InputError(f"out_dir = '{out}': no finished history runs for {', '.join(missing)} "
+                         f"of the {plan.name} reproduction there (report only: compute them "
+                         "first, without report only)")
     stage("series runs (Figs. 4-5, 10-11)")
 
     grid = plan.speeds_kmh

@@ -51,15 +51,14 @@ def run_paper(args: argparse.Namespace) -> int:
     jobs = parse_jobs(args.jobs)
     output_dir(args.out)
     plan = plan_for(args.quick, args.adaptive, args.irregularity)
-    if args.scheduler:
+    options = {"progress": not args.no_progress, "compute": not args.report_only,
+               "cross_check": not args.no_periodic}
+    if args.scheduler and not args.report_only:
         with dask_executor(args.scheduler) as (executor, threads):
             outcome = reproduce(args.out, plan, base=base, jobs=jobs or threads,
-                                executor=executor, progress=not args.no_progress,
-                                cross_check=not args.no_periodic)
+                                executor=executor, **options)
     else:
-        outcome = reproduce(args.out, plan, base=base, jobs=jobs,
-                            progress=not args.no_progress, compute=not args.report_only,
-                            cross_check=not args.no_periodic)
+        outcome = reproduce(args.out, plan, base=base, jobs=jobs, **options)
     print(f"paper reproduction ({plan.name}): {outcome.n_runs} runs in the table, "
           f"{outcome.n_computed} computed, {outcome.n_reused} reused, {outcome.n_failed} failed; "
           f"wall time {outcome.wall_time_s:.0f} s")
