@@ -465,6 +465,24 @@ def _geometry(cell: TrackCell, params: ParameterSet, offsets: np.ndarray, speed:
                      obs_dof=obs_dof, obs_x=obs_x, cells=cells)
 
 
+def _offset_range(receivers: np.ndarray, sources: np.ndarray) -> np.ndarray:
+    """Every cell offset c_r(n) − c_j(n') + [n < n'] that occurs between the receiver rows
+    ``receivers`` (n_r, N_t) and the source rows ``sources`` (n_j, N_t) (cells, int), as
+    the range from the smallest to the largest; one receiver row at a time (a train's
+    n_r n_j N_t² offsets do not fit in memory)."""
+    n_t = receivers.shape[1]
+    n = np.arange(n_t)
+    later = (n[:, None] < n[None, :]).astype(int)
+    lo, hi = None, None
+    for row in receivers:
+        # over the sources j only the extremes of c_j(n') at each n' matter
+        part_lo = row[:, None] + later - sources.max(axis=0)[None, :]
+        part_hi = row[:, None] + later - sources.min(axis=0)[None, :]
+        lo = int(part_lo.min()) if lo is None else min(lo, int(part_lo.min()))
+        hi = int(part_hi.max()) if hi is None else max(hi, int(part_hi.max()))
+    return np.arange(lo, hi + 1)
+
+
 class _Accumulator:
     """Trapezoidal sums over κ for rings of N_κ = 2^k N_0 slabs.
 
@@ -475,7 +493,8 @@ class _Accumulator:
     """
 
     def __init__(self, cell: TrackCell, geo: _Geometry, Q: np.ndarray, eta: float,
-                 bending_loss: float = 0.0, pairs: list | None = None) -> None:
+                 bending_loss: float = 0.0, pairs: list | None = None,
+                 direct: bool = False) -> None:
         self.cell, self.geo, self.Q, self.eta = cell, geo, Q, eta
         self.bending_loss = bending_loss
         n_w, n_t = geo.rows.shape[:2]
@@ -488,24 +507,28 @@ class _Accumulator:
         # pair is halved and summed) and the static receptance
         self.m = np.concatenate([np.arange(half), np.arange(-half, 0), [half]])
         c = geo.cell_of
-        # wheel-wheel offsets q = c_k(n) - c_j(n') + [n < n']
-        q_all = c[:, None, :, None] - c[None, :, None, :] + self.later[None, None]
-        self.q_values = np.arange(q_all.min(), q_all.max() + 1)
         # observation offsets s = c - c_j(n') + [n < n'] and static ones c - c_j(n)
-        s_all = (geo.cells[:, None, None, None] - c[None, :, None, :]
-                 + self.later[None, None])
-        self.s_values = np.arange(s_all.min(), s_all.max() + 1)
+        cells = np.broadcast_to(geo.cells[:, None], (geo.cells.size, n_t))
+        self.s_values = _offset_range(cells, c)
         s0_all = geo.cells[:, None, None] - c[None, :, :]
         self.s0_values = np.arange(s0_all.min(), s0_all.max() + 1)
         n_d = cell.n_unfolded
+        # direct: the wheel loads are the constant Q (moving forces, no contact system), and
+        # the rail under the wheels is summed per κ point (:meth:`_add_under`) instead of
+        # through the moving receptance A (no Γ_q, no wheel-pair gather)
+        self.direct = direct
+        # wheel-wheel offsets q = c_k(n) - c_j(n') + [n < n']
+        self.q_values = np.arange(0) if direct else _offset_range(c, c)
         # the sums are real: the integrand at -κ is the complex conjugate of that at κ, so the
         # zone's sum is Σ_{κ in [0, π]} w_κ Re(e^{iκq} G'_κ) (w = 2 inside, 1 at 0 and π)
         self.gamma = np.zeros((self.q_values.size, n_t, n_d, n_d))
+        self.under = np.zeros((n_w, n_t))
         self.gamma_obs = np.zeros((self.s_values.size, n_t, 2, n_d))
         self.gamma_static = np.zeros((self.s0_values.size, 2, n_d))
         self.n_kappa = 0
         self.evaluated: set[float] = set()
-        sizes = (self.gamma[0].size, self.gamma_obs[0].size, self.gamma_static[0].size)
+        sizes = (self.gamma[0].size if not direct else 0, self.gamma_obs[0].size,
+                 self.gamma_static[0].size)
         # pending κ points: rows [Re G'_1 ... Re G'_n, Im G'_1 ... Im G'_n] per operator
         self._buffers = [np.empty((2 * self.CHUNK, size)) for size in sizes]
         self._pending: list[tuple[float, float]] = []
@@ -524,17 +547,44 @@ class _Accumulator:
         half = n_t // 2
         H[half] += H[n_t]
         H[half] *= 0.5
+        if self.direct:
+            self._add_under(kappa, multiplicity, H[:n_t])
         # (1/N_t) Σ_m H_m e^{2πimp/N_t}, in place over the first N_t frequencies
         G = sp_fft.ifft(H[:n_t], axis=0, overwrite_x=True, workers=1)
         G *= np.exp(-1j * kappa * np.arange(n_t) / n_t)[:, None, None]
         i = len(self._pending)
         for buf, part in zip(self._buffers, (G, G[:, geo.obs_dof, :], H[n_t + 1][geo.obs_dof, :])):
+            if not buf.shape[1]:  # direct: no Γ_q
+                continue
             flat = part.reshape(-1)
             buf[i] = flat.real
             buf[self.CHUNK + i] = flat.imag
         self._pending.append((kappa, multiplicity))
         if len(self._pending) == self.CHUNK:
             self.flush()
+
+    def _add_under(self, kappa: float, multiplicity: float, H: np.ndarray) -> None:
+        """Add κ's term of the rail deflection under every wheel for the constant wheel
+        loads Q: the moving receptance applied to them without forming it.
+
+        With q = c_k(n) − c_j(n') + [n < n'] and p = (n − n') mod N_t the phase of κ's term
+        of A_kj[n, n'] is e^{iκ(c_k(n) − c_j(n'))} e^{−iκ(n − n')/N_t} times the plain
+        circulant (1/N_t) Σ_m e^{2πimp/N_t} H_m (the [n < n'] cell and the wrap of p cancel),
+        so per κ: the loads on the rail coordinates with the phase e^{iκ(n'/N_t − c_j(n'))},
+        one FFT over n', H_m per harmonic, one inverse FFT, the phase
+        e^{iκ(c_k(n) − n/N_t)} and the wheel rows: N_t (2 n_e + 2)² operations, whatever the
+        number of wheels."""
+        geo, n_t, n_d = self.geo, self.n_t, self.cell.n_unfolded
+        n = np.arange(n_t)
+        phase = np.exp(1j * kappa * (n[None, :] / n_t - geo.cell_of))  # (n_w, N_t)
+        src = np.zeros((n_t, n_d), dtype=complex)
+        samples = np.broadcast_to(n[None, :, None], geo.dofs.shape)
+        np.add.at(src, (samples, geo.dofs),
+                  geo.rows * (self.Q[:, None] * phase)[..., None])
+        spec = sp_fft.fft(src, axis=0, workers=1)
+        y = sp_fft.ifft(np.einsum("mab,mb->ma", H, spec), axis=0, workers=1)
+        under = np.einsum("knb,knb->kn", y[samples, geo.dofs], geo.rows) / phase
+        self.under += multiplicity * under.real
 
     def flush(self) -> None:
         """Γ_q += Σ_κ w_κ Re(e^{iκq} G'_κ) over the pending κ points, as one real matrix
@@ -547,6 +597,8 @@ class _Accumulator:
         for buf, gamma, values in zip(self._buffers,
                                       (self.gamma, self.gamma_obs, self.gamma_static),
                                       (self.q_values, self.s_values, self.s0_values)):
+            if not values.size:  # direct: no Γ_q
+                continue
             arg = values[:, None] * kappa[None, :]
             phases = np.hstack([weight * np.cos(arg), -weight * np.sin(arg)])
             # in place: Γ^T (F-ordered view of the C-ordered Γ) += stack^T phases^T, the
@@ -579,20 +631,34 @@ class _Accumulator:
         if self._pairs is None:
             self._pairs = []
         if not self._pairs:
-            geo, n_t, n_d = self.geo, self.n_t, self.cell.n_unfolded
-            c, dofs = geo.cell_of, geo.dofs
-            q0 = self.q_values[0]
-            i32 = np.int32 if self.gamma.size < 2**31 else np.int64
-            block = (self.later - q0) * n_t + self.p  # (n, m) part of (q n_t + p) ...
-            # laid out (n, a, b, m): the long axis m innermost, for the sums and the gather
-            for k in range(self.n_w):
-                row = (dofs[k] * n_d).astype(i32)[:, :, None, None]
-                for j in range(self.n_w):
-                    qp = (c[k][:, None] - c[j][None, :]) * n_t + block  # ... and the cells'
-                    flat = ((qp * (n_d * n_d)).astype(i32)[:, None, None, :] + row
-                            + dofs[j].T.astype(i32)[None, None, :, :])
-                    self._pairs.append((k, j, flat))
+            self._pairs.extend(self._pair_flat(k, j) for k in range(self.n_w)
+                               for j in range(self.n_w))
         return self._pairs
+
+    PAIR_CACHE_BYTES = 2**28
+    """The wheel-pair indices are kept between ring sizes while they take at most this
+    many bytes (the paper's vehicle: 16 pairs, 160 MB at N_t = 400); a train's many pairs are
+    computed again for every ring instead."""
+
+    def _pair_flat(self, k: int, j: int) -> tuple[int, int, np.ndarray]:
+        """Flat indices of wheel pair (k, j) into the stacked Γ_q (:meth:`_pair_indices`)."""
+        geo, n_t, n_d = self.geo, self.n_t, self.cell.n_unfolded
+        c, dofs = geo.cell_of, geo.dofs
+        i32 = np.int32 if self.gamma.size < 2**31 else np.int64
+        block = (self.later - self.q_values[0]) * n_t + self.p  # (n, m) part of (q n_t + p)
+        # laid out (n, a, b, m): the long axis m innermost, for the sums and the gather
+        row = (dofs[k] * n_d).astype(i32)[:, :, None, None]
+        qp = (c[k][:, None] - c[j][None, :]) * n_t + block  # ... and the cells'
+        flat = ((qp * (n_d * n_d)).astype(i32)[:, None, None, :] + row
+                + dofs[j].T.astype(i32)[None, None, :, :])
+        return k, j, flat
+
+    def _pairs_iter(self):
+        """Every wheel pair's indices: kept (:meth:`_pair_indices`) if they fit
+        :attr:`PAIR_CACHE_BYTES`, else made one pair at a time."""
+        if self.n_w**2 * 16 * self.n_t**2 * 4 <= self.PAIR_CACHE_BYTES:
+            return iter(self._pair_indices())
+        return (self._pair_flat(k, j) for k in range(self.n_w) for j in range(self.n_w))
 
     def operators(self) -> tuple[np.ndarray, np.ndarray]:
         """The ring's moving receptance A (n_w N_t, n_w N_t) and static influence S
@@ -602,9 +668,9 @@ class _Accumulator:
         scale = 1.0 / self.n_kappa
         n_d = self.cell.n_unfolded
         rows, dofs, c = geo.rows, geo.dofs, geo.cell_of
-        A = np.zeros((n_w, n_t, n_w, n_t))
+        A = None if self.direct else np.zeros((n_w, n_t, n_w, n_t))
         g = self.gamma.reshape(-1)
-        for k, j, flat in self._pair_indices():
+        for k, j, flat in ([] if self.direct else self._pairs_iter()):
             # Σ_ab N_a(ξ_kn) Γ[..., a, b, m] N_b(ξ_jm) in two steps (several times faster
             # than the three-operand einsum)
             left = np.matmul(rows[k][:, None, :], g.take(flat).reshape(n_t, 4, 4 * n_t))
@@ -617,7 +683,13 @@ class _Accumulator:
                 flat0 = (((geo.cells[:, None] - c[j][None, :] - s00) * 2 + o)[..., None] * n_d
                          + dofs[j][None, :, :])  # (cells, n, 4)
                 S[:, :, o] += self.Q[j] * np.einsum("cnb,nb->cn", gs.take(flat0), rows[j])
+        if A is None:
+            return None, S * scale
         return A.reshape(n_w * n_t, n_w * n_t) * scale, S * scale
+
+    def under_wheel(self) -> np.ndarray:
+        """Direct mode: the rail deflection under each wheel for the loads Q, (n_w, N_t)."""
+        return self.under / self.n_kappa
 
     def observe(self, force: np.ndarray) -> np.ndarray:
         """Rail deflection at the two observation nodes of every passage cell c at every
@@ -786,7 +858,7 @@ def _solve(acc: _Accumulator, D_w: np.ndarray, Q: np.ndarray, model: str,
         DA = np.fft.irfft(B, n=n_t, axis=1).reshape(n_w * n_t, -1)
         DA[np.diag_indices_from(DA)] += 1.0
         P, lu = _refined_solve(DA, rhs, lu)
-    under = (A @ P).reshape(n_w, n_t).T
+    under = (A @ P).reshape(n_w, n_t).T if A is not None else acc.under_wheel().T
     force = P.reshape(n_w, n_t).T
     freq = np.fft.fftfreq(n_t, d=geo.period / n_t)
     gain = _lowpass_gain(freq, params.solver.lowpass_hz, settings.lowpass_fs_hz)
@@ -854,11 +926,12 @@ def first_ring(cell: TrackCell, geo: _Geometry, settings: PeriodicSettings) -> i
 
 def _run_eta(cell: TrackCell, geo: _Geometry, D_w: np.ndarray, Q: np.ndarray, model: str,
              params: ParameterSet, settings: PeriodicSettings, eta: float,
-             bending_loss: float = 0.0, pairs: list | None = None
+             bending_loss: float = 0.0, pairs: list | None = None, direct: bool = False
              ) -> tuple[_Solution, int, tuple[KappaStep, ...], bool]:
     """Ring doubling at one loss factor until the impact factors settle (``pairs``: the
-    gather indices shared between the loss factors of one run)."""
-    acc = _Accumulator(cell, geo, Q, eta, bending_loss, pairs)
+    gather indices shared between the loss factors of one run; ``direct``: moving forces,
+    the rail under the wheels summed per κ point, :meth:`_Accumulator._add_under`)."""
+    acc = _Accumulator(cell, geo, Q, eta, bending_loss, pairs, direct)
     history: list[KappaStep] = []
     n_kappa = first_ring(cell, geo, settings)
     previous = lu = None
@@ -912,12 +985,22 @@ def periodic_run(params: ParameterSet, model: str, speed: float,
 def _periodic_run(params: ParameterSet, model: str, speed: float, settings: PeriodicSettings,
                   start: float) -> PeriodicResult:
     """Body of :func:`periodic_run` (inputs checked; ``start`` its perf_counter at entry)."""
+    fields = _steady_state(params, model, speed, settings, wheel_offsets(params, model),
+                           lambda omega: wheel_dynamic_stiffness(params, model, omega))
+    return PeriodicResult(**fields, wall_time_s=time.perf_counter() - start)
+
+
+def _steady_state(params: ParameterSet, model: str, speed: float, settings: PeriodicSettings,
+                  offsets: np.ndarray, dynamic_stiffness, direct: bool = False) -> dict:
+    """The engine for wheels at ``offsets`` (m from the rearmost, front first) with the
+    condensed vehicle ``dynamic_stiffness(ω) -> (D_w, Q)``: the fields of a
+    :class:`PeriodicResult` but the wall time. ``model`` ``"force"``: moving forces Q, no
+    contact system (``direct``: the rail under them summed per κ point, for many axles)."""
     cell = track_cell(params)
     n_t = samples_per_period(cell, speed, settings)
-    offsets = wheel_offsets(params, model)
     geo = _geometry(cell, params, offsets, speed, n_t, settings.passage_margin_cells)
     omega_m = 2.0 * np.pi * np.fft.fftfreq(n_t, d=geo.period / n_t)
-    D_w, Q = wheel_dynamic_stiffness(params, model, omega_m)
+    D_w, Q = dynamic_stiffness(omega_m)
     D_w[n_t // 2] = np.real(D_w[n_t // 2])  # Nyquist: the mean of ±N_t/2 (real operator)
     undamped = (params.pads.c_p == 0.0 and params.slab.c_s == 0.0
                 and params.pads.eta_p == 0.0 and params.slab.eta_s == 0.0
@@ -928,7 +1011,8 @@ def _periodic_run(params: ParameterSet, model: str, speed: float, settings: Peri
     tangency = None
     if not undamped:
         sol, n_kappa, history, converged = _run_eta(cell, geo, D_w, Q, model, params,
-                                                    settings, settings.loss_factor)
+                                                    settings, settings.loss_factor,
+                                                    direct=direct)
         eta = settings.loss_factor
     else:
         # the regularising loss factor acts on every stiffness of the track (pads, bearing,
@@ -938,7 +1022,7 @@ def _periodic_run(params: ParameterSet, model: str, speed: float, settings: Peri
         pairs: list = []
         for eta in settings.eta_sequence:
             runs.append(_run_eta(cell, geo, D_w, Q, model, params, settings, eta,
-                                 bending_loss=eta, pairs=pairs))
+                                 bending_loss=eta, pairs=pairs, direct=direct))
             eta_values[eta] = dict(runs[-1][0].impacts, kappa_points=runs[-1][1],
                                    kappa_converged=runs[-1][3])
         sol, n_kappa, history, converged = runs[-1]
@@ -950,7 +1034,7 @@ def _periodic_run(params: ParameterSet, model: str, speed: float, settings: Peri
     impacts = dict(sol.impacts)
     if extrapolated:  # undamped and bounded: the values of the undamped track, η -> 0
         impacts = {key: extrapolated[key] for key in impacts}
-    return PeriodicResult(
+    return dict(
         params=params, model=model, speed=speed, settings=settings, period=geo.period,
         t=np.arange(n_t) * geo.period / n_t, wheel_x0=offsets,
         contact_force=sol.contact_force, contact_force_lowpass=sol.contact_force_lowpass,
@@ -959,8 +1043,7 @@ def _periodic_run(params: ParameterSet, model: str, speed: float, settings: Peri
         **impacts, loss_factor=eta, steady_state=steady_state, eta_values=eta_values,
         extrapolated=extrapolated, nearest_tangency=tangency, samples_per_period=n_t,
         highest_harmonic_hz=n_t / (2.0 * geo.period), kappa_points=n_kappa,
-        kappa_history=history, kappa_converged=converged,
-        wall_time_s=time.perf_counter() - start)
+        kappa_history=history, kappa_converged=converged)
 
 
 def _decide(etas: tuple[float, ...], impacts: list[dict], converged: list[bool] | None = None,
