@@ -1,0 +1,211 @@
+"""The periodic steady-state engine for a train: many axles or many suspended cars (issue 18).
+
+:func:`periodic_train` runs the engine of :mod:`runners.periodic` (Floquet-Bloch over the slab
+index, harmonic balance over T = l_s / v) for a :class:`models.trains.Train` at constant speed
+on the infinite periodic track, and returns the engine's result with the train's per-wheel
+static loads and impact factors (:class:`PeriodicTrainResult`).
+
+* **Axle-load trains** (moving constant forces, any number of axles; HSLM-A1 to A10): there
+  is no contact system, the wheel loads are the given axle loads. The rail under each axle is
+  summed per Brillouin point directly (:meth:`runners.periodic._Accumulator._add_under`: one
+  FFT pair over the period and N_t (2 n_e + 2)² operations per κ point, whatever the number
+  of axles) and the passage at the observation points is the engine's FFT cross-correlation
+  (:meth:`runners.periodic._Accumulator.observe`); neither the moving receptance of every
+  axle pair nor its sums over the cell offsets Γ_q are formed. One axle is the engine's
+  ``force`` model (tests/test_periodic_train.py: equal to 1e-10).
+* **Suspended trains** (every car a :class:`models.trains.SuspendedCar`): the contact system
+  of the engine with the vehicle's dynamic stiffness block diagonal, one car's 4 x 4 block per
+  car (each exactly the ``vehicle`` model's, :func:`runners.periodic.wheel_dynamic_stiffness`
+  with the car's eleven fields): the cars interact only through the track. One car is the
+  engine's ``vehicle`` model. Articulated suspended trains are refused (no library train
+  has one: their shared bogie would couple two bodies in one block).
+* The ring: the engine's first-ring rule (:func:`runners.periodic.first_ring`): the smallest
+  even number of slabs longer than the cells the axles span plus those crossed in a period,
+  then doubled until converged; undamped tracks decided bounded / resonant by the engine's
+  η → 0 sequence.
+
+Mixed trains (suspended and axle-load cars) are refused.
+
+Cost per axle: measured and stated in docs/periodic-engine.md (section "Trains").
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from threadpoolctl import threadpool_limits
+
+from slabtrack.models.errors import InputError
+from slabtrack.models.parameters import ParameterSet
+from slabtrack.models.trains import AxleLoadCar, SuspendedCar, Train
+from slabtrack.postprocess.impact import impact_factor
+from slabtrack.runners.periodic import (
+    PeriodicResult,
+    PeriodicSettings,
+    _periodic_upsampled,
+    _steady_state,
+    check_periodic_inputs,
+    wheel_dynamic_stiffness,
+)
+
+TRAIN_MODEL = "train"
+"""Value of :attr:`PeriodicTrainResult.model`."""
+
+
+@dataclass(frozen=True, eq=False)
+class PeriodicTrainResult(PeriodicResult):
+    """The moving steady state of a train (SI; as :class:`runners.periodic.PeriodicResult`,
+    with ``model = "train"`` and one column per axle, front first).
+
+    The inherited contact-force impact factors compare the largest force of any wheel with
+    the largest static wheel load (as for the single vehicle); the per-wheel arrays below
+    compare each wheel with its own static load.
+
+    Attributes
+    ----------
+    train : models.trains.Train
+        The train that was run.
+    kind : str
+        ``"axle_load"`` (moving forces, no contact system) or ``"suspended"``.
+    wheel_static_load : numpy.ndarray, shape (n_wheels,)
+        Static load Q of each wheel (N): the axle loads, or w/4 + m_w g of each car.
+    wheel_max_contact_force_lowpass : numpy.ndarray, shape (n_wheels,)
+        Largest 500 Hz low-passed contact force of each wheel over the period (N), between
+        the samples too (as ``max_contact_force_lowpass_n``).
+    wheel_impact_contact_force_lowpass : numpy.ndarray, shape (n_wheels,)
+        Eq. (23) of each wheel against its own static load.
+    """
+
+    train: Train | None = None
+    kind: str = ""
+    wheel_static_load: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    wheel_max_contact_force_lowpass: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    wheel_impact_contact_force_lowpass: np.ndarray = field(
+        default_factory=lambda: np.zeros(0))
+
+
+def check_train(train: Train) -> str:
+    """The kind of train the periodic engine runs, or a one-line :class:`InputError`.
+
+    Returns
+    -------
+    str
+        ``"axle_load"`` or ``"suspended"``.
+
+    Raises
+    ------
+    models.errors.InputError
+        Not a :class:`~models.trains.Train`, a train mixing suspended and axle-load cars, or
+        an articulated suspended train.
+    """
+    if not isinstance(train, Train):
+        raise InputError(f"train = {train!r}: a models.trains.Train")
+    kinds = {type(c) for c in train.cars}
+    if kinds == {AxleLoadCar}:
+        return "axle_load"
+    if kinds != {SuspendedCar}:
+        raise InputError(f"train.cars of {train.name!r}: all suspended cars or all axle-load "
+                         "cars (the periodic engine does not mix them)")
+    if train.is_articulated:
+        raise InputError(f"train.couplings of {train.name!r}: articulated = false between "
+                         "suspended cars (the periodic engine has no shared bogie)")
+    return "suspended"
+
+
+def train_dynamic_stiffness(params: ParameterSet, train: Train,
+                            omega: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The suspended train's dynamic stiffness condensed to its wheels and its static wheel
+    loads: block diagonal, each car's block :func:`runners.periodic.wheel_dynamic_stiffness`
+    of the ``vehicle`` model with the car's eleven fields (the other vehicle fields, g and
+    the switches, from ``params.vehicle``).
+
+    Parameters
+    ----------
+    params : ParameterSet
+    train : models.trains.Train
+        Every car a :class:`~models.trains.SuspendedCar`.
+    omega : numpy.ndarray, shape (n_ω,)
+        Circular frequencies (rad/s).
+
+    Returns
+    -------
+    (D_w, Q) : (numpy.ndarray (n_ω, 4 n_cars, 4 n_cars) complex, numpy.ndarray (4 n_cars,))
+        As :func:`runners.periodic.wheel_dynamic_stiffness`, wheels front first.
+    """
+    n_w = 4 * len(train.cars)
+    D_w = np.zeros((np.size(omega), n_w, n_w), dtype=complex)
+    Q = np.zeros(n_w)
+    for i, car in enumerate(train.cars):
+        vehicle = dataclasses.replace(params.vehicle, **car.vehicle_fields())
+        block, loads = wheel_dynamic_stiffness(dataclasses.replace(params, vehicle=vehicle),
+                                               "vehicle", omega)
+        D_w[:, 4 * i:4 * i + 4, 4 * i:4 * i + 4] = block
+        Q[4 * i:4 * i + 4] = loads
+    return D_w, Q
+
+
+def periodic_train(params: ParameterSet, train: Train, speed: float,
+                   settings: PeriodicSettings | None = None) -> PeriodicTrainResult:
+    """The moving steady state of ``train`` at ``speed`` on the infinite periodic track.
+
+    Parameters
+    ----------
+    params : ParameterSet
+        Track, ``solver.lowpass_hz`` and, for suspended cars, ``vehicle.g`` and
+        ``vehicle.sprung_damper`` (the car's own fields replace the other vehicle fields);
+        ``track.n_slabs`` and the time-domain solver fields are not used.
+    train : models.trains.Train
+        All axle-load cars or all suspended cars, not articulated between suspended cars.
+    speed : float
+        Train speed v (m/s), > 0.
+    settings : PeriodicSettings, optional
+
+    Returns
+    -------
+    PeriodicTrainResult
+
+    Raises
+    ------
+    models.errors.InputError
+        What :func:`runners.periodic.periodic_run` refuses, and the trains
+        :func:`check_train` refuses.
+    """
+    start = time.perf_counter()
+    kind = check_train(train)
+    check_periodic_inputs(params, "force" if kind == "axle_load" else "vehicle", speed)
+    settings = settings if settings is not None else PeriodicSettings()
+    if settings.blas_threads is None:
+        return _periodic_train(params, train, kind, float(speed), settings, start)
+    with threadpool_limits(settings.blas_threads, user_api="blas"):
+        return _periodic_train(params, train, kind, float(speed), settings, start)
+
+
+def _periodic_train(params: ParameterSet, train: Train, kind: str, speed: float,
+                    settings: PeriodicSettings, start: float) -> PeriodicTrainResult:
+    """Body of :func:`periodic_train` (inputs checked)."""
+    offsets = train.wheel_offsets()
+    if kind == "axle_load":
+        loads = train.axle_loads(params.vehicle.g)
+
+        def stiffness(omega: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            # moving forces: no vehicle dynamics, the wheel loads the axle loads
+            return np.zeros((omega.size, loads.size, loads.size), dtype=complex), loads
+
+        fields = _steady_state(params, "force", speed, settings, offsets, stiffness,
+                               direct=True)
+    else:
+        fields = _steady_state(params, "vehicle", speed, settings, offsets,
+                               lambda omega: train_dynamic_stiffness(params, train, omega))
+        loads = train_dynamic_stiffness(params, train, np.zeros(1))[1]
+    fields["model"] = TRAIN_MODEL
+    wheel_max = _periodic_upsampled(fields["contact_force_lowpass"],
+                                    settings.upsample).max(axis=0)
+    wheel_impact = np.array([impact_factor(float(f), float(q))
+                             for f, q in zip(wheel_max, loads)])
+    return PeriodicTrainResult(**fields, wall_time_s=time.perf_counter() - start,
+                               train=train, kind=kind, wheel_static_load=loads,
+                               wheel_max_contact_force_lowpass=wheel_max,
+                               wheel_impact_contact_force_lowpass=wheel_impact)
