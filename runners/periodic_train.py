@@ -26,7 +26,33 @@ static loads and impact factors (:class:`PeriodicTrainResult`).
 
 Mixed trains (suspended and axle-load cars) are refused.
 
-Cost per axle: measured and stated in docs/periodic-engine.md (section "Trains").
+Cost (measured 2026-12-17 13:24-13:33 UTC on the shared 2-core machine, loaded: load average
+6.6-8.1 from other jobs on both cores; one BLAS thread, niced; the wall time of
+:func:`periodic_train` without the process start; 200 km/h, N_t = 200 samples per period)
+
+====================================  =====  ======  ========  =======  =================
+case                                  axles  length  wall (s)  s/axle   rings (peak RSS)
+====================================  =====  ======  ========  =======  =================
+table1-damped, AVE-S103 first 2 cars      8  44.6 m       5.0     0.62  10-20 (0.64 GB)
+table1-damped, HSLM-A1                   50   398 m      12.3     0.25  70-140 (0.29 GB)
+table1-damped, AVE-S103 (8 cars)         32   193 m      34.3     1.07  36-72 (1.64 GB)
+baseline (undamped), 2 cars               8  44.6 m      21.4     2.7   10-80, 3 η
+baseline (undamped), HSLM-A1             50   398 m      90.8     1.8   70-560, 3 η
+baseline (undamped), AVE-S103            32   193 m     215.9     6.7   36-288, 3 η (1.64 GB)
+====================================  =====  ======  ========  =======  =================
+
+Where it goes (cProfile): an axle-load train's cost is its Brillouin points (the cell
+receptance about 65 %, FFTs 15 %), whose number the ring rule sets by the train's length,
+not its axle count (the rule is needed: started from a one-force ring of 4 slabs, HSLM-A1's
+doubling only settles at 256, the ring overlaying the train on itself before; the values
+agree with the 140-slab ring's to 5e-11). A suspended train's cost is the moving
+receptance of its n_w² wheel pairs (AVE-S103: 1024 pairs, 72 % of the run: the gather 30 %,
+the pairs' flat indices, made again for every ring as they would take 2.6 GB, 25 %, the row
+products 13 %), then its Brillouin points (16 %) and GMRES (9 %); memory: A (n_w N_t)² and
+Γ_q (one per cell offset the train spans) × N_t (2 n_e + 2)², 0.33 + 0.76 GB for AVE-S103 at
+N_t = 200, growing as N_t² at lower speeds. Not done: a contact solve without forming A
+(GMRES applying each κ point's receptance per iteration: linear in the axles, but keeping
+every κ point's N_t (2 n_e + 2)² receptance, ~0.5 GB at the 72-slab ring).
 """
 
 from __future__ import annotations
