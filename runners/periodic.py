@@ -97,6 +97,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -653,7 +654,7 @@ class _Accumulator:
                 + dofs[j].T.astype(i32)[None, None, :, :])
         return k, j, flat
 
-    def _pairs_iter(self):
+    def _pairs_iter(self) -> Iterator[tuple[int, int, np.ndarray]]:
         """Every wheel pair's indices: kept (:meth:`_pair_indices`) if they fit
         :attr:`PAIR_CACHE_BYTES`, else made one pair at a time."""
         if self.n_w**2 * 16 * self.n_t**2 * 4 <= self.PAIR_CACHE_BYTES:
@@ -991,7 +992,9 @@ def _periodic_run(params: ParameterSet, model: str, speed: float, settings: Peri
 
 
 def _steady_state(params: ParameterSet, model: str, speed: float, settings: PeriodicSettings,
-                  offsets: np.ndarray, dynamic_stiffness, direct: bool = False) -> dict:
+                  offsets: np.ndarray,
+                  dynamic_stiffness: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]],
+                  direct: bool = False) -> dict:
     """The engine for wheels at ``offsets`` (m from the rearmost, front first) with the
     condensed vehicle ``dynamic_stiffness(ω) -> (D_w, Q)``: the fields of a
     :class:`PeriodicResult` but the wall time. ``model`` ``"force"``: moving forces Q, no

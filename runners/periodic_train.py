@@ -42,7 +42,7 @@ baseline (undamped), AVE-S103            32   193 m     215.9     6.7   36-288, 
 ====================================  =====  ======  ========  =======  =================
 
 Where it goes (cProfile): an axle-load train's cost is its Brillouin points (the cell
-receptance about 65 %, FFTs 15 %), whose number the ring rule sets by the train's length,
+receptance about 60 %, FFTs 15 %), whose number the ring rule sets by the train's length,
 not its axle count (the rule is needed: started from a one-force ring of 4 slabs, HSLM-A1's
 doubling only settles at 256, the ring overlaying the train on itself before; the values
 agree with the 140-slab ring's to 5e-11). A suspended train's cost is the moving

@@ -44,7 +44,7 @@ from slabtrack.models.trains import AxleLoadCar, Coupling, SuspendedCar, Train, 
 from slabtrack.runners.periodic import PeriodicSettings, _periodic_upsampled, periodic_run
 from slabtrack.runners.periodic_train import check_train, periodic_train
 from tests import dynamic_oracle as oracle
-from tests.track_oracle import assemble
+from tests.test_periodic import _oracle_track  # the same finite track as the force's test
 
 # a bogie pair with four unequal loads (N) and unequal spacings (m): no symmetry to hide
 # a swapped axle
@@ -106,13 +106,6 @@ def test_one_car_train_is_the_vehicle_model():
 
 
 # -- moving forces against the static influence lines ----------------------------------------
-
-def _oracle_track(params: ParameterSet, n_slabs: int):
-    r, p, s = params.rail, params.pads, params.slab
-    return assemble(EI=r.EI, m_r=r.m_r, k_p=p.k_p, c_p=p.c_p, l_p=p.l_p, EI_s=s.EI,
-                    m_s=s.m_s, l_s=s.l_s, k_s=s.k_s, c_s=s.c_s, n_slabs=n_slabs,
-                    h_r=params.rail_element_length, h_s=None)
-
 
 def _static_superposition(params: ParameterSet, result, x_cell: float, n_slabs: int):
     """The train standing at each passage time and each period sample on the assembled
