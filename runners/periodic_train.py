@@ -49,10 +49,11 @@ agree with the 140-slab ring's to 5e-11). A suspended train's cost is the moving
 receptance of its n_w² wheel pairs (AVE-S103: 1024 pairs, 72 % of the run: the gather 30 %,
 the pairs' flat indices, made again for every ring as they would take 2.6 GB, 25 %, the row
 products 13 %), then its Brillouin points (16 %) and GMRES (9 %); memory: A (n_w N_t)² and
-Γ_q (one per cell offset the train spans) × N_t (2 n_e + 2)², 0.33 + 0.76 GB for AVE-S103 at
-N_t = 200, growing as N_t² at lower speeds. Not done: a contact solve without forming A
-(GMRES applying each κ point's receptance per iteration: linear in the axles, but keeping
-every κ point's N_t (2 n_e + 2)² receptance, ~0.5 GB at the 72-slab ring).
+Γ_q (one per cell offset the train spans, 68 for AVE-S103) × N_t (2 n_e + 2)² reals, by
+their sizes 0.33 + 0.73 GB for AVE-S103 at N_t = 200 (peak RSS 1.64 GB), A growing as N_t²
+and Γ_q as N_t at lower speeds. Not done: a contact solve without forming A (GMRES applying
+each κ point's receptance per iteration: linear in the axles, but keeping every κ point's
+N_t (2 n_e + 2)² complex receptance, 0.8 GB for the 37 points of the 72-slab ring).
 """
 
 from __future__ import annotations
