@@ -32,7 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from slabtrack.models.errors import InputError
-from slabtrack.models.parameters import AUTO, PAPER_N_SLABS, ParameterSet
+from slabtrack.models.parameters import AUTO, PAPER_N_SLABS, TRAIN_MODEL, ParameterSet
 
 MAX_AUTO_SLABS = 400
 """Most slabs ``track.n_slabs = "auto"`` may choose (2.4 km; beyond it the settings are wrong)."""
@@ -82,6 +82,20 @@ class Layout:
                 "obs_wheels": list(self.obs_wheels), "n_wheels": self.n_wheels,
                 "obs_every_wheel": len(self.obs_wheels) == self.n_wheels,
                 "n_slabs_every_wheel": self.n_slabs_every_wheel}
+
+
+def static_wheel_loads(params: ParameterSet, model: str) -> np.ndarray:
+    """Static wheel-rail force of every wheel (N), front first.
+
+    The vehicle models: the paper's w/4 + m_w g for each of their wheels
+    (:attr:`models.parameters.VehicleParams.static_wheel_load`); a train (``model =
+    "train"``): :meth:`models.trains.Train.axle_loads` at ``vehicle.g`` (the given axle loads
+    of axle-load cars, w/4 + m_w g of each suspended car).
+    """
+    if model == TRAIN_MODEL:
+        return params.train.axle_loads(params.vehicle.g)
+    n_wheels = 4 if model == "vehicle" else 1
+    return np.full(n_wheels, params.vehicle.static_wheel_load)
 
 
 def partial_layouts(records: list[dict]) -> list[tuple[dict, int]]:

@@ -44,7 +44,11 @@ MODELS = ("vehicle", "sprung", "force")
 """Vehicle model names of :func:`models.vehicle.build_vehicle` (here, without Exudyn, so that
 the command line can list them without importing it)."""
 
-VEHICLE_MODELS = ("auto", "train")
+TRAIN_MODEL = "train"
+"""The run's model when the parameter set has a train (``vehicle.model = "train"``): the
+Exudyn engine builds the train (:func:`models.vehicle.build_vehicle`)."""
+
+VEHICLE_MODELS = ("auto", TRAIN_MODEL)
 """Values of ``vehicle.model``: ``"auto"``, the run's model argument (:data:`MODELS`) decides,
 as before trains; ``"train"``, the parameter set's train (:attr:`ParameterSet.train`, the
 scenario's ``[train]`` table or ``--train NAME``) is the vehicle."""

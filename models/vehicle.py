@@ -36,8 +36,10 @@ from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import (  # noqa: F401 (MODELS and CONSTANT_FORCE_MODELS: here too)
     CONSTANT_FORCE_MODELS,
     MODELS,
+    TRAIN_MODEL,
     ParameterSet,
 )
+from slabtrack.models.trains import AxleLoadCar, SuspendedCar, Train
 
 
 @dataclass(frozen=True, eq=False)
@@ -61,7 +63,11 @@ class VehicleHandles:
         coordinates x, y, θ) for the vehicle, ``sprung`` (``NodePoint2D``) for the sprung
         mass, none for the force.
     wheel_load : float
-        Static wheel-rail force w/4 + m_w g (N), the same for every wheel.
+        Static wheel-rail force w/4 + m_w g (N) of every wheel; for a train the largest of
+        ``wheel_loads``.
+    wheel_loads : numpy.ndarray, shape (n_wheels,)
+        Static wheel-rail force of each wheel (N), front first
+        (:func:`models.layout.static_wheel_loads`).
     """
 
     model: str
@@ -71,6 +77,7 @@ class VehicleHandles:
     wheel_scaling: np.ndarray
     body_nodes: dict[str, int]
     wheel_load: float
+    wheel_loads: np.ndarray
 
     @property
     def n_wheels(self) -> int:
@@ -78,7 +85,10 @@ class VehicleHandles:
 
 
 def wheel_offsets(params: ParameterSet, model: str) -> np.ndarray:
-    """Wheel positions relative to the rearmost wheel (m), front wheel first."""
+    """Wheel positions relative to the rearmost wheel (m), front wheel first (a train's:
+    :meth:`models.trains.Train.wheel_offsets`)."""
+    if model == TRAIN_MODEL:
+        return params.train.wheel_offsets()
     if model == "vehicle":
         v = params.vehicle
         span = 2.0 * (v.l_c + v.l_t)
@@ -120,17 +130,93 @@ def _weight(mbs, body: int, g: float) -> None:
     mbs.AddLoad(eii.LoadMassProportional(markerNumber=marker, loadVector=[0.0, -g, 0.0]))
 
 
+def _weight_of_wheel(mbs, node: int, load: float) -> None:
+    """Constant downward force ``load`` (N) on a wheel node's vertical coordinate."""
+    marker = mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=node, coordinate=1))
+    mbs.AddLoad(eii.LoadCoordinate(markerNumber=marker, load=-load))
+
+
+def _build_car(mbs, ground_marker: int, car, g: float, x_front_wheel: float,
+               wheel_pos: list[int], names: tuple[str, str, str]) -> dict[str, int]:
+    """The paper's car (§2.1.1) on four built wheels: body and bogies, suspension, weights.
+
+    Parameters
+    ----------
+    mbs : exudyn.MainSystem
+    ground_marker : int
+        Ground coordinate marker the bodies' x are fixed to.
+    car : VehicleParams or models.trains.SuspendedCar
+        The eleven vehicle fields (m_c, r_c, m_t, r_t, l_c, l_t, k_tz, c_tz, k_pz, c_pz; m_w
+        is the wheels', built by the caller).
+    g : float
+        Gravitational acceleration (m/s²).
+    x_front_wheel : float
+        Position of the car's front wheel at t = 0 (m).
+    wheel_pos : list of int
+        ``MarkerNodePosition`` of the car's four wheels, front first.
+    names : (str, str, str)
+        Keys of the body, front bogie and rear bogie nodes in the returned dict.
+
+    Returns
+    -------
+    dict of str to int
+        The three ``NodeRigidBody2D`` by ``names``.
+    """
+    body_nodes: dict[str, int] = {}
+    x_car = float(x_front_wheel - car.l_t - car.l_c)
+    car_node, body = _rigid_body(mbs, ground_marker, x_car, car.m_c, car.r_c)
+    body_nodes[names[0]] = car_node
+    _weight(mbs, body, g)
+    for index, sign in ((1, 1.0), (2, -1.0)):
+        x_bogie = x_car + sign * car.l_c
+        node, bogie = _rigid_body(mbs, ground_marker, x_bogie, car.m_t, car.r_t)
+        body_nodes[names[index]] = node
+        _weight(mbs, bogie, g)
+        car_point = mbs.AddMarker(eii.MarkerBodyPosition(
+            bodyNumber=body, localPosition=[sign * car.l_c, 0.0, 0.0]))
+        bogie_centre = mbs.AddMarker(eii.MarkerBodyPosition(
+            bodyNumber=bogie, localPosition=[0.0, 0.0, 0.0]))
+        _vertical_spring(mbs, car_point, bogie_centre, car.k_tz, car.c_tz)
+        for wheel, local in ((2 * index - 2, car.l_t), (2 * index - 1, -car.l_t)):
+            bogie_point = mbs.AddMarker(eii.MarkerBodyPosition(
+                bodyNumber=bogie, localPosition=[local, 0.0, 0.0]))
+            _vertical_spring(mbs, bogie_point, wheel_pos[wheel], car.k_pz, car.c_pz)
+    return body_nodes
+
+
+def check_exudyn_train(train: Train) -> None:
+    """Refuse a train the Exudyn model cannot build, in one line.
+
+    Raises
+    ------
+    models.errors.InputError
+        An articulated joint between suspended cars (a shared bogie carrying two bodies:
+        the library has no such train).
+    """
+    for i, joint in enumerate(train.couplings):
+        if joint.articulated and isinstance(train.cars[i], SuspendedCar):
+            raise InputError(f"train.couplings[{i}].articulated = true (train "
+                             f"{train.name!r}): the Exudyn engine builds no shared bogie "
+                             "between suspended cars; use coupled cars (articulated = false)")
+
+
 def build_vehicle(mbs, params: ParameterSet, model: str, x_rear: float) -> VehicleHandles:
-    """Build a vehicle model into an Exudyn system.
+    """Build a vehicle model, or the parameter set's train, into an Exudyn system.
 
     Parameters
     ----------
     mbs : exudyn.MainSystem
         The system (with the track already built into it).
     params : ParameterSet
-        ``params.vehicle`` is used.
+        ``params.vehicle`` is used; for ``model = "train"`` ``params.train`` and
+        ``params.vehicle.g``.
     model : str
-        ``"vehicle"``, ``"sprung"`` or ``"force"`` (:data:`MODELS`).
+        ``"vehicle"``, ``"sprung"``, ``"force"`` (:data:`MODELS`) or ``"train"``: every
+        :class:`~models.trains.SuspendedCar` built as the ``vehicle`` (:func:`_build_car`
+        with the car's values, at the car's wheels), every axle of an
+        :class:`~models.trains.AxleLoadCar` a massless wheel carrying its constant axle
+        load (the ``force`` model's mechanism, one per axle), the cars placed by
+        :meth:`models.trains.Train.wheel_offsets`.
     x_rear : float
         Position of the rearmost wheel along the rail at t = 0 (m).
 
@@ -138,27 +224,38 @@ def build_vehicle(mbs, params: ParameterSet, model: str, x_rear: float) -> Vehic
     -------
     VehicleHandles
     """
-    if model not in MODELS:
+    from slabtrack.models.layout import static_wheel_loads
+
+    if model not in MODELS and model != TRAIN_MODEL:
         raise InputError(f"--model = {model!r}: one of {', '.join(MODELS)}")
     v = params.vehicle
     ground = mbs.AddNode(eii.NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0]))
     ground_marker = mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=ground, coordinate=0))
     wheel_x0 = x_rear + wheel_offsets(params, model)
-    wheel_mass = 0.0 if model == "force" else v.m_w
-    wheel_nodes = tuple(_point_mass(mbs, ground_marker, x, wheel_mass) for x in wheel_x0)
+    loads = static_wheel_loads(params, model)
+    if model == TRAIN_MODEL:
+        train = params.train
+        check_exudyn_train(train)
+        cars = [train.cars[i] for i in train.axle_cars]
+        wheel_mass = [0.0 if isinstance(c, AxleLoadCar) else c.m_w for c in cars]
+    else:
+        cars = [v] * wheel_x0.size
+        wheel_mass = [0.0 if model == "force" else v.m_w] * wheel_x0.size
+    wheel_nodes = tuple(_point_mass(mbs, ground_marker, x, m)
+                        for x, m in zip(wheel_x0, wheel_mass))
     wheel_markers = tuple(int(mbs.AddMarker(eii.MarkerNodeCoordinates(nodeNumber=n)))
                           for n in wheel_nodes)
     wheel_pos = [mbs.AddMarker(eii.MarkerNodePosition(nodeNumber=n)) for n in wheel_nodes]
     body_nodes: dict[str, int] = {}
 
     if model == "force":
-        marker = mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=wheel_nodes[0],
-                                                        coordinate=1))
-        mbs.AddLoad(eii.LoadCoordinate(markerNumber=marker, load=-v.static_wheel_load))
+        _weight_of_wheel(mbs, wheel_nodes[0], v.static_wheel_load)
     else:
-        for node in wheel_nodes:
-            marker = mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=node, coordinate=1))
-            mbs.AddLoad(eii.LoadCoordinate(markerNumber=marker, load=-v.m_w * v.g))
+        for w, node in enumerate(wheel_nodes):
+            car = cars[w]
+            # an axle-load axle carries its whole load; a suspended wheel its own weight
+            _weight_of_wheel(mbs, node, float(loads[w]) if isinstance(car, AxleLoadCar)
+                             else car.m_w * v.g)
 
     if model == "sprung":
         node = _point_mass(mbs, ground_marker, float(wheel_x0[0]), v.m_t)
@@ -170,25 +267,19 @@ def build_vehicle(mbs, params: ParameterSet, model: str, x_rear: float) -> Vehic
         mbs.AddLoad(eii.LoadCoordinate(markerNumber=marker, load=-v.sprung_load))
 
     if model == "vehicle":
-        x_car = float(wheel_x0[0] - v.l_t - v.l_c)
-        car_node, car = _rigid_body(mbs, ground_marker, x_car, v.m_c, v.r_c)
-        body_nodes["car"] = car_node
-        _weight(mbs, car, v.g)
-        for index, sign in ((1, 1.0), (2, -1.0)):
-            x_bogie = x_car + sign * v.l_c
-            node, bogie = _rigid_body(mbs, ground_marker, x_bogie, v.m_t, v.r_t)
-            body_nodes[f"bogie{index}"] = node
-            _weight(mbs, bogie, v.g)
-            car_point = mbs.AddMarker(eii.MarkerBodyPosition(
-                bodyNumber=car, localPosition=[sign * v.l_c, 0.0, 0.0]))
-            bogie_centre = mbs.AddMarker(eii.MarkerBodyPosition(
-                bodyNumber=bogie, localPosition=[0.0, 0.0, 0.0]))
-            _vertical_spring(mbs, car_point, bogie_centre, v.k_tz, v.c_tz)
-            for wheel, local in ((2 * index - 2, v.l_t), (2 * index - 1, -v.l_t)):
-                bogie_point = mbs.AddMarker(eii.MarkerBodyPosition(
-                    bodyNumber=bogie, localPosition=[local, 0.0, 0.0]))
-                _vertical_spring(mbs, bogie_point, wheel_pos[wheel], v.k_pz, v.c_pz)
+        body_nodes = _build_car(mbs, ground_marker, v, v.g, float(wheel_x0[0]), wheel_pos,
+                                ("car", "bogie1", "bogie2"))
+
+    if model == TRAIN_MODEL:
+        for i, car in enumerate(params.train.cars):
+            if isinstance(car, SuspendedCar):
+                ws = [w for w in range(len(cars)) if train.axle_cars[w] == i]
+                body_nodes.update(_build_car(
+                    mbs, ground_marker, car, v.g, float(wheel_x0[ws[0]]),
+                    [wheel_pos[w] for w in ws],
+                    (f"car{i + 1}", f"car{i + 1}.bogie1", f"car{i + 1}.bogie2")))
 
     return VehicleHandles(model=model, wheel_x0=wheel_x0, wheel_nodes=wheel_nodes,
                           wheel_markers=wheel_markers, wheel_scaling=np.array([[0.0, 1.0]]),
-                          body_nodes=body_nodes, wheel_load=v.static_wheel_load)
+                          body_nodes=body_nodes, wheel_load=float(np.max(loads)),
+                          wheel_loads=loads)

@@ -64,16 +64,20 @@ def hermite_interpolate(x_nodes: np.ndarray, w: np.ndarray, theta: np.ndarray,
 
 
 def static_passage(x_nodes: np.ndarray, w_unit: np.ndarray, theta_unit: np.ndarray,
-                   wheel_x: np.ndarray, wheel_load: float) -> np.ndarray:
+                   wheel_x: np.ndarray, wheel_load: float | np.ndarray) -> np.ndarray:
     """Static response at one point while the vehicle stands at each position (m, + down).
 
     By Maxwell-Betti reciprocity the deflection at the observation point due to a unit load at
     x equals the deflection at x due to a unit load at the observation point: ``w_unit`` and
     ``theta_unit`` (deflection, down positive, and its slope at the rail nodes, shape (n,)) are
-    that influence line. ``wheel_x`` has shape (n_times, n_wheels); returns shape (n_times,).
+    that influence line. ``wheel_x`` has shape (n_times, n_wheels); ``wheel_load`` is the
+    load of every wheel (N), or one per wheel, shape (n_wheels,) (a train: the static
+    response is the superposition of its axle loads); returns shape (n_times,).
     """
     influence = hermite_interpolate(x_nodes, w_unit, theta_unit, wheel_x)
-    return wheel_load * np.atleast_2d(influence).sum(axis=-1)
+    if np.ndim(wheel_load) == 0:
+        return wheel_load * np.atleast_2d(influence).sum(axis=-1)
+    return np.atleast_2d(influence) @ np.asarray(wheel_load, dtype=float)
 
 
 def steady_check(t: np.ndarray, parts: tuple[tuple[float, float], tuple[float, float]] | None,

@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from slabtrack.models.errors import InputError
-from slabtrack.models.parameters import ENGINES, MODELS, ParameterSet, SolverParams
+from slabtrack.models.parameters import ENGINES, MODELS, TRAIN_MODEL, ParameterSet, SolverParams
 from slabtrack.models.units import check_speed, kmh_to_ms
 from slabtrack.runners.run_summary_type import RunSummary
 
@@ -137,12 +137,40 @@ class RunResult:
         return force_plot(self.engine_result, None if path is None else Path(path))
 
 
+def run_model(params: ParameterSet, model: str | None) -> str:
+    """The model of a run: the one given, else the parameter set's train (``"train"``) if it
+    has one, else the sprung mass (``slabtrack run`` without ``--model``)."""
+    if model is not None:
+        return model
+    return TRAIN_MODEL if params.train is not None else "sprung"
+
+
+def check_periodic_train(params: ParameterSet, speed: float) -> None:
+    """The periodic engine's answer to a train (``model = "train"``): refused in one line.
+
+    The one place that decides whether the periodic engine runs a train: this version runs
+    trains in the Exudyn engine only (:func:`runners.run_plan.plan_run`). The periodic
+    engine's train run (``runners.periodic_train.periodic_train(params, params.train,
+    speed)``) goes here and in :func:`run_case`'s periodic branch.
+
+    Raises
+    ------
+    models.errors.InputError
+        Naming ``solver.engine``, the train and the engine that runs it.
+    """
+    raise InputError(f"solver.engine = 'periodic' with train {params.train.name!r}: this "
+                     "version runs trains in the Exudyn engine only; give --engine exudyn "
+                     "(the default)")
+
+
 def check_case(params: ParameterSet, model: str, speed_kmh: float,
                lookup: Lookup = engine_function) -> Any:
     """The engine's refusals of a case (:class:`InputError`), before anything is computed.
 
     Returns the :class:`runners.run_plan.RunPlan` of an Exudyn run, None for a periodic one.
     """
+    if params.solver.engine == "periodic" and params.train is not None:
+        check_periodic_train(params, kmh_to_ms(speed_kmh))
     if params.solver.engine == "periodic":
         lookup("check_periodic_inputs")(params, model, kmh_to_ms(speed_kmh))
         return None
@@ -155,6 +183,8 @@ def run_case(params: ParameterSet, model: str, speed_kmh: float,
     """Run a checked case with the engine of ``params.solver.engine`` (no argument checks:
     :func:`run` makes them). ``progress`` is called with the fraction travelled (Exudyn)."""
     if params.solver.engine == "periodic":
+        if params.train is not None:
+            check_periodic_train(params, kmh_to_ms(speed_kmh))
         result = lookup("periodic_run")(params, model, kmh_to_ms(speed_kmh))
         summary = lookup("periodic_summary")(result)
         histories = RunHistories(
@@ -189,9 +219,10 @@ def run(params: ParameterSet | None = None, model: str = "sprung", *, speed_kmh:
     params : ParameterSet, optional
         The case (:func:`slabtrack.preset`, :func:`slabtrack.load_scenario`,
         :meth:`ParameterSet.with_values`); default the paper's baseline.
-    model : {"sprung", "vehicle", "force"}
-        Sprung mass (Eq. 19), the full vehicle (car body, bogies, wheelsets) or a moving
-        constant wheel load.
+    model : {"sprung", "vehicle", "force", "train"}
+        Sprung mass (Eq. 19), the full vehicle (car body, bogies, wheelsets), a moving
+        constant wheel load, or the parameter set's train (``params.with_train(...)``, a
+        scenario's ``[train]``; Exudyn engine only).
     speed_kmh : float
         Speed in km/h, > 0 and <= 1000 (converted to m/s inside).
     engine : {"exudyn", "periodic"}, optional
@@ -224,8 +255,9 @@ def run(params: ParameterSet | None = None, model: str = "sprung", *, speed_kmh:
     0.0133
     """
     params = _checked_params(params)
-    if model not in MODELS:
-        raise InputError(f"model = {model!r}: one of {', '.join(map(repr, MODELS))}")
+    if model not in MODELS + (TRAIN_MODEL,):
+        raise InputError(f"model = {model!r}: one of "
+                         f"{', '.join(map(repr, MODELS + (TRAIN_MODEL,)))}")
     speed_kmh = check_speed(_number(speed_kmh), "speed_kmh")
     params = _with_engine(params, engine)
     try:

@@ -26,7 +26,8 @@ import numpy as np
 from slabtrack.models.errors import InputError
 from slabtrack.models.irregularity import check_coverage, make_profile, shortest_wavelength
 from slabtrack.models.layout import Layout, resolve_layout, steady_parts
-from slabtrack.models.parameters import AUTO, ParameterSet
+from slabtrack.models.parameters import AUTO, MODELS, TRAIN_MODEL, ParameterSet
+from slabtrack.models.trains import SuspendedCar
 from slabtrack.models.units import ms_to_kmh
 
 AUTO_MAX_TIME_STEP = {"sprung": 5.0e-4, "force": 5.0e-4, "vehicle": 1.25e-4}
@@ -106,19 +107,20 @@ class RunPlan:
 def plan_run(params: ParameterSet, model: str, speed: float) -> RunPlan:
     """Lay out a run (:func:`models.layout.resolve_layout`) and choose its time step.
 
-    Raises :class:`InputError` if the track or the step do not fit, or if the parameter set
-    asks for another engine (``solver.engine``) or has a train (``vehicle.model = "train"``:
-    the Exudyn engine carries the run's one model).
+    ``model = "train"`` runs the parameter set's train (:func:`check_train_model`), laid out
+    by its wheels like any model (the rearmost wheel starts ``solver.lead_in`` from the rail
+    start, the window closes when the front wheel is ``solver.end_margin`` from its end), on
+    a track of at most :data:`MAX_TRAIN_TRACK_LENGTH` (:func:`check_train_length`).
+
+    Raises :class:`InputError` if the track or the step do not fit, if the parameter set
+    asks for another engine (``solver.engine``), or if the model and the train disagree.
     """
     for name, value in (("pads.eta_p", params.pads.eta_p), ("slab.eta_s", params.slab.eta_s)):
         if value:
             raise InputError(f"{name} = {value!r}: a loss factor (hysteretic damping) has no "
                              "time-domain form in the Exudyn engine; use the periodic engine "
                              "(--engine periodic) or viscous damping (pads.c_p, slab.c_s)")
-    if params.train is not None:
-        raise InputError(f"vehicle.model = 'train' (train {params.train.name!r}): the Exudyn "
-                         "engine does not run trains yet (issue 18); drop the [train] table "
-                         "or set vehicle.model = 'auto' to run the --model vehicle")
+    check_train_model(params, model)
     if params.solver.engine != "exudyn":
         raise InputError(f"solver.engine = {params.solver.engine!r}: this command runs the "
                          "Exudyn engine only ('exudyn'; the periodic engine: slabtrack run, "
@@ -127,8 +129,10 @@ def plan_run(params: ParameterSet, model: str, speed: float) -> RunPlan:
                          "the periodic engine itself)")
     layout = resolve_layout(params, model)
     params = layout.params
+    if model == TRAIN_MODEL:
+        check_train_length(params)
     if params.solver.max_time_step == AUTO:
-        cap = auto_time_step_cap(model, speed, params.pads.l_p)
+        cap = auto_time_step_cap(step_model(params, model), speed, params.pads.l_p)
         params = params.with_overrides({"solver.max_time_step": cap})
         layout = dataclasses.replace(layout, params=params)
     s = params.solver
@@ -166,7 +170,71 @@ def plan_run(params: ParameterSet, model: str, speed: float) -> RunPlan:
     return plan
 
 
-MS_PER_STEP = {"sprung": 2.5, "force": 2.5, "vehicle": 5.0}
+MAX_TRAIN_TRACK_LENGTH = 500.0
+"""Longest track (m) a train's Exudyn run may be laid out on (set below from the measured
+cost)."""
+
+
+def check_train_model(params: ParameterSet, model: str) -> None:
+    """Refuse a run whose model and train disagree, or a train the Exudyn model cannot build.
+
+    ``model = "train"`` exactly when the set has a train (``vehicle.model = "train"``); a
+    set with a train never runs as ``--model vehicle`` under the train's parameters.
+
+    Raises
+    ------
+    models.errors.InputError
+        One line naming the model, the train and what is allowed; an articulated joint
+        between suspended cars (a shared bogie carrying two bodies: no library train has one).
+    """
+    train = params.train
+    if model == TRAIN_MODEL:
+        if train is None:
+            raise InputError(f"model = {model!r}: needs a train (a [train] table or --train "
+                             f"NAME); without one: one of {', '.join(MODELS)}")
+    elif train is not None:
+        raise InputError(f"vehicle.model = 'train' (train {train.name!r}): the train is the "
+                         f"run's vehicle, not the {model} model; run the model 'train' "
+                         "(slabtrack run --train NAME, no --model), or drop the train "
+                         f"(vehicle.model = 'auto') to run the {model} model")
+    if train is None:
+        return
+    for i, joint in enumerate(train.couplings):
+        if joint.articulated and isinstance(train.cars[i], SuspendedCar):
+            raise InputError(f"train.couplings[{i}].articulated = true (train "
+                             f"{train.name!r}): the Exudyn engine builds no bogie shared "
+                             "between suspended cars; couple the cars (articulated = false)")
+
+
+def check_train_length(params: ParameterSet) -> None:
+    """Refuse a train whose laid-out track is longer than :data:`MAX_TRAIN_TRACK_LENGTH`.
+
+    Raises
+    ------
+    models.errors.InputError
+        Naming the train, its length (first to last axle), the track length its run needs
+        and the limit.
+    """
+    train, length = params.train, params.track_length
+    if length > MAX_TRAIN_TRACK_LENGTH + 1e-9:
+        raise InputError(
+            f"train {train.name!r} ({train.length:g} m from first to last axle, "
+            f"{train.n_axles} axles) needs a {length:g} m track "
+            f"({params.track.n_slabs} slabs) in the Exudyn engine, more than its limit of "
+            f"{MAX_TRAIN_TRACK_LENGTH:g} m for trains (run time and memory, "
+            "docs/performance.md); use a shorter train")
+
+
+def step_model(params: ParameterSet, model: str) -> str:
+    """The model whose time-step cap a run takes (:data:`AUTO_MAX_TIME_STEP`): a train with a
+    suspended car the vehicle's, an axle-load train the moving force's."""
+    if model != TRAIN_MODEL:
+        return model
+    return ("vehicle" if any(isinstance(c, SuspendedCar) for c in params.train.cars)
+            else "force")
+
+
+MS_PER_STEP = {"sprung": 2.5, "force": 2.5, "vehicle": 5.0, "train": 5.0}
 """Wall time per time step of one run (ms) on the default track, for the time estimates of
 :func:`check_cost` (docs/performance.md, Cost: ~2.5 ms for the sprung mass, ~5 ms for the
 vehicle on a 2-core machine; the moving force is not slower than the sprung mass)."""

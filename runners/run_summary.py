@@ -14,7 +14,8 @@ from typing import Any
 
 import numpy as np
 
-from slabtrack.models.parameters import ParameterSet
+from slabtrack.models.layout import static_wheel_loads
+from slabtrack.models.parameters import TRAIN_MODEL, ParameterSet
 from slabtrack.postprocess.impact import run_summary, static_passage
 from slabtrack.postprocess.io import write_json_atomic, write_npz_atomic
 from slabtrack.runners.exudyn_result import ExudynResult, result_metadata
@@ -25,16 +26,33 @@ def static_observation(params: ParameterSet, result: ExudynResult) -> np.ndarray
 
     One static solve per observation point (unit load there, Exudyn's static solver) gives
     the influence line; the static response of the standing vehicle follows by superposition
-    of the static wheel loads (paper-reading §5: a static solve, not a slow dynamic run).
+    of the static wheel loads (paper-reading §5: a static solve, not a slow dynamic run); a
+    train's wheels each with its own load (:func:`models.layout.static_wheel_loads`).
     """
     from slabtrack.runners.track_static import static_response
 
+    loads = static_loads(result)
     columns = []
     for x in result.obs_x:
         unit = static_response(params, load_n=1.0, at_x=x)
         columns.append(static_passage(unit.rail_x, unit.rail_deflection, unit.rail_slope,
-                                      result.wheel_x, params.vehicle.static_wheel_load))
+                                      result.wheel_x, loads))
     return np.column_stack(columns)
+
+
+def static_loads(result: ExudynResult) -> float | np.ndarray:
+    """The static wheel load R_s of a run (N): the vehicle's one value, or a train's load of
+    every wheel, shape (n_wheels,), front first."""
+    if result.model != TRAIN_MODEL:
+        return result.params.vehicle.static_wheel_load
+    return static_wheel_loads(result.params, result.model)
+
+
+def static_force(result: ExudynResult) -> float:
+    """R_s of the contact force's impact factor (Eq. 23), N: the vehicle's static wheel load;
+    for a train its largest static wheel load (the largest force of any wheel is compared
+    with it, as :mod:`runners.periodic_train` does)."""
+    return float(np.max(static_loads(result)))
 
 
 def summarize(result: ExudynResult) -> tuple[dict[str, Any], np.ndarray]:
@@ -42,7 +60,7 @@ def summarize(result: ExudynResult) -> tuple[dict[str, Any], np.ndarray]:
     params = result.params
     static_obs = static_observation(params, result)
     summary = run_summary(result.t, result.window_mask(), result.contact_force,
-                          result.rail_obs, static_obs, params.vehicle.static_wheel_load,
+                          result.rail_obs, static_obs, static_force(result),
                           result.plan.time_step, params.solver.lowpass_hz,
                           rail_under_wheel=result.rail_under_wheel,
                           steady_parts=result.plan.steady_parts,
@@ -84,7 +102,7 @@ def force_plot(result: ExudynResult, path: Path | None = None) -> Any:
     params = result.params
     args = (result.wheel_x, result.contact_force, result.window_mask(),
             f"{result.model} model, {result.speed_kmh:g} km/h")
-    kwargs = {"static_force_n": params.vehicle.static_wheel_load, "dt": result.plan.time_step,
+    kwargs = {"static_force_n": static_force(result), "dt": result.plan.time_step,
               "lowpass_hz": params.solver.lowpass_hz}
     if path is None:
         return force_figure(*args, **kwargs)

@@ -25,7 +25,7 @@ import numpy as np
 
 from slabtrack.models.contact import MovingContacts
 from slabtrack.models.errors import InputError, SimulationError
-from slabtrack.models.parameters import ParameterSet
+from slabtrack.models.parameters import TRAIN_MODEL, ParameterSet
 from slabtrack.models.track import TrackHandles, build_track
 from slabtrack.models.units import check_speed
 from slabtrack.models.vehicle import MODELS, VehicleHandles, build_vehicle
@@ -202,9 +202,8 @@ def build_coupled(plan: RunPlan) -> CoupledSystem:
         # start Newton inside the Hertz spring (its stiffness is zero at zero compression)
         sd = mbs.systemData
         q = sd.GetODE2Coordinates()
-        delta0 = contacts.hertz_compression(vehicle.wheel_load)
-        for node in vehicle.wheel_nodes:
-            q[mbs.GetNodeODE2Index(node) + 1] -= delta0
+        for node, load in zip(vehicle.wheel_nodes, vehicle.wheel_loads):
+            q[mbs.GetNodeODE2Index(node) + 1] -= contacts.hertz_compression(float(load))
         for config in (exu.ConfigurationType.Initial, exu.ConfigurationType.Current):
             sd.SetODE2Coordinates(q, configuration=config)
     return CoupledSystem(sc, mbs, track, vehicle, contacts, _settings(params, plan), params)
@@ -230,7 +229,8 @@ def simulate(params: ParameterSet, model: str, speed_kmh: float,
     ----------
     params : ParameterSet
     model : str
-        ``"vehicle"``, ``"sprung"`` or ``"force"`` (:data:`models.vehicle.MODELS`).
+        ``"vehicle"``, ``"sprung"`` or ``"force"`` (:data:`models.vehicle.MODELS`), or
+        ``"train"``: the parameter set's train (:func:`models.vehicle.build_vehicle`).
     speed_kmh : float
         Speed in km/h (the user's unit; converted once here).
     show_timers : bool
@@ -255,7 +255,7 @@ def simulate(params: ParameterSet, model: str, speed_kmh: float,
     """
     from slabtrack.models.units import kmh_to_ms
 
-    if model not in MODELS:
+    if model not in MODELS and model != TRAIN_MODEL:
         raise InputError(f"--model = {model!r}: one of {', '.join(MODELS)}")
     speed = kmh_to_ms(check_speed(speed_kmh))
     plan = plan_run(params, model, speed)

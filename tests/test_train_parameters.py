@@ -162,8 +162,8 @@ def test_train_field_is_typed():
 
 
 def test_exudyn_engine_refuses_a_train_rather_than_run_another_vehicle():
-    """Until the Exudyn engine carries trains, a set with one is refused before the run (a
-    run of --model vehicle would otherwise be saved under the train's parameters)."""
+    """A set with a train runs as the model 'train' only: --model vehicle is refused before
+    the run (it would otherwise be saved under the train's parameters)."""
     from slabtrack.runners.run_plan import plan_run
 
     params = ParameterSet().with_train(trains.train("HSLM-A1"))

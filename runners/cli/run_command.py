@@ -27,9 +27,9 @@ from pathlib import Path
 from typing import Any
 
 from slabtrack.models.parameters import ENGINES, MODELS, ParameterSet
-from slabtrack.runners.cli.options import engine_parameters, parse_speed
+from slabtrack.runners.cli.options import add_train_option, engine_parameters, parse_speed
 from slabtrack.runners.cli.run_text import format_periodic_summary, format_summary
-from slabtrack.runners.one_run import ENGINE_FUNCTIONS, check_case, run_case
+from slabtrack.runners.one_run import ENGINE_FUNCTIONS, check_case, run_case, run_model
 from slabtrack.runners.output_paths import output_dir
 
 _ENGINES = {
@@ -63,9 +63,11 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
         "run", parents=[common],
         help="one run of a vehicle model over the track at one speed (Exudyn, or the "
              "periodic steady-state engine)")
-    p.add_argument("--model", choices=MODELS, default="sprung",
+    p.add_argument("--model", choices=MODELS,
                    help="vehicle (car body, bogies, wheelsets), sprung (Eq. 19) or force "
-                        "(moving constant wheel load); default sprung")
+                        "(moving constant wheel load); default sprung, or with a train "
+                        "(--train, a [train] table) the train")
+    add_train_option(p)
     p.add_argument("--speed", metavar="KMH", required=True, help="speed in km/h")
     p.add_argument("--out", metavar="DIR",
                    help="output folder (default results/run-<model>-<speed>kmh-<key>, the key "
@@ -136,6 +138,7 @@ def run_run(args: argparse.Namespace) -> int:
     ``slabtrack.run``), the files and the summary's text or JSON
     (:meth:`RunSummary.to_dict`)."""
     params = engine_parameters(args)
+    args.model = run_model(params, args.model)
     speed_kmh = parse_speed(args.speed)
     periodic = params.solver.engine == "periodic"
     plan = check_case(params, args.model, speed_kmh, lookup=_engine)

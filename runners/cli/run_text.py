@@ -64,8 +64,10 @@ def response_lines(s: dict[str, Any]) -> list[str]:
 def format_summary(s: dict[str, Any], out: Path) -> str:
     """Human-readable summary of a run (kN, mm, km/h at the user's edge)."""
     w0, w1 = s["window_s"]
+    train = s["parameters"].get("train")
+    what = f"train {train['name']}" if train else f"{s['model']} model"
     lines = [
-        f"{s['model']} model at {s['speed_kmh']:g} km/h: {s['n_steps']} steps of "
+        f"{what} at {s['speed_kmh']:g} km/h: {s['n_steps']} steps of "
         f"{s['time_step_s'] * 1e3:.3g} ms, start '{s['start']}', window {w0:.3f}-{w1:.3f} s "
         f"(wheels settled {s['layout']['settle_distance_m']:g} m, >= end_margin from the rail "
         f"ends; track {s['layout']['n_slabs']} slabs = {s['layout']['track_length_m']:g} m)",
