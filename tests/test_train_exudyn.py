@@ -221,3 +221,59 @@ def test_two_axle_loads_at_low_speed_are_the_static_superposition():
                                rtol=tolerance)
     assert summary["static_contact_force_n"] == max(loads)
     assert len(summary["steady_wheel_changes_contact"]) == 2
+
+
+# -- the command line --------------------------------------------------------------------------
+
+
+def _refused(capsys, *argv) -> str:
+    from slabtrack.runners import cli
+
+    assert cli.main(list(argv)) == 2
+    err = capsys.readouterr().err
+    assert "Traceback" not in err and err.count("\n") == 1, err
+    return err
+
+
+def test_run_with_a_train_and_a_model_is_refused(capsys):
+    err = _refused(capsys, "run", "--train", "AVE-S103", "--model", "vehicle", "--speed", "200",
+                   "--format", "json")
+    assert "'AVE-S103'" in err and "vehicle.model = 'train'" in err
+
+
+def test_run_of_a_train_in_the_periodic_engine_is_refused(capsys):
+    err = _refused(capsys, "run", "--train", "HSLM-A1", "--engine", "periodic", "--speed",
+                   "200", "--format", "json")
+    assert "'HSLM-A1'" in err and "solver.engine = 'periodic'" in err
+
+
+def test_run_of_too_long_a_train_is_refused(capsys):
+    err = _refused(capsys, "run", "--train", "HSLM-A1", "--preset", "table1-damped", "--speed",
+                   "200", "--format", "json")
+    assert "'HSLM-A1'" in err and f"{run_plan.MAX_TRAIN_TRACK_LENGTH:g} m" in err
+
+
+def test_api_run_of_a_train_in_the_periodic_engine_is_refused():
+    import slabtrack
+
+    params = preset("table1-damped").with_train(trains.train("Paper-Table1"))
+    with pytest.raises(InputError) as err:
+        slabtrack.run(params, "train", speed_kmh=200.0, engine="periodic")
+    _one_line(err, "'Paper-Table1'")
+
+
+@pytest.mark.slow
+@pytest.mark.exudyn
+def test_run_train_needs_no_model(capsys):
+    """``run --train NAME``: the train is the model; its summary has a column per axle."""
+    from slabtrack.runners import cli
+
+    assert cli.main(["run", "--train", "Paper-Table1", "--preset", "table1-damped", "--speed",
+                     "400", "--set", "solver.time_step=1.25e-3", "--format", "json",
+                     "--no-progress"]) == 0
+    import json
+
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["model"] == "train"
+    assert summary["parameters"]["train"]["name"] == "Paper-Table1"
+    assert len(summary["wheel_x0_m"]) == 4 == len(summary["steady_wheel_changes_contact"])
