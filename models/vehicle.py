@@ -21,6 +21,17 @@ suspension acts vertically, so the bodies' x never enters a force).
     A massless wheel carrying the static wheel load w/4 + m_w g: the moving constant force of
     the closed-form checks.
 
+``train``
+    The parameter set's :class:`models.trains.Train` (``vehicle.model = "train"``): every
+    :class:`~models.trains.SuspendedCar` is the ``vehicle`` above with the car's own values
+    (one builder, :func:`_build_car`, for both), placed at its wheels; every axle of an
+    :class:`~models.trains.AxleLoadCar` is the ``force`` model's massless wheel with its own
+    constant axle load; the wheels sit at :meth:`models.trains.Train.wheel_offsets` (the
+    couplings and gaps are in the axle positions). The cars interact only through the track.
+    A one-car train of the ``[vehicle]`` table builds the ``vehicle`` system item for item
+    (tests/test_train_exudyn.py: the same run summary to 1e-12). Bogies shared between
+    suspended cars (articulated) are refused by :func:`runners.run_plan.check_train_model`.
+
 Wheels are numbered as in Eq. (18): 1, 2 under the front bogie, 3, 4 under the rear, front
 first (the vehicle runs towards +x). Sign convention: y up.
 """
@@ -39,7 +50,7 @@ from slabtrack.models.parameters import (  # noqa: F401 (MODELS and CONSTANT_FOR
     TRAIN_MODEL,
     ParameterSet,
 )
-from slabtrack.models.trains import AxleLoadCar, SuspendedCar, Train
+from slabtrack.models.trains import AxleLoadCar, SuspendedCar
 
 
 @dataclass(frozen=True, eq=False)
@@ -184,22 +195,6 @@ def _build_car(mbs, ground_marker: int, car, g: float, x_front_wheel: float,
     return body_nodes
 
 
-def check_exudyn_train(train: Train) -> None:
-    """Refuse a train the Exudyn model cannot build, in one line.
-
-    Raises
-    ------
-    models.errors.InputError
-        An articulated joint between suspended cars (a shared bogie carrying two bodies:
-        the library has no such train).
-    """
-    for i, joint in enumerate(train.couplings):
-        if joint.articulated and isinstance(train.cars[i], SuspendedCar):
-            raise InputError(f"train.couplings[{i}].articulated = true (train "
-                             f"{train.name!r}): the Exudyn engine builds no shared bogie "
-                             "between suspended cars; use coupled cars (articulated = false)")
-
-
 def build_vehicle(mbs, params: ParameterSet, model: str, x_rear: float) -> VehicleHandles:
     """Build a vehicle model, or the parameter set's train, into an Exudyn system.
 
@@ -235,7 +230,6 @@ def build_vehicle(mbs, params: ParameterSet, model: str, x_rear: float) -> Vehic
     loads = static_wheel_loads(params, model)
     if model == TRAIN_MODEL:
         train = params.train
-        check_exudyn_train(train)
         cars = [train.cars[i] for i in train.axle_cars]
         wheel_mass = [0.0 if isinstance(c, AxleLoadCar) else c.m_w for c in cars]
     else:
@@ -274,6 +268,10 @@ def build_vehicle(mbs, params: ParameterSet, model: str, x_rear: float) -> Vehic
         for i, car in enumerate(params.train.cars):
             if isinstance(car, SuspendedCar):
                 ws = [w for w in range(len(cars)) if train.axle_cars[w] == i]
+                if len(ws) != 4:
+                    raise InputError(f"train.cars[{i}] of {train.name!r}: a suspended car "
+                                     f"with 4 wheelsets of its own, not {len(ws)} (a bogie "
+                                     "shared with the car ahead: articulated = false)")
                 body_nodes.update(_build_car(
                     mbs, ground_marker, car, v.g, float(wheel_x0[ws[0]]),
                     [wheel_pos[w] for w in ws],
