@@ -16,6 +16,7 @@ from slabtrack.models.presets import preset
 from slabtrack.models.units import kmh_to_ms
 from slabtrack.runners import run_plan
 from slabtrack.runners.run_plan import plan_run
+from tests.test_train_cli import _refused
 
 
 def _one_line(err: pytest.ExceptionInfo, *words: str) -> str:
@@ -224,15 +225,6 @@ def test_two_axle_loads_at_low_speed_are_the_static_superposition():
 
 
 # -- the command line --------------------------------------------------------------------------
-
-
-def _refused(capsys, *argv) -> str:
-    from slabtrack.runners import cli
-
-    assert cli.main(list(argv)) == 2
-    err = capsys.readouterr().err
-    assert "Traceback" not in err and err.count("\n") == 1, err
-    return err
 
 
 def test_run_with_a_train_and_a_model_is_refused(capsys):
