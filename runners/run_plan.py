@@ -110,7 +110,8 @@ def plan_run(params: ParameterSet, model: str, speed: float) -> RunPlan:
     ``model = "train"`` runs the parameter set's train (:func:`check_train_model`), laid out
     by its wheels like any model (the rearmost wheel starts ``solver.lead_in`` from the rail
     start, the window closes when the front wheel is ``solver.end_margin`` from its end), on
-    a track of at most :data:`MAX_TRAIN_TRACK_LENGTH` (:func:`check_train_length`).
+    and refused when its estimated run time is above :data:`MAX_TRAIN_RUN_S`
+    (:func:`check_train_cost`).
 
     Raises :class:`InputError` if the track or the step do not fit, if the parameter set
     asks for another engine (``solver.engine``), or if the model and the train disagree.
@@ -129,8 +130,6 @@ def plan_run(params: ParameterSet, model: str, speed: float) -> RunPlan:
                          "the periodic engine itself)")
     layout = resolve_layout(params, model)
     params = layout.params
-    if model == TRAIN_MODEL:
-        check_train_length(params)
     if params.solver.max_time_step == AUTO:
         cap = auto_time_step_cap(step_model(params, model), speed, params.pads.l_p)
         params = params.with_overrides({"solver.max_time_step": cap})
@@ -167,12 +166,26 @@ def plan_run(params: ParameterSet, model: str, speed: float) -> RunPlan:
                    n_steps=n_steps, window=(d0 / speed, duration), time_step_limit=limit,
                    profile=profile)
     check_cost(plan)
+    check_train_cost(plan)
     return plan
 
 
-MAX_TRAIN_TRACK_LENGTH = 500.0
-"""Longest track (m) a train's Exudyn run may be laid out on (set below from the measured
-cost)."""
+MAX_TRAIN_RUN_S = 1800.0
+"""Longest estimated wall time (s) of a train's Exudyn run (:func:`estimate_cost`): what the
+Exudyn engine can afford for trains (30 min of one core).
+
+A train's run costs about the square of its length: every wheel must pass the observation
+points inside the window, so the travel (the time steps) holds the train's length plus the
+settle distance, and each step's cost grows with the track (coordinates: the train's length
+plus ~120 m) and with the contact connectors (one per wheel and pad bay travelled)
+(:func:`ms_per_step`). Measured at 200 km/h on ``table1-damped`` (docs/performance.md,
+"Trains in the Exudyn engine", 2026-12-17, 2 cores loaded by other work): two AVE S-103 cars
+(44.6 m of axles) on 168 m, 13 443 steps, about 2 min of CPU (930 s of wall time at load
+6-7; estimated 1.3 min); the 16 AVE S-103 cars (393.6 m) on 864 m, more than 78 ms per step
+(estimated 86 ms), so more than 80 min of CPU for its 63 415 steps (estimated 91 min). At
+200 km/h the limit admits the library's 8-car AVE S-103 (462 m of track, estimated 16.5 min)
+and HSLM-A1 (870 m, 15 930 steps of the moving force's 5e-4 s, estimated 18 min) and refuses
+16-car suspended trains; at lower speeds, with more steps, it refuses shorter trains."""
 
 
 def check_train_model(params: ParameterSet, model: str) -> None:
@@ -206,23 +219,30 @@ def check_train_model(params: ParameterSet, model: str) -> None:
                              "between suspended cars; couple the cars (articulated = false)")
 
 
-def check_train_length(params: ParameterSet) -> None:
-    """Refuse a train whose laid-out track is longer than :data:`MAX_TRAIN_TRACK_LENGTH`.
+def check_train_cost(plan: RunPlan) -> None:
+    """Refuse a train's run estimated longer than :data:`MAX_TRAIN_RUN_S`.
 
     Raises
     ------
     models.errors.InputError
-        Naming the train, its length (first to last axle), the track length its run needs
-        and the limit.
+        Naming the train, its length, the track length its run needs, the estimated time and
+        the limit.
     """
-    train, length = params.train, params.track_length
-    if length > MAX_TRAIN_TRACK_LENGTH + 1e-9:
-        raise InputError(
-            f"train {train.name!r} ({train.length:g} m from first to last axle, "
-            f"{train.n_axles} axles) needs a {length:g} m track "
-            f"({params.track.n_slabs} slabs) in the Exudyn engine, more than its limit of "
-            f"{MAX_TRAIN_TRACK_LENGTH:g} m for trains (run time and memory, "
-            "docs/performance.md); use a shorter train")
+    if plan.model != TRAIN_MODEL:
+        return
+    cost = estimate_cost(plan)
+    if cost.wall_time_s <= MAX_TRAIN_RUN_S:
+        return
+    params = plan.params
+    train = params.train
+    raise InputError(
+        f"train {train.name!r} ({train.length:g} m from first to last axle, "
+        f"{train.n_axles} axles) needs a {params.track_length:g} m track and "
+        f"{cost.n_steps:,} time steps at {ms_to_kmh(plan.speed):g} km/h in the Exudyn "
+        f"engine: about {_duration_text(cost.wall_time_s)} at ~{cost.ms_per_step:.3g} ms per "
+        f"step, more than its limit of {_duration_text(MAX_TRAIN_RUN_S)} for a train "
+        "(docs/performance.md, Trains in the Exudyn engine); use a shorter train or a "
+        "higher speed")
 
 
 def step_model(params: ParameterSet, model: str) -> str:
@@ -234,10 +254,28 @@ def step_model(params: ParameterSet, model: str) -> str:
             else "force")
 
 
-MS_PER_STEP = {"sprung": 2.5, "force": 2.5, "vehicle": 5.0, "train": 5.0}
+MS_PER_STEP = {"sprung": 2.5, "force": 2.5, "vehicle": 5.0}
 """Wall time per time step of one run (ms) on the default track, for the time estimates of
 :func:`check_cost` (docs/performance.md, Cost: ~2.5 ms for the sprung mass, ~5 ms for the
 vehicle on a 2-core machine; the moving force is not slower than the sprung mass)."""
+
+STEP_REFERENCE_SIZE = {"sprung": 1774 + 123, "force": 1774 + 123, "vehicle": 2827 + 762}
+"""ODE2 and algebraic coordinates of the systems :data:`MS_PER_STEP` was measured on
+(docs/performance.md, Cost: the sprung mass on 17 slabs, the vehicle on 27)."""
+
+
+def ms_per_step(plan: RunPlan, n_coordinates: int, n_connectors: float) -> float:
+    """Estimated wall time per step (ms): :data:`MS_PER_STEP` of the model; for a train that
+    of its step model (:func:`step_model`) scaled by its ODE2 coordinates and contact
+    connectors against :data:`STEP_REFERENCE_SIZE` (the sparse LU and the Jacobian, which
+    are most of a step, grow about linearly with them: 5.9 ms predicted for the two-car run
+    of docs/performance.md against 8.9 ms of CPU measured on the loaded machine, 86 ms for
+    the 16-car train against more than 78 ms)."""
+    if plan.model != TRAIN_MODEL:
+        return MS_PER_STEP[plan.model]
+    base = step_model(plan.params, plan.model)
+    size = (n_coordinates + n_connectors) / STEP_REFERENCE_SIZE[base]
+    return MS_PER_STEP[base] * max(1.0, size)
 
 SYSTEM_BYTES_PER_COORDINATE = 1000
 """Memory of Exudyn's system per ODE2 coordinate (B), with
@@ -261,12 +299,14 @@ class RunCost:
 
     n_steps: int
     wall_time_s: float
-    """Estimated wall time (s): :data:`MS_PER_STEP` times the steps."""
+    """Estimated wall time (s): :func:`ms_per_step` times the steps."""
     history_bytes: int
     """Recorded time histories and their copies (B)."""
     system_bytes: int
     """Exudyn's system (B), from its coordinates and contact connectors."""
     n_coordinates: int
+    ms_per_step: float = 0.0
+    """Estimated wall time per step (ms), :func:`ms_per_step`."""
 
     @property
     def memory_bytes(self) -> int:
@@ -295,10 +335,10 @@ def estimate_cost(plan: RunPlan) -> RunCost:
     connectors = n_wheels * (plan.duration * plan.speed / p.pads.l_p + 2)
     system = (SYSTEM_BYTES_PER_COORDINATE * coordinates
               + 8 * CONNECTOR_JACOBIAN_COPIES * width * width * connectors)
-    return RunCost(n_steps=plan.n_steps,
-                   wall_time_s=plan.n_steps * MS_PER_STEP[plan.model] * 1e-3,
+    per_step = ms_per_step(plan, coordinates, connectors)
+    return RunCost(n_steps=plan.n_steps, wall_time_s=plan.n_steps * per_step * 1e-3,
                    history_bytes=int(history), system_bytes=int(system),
-                   n_coordinates=coordinates)
+                   n_coordinates=coordinates, ms_per_step=per_step)
 
 
 def _duration_text(seconds: float) -> str:
@@ -328,7 +368,7 @@ def check_cost(plan: RunPlan) -> RunCost:
         raise InputError(
             f"solver.max_steps = {s.max_steps}: {run} needs {cost.n_steps:,} time steps of "
             f"{plan.time_step:.3g} s (set by {plan.time_step_limit}), about "
-            f"{_duration_text(cost.wall_time_s)} at ~{MS_PER_STEP[plan.model]:g} ms per step; "
+            f"{_duration_text(cost.wall_time_s)} at ~{cost.ms_per_step:.3g} ms per step; "
             f"give a larger time step, or set solver.max_steps >= {cost.n_steps} to allow it")
     if cost.memory_bytes > s.max_memory:
         raise InputError(

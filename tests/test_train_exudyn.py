@@ -120,22 +120,30 @@ def test_articulated_suspended_train_is_refused_in_one_line():
     assert _one_line(err, "'Jacobs'", "shared").startswith("train.couplings[0].articulated")
 
 
+def _sixteen_cars() -> trains.Train:
+    """Two units of the library's 8-car AVE S-103 coupled: 16 suspended cars, 393.6 m."""
+    return trains.Train(name="AVE-S103 x 2", cars=trains.train("AVE-S103").cars * 2)
+
+
 def test_too_long_a_train_is_refused_naming_train_length_track_and_limit():
-    params = preset("table1-damped").with_train(trains.train("HSLM-A1"))
+    params = preset("table1-damped").with_train(_sixteen_cars())
     layout = resolve_layout(params, "train")
-    assert layout.params.track_length > run_plan.MAX_TRAIN_TRACK_LENGTH
     with pytest.raises(InputError) as err:
         plan_run(params, "train", kmh_to_ms(200.0))
-    _one_line(err, "'HSLM-A1'", f"{params.train.length:g} m",
-              f"{layout.params.track_length:g} m", f"{run_plan.MAX_TRAIN_TRACK_LENGTH:g} m")
+    _one_line(err, "'AVE-S103 x 2'", f"{params.train.length:g} m",
+              f"{layout.params.track_length:g} m", "limit of 30 min")
+    # the estimate the refusal rests on: more than the limit, by the per-step cost model
+    # (docs/performance.md measured more than 78 ms per step for this train)
+    assert str(err.value).startswith("train 'AVE-S103 x 2'")
 
 
-def test_the_longest_allowed_train_is_planned():
-    """The limit lets the measured trains through (docs/performance.md, "Trains")."""
-    ave = trains.train("AVE-S103")
-    params = preset("table1-damped").with_train(ave)
-    plan = plan_run(params, "train", kmh_to_ms(200.0))
-    assert plan.params.track_length <= run_plan.MAX_TRAIN_TRACK_LENGTH
+def test_the_library_trains_the_limit_admits_at_200_kmh():
+    """The limit lets the 8-car AVE S-103 and HSLM-A1 through at 200 km/h (estimated 16.5 and
+    18 min: docs/performance.md, "Trains in the Exudyn engine")."""
+    for name in ("AVE-S103", "HSLM-A1"):
+        params = preset("table1-damped").with_train(trains.train(name))
+        plan = plan_run(params, "train", kmh_to_ms(200.0))
+        assert run_plan.estimate_cost(plan).wall_time_s <= run_plan.MAX_TRAIN_RUN_S
 
 
 # -- Exudyn runs -------------------------------------------------------------------------------
@@ -240,9 +248,10 @@ def test_run_of_a_train_in_the_periodic_engine_is_refused(capsys):
 
 
 def test_run_of_too_long_a_train_is_refused(capsys):
+    # at 50 km/h HSLM-A1 needs 3 times the steps it needs at 200 km/h: beyond the limit
     err = _refused(capsys, "run", "--train", "HSLM-A1", "--preset", "table1-damped", "--speed",
-                   "200", "--format", "json")
-    assert "'HSLM-A1'" in err and f"{run_plan.MAX_TRAIN_TRACK_LENGTH:g} m" in err
+                   "50", "--format", "json")
+    assert "'HSLM-A1'" in err and "limit of 30 min" in err and "870 m track" in err
 
 
 def test_api_run_of_a_train_in_the_periodic_engine_is_refused():
