@@ -204,7 +204,8 @@ def run_case(params: ParameterSet, model: str, speed_kmh: float,
                      histories=histories, engine_result=result)
 
 
-API_WORDS = (("(--engine periodic)", "(engine='periodic')"),)
+API_WORDS = (("(--engine periodic)", "(engine='periodic')"),
+             ("give --engine exudyn (the default)", "give engine='exudyn' (the default)"))
 """Command-line words in engine messages that :func:`run` can reach, and what its own
 arguments call them (the command line prints the engine's messages unchanged)."""
 

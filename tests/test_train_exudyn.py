@@ -260,7 +260,7 @@ def test_api_run_of_a_train_in_the_periodic_engine_is_refused():
     params = preset("table1-damped").with_train(trains.train("Paper-Table1"))
     with pytest.raises(InputError) as err:
         slabtrack.run(params, "train", speed_kmh=200.0, engine="periodic")
-    _one_line(err, "'Paper-Table1'")
+    _one_line(err, "'Paper-Table1'", "engine='exudyn'")
 
 
 @pytest.mark.slow
