@@ -257,8 +257,8 @@ def run(params: ParameterSet | None = None, model: str = "sprung", *, speed_kmh:
     """
     params = _checked_params(params)
     if model not in MODELS + (TRAIN_MODEL,):
-        raise InputError(f"model = {model!r}: one of "
-                         f"{', '.join(map(repr, MODELS + (TRAIN_MODEL,)))}")
+        # 'train' is not listed: it needs a parameter set with a train (plan_run says so)
+        raise InputError(f"model = {model!r}: one of {', '.join(map(repr, MODELS))}")
     speed_kmh = check_speed(_number(speed_kmh), "speed_kmh")
     params = _with_engine(params, engine)
     try:
