@@ -109,9 +109,9 @@ def plan_run(params: ParameterSet, model: str, speed: float) -> RunPlan:
 
     ``model = "train"`` runs the parameter set's train (:func:`check_train_model`), laid out
     by its wheels like any model (the rearmost wheel starts ``solver.lead_in`` from the rail
-    start, the window closes when the front wheel is ``solver.end_margin`` from its end), on
-    and refused when its estimated run time is above :data:`MAX_TRAIN_RUN_S`
-    (:func:`check_train_cost`).
+    start, the window closes when the front wheel is ``solver.end_margin`` from its end, and
+    every wheel passes the observation points inside it), and refused when its estimated run
+    time is above :data:`MAX_TRAIN_RUN_S` (:func:`check_train_cost`).
 
     Raises :class:`InputError` if the track or the step do not fit, if the parameter set
     asks for another engine (``solver.engine``), or if the model and the train disagree.
