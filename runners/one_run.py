@@ -32,6 +32,8 @@ ENGINE_FUNCTIONS = {
     "check_periodic_inputs": "slabtrack.runners.periodic",
     "periodic_run": "slabtrack.runners.periodic",
     "periodic_summary": "slabtrack.runners.periodic_summary",
+    "check_periodic_train": "slabtrack.runners.periodic_train",
+    "periodic_train": "slabtrack.runners.periodic_train",
 }
 """The engine functions a run calls, by module (imported on first use)."""
 
@@ -145,34 +147,17 @@ def run_model(params: ParameterSet, model: str | None) -> str:
     return TRAIN_MODEL if params.train is not None else "sprung"
 
 
-def check_periodic_train(params: ParameterSet, speed: float) -> None:
-    """The periodic engine's answer to a train (``model = "train"``): refused in one line.
-
-    The one place that decides whether the periodic engine runs a train: this version runs
-    trains in the Exudyn engine only (:func:`runners.run_plan.plan_run`). The periodic
-    engine's train run (``runners.periodic_train.periodic_train(params, params.train,
-    speed)``) goes here and in :func:`run_case`'s periodic branch.
-
-    Raises
-    ------
-    models.errors.InputError
-        Naming ``solver.engine``, the train and the engine that runs it.
-    """
-    raise InputError(f"solver.engine = 'periodic' with train {params.train.name!r}: this "
-                     "version runs trains in the Exudyn engine only; give --engine exudyn "
-                     "(the default)")
-
-
 def check_case(params: ParameterSet, model: str, speed_kmh: float,
                lookup: Lookup = engine_function) -> Any:
     """The engine's refusals of a case (:class:`InputError`), before anything is computed.
 
     Returns the :class:`runners.run_plan.RunPlan` of an Exudyn run, None for a periodic one.
     """
-    if params.solver.engine == "periodic" and params.train is not None:
-        check_periodic_train(params, kmh_to_ms(speed_kmh))
     if params.solver.engine == "periodic":
-        lookup("check_periodic_inputs")(params, model, kmh_to_ms(speed_kmh))
+        if params.train is not None or model == TRAIN_MODEL:
+            lookup("check_periodic_train")(params, model, kmh_to_ms(speed_kmh))
+        else:
+            lookup("check_periodic_inputs")(params, model, kmh_to_ms(speed_kmh))
         return None
     return lookup("plan_run")(params, model, kmh_to_ms(speed_kmh))
 
@@ -183,9 +168,10 @@ def run_case(params: ParameterSet, model: str, speed_kmh: float,
     """Run a checked case with the engine of ``params.solver.engine`` (no argument checks:
     :func:`run` makes them). ``progress`` is called with the fraction travelled (Exudyn)."""
     if params.solver.engine == "periodic":
-        if params.train is not None:
-            check_periodic_train(params, kmh_to_ms(speed_kmh))
-        result = lookup("periodic_run")(params, model, kmh_to_ms(speed_kmh))
+        if model == TRAIN_MODEL:
+            result = lookup("periodic_train")(params, params.train, kmh_to_ms(speed_kmh))
+        else:
+            result = lookup("periodic_run")(params, model, kmh_to_ms(speed_kmh))
         summary = lookup("periodic_summary")(result)
         histories = RunHistories(
             t=result.t, wheel_x=result.wheel_x0[None, :] + result.speed * result.t[:, None],
@@ -204,8 +190,7 @@ def run_case(params: ParameterSet, model: str, speed_kmh: float,
                      histories=histories, engine_result=result)
 
 
-API_WORDS = (("(--engine periodic)", "(engine='periodic')"),
-             ("give --engine exudyn (the default)", "give engine='exudyn' (the default)"))
+API_WORDS = (("(--engine periodic)", "(engine='periodic')"),)
 """Command-line words in engine messages that :func:`run` can reach, and what its own
 arguments call them (the command line prints the engine's messages unchanged)."""
 
@@ -223,7 +208,7 @@ def run(params: ParameterSet | None = None, model: str = "sprung", *, speed_kmh:
     model : {"sprung", "vehicle", "force", "train"}
         Sprung mass (Eq. 19), the full vehicle (car body, bogies, wheelsets), a moving
         constant wheel load, or the parameter set's train (``params.with_train(...)``, a
-        scenario's ``[train]``; Exudyn engine only).
+        scenario's ``[train]``; both engines: :func:`runners.periodic_train.periodic_train`).
     speed_kmh : float
         Speed in km/h, > 0 and <= 1000 (converted to m/s inside).
     engine : {"exudyn", "periodic"}, optional

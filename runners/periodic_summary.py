@@ -177,7 +177,7 @@ def force_plot(result: PeriodicResult, path: Path | None = None) -> Any:
     args = (pick(local), pick(result.contact_force), np.zeros(result.t.size, dtype=bool),
             f"{result.model} model, {result.speed_kmh:g} km/h, one period "
             f"(periodic engine{state})")
-    kwargs = {"static_force_n": p.vehicle.static_wheel_load, "lowpass_hz": p.solver.lowpass_hz,
+    kwargs = {"static_force_n": result.static_contact_force_n, "lowpass_hz": p.solver.lowpass_hz,
               "lowpassed": pick(result.contact_force_lowpass),
               "x_label": "wheel position within its slab (m, 0 = slab start)"}
     if path is None:

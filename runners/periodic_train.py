@@ -77,6 +77,7 @@ from slabtrack.runners.periodic import (
     check_periodic_inputs,
     wheel_dynamic_stiffness,
 )
+from slabtrack.runners.run_plan import check_model_agrees
 
 TRAIN_MODEL = "train"
 """Value of :attr:`PeriodicTrainResult.model`."""
@@ -172,6 +173,28 @@ def train_dynamic_stiffness(params: ParameterSet, train: Train,
         D_w[:, 4 * i:4 * i + 4, 4 * i:4 * i + 4] = block
         Q[4 * i:4 * i + 4] = loads
     return D_w, Q
+
+
+def check_periodic_train(params: ParameterSet, model: str, speed: float) -> str:
+    """The periodic engine's refusals of a run of ``params``' train (``model = "train"``),
+    before anything is computed: the model and the train agree
+    (:func:`runners.run_plan.check_model_agrees`), the engine runs this kind of train
+    (:func:`check_train`) and the track and speed (:func:`runners.periodic.check_periodic_inputs`).
+
+    Returns
+    -------
+    str
+        The train's kind, ``"axle_load"`` or ``"suspended"``.
+
+    Raises
+    ------
+    models.errors.InputError
+        One line naming the field.
+    """
+    check_model_agrees(params, model)
+    kind = check_train(params.train)
+    check_periodic_inputs(params, "force" if kind == "axle_load" else "vehicle", speed)
+    return kind
 
 
 def periodic_train(params: ParameterSet, train: Train, speed: float,

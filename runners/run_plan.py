@@ -188,8 +188,8 @@ and HSLM-A1 (870 m, 15 930 steps of the moving force's 5e-4 s, estimated 18 min)
 16-car suspended trains; at lower speeds, with more steps, it refuses shorter trains."""
 
 
-def check_train_model(params: ParameterSet, model: str) -> None:
-    """Refuse a run whose model and train disagree, or a train the Exudyn model cannot build.
+def check_model_agrees(params: ParameterSet, model: str) -> None:
+    """Refuse a run whose model and train disagree (both engines).
 
     ``model = "train"`` exactly when the set has a train (``vehicle.model = "train"``); a
     set with a train never runs as ``--model vehicle`` under the train's parameters.
@@ -197,8 +197,7 @@ def check_train_model(params: ParameterSet, model: str) -> None:
     Raises
     ------
     models.errors.InputError
-        One line naming the model, the train and what is allowed; an articulated joint
-        between suspended cars (a shared bogie carrying two bodies: no library train has one).
+        One line naming the model, the train and what is allowed.
     """
     train = params.train
     if model == TRAIN_MODEL:
@@ -210,6 +209,20 @@ def check_train_model(params: ParameterSet, model: str) -> None:
                          f"run's vehicle, not the {model} model; run the model 'train' "
                          "(slabtrack run --train NAME, no --model), or drop the train "
                          f"(vehicle.model = 'auto') to run the {model} model")
+
+
+def check_train_model(params: ParameterSet, model: str) -> None:
+    """Refuse a run whose model and train disagree (:func:`check_model_agrees`), or a train
+    the Exudyn model cannot build.
+
+    Raises
+    ------
+    models.errors.InputError
+        As :func:`check_model_agrees`; an articulated joint between suspended cars (a shared
+        bogie carrying two bodies: no library train has one).
+    """
+    check_model_agrees(params, model)
+    train = params.train
     if train is None:
         return
     for i, joint in enumerate(train.couplings):

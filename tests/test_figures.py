@@ -164,3 +164,14 @@ def test_postprocess_figures_do_not_import_exudyn():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_a_long_train_shows_eight_wheels_first_last_and_largest():
+    """force.png of a 50-axle train: 8 panels (the first, the last and the 6 largest
+    forces), in train order; 4 wheels: all of them."""
+    from slabtrack.postprocess.run_plots import MAX_PANELS, shown_wheels
+
+    force = np.ones((5, 50))
+    force[2, [7, 3, 40, 22, 11, 30, 45]] = [9, 8, 7, 6, 5, 4, 3]
+    assert shown_wheels(force).tolist() == [0, 3, 7, 11, 22, 30, 40, 49]
+    assert MAX_PANELS == 8 and shown_wheels(np.ones((5, 4))).tolist() == [0, 1, 2, 3]

@@ -4,6 +4,7 @@ refusals (model and train disagree, articulated suspended cars, a train too long
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -241,10 +242,33 @@ def test_run_with_a_train_and_a_model_is_refused(capsys):
     assert "'AVE-S103'" in err and "vehicle.model = 'train'" in err
 
 
-def test_run_of_a_train_in_the_periodic_engine_is_refused(capsys):
-    err = _refused(capsys, "run", "--train", "HSLM-A1", "--engine", "periodic", "--speed",
-                   "200", "--format", "json")
-    assert "'HSLM-A1'" in err and "solver.engine = 'periodic'" in err
+@pytest.mark.slow
+def test_run_of_a_one_car_train_in_the_periodic_engine_is_the_vehicle(capsys):
+    """``run --train Paper-Table1 --engine periodic`` (the paper's car as a one-car train)
+    gives the periodic vehicle run's numbers through the whole command: both are the same
+    contact system (runners/periodic_train.py; the engine-level equality is asserted to 1e-10
+    in tests/test_periodic_train.py), so every response key agrees to round-off (1e-9)."""
+    from slabtrack.runners import cli
+
+    outs = []
+    for how in (["--train", "Paper-Table1"], ["--model", "vehicle"]):
+        assert cli.main(["run", *how, "--engine", "periodic", "--preset", "table1-damped",
+                         "--speed", "200", "--format", "json", "--no-progress"]) == 0
+        outs.append(json.loads(capsys.readouterr().out))
+    train, vehicle = outs
+    assert train["model"] == "train" and vehicle["model"] == "vehicle"
+    for key in ("max_contact_force_lowpass_n", "static_contact_force_n",
+                "impact_contact_force_lowpass", "max_rail_deflection_pad_m",
+                "max_rail_deflection_mid_m", "static_rail_deflection_pad_m",
+                "impact_rail_deflection_pad", "impact_rail_deflection_mid"):
+        assert train[key] == pytest.approx(vehicle[key], rel=1e-9, abs=1e-12), key
+    assert train["steady_state"] == "bounded"
+
+
+def test_run_of_an_unsupported_train_in_the_periodic_engine_is_refused(capsys):
+    err = _refused(capsys, "run", "--train", "HSLM-A1", "--model", "force", "--engine",
+                   "periodic", "--speed", "200", "--format", "json")
+    assert "'HSLM-A1'" in err and "vehicle.model = 'train'" in err
 
 
 def test_run_of_too_long_a_train_is_refused(capsys):
@@ -254,13 +278,24 @@ def test_run_of_too_long_a_train_is_refused(capsys):
     assert "'HSLM-A1'" in err and "limit of 30 min" in err and "870 m track" in err
 
 
-def test_api_run_of_a_train_in_the_periodic_engine_is_refused():
+@pytest.mark.slow
+def test_api_run_of_a_train_in_the_periodic_engine_equals_periodic_train():
+    """slabtrack.run(..., engine='periodic') of an axle-load train is periodic_train's result
+    (the same call; the summary to 1e-12)."""
     import slabtrack
+    from slabtrack.runners.periodic_summary import periodic_summary
+    from slabtrack.runners.periodic_train import periodic_train
 
-    params = preset("table1-damped").with_train(trains.train("Paper-Table1"))
-    with pytest.raises(InputError) as err:
-        slabtrack.run(params, "train", speed_kmh=200.0, engine="periodic")
-    _one_line(err, "'Paper-Table1'", "engine='exudyn'")
+    train = trains.train("HSLM-A1")
+    params = preset("table1-damped").with_train(train)
+    api = slabtrack.run(params, "train", speed_kmh=300.0, engine="periodic").summary.to_dict()
+    direct = periodic_summary(periodic_train(params.with_values({"solver.engine": "periodic"}),
+                                             train, 300.0 / 3.6))
+    for key in ("max_rail_deflection_pad_m", "static_rail_deflection_pad_m",
+                "impact_rail_deflection_pad", "impact_rail_deflection_mid",
+                "max_contact_force_lowpass_n"):
+        assert api[key] == pytest.approx(direct[key], rel=1e-12), key
+    assert api["model"] == "train" and api["impact_contact_force_lowpass"] == 0.0
 
 
 @pytest.mark.slow
