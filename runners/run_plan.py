@@ -181,8 +181,9 @@ plus ~120 m) and with the contact connectors (one per wheel and pad bay travelle
 (:func:`ms_per_step`). Measured at 200 km/h on ``table1-damped`` (docs/performance.md,
 "Trains in the Exudyn engine", 2026-12-17, 2 cores loaded by other work): two AVE S-103 cars
 (44.6 m of axles) on 168 m, 13 443 steps, about 2 min of CPU (930 s of wall time at load
-6-7; estimated 1.3 min); the 16 AVE S-103 cars (393.6 m) on 864 m, more than 78 ms per step
-(estimated 86 ms), so more than 80 min of CPU for its 63 415 steps (estimated 91 min). At
+6-7; estimated 1.3 min); the 16 AVE S-103 cars (393.6 m) on 864 m (15 250 coordinates, 47 164
+connectors), 145 ms of CPU per step with build and summary (estimated 86 ms), so up to 2.5 h
+for its 63 415 steps (estimated 91 min). At
 200 km/h the limit admits the library's 8-car AVE S-103 (462 m of track, estimated 16.5 min)
 and HSLM-A1 (870 m, 15 930 steps of the moving force's 5e-4 s, estimated 18 min) and refuses
 16-car suspended trains; at lower speeds, with more steps, it refuses shorter trains."""
@@ -270,7 +271,7 @@ def ms_per_step(plan: RunPlan, n_coordinates: int, n_connectors: float) -> float
     connectors against :data:`STEP_REFERENCE_SIZE` (the sparse LU and the Jacobian, which
     are most of a step, grow about linearly with them: 5.9 ms predicted for the two-car run
     of docs/performance.md against 8.9 ms of CPU measured on the loaded machine, 86 ms for
-    the 16-car train against more than 78 ms)."""
+    the 16-car train against 145 ms with its build and summary)."""
     if plan.model != TRAIN_MODEL:
         return MS_PER_STEP[plan.model]
     base = step_model(plan.params, plan.model)
