@@ -133,7 +133,7 @@ def test_too_long_a_train_is_refused_naming_train_length_track_and_limit():
     _one_line(err, "'AVE-S103 x 2'", f"{params.train.length:g} m",
               f"{layout.params.track_length:g} m", "limit of 30 min")
     # the estimate the refusal rests on: more than the limit, by the per-step cost model
-    # (docs/performance.md measured more than 78 ms per step for this train)
+    # (docs/performance.md measured 145 ms of CPU per step for this train)
     assert str(err.value).startswith("train 'AVE-S103 x 2'")
 
 
