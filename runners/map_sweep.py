@@ -47,7 +47,15 @@ def analytic_curves(base: ParameterSet, axis: rm.Axis, speed_max_kmh: float, n_m
         return {}
     lo, hi = min(values), max(values)
     ys = np.geomspace(lo, hi, 60) if lo > 0 else np.linspace(lo, hi, 60)
-    speeds = np.array([ms_to_kmh(resonance_estimate(base.with_overrides({name: float(y)}),
+
+    def at(y: float) -> dict[str, float]:
+        # Eqs. (20)-(22) do not involve the slab length; a pad spacing between the map's
+        # values need not divide it, so the set takes a slab length it divides
+        if name != "pads.l_p":
+            return {name: y}
+        return {name: y, "slab.l_s": y * max(1, round(base.slab.l_s / y))}
+
+    speeds = np.array([ms_to_kmh(resonance_estimate(base.with_overrides(at(float(y))),
                                                     n_max=n_max).speeds) for y in ys])
     out = {}
     for n in range(1, n_max + 1):

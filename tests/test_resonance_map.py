@@ -173,3 +173,20 @@ def test_bad_grids_exit_2_naming_the_key(tmp_path, args, fragment):
     assert result.returncode == 2, result.stderr
     assert fragment in result.stderr and "Traceback" not in result.stderr
     assert not (tmp_path / "m").exists()
+
+
+def test_eq22_curves_on_a_pad_spacing_axis():
+    """Eq. (22) over a pad-spacing axis whose in-between values do not divide the slab length
+    (it raised slab.l_s = 6.0: a whole number of pad spacings); at the grid values the curve
+    equals the analytic estimate of that set."""
+    from slabtrack.models.analytical import resonance_estimate
+    from slabtrack.models.units import ms_to_kmh
+    from slabtrack.runners.map_sweep import analytic_curves
+
+    curves = analytic_curves(ParameterSet(), ("pads.l_p", (0.5, 0.6)), 500.0)
+    ys, v1 = curves[1]
+    for l_p, k in ((0.5, 0), (0.6, -1)):
+        expected = ms_to_kmh(resonance_estimate(
+            ParameterSet().with_overrides({"pads.l_p": l_p}), n_max=1).speeds[0])
+        assert ys[k] == pytest.approx(l_p, rel=1e-12)
+        assert v1[k] == pytest.approx(expected, rel=1e-12)
