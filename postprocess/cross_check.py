@@ -133,3 +133,26 @@ def decided_curve(records: Iterable[Mapping[str, Any]], field: str) -> DecidedCu
         else:
             undecided.append((speed, periodic_state(rec) or "no cross-check"))
     return DecidedCurve(np.array(speeds), np.array(values), tuple(engines), tuple(undecided))
+
+
+def rises_by_bounds(curves: Iterable[DecidedCurve]) -> tuple[bool | None, ...]:
+    """Whether the largest value rises from each curve to the next, decided from bounds.
+
+    A curve with runs left without a number (:attr:`DecidedCurve.undecided`) has a maximum of
+    at least its largest number and no upper bound. So, per consecutive pair (a, b): True when
+    a has every number and its largest is below b's largest number; False when b has every
+    number and a's largest number is at least b's largest; None otherwise (or without numbers).
+    """
+    curves = list(curves)
+    out: list[bool | None] = []
+    for a, b in zip(curves, curves[1:]):
+        la, lb = a.largest(), b.largest()
+        if la is None or lb is None:
+            out.append(None)
+        elif not a.undecided and la[0] < lb[0]:
+            out.append(True)
+        elif not b.undecided and la[0] >= lb[0]:
+            out.append(False)
+        else:
+            out.append(None)
+    return tuple(out)

@@ -21,6 +21,7 @@ from slabtrack.postprocess.cross_check import (
     periodic_of,
     periodic_state,
     periodic_value,
+    rises_by_bounds,
 )
 from slabtrack.postprocess.curves import SpeedCurve, select_curve
 from slabtrack.postprocess.curves import steady_only as steady_curve
@@ -497,7 +498,20 @@ def _ks_from_periodic(inputs: ReportInputs, names: tuple[str, ...]) -> list[str]
         lines.append(f"   largest {FIELD_LABELS[field]} impact factor: {shown}: "
                      f"{_verdict(ok)} (numbers: "
                      + "; ".join(_decided_text(c) for c in curves) + ").")
+        if ok is None:
+            pairs = [f"{_study_label(inputs, a)} -> {_study_label(inputs, b)}: {_verdict(r)}"
+                     for a, b, r in zip(names, names[1:], rises_by_bounds(curves))]
+            lines.append("     step by step, from bounds (a study with runs left without a "
+                         "number has a maximum of at least its largest number): "
+                         + "; ".join(pairs) + ".")
     return lines
+
+
+def _study_label(inputs: ReportInputs, name: str) -> str:
+    """The k_s of a study of claim 4 (its runs' ``slab.k_s``), e.g. ``"k_s = 6.5e+07"``."""
+    for rec in _curve(inputs, name, steady_only=False).records:
+        return f"k_s = {float(rec['parameters']['slab']['k_s']):.1e}"
+    return name
 
 
 def _contact_loss_section(inputs: ReportInputs) -> list[str]:

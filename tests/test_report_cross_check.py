@@ -84,3 +84,23 @@ def test_without_cross_check_the_report_says_so(tmp_path):
     text = write_report(tmp_path / "r.md", _inputs([108, 237, 343, 480])).read_text()
     assert "- not computed (the runs were made with `--no-periodic`" in text
     assert "With the periodic engine's value" not in text
+
+
+def test_rises_by_bounds_decides_only_what_the_bounds_decide():
+    """A curve with runs left without a number has a maximum >= its largest number, with no
+    upper bound: a rise from a complete curve to a larger lower bound is decided, a rise from
+    an incomplete curve is not, a fall onto a complete curve is."""
+    import numpy as np
+
+    from slabtrack.postprocess.cross_check import DecidedCurve, rises_by_bounds
+
+    def curve(values, undecided=()):
+        return DecidedCurve(np.arange(len(values), dtype=float), np.asarray(values, float),
+                            ("exudyn",) * len(values), tuple((v, "undecided") for v in undecided))
+
+    complete_low, incomplete_mid, complete_high = (curve([0.01, 0.04]), curve([0.3], [300.0]),
+                                                   curve([5.0]))
+    assert rises_by_bounds([complete_low, incomplete_mid, complete_high]) == (True, None)
+    assert rises_by_bounds([curve([0.5]), curve([0.2])]) == (False,)
+    assert rises_by_bounds([curve([0.5], [1.0]), curve([0.2], [2.0])]) == (None,)
+    assert rises_by_bounds([curve([0.5]), curve([], [2.0])]) == (None,)
