@@ -560,7 +560,7 @@ def fig_engines_ks(records: Sequence[Mapping[str, Any]], path: str | Path,
                         label="periodic engine resonant\nor undecided (no value)")
             ax.axhline(0.0, color="k", lw=0.5)
             ax.grid(True, lw=0.3)
-            clip_to_steady(ax)
+            clip_to_steady(ax, keep=("periodic",))
             if j == 0:
                 ax.set_ylabel(ylabel)
             if i == 0:

@@ -69,7 +69,7 @@ def plot_over_speed(ax: Axes, speeds_kmh: np.ndarray, values: np.ndarray, steady
     return mark_unsteady(ax, speeds, values, steady, color=color, ms=ms + 3.0)
 
 
-def clip_to_steady(ax: Axes, margin: float = 0.1) -> float | None:
+def clip_to_steady(ax: Axes, margin: float = 0.1, keep: tuple[str, ...] = ()) -> float | None:
     """Keep the y axis on the steady runs when runs that are not steady lie far outside them.
 
     If a hollow marker lies above the largest or below the smallest steady value of the
@@ -79,6 +79,8 @@ def clip_to_steady(ax: Axes, margin: float = 0.1) -> float | None:
     on the upper (``^``) or lower (``v``) edge (``gid`` :data:`OFF_SCALE_GID`), and
     :func:`legend_handles` names them with their extreme values. Returns the largest
     off-scale value, or None when nothing is clipped (no steady value, or none far off).
+    Lines whose ``gid`` is in ``keep`` are results too (the periodic engine's values) and are
+    kept in view like the steady runs.
     """
     steady, unsteady = [], []
     for line in ax.get_lines():
@@ -87,7 +89,8 @@ def clip_to_steady(ax: Axes, margin: float = 0.1) -> float | None:
             steady += list(y[list(line.get_markevery() or [])])
         elif line.get_gid() == UNSTEADY_GID:
             unsteady += [(line, x, v) for x, v in zip(line.get_xdata(), y)]
-        elif line.get_gid() is None and line.get_transform() == ax.transData:
+        elif ((line.get_gid() is None or line.get_gid() in keep)
+              and line.get_transform() == ax.transData):
             steady += list(y)  # other data drawn over speed (static values): kept in view
     steady = [v for v in steady if np.isfinite(v)]
     if not steady or not unsteady:
