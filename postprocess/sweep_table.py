@@ -2,7 +2,8 @@
 
 A row is made from a run record of :mod:`runners.sweep` (a plain dict): the record's own fields
 (``key``, ``model``, ``speed_kmh``, ``status``, ``error``, ``wall_time_s``), then every
-parameter flattened to ``table.key`` (``pads.k_p``, ``slab.k_s``, ...), then the scalar fields
+parameter flattened to ``table.key`` (``pads.k_p``, ``slab.k_s``, ...; a train: one column
+``train``, its name, the train's whole table staying in the run file), then the scalar fields
 of the run summary (maxima, static values, impact factors of Eq. 23, time step, ...). The
 summary's own ``wall_time_s`` (the time of :func:`runners.simulate.simulate` alone) becomes
 ``simulate_wall_time_s``; list-valued summary fields (``window_s``, ``obs_x_m``, ...) stay in
@@ -29,10 +30,22 @@ RECORD_COLUMNS = ("key", "model", "speed_kmh", "status", "error", "wall_time_s")
 _RENAMED = {"wall_time_s": "simulate_wall_time_s"}
 
 
+TRAIN_TABLE = "train"
+"""The parameter dict's train table (``models.trains.train_table``: name, description,
+source, composition, car types, couplings): one column ``train``, the train's name, in the
+table; the whole table stays in the run files."""
+
+
 def flatten_parameters(parameters: dict[str, dict[str, Any]]) -> dict[str, Any]:
-    """``{table: {key: value}}`` -> ``{"table.key": value}`` in the tables' order."""
-    return {f"{table}.{key}": value for table, values in parameters.items()
-            for key, value in values.items()}
+    """``{table: {key: value}}`` -> ``{"table.key": value}`` in the tables' order; a train
+    table (:data:`TRAIN_TABLE`, nested lists and tables) becomes ``{"train": its name}``."""
+    flat: dict[str, Any] = {}
+    for table, values in parameters.items():
+        if table == TRAIN_TABLE:
+            flat[TRAIN_TABLE] = values.get("name")
+            continue
+        flat.update((f"{table}.{key}", value) for key, value in values.items())
+    return flat
 
 
 def table_row(record: dict[str, Any]) -> dict[str, Any]:

@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from slabtrack.models.errors import InputError
-from slabtrack.models.parameters import MODELS, ParameterSet
+from slabtrack.models.parameters import MODELS, TRAIN_MODEL, ParameterSet
 from slabtrack.models.units import MAX_SPEED_KMH
 from slabtrack.runners.one_run import _checked_params, _with_engine
 from slabtrack.runners.run_summary_type import _frozen, _plain
@@ -223,8 +223,9 @@ def resonance_map(params: ParameterSet | None = None, model: str = "sprung", *,
     ----------
     params : ParameterSet, optional
         The base case (default: the paper's baseline).
-    model : {"sprung", "vehicle", "force"}
-        The vehicle model.
+    model : {"sprung", "vehicle", "force", "train"}
+        The vehicle model; ``"train"``: the parameter set's train (:attr:`ParameterSet.train`,
+        e.g. ``slabtrack.preset(...).with_train(slabtrack.models.trains.train("HSLM-A1"))``).
     speeds_kmh : sequence of float
         The map's speeds in km/h, each > 0 and <= 1000.
     vary : mapping of str to sequence of float
@@ -283,10 +284,11 @@ def resonance_map(params: ParameterSet | None = None, model: str = "sprung", *,
     if engine is not None and "solver.engine" in grid:
         raise InputError(f"engine = {engine!r}: contradicts vary['solver.engine']")
     params = _with_engine(params, engine)
-    if model not in MODELS:
+    if model not in MODELS + (TRAIN_MODEL,):
+        # 'train' is not listed: it needs a parameter set with a train (expand_cases says so)
         raise InputError(f"model = {model!r}: one of {', '.join(map(repr, MODELS))}")
     if response is None:
-        response = model_responses(model)[0]
+        response = model_responses(model, params.train)[0]
     folder = None if out_dir is None else output_dir(out_dir, option="out_dir")
     if executor is not None and not callable(getattr(executor, "submit", None)):
         raise InputError(f"executor = {executor!r}: a concurrent.futures.Executor (with "

@@ -21,7 +21,8 @@ import numpy as np
 from slabtrack.models.analytical import resonance_estimate
 from slabtrack.models.errors import InputError
 from slabtrack.models.layout import partial_layouts
-from slabtrack.models.parameters import LOG_UNITS, TABLES, ParameterSet, field_unit
+from slabtrack.models.parameters import LOG_UNITS, TABLES, TRAIN_MODEL, ParameterSet, field_unit
+from slabtrack.models.trains import Train
 from slabtrack.models.units import kmh_to_ms, ms_to_kmh
 from slabtrack.models.vehicle import CONSTANT_FORCE_MODELS
 from slabtrack.postprocess import map_analysis as rm
@@ -71,12 +72,18 @@ def train_families(base: ParameterSet, axis: rm.Axis, speed_max_kmh: float
     return [c.as_map_family() for c in curves]
 
 
-def model_responses(model: str) -> tuple[str, ...]:
+def model_responses(model: str, train: Train | None = None) -> tuple[str, ...]:
     """The ``--response`` names that ``model`` has: a constant-force model
-    (:data:`models.vehicle.CONSTANT_FORCE_MODELS`) has no dynamic contact force."""
-    if model in CONSTANT_FORCE_MODELS:
+    (:data:`models.vehicle.CONSTANT_FORCE_MODELS`), and the model ``"train"`` of an axle-load
+    ``train`` (moving forces), have no dynamic contact force."""
+    if model in CONSTANT_FORCE_MODELS or _moving_forces(model, train):
         return tuple(r for r in rm.RESPONSES if r != "contact")
     return tuple(rm.RESPONSES)
+
+
+def _moving_forces(model: str, train: Train | None) -> bool:
+    """Whether ``model`` is a train of axle loads only (no suspended car)."""
+    return model == TRAIN_MODEL and train is not None and train.kind == "axle-load"
 
 
 CLI_NAMES = {"response": "--response", "model": "--model", "vary": "--vary",
@@ -85,12 +92,15 @@ CLI_NAMES = {"response": "--response", "model": "--model", "vary": "--vary",
 """What the command line calls the arguments of :func:`run_map` (its errors name them)."""
 
 
-def check_response(model: str, response: str, names: dict[str, str] = CLI_NAMES) -> None:
+def check_response(model: str, response: str, names: dict[str, str] = CLI_NAMES,
+                   train: Train | None = None) -> None:
     """Raise :class:`InputError` naming ``--response`` (``names["response"]``) unless
-    ``model`` has ``response``."""
-    allowed = model_responses(model)
+    ``model`` (with ``train``, the set's train) has ``response``."""
+    allowed = model_responses(model, train)
     if response not in allowed:
-        why = (f"the {model} model's contact force is the static wheel load by construction "
+        what = (f"the axle-load train {train.name!r}" if _moving_forces(model, train)
+                else f"the {model} model")
+        why = (f"{what}'s contact force is the static wheel load by construction "
                "(no dynamic contact force); " if response in rm.RESPONSES else "")
         given = (f"{names['model']} {model}" if names["model"].startswith("--")
                  else f"{names['model']} = {model!r}")
@@ -138,7 +148,7 @@ def run_map(base: ParameterSet, model: str, speeds_kmh: list[float], axes: list[
     import time
 
     wall0 = time.perf_counter()
-    check_response(model, response, names)
+    check_response(model, response, names, base.train)
     if not 1 <= len(axes) <= 2:
         raise InputError(f"{names['vary']}: {len(axes)} axes given; give one or two")
     keys = [name for name, _ in axes]

@@ -9,11 +9,13 @@ sweep keeps it too. The table's ``periodic_*`` columns come from it
   of runners.periodic_summary.RESPONSE_KEYS>, "kappa_converged", "wall_time_s"}`` when the
   periodic engine solved the case;
 - ``{"status": "refused", "reason": "contact.law = 'hertz': ..."}`` for a case the engine does
-  not solve (Hertz contact, an irregular rail: :func:`runners.periodic.check_periodic_inputs`);
+  not solve (Hertz contact, an irregular rail, a mixed train:
+  :func:`runners.periodic_train.check_periodic_case`);
 - ``{"status": "failed", "error": "Type: message"}`` if it raised (the Exudyn result stands).
 
 The parameter set is the Exudyn run's own (``solver.engine`` is not read by the engine), so
-both engines see the same track, vehicle and speed.
+both engines see the same track, vehicle (or train: model ``"train"`` runs
+:func:`runners.periodic_train.periodic_train`) and speed.
 """
 
 from __future__ import annotations
@@ -23,8 +25,8 @@ from typing import Any
 from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.models.units import kmh_to_ms
-from slabtrack.runners.periodic import check_periodic_inputs, periodic_run
 from slabtrack.runners.periodic_summary import RESPONSE_KEYS, periodic_summary
+from slabtrack.runners.periodic_train import check_periodic_case, periodic_case
 
 
 def periodic_check(params: ParameterSet, model: str, speed_kmh: float) -> dict[str, Any]:
@@ -32,11 +34,11 @@ def periodic_check(params: ParameterSet, model: str, speed_kmh: float) -> dict[s
     (module docstring); never raises."""
     speed = kmh_to_ms(speed_kmh)
     try:
-        check_periodic_inputs(params, model, speed)
+        check_periodic_case(params, model, speed)
     except InputError as exc:
         return {"status": "refused", "reason": str(exc)}
     try:
-        summary = periodic_summary(periodic_run(params, model, speed))
+        summary = periodic_summary(periodic_case(params, model, speed))
     except Exception as exc:  # a failed cross-check leaves the Exudyn run standing
         message = str(exc).splitlines()[0] if str(exc) else ""
         return {"status": "failed", "error": f"{type(exc).__name__}: {message}".rstrip(": ")}

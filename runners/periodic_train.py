@@ -75,6 +75,7 @@ from slabtrack.runners.periodic import (
     _periodic_upsampled,
     _steady_state,
     check_periodic_inputs,
+    periodic_run,
     wheel_dynamic_stiffness,
 )
 from slabtrack.runners.run_plan import check_model_agrees
@@ -195,6 +196,32 @@ def check_periodic_train(params: ParameterSet, model: str, speed: float) -> str:
     kind = check_train(params.train)
     check_periodic_inputs(params, "force" if kind == "axle_load" else "vehicle", speed)
     return kind
+
+
+def check_periodic_case(params: ParameterSet, model: str, speed: float) -> None:
+    """The periodic engine's refusals of a case of any model: :func:`check_periodic_train`
+    for a train (``model = "train"``, or a set with a train, whose model must then agree),
+    else :func:`runners.periodic.check_periodic_inputs`.
+
+    Raises
+    ------
+    models.errors.InputError
+        One line naming the field.
+    """
+    if params.train is not None or model == TRAIN_MODEL:
+        check_periodic_train(params, model, speed)
+    else:
+        check_periodic_inputs(params, model, speed)
+
+
+def periodic_case(params: ParameterSet, model: str, speed: float,
+                  settings: PeriodicSettings | None = None) -> PeriodicResult:
+    """The periodic engine's run of a checked case (:func:`check_periodic_case`):
+    :func:`periodic_train` of the set's train for ``model = "train"``, else
+    :func:`runners.periodic.periodic_run` of the model; ``speed`` in m/s."""
+    if model == TRAIN_MODEL:
+        return periodic_train(params, params.train, speed, settings)
+    return periodic_run(params, model, speed, settings)
 
 
 def periodic_train(params: ParameterSet, train: Train, speed: float,

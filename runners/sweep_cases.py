@@ -17,10 +17,16 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from slabtrack.models.errors import InputError
-from slabtrack.models.parameters import COST_LIMITS, KEY_DEFAULTS, MODELS, ParameterSet
+from slabtrack.models.parameters import (
+    COST_LIMITS,
+    KEY_DEFAULTS,
+    MODELS,
+    TRAIN_MODEL,
+    ParameterSet,
+)
 from slabtrack.models.units import check_speed, kmh_to_ms
-from slabtrack.runners.periodic import check_periodic_inputs
 from slabtrack.runners.periodic_summary import ENGINE as PERIODIC
+from slabtrack.runners.periodic_train import check_periodic_case
 from slabtrack.runners.run_plan import plan_run
 
 SCHEMA_VERSION = 2
@@ -64,7 +70,7 @@ class Case:
     ----------
     params : ParameterSet
     model : str
-        ``"vehicle"``, ``"sprung"`` or ``"force"``.
+        ``"vehicle"``, ``"sprung"`` or ``"force"``, or ``"train"``: the set's train.
     speed_kmh : float
         Speed in km/h.
     key : str
@@ -100,7 +106,8 @@ def expand_cases(base: ParameterSet, model: str, speeds_kmh: list[float],
     base : ParameterSet
         Parameters the grid is applied to.
     model : str
-        ``"vehicle"``, ``"sprung"`` or ``"force"``.
+        ``"vehicle"``, ``"sprung"`` or ``"force"``, or ``"train"`` when ``base`` has a train
+        (:attr:`ParameterSet.train`; the model and the train must agree, as for a run).
     speeds_kmh : list of float
         Speeds in km/h (innermost loop).
     grid : dict of str to list, optional
@@ -119,8 +126,9 @@ def expand_cases(base: ParameterSet, model: str, speeds_kmh: list[float],
     models.errors.InputError
         An unknown model, an invalid speed or parameter value, a run that does not fit.
     """
-    if model not in MODELS:
-        raise InputError(f"{names['model']} = {model!r}: one of {', '.join(MODELS)}")
+    if model not in (*MODELS, TRAIN_MODEL):
+        raise InputError(f"{names['model']} = {model!r}: one of {', '.join(MODELS)}, or "
+                         f"{TRAIN_MODEL!r} with a train")
     speeds = [check_speed(s, names["speeds"]) for s in speeds_kmh]
     if not speeds:
         raise InputError(f"{names['speeds']}: no speed given; give at least one speed in km/h")
@@ -147,9 +155,10 @@ def expand_cases(base: ParameterSet, model: str, speeds_kmh: list[float],
 
 def check_case(params: ParameterSet, model: str, speed_kmh: float) -> None:
     """Refuse what the case's engine (``solver.engine``) cannot run: the periodic engine's
-    refusals (:func:`runners.periodic.check_periodic_inputs`), or the Exudyn run's layout and
-    step (:func:`runners.run_plan.plan_run`)."""
+    refusals (:func:`runners.periodic_train.check_periodic_case`), or the Exudyn run's layout
+    and step (:func:`runners.run_plan.plan_run`); both refuse a model that disagrees with the
+    set's train."""
     if params.solver.engine == PERIODIC:
-        check_periodic_inputs(params, model, kmh_to_ms(speed_kmh))
+        check_periodic_case(params, model, kmh_to_ms(speed_kmh))
     else:
         plan_run(params, model, kmh_to_ms(speed_kmh))

@@ -52,8 +52,9 @@ def cases(params: ParameterSet | None = None, model: str = "sprung", *,
     ----------
     params : ParameterSet, optional
         The base case (default: the paper's baseline).
-    model : {"sprung", "vehicle", "force"}
-        The vehicle model of every run (as for :func:`slabtrack.run`).
+    model : {"sprung", "vehicle", "force", "train"}
+        The vehicle model of every run (as for :func:`slabtrack.run`); ``"train"``: the
+        parameter set's train (:attr:`ParameterSet.train`), which a set with a train needs.
     speeds_kmh : sequence of float
         Speeds in km/h, each > 0 and <= 1000 (the innermost loop).
     vary : mapping of str to sequence, optional

@@ -18,10 +18,10 @@ from typing import Any
 import numpy as np
 
 from slabtrack.models.units import kmh_to_ms
-from slabtrack.runners.periodic import periodic_run
 from slabtrack.runners.periodic_check import periodic_check
 from slabtrack.runners.periodic_summary import ENGINE as PERIODIC
 from slabtrack.runners.periodic_summary import periodic_arrays, periodic_summary
+from slabtrack.runners.periodic_train import periodic_case
 from slabtrack.runners.run_summary import run_arrays, summarize
 from slabtrack.runners.run_summary_type import RunSummary
 from slabtrack.runners.simulate import simulate, versions
@@ -72,7 +72,7 @@ def run_case(case: Case, save_series: bool = False, progress_dir: Path | None = 
     arrays = None
     try:
         if case.params.solver.engine == PERIODIC:
-            result = periodic_run(case.params, case.model, kmh_to_ms(case.speed_kmh))
+            result = periodic_case(case.params, case.model, kmh_to_ms(case.speed_kmh))
             record["summary"] = RunSummary.from_dict(periodic_summary(result)).to_dict()
             if save_series:
                 arrays = periodic_arrays(result, record["summary"])

@@ -22,6 +22,7 @@ from slabtrack.runners.cli.options import (
     add_engine_options,
     add_pool_options,
     add_progress_option,
+    add_train_option,
     dask_executor,
     parse_jobs,
     parse_limit,
@@ -31,6 +32,7 @@ from slabtrack.runners.cli.options import (
     sweep_parameters,
 )
 from slabtrack.runners.cli.sweep_text import format_cross_check, format_unreadable
+from slabtrack.runners.one_run import run_model
 from slabtrack.runners.output_paths import output_dir
 
 
@@ -39,7 +41,10 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
         "map", parents=[common],
         help="resonance map: impact factor over speed x parameter(s), Eq. (22) overlay, "
              "design query")
-    p.add_argument("--model", choices=MODELS, default="sprung")
+    p.add_argument("--model", choices=MODELS,
+                   help="vehicle, sprung or force (as for 'run'); default sprung, or with a "
+                        "train (--train, a [train] table) the train")
+    add_train_option(p)
     p.add_argument("--speeds", metavar="KMH", required=True,
                    help="a:b:step in km/h or a comma list (as for 'sweep')")
     p.add_argument("--vary", metavar="TABLE.KEY=VALUES", action="append", required=True,
@@ -84,7 +89,8 @@ def run_map_command(args: argparse.Namespace) -> int:
                              "either as a map axis (--vary) or fixed (--set), not both")
     jobs = parse_jobs(args.jobs)
     base = sweep_parameters(args, fixed)
-    response = args.response or model_responses(args.model)[0]
+    args.model = run_model(base, args.model)
+    response = args.response or model_responses(args.model, base.train)[0]
     options = dict(response=response, limit=parse_limit(args.limit),
                    operating_kmh=parse_operating(args.operating), refine=args.refine,
                    progress=not args.no_progress, cross_check=not args.no_periodic)

@@ -62,7 +62,8 @@ TRAIN_HELP = ("a library train as the vehicle (slabtrack trains lists them), e.g
 
 
 def add_train_option(p: argparse.ArgumentParser) -> None:
-    """``--train NAME`` (params, analytic): read by :func:`parameters_from_args`."""
+    """``--train NAME`` (params, analytic, run, sweep, map): read by
+    :func:`parameters_from_args` and :func:`sweep_parameters`."""
     p.add_argument("--train", metavar="NAME", help=TRAIN_HELP)
 
 
@@ -116,10 +117,11 @@ def add_engine_options(p: argparse.ArgumentParser, engine: bool = True) -> None:
 
 def sweep_parameters(args: argparse.Namespace, fixed: dict[str, Any] | None = None
                      ) -> ParameterSet:
-    """The base parameters of a sweep or map (preset, scenario, ``fixed``) with ``--engine``
-    applied (refused when it contradicts a ``solver.engine`` of them)."""
+    """The base parameters of a sweep or map (preset, scenario, ``--train``, ``fixed``) with
+    ``--engine`` applied (refused when it contradicts a ``solver.engine`` of them)."""
     given = "solver.engine" in (fixed or {})
-    base = resolve_parameters(args.preset, args.scenario, fixed)
+    base = resolve_parameters(args.preset, args.scenario, fixed,
+                              train=parse_train(getattr(args, "train", None)))
     return with_engine(base, getattr(args, "engine", None), given)
 
 

@@ -28,12 +28,14 @@ from slabtrack.runners.cli.options import (
     add_engine_options,
     add_pool_options,
     add_progress_option,
+    add_train_option,
     dask_executor,
     parse_jobs,
     parse_speeds,
     sweep_parameters,
 )
 from slabtrack.runners.cli.sweep_text import format_outcome
+from slabtrack.runners.one_run import run_model
 from slabtrack.runners.output_paths import output_dir
 
 
@@ -42,8 +44,10 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
         "sweep", parents=[common],
         help="runs over speeds and a parameter grid (--set table.key=v1,v2,...), in "
              "parallel and resumable, collected into one table")
-    p.add_argument("--model", choices=MODELS, default="sprung",
-                   help="vehicle, sprung or force (as for 'run'); default sprung")
+    p.add_argument("--model", choices=MODELS,
+                   help="vehicle, sprung or force (as for 'run'); default sprung, or with a "
+                        "train (--train, a [train] table) the train")
+    add_train_option(p)
     p.add_argument("--speeds", metavar="KMH", required=True,
                    help="a:b:step in km/h (b included when on the grid), e.g. 20:500:5, "
                         "or a comma list 300,350,400")
@@ -80,7 +84,7 @@ def run_sweep_command(args: argparse.Namespace) -> int:
         raise InputError(f"--engine = {args.engine!r}: contradicts --set solver.engine="
                          f"{','.join(str(v) for v in grid['solver.engine'])}; give one of them")
     base = sweep_parameters(args)
-    cases = expand_cases(base, args.model, speeds, grid)
+    cases = expand_cases(base, run_model(base, args.model), speeds, grid)
     out = output_dir(args.out)
     options: dict[str, Any] = {"progress": not args.no_progress,
                                "save_series": args.save_series,

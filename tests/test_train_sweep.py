@@ -1,0 +1,154 @@
+"""Trains in sweeps and maps (issue 18, item 2: ``--train NAME`` on ``sweep`` and ``map``):
+cases of the model "train" in both engines, the periodic cross-check of an Exudyn run of a
+train, the table's ``train`` column, and the API's ``model="train"``."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import pytest
+
+import slabtrack
+from slabtrack.models import trains
+from slabtrack.models.presets import preset
+from slabtrack.models.units import kmh_to_ms
+from slabtrack.postprocess.sweep_table import flatten_parameters, table_row
+from slabtrack.runners import cli
+from slabtrack.runners.map_sweep import check_response, model_responses
+from slabtrack.runners.periodic_check import periodic_check
+from slabtrack.runners.periodic_summary import RESPONSE_KEYS, periodic_summary
+from slabtrack.runners.periodic_train import periodic_train
+from slabtrack.runners.sweep_cases import case_key
+from tests.test_train_cli import _refused
+
+COMPARED = ("max_contact_force_lowpass_n", "static_contact_force_n",
+            "impact_contact_force_lowpass", "max_rail_deflection_pad_m",
+            "max_rail_deflection_mid_m", "static_rail_deflection_pad_m",
+            "impact_rail_deflection_pad", "impact_rail_deflection_mid")
+"""Summary keys compared between a sweep's table and the single run."""
+
+SAME_CALL = 1e-12
+"""Relative tolerance between two calls of the same engine on the same inputs: the numbers
+are the same computation; only the order of BLAS summations may differ between processes."""
+
+
+def _params(name: str):
+    return preset("table1-damped").with_train(trains.train(name))
+
+
+# -- no run ------------------------------------------------------------------------------------
+
+
+def test_table_carries_the_trains_name_and_the_run_file_the_whole_train():
+    params = _params("AVE-S103")
+    flat = flatten_parameters(params.to_dict())
+    assert flat["train"] == "AVE-S103"
+    assert not [k for k in flat if k.startswith("train.")]
+    assert not [k for k, v in flat.items() if isinstance(v, (list, dict))]
+    # a set without a train: no train column (tables and keys as before trains)
+    assert "train" not in flatten_parameters(preset("table1-damped").to_dict())
+    record = {"key": "k", "model": "train", "speed_kmh": 200.0, "status": "ok", "error": None,
+              "wall_time_s": 1.0, "parameters": params.to_dict(), "summary": None}
+    row = table_row(record)
+    assert row["train"] == "AVE-S103" and row["model"] == "train"
+    assert trains.train_from_scenario(record["parameters"]["train"]) == params.train
+
+
+def test_sweep_with_a_train_and_a_model_is_refused_as_run_is(capsys, tmp_path):
+    for command in ("sweep", "map"):
+        extra = ["--vary", "pads.k_p=6e7,9e7"] if command == "map" else []
+        err = _refused(capsys, command, "--train", "Paper-Table1", "--model", "vehicle",
+                       "--engine", "periodic", "--speeds", "200", *extra,
+                       "--out", str(tmp_path / command))
+        assert "vehicle.model = 'train'" in err and "'Paper-Table1'" in err, err
+
+
+def test_sweep_of_an_unknown_train_names_the_option(capsys, tmp_path):
+    err = _refused(capsys, "sweep", "--train", "HSLM-A11", "--speeds", "200",
+                   "--out", str(tmp_path / "s"))
+    assert "--train" in err and "HSLM-A1" in err
+
+
+def test_api_cases_of_a_train():
+    params = _params("HSLM-A1")
+    cases = slabtrack.cases(params, "train", speeds_kmh=[200.0, 300.0], engine="periodic")
+    assert [(c.model, c.speed_kmh) for c in cases] == [("train", 200.0), ("train", 300.0)]
+    assert all(c.params.train == params.train for c in cases)
+    assert cases[0].key == case_key(cases[0].params.to_dict(), "train", 200.0)
+    # the set's train is its vehicle: another model is refused, naming the API's argument
+    with pytest.raises(slabtrack.InputError, match="vehicle.model = 'train'"):
+        slabtrack.cases(params, "force", speeds_kmh=[200.0], engine="periodic")
+    with pytest.raises(slabtrack.InputError, match="needs a train"):
+        slabtrack.cases(preset("table1-damped"), "train", speeds_kmh=[200.0])
+
+
+def test_map_response_of_a_train_follows_its_kind():
+    hslm, car = trains.train("HSLM-A1"), trains.train("Paper-Table1")
+    assert model_responses("train", hslm) == ("rail_pad", "rail_mid")
+    assert model_responses("train", car) == ("contact", "rail_pad", "rail_mid")
+    with pytest.raises(slabtrack.InputError, match="axle-load train 'HSLM-A1'"):
+        check_response("train", "contact", train=hslm)
+
+
+# -- periodic runs -------------------------------------------------------------------------------
+
+
+@pytest.mark.slow
+def test_cross_check_of_a_train_runs_the_train():
+    """The periodic cross-check beside an Exudyn run of a train (sweep_worker's
+    periodic_check) is periodic_train's answer for the set's train (the same call)."""
+    params = _params("Paper-Table1")
+    check = periodic_check(params, "train", 300.0)
+    assert check["status"] == "ok", check
+    direct = periodic_summary(periodic_train(params, params.train, kmh_to_ms(300.0)))
+    for key in RESPONSE_KEYS:
+        assert check[key] == pytest.approx(direct[key], rel=SAME_CALL), key
+    # a model that disagrees with the set's train is the engine's refusal, not a failure
+    refused = periodic_check(params, "vehicle", 300.0)
+    assert refused["status"] == "refused" and "vehicle.model = 'train'" in refused["reason"]
+
+
+@pytest.mark.slow
+def test_sweep_of_a_train_gives_the_runs_numbers(capsys, tmp_path):
+    """``sweep --train HSLM-A1 --engine periodic`` (no --model): rows of model train whose
+    numbers are those of ``run --train HSLM-A1 --engine periodic`` (SAME_CALL)."""
+    base = ["--train", "HSLM-A1", "--engine", "periodic", "--preset", "table1-damped"]
+    assert cli.main(["sweep", *base, "--speeds", "200,300", "--out", str(tmp_path / "s"),
+                     "--no-progress"]) == 0
+    capsys.readouterr()
+    rows = json.loads((tmp_path / "s" / "table.json").read_text())["rows"]
+    assert [(r["model"], r["speed_kmh"], r["train"]) for r in rows] == [
+        ("train", 200.0, "HSLM-A1"), ("train", 300.0, "HSLM-A1")]
+    with open(tmp_path / "s" / "table.csv", newline="") as f:
+        header = next(csv.reader(f))
+    assert "train" in header and not [c for c in header if c.startswith("train.")]
+    assert cli.main(["run", *base, "--speed", "300", "--format", "json",
+                     "--no-progress"]) == 0
+    run = json.loads(capsys.readouterr().out)
+    assert run["model"] == "train"
+    for key in COMPARED:
+        assert rows[1][key] == pytest.approx(run[key], rel=SAME_CALL, abs=1e-15), key
+    record = json.loads((tmp_path / "s" / "runs" / f"{rows[1]['key']}.json").read_text())
+    assert record["parameters"]["train"] == run["parameters"]["train"]  # the whole train
+
+
+@pytest.mark.slow
+def test_map_of_a_train(capsys, tmp_path):
+    """``map --engine periodic --train Paper-Table1`` on 2 x 2 cells: every cell a run of
+    the train, its value periodic_train's (SAME_CALL)."""
+    assert cli.main(["map", "--train", "Paper-Table1", "--engine", "periodic", "--preset",
+                     "table1-damped", "--speeds", "200,300", "--vary", "pads.k_p=6e7,9e7",
+                     "--out", str(tmp_path / "m"), "--no-progress"]) == 0
+    capsys.readouterr()
+    rows = json.loads((tmp_path / "m" / "sweep" / "table.json").read_text())["rows"]
+    assert sorted((r["pads.k_p"], r["speed_kmh"]) for r in rows) == [
+        (6e7, 200.0), (6e7, 300.0), (9e7, 200.0), (9e7, 300.0)]
+    assert {(r["model"], r["train"]) for r in rows} == {("train", "Paper-Table1")}
+    cell = next(r for r in rows if r["pads.k_p"] == 9e7 and r["speed_kmh"] == 300.0)
+    params = _params("Paper-Table1").with_overrides({"pads.k_p": 9e7})
+    direct = periodic_train(params, params.train, kmh_to_ms(300.0))
+    assert cell["impact_contact_force_lowpass"] == pytest.approx(
+        direct.impact_contact_force_lowpass, rel=SAME_CALL)
+    with open(tmp_path / "m" / "map.csv", newline="") as f:
+        assert len(list(csv.DictReader(f))) == 4
