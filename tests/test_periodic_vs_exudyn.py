@@ -81,9 +81,11 @@ from dataclasses import dataclass, field
 import numpy as np
 import pytest
 
+from slabtrack.models import trains
 from slabtrack.models.presets import preset
 from slabtrack.models.units import kmh_to_ms
 from slabtrack.runners.periodic import IMPACT_KEYS, PeriodicSettings, periodic_run
+from slabtrack.runners.periodic_train import periodic_train
 
 # Exudyn runs in module-scoped fixtures and most tests
 pytestmark = [pytest.mark.slow, pytest.mark.exudyn]
@@ -117,9 +119,11 @@ class Case:
     model: str
     kmh: float
     overrides: dict = field(default_factory=dict)
+    train: trains.Train | None = None  # the vehicle of model "train"
 
     def params(self):
-        return preset(self.preset).with_overrides(self.overrides)
+        params = preset(self.preset).with_overrides(self.overrides)
+        return params if self.train is None else params.with_train(self.train)
 
 
 CASES = [Case(f"table1-damped {m} {v:g}", "table1-damped", m, v)
@@ -128,6 +132,19 @@ CASES += [Case(f"ks-6.5e7+Table1 damping {m} {v:g}", "ks-6.5e7", m, v, TABLE1_DA
           for m in ("sprung", "vehicle") for v in (200.0, 340.0)]
 UNDAMPED = [Case(f"baseline sprung {v:g}", "baseline", "sprung", v) for v in (200.0, 300.0)]
 SPRUNG_200, SPRUNG_300 = CASES[1], CASES[2]
+
+
+def _two_cars() -> trains.Train:
+    """The first two cars of the library's AVE S-103 (end car C1 and intermediate car C2367)
+    with their coupling: the 2-car train of issue 18, item 6."""
+    ave = trains.train("AVE-S103")
+    return trains.Train(name="AVE-S103 cars 1-2", cars=ave.cars[:2],
+                        couplings=ave.couplings[:1])
+
+
+TWO_CARS = Case("table1-damped AVE-S103 cars 1-2 300", "table1-damped", "train", 300.0,
+                train=_two_cars())
+"""The 2-car train at 300 km/h, where the Exudyn track is shortest (fewest steps)."""
 
 
 # -- the two engines ---------------------------------------------------------------------------
@@ -176,7 +193,10 @@ def periodic_pair(case: Case, k_p_factor: float = 1.0, loss_factor: float = 0.0)
     for f_max in HARMONICS:
         settings = PeriodicSettings(max_frequency_hz=f_max, max_samples=2048,
                                     loss_factor=loss_factor)
-        r = periodic_run(params, case.model, kmh_to_ms(case.kmh), settings)
+        if case.train is None:
+            r = periodic_run(params, case.model, kmh_to_ms(case.kmh), settings)
+        else:
+            r = periodic_train(params, case.train, kmh_to_ms(case.kmh), settings)
         assert r.highest_harmonic_hz >= f_max, (case.name, r.highest_harmonic_hz)
         runs.append(r)
     return runs
@@ -392,4 +412,14 @@ def test_agreement_undamped_baseline(case):
     rows = compare(case, exu, e_exu, per, e_per)
     report(rows, wall_text([coarse["wall_time_s"], fine["wall_time_s"]],
                            [wall_eta] + [r.wall_time_s for r in lossy]))
+    assert_agree(rows)
+
+
+@pytest.mark.agreement
+def test_agreement_two_car_train():
+    # issue 18, item 6: a 2-car train in both engines, the tolerance derived as for the single
+    # vehicle (module docstring): the same six quantities, maxima over all eight wheels (the
+    # contact force) and at the same observation points
+    rows, wall = measure(TWO_CARS, halving_pair(TWO_CARS))
+    report(rows, wall)
     assert_agree(rows)
