@@ -152,3 +152,22 @@ def test_map_of_a_train(capsys, tmp_path):
         direct.impact_contact_force_lowpass, rel=SAME_CALL)
     with open(tmp_path / "m" / "map.csv", newline="") as f:
         assert len(list(csv.DictReader(f))) == 4
+
+
+def test_a_scenarios_train_makes_the_sweep_cases_trains(tmp_path):
+    """A scenario's ``[train]`` table (a library name) is the sweep's vehicle as --train is:
+    the base set has the train and the cases' model is "train" (no --model)."""
+    import argparse
+
+    from slabtrack.runners.cli.options import sweep_parameters
+    from slabtrack.runners.one_run import run_model
+    from slabtrack.runners.sweep_cases import expand_cases
+
+    path = tmp_path / "s.toml"
+    path.write_text('[train]\nname = "HSLM-A1"\n', encoding="utf-8")
+    args = argparse.Namespace(preset="table1-damped", scenario=str(path), train=None,
+                              engine="periodic")
+    base = sweep_parameters(args)
+    assert base.train == trains.train("HSLM-A1")
+    cases = expand_cases(base, run_model(base, None), [300.0])
+    assert [(c.model, c.params.train.name) for c in cases] == [("train", "HSLM-A1")]
