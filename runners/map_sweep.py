@@ -232,7 +232,9 @@ def map_plot(base: ParameterSet, model: str, speed_max_kmh: float, axes: list[rm
     the limit and the operating range: what ``map.png`` shows."""
     log_y = field_unit(axes[0][0]) in LOG_UNITS
     analytic = analytic_curves(base, axes[0], speed_max_kmh)
-    title = (f"{model} model: impact factor of the {rm.RESPONSE_TEXT[field]} over speed"
+    what = (f"train {base.train.name}" if model == TRAIN_MODEL and base.train is not None
+            else f"{model} model")
+    title = (f"{what}: impact factor of the {rm.RESPONSE_TEXT[field]} over speed"
              + (f"; design limit {limit:g} over {operating_kmh[0]:g}-{operating_kmh[1]:g} "
                 "km/h" if design is not None and operating_kmh is not None else ""))
     return rm.map_figure(rows, axes, field, analytic=analytic, design=design,

@@ -66,6 +66,13 @@ sensitivity to the integrator's period error is larger: the rail-mid impact chan
 ``pytest -m agreement -n 0`` runs the full 5a set, a step-halving pair per case (16 min on
 2 shared cores).
 
+The 2-car train (issue 18, item 6): the first two cars of the library's AVE S-103 (C1 and
+C2367, 8 wheels over 44.6 m) on ``table1-damped`` at 300 km/h, where the Exudyn track is
+shortest (8 962 steps at the default 1.25e-4 s), in the ``agreement`` set with the tolerance
+derived as above (the maxima over all wheels, the contact force's static reference the
+largest static wheel load in both engines); its step-halving pair costs ~4 min of CPU
+(docs/performance.md: 8.9 ms per step), many times that in wall time on the loaded machine.
+
 Every test prints its rows (``pytest -s``): case, quantity, Exudyn, periodic, difference,
 tolerance, pass, and both engines' wall times.
 """

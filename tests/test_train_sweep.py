@@ -141,17 +141,21 @@ def test_map_of_a_train(capsys, tmp_path):
                      "table1-damped", "--speeds", "200,300", "--vary", "pads.k_p=6e7,9e7",
                      "--out", str(tmp_path / "m"), "--no-progress"]) == 0
     capsys.readouterr()
-    rows = json.loads((tmp_path / "m" / "sweep" / "table.json").read_text())["rows"]
-    assert sorted((r["pads.k_p"], r["speed_kmh"]) for r in rows) == [
+    with open(tmp_path / "m" / "map.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert sorted((float(r["pads.k_p"]), float(r["speed_kmh"])) for r in rows) == [
         (6e7, 200.0), (6e7, 300.0), (9e7, 200.0), (9e7, 300.0)]
-    assert {(r["model"], r["train"]) for r in rows} == {("train", "Paper-Table1")}
-    cell = next(r for r in rows if r["pads.k_p"] == 9e7 and r["speed_kmh"] == 300.0)
+    records = [json.loads(p.read_text()) for p in (tmp_path / "m" / "sweep" / "runs").glob(
+        "*.json")]
+    assert len(records) == 4
+    assert {(r["model"], r["parameters"]["train"]["name"]) for r in records} == {
+        ("train", "Paper-Table1")}
+    cell = next(r for r in rows if float(r["pads.k_p"]) == 9e7 and float(r["speed_kmh"]) == 300)
     params = _params("Paper-Table1").with_overrides({"pads.k_p": 9e7})
     direct = periodic_train(params, params.train, kmh_to_ms(300.0))
-    assert cell["impact_contact_force_lowpass"] == pytest.approx(
+    # map.csv writes numbers with repr (shortest round-trip), so SAME_CALL holds
+    assert float(cell["impact_contact_force_lowpass"]) == pytest.approx(
         direct.impact_contact_force_lowpass, rel=SAME_CALL)
-    with open(tmp_path / "m" / "map.csv", newline="") as f:
-        assert len(list(csv.DictReader(f))) == 4
 
 
 def test_a_scenarios_train_makes_the_sweep_cases_trains(tmp_path):
