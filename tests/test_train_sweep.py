@@ -175,3 +175,22 @@ def test_a_scenarios_train_makes_the_sweep_cases_trains(tmp_path):
     assert base.train == trains.train("HSLM-A1")
     cases = expand_cases(base, run_model(base, None), [300.0])
     assert [(c.model, c.params.train.name) for c in cases] == [("train", "HSLM-A1")]
+
+
+@pytest.mark.slow
+@pytest.mark.exudyn
+def test_exudyn_sweep_of_a_train_has_the_trains_periodic_cross_check(capsys, tmp_path):
+    """``sweep --train Paper-Table1`` in the Exudyn engine (the one-car train at 400 km/h and
+    the coarsest step the rail mesh allows, as in test_train_exudyn): the row's periodic
+    columns are periodic_train's answer for the train (the same call: SAME_CALL)."""
+    assert cli.main(["sweep", "--train", "Paper-Table1", "--preset", "table1-damped",
+                     "--speeds", "400", "--set", "solver.time_step=1.25e-3",
+                     "--out", str(tmp_path / "s"), "--no-progress"]) == 0
+    capsys.readouterr()
+    (row,) = json.loads((tmp_path / "s" / "table.json").read_text())["rows"]
+    assert (row["model"], row["train"], row["periodic_status"]) == (
+        "train", "Paper-Table1", "ok")
+    params = _params("Paper-Table1").with_overrides({"solver.time_step": 1.25e-3})
+    direct = periodic_train(params, params.train, kmh_to_ms(400.0))
+    assert row["periodic_impact_rail_deflection_pad"] == pytest.approx(
+        direct.impact_rail_deflection_pad, rel=SAME_CALL)
