@@ -66,7 +66,7 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from slabtrack.models.errors import InputError
-from slabtrack.models.parameters import ParameterSet
+from slabtrack.models.parameters import TRAIN_MODEL, ParameterSet
 from slabtrack.models.trains import AxleLoadCar, SuspendedCar, Train
 from slabtrack.postprocess.impact import impact_factor
 from slabtrack.runners.periodic import (
@@ -80,7 +80,6 @@ from slabtrack.runners.periodic import (
 )
 from slabtrack.runners.run_plan import check_model_agrees
 
-TRAIN_MODEL = "train"
 """Value of :attr:`PeriodicTrainResult.model`."""
 
 
