@@ -80,8 +80,6 @@ from slabtrack.runners.periodic import (
 )
 from slabtrack.runners.run_plan import check_model_agrees
 
-"""Value of :attr:`PeriodicTrainResult.model`."""
-
 
 @dataclass(frozen=True, eq=False)
 class PeriodicTrainResult(PeriodicResult):
