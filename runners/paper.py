@@ -36,6 +36,12 @@ from slabtrack.runners.adaptive_sweep import Group, adaptive_sweep
 from slabtrack.runners.sweep import run_sweep
 from slabtrack.runners.sweep_cases import Case, expand_cases
 from slabtrack.runners.sweep_files import read_record, write_sweep_table
+from slabtrack.runners.train_study import (
+    TrainPlan,
+    default_train_plan,
+    quick_train_plan,
+    train_section,
+)
 
 
 @dataclass(frozen=True)
@@ -108,6 +114,8 @@ class PaperPlan:
     across steep slopes (:mod:`runners.adaptive_sweep`) instead of by ``refine_offsets_kmh``."""
     irregularity: IrregularityPlan | None = None
     """If set, also the rail-irregularity study at its own speeds (beyond the paper)."""
+    trains: TrainPlan | None = None
+    """If set, also the train study (beyond the paper, :mod:`runners.train_study`)."""
 
     def study_grid(self, study: StudyCase) -> tuple[float, ...]:
         """The grid speeds of one study (km/h)."""
@@ -165,14 +173,19 @@ def quick_plan() -> PaperPlan:
 
 
 def plan_for(quick: bool = False, adaptive: bool = False,
-             irregularity: bool = False) -> PaperPlan:
+             irregularity: bool = False, trains: bool = False) -> PaperPlan:
     """The plan of ``slabtrack paper`` (``--quick``, ``--adaptive``, ``--irregularity``)
     and :func:`slabtrack.reproduce_paper`: :func:`quick_plan`, else :func:`adaptive_plan`,
     else :func:`default_plan`; with ``irregularity`` the irregularity study added to a plan
-    that has none (the quick plan has a two-seed one)."""
+    that has none (the quick plan has a two-seed one); with ``trains`` the train study
+    (:func:`runners.train_study.quick_train_plan` with ``quick``, else
+    :func:`runners.train_study.default_train_plan`)."""
     plan = quick_plan() if quick else adaptive_plan() if adaptive else default_plan()
     if irregularity and plan.irregularity is None:
         plan = dataclasses.replace(plan, irregularity=IrregularityPlan())
+    if trains:
+        plan = dataclasses.replace(
+            plan, trains=quick_train_plan() if quick else default_train_plan())
     return plan
 
 
@@ -404,6 +417,12 @@ def reproduce(out_dir: Path | str, plan: PaperPlan, base: ParameterSet | None = 
                                 "Beyond the paper: " + text))
         extra_lines = irregularity_report_lines(stats, smooth, text)
     stage("figures")
+    if plan.trains is not None:
+        train_lines, train_paths, _ = train_section(out, plan.trains, base, jobs, executor,
+                                                    progress, compute)
+        extra_lines += train_lines
+        paths += train_paths
+        stage("train study")
     all_records = records + irregular + [r for rs in series_records.values() for r in rs]
     step_stats = step_statistics(all_records)
 

@@ -63,6 +63,7 @@ def test_steady_check_passes_a_steady_run(sprung_300):
 
 
 @pytest.mark.slow
+@pytest.mark.long
 @pytest.mark.exudyn
 def test_vehicle_lead_in_independence():
     # The vehicle at 300 km/h: with a 10 m longer lead-in the automatic track is longer and
@@ -76,6 +77,7 @@ def test_vehicle_lead_in_independence():
 
 
 @pytest.mark.slow
+@pytest.mark.long
 @pytest.mark.parametrize("speed_kmh", [200.0, 300.0])
 @pytest.mark.exudyn
 def test_vehicle_time_step_convergence(speed_kmh):

@@ -38,6 +38,12 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
                    help="also the rail-irregularity study (beyond the paper): sprung mass and "
                         "vehicle on four german-low random profiles, Hertz contact "
                         "(--quick includes a two-seed version of it)")
+    p.add_argument("--trains", action="store_true",
+                   help="also the train study (beyond the paper): HSLM-A1 to A10 and the library's "
+                        "suspended trains, 150-400 km/h every 10 km/h, on the three bearings "
+                        "with and without Table 1's damping, in the periodic engine, plus a "
+                        "few Exudyn cross-check runs (~780 jobs: hours on two cores; resumes; "
+                        "--quick: 3 speeds, damped tracks, one-car trains, minutes)")
     add_engine_options(p, engine=False)
     p.set_defaults(func=run_paper)
 
@@ -50,7 +56,7 @@ def run_paper(args: argparse.Namespace) -> int:
     base = parameters_from_args(args)
     jobs = parse_jobs(args.jobs)
     output_dir(args.out)
-    plan = plan_for(args.quick, args.adaptive, args.irregularity)
+    plan = plan_for(args.quick, args.adaptive, args.irregularity, args.trains)
     options = {"progress": not args.no_progress, "compute": not args.report_only,
                "cross_check": not args.no_periodic}
     if args.scheduler and not args.report_only:

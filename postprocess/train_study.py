@@ -1,0 +1,184 @@
+"""The train study's results: which train governs where, the figures and the report section
+(issue 18, item 5). No Exudyn: rows of :func:`runners.train_study.study_rows` in, text and
+PNGs out. Units SI in the rows; mm and km/h only in the text and figures."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+FIGURE_KEYS = {
+    "impact_rail_deflection_pad": ("impact factor, rail deflection over a pad (Eq. 23)", 1.0),
+    "max_rail_deflection_pad_m": ("largest rail deflection over a pad (mm)", 1e3),
+}
+"""Per figure: the row key, its axis label and the factor from SI to the label's unit."""
+
+
+@dataclass(frozen=True)
+class Band:
+    """A speed band over which one train governs a track (km/h; the governing values)."""
+
+    train: str
+    low_kmh: float
+    high_kmh: float
+    low_value: float
+    high_value: float
+
+
+def bounded(rows: Sequence[Mapping[str, Any]]) -> list[Mapping[str, Any]]:
+    """The rows whose steady state the engine decided bounded (damped tracks: all)."""
+    return [r for r in rows if r["steady_state"] == "bounded"]
+
+
+def governing(rows: Sequence[Mapping[str, Any]], track: str, key: str) -> list[Band]:
+    """Speed bands of the train with the largest ``key`` on ``track`` among the bounded rows
+    (at a speed where some train is not bounded, the governing train is among the rest: the
+    report lists those speeds)."""
+    best: dict[float, tuple[float, str]] = {}
+    for r in bounded(rows):
+        if r["track"] != track:
+            continue
+        v, value = float(r["speed_kmh"]), float(r[key])
+        if v not in best or value > best[v][0]:
+            best[v] = (value, r["train"])
+    bands: list[Band] = []
+    for v in sorted(best):
+        value, name = best[v]
+        if bands and bands[-1].train == name:
+            last = bands[-1]
+            bands[-1] = Band(name, last.low_kmh, v, min(last.low_value, value),
+                             max(last.high_value, value))
+        else:
+            bands.append(Band(name, v, v, value, value))
+    return bands
+
+
+def largest(rows: Sequence[Mapping[str, Any]], track: str, train: str,
+            key: str) -> tuple[float, float] | None:
+    """(value, km/h) of the largest bounded ``key`` of ``train`` on ``track``, or None."""
+    found = [(float(r[key]), float(r["speed_kmh"])) for r in bounded(rows)
+             if r["track"] == track and r["train"] == train]
+    return max(found) if found else None
+
+
+def not_bounded(rows: Sequence[Mapping[str, Any]], track: str) -> dict[str, list[float]]:
+    """Per steady-state verdict other than bounded: the speeds (km/h) of ``track`` where
+    some train has it, as ``{"undecided": [...], "resonant": [...]}``."""
+    out: dict[str, set[float]] = {}
+    for r in rows:
+        if r["track"] == track and r["steady_state"] != "bounded":
+            out.setdefault(r["steady_state"], set()).add(float(r["speed_kmh"]))
+    return {k: sorted(v) for k, v in sorted(out.items())}
+
+
+def _speeds_text(speeds: Sequence[float]) -> str:
+    return ", ".join(f"{v:g}" for v in speeds)
+
+
+def plot_trains(rows: Sequence[Mapping[str, Any]], tracks: Sequence[Any], key: str,
+                path: str | Path, title: str) -> Path:
+    """``key`` over speed per train, one panel per track (undamped above, damped below):
+    HSLM-A1 to A10 thin (colour by number), the suspended trains thick with markers; values
+    the engine did not decide bounded as hollow circles (their η = 1e-2 value) or red
+    crosses (resonant)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    label, scale = FIGURE_KEYS[key]
+    n_cols = max(1, (len(tracks) + 1) // 2)
+    n_rows = 1 if len(tracks) <= n_cols else 2
+    fig, axes = plt.subplots(n_rows, n_cols, figsize=(6.2 * n_cols, 4.6 * n_rows),
+                             squeeze=False)
+    trains = list(dict.fromkeys(r["train"] for r in rows))
+    hslm = [t for t in trains if t.startswith("HSLM")]
+    others = [t for t in trains if t not in hslm]
+    colours = {t: plt.cm.viridis(i / max(1, len(hslm) - 1)) for i, t in enumerate(hslm)}
+    markers = dict(zip(others, "osD^v<>"))
+    thick = dict(zip(others, ("k", "tab:red", "tab:orange", "tab:blue", "tab:purple")))
+    for ax, track in zip(axes.ravel(), tracks):
+        for name in trains:
+            sel = sorted((r for r in rows if r["track"] == track.name and r["train"] == name),
+                         key=lambda r: r["speed_kmh"])
+            if not sel:
+                continue
+            v = np.array([r["speed_kmh"] for r in sel])
+            y = np.array([r[key] * scale for r in sel])
+            ok = np.array([r["steady_state"] == "bounded" for r in sel])
+            yb = np.where(ok, y, np.nan)
+            if name in colours:
+                ax.plot(v, yb, "-", lw=1.0, color=colours[name], label=name)
+            else:
+                ax.plot(v, yb, "-", lw=2.0, color=thick[name], marker=markers[name], ms=4,
+                        label=name)
+            und = np.array([r["steady_state"] == "undecided" for r in sel])
+            res = np.array([r["steady_state"] == "resonant" for r in sel])
+            colour = colours.get(name, thick.get(name))
+            if und.any():
+                ax.plot(v[und], y[und], "o", mfc="none", color=colour, ms=5)
+            if res.any():
+                ax.plot(v[res], y[res], "x", color="red", ms=7)
+        ax.set_title(track.label, fontsize=10)
+        ax.set_xlabel("speed (km/h)")
+        ax.set_ylabel(label, fontsize=9)
+        ax.grid(alpha=0.3)
+    for ax in axes.ravel()[len(tracks):]:
+        ax.set_visible(False)
+    handles, labels = axes.ravel()[0].get_legend_handles_labels()
+    handles += [plt.Line2D([], [], ls="none", marker="o", mfc="none", color="grey"),
+                plt.Line2D([], [], ls="none", marker="x", color="red")]
+    labels += ["undecided (value at eta = 1e-2)", "resonant"]
+    fig.legend(handles, labels, loc="center right", fontsize=8, frameon=False)
+    fig.suptitle(title, fontsize=11)
+    fig.tight_layout(rect=(0, 0, 0.86, 0.96))
+    path = Path(path)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def report_lines(rows: Sequence[Mapping[str, Any]], tracks: Sequence[Any],
+                 trains: Sequence[str], plan_text: str, cost_lines: Sequence[str],
+                 check_lines: Sequence[str], figures: Sequence[str]) -> list[str]:
+    """The report section "Beyond the paper: trains" (markdown lines)."""
+    lines = ["", "## Beyond the paper: trains (`slabtrack paper --trains`)", "", plan_text, ""]
+    lines += list(cost_lines) + [""]
+    lines += ["### Largest impact factor over a pad per train and track",
+              "", "Bounded values only (the speed in km/h after the value); `-`: no bounded "
+              "value.", ""]
+    lines.append("| train | " + " | ".join(t.name for t in tracks) + " |")
+    lines.append("|---|" + "---|" * len(tracks))
+    for name in trains:
+        cells = []
+        for t in tracks:
+            found = largest(rows, t.name, name, "impact_rail_deflection_pad")
+            cells.append("-" if found is None else f"{found[0]:.3f} ({found[1]:g})")
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    for key, what in (("max_rail_deflection_pad_m", "the largest rail deflection over a pad"),
+                      ("impact_rail_deflection_pad", "the largest impact factor over a pad")):
+        lines += ["", f"### Which train governs: {what}", ""]
+        for t in tracks:
+            bands = governing(rows, t.name, key)
+            if not bands:
+                lines.append(f"- {t.label}: no bounded values")
+                continue
+            scale, unit = (1e3, " mm") if key.endswith("_m") else (1.0, "")
+            parts = [f"{b.low_kmh:g}-{b.high_kmh:g} km/h {b.train} "
+                     f"({b.low_value * scale:.3f}-{b.high_value * scale:.3f}{unit})"
+                     if b.low_kmh != b.high_kmh else
+                     f"{b.low_kmh:g} km/h {b.train} ({b.low_value * scale:.3f}{unit})"
+                     for b in bands]
+            lines.append(f"- {t.label}: " + "; ".join(parts))
+    lines += ["", "### Speeds the engine did not decide bounded", ""]
+    for t in tracks:
+        verdicts = not_bounded(rows, t.name)
+        text = "; ".join(f"{k} at {_speeds_text(v)} km/h" for k, v in verdicts.items())
+        lines.append(f"- {t.label}: {text or 'every run bounded'}")
+    lines += ["", "### Exudyn cross-check", ""] + list(check_lines)
+    lines += ["", "Figures: " + ", ".join(f"`{f}`" for f in figures), ""]
+    return lines

@@ -1,0 +1,282 @@
+"""A family of axle-load trains at one speed from a few moving unit forces (issue 18, item 5).
+
+The track is linear and an axle-load train is a set of moving constant forces P_j at fixed
+offsets x_j (m ahead of the rearmost axle), so the rail deflection at an observation point
+during the train's passage is the superposition of moving unit forces' passages,
+
+    w(t) = Σ_j P_j w_1(t + x_j / v; r_j),
+
+and its static counterpart likewise. :func:`periodic_family` computes them once per speed
+with the periodic engine (:mod:`runners.periodic`: Floquet-Bloch over the slab index,
+harmonics of T = l_s / v, the engine's own N_t) on a ring long enough for the longest train,
+and every train of the family (HSLM-A1 to A10: ten trains for about the cost of one) from
+them. Exact, with no interpolation: axle j is k_j whole samples h = l_s / N_t and a
+remainder r_j in [0, h) ahead of the rear axle; one unit force is solved per distinct
+remainder (the Brillouin-zone sums, the cost, are shared: only the cheap passage
+cross-correlation is per force), and axle j's passage is its remainder's force's, shifted by
+k_j samples. A one-train family equals :func:`runners.periodic_train.periodic_train` of that
+train on the same ring to round-off (tests/test_periodic_family.py).
+
+The ring: the engine's first-ring rule for the longest train (a shorter ring overlays the
+train on its own periodic image), doubled until every train's impact factors and maxima
+change by at most ``settings.kappa_tol``. An undamped track is decided bounded / resonant /
+undecided per train by the engine's η → 0 sequence (:func:`runners.periodic._decide`).
+
+What it does not give: the rail deflection under each axle (a unit force's solve knows it
+under that force only; a train's needs the force's response at every other axle's position
+and cell phase); the contact force of a moving force is its load (impact 0).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from threadpoolctl import threadpool_limits
+
+from slabtrack.models.errors import InputError
+from slabtrack.models.parameters import ParameterSet
+from slabtrack.models.track_cell import TrackCell, track_cell
+from slabtrack.models.trains import Train
+from slabtrack.postprocess.impact import impact_factor
+from slabtrack.runners.periodic import (
+    PeriodicSettings,
+    _Accumulator,
+    _decide,
+    _geometry,
+    _passage_max,
+    check_periodic_inputs,
+    samples_per_period,
+)
+from slabtrack.runners.periodic_train import check_train
+
+FAMILY_KEYS = ("impact_rail_deflection_pad", "impact_rail_deflection_mid",
+               "max_rail_deflection_pad_m", "max_rail_deflection_mid_m",
+               "static_rail_deflection_pad_m", "static_rail_deflection_mid_m")
+"""What :func:`periodic_family` gives per train (SI), as the engine's keys of the same name."""
+
+
+@dataclass(frozen=True)
+class FamilyMember:
+    """One train of a family at one speed (SI).
+
+    Attributes
+    ----------
+    name : str
+        The train's name.
+    values : dict
+        :data:`FAMILY_KEYS`: Eq. (23) of the rail deflection over the 5th pad and at the slab
+        centre against the static passage maximum of the same train, and the maxima (m).
+        Undamped and bounded: the η → 0 extrapolation (``<key>_error`` beside it).
+    steady_state : str
+        ``"bounded"``, ``"resonant"`` or ``"undecided"`` (always ``"bounded"`` on a damped
+        track, where the steady state exists).
+    max_axle_load_n : float
+        Largest axle load (N).
+    """
+
+    name: str
+    values: dict
+    steady_state: str
+    max_axle_load_n: float
+
+
+@dataclass(frozen=True)
+class FamilyResult:
+    """:func:`periodic_family`'s answer: one :class:`FamilyMember` per train, in order.
+
+    Attributes
+    ----------
+    members : tuple of FamilyMember
+    speed : float
+        m/s.
+    samples_per_period : int
+        N_t (the engine's rule, :func:`runners.periodic.samples_per_period`).
+    kappa_points : int
+        Ring size of the last loss factor.
+    kappa_converged : bool
+        Every loss factor's ring doubling converged.
+    eta_values : tuple of float
+        Loss factors solved (the setting's on a damped track, the η sequence if undamped).
+    wall_time_s : float
+    """
+
+    members: tuple[FamilyMember, ...]
+    speed: float
+    samples_per_period: int
+    kappa_points: int
+    kappa_converged: bool
+    eta_values: tuple[float, ...]
+    wall_time_s: float
+
+
+def _axle_split(train: Train, n_t: int, length: float) -> tuple[np.ndarray, np.ndarray]:
+    """Whole samples k_j and remainders r_j in [0, h) of the axle offsets (h = l_s / N_t;
+    the floor's tolerance as :func:`runners.periodic._geometry`'s)."""
+    x = train.wheel_offsets()
+    h = length / n_t
+    k = np.floor(x / h + 1e-9).astype(int)
+    return k, np.round(np.maximum(x - k * h, 0.0), 12)
+
+
+def _front_cell(train: Train, n_t: int, length: float) -> int:
+    """Cell of the front axle at the period's last sample (the train's own passage window
+    ends ``margin`` cells after it, :func:`runners.periodic._geometry`)."""
+    x = float(train.wheel_offsets().max()) + (n_t - 1) * length / n_t
+    return int(np.floor(x / length + 1e-9))
+
+
+def _member_values(w1: np.ndarray, s1: np.ndarray, remainders: np.ndarray, i0: int,
+                   train: Train, n_t: int, length: float, margin: int, upsample: int) -> dict:
+    """A train's passage maxima from the unit forces' passages (w1, s1: (forces, samples, 2)
+    sorted in time, one per remainder; sample i0: the force ``remainders`` ahead of the
+    observation cell's origin) over the train's own window (rear axle relative)."""
+    k, r = _axle_split(train, n_t, length)
+    which = np.searchsorted(remainders, r)
+    loads = train.axle_loads()
+    idx = i0 + np.arange(-(_front_cell(train, n_t, length) + margin) * n_t, (margin + 1) * n_t)
+    w = sum(p * w1[m, idx + kj] for p, m, kj in zip(loads, which, k))
+    s = sum(p * s1[m, idx + kj] for p, m, kj in zip(loads, which, k))
+    d_max, s_max = _passage_max(w, upsample), _passage_max(s, upsample)
+    return {
+        "impact_rail_deflection_pad": impact_factor(float(d_max[0]), float(s_max[0])),
+        "impact_rail_deflection_mid": impact_factor(float(d_max[1]), float(s_max[1])),
+        "max_rail_deflection_pad_m": float(d_max[0]),
+        "max_rail_deflection_mid_m": float(d_max[1]),
+        "static_rail_deflection_pad_m": float(s_max[0]),
+        "static_rail_deflection_mid_m": float(s_max[1]),
+    }
+
+
+def _unit_passages(acc: _Accumulator, cell: TrackCell) -> tuple[np.ndarray, np.ndarray, int]:
+    """Each unit force's passage at the observation points and its static counterpart,
+    sorted in time: (forces, samples, 2) twice, and the sample where a force sits at its
+    remainder ahead of the observation cell's origin."""
+    geo, n_t, n_w = acc.geo, acc.n_t, acc.n_w
+    t_pass = (np.arange(n_t)[None, :] * geo.period / n_t
+              - geo.cells[:, None] * geo.period).ravel()
+    order = np.argsort(t_pass, kind="stable")
+    w1, s1 = [], []
+    for m in range(n_w):
+        unit = np.zeros(n_w)
+        unit[m] = 1.0
+        acc.Q = unit
+        static = acc.operators()[1]
+        force = np.zeros((n_w, n_t))
+        force[m] = 1.0
+        w1.append(acc.observe(force).reshape(-1, 2)[order])
+        s1.append(static.reshape(-1, 2)[order])
+    i0 = int(np.searchsorted(t_pass[order], -1e-9 * geo.period))
+    return np.array(w1), np.array(s1), i0
+
+
+def _change(a: dict, b: dict) -> float:
+    """Largest change in impact-factor units: the impact factors, the maxima over their
+    static references (as :func:`runners.periodic._change`)."""
+    out = [abs(a[k] - b[k]) for k in FAMILY_KEYS[:2]]
+    for key, ref in (("max_rail_deflection_pad_m", "static_rail_deflection_pad_m"),
+                     ("max_rail_deflection_mid_m", "static_rail_deflection_mid_m"),
+                     ("static_rail_deflection_pad_m", "static_rail_deflection_pad_m"),
+                     ("static_rail_deflection_mid_m", "static_rail_deflection_mid_m")):
+        out.append(abs(a[key] - b[key]) / abs(a[ref]))
+    return max(out)
+
+
+def periodic_family(params: ParameterSet, trains: list[Train], speed: float,
+                    settings: PeriodicSettings | None = None) -> FamilyResult:
+    """The moving steady state of every axle-load train of ``trains`` at ``speed`` (m/s)
+    on the infinite periodic track of ``params``, from one moving unit force.
+
+    Parameters
+    ----------
+    params : ParameterSet
+        The track (the vehicle fields are not used: the trains carry their loads).
+    trains : list of models.trains.Train
+        Axle-load trains (:func:`runners.periodic_train.check_train`), at least one.
+    speed : float
+        m/s, > 0.
+    settings : PeriodicSettings, optional
+        As for the engine.
+
+    Returns
+    -------
+    FamilyResult
+
+    Raises
+    ------
+    models.errors.InputError
+        A suspended or mixed train, no train, or what the engine refuses (:func:`runners.periodic.
+        check_periodic_inputs`).
+    """
+    start = time.perf_counter()
+    trains = list(trains)
+    if not trains:
+        raise InputError("trains = []: at least one axle-load train")
+    for train in trains:
+        if check_train(train) != "axle_load":
+            raise InputError(f"train {train.name!r}: an axle-load train (periodic_family "
+                             "superposes moving forces; run suspended trains with "
+                             "periodic_train)")
+    check_periodic_inputs(params, "force", speed)
+    settings = settings if settings is not None else PeriodicSettings()
+    if settings.blas_threads is None:
+        return _family(params, trains, float(speed), settings, start)
+    with threadpool_limits(settings.blas_threads, user_api="blas"):
+        return _family(params, trains, float(speed), settings, start)
+
+
+def _family(params: ParameterSet, trains: list[Train], speed: float,
+            settings: PeriodicSettings, start: float) -> FamilyResult:
+    cell = track_cell(params)
+    n_t = samples_per_period(cell, speed, settings)
+    margin = settings.passage_margin_cells
+    remainders = np.unique(np.concatenate([_axle_split(t, n_t, cell.length)[1]
+                                           for t in trains]))
+    c_front = max(_front_cell(t, n_t, cell.length) for t in trains)
+    # unit forces at the remainders, their passage over every cell a train's window reaches
+    geo = _geometry(cell, params, remainders, speed, n_t, c_front + margin)
+    # the first ring of the longest train (runners.periodic.first_ring on its geometry)
+    ring0 = min(max(settings.kappa_points, c_front + 2), settings.kappa_max_points)
+    ring0 += ring0 % 2
+    undamped = (params.pads.c_p == 0.0 and params.slab.c_s == 0.0
+                and params.pads.eta_p == 0.0 and params.slab.eta_s == 0.0
+                and settings.loss_factor == 0.0)
+    etas = settings.eta_sequence if undamped else (settings.loss_factor,)
+    per_eta: list[list[dict]] = []
+    converged_all: list[bool] = []
+    ring = ring0
+    for eta in etas:
+        acc = _Accumulator(cell, geo, np.ones(remainders.size), eta,
+                           eta if undamped else 0.0, None, direct=True)
+        ring, previous = ring0, None
+        while True:
+            acc.refine_to(ring)
+            w1, s1, i0 = _unit_passages(acc, cell)
+            values = [_member_values(w1, s1, remainders, i0, t, n_t, cell.length, margin,
+                                     settings.upsample) for t in trains]
+            if previous is not None and max(
+                    _change(a, b) for a, b in zip(values, previous)) <= settings.kappa_tol:
+                converged = True
+                break
+            if 2 * ring > settings.kappa_max_points:
+                converged = False
+                break
+            previous, ring = values, 2 * ring
+        per_eta.append(values)
+        converged_all.append(converged)
+    members = []
+    for i, train in enumerate(trains):
+        values = dict(per_eta[-1][i])
+        state = "bounded"
+        if undamped:
+            runs = [dict(v[i], impact_contact_force_lowpass=0.0) for v in per_eta]
+            state, extrapolated = _decide(etas, runs, converged_all, settings.kappa_tol)
+            if extrapolated:
+                values = {key: extrapolated[key] for key in FAMILY_KEYS}
+                values.update({f"{key}_error": extrapolated[f"{key}_error"]
+                               for key in FAMILY_KEYS})
+        members.append(FamilyMember(train.name, values, state,
+                                    float(train.axle_loads().max())))
+    return FamilyResult(tuple(members), speed, n_t, ring, all(converged_all), tuple(etas),
+                        time.perf_counter() - start)
