@@ -80,11 +80,11 @@ def _speeds_text(speeds: Sequence[float]) -> str:
 
 
 def plot_trains(rows: Sequence[Mapping[str, Any]], tracks: Sequence[Any], key: str,
-                path: str | Path, title: str) -> Path:
+                path: str | Path, title: str, trains: Sequence[str] | None = None) -> Path:
     """``key`` over speed per train, one panel per track (undamped above, damped below):
     HSLM-A1 to A10 thin (colour by number), the suspended trains thick with markers; values
     the engine did not decide bounded as hollow circles (their η = 1e-2 value) or red
-    crosses (resonant)."""
+    crosses (resonant). ``trains``: the legend's order (default: as the rows come)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -95,7 +95,8 @@ def plot_trains(rows: Sequence[Mapping[str, Any]], tracks: Sequence[Any], key: s
     n_rows = 1 if len(tracks) <= n_cols else 2
     fig, axes = plt.subplots(n_rows, n_cols, figsize=(6.2 * n_cols, 4.6 * n_rows),
                              squeeze=False)
-    trains = list(dict.fromkeys(r["train"] for r in rows))
+    present = set(r["train"] for r in rows)
+    trains = [t for t in (trains or dict.fromkeys(r["train"] for r in rows)) if t in present]
     hslm = [t for t in trains if t.startswith("HSLM")]
     others = [t for t in trains if t not in hslm]
     colours = {t: plt.cm.viridis(i / max(1, len(hslm) - 1)) for i, t in enumerate(hslm)}

@@ -19,7 +19,8 @@ if TYPE_CHECKING:
 
 def reproduce_paper(out_dir: str | Path, quick: bool = False, *,
                     params: ParameterSet | None = None, adaptive: bool = False,
-                    irregularity: bool = False, report_only: bool = False,
+                    irregularity: bool = False, trains: bool = False,
+                    report_only: bool = False,
                     jobs: int | None = None, executor: cf.Executor | None = None,
                     progress: bool = False, cross_check: bool = True) -> PaperOutcome:
     """Reproduce every table and figure of the paper and write ``report.md``, as
@@ -39,6 +40,9 @@ def reproduce_paper(out_dir: str | Path, quick: bool = False, *,
         The adaptive speed grid instead of the uniform one (not with ``quick``).
     irregularity : bool
         Also the rail-irregularity study (beyond the paper; ``quick`` has a two-seed one).
+    trains : bool
+        Also the train study (beyond the paper, ``slabtrack paper --trains``:
+        :mod:`runners.train_study`; with ``quick`` its quick plan).
     report_only : bool
         Compute nothing: rebuild the figures and the report from the finished runs.
     jobs : int, optional
@@ -68,6 +72,7 @@ def reproduce_paper(out_dir: str | Path, quick: bool = False, *,
 
     base = _checked_params(params)
     flags = {"quick": quick, "adaptive": adaptive, "irregularity": irregularity,
+             "trains": trains,
              "report_only": report_only, "progress": progress, "cross_check": cross_check}
     for name, value in flags.items():
         if not isinstance(value, bool):
@@ -81,6 +86,6 @@ def reproduce_paper(out_dir: str | Path, quick: bool = False, *,
         raise InputError(f"executor = {executor!r}: a concurrent.futures.Executor (with "
                          "submit) or None")
     folder = output_dir(out_dir, "out_dir")
-    return reproduce(folder, plan_for(quick, adaptive, irregularity), base=base,
+    return reproduce(folder, plan_for(quick, adaptive, irregularity, trains), base=base,
                      jobs=None if jobs is None else int(jobs), executor=executor,
                      progress=progress, compute=not report_only, cross_check=cross_check)

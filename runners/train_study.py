@@ -438,10 +438,10 @@ def train_section(out_dir: Path | str, plan: TrainPlan, base: ParameterSet | Non
     if rows:
         title = (f"Beyond the paper: trains, periodic steady-state engine ({plan.name} plan; "
                  "bounded values as lines)")
-        paths = [plot_trains(rows, plan.tracks, "impact_rail_deflection_pad",
-                             out / "fig_trains_impact.png", title),
-                 plot_trains(rows, plan.tracks, "max_rail_deflection_pad_m",
-                             out / "fig_trains_deflection.png", title)]
+        order = plan.family + plan.suspended
+        paths = [plot_trains(rows, plan.tracks, key, out / name, title, order)
+                 for key, name in (("impact_rail_deflection_pad", "fig_trains_impact.png"),
+                                   ("max_rail_deflection_pad_m", "fig_trains_deflection.png"))]
     speeds = plan.speeds_kmh
     plan_text = (f"The {plan.name} plan: {speeds[0]:g}-{speeds[-1]:g} km/h "
                  f"({len(speeds)} speeds), {len(plan.tracks)} tracks, trains "

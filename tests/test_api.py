@@ -506,6 +506,7 @@ def test_params_and_analytic_are_the_cli_json(capsys):
     (lambda: slabtrack.reproduce_paper("x", jobs=0), r"^jobs = 0: a whole number >= 1"),
     (lambda: slabtrack.reproduce_paper(__file__), r"^out_dir = '.*': .* is a file"),
     (lambda: slabtrack.reproduce_paper("x", quick="yes"), r"^quick = 'yes': True or False"),
+    (lambda: slabtrack.reproduce_paper("x", trains=1), r"^trains = 1: True or False"),
 ])
 def test_track_errors_name_the_api_arguments(call, message):
     with pytest.raises(slabtrack.InputError, match=message) as info:
@@ -530,12 +531,14 @@ def test_paper_plan_is_the_cli_plan(monkeypatch, tmp_path):
     monkeypatch.setattr(paper, "reproduce", record)
     with pytest.raises(StopError):
         slabtrack.reproduce_paper(tmp_path / "api", quick=True, report_only=True,
-                                  progress=True)
+                                  progress=True, trains=True)
     with pytest.raises(StopError):
-        cli.main(["paper", "--quick", "--report-only", "--out", str(tmp_path / "cli")])
+        cli.main(["paper", "--quick", "--report-only", "--trains", "--out",
+                  str(tmp_path / "cli")])
     (api_plan, api_options), (cli_plan, cli_options) = seen
     assert api_options.pop("executor") is None  # the command passes one with --scheduler only
     assert api_plan == cli_plan and api_plan.name == "quick"
+    assert api_plan.trains is not None and api_plan.trains.name == "quick"
     assert api_options == cli_options and api_options["compute"] is False
 
 

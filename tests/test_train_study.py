@@ -1,0 +1,109 @@
+"""The train study (runners.train_study, postprocess.train_study): jobs, resume, failures,
+which train governs, the figure and the report section."""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import json
+
+import pytest
+
+from slabtrack.models.errors import InputError
+from slabtrack.postprocess.train_study import Band, governing, not_bounded, plot_trains
+from slabtrack.runners import train_study as ts
+from slabtrack.runners.periodic_train import periodic_train
+
+TINY = ts.TrainPlan("tiny", (300.0,), tracks=(ts.TRACKS[3],), family=("HSLM-A1", "HSLM-A9"),
+                    suspended=("Paper-Table1",), exudyn_checks=())
+
+
+def test_default_plan_has_every_track_train_and_speed():
+    plan = ts.default_train_plan()
+    jobs = ts.plan_jobs(plan)
+    assert len(plan.tracks) == 6 and len(plan.speeds_kmh) == 26
+    assert len(jobs) == 6 * (26 * 4 + 6)  # AVE-S103 every 50 km/h
+    assert jobs[0].family and jobs[0].track.damped  # cheapest first
+    assert {j.speed_kmh for j in jobs if j.group == "AVE-S103"} == {150, 200, 250, 300, 350,
+                                                                    400}
+    keys = [j.key(ts.ParameterSet()) for j in jobs]
+    assert len(set(keys)) == len(keys)
+
+
+def test_plan_refuses_wrong_trains_before_any_work():
+    with pytest.raises(InputError, match="not an axle-load train"):
+        ts.check_train_plan(ts.TrainPlan("x", (200.0,), family=("Paper-Table1",)))
+    with pytest.raises(InputError, match="not a suspended train"):
+        ts.check_train_plan(ts.TrainPlan("x", (200.0,), family=(), suspended=("HSLM-A1",)))
+    with pytest.raises(InputError, match="HSLM-A33"):
+        ts.check_train_plan(ts.TrainPlan("x", (200.0,), family=("HSLM-A33",)))
+    with pytest.raises(InputError, match="track 'nowhere'"):
+        ts.check_train_plan(ts.TrainPlan("x", (200.0,),
+                                         exudyn_checks=(("nowhere", "Paper-Table1", 200.0),)))
+
+
+@pytest.mark.slow
+def test_tiny_study_runs_resumes_and_matches_the_engine(tmp_path):
+    """Two jobs (the family of two HSLM, one suspended train) on the damped baseline; a rerun
+    reuses both; the suspended row is periodic_train's own number."""
+    with cf.ThreadPoolExecutor(1) as pool:
+        first = ts.run_train_study(tmp_path, TINY, executor=pool, progress=False)
+    assert (first.n_jobs, first.n_computed, first.n_failed, first.n_missing) == (2, 2, 0, 0)
+    rows = ts.study_rows(first.records)
+    assert [r["train"] for r in rows] == ["HSLM-A1", "HSLM-A9", "Paper-Table1"]
+    params = ts.TRACKS[3].params(ts.ParameterSet())
+    alone = periodic_train(params, ts.library_train("Paper-Table1"), 300.0 / 3.6)
+    paper_row = rows[2]
+    assert paper_row["impact_rail_deflection_pad"] == pytest.approx(
+        alone.impact_rail_deflection_pad, rel=1e-12)
+    assert paper_row["impact_contact_force_lowpass"] == pytest.approx(
+        alone.impact_contact_force_lowpass, rel=1e-12)
+    # heavier axles deflect the rail more: HSLM-A9 (210 kN) over HSLM-A1 (170 kN)
+    assert rows[1]["max_rail_deflection_pad_m"] > rows[0]["max_rail_deflection_pad_m"]
+    with cf.ThreadPoolExecutor(1) as pool:
+        again = ts.run_train_study(tmp_path, TINY, executor=pool, progress=False)
+    assert (again.n_computed, again.n_reused) == (0, 2)
+    assert ts.study_rows(again.records) == rows
+
+
+def test_failed_job_is_recorded_and_retried(tmp_path, monkeypatch):
+    plan = ts.TrainPlan("fail", (300.0,), tracks=(ts.TRACKS[3],), family=(),
+                        suspended=("Paper-Table1",), exudyn_checks=())
+
+    def broken(*args, **kwargs):
+        raise RuntimeError("solver exploded")
+
+    monkeypatch.setattr("slabtrack.runners.periodic_train.periodic_train", broken)
+    with cf.ThreadPoolExecutor(1) as pool:
+        out = ts.run_train_study(tmp_path, plan, executor=pool, progress=False)
+    assert (out.n_failed, out.n_missing) == (1, 1)
+    (record_file,) = (tmp_path / "trains" / "runs").glob("*.json")
+    record = json.loads(record_file.read_text())
+    assert record["status"] == "failed" and "solver exploded" in record["error"]
+    # report only: nothing computed, the failed job counts as missing
+    listed = ts.run_train_study(tmp_path, plan, progress=False, compute=False)
+    assert (listed.n_computed, listed.n_missing) == (0, 1)
+
+
+def _row(track, train, v, value, state="bounded"):
+    return {"track": track, "train": train, "speed_kmh": v, "steady_state": state,
+            "impact_rail_deflection_pad": value, "max_rail_deflection_pad_m": value * 1e-3}
+
+
+def test_governing_bands_skip_undecided_values():
+    rows = [_row("t", "A", 100, 0.1), _row("t", "B", 100, 0.2),
+            _row("t", "A", 110, 0.3), _row("t", "B", 110, 0.2),
+            _row("t", "A", 120, 0.4), _row("t", "B", 120, 9.0, "undecided"),
+            _row("u", "A", 100, 5.0)]
+    assert governing(rows, "t", "impact_rail_deflection_pad") == [
+        Band("B", 100, 100, 0.2, 0.2), Band("A", 110, 120, 0.3, 0.4)]
+    assert not_bounded(rows, "t") == {"undecided": [120.0]}
+    assert not_bounded(rows, "u") == {}
+
+
+@pytest.mark.slow
+def test_plot_trains_writes_a_figure(tmp_path):
+    rows = [_row(t.name, name, v, 0.01 * i + 0.001 * v, state)
+            for t in ts.TRACKS for i, name in enumerate(("HSLM-A1", "HSLM-A2", "AVE-S103"))
+            for v, state in ((150, "bounded"), (200, "undecided"), (250, "resonant"))]
+    path = plot_trains(rows, ts.TRACKS, "impact_rail_deflection_pad", tmp_path / "f.png", "t")
+    assert path.stat().st_size > 20_000
