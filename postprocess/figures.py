@@ -24,6 +24,7 @@ Figure data are drawn as given: no smoothing, and spectra use
 
 from __future__ import annotations
 
+import textwrap
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from types import MappingProxyType
@@ -102,10 +103,13 @@ def _footnote(fig: Figure, curves: Sequence[SpeedCurve]) -> None:
     for c in curves:
         unsteady = [float(r["speed_kmh"]) for r, ok in zip(c.records, steady_mask(c.records))
                     if not ok]
-        lines.append(c.describe() + (f", {len(unsteady)} not steady (hollow: "
-                                     + ", ".join(f"{v:g}" for v in unsteady) + " km/h)"
-                                     if unsteady else ""))
-    height = (0.012 * len(lines) + 0.01) * 7.5 / fig.get_figheight()
+        text = c.describe() + (f", {len(unsteady)} not steady (hollow: "
+                               + ", ".join(f"{v:g}" for v in unsteady) + " km/h)"
+                               if unsteady else "")
+        # wrapped to the figure's width: 6.5 pt text is ~19 characters per inch
+        lines += textwrap.wrap(text, width=max(40, int(18.5 * fig.get_figwidth())),
+                               subsequent_indent="    ")
+    height = (0.0135 * len(lines) + 0.015) * 7.5 / fig.get_figheight()
     fig.get_layout_engine().set(rect=(0.0, height, 1.0, 1.0 - height))
     fig.text(0.01, 0.005, "\n".join(lines), fontsize=6.5, va="bottom", ha="left",
              color="0.3")
