@@ -471,3 +471,26 @@ def test_curves_join_only_steady_runs_and_runs_far_off_either_side_sit_on_the_ed
     labels = legend_handles(ax)[1]
     assert "not steady, above the axis (up to 3)" in labels
     assert "not steady, below the axis (down to -2)" in labels
+
+
+def test_lines_named_in_keep_stay_in_view_when_unsteady_runs_are_clipped():
+    # fig_engines_ks: the periodic engine's bounded values (gid in keep) are results; an axis
+    # fitted to the steady Exudyn runs alone cut them off (values up to 7.4 on k_s = 6.5e6)
+    from matplotlib.figure import Figure
+
+    from slabtrack.postprocess.steady_marks import OFF_SCALE_GID, clip_to_steady, plot_over_speed
+
+    def axes(keep):
+        ax = Figure().subplots()
+        speeds = np.array([100.0, 120.0, 140.0, 160.0])
+        plot_over_speed(ax, speeds, np.array([0.01, 0.012, 9.0, 0.011]),
+                        np.array([True, True, False, True]))
+        ax.plot(speeds, [0.01, 0.5, 2.0, 0.02], gid="periodic")
+        clip_to_steady(ax, keep=keep)
+        return ax
+
+    kept = axes(("periodic",))
+    assert kept.get_ylim()[1] >= 2.0  # the periodic line's 2.0 is inside the axis
+    assert [line for line in kept.get_lines() if line.get_gid() == OFF_SCALE_GID]  # 9.0 is not
+    plain = axes(())
+    assert plain.get_ylim()[1] < 0.05  # without keep the axis hugs the steady runs
