@@ -167,6 +167,7 @@ def _unit_passages(acc: _Accumulator, cell: TrackCell) -> tuple[np.ndarray, np.n
         force[m] = 1.0
         w1.append(acc.observe(force).reshape(-1, 2)[order])
         s1.append(static.reshape(-1, 2)[order])
+    acc.Q = np.ones(n_w)
     i0 = int(np.searchsorted(t_pass[order], -1e-9 * geo.period))
     return np.array(w1), np.array(s1), i0
 
