@@ -991,6 +991,14 @@ def _periodic_run(params: ParameterSet, model: str, speed: float, settings: Peri
     return PeriodicResult(**fields, wall_time_s=time.perf_counter() - start)
 
 
+def is_undamped(params: ParameterSet, settings: PeriodicSettings) -> bool:
+    """No damping anywhere in the track (c_p, c_s, the loss factors of the parameters and of
+    the settings all 0): the steady state is decided by the η → 0 sequence."""
+    return (params.pads.c_p == 0.0 and params.slab.c_s == 0.0
+            and params.pads.eta_p == 0.0 and params.slab.eta_s == 0.0
+            and settings.loss_factor == 0.0)
+
+
 def _steady_state(params: ParameterSet, model: str, speed: float, settings: PeriodicSettings,
                   offsets: np.ndarray,
                   dynamic_stiffness: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]],
@@ -1005,9 +1013,7 @@ def _steady_state(params: ParameterSet, model: str, speed: float, settings: Peri
     omega_m = 2.0 * np.pi * np.fft.fftfreq(n_t, d=geo.period / n_t)
     D_w, Q = dynamic_stiffness(omega_m)
     D_w[n_t // 2] = np.real(D_w[n_t // 2])  # Nyquist: the mean of ±N_t/2 (real operator)
-    undamped = (params.pads.c_p == 0.0 and params.slab.c_s == 0.0
-                and params.pads.eta_p == 0.0 and params.slab.eta_s == 0.0
-                and settings.loss_factor == 0.0)
+    undamped = is_undamped(params, settings)
     eta_values: dict = {}
     extrapolated: dict = {}
     steady_state = "bounded"

@@ -47,6 +47,7 @@ from slabtrack.runners.periodic import (
     _geometry,
     _passage_max,
     check_periodic_inputs,
+    is_undamped,
     samples_per_period,
 )
 from slabtrack.runners.periodic_train import check_train
@@ -240,9 +241,7 @@ def _family(params: ParameterSet, trains: list[Train], speed: float,
     # the first ring of the longest train (runners.periodic.first_ring on its geometry)
     ring0 = min(max(settings.kappa_points, c_front + 2), settings.kappa_max_points)
     ring0 += ring0 % 2
-    undamped = (params.pads.c_p == 0.0 and params.slab.c_s == 0.0
-                and params.pads.eta_p == 0.0 and params.slab.eta_s == 0.0
-                and settings.loss_factor == 0.0)
+    undamped = is_undamped(params, settings)
     etas = settings.eta_sequence if undamped else (settings.loss_factor,)
     per_eta: list[list[dict]] = []
     converged_all: list[bool] = []
