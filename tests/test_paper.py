@@ -10,6 +10,7 @@ from slabtrack.runners.paper import STUDY_CASES, IrregularityPlan, PaperPlan, re
 
 
 @pytest.mark.slow
+@pytest.mark.long
 @pytest.mark.exudyn
 def test_reproduce_tiny_plan_writes_everything_and_resumes(tmp_path):
     base = ParameterSet().with_overrides({"track.n_slabs": 13, "solver.settle_distance": 0.0})
