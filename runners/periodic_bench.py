@@ -84,3 +84,42 @@ def bench(params: ParameterSet, models: tuple[str, ...], speeds_kmh: tuple[float
                                exudyn={k: summary[k] for k in COMPARED + ("steady",)})
             lines.append(line)
     return lines
+
+
+@dataclass(frozen=True)
+class FamilyBenchLine:
+    """One speed: the HSLM family in one solve against its trains run one by one."""
+
+    speed_kmh: float
+    family_wall_s: float
+    separate_wall_s: float
+    max_difference: float
+    """Largest |family − one by one| of the impact factors over a pad and at mid-span of
+    any train (the rings differ: the family's is the longest train's; each ring converged
+    to ``kappa_tol``)."""
+    family_kappa_points: int
+
+
+def family_bench(params: ParameterSet, speeds_kmh: tuple[float, ...],
+                 trains: list | None = None,
+                 settings: PeriodicSettings | None = None) -> list[FamilyBenchLine]:
+    """Time :func:`runners.periodic_family.periodic_family` of the axle-load ``trains``
+    (:class:`models.trains.Train`; default HSLM-A1 to A10) against
+    :func:`runners.periodic_train.periodic_train` of each, at every speed, on the same track
+    in one process."""
+    from slabtrack.models.trains import train
+    from slabtrack.runners.periodic_family import periodic_family
+    from slabtrack.runners.periodic_train import periodic_train
+
+    trains = trains or [train(f"HSLM-A{i}") for i in range(1, 11)]
+    lines = []
+    for kmh in speeds_kmh:
+        family = periodic_family(params, trains, kmh_to_ms(kmh), settings)
+        t0 = time.perf_counter()
+        alone = [periodic_train(params, t, kmh_to_ms(kmh), settings) for t in trains]
+        separate = time.perf_counter() - t0
+        diff = max(abs(m.values[k] - getattr(a, k)) for m, a in zip(family.members, alone)
+                   for k in ("impact_rail_deflection_pad", "impact_rail_deflection_mid"))
+        lines.append(FamilyBenchLine(kmh, family.wall_time_s, separate, diff,
+                                     family.kappa_points))
+    return lines

@@ -105,3 +105,22 @@ def test_library_hslm_offsets_need_few_unit_forces():
     rem = np.unique(np.concatenate([_axle_split(train(f"HSLM-A{i}"), n_t, cell.length)[1]
                                     for i in range(1, 11)]))
     assert n_t == 120 and rem.size <= 4
+
+
+@pytest.mark.slow
+def test_family_bench_times_both_ways_and_they_agree():
+    """bench --family's numbers: the family and the trains one by one agree within the ring
+    tolerance (here both on the same fixed ring: to round-off)."""
+    from slabtrack.runners.periodic_bench import family_bench
+
+    settings = PeriodicSettings(kappa_points=24, kappa_max_points=24)
+    (line,) = family_bench(preset("table1-damped"), (300.0,), SHORT, settings)
+    assert line.family_wall_s > 0 and line.separate_wall_s > 0
+    assert line.max_difference <= 1e-12 and line.family_kappa_points == 24
+
+
+def test_bench_family_needs_the_periodic_engine(capsys):
+    from slabtrack.runners.cli import main
+
+    assert main(["bench", "--family", "--speeds", "200"]) == 2
+    assert "--family with --engine exudyn: needs --engine periodic" in capsys.readouterr().err

@@ -21,6 +21,7 @@ import json
 import time
 from typing import Any
 
+from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import ENGINES
 from slabtrack.models.units import kmh_to_ms
 from slabtrack.runners.cli.options import parameters_from_args, parse_jobs, parse_speed
@@ -38,6 +39,10 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
                         "same case and print the ratio, the periodic run right after the "
                         "previous Exudyn run and repeated at once (default exudyn: Exudyn "
                         "runs only)")
+    p.add_argument("--family", action="store_true",
+                   help="with --engine periodic: time HSLM-A1 to A10 as one family (one solve "
+                        "of moving unit forces) against the ten trains run one by one, and "
+                        "print their largest difference")
     p.add_argument("--no-exudyn", action="store_true",
                    help="with --engine periodic: time the periodic engine only")
     p.add_argument("--profile", action="store_true",
@@ -54,6 +59,9 @@ def run_bench(args: argparse.Namespace) -> int:
     if args.paper:
         return _bench_paper(params, args)
     speeds = [parse_speed(s, "--speeds") for s in args.speeds]
+    if args.family and args.engine != "periodic":
+        raise InputError(f"--family with --engine {args.engine}: needs --engine periodic "
+                         "(the family is the periodic engine's)")
     if args.engine == "periodic":
         return _bench_periodic(params, args, speeds)
     from slabtrack.runners.simulate import simulate
@@ -94,6 +102,8 @@ def _bench_periodic(params, args: argparse.Namespace, speeds: list[float]) -> in
     from slabtrack.runners.periodic import check_periodic_inputs
     from slabtrack.runners.periodic_bench import bench
 
+    if args.family:
+        return _bench_family(params, args, speeds)
     for model in args.models:
         check_periodic_inputs(params, model, kmh_to_ms(max(speeds)))
     if args.format == "table":
@@ -111,6 +121,29 @@ def _bench_periodic(params, args: argparse.Namespace, speeds: list[float]) -> in
             rows.append({**dataclasses.asdict(line), "ratio": ratio, "ratio_repeat": repeat})
             if args.format == "table":
                 print(_periodic_row(line, ratio, repeat), flush=True)
+    if args.format == "json":
+        print(json.dumps(rows, indent=2))
+    return 0
+
+
+def _bench_family(params, args: argparse.Namespace, speeds: list[float]) -> int:
+    """Wall time of the HSLM family against its trains one by one, per speed."""
+    from slabtrack.runners.periodic import check_periodic_inputs
+    from slabtrack.runners.periodic_bench import family_bench
+
+    check_periodic_inputs(params, "force", kmh_to_ms(max(speeds)))
+    if args.format == "table":
+        print(f"{'km/h':>6} {'family (s)':>10} {'one by one (s)':>14} {'ratio':>7} "
+              f"{'ring':>5} {'largest |difference|':>21}")
+    rows = []
+    for speed in speeds:
+        (line,) = family_bench(params, (speed,))
+        rows.append({**dataclasses.asdict(line),
+                     "ratio": line.separate_wall_s / line.family_wall_s})
+        if args.format == "table":
+            print(f"{line.speed_kmh:>6g} {line.family_wall_s:>10.2f} "
+                  f"{line.separate_wall_s:>14.2f} {rows[-1]['ratio']:>7.1f} "
+                  f"{line.family_kappa_points:>5d} {line.max_difference:>21.2e}", flush=True)
     if args.format == "json":
         print(json.dumps(rows, indent=2))
     return 0
