@@ -163,15 +163,26 @@ class Job:
         return hashlib.sha256(canonical.encode("utf-8")).hexdigest()[:16]
 
 
+def _tier(job: Job) -> int:
+    """Cost class of a job, cheapest 0 (measured on 2026-12-17, one process, two busy cores):
+    0 damped family (5-20 s) or damped one-car train (1-2 s); 1 undamped one-car train or
+    damped multi-car train (5-40 s); 2 undamped family (60-150 s: the η → 0 sequence on rings
+    of up to 560 slabs); 3 undamped multi-car train (~200 s and more)."""
+    multi = not job.family and len(library_train(job.trains[0]).cars) > 1
+    if job.track.damped:
+        return 1 if multi else 0
+    return 3 if multi else 1 if not job.family else 2
+
+
 def plan_jobs(plan: TrainPlan) -> list[Job]:
-    """Every job of ``plan``, cheapest first: the families, then the suspended trains in
-    :attr:`TrainPlan.suspended` order; damped tracks before undamped within each."""
-    order = sorted(plan.tracks, key=lambda t: not t.damped)
-    jobs = [Job(t, v, plan.family, True) for t in order for v in plan.speeds_kmh
+    """Every job of ``plan``, cheapest first (:func:`_tier`; within a tier the families,
+    then the suspended trains in :attr:`TrainPlan.suspended` order, the tracks in plan
+    order): an interrupted study has the most (track, train, speed) cells filled."""
+    jobs = [Job(t, v, plan.family, True) for t in plan.tracks for v in plan.speeds_kmh
             if plan.family]
-    jobs += [Job(t, v, (name,), False) for name in plan.suspended for t in order
+    jobs += [Job(t, v, (name,), False) for name in plan.suspended for t in plan.tracks
              for v in plan.speeds_kmh[::plan.strides.get(name, 1)]]
-    return jobs
+    return sorted(jobs, key=_tier)
 
 
 def check_train_plan(plan: TrainPlan) -> None:
