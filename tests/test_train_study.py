@@ -63,6 +63,19 @@ def test_tiny_study_runs_resumes_and_matches_the_engine(tmp_path):
         again = ts.run_train_study(tmp_path, TINY, executor=pool, progress=False)
     assert (again.n_computed, again.n_reused) == (0, 2)
     assert ts.study_rows(again.records) == rows
+    # the section of the report from the same jobs: table, both figures, the headings
+    lines, paths, outcome = ts.train_section(tmp_path, TINY, progress=False)
+    assert outcome.n_computed == 0 and [p.name for p in paths] == [
+        "fig_trains_impact.png", "fig_trains_deflection.png"]
+    assert all(p.stat().st_size > 20_000 for p in paths)
+    table = (tmp_path / "trains" / "table.csv").read_text().splitlines()
+    assert len(table) == 1 + 3 and table[0].startswith("track,speed_kmh,train")
+    text = "\n".join(lines)
+    for heading in ("## Beyond the paper: trains", "### Largest impact factor over a pad",
+                    "### Which train governs: the largest rail deflection over a pad",
+                    "### Speeds the engine did not decide bounded", "### Exudyn cross-check"):
+        assert heading in text
+    assert "| HSLM-A9 | " in text and "HSLM-A9 (" in text  # the heavier HSLM governs
 
 
 def test_failed_job_is_recorded_and_retried(tmp_path, monkeypatch):
