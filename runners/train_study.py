@@ -375,7 +375,8 @@ def exudyn_check_lines(records: list[dict[str, Any]], plan: TrainPlan) -> list[s
     if not plan.exudyn_checks:
         return ["None in this plan."]
     lines = ["| track | train | km/h | Exudyn steady | contact: Exudyn / periodic | "
-             "pad: Exudyn / periodic | mid: Exudyn / periodic |", "|---|---|---|---|---|---|---|"]
+             "pad: Exudyn / periodic | mid: Exudyn / periodic | largest abs. difference | "
+             "wall (s): Exudyn / periodic |", "|---|---|---|---|---|---|---|---|---|"]
     def ident(p: dict, name: str, v: float) -> tuple:
         return (name, float(v), p["slab"]["k_s"], p["slab"]["c_s"], p["pads"]["c_p"])
 
@@ -388,16 +389,21 @@ def exudyn_check_lines(records: list[dict[str, Any]], plan: TrainPlan) -> list[s
             failed = [r] if r is not None else []
             what = (f"failed: {str(failed[0].get('error', '')).splitlines()[0][:120]}"
                     if failed else "not run")
-            lines.append(f"| {track} | {name} | {v:g} | {what} | | | |")
+            lines.append(f"| {track} | {name} | {v:g} | {what} | | | | | |")
             continue
         s, p = r["summary"], r.get("periodic") or {}
-        cells = []
+        cells, diffs = [], []
         for key in ("impact_contact_force_lowpass", "impact_rail_deflection_pad",
                     "impact_rail_deflection_mid"):
             q = p.get(key)
             cells.append(f"{s[key]:.4f} / " + (f"{q:.4f}" if q is not None else "-"))
+            if q is not None:
+                diffs.append(abs(s[key] - q))
+        diff = f"{max(diffs):.1e}" if diffs else "-"
+        walls = f"{r['wall_time_s']:.0f} / " + (f"{p['wall_time_s']:.1f}"
+                                                 if p.get("wall_time_s") else "-")
         lines.append(f"| {track} | {name} | {v:g} | {'yes' if s.get('steady') else 'no'} | "
-                     + " | ".join(cells) + " |")
+                     + " | ".join(cells) + f" | {diff} | {walls} |")
     return lines
 
 

@@ -120,3 +120,24 @@ def test_plot_trains_writes_a_figure(tmp_path):
             for v, state in ((150, "bounded"), (200, "undecided"), (250, "resonant"))]
     path = plot_trains(rows, ts.TRACKS, "impact_rail_deflection_pad", tmp_path / "f.png", "t")
     assert path.stat().st_size > 20_000
+
+
+def test_exudyn_check_lines_show_both_engines_their_difference_and_failures():
+    plan = ts.TrainPlan("x", (200.0,), exudyn_checks=(("ks-6.5e8-damped", "Paper-Table1", 200.0),
+                                                      ("ks-6.5e7-damped", "Paper-Table1", 300.0)))
+    params = ts.TRACKS[3].params(ts.ParameterSet()).to_dict()
+    params["train"] = {"name": "Paper-Table1"}
+    summary = {"impact_contact_force_lowpass": 0.0161, "impact_rail_deflection_pad": 0.0069,
+               "impact_rail_deflection_mid": -0.0068, "steady": True}
+    periodic = {"impact_contact_force_lowpass": 0.0160, "impact_rail_deflection_pad": 0.0069,
+                "impact_rail_deflection_mid": -0.0068, "wall_time_s": 1.5}
+    ok = {"status": "ok", "parameters": params, "speed_kmh": 200.0, "summary": summary,
+          "periodic": periodic, "wall_time_s": 112.0}
+    failed_params = ts.TRACKS[4].params(ts.ParameterSet()).to_dict()
+    failed_params["train"] = {"name": "Paper-Table1"}
+    failed = {"status": "failed", "parameters": failed_params, "speed_kmh": 300.0,
+              "error": "SolverError: diverged at t = 0.8 s\ntraceback"}
+    header, _, first, second = ts.exudyn_check_lines([ok, failed], plan)
+    assert "largest abs. difference" in header
+    assert "| 0.0161 / 0.0160 |" in first and "| 1.0e-04 |" in first and "| 112 / 1.5 |" in first
+    assert "failed: SolverError: diverged at t = 0.8 s |" in second
