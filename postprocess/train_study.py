@@ -20,13 +20,18 @@ FIGURE_KEYS = {
 
 @dataclass(frozen=True)
 class Band:
-    """A speed band over which one train governs a track (km/h; the governing values)."""
+    """A speed band of one track (km/h): the train that governs it and its values, or, where
+    ``train`` is None, speeds where no train can be named, because some planned train has no
+    bounded value there (``undecided``: the engine's verdict was not bounded; ``missing``:
+    not computed)."""
 
-    train: str
+    train: str | None
     low_kmh: float
     high_kmh: float
-    low_value: float
-    high_value: float
+    low_value: float = float("nan")
+    high_value: float = float("nan")
+    undecided: tuple[str, ...] = ()
+    missing: tuple[str, ...] = ()
 
 
 def bounded(rows: Sequence[Mapping[str, Any]]) -> list[Mapping[str, Any]]:
@@ -34,20 +39,34 @@ def bounded(rows: Sequence[Mapping[str, Any]]) -> list[Mapping[str, Any]]:
     return [r for r in rows if r["steady_state"] == "bounded"]
 
 
-def governing(rows: Sequence[Mapping[str, Any]], track: str, key: str) -> list[Band]:
-    """Speed bands of the train with the largest ``key`` on ``track`` among the bounded rows
-    (at a speed where some train is not bounded, the governing train is among the rest: the
-    report lists those speeds)."""
-    best: dict[float, tuple[float, str]] = {}
-    for r in bounded(rows):
-        if r["track"] != track:
-            continue
-        v, value = float(r["speed_kmh"]), float(r[key])
-        if v not in best or value > best[v][0]:
-            best[v] = (value, r["train"])
+def governing(rows: Sequence[Mapping[str, Any]], track: str, key: str,
+              planned: Mapping[float, Sequence[str]]) -> list[Band]:
+    """Speed bands of the train with the largest ``key`` on ``track``. A speed is decided
+    only when every train ``planned`` there (speed -> train names) has a bounded value: a
+    train that is undecided or not computed could be the largest."""
+    at: dict[float, dict[str, Mapping[str, Any]]] = {}
+    for r in rows:
+        if r["track"] == track:
+            at.setdefault(float(r["speed_kmh"]), {})[r["train"]] = r
     bands: list[Band] = []
-    for v in sorted(best):
-        value, name = best[v]
+    for v in sorted(float(x) for x in planned):
+        found = at.get(v, {})
+        missing = tuple(t for t in planned[v] if t not in found)
+        undecided = tuple(t for t in planned[v]
+                          if t in found and found[t]["steady_state"] != "bounded")
+        if missing or undecided:
+            band = Band(None, v, v, undecided=undecided, missing=missing)
+            last = bands[-1] if bands else None
+            if last is not None and last.train is None:
+                band = Band(None, last.low_kmh, v,
+                            undecided=tuple(dict.fromkeys(last.undecided + undecided)),
+                            missing=tuple(dict.fromkeys(last.missing + missing)))
+                bands[-1] = band
+            else:
+                bands.append(band)
+            continue
+        name = max(planned[v], key=lambda t: float(found[t][key]))
+        value = float(found[name][key])
         if bands and bands[-1].train == name:
             last = bands[-1]
             bands[-1] = Band(name, last.low_kmh, v, min(last.low_value, value),
@@ -58,11 +77,12 @@ def governing(rows: Sequence[Mapping[str, Any]], track: str, key: str) -> list[B
 
 
 def largest(rows: Sequence[Mapping[str, Any]], track: str, train: str,
-            key: str) -> tuple[float, float] | None:
-    """(value, km/h) of the largest bounded ``key`` of ``train`` on ``track``, or None."""
+            key: str) -> tuple[float, float, int] | None:
+    """(value, km/h, number of bounded speeds) of the largest bounded ``key`` of ``train``
+    on ``track``, or None."""
     found = [(float(r[key]), float(r["speed_kmh"])) for r in bounded(rows)
              if r["track"] == track and r["train"] == train]
-    return max(found) if found else None
+    return (*max(found), len(found)) if found else None
 
 
 def not_bounded(rows: Sequence[Mapping[str, Any]], track: str) -> dict[str, list[float]]:
@@ -143,14 +163,37 @@ def plot_trains(rows: Sequence[Mapping[str, Any]], tracks: Sequence[Any], key: s
     return path
 
 
+def _names(names: Sequence[str], most: int = 4) -> str:
+    shown = ", ".join(names[:most])
+    return shown + (f" and {len(names) - most} more" if len(names) > most else "")
+
+
+def _band_text(b: Band, scale: float, unit: str) -> str:
+    speeds = f"{b.low_kmh:g}" if b.low_kmh == b.high_kmh else f"{b.low_kmh:g}-{b.high_kmh:g}"
+    if b.train is None:
+        why = []
+        if b.undecided:
+            why.append(f"not bounded: {_names(b.undecided)}")
+        if b.missing:
+            why.append(f"not computed: {_names(b.missing)}")
+        return f"{speeds} km/h not decided ({'; '.join(why)})"
+    values = (f"{b.low_value * scale:.3f}{unit}" if b.low_value == b.high_value else
+              f"{b.low_value * scale:.3f}-{b.high_value * scale:.3f}{unit}")
+    return f"{speeds} km/h {b.train} ({values})"
+
+
 def report_lines(rows: Sequence[Mapping[str, Any]], tracks: Sequence[Any],
-                 trains: Sequence[str], plan_text: str, cost_lines: Sequence[str],
-                 check_lines: Sequence[str], figures: Sequence[str]) -> list[str]:
-    """The report section "Beyond the paper: trains" (markdown lines)."""
+                 planned: Mapping[float, Sequence[str]], plan_text: str,
+                 cost_lines: Sequence[str], check_lines: Sequence[str],
+                 figures: Sequence[str]) -> list[str]:
+    """The report section "Beyond the paper: trains" (markdown lines); ``planned``: speed
+    (km/h) -> the trains the plan runs there."""
+    trains = list(dict.fromkeys(t for names in planned.values() for t in names))
     lines = ["", "## Beyond the paper: trains (`slabtrack paper --trains`)", "", plan_text, ""]
     lines += list(cost_lines) + [""]
     lines += ["### Largest impact factor over a pad per train and track",
-              "", "Bounded values only (the speed in km/h after the value); `-`: no bounded "
+              "", "Bounded values only: the value, the speed in km/h, and how many of the "
+              "train's planned speeds are bounded where not all are; `-`: no bounded "
               "value.", ""]
     lines.append("| train | " + " | ".join(t.name for t in tracks) + " |")
     lines.append("|---|" + "---|" * len(tracks))
@@ -158,23 +201,25 @@ def report_lines(rows: Sequence[Mapping[str, Any]], tracks: Sequence[Any],
         cells = []
         for t in tracks:
             found = largest(rows, t.name, name, "impact_rail_deflection_pad")
-            cells.append("-" if found is None else f"{found[0]:.3f} ({found[1]:g})")
+            n_planned = sum(name in names for names in planned.values())
+            if found is None:
+                cells.append("-")
+            else:
+                count = f", {found[2]}/{n_planned}" if found[2] < n_planned else ""
+                cells.append(f"{found[0]:.3f} ({found[1]:g}{count})")
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
     for key, what in (("max_rail_deflection_pad_m", "the largest rail deflection over a pad"),
                       ("impact_rail_deflection_pad", "the largest impact factor over a pad")):
         lines += ["", f"### Which train governs: {what}", ""]
+        lines.append("A speed is decided where every train planned there has a bounded "
+                     "value; elsewhere the trains that are not bounded or not computed are "
+                     "named.")
+        lines.append("")
+        scale, unit = (1e3, " mm") if key.endswith("_m") else (1.0, "")
         for t in tracks:
-            bands = governing(rows, t.name, key)
-            if not bands:
-                lines.append(f"- {t.label}: no bounded values")
-                continue
-            scale, unit = (1e3, " mm") if key.endswith("_m") else (1.0, "")
-            parts = [f"{b.low_kmh:g}-{b.high_kmh:g} km/h {b.train} "
-                     f"({b.low_value * scale:.3f}-{b.high_value * scale:.3f}{unit})"
-                     if b.low_kmh != b.high_kmh else
-                     f"{b.low_kmh:g} km/h {b.train} ({b.low_value * scale:.3f}{unit})"
-                     for b in bands]
-            lines.append(f"- {t.label}: " + "; ".join(parts))
+            bands = governing(rows, t.name, key, planned)
+            lines.append(f"- {t.label}: "
+                         + "; ".join(_band_text(b, scale, unit) for b in bands))
     lines += ["", "### Speeds the engine did not decide bounded", ""]
     for t in tracks:
         verdicts = not_bounded(rows, t.name)

@@ -186,6 +186,16 @@ def plan_jobs(plan: TrainPlan) -> list[Job]:
     return sorted(jobs, key=_tier)
 
 
+def planned_trains(plan: TrainPlan) -> dict[float, list[str]]:
+    """Speed (km/h) -> the trains ``plan`` runs there (every track has the same)."""
+    out: dict[float, list[str]] = {float(v): [] for v in plan.speeds_kmh}
+    for job in plan_jobs(plan):
+        if job.track == plan.tracks[0]:
+            out[float(job.speed_kmh)] += list(job.trains)
+    order = list(plan.family + plan.suspended)
+    return {v: sorted(names, key=order.index) for v, names in out.items()}
+
+
 def check_train_plan(plan: TrainPlan) -> None:
     """Every train of ``plan`` is in the library and of the right kind, before any work."""
     from slabtrack.runners.periodic_train import check_train
@@ -468,7 +478,7 @@ def train_section(out_dir: Path | str, plan: TrainPlan, base: ParameterSet | Non
                  "`runners/periodic_family.py`). Eq. (23) against each train's own static "
                  "passage maximum; rail deflection over the 5th pad of a slab. Table: "
                  "`trains/table.csv`.")
-    lines = report_lines(rows, plan.tracks, list(plan.family + plan.suspended), plan_text,
+    lines = report_lines(rows, plan.tracks, planned_trains(plan), plan_text,
                          _cost_lines(outcome.records, outcome),
                          exudyn_check_lines(checks, plan), [p.name for p in paths])
     return lines, paths, outcome

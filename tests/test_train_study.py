@@ -102,15 +102,30 @@ def _row(track, train, v, value, state="bounded"):
             "impact_rail_deflection_pad": value, "max_rail_deflection_pad_m": value * 1e-3}
 
 
-def test_governing_bands_skip_undecided_values():
+def test_governing_bands_name_a_train_only_where_every_planned_train_is_bounded():
     rows = [_row("t", "A", 100, 0.1), _row("t", "B", 100, 0.2),
             _row("t", "A", 110, 0.3), _row("t", "B", 110, 0.2),
             _row("t", "A", 120, 0.4), _row("t", "B", 120, 9.0, "undecided"),
+            _row("t", "A", 130, 0.5),
+            _row("t", "A", 140, 0.6), _row("t", "B", 140, 0.1),
             _row("u", "A", 100, 5.0)]
-    assert governing(rows, "t", "impact_rail_deflection_pad") == [
-        Band("B", 100, 100, 0.2, 0.2), Band("A", 110, 120, 0.3, 0.4)]
+    planned = {100: ["A", "B"], 110: ["A", "B"], 120: ["A", "B"], 130: ["A", "B"],
+               140: ["A", "B"]}
+    assert governing(rows, "t", "impact_rail_deflection_pad", planned) == [
+        Band("B", 100, 100, 0.2, 0.2), Band("A", 110, 110, 0.3, 0.3),
+        Band(None, 120, 130, undecided=("B",), missing=("B",)),
+        Band("A", 140, 140, 0.6, 0.6)]
+    # a train planned at some speeds only (AVE-S103 every 50 km/h) is not asked elsewhere
+    assert governing(rows, "u", "impact_rail_deflection_pad", {100: ["A"]}) == [
+        Band("A", 100, 100, 5.0, 5.0)]
     assert not_bounded(rows, "t") == {"undecided": [120.0]}
     assert not_bounded(rows, "u") == {}
+
+
+def test_planned_trains_follow_the_strides():
+    planned = ts.planned_trains(ts.default_train_plan())
+    assert planned[150.0] == list(ts.HSLM) + list(ts.SUSPENDED)
+    assert planned[160.0] == list(ts.HSLM) + list(ts.SUSPENDED[:3])
 
 
 @pytest.mark.slow
