@@ -150,7 +150,12 @@ def plot_trains(rows: Sequence[Mapping[str, Any]], tracks: Sequence[Any], key: s
         ax.grid(alpha=0.3)
     for ax in axes.ravel()[len(tracks):]:
         ax.set_visible(False)
-    handles, labels = axes.ravel()[0].get_legend_handles_labels()
+    seen: dict[str, Any] = {}
+    for ax in axes.ravel():  # every train of any panel, in the legend's order
+        for handle, label in zip(*ax.get_legend_handles_labels()):
+            seen.setdefault(label, handle)
+    labels = [t for t in trains if t in seen]
+    handles = [seen[t] for t in labels]
     handles += [plt.Line2D([], [], ls="none", marker="o", mfc="none", color="grey"),
                 plt.Line2D([], [], ls="none", marker="x", color="red")]
     labels += ["undecided (value at eta = 1e-2)", "resonant"]
