@@ -100,11 +100,13 @@ def _speeds_text(speeds: Sequence[float]) -> str:
 
 
 def plot_trains(rows: Sequence[Mapping[str, Any]], tracks: Sequence[Any], key: str,
-                path: str | Path, title: str, trains: Sequence[str] | None = None) -> Path:
+                path: str | Path, title: str, trains: Sequence[str] | None = None,
+                dpi: int = 110) -> Path:
     """``key`` over speed per train, one panel per track (undamped above, damped below):
     HSLM-A1 to A10 thin (colour by number), the suspended trains thick with markers; values
     the engine did not decide bounded as hollow circles (their η = 1e-2 value) or red
-    crosses (resonant). ``trains``: the legend's order (default: as the rows come)."""
+    crosses (resonant). ``trains``: the legend's order (default: as the rows come);
+    ``dpi``: the PNG's resolution."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -163,7 +165,7 @@ def plot_trains(rows: Sequence[Mapping[str, Any]], tracks: Sequence[Any], key: s
     fig.suptitle(title, fontsize=11)
     fig.tight_layout(rect=(0, 0, 0.86, 0.96))
     path = Path(path)
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=dpi)
     plt.close(fig)
     return path
 
