@@ -419,11 +419,12 @@ def exudyn_check_lines(records: list[dict[str, Any]], plan: TrainPlan) -> list[s
     return lines
 
 
-def _cost_lines(records: tuple[dict[str, Any], ...], outcome: TrainStudyOutcome) -> list[str]:
+def _cost_lines(records: tuple[dict[str, Any], ...], outcome: TrainStudyOutcome,
+                tracks: tuple[TrackCase, ...] = TRACKS) -> list[str]:
     """Jobs done and their wall times per group and track damping (median / largest)."""
     import numpy as np
 
-    damped = {t.name: t.damped for t in TRACKS}
+    damped = {t.name: t.damped for t in tracks}
     lines = [f"Jobs: {outcome.n_jobs} ({outcome.n_computed} computed in this run, "
              f"{outcome.n_reused} reused, {outcome.n_failed} failed, {outcome.n_missing} "
              "missing). Wall time per job (one process, the periodic engine with one BLAS "
@@ -480,6 +481,6 @@ def train_section(out_dir: Path | str, plan: TrainPlan, base: ParameterSet | Non
                  "passage maximum; rail deflection over the 5th pad of a slab. Table: "
                  "`trains/table.csv`.")
     lines = report_lines(rows, plan.tracks, planned_trains(plan), plan_text,
-                         _cost_lines(outcome.records, outcome),
+                         _cost_lines(outcome.records, outcome, plan.tracks),
                          exudyn_check_lines(checks, plan), [p.name for p in paths])
     return lines, paths, outcome
