@@ -661,9 +661,11 @@ class _Accumulator:
             return iter(self._pair_indices())
         return (self._pair_flat(k, j) for k in range(self.n_w) for j in range(self.n_w))
 
-    def operators(self) -> tuple[np.ndarray, np.ndarray]:
+    def operators(self, loads: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """The ring's moving receptance A (n_w N_t, n_w N_t) and static influence S
-        (cells, N_t, 2), both real (the observation rows: :meth:`observe`)."""
+        (cells, N_t, 2), both real (the observation rows: :meth:`observe`); S is that of the
+        static wheel loads ``loads`` (n_w,), by default the accumulator's own ``Q``."""
+        loads = self.Q if loads is None else np.asarray(loads, dtype=float)
         self.flush()
         geo, n_t, n_w = self.geo, self.n_t, self.n_w
         scale = 1.0 / self.n_kappa
@@ -683,7 +685,7 @@ class _Accumulator:
             for o in range(2):
                 flat0 = (((geo.cells[:, None] - c[j][None, :] - s00) * 2 + o)[..., None] * n_d
                          + dofs[j][None, :, :])  # (cells, n, 4)
-                S[:, :, o] += self.Q[j] * np.einsum("cnb,nb->cn", gs.take(flat0), rows[j])
+                S[:, :, o] += loads[j] * np.einsum("cnb,nb->cn", gs.take(flat0), rows[j])
         if A is None:
             return None, S * scale
         return A.reshape(n_w * n_t, n_w * n_t) * scale, S * scale

@@ -162,13 +162,11 @@ def _unit_passages(acc: _Accumulator, cell: TrackCell) -> tuple[np.ndarray, np.n
     for m in range(n_w):
         unit = np.zeros(n_w)
         unit[m] = 1.0
-        acc.Q = unit
-        static = acc.operators()[1]
+        static = acc.operators(loads=unit)[1]
         force = np.zeros((n_w, n_t))
         force[m] = 1.0
         w1.append(acc.observe(force).reshape(-1, 2)[order])
         s1.append(static.reshape(-1, 2)[order])
-    acc.Q = np.ones(n_w)
     i0 = int(np.searchsorted(t_pass[order], -1e-9 * geo.period))
     return np.array(w1), np.array(s1), i0
 

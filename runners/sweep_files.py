@@ -17,15 +17,19 @@ from slabtrack.runners.sweep_cases import SCHEMA_VERSION, Case
 RUNS_DIR = "runs"
 """Sub-folder of a sweep's output folder that holds one file per finished run."""
 
-def read_record(path: Path) -> dict[str, Any] | None:
-    """A run record, or None if the file is missing, unreadable or of another schema
-    (:func:`run_sweep` counts the existing files it could not use in
-    :attr:`SweepOutcome.unreadable`)."""
+def read_record(path: Path, schema: int = SCHEMA_VERSION,
+                key: str | None = None) -> dict[str, Any] | None:
+    """A run record, or None if the file is missing, unreadable, of another ``schema`` or
+    (when ``key`` is given) of another key (:func:`run_sweep` counts the existing files it
+    could not use in :attr:`SweepOutcome.unreadable`; the train study reads its job records
+    with its own schema and key)."""
     try:
         record = json.loads(Path(path).read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return None
-    if not isinstance(record, dict) or record.get("schema") != SCHEMA_VERSION:
+    if not isinstance(record, dict) or record.get("schema") != schema:
+        return None
+    if key is not None and record.get("key") != key:
         return None
     return record
 

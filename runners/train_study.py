@@ -38,6 +38,7 @@ from slabtrack.models.trains import train as library_train
 from slabtrack.models.trains import train_table
 from slabtrack.models.units import kmh_to_ms
 from slabtrack.postprocess.io import write_json_atomic
+from slabtrack.runners.sweep_files import read_record
 
 STUDY_SCHEMA = 1
 """Version of the study's job record; part of every key."""
@@ -264,16 +265,6 @@ def run_job(job: Job, base: ParameterSet, key: str) -> dict[str, Any]:
     return record
 
 
-def _read(path: Path, key: str) -> dict[str, Any] | None:
-    try:
-        record = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return None
-    if not isinstance(record, dict) or record.get("key") != key:
-        return None
-    return record
-
-
 @dataclass(frozen=True)
 class TrainStudyOutcome:
     """What :func:`run_train_study` did: the finished job records (ok ones), and counts."""
@@ -304,7 +295,7 @@ def run_train_study(out_dir: Path | str, plan: TrainPlan, base: ParameterSet | N
     todo, done = [], []
     for job in plan_jobs(plan):
         key = job.key(base)
-        record = _read(runs / f"{key}.json", key)
+        record = read_record(runs / f"{key}.json", schema=STUDY_SCHEMA, key=key)
         if record is not None and record.get("status") == "ok":
             done.append(record)
         else:
@@ -365,7 +356,6 @@ def exudyn_check(out_dir: Path | str, plan: TrainPlan, base: ParameterSet | None
     ``out_dir/trains/exudyn``; finished runs reused. Returns the run records."""
     from slabtrack.runners.sweep import run_sweep
     from slabtrack.runners.sweep_cases import Case
-    from slabtrack.runners.sweep_files import read_record
 
     base = base if base is not None else ParameterSet()
     tracks = {t.name: t for t in plan.tracks}
