@@ -97,6 +97,26 @@ def test_failed_job_is_recorded_and_retried(tmp_path, monkeypatch):
     assert (listed.n_computed, listed.n_missing) == (0, 1)
 
 
+def test_a_job_file_of_another_key_or_schema_is_computed_again(tmp_path):
+    """A job file is reused only if it is this job's (its key) and of the study's schema."""
+    plan = ts.TrainPlan("one", (300.0,), tracks=(ts.TRACKS[3],), family=(),
+                        suspended=("Paper-Table1",), exudyn_checks=())
+    with cf.ThreadPoolExecutor(1) as pool:
+        first = ts.run_train_study(tmp_path, plan, executor=pool, progress=False)
+    (record_file,) = (tmp_path / "trains" / "runs").glob("*.json")
+    good = json.loads(record_file.read_text())
+    for field, value in (("key", "0" * 16), ("schema", ts.STUDY_SCHEMA + 1)):
+        record_file.write_text(json.dumps({**good, field: value}))
+        with cf.ThreadPoolExecutor(1) as pool:
+            again = ts.run_train_study(tmp_path, plan, executor=pool, progress=False)
+        assert (again.n_computed, again.n_reused) == (1, 0), field
+        def values(outcome):
+            return [{k: v for k, v in row.items() if k != "wall_time_s"}
+                    for row in ts.study_rows(outcome.records)]
+
+        assert values(again) == values(first)
+
+
 def _row(track, train, v, value, state="bounded"):
     return {"track": track, "train": train, "speed_kmh": v, "steady_state": state,
             "impact_rail_deflection_pad": value, "max_rail_deflection_pad_m": value * 1e-3}
