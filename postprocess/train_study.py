@@ -184,8 +184,9 @@ def _band_text(b: Band, scale: float, unit: str) -> str:
         if b.missing:
             why.append(f"not computed: {_names(b.missing)}")
         return f"{speeds} km/h not decided ({'; '.join(why)})"
-    values = (f"{b.low_value * scale:.3f}{unit}" if b.low_value == b.high_value else
-              f"{b.low_value * scale:.3f}-{b.high_value * scale:.3f}{unit}")
+    low, high = f"{b.low_value * scale:.3f}", f"{b.high_value * scale:.3f}"
+    dash = " to " if b.low_value < 0 else "-"  # "-0.004 to -0.001", not "-0.004--0.001"
+    values = f"{low}{unit}" if low == high else f"{low}{dash}{high}{unit}"
     return f"{speeds} km/h {b.train} ({values})"
 
 

@@ -176,3 +176,30 @@ def test_exudyn_check_lines_show_both_engines_their_difference_and_failures():
     assert "largest abs. difference" in header
     assert "| 0.0161 / 0.0160 |" in first and "| 1.0e-04 |" in first and "| 112 / 1.5 |" in first
     assert "failed: SolverError: diverged at t = 0.8 s |" in second
+
+
+def test_exudyn_check_of_moving_forces_shows_no_contact_impact_factor():
+    """An axle-load train's contact force is its load: the row shows the rail only, and the
+    difference is over the rail's impact factors."""
+    plan = ts.TrainPlan("x", (300.0,), exudyn_checks=(("ks-6.5e8-damped", "HSLM-A9", 300.0),))
+    params = ts.TRACKS[3].params(ts.ParameterSet()).to_dict()
+    params["train"] = {"name": "HSLM-A9"}
+    summary = {"impact_contact_force_lowpass": -4e-16, "impact_rail_deflection_pad": 0.0183,
+               "impact_rail_deflection_mid": 0.0179, "steady": True}
+    periodic = {"impact_contact_force_lowpass": 0.0, "impact_rail_deflection_pad": 0.0187,
+                "impact_rail_deflection_mid": 0.0177, "wall_time_s": 4.9}
+    record = {"status": "ok", "parameters": params, "speed_kmh": 300.0, "summary": summary,
+              "periodic": periodic, "wall_time_s": 1771.0}
+    row = ts.exudyn_check_lines([record], plan)[2]
+    assert "| - (moving forces) | 0.0183 / 0.0187 | 0.0179 / 0.0177 | 4.0e-04 |" in row
+
+
+def test_bands_of_negative_values_read_as_a_range():
+    from slabtrack.postprocess.train_study import _band_text
+
+    assert _band_text(Band("HSLM-A8", 250, 260, -0.004, -0.001), 1.0, "") == (
+        "250-260 km/h HSLM-A8 (-0.004 to -0.001)")
+    assert _band_text(Band("A", 150, 180, 1.574e-3, 1.576e-3), 1e3, " mm") == (
+        "150-180 km/h A (1.574-1.576 mm)")
+    assert _band_text(Band("A", 230, 240, 0.01502, 0.01504), 1.0, "") == (
+        "230-240 km/h A (0.015)")
