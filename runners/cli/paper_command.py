@@ -41,10 +41,11 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
     p.add_argument("--trains", action="store_true",
                    help="also the train study (beyond the paper): HSLM-A1 to A10 and the library's "
                         "suspended trains, 150-400 km/h every 10 km/h, on the three bearings "
-                        "with and without Table 1's damping, in the periodic engine, plus a "
-                        "few Exudyn cross-check runs (660 jobs, about 2.5 h on two cores, most "
-                        "of it the undamped tracks; resumes; --quick: 3 speeds, damped tracks, "
-                        "one-car trains, minutes)")
+                        "with and without Table 1's damping, in the periodic engine (660 "
+                        "jobs, about 3 h on two cores, most of it the undamped tracks), plus "
+                        "six Exudyn cross-check runs (four one-car trains of 1-2 min, two "
+                        "whole HSLM trains of 10-30 min); resumes; --quick: 3 speeds, damped "
+                        "tracks, one-car trains, minutes")
     add_engine_options(p, engine=False)
     p.set_defaults(func=run_paper)
 
