@@ -34,8 +34,8 @@ from typing import Any
 from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.models.presets import PRESETS
-from slabtrack.models.trains import AxleLoadCar, train_table
 from slabtrack.models.trains import train as library_train
+from slabtrack.models.trains import train_table
 from slabtrack.models.units import kmh_to_ms
 from slabtrack.postprocess.io import write_json_atomic
 from slabtrack.runners.sweep_files import read_record
@@ -402,7 +402,7 @@ def exudyn_check_lines(records: list[dict[str, Any]], plan: TrainPlan) -> list[s
         cells, diffs = [], []
         keys = ["impact_contact_force_lowpass", "impact_rail_deflection_pad",
                 "impact_rail_deflection_mid"]
-        if all(isinstance(car, AxleLoadCar) for car in library_train(name).cars):
+        if library_train(name).kind == "axle-load":
             cells.append("- (moving forces)")  # a force's contact force is its load
             keys = keys[1:]
         for key in keys:

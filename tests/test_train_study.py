@@ -105,15 +105,16 @@ def test_a_job_file_of_another_key_or_schema_is_computed_again(tmp_path):
         first = ts.run_train_study(tmp_path, plan, executor=pool, progress=False)
     (record_file,) = (tmp_path / "trains" / "runs").glob("*.json")
     good = json.loads(record_file.read_text())
+
+    def values(outcome):
+        return [{k: v for k, v in row.items() if k != "wall_time_s"}
+                for row in ts.study_rows(outcome.records)]
+
     for field, value in (("key", "0" * 16), ("schema", ts.STUDY_SCHEMA + 1)):
         record_file.write_text(json.dumps({**good, field: value}))
         with cf.ThreadPoolExecutor(1) as pool:
             again = ts.run_train_study(tmp_path, plan, executor=pool, progress=False)
         assert (again.n_computed, again.n_reused) == (1, 0), field
-        def values(outcome):
-            return [{k: v for k, v in row.items() if k != "wall_time_s"}
-                    for row in ts.study_rows(outcome.records)]
-
         assert values(again) == values(first)
 
 
