@@ -30,6 +30,7 @@ from slabtrack.postprocess.cross_check import column_names as cross_check_names
 from slabtrack.postprocess.io import write_text_atomic
 from slabtrack.postprocess.steady_verdict import is_not_steady
 from slabtrack.postprocess.sweep_table import csv_value
+from slabtrack.runners.folder_lock import locks_folder
 from slabtrack.runners.sweep import run_sweep
 from slabtrack.runners.sweep_cases import expand_cases
 
@@ -142,6 +143,7 @@ class MapOutcome:
     """The columns of ``map.csv`` (:func:`map_columns`)."""
 
 
+@locks_folder("out_dir")
 def run_map(base: ParameterSet, model: str, speeds_kmh: list[float], axes: list[rm.Axis],
             out_dir: Path | str | None, response: str = "contact", limit: float | None = None,
             operating_kmh: tuple[float, float] | None = None, refine: bool = False,

@@ -33,6 +33,7 @@ from slabtrack.postprocess.peaks import detect_peaks
 from slabtrack.postprocess.report import ReportInputs, Study, write_report
 from slabtrack.postprocess.speed_refinement import GridRule, coarse_grid
 from slabtrack.runners.adaptive_sweep import Group, adaptive_sweep
+from slabtrack.runners.folder_lock import locks_folder
 from slabtrack.runners.sweep import run_sweep
 from slabtrack.runners.sweep_cases import Case, expand_cases
 from slabtrack.runners.sweep_files import read_record, write_sweep_table
@@ -302,6 +303,7 @@ def _histories(records: list[dict[str, Any]], sweep_dir: Path, window_only: bool
     return out
 
 
+@locks_folder("out_dir")
 def reproduce(out_dir: Path | str, plan: PaperPlan, base: ParameterSet | None = None,
               jobs: int | None = None, executor: cf.Executor | None = None,
               progress: bool = True, compute: bool = True,

@@ -57,6 +57,7 @@ import numpy as np
 
 from slabtrack.models.errors import InputError
 from slabtrack.models.units import kmh_to_ms
+from slabtrack.runners.folder_lock import locks_folder
 from slabtrack.runners.periodic_summary import ENGINE as PERIODIC
 from slabtrack.runners.run_plan import plan_run
 from slabtrack.runners.sweep_cases import SCHEMA_VERSION, Case
@@ -109,6 +110,7 @@ class SweepInterrupted(KeyboardInterrupt):
         super().__init__(f"{n_finished} of {n_total} runs finished and saved")
 
 
+@locks_folder("out_dir")
 def run_sweep(cases: list[Case], out_dir: Path | str | None, jobs: int | None = None,
               executor: cf.Executor | None = None, progress: bool = True,
               save_series: bool = False, retry_failed: bool = False,

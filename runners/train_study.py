@@ -38,6 +38,7 @@ from slabtrack.models.trains import train as library_train
 from slabtrack.models.trains import train_table
 from slabtrack.models.units import kmh_to_ms
 from slabtrack.postprocess.io import write_json_atomic
+from slabtrack.runners.folder_lock import locks_folder
 from slabtrack.runners.sweep_files import read_record
 
 STUDY_SCHEMA = 1
@@ -283,6 +284,7 @@ class TrainStudyOutcome:
     wall_time_s: float
 
 
+@locks_folder("out_dir")
 def run_train_study(out_dir: Path | str, plan: TrainPlan, base: ParameterSet | None = None,
                     jobs: int | None = None, executor: cf.Executor | None = None,
                     progress: bool = True, compute: bool = True) -> TrainStudyOutcome:
@@ -438,6 +440,7 @@ def _cost_lines(records: tuple[dict[str, Any], ...], outcome: TrainStudyOutcome,
     return lines
 
 
+@locks_folder("out_dir")
 def train_section(out_dir: Path | str, plan: TrainPlan, base: ParameterSet | None = None,
                   jobs: int | None = None, executor: cf.Executor | None = None,
                   progress: bool = True, compute: bool = True

@@ -73,6 +73,7 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
 def run_sweep_command(args: argparse.Namespace) -> int:
     from slabtrack.postprocess.speed_refinement import GridRule
     from slabtrack.postprocess.sweep_curves import write_sweep_curves
+    from slabtrack.runners.folder_lock import folder_lock
     from slabtrack.runners.sweep import SweepInterrupted, run_sweep
     from slabtrack.runners.sweep_cases import expand_cases
     from slabtrack.runners.sweep_files import RUNS_DIR, write_sweep_table
@@ -90,25 +91,27 @@ def run_sweep_command(args: argparse.Namespace) -> int:
                                "save_series": args.save_series,
                                "retry_failed": args.retry_failed,
                                "cross_check": not args.no_periodic}
-    try:
-        if args.adaptive:
-            outcome = _run_adaptive(args, cases, out, jobs, options)
-        elif args.scheduler:
-            outcome = _run_on_dask(args.scheduler, cases, out, jobs, options)
-        else:
-            outcome = run_sweep(cases, out, jobs=jobs, **options)
-    except SweepInterrupted as exc:
-        print(f"slabtrack sweep: interrupted: {exc.n_finished} of {exc.n_total} runs finished "
-              f"and are saved in {out / 'runs'}; run the same command again to resume",
-              file=sys.stderr)
-        return 130
-    csv_path, json_path = write_sweep_table(outcome.records, out)
-    print(format_outcome(outcome, csv_path, json_path, out / RUNS_DIR))
-    impact_path, peaks_path = write_sweep_curves(
-        outcome.records, out, noise_spacing_kmh=GridRule().noise_spacing_kmh
-        if args.adaptive else None)
-    print(f"impact curves: {impact_path}; resonance peaks: {peaks_path}")
-    return 1 if outcome.n_failed else 0
+    # the folder's one writer across the runs (every adaptive round) and the table
+    with folder_lock(out):
+        try:
+            if args.adaptive:
+                outcome = _run_adaptive(args, cases, out, jobs, options)
+            elif args.scheduler:
+                outcome = _run_on_dask(args.scheduler, cases, out, jobs, options)
+            else:
+                outcome = run_sweep(cases, out, jobs=jobs, **options)
+        except SweepInterrupted as exc:
+            print(f"slabtrack sweep: interrupted: {exc.n_finished} of {exc.n_total} runs finished "
+                  f"and are saved in {out / 'runs'}; run the same command again to resume",
+                  file=sys.stderr)
+            return 130
+        csv_path, json_path = write_sweep_table(outcome.records, out)
+        print(format_outcome(outcome, csv_path, json_path, out / RUNS_DIR))
+        impact_path, peaks_path = write_sweep_curves(
+            outcome.records, out, noise_spacing_kmh=GridRule().noise_spacing_kmh
+            if args.adaptive else None)
+        print(f"impact curves: {impact_path}; resonance peaks: {peaks_path}")
+        return 1 if outcome.n_failed else 0
 
 
 def _run_adaptive(args: argparse.Namespace, cases: list, out: Path, jobs: int | None,
