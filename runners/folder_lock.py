@@ -75,6 +75,10 @@ class _Held:
     fd: int
     thread: int
     depth: int
+    created: tuple[Path, ...]
+    """The folders the lock created (the locked folder first, then its new parents):
+    removed again if they are empty when it is released, so that a study refused after
+    taking its lock leaves nothing behind."""
 
 
 _HELD: dict[Path, _Held] = {}
@@ -164,7 +168,8 @@ def _lock_file(folder: Path) -> tuple[int, Holder | None]:
 
 @contextlib.contextmanager
 def folder_lock(folder: Path | str) -> Iterator[None]:
-    """Hold the lock of ``folder`` (created if missing) for the ``with`` block.
+    """Hold the lock of ``folder`` for the ``with`` block; a folder it creates is removed
+    again at the end if nothing was written into it.
 
     Raises
     ------
@@ -176,7 +181,6 @@ def folder_lock(folder: Path | str) -> Iterator[None]:
     if fcntl is None:  # pragma: no cover - Windows
         yield
         return
-    folder.mkdir(parents=True, exist_ok=True)
     key = folder.resolve()
     with _HELD_GUARD:
         held = _HELD.get(key)
@@ -185,12 +189,14 @@ def folder_lock(folder: Path | str) -> Iterator[None]:
                 raise _refusal(folder, _read_holder(held.fd))
             held.depth += 1
     if held is None:
+        created = tuple(p for p in (key, *key.parents) if not p.exists())
+        folder.mkdir(parents=True, exist_ok=True)
         fd, previous = _lock_file(folder)
         if previous is not None:
             print(f"slabtrack: output folder '{folder}': taking over the lock left by a "
                   f"process that no longer runs ({previous.describe()})", file=sys.stderr)
         _write_holder(fd, _this_holder())
-        held = _Held(fd=fd, thread=threading.get_ident(), depth=1)
+        held = _Held(fd=fd, thread=threading.get_ident(), depth=1, created=created)
         with _HELD_GUARD:
             _HELD[key] = held
     try:
@@ -210,6 +216,11 @@ def _release(key: Path) -> None:
     with contextlib.suppress(FileNotFoundError):
         os.unlink(key / LOCK_NAME)
     os.close(held.fd)
+    for path in held.created:
+        try:
+            path.rmdir()
+        except OSError:  # not empty (the study wrote into it) or gone
+            break
 
 
 

@@ -392,3 +392,70 @@ def check_cost(plan: RunPlan) -> RunCost:
             f"coordinates {cost.system_bytes / 1e9:.3g} GB); give a coarser step or mesh, or "
             f"set solver.max_memory >= {cost.memory_bytes:.3g} (bytes) to allow it")
     return cost
+
+
+DEFAULT_MAX_HOURS = 2.0
+"""Default longest estimated wall time (h) of a command's Exudyn runs (``--max-hours``:
+``run``, ``sweep``, ``map``, ``paper``): above it the command is refused before it starts,
+with its estimate. Two hours hold the paper's default reproduction (1.89 M steps, 40 min
+measured on two cores, estimated ~1 h by :data:`MS_PER_STEP`) with room, and refuse
+grids of millions of steps, e.g. the vehicle every 1 km/h from 1 to 1000 km/h (6.7 M steps,
+~4.7 h on two workers)."""
+
+ESTIMATE_NOTE = ("approximate: ~2.5 ms per step sprung or force, ~5 ms vehicle on a core "
+                 "(docs/performance.md, Cost)")
+"""How the wall-time estimates are made, said beside each one: they are :data:`MS_PER_STEP`
+times the steps (measured on two loaded cores: the sprung mass at 1 km/h, 7 200 steps, 26 s
+against 18 s estimated; the vehicle at 200 km/h, 9 288 steps, 49 s against 46 s)."""
+
+
+@dataclass(frozen=True)
+class StudyCost:
+    """The estimated cost of the Exudyn runs a command still has to compute."""
+
+    n_runs: int
+    n_steps: int
+    run_time_s: float
+    """Sum of the runs' estimated wall times (s, :func:`estimate_cost`)."""
+    longest_run_s: float
+    workers: int
+    """Runs computed at once (worker processes)."""
+
+    @property
+    def wall_time_s(self) -> float:
+        """Estimated wall time (s): the runs shared by the workers, never less than the
+        longest run."""
+        return max(self.run_time_s / max(1, min(self.workers, self.n_runs)), self.longest_run_s)
+
+    def text(self) -> str:
+        """``12 Exudyn runs to compute, 86,400 time steps, about 2 min on 2 workers (...)``."""
+        workers = max(1, min(self.workers, self.n_runs))
+        return (f"{self.n_runs} Exudyn run{'s' if self.n_runs != 1 else ''} to compute, "
+                f"{self.n_steps:,} time steps, about {_duration_text(self.wall_time_s)} on "
+                f"{workers} worker{'s' if workers != 1 else ''} ({ESTIMATE_NOTE})")
+
+
+def study_cost(costs: list[RunCost], workers: int) -> StudyCost:
+    """The :class:`StudyCost` of runs with the estimated ``costs``, on ``workers``."""
+    return StudyCost(n_runs=len(costs), n_steps=sum(c.n_steps for c in costs),
+                     run_time_s=sum(c.wall_time_s for c in costs),
+                     longest_run_s=max((c.wall_time_s for c in costs), default=0.0),
+                     workers=workers)
+
+
+def check_wall_time(cost: StudyCost, max_wall_time_s: float | None,
+                    option: str = "--max-hours") -> None:
+    """Refuse a command whose runs are estimated longer than ``max_wall_time_s`` (None: no
+    limit).
+
+    Raises
+    ------
+    models.errors.InputError
+        Naming the limit, the estimate and the value of ``option`` that allows it.
+    """
+    if max_wall_time_s is None or cost.wall_time_s <= max_wall_time_s:
+        return
+    need = math.ceil(cost.wall_time_s / 360.0) / 10.0  # hours, rounded up to 0.1
+    raise InputError(f"{option} = {max_wall_time_s / 3600.0:g}: {cost.text()}, more than the "
+                     f"limit of {_duration_text(max_wall_time_s)}; give fewer or faster runs "
+                     f"(fewer speeds or values, more workers), or {option} {need:g} to allow it")

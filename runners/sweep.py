@@ -47,6 +47,7 @@ from __future__ import annotations
 import concurrent.futures as cf
 import os
 import signal
+import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -59,7 +60,13 @@ from slabtrack.models.errors import InputError
 from slabtrack.models.units import kmh_to_ms
 from slabtrack.runners.folder_lock import locks_folder
 from slabtrack.runners.periodic_summary import ENGINE as PERIODIC
-from slabtrack.runners.run_plan import plan_run
+from slabtrack.runners.run_plan import (
+    StudyCost,
+    check_wall_time,
+    estimate_cost,
+    plan_run,
+    study_cost,
+)
 from slabtrack.runners.sweep_cases import SCHEMA_VERSION, Case
 from slabtrack.runners.sweep_files import RUNS_DIR, _is_done, _save, read_record
 from slabtrack.runners.sweep_worker import (
@@ -114,7 +121,8 @@ class SweepInterrupted(KeyboardInterrupt):
 def run_sweep(cases: list[Case], out_dir: Path | str | None, jobs: int | None = None,
               executor: cf.Executor | None = None, progress: bool = True,
               save_series: bool = False, retry_failed: bool = False,
-              cross_check: bool = False) -> SweepOutcome:
+              cross_check: bool = False,
+              max_wall_time_s: float | None = None) -> SweepOutcome:
     """Run all cases that have no run file yet, save each as it finishes, return all records.
 
     Parameters
@@ -141,6 +149,10 @@ def run_sweep(cases: list[Case], out_dir: Path | str | None, jobs: int | None = 
     cross_check : bool
         The periodic engine's answer beside every Exudyn run (module docstring), also for
         the reused runs whose files lack it.
+    max_wall_time_s : float, optional
+        Refuse the sweep when the estimated wall time of its Exudyn runs still to compute
+        (:func:`pending_cost`) is longer (s); None: no limit. The estimate is printed on
+        stderr with ``progress``.
 
     Returns
     -------
@@ -148,6 +160,8 @@ def run_sweep(cases: list[Case], out_dir: Path | str | None, jobs: int | None = 
 
     Raises
     ------
+    InputError
+        The estimate is above ``max_wall_time_s`` (:func:`runners.run_plan.check_wall_time`).
     SweepInterrupted
         On Ctrl-C: pending runs are cancelled, the pool is stopped, finished runs are kept.
     """
@@ -179,6 +193,12 @@ def run_sweep(cases: list[Case], out_dir: Path | str | None, jobs: int | None = 
         jobs_list += [_Job(c, records[c.key]) for c in cases
                       if c.key in records and wants_cross_check(records[c.key], retry_failed)]
     workers = jobs or os.cpu_count() or 1
+    # an executor of the caller's runs as many at once as it has workers; unknown: one
+    if progress or max_wall_time_s is not None:
+        cost = pending_cost(pending, workers if executor is None or jobs else 1)
+        check_wall_time(cost, max_wall_time_s)
+        if progress and cost.n_runs:
+            print(f"sweep: estimate: {cost.text()}", file=sys.stderr, flush=True)
     own_pool = None
     if jobs_list and executor is None:
         import multiprocessing
@@ -229,6 +249,14 @@ def run_sweep(cases: list[Case], out_dir: Path | str | None, jobs: int | None = 
                         wall_time_s=time.perf_counter() - wall0,
                         unreadable=tuple(unreadable),
                         n_cross_checked=len(jobs_list) - len(pending))
+
+
+def pending_cost(pending: list[Case], workers: int) -> StudyCost:
+    """The estimated cost of the Exudyn runs of ``pending`` (cases without a usable run
+    file) on ``workers`` (:func:`runners.run_plan.study_cost`); periodic-engine runs, about a
+    second each on a damped track, are not counted."""
+    return study_cost([estimate_cost(plan_run(c.params, c.model, kmh_to_ms(c.speed_kmh)))
+                       for c in pending if c.params.solver.engine != PERIODIC], workers)
 
 
 def _sigterm_as_interrupt() -> Any:

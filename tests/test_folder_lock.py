@@ -152,3 +152,11 @@ def test_the_lock_file_is_no_run_file_and_gone_after_a_sweep(tmp_path):
     outcome = run_sweep([], tmp_path, progress=False)
     assert outcome.records == []
     assert sorted(p.name for p in tmp_path.rglob("*")) == ["runs"]
+
+
+def test_a_study_refused_inside_its_lock_leaves_no_folder(tmp_path):
+    folder = tmp_path / "new" / "map"
+    with pytest.raises(InputError):
+        with folder_lock(folder):
+            raise InputError("a bad argument found by the study")
+    assert not (tmp_path / "new").exists()
