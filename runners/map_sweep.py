@@ -149,12 +149,14 @@ def run_map(base: ParameterSet, model: str, speeds_kmh: list[float], axes: list[
             operating_kmh: tuple[float, float] | None = None, refine: bool = False,
             jobs: int | None = None, executor: cf.Executor | None = None,
             progress: bool = True, cross_check: bool = False,
-            names: dict[str, str] = CLI_NAMES) -> MapOutcome:
+            names: dict[str, str] = CLI_NAMES,
+            max_wall_time_s: float | None = None) -> MapOutcome:
     """Compute and write a resonance map (module docstring). Raises InputError on bad input
     before any run starts. ``cross_check``: the periodic engine beside every Exudyn run
     (:func:`runners.sweep.run_sweep`), its columns in ``map.csv``. ``out_dir`` None: the
     runs in memory (:func:`runners.sweep.run_sweep` without a folder), no files. ``names``:
-    what the errors call the arguments (:data:`CLI_NAMES`)."""
+    what the errors call the arguments (:data:`CLI_NAMES`). ``max_wall_time_s``: refuse a
+    batch of runs estimated longer (:func:`runners.sweep.run_sweep`)."""
     import time
 
     wall0 = time.perf_counter()
@@ -178,7 +180,8 @@ def run_map(base: ParameterSet, model: str, speeds_kmh: list[float], axes: list[
 
     def sweep(batch: list) -> list[dict[str, Any]]:
         outcome = run_sweep(batch, None if out is None else out / "sweep", jobs=jobs,
-                            executor=executor, progress=progress, cross_check=cross_check)
+                            executor=executor, progress=progress, cross_check=cross_check,
+                            max_wall_time_s=max_wall_time_s)
         counts["computed"] += outcome.n_computed
         counts["cross_checked"] += outcome.n_cross_checked
         unreadable.extend(outcome.unreadable)

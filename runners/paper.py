@@ -307,7 +307,8 @@ def _histories(records: list[dict[str, Any]], sweep_dir: Path, window_only: bool
 def reproduce(out_dir: Path | str, plan: PaperPlan, base: ParameterSet | None = None,
               jobs: int | None = None, executor: cf.Executor | None = None,
               progress: bool = True, compute: bool = True,
-              cross_check: bool = False) -> PaperOutcome:
+              cross_check: bool = False,
+              max_wall_time_s: float | None = None) -> PaperOutcome:
     """Run the reproduction and write figures, the run table and ``report.md`` to out_dir.
 
     Parameters
@@ -327,6 +328,10 @@ def reproduce(out_dir: Path | str, plan: PaperPlan, base: ParameterSet | None = 
         The periodic engine beside every Exudyn run it can solve (:mod:`runners.sweep`;
         ``slabtrack paper`` does it unless ``--no-periodic``): columns ``periodic_*`` of the
         table, the report's cross-check section and decided claims, ``fig_engines_ks.png``.
+    max_wall_time_s : float, optional
+        Refuse a sweep of the reproduction (the history runs, the speed sweeps, the peak
+        refinement, the irregularity study) whose Exudyn runs still to compute are
+        estimated longer (s, :func:`runners.sweep.run_sweep`); None: no limit.
 
     Raises
     ------
@@ -349,7 +354,8 @@ def reproduce(out_dir: Path | str, plan: PaperPlan, base: ParameterSet | None = 
             counts["missing"] += len(cases) - len(records)
             return records
         outcome = run_sweep(cases, sweep_dir, jobs=jobs, executor=executor, progress=progress,
-                            save_series=save_series, cross_check=cross_check)
+                            save_series=save_series, cross_check=cross_check,
+                            max_wall_time_s=max_wall_time_s)
         counts["computed"] += outcome.n_computed
         counts["reused"] += outcome.n_reused
         unreadable.extend(outcome.unreadable)

@@ -394,16 +394,8 @@ def check_cost(plan: RunPlan) -> RunCost:
     return cost
 
 
-DEFAULT_MAX_HOURS = 2.0
-"""Default longest estimated wall time (h) of a command's Exudyn runs (``--max-hours``:
-``run``, ``sweep``, ``map``, ``paper``): above it the command is refused before it starts,
-with its estimate. Two hours hold the paper's default reproduction (1.89 M steps, 40 min
-measured on two cores, estimated ~1 h by :data:`MS_PER_STEP`) with room, and refuse
-grids of millions of steps, e.g. the vehicle every 1 km/h from 1 to 1000 km/h (6.7 M steps,
-~4.7 h on two workers)."""
-
-ESTIMATE_NOTE = ("approximate: ~2.5 ms per step sprung or force, ~5 ms vehicle on a core "
-                 "(docs/performance.md, Cost)")
+ESTIMATE_NOTE = ("approximate: ~2.5 ms per step sprung or force, ~5 ms vehicle, per core; "
+                 "docs/performance.md, Cost")
 """How the wall-time estimates are made, said beside each one: they are :data:`MS_PER_STEP`
 times the steps (measured on two loaded cores: the sprung mass at 1 km/h, 7 200 steps, 26 s
 against 18 s estimated; the vehicle at 200 km/h, 9 288 steps, 49 s against 46 s)."""

@@ -171,8 +171,6 @@ def run_sweep(cases: list[Case], out_dir: Path | str | None, jobs: int | None = 
     if out_dir is None and save_series:
         raise InputError("save_series = True: needs out_dir, the folder of the series files")
     runs = None if out_dir is None else Path(out_dir) / RUNS_DIR
-    if runs is not None:
-        runs.mkdir(parents=True, exist_ok=True)
     records: dict[str, dict[str, Any]] = {}
     pending: list[Case] = []
     unreadable: list[str] = []
@@ -199,6 +197,8 @@ def run_sweep(cases: list[Case], out_dir: Path | str | None, jobs: int | None = 
         check_wall_time(cost, max_wall_time_s)
         if progress and cost.n_runs:
             print(f"sweep: estimate: {cost.text()}", file=sys.stderr, flush=True)
+    if runs is not None:
+        runs.mkdir(parents=True, exist_ok=True)
     own_pool = None
     if jobs_list and executor is None:
         import multiprocessing

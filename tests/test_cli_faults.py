@@ -16,6 +16,7 @@ import time
 
 import pytest
 
+from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.models.stiffness_ratios import likely_cause, stiffness_ratios
 from slabtrack.models.units import kmh_to_ms
@@ -323,3 +324,78 @@ def test_static_solve_fails_where_the_ratios_say(setting, works):
     else:
         with pytest.raises(SimulationError, match=f"likely cause: .*{next(iter(setting))}"):
             static_response(params)
+
+
+# -- estimates before every Exudyn run and study, and the --max-hours limit -------------------
+def test_a_sweep_above_max_hours_is_refused_with_its_estimate(tmp_path, capsys):
+    out = tmp_path / "big"
+    code = slabtrack.main(["sweep", "--model", "vehicle", "--speeds", "1:1000:1", "--out",
+                           str(out), "--no-periodic", "--jobs", "2", "--no-progress"])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1, err
+    # the runs' planned steps summed, shared by the two workers
+    steps = sum(plan_run(ParameterSet(), "vehicle", kmh_to_ms(v)).n_steps
+                for v in range(1, 1001))
+    assert f"1000 Exudyn runs to compute, {steps:,} time steps" in err
+    assert "on 2 workers (approximate" in err and "more than the limit of 2.0 h" in err
+    assert "--max-hours 4.7 to allow it" in err
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("text", ["0", "-1", "nan", "inf", "two"])
+def test_max_hours_must_be_a_positive_number(text, capsys):
+    code = slabtrack.main(["run", "--model", "sprung", "--speed", "200", "--max-hours", text,
+                           "--format", "json"])
+    captured = capsys.readouterr()
+    assert code == 2
+    assert json.loads(captured.out)["error"] == (f"error: --max-hours = {text!r}: a finite "
+                                                 "number of hours > 0")
+
+
+def test_run_prints_its_estimate_before_it_starts(monkeypatch, capsys):
+    from slabtrack.runners.cli import run_command
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(run_command, "run_case", interrupted)
+    code = slabtrack.main(["run", "--model", "sprung", "--speed", "1", "--format", "json"])
+    captured = capsys.readouterr()
+    steps = plan_run(ParameterSet(), "sprung", kmh_to_ms(1)).n_steps
+    assert code == 130
+    assert (f"slabtrack run: estimate: 1 Exudyn run to compute, {steps:,} time steps, about "
+            in captured.err.splitlines()[0])
+    assert json.loads(captured.out)["exit_status"] == 130  # stdout: one JSON object
+
+
+def test_run_above_max_hours_is_refused_even_without_progress(capsys):
+    code = slabtrack.main(["run", "--model", "vehicle", "--speed", "5", "--max-hours", "0.01",
+                           "--no-progress"])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1
+    assert "--max-hours = 0.01: 1 Exudyn run to compute, 25,800 time steps" in err
+    assert "--max-hours 0.1 to allow it" in err
+
+
+def test_a_study_estimate_leaves_out_the_resumed_runs(tmp_path, capsys):
+    from slabtrack.runners.sweep import SweepInterrupted, run_sweep
+    from slabtrack.runners.sweep_cases import SCHEMA_VERSION, expand_cases
+    from slabtrack.runners.sweep_files import RUNS_DIR
+
+    cases = expand_cases(ParameterSet(), "sprung", [100.0, 200.0])
+    runs = tmp_path / RUNS_DIR
+    runs.mkdir()
+    (runs / f"{cases[0].key}.json").write_text(json.dumps(
+        {"schema": SCHEMA_VERSION, "key": cases[0].key, "status": "failed"}))
+
+    class Refusing:
+        def submit(self, *args, **kwargs):
+            raise KeyboardInterrupt
+
+    with pytest.raises(SweepInterrupted):
+        run_sweep(cases, tmp_path, executor=Refusing(), progress=True, max_wall_time_s=3600.0)
+    steps = estimate_cost(plan_run(cases[1].params, "sprung", kmh_to_ms(200.0))).n_steps
+    assert (f"sweep: estimate: 1 Exudyn run to compute, {steps:,} time steps"
+            in capsys.readouterr().err)
+    with pytest.raises(InputError, match="1 Exudyn run to compute"):
+        run_sweep(cases, tmp_path, executor=Refusing(), progress=False, max_wall_time_s=1.0)

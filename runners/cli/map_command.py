@@ -22,10 +22,12 @@ from slabtrack.runners.cli.options import (
     add_engine_options,
     add_pool_options,
     add_progress_option,
+    add_time_limit_option,
     add_train_option,
     dask_executor,
     parse_jobs,
     parse_limit,
+    parse_max_hours,
     parse_operating,
     parse_speeds,
     parse_vary,
@@ -67,6 +69,7 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
     add_pool_options(p)
     add_engine_options(p)
     add_progress_option(p)
+    add_time_limit_option(p)
     p.set_defaults(func=run_map_command)
 
 
@@ -93,7 +96,8 @@ def run_map_command(args: argparse.Namespace) -> int:
     response = args.response or model_responses(args.model, base.train)[0]
     options = dict(response=response, limit=parse_limit(args.limit),
                    operating_kmh=parse_operating(args.operating), refine=args.refine,
-                   progress=not args.no_progress, cross_check=not args.no_periodic)
+                   progress=not args.no_progress, cross_check=not args.no_periodic,
+                   max_wall_time_s=parse_max_hours(args.max_hours))
     out = output_dir(args.out)
     try:
         if args.scheduler:

@@ -314,6 +314,35 @@ def add_progress_option(p: argparse.ArgumentParser, help_text: str = NO_PROGRESS
     p.add_argument("--no-progress", action="store_true", help=help_text)
 
 
+DEFAULT_MAX_HOURS = 2.0
+"""Default of ``--max-hours`` (run, sweep, map, paper): the longest estimated wall time (h)
+of the Exudyn runs a command still has to compute (:class:`runners.run_plan.StudyCost`)
+before it is refused with its estimate. Two hours hold the paper's default reproduction
+(its speed sweeps: 1.64 M steps, about 40 min on two workers by the estimate, 40 min
+measured) with room, and refuse
+grids of millions of steps, e.g. the vehicle every 1 km/h from 1 to 1000 km/h (6.7 M steps,
+about 4.7 h on two workers). The API has no limit unless given."""
+
+
+def add_time_limit_option(p: argparse.ArgumentParser) -> None:
+    """``--max-hours H`` (run, sweep, map, paper), read with :func:`parse_max_hours`."""
+    p.add_argument("--max-hours", metavar="H", default=str(DEFAULT_MAX_HOURS),
+                   help="refuse to start when the Exudyn runs to compute are estimated "
+                        f"longer than H hours of wall time (default {DEFAULT_MAX_HOURS:g}; "
+                        "the estimate is printed on stderr before the runs start)")
+
+
+def parse_max_hours(text: str) -> float:
+    """``--max-hours``: a finite number > 0 of hours; returns seconds."""
+    try:
+        hours = float(text)
+    except ValueError:
+        hours = math.nan
+    if not math.isfinite(hours) or hours <= 0.0:
+        raise InputError(f"--max-hours = {text!r}: a finite number of hours > 0")
+    return hours * 3600.0
+
+
 def parse_jobs(text: str | None) -> int | None:
     """``--jobs``: a whole number >= 1, or None for the default."""
     if text is None:

@@ -8,9 +8,11 @@ from slabtrack.runners.cli.options import (
     add_engine_options,
     add_pool_options,
     add_progress_option,
+    add_time_limit_option,
     dask_executor,
     parameters_from_args,
     parse_jobs,
+    parse_max_hours,
 )
 from slabtrack.runners.cli.sweep_text import format_unreadable
 from slabtrack.runners.output_paths import output_dir
@@ -47,6 +49,7 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
                         "whole HSLM trains of 10-30 min); resumes; --quick: 3 speeds, damped "
                         "tracks, one-car trains, minutes")
     add_engine_options(p, engine=False)
+    add_time_limit_option(p)
     p.set_defaults(func=run_paper)
 
 
@@ -60,7 +63,8 @@ def run_paper(args: argparse.Namespace) -> int:
     output_dir(args.out)
     plan = plan_for(args.quick, args.adaptive, args.irregularity, args.trains)
     options = {"progress": not args.no_progress, "compute": not args.report_only,
-               "cross_check": not args.no_periodic}
+               "cross_check": not args.no_periodic,
+               "max_wall_time_s": parse_max_hours(args.max_hours)}
     if args.scheduler and not args.report_only:
         with dask_executor(args.scheduler) as (executor, threads):
             outcome = reproduce(args.out, plan, base=base, jobs=jobs or threads,

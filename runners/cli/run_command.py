@@ -29,8 +29,10 @@ from typing import Any
 from slabtrack.models.parameters import ENGINES, MODELS, ParameterSet
 from slabtrack.runners.cli.options import (
     add_progress_option,
+    add_time_limit_option,
     add_train_option,
     engine_parameters,
+    parse_max_hours,
     parse_speed,
 )
 from slabtrack.runners.cli.run_text import format_periodic_summary, format_summary
@@ -84,7 +86,8 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
                         "seconds; bilateral contact on the smooth rail only)")
     p.add_argument("--no-plot", action="store_true", help="do not write force.png")
     add_progress_option(p, "no progress bar (by default one on stderr, by simulated "
-                           "distance; the periodic engine draws none)")
+                           "distance; the periodic engine draws none) and no estimate line")
+    add_time_limit_option(p)
     p.set_defaults(func=run_run)
 
 
@@ -118,6 +121,18 @@ def distance_bar(plan: Any, enabled: bool) -> Iterator[Callable[[float], None] |
             bar.close()
 
 
+def check_run_time(plan: Any, max_wall_time_s: float, show: bool) -> None:
+    """Refuse an Exudyn run estimated longer than ``max_wall_time_s``
+    (:func:`runners.run_plan.check_wall_time`), else print its estimate on stderr when
+    ``show``."""
+    from slabtrack.runners.run_plan import check_wall_time, estimate_cost, study_cost
+
+    cost = study_cost([estimate_cost(plan)], 1)
+    check_wall_time(cost, max_wall_time_s)
+    if show:
+        print(f"slabtrack run: estimate: {cost.text()}", file=sys.stderr, flush=True)
+
+
 def default_run_dir(params: ParameterSet, model: str, speed_kmh: float) -> Path:
     """``results/run-<model>-<speed>kmh-<key>``: ``<key>`` is the sweep's key of the case
     (:func:`runners.sweep_cases.case_key`), so a run with other parameters gets another folder."""
@@ -146,6 +161,8 @@ def run_run(args: argparse.Namespace) -> int:
     speed_kmh = parse_speed(args.speed)
     periodic = params.solver.engine == "periodic"
     plan = check_case(params, args.model, speed_kmh, lookup=_engine)
+    if plan is not None:
+        check_run_time(plan, parse_max_hours(args.max_hours), not args.no_progress)
     out = _out_dir(args, params, speed_kmh)
     with distance_bar(plan, not (periodic or args.no_progress)) as progress:
         result = run_case(params, args.model, speed_kmh, progress=progress, lookup=_engine)

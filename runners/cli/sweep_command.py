@@ -28,9 +28,11 @@ from slabtrack.runners.cli.options import (
     add_engine_options,
     add_pool_options,
     add_progress_option,
+    add_time_limit_option,
     add_train_option,
     dask_executor,
     parse_jobs,
+    parse_max_hours,
     parse_speeds,
     sweep_parameters,
 )
@@ -67,6 +69,7 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
                         "combination")
     add_engine_options(p)
     add_progress_option(p)
+    add_time_limit_option(p)
     p.set_defaults(func=run_sweep_command)
 
 
@@ -90,7 +93,8 @@ def run_sweep_command(args: argparse.Namespace) -> int:
     options: dict[str, Any] = {"progress": not args.no_progress,
                                "save_series": args.save_series,
                                "retry_failed": args.retry_failed,
-                               "cross_check": not args.no_periodic}
+                               "cross_check": not args.no_periodic,
+                               "max_wall_time_s": parse_max_hours(args.max_hours)}
     # the folder's one writer across the runs (every adaptive round) and the table
     with folder_lock(out):
         try:
