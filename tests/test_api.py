@@ -537,6 +537,7 @@ def test_paper_plan_is_the_cli_plan(monkeypatch, tmp_path):
                   str(tmp_path / "cli")])
     (api_plan, api_options), (cli_plan, cli_options) = seen
     assert api_options.pop("executor") is None  # the command passes one with --scheduler only
+    assert cli_options.pop("max_wall_time_s") == 7200.0  # --max-hours; the API has no limit
     assert api_plan == cli_plan and api_plan.name == "quick"
     assert api_plan.trains is not None and api_plan.trains.name == "quick"
     assert api_options == cli_options and api_options["compute"] is False
