@@ -28,9 +28,11 @@ from slabtrack.runners.cli.options import (
     add_engine_options,
     add_pool_options,
     add_progress_option,
+    add_time_limit_option,
     add_train_option,
     dask_executor,
     parse_jobs,
+    parse_max_hours,
     parse_speeds,
     sweep_parameters,
 )
@@ -67,12 +69,14 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
                         "combination")
     add_engine_options(p)
     add_progress_option(p)
+    add_time_limit_option(p)
     p.set_defaults(func=run_sweep_command)
 
 
 def run_sweep_command(args: argparse.Namespace) -> int:
     from slabtrack.postprocess.speed_refinement import GridRule
     from slabtrack.postprocess.sweep_curves import write_sweep_curves
+    from slabtrack.runners.folder_lock import folder_lock
     from slabtrack.runners.sweep import SweepInterrupted, run_sweep
     from slabtrack.runners.sweep_cases import expand_cases
     from slabtrack.runners.sweep_files import RUNS_DIR, write_sweep_table
@@ -89,26 +93,29 @@ def run_sweep_command(args: argparse.Namespace) -> int:
     options: dict[str, Any] = {"progress": not args.no_progress,
                                "save_series": args.save_series,
                                "retry_failed": args.retry_failed,
-                               "cross_check": not args.no_periodic}
-    try:
-        if args.adaptive:
-            outcome = _run_adaptive(args, cases, out, jobs, options)
-        elif args.scheduler:
-            outcome = _run_on_dask(args.scheduler, cases, out, jobs, options)
-        else:
-            outcome = run_sweep(cases, out, jobs=jobs, **options)
-    except SweepInterrupted as exc:
-        print(f"slabtrack sweep: interrupted: {exc.n_finished} of {exc.n_total} runs finished "
-              f"and are saved in {out / 'runs'}; run the same command again to resume",
-              file=sys.stderr)
-        return 130
-    csv_path, json_path = write_sweep_table(outcome.records, out)
-    print(format_outcome(outcome, csv_path, json_path, out / RUNS_DIR))
-    impact_path, peaks_path = write_sweep_curves(
-        outcome.records, out, noise_spacing_kmh=GridRule().noise_spacing_kmh
-        if args.adaptive else None)
-    print(f"impact curves: {impact_path}; resonance peaks: {peaks_path}")
-    return 1 if outcome.n_failed else 0
+                               "cross_check": not args.no_periodic,
+                               "max_wall_time_s": parse_max_hours(args.max_hours)}
+    # the folder's one writer across the runs (every adaptive round) and the table
+    with folder_lock(out):
+        try:
+            if args.adaptive:
+                outcome = _run_adaptive(args, cases, out, jobs, options)
+            elif args.scheduler:
+                outcome = _run_on_dask(args.scheduler, cases, out, jobs, options)
+            else:
+                outcome = run_sweep(cases, out, jobs=jobs, **options)
+        except SweepInterrupted as exc:
+            print(f"slabtrack sweep: interrupted: {exc.n_finished} of {exc.n_total} runs finished "
+                  f"and are saved in {out / 'runs'}; run the same command again to resume",
+                  file=sys.stderr)
+            return 130
+        csv_path, json_path = write_sweep_table(outcome.records, out)
+        print(format_outcome(outcome, csv_path, json_path, out / RUNS_DIR))
+        impact_path, peaks_path = write_sweep_curves(
+            outcome.records, out, noise_spacing_kmh=GridRule().noise_spacing_kmh
+            if args.adaptive else None)
+        print(f"impact curves: {impact_path}; resonance peaks: {peaks_path}")
+        return 1 if outcome.n_failed else 0
 
 
 def _run_adaptive(args: argparse.Namespace, cases: list, out: Path, jobs: int | None,
