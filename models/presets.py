@@ -25,10 +25,10 @@ PRESETS: dict[str, tuple[str, dict[str, Any]]] = {
 def preset(name: str, option: str = "--preset") -> ParameterSet:
     """The parameter set of a named preset (see :data:`PRESETS`); errors name ``option``
     (the public :func:`slabtrack.preset` passes its argument's name)."""
-    if name not in PRESETS:
+    if not isinstance(name, str) or name not in PRESETS:
         import difflib
 
-        close = difflib.get_close_matches(name, PRESETS, n=1, cutoff=0.4)
+        close = difflib.get_close_matches(str(name), PRESETS, n=1, cutoff=0.4)
         hint = f"; did you mean '{close[0]}'?" if close else ""
         raise ParameterError(option, name,
                              f"a preset name{hint} (allowed: {', '.join(PRESETS)})")

@@ -270,7 +270,7 @@ def sweep(cases: Sequence[Case], *, executor: cf.Executor | None = None,
     Raises
     ------
     InputError
-        ``cases`` not Case objects, ``executor`` without ``submit``, an ``out_dir`` that
+        ``cases`` empty or not Case objects, ``executor`` without ``submit``, an ``out_dir`` that
         cannot be written, ``save_series`` without ``out_dir``.
     runners.sweep.SweepInterrupted
         On Ctrl-C (a ``KeyboardInterrupt``); with ``out_dir`` the finished runs are saved.
@@ -291,6 +291,9 @@ def sweep(cases: Sequence[Case], *, executor: cf.Executor | None = None,
     if isinstance(cases, (str, bytes, Mapping)) or not hasattr(cases, "__iter__"):
         raise InputError(f"cases = {cases!r}: a sequence of runs made by slabtrack.cases")
     cases = list(cases)
+    if not cases:
+        raise InputError("cases = []: no cases to run; at least one run made by "
+                         "slabtrack.cases")
     for case in cases:
         if not isinstance(case, Case):
             raise InputError(f"cases: {case!r} is not a run made by slabtrack.cases")

@@ -551,3 +551,20 @@ def test_api_page_example_runs():
     (code,) = _fenced_blocks(text, "python")
     (shown,) = _fenced_blocks(text, "text")
     assert_example_prints(code, shown)
+
+
+# -- bad input at the API edge: arguments that are not of the allowed kind ------------------
+
+@pytest.mark.parametrize("name", [None, 3, ["baseline"]])
+def test_preset_of_a_non_name_is_an_input_error_naming_the_argument(name):
+    with pytest.raises(slabtrack.InputError) as err:
+        slabtrack.preset(name)
+    text = str(err.value)
+    assert "\n" not in text and text.startswith(f"name = {name!r}:"), text
+    assert all(p in text for p in slabtrack.presets())
+
+
+@pytest.mark.parametrize("empty", [[], (), iter([])])
+def test_sweep_of_no_cases_is_refused(empty):
+    with pytest.raises(slabtrack.InputError, match=r"^cases = \[\]: no cases to run"):
+        slabtrack.sweep(empty)
