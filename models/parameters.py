@@ -20,6 +20,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field, fields
 from typing import Any, ClassVar
 
+from slabtrack.models.bounds import check_bound
 from slabtrack.models.errors import InputError, ParameterError
 from slabtrack.models.trains import Train, train_from_scenario, train_table
 
@@ -147,15 +148,18 @@ def _check_value(name: str, value: Any, kind: str, unit: str,
 
 
 class _Table:
-    """Mixin: validate every field of a frozen parameter table on creation."""
+    """Mixin: validate every field of a frozen parameter table on creation: its kind, then
+    its physical bound (:data:`models.bounds.BOUNDS`)."""
 
     table: ClassVar[str] = ""
 
     def __post_init__(self) -> None:
         for f in fields(self):  # type: ignore[arg-type]
             raw = getattr(self, f.name)
-            value = _check_value(f"{self.table}.{f.name}", raw, f.metadata["kind"],
-                                 f.metadata["unit"], f.metadata["choices"])
+            name = f"{self.table}.{f.name}"
+            value = _check_value(name, raw, f.metadata["kind"], f.metadata["unit"],
+                                 f.metadata["choices"])
+            value = check_bound(name, name, value, f.metadata["unit"])
             object.__setattr__(self, f.name, value)
 
     def to_dict(self) -> dict[str, Any]:

@@ -47,6 +47,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from slabtrack.models.bounds import check_bound
 from slabtrack.models.errors import ParameterError
 
 try:  # Python >= 3.11
@@ -172,6 +173,7 @@ class SuspendedCar:
         for f in self.VEHICLE_FIELDS:
             minimum = "nonnegative" if f in ("c_tz", "c_pz") else "positive"
             value = _number(f"car.{f}", getattr(self, f), self.UNITS[f], minimum=minimum)
+            value = check_bound(f"vehicle.{f}", f"car.{f}", value, self.UNITS[f])
             object.__setattr__(self, f, value)
         for f in ("front_overhang", "rear_overhang"):
             raw = getattr(self, f)
@@ -256,7 +258,9 @@ class AxleLoadCar:
                 raise ParameterError(f"car.axle_positions[{i}]", xs[i], "a number > "
                                      f"car.axle_positions[{i - 1}] = {xs[i - 1]!r} (m): "
                                      "positions increase backwards")
-        ps = [_number(f"car.axle_loads[{i}]", p, "N") for i, p in enumerate(loads)]
+        ps = [check_bound("train.axle_load", f"car.axle_loads[{i}]",
+                          _number(f"car.axle_loads[{i}]", p, "N"), "N")
+              for i, p in enumerate(loads)]
         if len(ps) != len(xs):
             raise ParameterError("car.axle_loads", self.axle_loads, f"one load per axle: "
                                  f"{len(xs)} values (N), as car.axle_positions")

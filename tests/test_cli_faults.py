@@ -174,8 +174,8 @@ def test_cost_limits_do_not_change_run_keys():
 
 # -- failed solves ----------------------------------------------------------------------------
 @pytest.mark.parametrize("setting,field", [
-    ("pads.k_p=1", "pads.k_p = 1 N/m"), ("pads.k_p=1e20", "pads.k_p = 1e+20 N/m"),
-    ("rail.E=1e30", "rail.E = 1e+30 Pa"), ("slab.k_s=1e-6", "slab.k_s = 1e-06 N/m^2"),
+    ("pads.k_p=1", "pads.k_p = 1 N/m"), ("rail.I=1e-12", "rail.I = 1e-12 m^4"),
+    ("slab.E_s=10", "slab.E_s = 10 Pa"), ("slab.k_s=1e-6", "slab.k_s = 1e-06 N/m^2"),
 ])
 def test_likely_cause_names_the_fields(setting, field):
     key, value = setting.split("=")

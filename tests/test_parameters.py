@@ -130,3 +130,71 @@ def test_bad_files(tmp_path):
 def test_parameter_set_dict_round_trip():
     p = preset("kp-9.0e7")
     assert ParameterSet.from_dict(p.to_dict()) == p
+
+
+# -- physical bounds of the parameters (models/bounds.py) -----------------------------------
+
+def _bounded_fields():
+    from slabtrack.models.bounds import BOUNDS
+
+    return sorted(k for k in BOUNDS if not k.startswith("train."))
+
+
+@pytest.mark.parametrize("key", _bounded_fields())
+def test_a_value_above_its_physical_bound_is_refused_naming_bound_and_reason(key):
+    from slabtrack.models.bounds import BOUNDS
+    from slabtrack.models.parameters import field_unit
+
+    bound = BOUNDS[key]
+    if key != "irregularity.wavelength_min":  # (it must stay below wavelength_max)
+        ParameterSet().with_values({key: bound.high})  # the bound itself is allowed
+    with pytest.raises(ParameterError) as err:
+        ParameterSet().with_values({key: bound.high * 1.01})
+    text = str(err.value)
+    assert "\n" not in text and text.startswith(f"{key} = "), text
+    assert f"{bound.high:.3g}" in text and bound.reason in text
+    unit = field_unit(key)
+    if unit != "-":
+        assert unit in text
+
+
+@pytest.mark.parametrize("key", [k for k in _bounded_fields()
+                                 if __import__("slabtrack.models.bounds", fromlist=["B"])
+                                 .BOUNDS[k].low > 0])
+def test_a_value_below_its_lower_bound_is_refused(key):
+    from slabtrack.models.bounds import BOUNDS
+
+    with pytest.raises(ParameterError, match=rf"^{key} = .*: from "):
+        ParameterSet().with_values({key: BOUNDS[key].low * 0.99})
+
+
+@pytest.mark.parametrize("values", [{"pads.k_p": 1e300}, {"pads.eta_p": 1e6},
+                                    {"slab.eta_s": 1e9}, {"slab.eta_s": 50.0},
+                                    {"slab.k_s": 1e300}, {"rail.E": 1e300}])
+def test_the_reported_nonsense_is_refused(values):
+    with pytest.raises(InputError):
+        ParameterSet().with_values(values)
+
+
+def test_loss_factors_up_to_one_are_accepted():
+    p = ParameterSet().with_values({"pads.eta_p": 1.0, "slab.eta_s": 0.25})
+    assert (p.pads.eta_p, p.slab.eta_s) == (1.0, 0.25)
+
+
+def test_every_preset_and_the_paper_values_lie_inside_the_bounds():
+    from slabtrack.models import trains
+
+    for name in PRESETS:
+        preset(name)
+    # the paper's k_p and k_s studies (Sections 5.1, 5.2), Table 1's damping and k_s
+    ParameterSet().with_values({"pads.k_p": 9.0e7, "slab.k_s": 6.5e6, "pads.c_p": 7.5e4,
+                                "slab.c_s": 7.5e4})
+    assert len(trains.library()) == len(trains.names()) >= 14
+
+
+def test_the_vehicle_bounds_keep_every_wheel_load_below_the_axle_load_bound():
+    from slabtrack.models.bounds import BOUNDS, MAX_AXLE_LOAD_N
+
+    heaviest = ParameterSet().with_values(
+        {f"vehicle.{k}": BOUNDS[f"vehicle.{k}"].high for k in ("m_c", "m_t", "m_w", "g")})
+    assert heaviest.vehicle.static_wheel_load <= MAX_AXLE_LOAD_N
