@@ -940,7 +940,9 @@ def train_from_scenario(table: Mapping[str, Any], where: str = "train") -> Train
     ------
     models.errors.InputError
         One line naming the key (``train.car_types.a.k_pz``), the value and what is allowed;
-        an unknown library name names the closest one.
+        an unknown library name names the closest one; a user train of several cars without
+        ``couplings``, and one that takes a library train's name but is not that train
+        (``train_table`` of a library train reads back as the library train), are refused.
     """
     table = _table(where, table)
     for key in table:
@@ -964,8 +966,18 @@ def train_from_scenario(table: Mapping[str, Any], where: str = "train") -> Train
             return train(name)
         except ParameterError as err:
             raise ParameterError(f"{where}.name", err.value, err.allowed) from None
+    comp = table["composition"]
+    if isinstance(comp, list) and len(comp) > 1 and "couplings" not in table:
+        raise ParameterError(f"{where}.couplings", None, f"required for {len(comp)} cars: "
+                             f"{len(comp) - 1} coupling(s), one per joint, each "
+                             "{articulated = false, gap = M (m)} or {articulated = true}")
     rest = {k: v for k, v in table.items() if k != "name"}
-    return train_from_table(name, rest, where=where)
+    user = train_from_table(name, rest, where=where)
+    if name in names() and user != train(name):
+        raise ParameterError(f"{where}.name", name, "a name of the user train's own: the "
+                             "library's trains use " + ", ".join(names()) + " (a [train] "
+                             "table with the library's name alone is that train)")
+    return user
 
 
 def _car_table(car: Car) -> dict[str, Any]:

@@ -180,3 +180,55 @@ def test_toml_of_a_train_with_awkward_text_reads_back():
                               description="two\nlines \\ backslash")
     params = ParameterSet().with_train(odd)
     assert ParameterSet.from_dict(tomllib.loads(to_toml(params))) == params
+
+
+# -- user trains that are refused: a library train's name, joints without couplings, loads --
+
+_COACH = """
+[train.car_types.coach]
+axle_positions = [1.0, 3.5]
+axle_loads = [1.0e5, {load}]
+length = 6.0
+"""
+
+
+def test_a_user_train_with_a_library_trains_name_is_refused(tmp_path):
+    text = '[train]\nname = "HSLM-A1"\ncomposition = ["coach"]\n' + _COACH.format(load=1.2e5)
+    with pytest.raises(InputError) as err:
+        _scenario(tmp_path, text)
+    message = _one_line(err, "train.name")
+    assert "'HSLM-A1'" in message and all(n in message for n in trains.names())
+
+
+@pytest.mark.parametrize("name", ["HSLM-A3", "AVE-S103"])
+def test_a_library_train_written_as_a_table_reads_back_as_that_train(tmp_path, name):
+    p = ParameterSet().with_train(trains.train(name))
+    assert _scenario(tmp_path, to_toml(p)).train == trains.train(name)
+
+
+def test_several_cars_without_couplings_are_refused_naming_the_count(tmp_path):
+    text = ('[train]\nname = "two"\ncomposition = ["coach", "coach", "coach"]\n'
+            + _COACH.format(load=1.2e5))
+    with pytest.raises(InputError) as err:
+        _scenario(tmp_path, text)
+    assert "required for 3 cars: 2 coupling(s)" in _one_line(err, "train.couplings")
+    one = '[train]\nname = "one"\ncomposition = ["coach"]\n' + _COACH.format(load=1.2e5)
+    assert _scenario(tmp_path, one).train.n_axles == 2  # one car needs no coupling
+
+
+def test_an_axle_load_above_its_physical_bound_is_refused(tmp_path):
+    text = ('[train]\nname = "heavy"\ncomposition = ["coach"]\n' + _COACH.format(load=1e12))
+    with pytest.raises(InputError) as err:
+        _scenario(tmp_path, text)
+    assert "at most 1e+06 N" in _one_line(err, "train.car_types.coach.axle_loads[1]")
+    assert _scenario(tmp_path, text.replace("1000000000000.0", "1e6")).train is not None
+
+
+def test_a_suspended_car_above_the_vehicle_bounds_is_refused():
+    from slabtrack.models.bounds import BOUNDS
+
+    fields = dict(ParameterSet().vehicle.to_dict())
+    car = {k: fields[k] for k in trains.SuspendedCar.VEHICLE_FIELDS}
+    with pytest.raises(InputError, match=r"^car\.m_c = 10000000\.0: at most 2e\+05 kg"):
+        trains.SuspendedCar(**{**car, "m_c": 1e7})
+    assert BOUNDS["vehicle.m_c"].high == 2e5
