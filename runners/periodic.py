@@ -97,7 +97,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -107,7 +107,7 @@ from scipy.linalg import blas, lu_factor, lu_solve
 from threadpoolctl import threadpool_limits
 
 from slabtrack.models.bloch_bands import Tangency, nearest_tangency
-from slabtrack.models.errors import InputError
+from slabtrack.models.errors import InputError, SimulationError
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.models.track_cell import TrackCell, rail_receptance, track_cell
 from slabtrack.models.units import ms_to_kmh
@@ -418,6 +418,34 @@ def check_periodic_inputs(params: ParameterSet, model: str, speed: float) -> Non
     if params.irregularity.kind != "none":
         raise InputError(f"irregularity.kind = {params.irregularity.kind!r}: the periodic "
                          "engine needs the smooth rail ('none'; use the Exudyn engine)")
+
+
+def solve_failure(what: str, error: Exception | None = None,
+                  values: Mapping[str, object] | None = None) -> SimulationError | None:
+    """The one-line :class:`SimulationError` of a periodic solve that failed: a linear
+    system that is singular in floating point (``error``, a ``LinAlgError``) or responses
+    that are not finite (``values``: the impact factors and maxima); None where neither.
+
+    Parameters
+    ----------
+    what : str
+        The run, e.g. ``"the periodic sprung run at 200 km/h"``.
+    error : Exception, optional
+        The error the solve raised.
+    values : mapping, optional
+        The solution's numeric values, checked for NaN and infinity.
+    """
+    hint = ("the track's stiffness ratios are likely far from any real track (a value near "
+            "a bound of docs/model.md, Bounds)")
+    if error is not None:
+        first = str(error).splitlines()[0] if str(error) else type(error).__name__
+        return SimulationError(f"{what} failed: a singular system ({first}); {hint}")
+    bad = sorted(k for k, v in (values or {}).items()
+                 if isinstance(v, float) and not math.isfinite(v))
+    if bad:
+        return SimulationError(f"{what} failed: {bad[0]} is not finite "
+                               f"({len(bad)} values); {hint}")
+    return None
 
 
 def samples_per_period(cell: TrackCell, speed: float, settings: PeriodicSettings) -> int:
@@ -1008,7 +1036,31 @@ def _steady_state(params: ParameterSet, model: str, speed: float, settings: Peri
     """The engine for wheels at ``offsets`` (m from the rearmost, front first) with the
     condensed vehicle ``dynamic_stiffness(ω) -> (D_w, Q)``: the fields of a
     :class:`PeriodicResult` but the wall time. ``model`` ``"force"``: moving forces Q, no
-    contact system (``direct``: the rail under them summed per κ point, for many axles)."""
+    contact system (``direct``: the rail under them summed per κ point, for many axles).
+
+    Raises
+    ------
+    models.errors.SimulationError
+        A singular system or responses that are not finite (:func:`solve_failure`).
+    """
+    what = f"the periodic {model} run at {ms_to_kmh(speed):g} km/h"
+    try:
+        fields = _steady_state_fields(params, model, speed, settings, offsets,
+                                      dynamic_stiffness, direct)
+    except np.linalg.LinAlgError as err:
+        raise solve_failure(what, err) from None
+    failure = solve_failure(what, values=fields)
+    if failure is not None:
+        raise failure
+    return fields
+
+
+def _steady_state_fields(params: ParameterSet, model: str, speed: float,
+                         settings: PeriodicSettings, offsets: np.ndarray,
+                         dynamic_stiffness: Callable[[np.ndarray],
+                                                     tuple[np.ndarray, np.ndarray]],
+                         direct: bool) -> dict:
+    """Body of :func:`_steady_state` (its errors not yet checked)."""
     cell = track_cell(params)
     n_t = samples_per_period(cell, speed, settings)
     geo = _geometry(cell, params, offsets, speed, n_t, settings.passage_margin_cells)

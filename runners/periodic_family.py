@@ -39,6 +39,7 @@ from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.models.track_cell import TrackCell, track_cell
 from slabtrack.models.trains import Train
+from slabtrack.models.units import ms_to_kmh
 from slabtrack.postprocess.impact import impact_factor
 from slabtrack.runners.periodic import (
     PeriodicSettings,
@@ -49,6 +50,7 @@ from slabtrack.runners.periodic import (
     check_periodic_inputs,
     is_undamped,
     samples_per_period,
+    solve_failure,
 )
 from slabtrack.runners.periodic_train import check_train
 
@@ -220,10 +222,20 @@ def periodic_family(params: ParameterSet, trains: list[Train], speed: float,
                              "periodic_train)")
     check_periodic_inputs(params, "force", speed)
     settings = settings if settings is not None else PeriodicSettings()
-    if settings.blas_threads is None:
-        return _family(params, trains, float(speed), settings, start)
-    with threadpool_limits(settings.blas_threads, user_api="blas"):
-        return _family(params, trains, float(speed), settings, start)
+    what = f"the periodic family run at {ms_to_kmh(speed):g} km/h"
+    try:
+        if settings.blas_threads is None:
+            result = _family(params, trains, float(speed), settings, start)
+        else:
+            with threadpool_limits(settings.blas_threads, user_api="blas"):
+                result = _family(params, trains, float(speed), settings, start)
+    except np.linalg.LinAlgError as err:
+        raise solve_failure(what, err) from None
+    for member in result.members:
+        failure = solve_failure(f"{what} ({member.name})", values=member.values)
+        if failure is not None:
+            raise failure
+    return result
 
 
 def _family(params: ParameterSet, trains: list[Train], speed: float,

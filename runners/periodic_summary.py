@@ -69,8 +69,12 @@ def _tangency(result: PeriodicResult) -> dict[str, Any] | None:
 def _evidence(result: PeriodicResult) -> dict[str, Any]:
     """Why ``steady_state`` is what it is: the η → 0 sequence, or the track's damping."""
     if not result.eta_values:
+        p = result.params
         return {"reason": "damped track (pads.c_p, slab.c_s or a loss factor > 0): the "
-                          "steady state exists and is bounded",
+                          "steady state exists and is bounded; loss_factor is the engine's "
+                          "own, added to the track's",
+                "damping": {"pads.c_p": p.pads.c_p, "pads.eta_p": p.pads.eta_p,
+                            "slab.c_s": p.slab.c_s, "slab.eta_s": p.slab.eta_s},
                 "loss_factor": result.loss_factor}
     return {"reason": "undamped track: responses at regularising loss factors eta (on every "
                       "stiffness of the track) -> 0; converging: bounded (the reported values "

@@ -488,3 +488,39 @@ def test_bench_smoke():
     assert len(lines) == 1 and lines[0].exudyn is None
     assert lines[0].periodic["static_rail_deflection_pad_m"] > 0.0
     assert "periodic" in format_line(lines[0])
+
+
+# -- a periodic solve that fails: one line, a SimulationError ---------------------------------
+
+def test_solve_failure_is_one_line_naming_the_run():
+    from slabtrack.models.errors import SimulationError
+    from slabtrack.runners.periodic import solve_failure
+
+    what = "the periodic sprung run at 200 km/h"
+    err = solve_failure(what, np.linalg.LinAlgError("Singular matrix"))
+    assert isinstance(err, SimulationError) and "\n" not in str(err)
+    assert str(err).startswith(f"{what} failed: a singular system (Singular matrix)")
+    nan = solve_failure(what, values={"impact_contact_force": math.nan, "kappa_points": 6,
+                                      "max_rail_deflection_pad_m": 1e-3})
+    assert str(nan).startswith(f"{what} failed: impact_contact_force is not finite (1 values)")
+    assert solve_failure(what, values={"impact_contact_force": 0.01}) is None
+
+
+@pytest.mark.slow
+def test_a_singular_periodic_system_gives_one_json_object_and_exit_1(monkeypatch, capsys):
+    import json
+
+    from slabtrack.runners import cli, periodic
+
+    def singular(*args, **kwargs):
+        raise np.linalg.LinAlgError("Singular matrix")
+
+    monkeypatch.setattr(periodic, "lu_factor", singular)
+    status = cli.main(["run", "--model", "sprung", "--speed", "200", "--engine", "periodic",
+                       "--set", "pads.c_p=7.5e4", "--format", "json", "--no-plot",
+                       "--no-progress"])
+    out, err = capsys.readouterr()
+    assert status == 1
+    data = json.loads(out)  # exactly one JSON object
+    assert data["exit_status"] == 1 and "a singular system (Singular matrix)" in data["error"]
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
