@@ -448,6 +448,55 @@ def solve_failure(what: str, error: Exception | None = None,
     return None
 
 
+def memory_estimate(cell: TrackCell, offsets: np.ndarray, n_t: int, margin: int,
+                    direct: bool) -> int:
+    """Bytes of the largest arrays a run allocates, before it allocates them.
+
+    With n_w wheels, N_t samples per period, n_d unfolded rail coordinates per cell and
+    n_c cells spanned by the wheels (the train's length over the slab length, + 2): the
+    static kernel's offsets (cells x n_w x N_t integers, :class:`_Accumulator`), the
+    observation sums Γ_s (n_s x N_t x 2 x n_d), the wheels' geometry (~12 numbers per wheel
+    and sample), the κ buffers and, with a contact system, the sums Γ_q (n_q x N_t x n_d²)
+    and about three copies of the moving receptance A ((n_w N_t)², the LU or GMRES
+    operators). Float64 and int64 throughout (8 bytes), times :data:`MEMORY_MARGIN`.
+    """
+    n_w, n_d = int(offsets.size), cell.n_unfolded
+    span = int(math.ceil((float(offsets.max() - offsets.min())) / cell.length)) + 2
+    n_cells = span + 2 * margin
+    n_s = n_cells + span + 1
+    words = (n_cells * n_w * n_t + n_s * n_t * 2 * n_d + 12 * n_w * n_t
+             + 2 * _Accumulator.CHUNK * n_t * n_d * n_d)
+    if not direct:
+        words += (2 * span + 1) * n_t * n_d * n_d + 3 * (n_w * n_t) ** 2
+    return int(MEMORY_MARGIN * 8 * words)
+
+
+MEMORY_MARGIN = 1.25
+"""Factor on the counted arrays of :func:`memory_estimate`: the temporaries it leaves out.
+Measured with tracemalloc on table1-damped (2026-12-22): the sprung mass at 200 km/h peaks at
+267 MB against 229 MB counted (1.17), the vehicle at 108 km/h at 668 MB against 545 MB (1.23),
+HSLM-A1 at 200 km/h at 205 MB against 216 MB (0.95)."""
+
+
+def check_memory(params: ParameterSet, model: str, speed: float, n_wheels: int,
+                 need: int) -> None:
+    """Refuse a run whose :func:`memory_estimate` ``need`` is above ``solver.max_memory``.
+
+    Raises
+    ------
+    models.errors.InputError
+        Naming the limit, the run, the estimate and the setting that allows it.
+    """
+    limit = params.solver.max_memory
+    if need <= limit:
+        return
+    raise InputError(
+        f"solver.max_memory = {limit:g}: the periodic {model} run at {ms_to_kmh(speed):g} "
+        f"km/h ({n_wheels:,} wheels) needs about {need / 1e9:.3g} GB (the arrays of "
+        f"runners/periodic.py, memory_estimate); use fewer cars or set solver.max_memory "
+        f">= {need:.3g} (bytes) to allow it")
+
+
 def samples_per_period(cell: TrackCell, speed: float, settings: PeriodicSettings) -> int:
     """N_t: the frequency and element rules, a multiple of the rail elements per cell (so
     that every rail node is a sample position), capped by ``settings.max_samples``."""
@@ -1063,6 +1112,8 @@ def _steady_state_fields(params: ParameterSet, model: str, speed: float,
     """Body of :func:`_steady_state` (its errors not yet checked)."""
     cell = track_cell(params)
     n_t = samples_per_period(cell, speed, settings)
+    check_memory(params, model, speed, offsets.size,
+                 memory_estimate(cell, offsets, n_t, settings.passage_margin_cells, direct))
     geo = _geometry(cell, params, offsets, speed, n_t, settings.passage_margin_cells)
     omega_m = 2.0 * np.pi * np.fft.fftfreq(n_t, d=geo.period / n_t)
     D_w, Q = dynamic_stiffness(omega_m)

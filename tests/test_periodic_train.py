@@ -237,3 +237,21 @@ def test_no_library_suspended_train_is_articulated():
     for name, t in library().items():
         assert check_train(t) in ("axle_load", "suspended"), name
     assert train("HSLM-A1").is_articulated  # articulated axle-load trains are run
+
+
+# -- a train too large for memory: refused before anything is allocated ------------------------
+
+def test_a_train_above_the_memory_limit_is_refused_with_its_estimate():
+    from slabtrack.models import trains as tr
+    from slabtrack.models.errors import InputError as Refused
+    from slabtrack.models.parameters import ParameterSet as Params
+    from slabtrack.runners.periodic_train import periodic_train as run_train
+
+    coach = tr.AxleLoadCar((1.0, 3.5), (1.0e5, 1.2e5), 6.0, "coach")
+    long = tr.Train("long", (coach,) * 2000, (tr.Coupling(gap=1.0),) * 1999)
+    params = Params().with_train(long)
+    with pytest.raises(Refused) as err:
+        run_train(params, long, 200 / 3.6)
+    text = str(err.value)
+    assert "\n" not in text and text.startswith("solver.max_memory = 4e+09: ")
+    assert "4,000 wheels" in text and "set solver.max_memory >= " in text
