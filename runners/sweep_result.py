@@ -291,9 +291,6 @@ def sweep(cases: Sequence[Case], *, executor: cf.Executor | None = None,
     if isinstance(cases, (str, bytes, Mapping)) or not hasattr(cases, "__iter__"):
         raise InputError(f"cases = {cases!r}: a sequence of runs made by slabtrack.cases")
     cases = list(cases)
-    if not cases:
-        raise InputError("cases = []: no cases to run; at least one run made by "
-                         "slabtrack.cases")
     for case in cases:
         if not isinstance(case, Case):
             raise InputError(f"cases: {case!r} is not a run made by slabtrack.cases")
@@ -307,6 +304,10 @@ def sweep(cases: Sequence[Case], *, executor: cf.Executor | None = None,
     folder = None if out_dir is None else output_dir(out_dir, option="out_dir")
     if folder is None and save_series:
         raise InputError("save_series = True: needs out_dir, the folder of the series files")
+    # the other arguments first: each refusal names its own
+    if not cases:
+        raise InputError("cases = []: no cases to run; at least one run made by "
+                         "slabtrack.cases")
     outcome = run_sweep(cases, folder, executor=executor or InProcessExecutor(),
                         progress=progress, save_series=save_series,
                         retry_failed=retry_failed, cross_check=cross_check)
