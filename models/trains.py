@@ -47,6 +47,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from slabtrack.models.bounds import check_bound
 from slabtrack.models.errors import ParameterError
 
 try:  # Python >= 3.11
@@ -172,6 +173,7 @@ class SuspendedCar:
         for f in self.VEHICLE_FIELDS:
             minimum = "nonnegative" if f in ("c_tz", "c_pz") else "positive"
             value = _number(f"car.{f}", getattr(self, f), self.UNITS[f], minimum=minimum)
+            value = check_bound(f"vehicle.{f}", f"car.{f}", value, self.UNITS[f])
             object.__setattr__(self, f, value)
         for f in ("front_overhang", "rear_overhang"):
             raw = getattr(self, f)
@@ -256,7 +258,9 @@ class AxleLoadCar:
                 raise ParameterError(f"car.axle_positions[{i}]", xs[i], "a number > "
                                      f"car.axle_positions[{i - 1}] = {xs[i - 1]!r} (m): "
                                      "positions increase backwards")
-        ps = [_number(f"car.axle_loads[{i}]", p, "N") for i, p in enumerate(loads)]
+        ps = [check_bound("train.axle_load", f"car.axle_loads[{i}]",
+                          _number(f"car.axle_loads[{i}]", p, "N"), "N")
+              for i, p in enumerate(loads)]
         if len(ps) != len(xs):
             raise ParameterError("car.axle_loads", self.axle_loads, f"one load per axle: "
                                  f"{len(xs)} values (N), as car.axle_positions")
@@ -936,7 +940,9 @@ def train_from_scenario(table: Mapping[str, Any], where: str = "train") -> Train
     ------
     models.errors.InputError
         One line naming the key (``train.car_types.a.k_pz``), the value and what is allowed;
-        an unknown library name names the closest one.
+        an unknown library name names the closest one; a user train of several cars without
+        ``couplings``, and one that takes a library train's name but is not that train
+        (``train_table`` of a library train reads back as the library train), are refused.
     """
     table = _table(where, table)
     for key in table:
@@ -960,8 +966,18 @@ def train_from_scenario(table: Mapping[str, Any], where: str = "train") -> Train
             return train(name)
         except ParameterError as err:
             raise ParameterError(f"{where}.name", err.value, err.allowed) from None
+    comp = table["composition"]
+    if isinstance(comp, list) and len(comp) > 1 and "couplings" not in table:
+        raise ParameterError(f"{where}.couplings", None, f"required for {len(comp)} cars: "
+                             f"{len(comp) - 1} coupling(s), one per joint, each "
+                             "{articulated = false, gap = M (m)} or {articulated = true}")
     rest = {k: v for k, v in table.items() if k != "name"}
-    return train_from_table(name, rest, where=where)
+    user = train_from_table(name, rest, where=where)
+    if name in names() and user != train(name):
+        raise ParameterError(f"{where}.name", name, "a name of the user train's own: the "
+                             "library's trains use " + ", ".join(names()) + " (a [train] "
+                             "table with the library's name alone is that train)")
+    return user
 
 
 def _car_table(car: Car) -> dict[str, Any]:

@@ -97,7 +97,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -107,7 +107,7 @@ from scipy.linalg import blas, lu_factor, lu_solve
 from threadpoolctl import threadpool_limits
 
 from slabtrack.models.bloch_bands import Tangency, nearest_tangency
-from slabtrack.models.errors import InputError
+from slabtrack.models.errors import InputError, SimulationError
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.models.track_cell import TrackCell, rail_receptance, track_cell
 from slabtrack.models.units import ms_to_kmh
@@ -418,6 +418,83 @@ def check_periodic_inputs(params: ParameterSet, model: str, speed: float) -> Non
     if params.irregularity.kind != "none":
         raise InputError(f"irregularity.kind = {params.irregularity.kind!r}: the periodic "
                          "engine needs the smooth rail ('none'; use the Exudyn engine)")
+
+
+def solve_failure(what: str, error: Exception | None = None,
+                  values: Mapping[str, object] | None = None) -> SimulationError | None:
+    """The one-line :class:`SimulationError` of a periodic solve that failed: a linear
+    system that is singular in floating point (``error``, a ``LinAlgError``) or responses
+    that are not finite (``values``: the impact factors and maxima); None where neither.
+
+    Parameters
+    ----------
+    what : str
+        The run, e.g. ``"the periodic sprung run at 200 km/h"``.
+    error : Exception, optional
+        The error the solve raised.
+    values : mapping, optional
+        The solution's numeric values, checked for NaN and infinity.
+    """
+    hint = ("the track's stiffness ratios are likely far from any real track (a value near "
+            "a bound of docs/model.md, Bounds)")
+    if error is not None:
+        first = str(error).splitlines()[0] if str(error) else type(error).__name__
+        return SimulationError(f"{what} failed: a singular system ({first}); {hint}")
+    bad = sorted(k for k, v in (values or {}).items()
+                 if isinstance(v, float) and not math.isfinite(v))
+    if bad:
+        return SimulationError(f"{what} failed: {bad[0]} is not finite "
+                               f"({len(bad)} values); {hint}")
+    return None
+
+
+def memory_estimate(cell: TrackCell, offsets: np.ndarray, n_t: int, margin: int,
+                    direct: bool) -> int:
+    """Bytes of the largest arrays a run allocates, before it allocates them.
+
+    With n_w wheels, N_t samples per period, n_d unfolded rail coordinates per cell and
+    n_c cells spanned by the wheels (the train's length over the slab length, + 2): the
+    static kernel's offsets (cells x n_w x N_t integers, :class:`_Accumulator`), the
+    observation sums Γ_s (n_s x N_t x 2 x n_d), the wheels' geometry (~12 numbers per wheel
+    and sample), the κ buffers and, with a contact system, the sums Γ_q (n_q x N_t x n_d²)
+    and about three copies of the moving receptance A ((n_w N_t)², the LU or GMRES
+    operators). Float64 and int64 throughout (8 bytes), times :data:`MEMORY_MARGIN`.
+    """
+    n_w, n_d = int(offsets.size), cell.n_unfolded
+    span = int(math.ceil((float(offsets.max() - offsets.min())) / cell.length)) + 2
+    n_cells = span + 2 * margin
+    n_s = n_cells + span + 1
+    words = (n_cells * n_w * n_t + n_s * n_t * 2 * n_d + 12 * n_w * n_t
+             + 2 * _Accumulator.CHUNK * n_t * n_d * n_d)
+    if not direct:
+        words += (2 * span + 1) * n_t * n_d * n_d + 3 * (n_w * n_t) ** 2
+    return int(MEMORY_MARGIN * 8 * words)
+
+
+MEMORY_MARGIN = 1.25
+"""Factor on the counted arrays of :func:`memory_estimate`: the temporaries it leaves out.
+Measured with tracemalloc on table1-damped (2026-12-22): the sprung mass at 200 km/h peaks at
+267 MB against 229 MB counted (1.17), the vehicle at 108 km/h at 668 MB against 545 MB (1.23),
+HSLM-A1 at 200 km/h at 205 MB against 216 MB (0.95)."""
+
+
+def check_memory(params: ParameterSet, model: str, speed: float, n_wheels: int,
+                 need: int) -> None:
+    """Refuse a run whose :func:`memory_estimate` ``need`` is above ``solver.max_memory``.
+
+    Raises
+    ------
+    models.errors.InputError
+        Naming the limit, the run, the estimate and the setting that allows it.
+    """
+    limit = params.solver.max_memory
+    if need <= limit:
+        return
+    raise InputError(
+        f"solver.max_memory = {limit:g}: the periodic {model} run at {ms_to_kmh(speed):g} "
+        f"km/h ({n_wheels:,} wheels) needs about {need / 1e9:.3g} GB (the arrays of "
+        f"runners/periodic.py, memory_estimate); use fewer cars or set solver.max_memory "
+        f">= {need:.3g} (bytes) to allow it")
 
 
 def samples_per_period(cell: TrackCell, speed: float, settings: PeriodicSettings) -> int:
@@ -1008,9 +1085,35 @@ def _steady_state(params: ParameterSet, model: str, speed: float, settings: Peri
     """The engine for wheels at ``offsets`` (m from the rearmost, front first) with the
     condensed vehicle ``dynamic_stiffness(ω) -> (D_w, Q)``: the fields of a
     :class:`PeriodicResult` but the wall time. ``model`` ``"force"``: moving forces Q, no
-    contact system (``direct``: the rail under them summed per κ point, for many axles)."""
+    contact system (``direct``: the rail under them summed per κ point, for many axles).
+
+    Raises
+    ------
+    models.errors.SimulationError
+        A singular system or responses that are not finite (:func:`solve_failure`).
+    """
+    what = f"the periodic {model} run at {ms_to_kmh(speed):g} km/h"
+    try:
+        fields = _steady_state_fields(params, model, speed, settings, offsets,
+                                      dynamic_stiffness, direct)
+    except np.linalg.LinAlgError as err:
+        raise solve_failure(what, err) from None
+    failure = solve_failure(what, values=fields)
+    if failure is not None:
+        raise failure
+    return fields
+
+
+def _steady_state_fields(params: ParameterSet, model: str, speed: float,
+                         settings: PeriodicSettings, offsets: np.ndarray,
+                         dynamic_stiffness: Callable[[np.ndarray],
+                                                     tuple[np.ndarray, np.ndarray]],
+                         direct: bool) -> dict:
+    """Body of :func:`_steady_state` (its errors not yet checked)."""
     cell = track_cell(params)
     n_t = samples_per_period(cell, speed, settings)
+    check_memory(params, model, speed, offsets.size,
+                 memory_estimate(cell, offsets, n_t, settings.passage_margin_cells, direct))
     geo = _geometry(cell, params, offsets, speed, n_t, settings.passage_margin_cells)
     omega_m = 2.0 * np.pi * np.fft.fftfreq(n_t, d=geo.period / n_t)
     D_w, Q = dynamic_stiffness(omega_m)

@@ -270,7 +270,7 @@ def sweep(cases: Sequence[Case], *, executor: cf.Executor | None = None,
     Raises
     ------
     InputError
-        ``cases`` not Case objects, ``executor`` without ``submit``, an ``out_dir`` that
+        ``cases`` empty or not Case objects, ``executor`` without ``submit``, an ``out_dir`` that
         cannot be written, ``save_series`` without ``out_dir``.
     runners.sweep.SweepInterrupted
         On Ctrl-C (a ``KeyboardInterrupt``); with ``out_dir`` the finished runs are saved.
@@ -304,6 +304,10 @@ def sweep(cases: Sequence[Case], *, executor: cf.Executor | None = None,
     folder = None if out_dir is None else output_dir(out_dir, option="out_dir")
     if folder is None and save_series:
         raise InputError("save_series = True: needs out_dir, the folder of the series files")
+    # the other arguments first: each refusal names its own
+    if not cases:
+        raise InputError("cases = []: no cases to run; at least one run made by "
+                         "slabtrack.cases")
     outcome = run_sweep(cases, folder, executor=executor or InProcessExecutor(),
                         progress=progress, save_series=save_series,
                         retry_failed=retry_failed, cross_check=cross_check)
