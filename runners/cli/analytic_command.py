@@ -14,8 +14,10 @@ from slabtrack.models.units import kmh_to_ms
 from slabtrack.postprocess.analytic_table import estimate_record
 from slabtrack.runners.cli.options import (
     add_train_option,
+    check_distinct,
     parameters_from_args,
     parse_speed_range,
+    refuse_ignored,
 )
 
 
@@ -28,9 +30,9 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
     p.add_argument("--n-max", type=str, default="7",
                    help="highest order n of the resonant speeds n * v_1 (default 7)")
     add_train_option(p)
-    p.add_argument("--speed-range", metavar="A:B", default=TRAIN_SPEED_RANGE,
-                   help="with a train: the speeds (km/h) of its resonance families listed "
-                        f"(default {TRAIN_SPEED_RANGE})")
+    p.add_argument("--speed-range", metavar="A:B",
+                   help="with a train (--train, a [train] table): the speeds (km/h) of its "
+                        f"resonance families listed (default {TRAIN_SPEED_RANGE})")
     p.add_argument("--format", choices=("table", "json"), default="table")
     p.set_defaults(func=run_analytic)
 
@@ -62,7 +64,14 @@ def _kp_values(texts: list[str]) -> list[float]:
 def run_analytic(args: argparse.Namespace) -> int:
     params = parameters_from_args(args)
     n_max = _n_max(args.n_max)
+    if args.speed_range is not None:
+        parse_speed_range(args.speed_range, "--speed-range")
+    refuse_ignored((("--speed-range", args.speed_range is not None and params.train is None),),
+                   "without a train", "ignored (it selects the speeds of a train's resonance "
+                   "families); give --train NAME or a scenario's [train], or drop "
+                   "--speed-range")
     kps = _kp_values(args.kp) if args.kp else [params.pads.k_p]
+    check_distinct("--kp", kps, "its row would be printed twice")
     sets = []
     for k_p in kps:
         try:
@@ -121,7 +130,7 @@ def _print_train_families(args: argparse.Namespace, sets: list[Any], n_max: int)
     """The train's resonance families per k_p, as a table or JSON (one record per k_p)."""
     from slabtrack.models.train_resonance import train_resonances
 
-    lo, hi = parse_speed_range(args.speed_range, "--speed-range")
+    lo, hi = parse_speed_range(args.speed_range or TRAIN_SPEED_RANGE, "--speed-range")
     results = [train_resonances(p, p.train, kmh_to_ms(lo), kmh_to_ms(hi), n_max)
                for p in sets]
     if args.format == "json":

@@ -21,20 +21,26 @@ import json
 import time
 from typing import Any
 
-from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import ENGINES
 from slabtrack.models.units import kmh_to_ms
-from slabtrack.runners.cli.options import parameters_from_args, parse_jobs, parse_speed
+from slabtrack.runners.cli.options import (
+    check_distinct,
+    parameters_from_args,
+    parse_jobs,
+    parse_speed,
+    refuse_ignored,
+)
 
 
 def register(subparsers, common: argparse.ArgumentParser) -> None:
     p = subparsers.add_parser("bench", parents=[common],
                               help="time single runs of the sprung-mass and vehicle models")
-    p.add_argument("--models", nargs="+", default=["sprung", "vehicle"],
-                   choices=("sprung", "vehicle", "force"))
-    p.add_argument("--speeds", nargs="+", default=["120", "300"], metavar="KMH")
+    p.add_argument("--models", nargs="+", choices=("sprung", "vehicle", "force"),
+                   help=f"the models timed (default {' '.join(DEFAULT_MODELS)})")
+    p.add_argument("--speeds", nargs="+", metavar="KMH",
+                   help=f"the speeds timed, km/h (default {' '.join(DEFAULT_SPEEDS)})")
     p.add_argument("--format", choices=("table", "json"), default="table")
-    p.add_argument("--engine", choices=ENGINES, default="exudyn",
+    p.add_argument("--engine", choices=ENGINES,
                    help="periodic: time the periodic engine beside the Exudyn run of the "
                         "same case and print the ratio, the periodic run right after the "
                         "previous Exudyn run and repeated at once (default exudyn: Exudyn "
@@ -54,14 +60,56 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
     p.set_defaults(func=run_bench)
 
 
+DEFAULT_MODELS = ("sprung", "vehicle")
+"""Models of ``bench`` without ``--models``."""
+
+DEFAULT_SPEEDS = ("120", "300")
+"""Speeds (km/h) of ``bench`` without ``--speeds``."""
+
+
+def check_bench_options(args: argparse.Namespace) -> None:
+    """Refuse the combinations of options in which one would be ignored or contradict
+    another (one line naming the option); fills in the defaults of ``--models``,
+    ``--speeds`` and ``--engine``."""
+    if args.paper:
+        refuse_ignored((("--models", args.models is not None),
+                        ("--speeds", args.speeds is not None),
+                        ("--engine", args.engine is not None), ("--family", args.family),
+                        ("--no-exudyn", args.no_exudyn), ("--profile", args.profile)),
+                       f"with --paper {args.paper}", "ignored (--paper times the whole paper "
+                       "reproduction, with its own models, speeds and engines); drop one of "
+                       "them")
+    else:
+        refuse_ignored((("--jobs", args.jobs is not None),), "without --paper",
+                       "ignored (the single runs are timed one at a time); give --paper or "
+                       "drop --jobs")
+    engine = args.engine or "exudyn"
+    if engine != "periodic":
+        refuse_ignored((("--family", args.family), ("--no-exudyn", args.no_exudyn)),
+                       f"with --engine {engine}", "needs --engine periodic (it times the "
+                       "periodic engine)")
+    else:
+        refuse_ignored((("--profile", args.profile),), "with --engine periodic",
+                       "ignored (--profile prints Exudyn's timers of the Exudyn bench); drop "
+                       "one of them")
+        if args.family:
+            refuse_ignored((("--models", args.models is not None),
+                            ("--no-exudyn", args.no_exudyn)), "with --family",
+                           "ignored (--family times HSLM-A1 to A10 in the periodic engine "
+                           "alone); drop one of them")
+    args.engine = engine
+    args.models = list(args.models or DEFAULT_MODELS)
+    args.speeds = list(args.speeds or DEFAULT_SPEEDS)
+    check_distinct("--models", args.models, "it would be timed twice")
+
+
 def run_bench(args: argparse.Namespace) -> int:
+    check_bench_options(args)
     params = parameters_from_args(args)
     if args.paper:
         return _bench_paper(params, args)
     speeds = [parse_speed(s, "--speeds") for s in args.speeds]
-    if args.family and args.engine != "periodic":
-        raise InputError(f"--family with --engine {args.engine}: needs --engine periodic "
-                         "(the family is the periodic engine's)")
+    check_distinct("--speeds", speeds, "it would be timed twice")
     if args.engine == "periodic":
         return _bench_periodic(params, args, speeds)
     from slabtrack.runners.simulate import simulate

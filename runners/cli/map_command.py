@@ -23,12 +23,16 @@ from slabtrack.runners.cli.options import (
     add_pool_options,
     add_progress_option,
     add_train_option,
+    check_grid_values,
+    check_model_option,
+    check_no_periodic,
     dask_executor,
     parse_jobs,
     parse_limit,
     parse_operating,
     parse_speeds,
     parse_vary,
+    stderr_warning,
     sweep_parameters,
 )
 from slabtrack.runners.cli.sweep_text import format_cross_check, format_unreadable
@@ -71,15 +75,13 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
 
 
 def run_map_command(args: argparse.Namespace) -> int:
-    from slabtrack.models.layout import observation_warning
-    from slabtrack.runners.map_sweep import model_responses, run_map
-    from slabtrack.runners.sweep import SweepInterrupted
-    from slabtrack.runners.sweep_files import RUNS_DIR
-
+    # every option and parameter is checked before an engine (Exudyn, SciPy) is imported, so
+    # that a refusal comes at once; run_map checks its arguments again (for the API)
     if args.overrides and any("," in item for item in args.overrides):
         raise InputError("--set: one value per parameter here; map axes are given with --vary")
-    speeds = parse_speeds(args.speeds)
+    speeds = parse_speeds(args.speeds, stderr_warning("map"))
     axes = [parse_vary(text) for text in args.vary]
+    _check_axes(axes)
     fixed = parse_overrides(args.overrides)
     for name, _ in axes:
         if name in fixed:
@@ -88,13 +90,26 @@ def run_map_command(args: argparse.Namespace) -> int:
             raise InputError(f"--vary {name}: also given with --set {name}={text}; give a key "
                              "either as a map axis (--vary) or fixed (--set), not both")
     jobs = parse_jobs(args.jobs)
+    limit, operating = parse_limit(args.limit), parse_operating(args.operating)
+    if (limit is None) != (operating is None):
+        raise InputError("--limit and --operating go together (the design query): give both "
+                         "or neither")
     base = sweep_parameters(args, fixed)
+    check_model_option(base, args.model)
+    check_grid_values(base, dict(axes))
+    check_no_periodic(args, [base.solver.engine])
+    out = output_dir(args.out)
+
+    from slabtrack.models.layout import observation_warning
+    from slabtrack.runners.map_sweep import model_responses, run_map
+    from slabtrack.runners.sweep import SweepInterrupted
+    from slabtrack.runners.sweep_files import RUNS_DIR
+
     args.model = run_model(base, args.model)
     response = args.response or model_responses(args.model, base.train)[0]
-    options = dict(response=response, limit=parse_limit(args.limit),
-                   operating_kmh=parse_operating(args.operating), refine=args.refine,
-                   progress=not args.no_progress, cross_check=not args.no_periodic)
-    out = output_dir(args.out)
+    options = dict(response=response, limit=limit, operating_kmh=operating,
+                   refine=args.refine, progress=not args.no_progress,
+                   cross_check=not args.no_periodic)
     try:
         if args.scheduler:
             with dask_executor(args.scheduler) as (executor, threads):
@@ -125,6 +140,18 @@ def run_map_command(args: argparse.Namespace) -> int:
         print(format_design(outcome.design, axes, response))
     print("files: " + ", ".join(str(p) for p in outcome.paths.values()))
     return 1 if outcome.n_failed else 0
+
+
+def _check_axes(axes: Sequence[tuple[str, Any]]) -> None:
+    """One or two ``--vary`` axes, each of another key (a map has one panel per value of
+    the second axis)."""
+    if len(axes) > 2:
+        raise InputError(f"--vary: {len(axes)} axes given; give one or two")
+    keys = [name for name, _ in axes]
+    for i, name in enumerate(keys):
+        if name in keys[:i]:
+            raise InputError(f"--vary {name}: given twice; give each key once (a second axis "
+                             "is another key)")
 
 
 def format_design(table: Sequence[dict[str, Any]], axes: Sequence[tuple[str, Any]],

@@ -15,7 +15,8 @@ import argparse
 import concurrent.futures as cf
 import contextlib
 import math
-from collections.abc import Iterator
+import sys
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from decimal import Decimal, InvalidOperation
 from typing import Any
 
@@ -78,6 +79,48 @@ def parse_train(name: str | None) -> Train | None:
         raise ParameterError("--train", name, err.allowed) from None
 
 
+def check_model_option(params: ParameterSet, model: str | None) -> None:
+    """Refuse ``--model`` given with a train (run, sweep, map): the train is the vehicle.
+
+    The engines refuse the same disagreement (``runners.run_plan.check_model_agrees``), but
+    only after importing SciPy; this check names the option and comes before any engine.
+    """
+    if model is not None and params.train is not None:
+        raise InputError(f"--model = {model!r}: the parameters have a train "
+                         f"({params.train.name!r}, vehicle.model = 'train'), which is the "
+                         "run's vehicle; give --model or a train (--train, a [train] table), "
+                         "not both")
+
+
+# -- refusals and warnings shared by the handlers ---------------------------------------------
+def check_distinct(option: str, values: Sequence[Any], why: str) -> None:
+    """Refuse a list of values with a value given twice (``option``: what the message names,
+    e.g. ``--set pads.k_p``; ``why``: what would happen to the duplicate, e.g. that equal
+    runs share one key and are merged silently)."""
+    for i, value in enumerate(values):
+        if value in values[:i]:
+            text = f"{value:g}" if isinstance(value, float) else repr(value)
+            raise InputError(f"{option}: the value {text} is given twice ({why}); give each "
+                             "value once")
+
+
+def refuse_ignored(given: Iterable[tuple[str, bool]], context: str, reason: str) -> None:
+    """Refuse the first option of ``given`` (name, whether it was given) that was given, in
+    one line ``OPTION CONTEXT: REASON``: ``context`` names the combination (``"with
+    --paper quick"``), ``reason`` why the option would be ignored there and what to do."""
+    for option, is_given in given:
+        if is_given:
+            raise InputError(f"{option} {context}: {reason}")
+
+
+def stderr_warning(command: str) -> Callable[[str], None]:
+    """A callback that prints a warning line of ``slabtrack COMMAND`` on stderr (the
+    ``warn`` of :func:`parse_speeds`)."""
+    def warn(message: str) -> None:
+        print(f"slabtrack {command}: warning: {message}", file=sys.stderr)
+    return warn
+
+
 # -- engine -----------------------------------------------------------------------------------
 def engine_parameters(args: argparse.Namespace) -> ParameterSet:
     """The parameter set of the command line with ``--engine`` applied (refused when it
@@ -125,6 +168,25 @@ def sweep_parameters(args: argparse.Namespace, fixed: dict[str, Any] | None = No
     return with_engine(base, getattr(args, "engine", None), given)
 
 
+def check_grid_values(base: ParameterSet, grid: dict[str, Sequence[Any]]) -> None:
+    """Check every value of a sweep's grid (``--set table.key=v1,v2``) or a map's axes
+    (``--vary``) alone on ``base`` by the parameter rules, so that a bad value is refused
+    before an engine is imported; the cases' combinations and runs are checked later
+    (:func:`runners.sweep_cases.expand_cases`)."""
+    for name, values in grid.items():
+        for value in values:
+            base.with_overrides({name: value})
+
+
+def check_no_periodic(args: argparse.Namespace, engines: Iterable[str]) -> None:
+    """Refuse ``--no-periodic`` when every case runs in the periodic engine (``engines``:
+    the engines of the cases): the cross-check it skips is the one beside Exudyn runs."""
+    if getattr(args, "no_periodic", False) and set(engines) == {"periodic"}:
+        raise InputError("--no-periodic: every run is in the periodic engine, there is no "
+                         "periodic cross-check beside an Exudyn run to skip; drop "
+                         "--no-periodic")
+
+
 # -- speeds -----------------------------------------------------------------------------------
 def parse_speed(text: str, option: str = "--speed") -> float:
     """A speed from the command line (km/h), validated; errors name ``option``."""
@@ -142,16 +204,21 @@ _SPEEDS_ALLOWED = ("a:b:step in km/h with 0 < a <= b <= 1000 and step > 0 (b inc
                    "on the grid), or a comma list of speeds in (0, 1000]")
 
 
-def parse_speeds(text: str) -> list[float]:
+def parse_speeds(text: str, warn: Callable[[str], None] | None = None) -> list[float]:
     """Speeds of a sweep from ``--speeds``: ``a:b:step`` or a comma list, in km/h.
 
     ``a:b:step`` gives a, a + step, ... up to b, including b when it falls on the grid; it is
-    evaluated in decimal arithmetic, so ``20:21:0.1`` ends at exactly 21.0.
+    evaluated in decimal arithmetic, so ``20:21:0.1`` ends at exactly 21.0. When b is not on
+    the grid (``20:502:5`` ends at 500), ``warn`` is called with a line saying so: the end
+    the user asked for is not run. A comma list with a speed given twice is refused (equal
+    runs share one key: the duplicate would be merged silently).
 
     Parameters
     ----------
     text : str
         The option's value, e.g. ``"20:500:5"`` or ``"300,350,400"``.
+    warn : callable, optional
+        Called with the warning line of a dropped end (e.g. :func:`stderr_warning`).
 
     Returns
     -------
@@ -197,10 +264,17 @@ def parse_speeds(text: str) -> list[float]:
         count = int((b - a) / step) + 1
         if count > MAX_SPEEDS:
             raise bad(f"{count} speeds, more than {MAX_SPEEDS}")
+        last = a + (count - 1) * step
+        if last != b and warn is not None:
+            warn(f"--speeds = {text!r}: the end {b} km/h is not on the grid {a} + k * {step}; "
+                 f"the last speed run is {last} km/h")
         return [float(a + i * step) for i in range(count)]
     speeds = [in_range(number(part)) for part in text.split(",")]
     if len(speeds) > MAX_SPEEDS:
         raise bad(f"{len(speeds)} speeds, more than {MAX_SPEEDS}")
+    if len(set(speeds)) < len(speeds):
+        twice = next(v for i, v in enumerate(speeds) if v in speeds[:i])
+        raise bad(f"the speed {twice:g} km/h is given twice (equal runs are merged)")
     return speeds
 
 
@@ -241,7 +315,12 @@ def parse_vary(text: str) -> tuple[str, tuple[float, ...]]:
             raise bad(f"empty or too large range (n from 1 to {MAX_AXIS_VALUES}, finite ends)")
         if a > b:
             raise bad(f"start {a:g} is greater than end {b:g}")
-        if n == 1 or a == b:
+        if n == 1 and a != b:
+            raise bad(f"n = 1 gives the start {a:g} alone and drops the end {b:g} (n is the "
+                      "number of values, not a step: n >= 2 for a range)")
+        if n > 1 and a == b:
+            raise bad(f"{n} values all equal to {a:g}")
+        if n == 1:
             values = [a]
         elif field_unit(name) in LOG_UNITS:
             if a <= 0.0:
@@ -249,13 +328,23 @@ def parse_vary(text: str) -> tuple[str, tuple[float, ...]]:
             values = list(np.geomspace(a, b, n))
         else:
             values = list(np.linspace(a, b, n))
-        return name, tuple(float(f"{v:.6g}") for v in values)
+        # the values are kept to 6 significant digits (the run keys and the tables): a range
+        # finer than that would repeat values
+        rounded = tuple(float(f"{v:.6g}") for v in values)
+        if len(set(rounded)) < n:
+            raise bad(f"{n} values from {parts[0].strip()} to {parts[1].strip()} repeat at "
+                      "6 significant digits (fewer values or a wider range)")
+        return name, rounded
     values = [parse_value(part.strip()) for part in raw.split(",") if part.strip()]
     if not values:
         raise bad("no value given")
     if any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in values):
         raise bad("a map axis takes numbers")
-    return name, tuple(float(v) for v in values)
+    floats = tuple(float(v) for v in values)
+    if len(set(floats)) < len(floats):
+        twice = next(v for i, v in enumerate(floats) if v in floats[:i])
+        raise bad(f"the value {twice:g} is given twice (equal runs are merged)")
+    return name, floats
 
 
 # -- the map's design query -------------------------------------------------------------------

@@ -11,6 +11,7 @@ from slabtrack.runners.cli.options import (
     dask_executor,
     parameters_from_args,
     parse_jobs,
+    refuse_ignored,
 )
 from slabtrack.runners.cli.sweep_text import format_unreadable
 from slabtrack.runners.output_paths import output_dir
@@ -51,13 +52,21 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
 
 
 def run_paper(args: argparse.Namespace) -> int:
+    # every option and parameter is checked before an engine (Exudyn, SciPy) is imported, so
+    # that a refusal comes at once
+    base = parameters_from_args(args)
+    jobs = parse_jobs(args.jobs)
+    if args.report_only:
+        refuse_ignored((("--jobs", args.jobs is not None),
+                        ("--scheduler", args.scheduler is not None)),
+                       "with --report-only", "ignored (--report-only computes nothing, so "
+                       "it runs no worker); drop one of them")
+    output_dir(args.out)
+
     from slabtrack.models.layout import observation_warning
     from slabtrack.runners.paper import plan_for, reproduce
     from slabtrack.runners.sweep_files import RUNS_DIR
 
-    base = parameters_from_args(args)
-    jobs = parse_jobs(args.jobs)
-    output_dir(args.out)
     plan = plan_for(args.quick, args.adaptive, args.irregularity, args.trains)
     options = {"progress": not args.no_progress, "compute": not args.report_only,
                "cross_check": not args.no_periodic}

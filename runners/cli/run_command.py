@@ -30,6 +30,7 @@ from slabtrack.models.parameters import ENGINES, MODELS, ParameterSet
 from slabtrack.runners.cli.options import (
     add_progress_option,
     add_train_option,
+    check_model_option,
     engine_parameters,
     parse_speed,
 )
@@ -142,8 +143,9 @@ def run_run(args: argparse.Namespace) -> int:
     ``slabtrack.run``), the files and the summary's text or JSON
     (:meth:`RunSummary.to_dict`)."""
     params = engine_parameters(args)
-    args.model = run_model(params, args.model)
     speed_kmh = parse_speed(args.speed)
+    check_model_option(params, args.model)
+    args.model = run_model(params, args.model)
     periodic = params.solver.engine == "periodic"
     plan = check_case(params, args.model, speed_kmh, lookup=_engine)
     out = _out_dir(args, params, speed_kmh)

@@ -29,9 +29,14 @@ from slabtrack.runners.cli.options import (
     add_pool_options,
     add_progress_option,
     add_train_option,
+    check_distinct,
+    check_grid_values,
+    check_model_option,
+    check_no_periodic,
     dask_executor,
     parse_jobs,
     parse_speeds,
+    stderr_warning,
     sweep_parameters,
 )
 from slabtrack.runners.cli.sweep_text import format_outcome
@@ -71,21 +76,29 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
 
 
 def run_sweep_command(args: argparse.Namespace) -> int:
+    # every option and parameter is checked before an engine (Exudyn, SciPy) is imported, so
+    # that a refusal comes at once
+    speeds = parse_speeds(args.speeds, stderr_warning("sweep"))
+    jobs = parse_jobs(args.jobs)
+    grid = parse_overrides(args.overrides, allow_lists=True)
+    for name, values in grid.items():
+        check_distinct(f"--set {name}", values, "equal runs are merged")
+    if args.engine is not None and "solver.engine" in grid:
+        raise InputError(f"--engine = {args.engine!r}: contradicts --set solver.engine="
+                         f"{','.join(str(v) for v in grid['solver.engine'])}; give one of them")
+    base = sweep_parameters(args)
+    check_model_option(base, args.model)
+    check_grid_values(base, grid)
+    check_no_periodic(args, grid.get("solver.engine", [base.solver.engine]))
+    out = output_dir(args.out)
+
     from slabtrack.postprocess.speed_refinement import GridRule
     from slabtrack.postprocess.sweep_curves import write_sweep_curves
     from slabtrack.runners.sweep import SweepInterrupted, run_sweep
     from slabtrack.runners.sweep_cases import expand_cases
     from slabtrack.runners.sweep_files import RUNS_DIR, write_sweep_table
 
-    speeds = parse_speeds(args.speeds)
-    jobs = parse_jobs(args.jobs)
-    grid = parse_overrides(args.overrides, allow_lists=True)
-    if args.engine is not None and "solver.engine" in grid:
-        raise InputError(f"--engine = {args.engine!r}: contradicts --set solver.engine="
-                         f"{','.join(str(v) for v in grid['solver.engine'])}; give one of them")
-    base = sweep_parameters(args)
     cases = expand_cases(base, run_model(base, args.model), speeds, grid)
-    out = output_dir(args.out)
     options: dict[str, Any] = {"progress": not args.no_progress,
                                "save_series": args.save_series,
                                "retry_failed": args.retry_failed,
