@@ -18,7 +18,9 @@ from __future__ import annotations
 import argparse
 import importlib
 import json
+import os
 import sys
+from typing import Any
 
 from slabtrack.models.errors import InputError, SimulationError
 from slabtrack.runners.cli.options import common_parser
@@ -38,8 +40,30 @@ COMMAND_MODULES = (
 """Modules that register subcommands, in the order they are listed in ``--help``."""
 
 
+class _UsageError(SystemExit):
+    """argparse's usage error (exit status 2), with its message (``args[1]``)."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse's parser (its subcommands' too: ``add_subparsers`` makes them of this
+    class), whose usage error is a :class:`_UsageError`, so that :func:`main` can add the
+    JSON object on stdout that ``--format json`` promises."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.print_usage(sys.stderr)
+        print(f"{self.prog}: error: {message}", file=sys.stderr)
+        raise _UsageError(2, message)
+
+
+def _asks_json(argv: list[str]) -> bool:
+    """Whether the command line asks for ``--format json`` (read from the words, for a
+    command line that did not parse)."""
+    return "--format=json" in argv or any(
+        a == "--format" and b == "json" for a, b in zip(argv, argv[1:]))
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="slabtrack",
         description="Resonance of slab track under moving vehicles (Exudyn models, "
                     "analytical resonant speeds, impact factors). SI units inside; speeds "
@@ -63,14 +87,98 @@ def _fail(args: argparse.Namespace, kind: str, message: str, status: int) -> int
     return status
 
 
+SIGPIPE_STATUS = 128 + 13
+"""Exit status after a closed pipe on stdout (``slabtrack trains | head -1``): what a shell
+reports for a program killed by SIGPIPE, as the coreutils are. It is returned, not raised
+as the signal, because :func:`main` also runs inside other programs (tests, notebooks)
+that a signal would kill."""
+
+
+class _StdoutError(Exception):
+    """A write to standard output failed; the OSError is the ``__cause__``."""
+
+
+class _GuardedStdout:
+    """Standard output whose write errors come as :class:`_StdoutError`, so that
+    :func:`main` tells them from errors writing other files (a full results disk is not a
+    full stdout); every other attribute is the wrapped stream's."""
+
+    def __init__(self, stream: Any) -> None:
+        self._stream = stream
+
+    def write(self, text: str) -> int:
+        try:
+            return self._stream.write(text)
+        except OSError as exc:
+            raise _StdoutError from exc
+
+    def flush(self) -> None:
+        try:
+            self._stream.flush()
+        except OSError as exc:
+            raise _StdoutError from exc
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._stream, name)
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Entry point of the ``slabtrack`` console script; returns the exit status."""
+    """Entry point of the ``slabtrack`` console script; returns the exit status.
+
+    A write error on standard output ends the command quietly, as the coreutils do: a
+    closed pipe silently with :data:`SIGPIPE_STATUS`, any other (a full device) with one
+    line on stderr and status 1 (:func:`_stdout_failed`).
+    """
+    stream = sys.stdout
+    sys.stdout = _GuardedStdout(stream)
+    try:
+        try:
+            return _main(argv)
+        finally:
+            sys.stdout.flush()  # what is still buffered fails here, not at exit
+    except _StdoutError as exc:
+        return _stdout_failed(stream, argv, exc.__cause__)
+    finally:
+        sys.stdout = stream
+
+
+def _stdout_failed(stream: Any, argv: list[str] | None, error: Any) -> int:
+    """After a failed write to ``stream`` (stdout): point its file descriptor at
+    ``os.devnull``, so that the flush at interpreter exit does not fail again ("Exception
+    ignored ... BrokenPipeError", the Python docs' note on SIGPIPE); then a closed pipe
+    ends silently with :data:`SIGPIPE_STATUS`, any other error with one line on stderr and
+    status 1."""
+    try:
+        fd = stream.fileno()
+    except (OSError, ValueError):
+        fd = None  # not a file (a test's captured output): nothing is flushed at exit
+    if fd is not None:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, fd)
+        os.close(devnull)
+    if isinstance(error, BrokenPipeError):
+        return SIGPIPE_STATUS
+    words = [a for a in (sys.argv[1:] if argv is None else argv) if not a.startswith("-")]
+    name = f"slabtrack {words[0]}" if words else "slabtrack"
+    reason = getattr(error, "strerror", None) or str(error)
+    print(f"{name}: cannot write to standard output: {reason}", file=sys.stderr)
+    return 1
+
+
+def _main(argv: list[str] | None) -> int:
+    """The command of ``argv``: parse it, run its handler and report its failures."""
     try:
         parser = build_parser()  # imports the command modules (light: no Exudyn, no SciPy)
     except KeyboardInterrupt:
         print("slabtrack: interrupted", file=sys.stderr)
         return 130
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except _UsageError as exc:
+        words = sys.argv[1:] if argv is None else argv
+        if _asks_json(words):
+            print(json.dumps({"error": f"error: {exc.args[1]}", "exit_status": 2}))
+        raise SystemExit(2) from None
     try:
         return int(args.func(args) or 0)
     except InputError as exc:
