@@ -323,3 +323,62 @@ def test_static_solve_fails_where_the_ratios_say(setting, works):
     else:
         with pytest.raises(SimulationError, match=f"likely cause: .*{next(iter(setting))}"):
             static_response(params)
+
+
+# -- a write error on stdout ------------------------------------------------------------------
+# (runners/cli/__init__.py main: a closed pipe ends silently with 141, a full device with one
+# line and status 1, as the coreutils do; never a traceback, nor Python's "Exception ignored"
+# at the exit flush)
+import os  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+needs_dev_full = pytest.mark.skipif(not Path("/dev/full").exists(), reason="needs /dev/full")
+
+
+def _with_stdout(args: list[str], stdout) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "slabtrack.runners.cli", *args], stdout=stdout,
+                          stderr=subprocess.PIPE, text=True, cwd=REPO, timeout=300)
+
+
+@pytest.mark.parametrize("args", [
+    ["params", "--format", "toml"],
+    ["trains", "--format", "json"],
+    ["analytic", "--train", "HSLM-A3"],
+    ["--help"],
+])
+@pytest.mark.slow
+@needs_dev_full
+def test_a_full_stdout_gives_one_line_and_status_1(args):
+    with open("/dev/full", "w") as full:
+        proc = _with_stdout(args, full)
+    name = "slabtrack" if args[0].startswith("-") else f"slabtrack {args[0]}"
+    assert proc.returncode == 1, proc.stderr
+    assert proc.stderr == f"{name}: cannot write to standard output: No space left on device\n"
+
+
+@pytest.mark.slow
+@needs_dev_full
+def test_a_full_stdout_after_a_periodic_run_gives_one_line():
+    with open("/dev/full", "w") as full:
+        proc = _with_stdout(["run", "--engine", "periodic", "--preset", "table1-damped",
+                             "--speed", "200", "--format", "json"], full)
+    assert proc.returncode == 1, proc.stderr
+    assert proc.stderr == ("slabtrack run: cannot write to standard output: No space left on "
+                           "device\n")
+
+
+@pytest.mark.parametrize("args", [
+    ["trains"],
+    ["params", "--format", "toml"],
+    ["--help"],
+])
+@pytest.mark.slow
+def test_a_closed_pipe_ends_silently_with_the_sigpipe_status(args):
+    read_end, write_end = os.pipe()
+    os.close(read_end)  # the reader is gone before the first write: every write fails
+    try:
+        proc = _with_stdout(args, write_end)
+    finally:
+        os.close(write_end)
+    assert (proc.returncode, proc.stderr) == (slabtrack.SIGPIPE_STATUS, "")
+    assert slabtrack.SIGPIPE_STATUS == 128 + signal.SIGPIPE

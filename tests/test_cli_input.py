@@ -153,3 +153,147 @@ def test_analytic_takes_any_pad_spacing_and_ignores_the_mesh():
 ])
 def test_bad_speed_names_the_option_given(args, option):
     _assert_rejected(run_cli(*args), option, "a speed in km/h")
+
+
+# -- grids, ignored options and refusals before any engine -------------------------------------
+# (the grid rules of runners/cli/options.py; the options a combination would ignore; every
+# option and parameter refusal comes before Exudyn or SciPy is imported)
+import subprocess  # noqa: E402
+import sys  # noqa: E402
+
+from slabtrack.models.errors import InputError  # noqa: E402
+from slabtrack.runners.cli import main  # noqa: E402
+from slabtrack.runners.cli.options import parse_speeds, parse_vary  # noqa: E402
+
+
+@pytest.mark.parametrize("text,fragment", [
+    ("pads.k_p=1e7:1e8:1", "n = 1 gives the start 1e+07 alone and drops the end 1e+08"),
+    ("pads.k_p=6e7,6e7", "the value 6e+07 is given twice"),
+    ("pads.k_p=6e7:6e7:3", "3 values all equal to 6e+07"),
+    ("pads.k_p=1e7:1.000001e7:50", "repeat at 6 significant digits"),
+    ("solver.lead_in=10,20,10", "the value 10 is given twice"),
+])
+def test_vary_refuses_a_dropped_end_or_a_repeated_value(text, fragment):
+    with pytest.raises(InputError) as err:
+        parse_vary(text)
+    assert f"--vary {text!r}" in str(err.value) and fragment in str(err.value)
+    assert "\n" not in str(err.value)
+
+
+def test_vary_keeps_a_single_value_and_whole_ranges():
+    assert parse_vary("pads.k_p=6e7:6e7:1") == ("pads.k_p", (6e7,))
+    assert parse_vary("solver.lead_in=10:20:3") == ("solver.lead_in", (10.0, 15.0, 20.0))
+
+
+def test_speeds_refuse_a_repeated_speed_and_warn_of_a_dropped_end():
+    with pytest.raises(InputError) as err:
+        parse_speeds("200,300,200")
+    assert "--speeds = '200,300,200'" in str(err.value)
+    assert "the speed 200 km/h is given twice" in str(err.value)
+    warnings: list[str] = []
+    assert parse_speeds("20:502:5", warnings.append)[-1] == 500.0
+    assert warnings == ["--speeds = '20:502:5': the end 502 km/h is not on the grid 20 + k * 5; "
+                        "the last speed run is 500 km/h"]
+    assert parse_speeds("20:500:5", warnings.append)[-1] == 500.0
+    assert parse_speeds("20:21:0.1", warnings.append)[-1] == 21.0
+    assert len(warnings) == 1  # the ends on the grid give none
+
+
+@pytest.mark.parametrize("args,fragment", [
+    (["bench", "--no-exudyn"], "--no-exudyn with --engine exudyn: needs --engine periodic"),
+    (["bench", "--engine", "periodic", "--profile", "--no-exudyn"],
+     "--profile with --engine periodic: ignored"),
+    (["bench", "--engine", "periodic", "--profile"], "--profile with --engine periodic"),
+    (["bench", "--paper", "quick", "--models", "sprung"], "--models with --paper quick: ignored"),
+    (["bench", "--paper", "quick", "--engine", "periodic"], "--engine with --paper quick"),
+    (["bench", "--jobs", "2"], "--jobs without --paper: ignored"),
+    (["bench", "--engine", "periodic", "--family", "--models", "force"],
+     "--models with --family: ignored"),
+    (["bench", "--engine", "periodic", "--family", "--no-exudyn"],
+     "--no-exudyn with --family: ignored"),
+    (["bench", "--speeds", "120", "120"], "--speeds: the value 120 is given twice"),
+    (["bench", "--models", "sprung", "sprung"], "--models: the value 'sprung' is given twice"),
+    (["analytic", "--speed-range", "50:400"], "--speed-range without a train: ignored"),
+    (["analytic", "--kp", "6e7", "6e7"], "--kp: the value 6e+07 is given twice"),
+    (["paper", "--report-only", "--jobs", "2"], "--jobs with --report-only: ignored"),
+    (["paper", "--report-only", "--scheduler", "tcp://127.0.0.1:1"],
+     "--scheduler with --report-only: ignored"),
+])
+def test_an_option_that_would_be_ignored_is_refused(capsys, tmp_path, args, fragment):
+    extra = ["--out", str(tmp_path / "p")] if args[0] == "paper" else []
+    assert main([*args, *extra]) == 2
+    err = capsys.readouterr().err
+    assert fragment in err and len(err.strip().splitlines()) == 1, err
+
+
+def test_analytic_speed_range_with_a_train_is_used(capsys):
+    assert main(["analytic", "--train", "HSLM-A1", "--speed-range", "100:300", "--n-max", "2",
+                 "--format", "json"]) == 0
+    (record,) = json.loads(capsys.readouterr().out)
+    assert (record["speed_min_kmh"], record["speed_max_kmh"]) == (100.0, 300.0)
+
+
+@pytest.mark.parametrize("args,fragment", [
+    (["run", "--speed", "200", "--model", "bad"], "argument --model: invalid choice: 'bad'"),
+    (["run"], "the following arguments are required: --speed"),
+    (["params", "--bogus"], "unrecognized arguments: --bogus"),
+])
+def test_a_usage_error_gives_the_json_object(capsys, args, fragment):
+    with pytest.raises(SystemExit) as stop:
+        main([*args, "--format", "json"])
+    assert stop.value.code == 2
+    out, err = capsys.readouterr()
+    assert fragment in err and "usage: slabtrack" in err
+    assert json.loads(out) == {"error": f"error: {err.splitlines()[-1].split('error: ', 1)[1]}",
+                               "exit_status": 2}
+
+
+def test_a_usage_error_without_json_prints_nothing_on_stdout(capsys):
+    with pytest.raises(SystemExit) as stop:
+        main(["run", "--speed", "200", "--model", "bad"])
+    assert stop.value.code == 2 and capsys.readouterr().out == ""
+
+
+ENGINE_CHECK = """
+import json, sys
+from slabtrack.runners.cli import main
+status = main(sys.argv[1:])
+print(json.dumps({"status": status,
+                  "engines": sorted(m for m in ("exudyn", "scipy") if m in sys.modules)}),
+      file=sys.stderr)
+"""
+"""``slabtrack ARGS`` in a fresh interpreter that reports, as the last line of stderr, the
+exit status and which engines (Exudyn, SciPy) it imported."""
+
+
+@pytest.mark.parametrize("args,fragment", [
+    (["sweep", "--speeds", "200,200"], "--speeds = '200,200'"),
+    (["sweep", "--speeds", "200", "--set", "pads.k_p=6e7,6e7"], "--set pads.k_p"),
+    (["sweep", "--speeds", "200", "--set", "pads.k_p=6e7,-1"], "pads.k_p = -1.0"),
+    (["sweep", "--speeds", "200", "--jobs", "0"], "--jobs = '0'"),
+    (["sweep", "--train", "HSLM-A1", "--model", "force", "--speeds", "200"],
+     "--model = 'force': the parameters have a train ('HSLM-A1'"),
+    (["sweep", "--engine", "periodic", "--no-periodic", "--speeds", "200"], "--no-periodic"),
+    (["map", "--speeds", "200", "--vary", "pads.k_p=1e7:1e8:1"], "drops the end 1e+08"),
+    (["map", "--speeds", "200", "--vary", "pads.k_p=6e7,6e7"], "given twice"),
+    (["map", "--speeds", "200", "--vary", "pads.k_p=6e7,7e7", "--limit", "0.1"],
+     "--limit and --operating go together"),
+    (["map", "--speeds", "200", "--vary", "slab.k_s=6.5e8,0"], "slab.k_s = 0"),
+    (["map", "--train", "Paper-Table1", "--model", "vehicle", "--speeds", "200", "--vary",
+      "pads.k_p=6e7,9e7"], "vehicle.model = 'train'"),
+    (["paper", "--jobs", "0"], "--jobs = '0'"),
+    (["paper", "--set", "pads.k_p=-1"], "pads.k_p = -1.0"),
+    (["run", "--train", "HSLM-A1", "--model", "force", "--speed", "200"], "--model = 'force'"),
+    (["run", "--speed", "2000"], "--speed = 2000.0"),
+    (["bench", "--no-exudyn"], "--no-exudyn"),
+])
+@pytest.mark.slow
+def test_a_refusal_imports_no_engine(tmp_path, args, fragment):
+    if args[0] in ("sweep", "map", "paper"):
+        args = [*args, "--out", str(tmp_path / "out")]
+    proc = subprocess.run([sys.executable, "-c", ENGINE_CHECK, *args], capture_output=True,
+                          text=True, timeout=120, cwd=tmp_path)
+    *lines, report = proc.stderr.strip().splitlines()
+    assert json.loads(report) == {"status": 2, "engines": []}, proc.stderr
+    assert len(lines) == 1 and fragment in lines[0], proc.stderr
+    assert not (tmp_path / "out").exists()
