@@ -52,7 +52,8 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
     p.add_argument("--no-exudyn", action="store_true",
                    help="with --engine periodic: time the periodic engine only")
     p.add_argument("--profile", action="store_true",
-                   help="also print Exudyn's CPU-time statistics of each run (where time goes)")
+                   help="also print Exudyn's CPU-time statistics of each Exudyn run (where time "
+                        "goes; not with --engine periodic)")
     p.add_argument("--paper", choices=("quick", "default"),
                    help="instead: time the whole paper reproduction from nothing cached (in a "
                         "temporary folder) and print the time of each stage")
