@@ -13,6 +13,7 @@ from slabtrack.runners.cli.options import (
     parameters_from_args,
     parse_jobs,
     parse_max_hours,
+    refuse_ignored,
 )
 from slabtrack.runners.cli.sweep_text import format_unreadable
 from slabtrack.runners.output_paths import output_dir
@@ -54,17 +55,26 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
 
 
 def run_paper(args: argparse.Namespace) -> int:
+    # every option and parameter is checked before an engine (Exudyn, SciPy) is imported, so
+    # that a refusal comes at once
+    base = parameters_from_args(args)
+    jobs = parse_jobs(args.jobs)
+    max_wall_time_s = parse_max_hours(args.max_hours)
+    if args.report_only:
+        refuse_ignored((("--jobs", args.jobs is not None),
+                        ("--scheduler", args.scheduler is not None)),
+                       "with --report-only", "ignored (--report-only computes nothing, so "
+                       "it runs no worker); drop one of them")
+    output_dir(args.out)
+
     from slabtrack.models.layout import observation_warning
     from slabtrack.runners.paper import plan_for, reproduce
     from slabtrack.runners.sweep_files import RUNS_DIR
 
-    base = parameters_from_args(args)
-    jobs = parse_jobs(args.jobs)
-    output_dir(args.out)
     plan = plan_for(args.quick, args.adaptive, args.irregularity, args.trains)
     options = {"progress": not args.no_progress, "compute": not args.report_only,
                "cross_check": not args.no_periodic,
-               "max_wall_time_s": parse_max_hours(args.max_hours)}
+               "max_wall_time_s": max_wall_time_s}
     if args.scheduler and not args.report_only:
         with dask_executor(args.scheduler) as (executor, threads):
             outcome = reproduce(args.out, plan, base=base, jobs=jobs or threads,

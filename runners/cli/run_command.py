@@ -31,6 +31,7 @@ from slabtrack.runners.cli.options import (
     add_progress_option,
     add_time_limit_option,
     add_train_option,
+    check_model_option,
     engine_parameters,
     parse_max_hours,
     parse_speed,
@@ -157,12 +158,14 @@ def run_run(args: argparse.Namespace) -> int:
     ``slabtrack.run``), the files and the summary's text or JSON
     (:meth:`RunSummary.to_dict`)."""
     params = engine_parameters(args)
-    args.model = run_model(params, args.model)
     speed_kmh = parse_speed(args.speed)
+    max_wall_time_s = parse_max_hours(args.max_hours)
+    check_model_option(params, args.model)
+    args.model = run_model(params, args.model)
     periodic = params.solver.engine == "periodic"
     plan = check_case(params, args.model, speed_kmh, lookup=_engine)
     if plan is not None:
-        check_run_time(plan, parse_max_hours(args.max_hours), not args.no_progress)
+        check_run_time(plan, max_wall_time_s, not args.no_progress)
     out = _out_dir(args, params, speed_kmh)
     with distance_bar(plan, not (periodic or args.no_progress)) as progress:
         result = run_case(params, args.model, speed_kmh, progress=progress, lookup=_engine)
