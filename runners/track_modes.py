@@ -283,6 +283,15 @@ def default_f_max(params: ParameterSet) -> float:
                                                          params.pads.l_p)
 
 
+def start_vector(n: int) -> np.ndarray:
+    """The Lanczos start vector of every ``eigsh`` call: random (so that no mode is
+    orthogonal to it, as a symmetric vector would be to the track's antisymmetric modes) but
+    always the same, so that a repeated command prints the same digits (ARPACK's own start
+    vector is drawn anew each call, which moved the energy shares of the near-degenerate slab
+    modes by up to 1e-8 between two runs)."""
+    return np.random.default_rng(20161).standard_normal(n)
+
+
 def eigen_below(K: Any, M: Any, lam_max: float, block: int = SLICE_MODES
                 ) -> tuple[np.ndarray, np.ndarray]:
     """Every eigenpair of K φ = λ M φ with λ <= ``lam_max`` (K, M sparse, symmetric, M
@@ -305,7 +314,7 @@ def eigen_below(K: Any, M: Any, lam_max: float, block: int = SLICE_MODES
     covered, sigma = -math.inf, -1.0
     values, vectors = [], []
     while covered <= lam_max:
-        vals, vecs = spla.eigsh(K, k=block, M=M, sigma=sigma, which="LM")
+        vals, vecs = spla.eigsh(K, k=block, M=M, sigma=sigma, which="LM", v0=start_vector(n))
         reach = float(np.max(np.abs(vals - sigma))) * (1.0 - 1e-6)
         if covered > -math.inf and sigma - reach > covered:
             sigma = covered + 0.5 * (sigma - covered)
@@ -361,7 +370,8 @@ def track_modes(params: ParameterSet, count: int | None = None,
     if count is not None:
         if isinstance(count, bool) or not isinstance(count, int) or not 1 <= count < n - 1:
             raise InputError(f"count = {count!r}: a whole number of modes from 1 to {n - 2}")
-        vals, vecs = spla.eigsh(asm.K, k=count, M=asm.M, sigma=-1.0, which="LM")
+        vals, vecs = spla.eigsh(asm.K, k=count, M=asm.M, sigma=-1.0, which="LM",
+                                v0=start_vector(n))
         order = np.argsort(vals)
         vals, vecs = vals[order], vecs[:, order]
         method = "scipy eigsh (shift-invert) on M, K from Exudyn ComputeLinearizedSystem"
