@@ -1,4 +1,6 @@
-"""Vertical rail irregularity profiles r(x) under the wheels (issue 9); numpy/scipy, no Exudyn.
+"""Vertical rail irregularity profiles r(x) under the wheels (issue 9); numpy, and SciPy inside
+the functions that need it (so that planning a run, :mod:`runners.run_plan`, loads no SciPy);
+no Exudyn.
 
 :func:`make_profile` turns the ``[irregularity]`` table
 (:class:`models.parameters.IrregularityParams`) into a :class:`Profile`, a callable r(x)
@@ -48,8 +50,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from scipy.interpolate import CubicSpline
-from scipy.signal import czt, welch
 
 from slabtrack.models.errors import InputError
 from slabtrack.models.irregularity_spectra import SPECTRA, Spectrum
@@ -169,6 +169,8 @@ def make_profile(params: IrregularityParams, x_min: float, x_max: float) -> Prof
         x = _grid(h, x_min, x_max, "wavelength_min", params.wavelength_min)
         r = cosine_sum_on_grid(omega, amplitudes, phases, x[0], h, x.size)
         band = (2.0 * math.pi / params.wavelength_max, 2.0 * math.pi / params.wavelength_min)
+        from scipy.interpolate import CubicSpline
+
         return Profile(params, x, r, CubicSpline(x, r), spectrum, band)
     x, r = read_profile_csv(params.file)
     return Profile(params, x, r, _Linear(x, r))
@@ -230,6 +232,8 @@ def cosine_sum_on_grid(omega: np.ndarray, amplitudes: np.ndarray, phases: np.nda
     if omega.size == 1:
         x = x0 + h * np.arange(n)
         return float(amplitudes[0]) * np.cos(omega[0] * x + float(phases[0]))
+    from scipy.signal import czt
+
     d_omega = (omega[-1] - omega[0]) / (omega.size - 1)
     k = np.arange(omega.size)
     c = amplitudes * np.exp(1j * (phases + k * d_omega * x0))
@@ -317,6 +321,8 @@ def estimate_psd(x: np.ndarray, r: np.ndarray, segment_length: float | None = No
     length = x[-1] - x[0]
     nperseg = round((segment_length if segment_length is not None else length / 8.0) / h)
     nperseg = int(min(x.size, max(8, nperseg)))
+    from scipy.signal import welch
+
     n, G = welch(r, fs=1.0 / h, window="hann", nperseg=nperseg, noverlap=nperseg // 2,
                  detrend="constant", scaling="density")
     keep = n > 0.0

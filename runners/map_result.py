@@ -22,6 +22,7 @@ from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import MODELS, TRAIN_MODEL, ParameterSet
 from slabtrack.models.units import MAX_SPEED_KMH
 from slabtrack.runners.one_run import _checked_params, _with_engine
+from slabtrack.runners.run_plan import DEFAULT_MAX_HOURS, max_hours_limit
 from slabtrack.runners.run_summary_type import _frozen, _plain
 from slabtrack.runners.sweep_result import _grid, _speed_list, api_error
 
@@ -213,7 +214,8 @@ def resonance_map(params: ParameterSet | None = None, model: str = "sprung", *,
                   operating_kmh: tuple[float, float] | None = None, refine: bool = False,
                   engine: str | None = None, executor: cf.Executor | None = None,
                   out_dir: str | Path | None = None, progress: bool = False,
-                  cross_check: bool = False) -> ResonanceMap:
+                  cross_check: bool = False,
+                  max_hours: float | None = DEFAULT_MAX_HOURS) -> ResonanceMap:
     """A resonance map: an impact factor (Eq. 23) over speed x one or two parameters, its
     ridge, the Eq. (22) resonant speeds and, with ``limit`` and ``operating_kmh``, the
     design query "which values keep the response at or below the limit over the operating
@@ -254,6 +256,11 @@ def resonance_map(params: ParameterSet | None = None, model: str = "sprung", *,
         A progress bar on stderr.
     cross_check : bool
         Also the periodic engine's answer beside every Exudyn run (``periodic_*`` columns).
+    max_hours : float or None
+        Refuse the map, before any run, when its runs still to compute are estimated longer
+        than this many hours of wall time (``slabtrack map --max-hours``, the same default of
+        2; with ``refine``, the first grid before it starts and each refinement round before
+        it starts; docs/commands.md, Estimates and the time limit). None: no limit.
 
     Returns
     -------
@@ -264,12 +271,14 @@ def resonance_map(params: ParameterSet | None = None, model: str = "sprung", *,
     Raises
     ------
     InputError
-        A bad argument (``vary``, ``limit``, ``operating_kmh``, ``response``, ...),
-        parameter value or run, naming it, before any run starts.
+        A bad argument (``vary``, ``limit``, ``operating_kmh``, ``response``, ``max_hours``,
+        ...), parameter value or run, naming it, before any run starts; runs estimated
+        longer than ``max_hours``.
     """
     from slabtrack.postprocess.map_analysis import RESPONSES
     from slabtrack.runners.in_process import InProcessExecutor
-    from slabtrack.runners.map_sweep import model_responses, run_map
+    from slabtrack.runners.map_responses import model_responses
+    from slabtrack.runners.map_sweep import run_map
     from slabtrack.runners.output_paths import output_dir
 
     params = _checked_params(params)
@@ -289,6 +298,7 @@ def resonance_map(params: ParameterSet | None = None, model: str = "sprung", *,
         raise InputError(f"model = {model!r}: one of {', '.join(map(repr, MODELS))}")
     if response is None:
         response = model_responses(model, params.train)[0]
+    limit_s = max_hours_limit(max_hours)
     folder = None if out_dir is None else output_dir(out_dir, option="out_dir")
     if executor is not None and not callable(getattr(executor, "submit", None)):
         raise InputError(f"executor = {executor!r}: a concurrent.futures.Executor (with "
@@ -298,7 +308,7 @@ def resonance_map(params: ParameterSet | None = None, model: str = "sprung", *,
                           limit=_limit(limit), operating_kmh=_operating(operating_kmh),
                           refine=bool(refine), executor=executor or InProcessExecutor(),
                           progress=bool(progress), cross_check=bool(cross_check),
-                          names=API_NAMES)
+                          names=API_NAMES, max_wall_time_s=limit_s)
     except InputError as exc:
         raise api_error(exc) from None
     names = [name for name, _ in axes]

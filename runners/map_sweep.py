@@ -22,16 +22,19 @@ from slabtrack.models.analytical import resonance_estimate
 from slabtrack.models.errors import InputError
 from slabtrack.models.layout import partial_layouts
 from slabtrack.models.parameters import LOG_UNITS, TABLES, TRAIN_MODEL, ParameterSet, field_unit
-from slabtrack.models.trains import Train
 from slabtrack.models.units import kmh_to_ms, ms_to_kmh
-from slabtrack.models.vehicle import CONSTANT_FORCE_MODELS
 from slabtrack.postprocess import map_analysis as rm
 from slabtrack.postprocess.cross_check import column_names as cross_check_names
 from slabtrack.postprocess.io import write_text_atomic
 from slabtrack.postprocess.steady_verdict import is_not_steady
 from slabtrack.postprocess.sweep_table import csv_value
 from slabtrack.runners.folder_lock import locks_folder
-from slabtrack.runners.sweep import run_sweep
+from slabtrack.runners.map_responses import (  # noqa: F401 (model_responses: here too)
+    CLI_NAMES,
+    check_response,
+    model_responses,
+)
+from slabtrack.runners.sweep import check_study_cost, cost_workers, run_sweep
 from slabtrack.runners.sweep_cases import expand_cases
 
 EQ20_KEYS = ("pads.k_p", "pads.l_p", "rail.E", "rail.I", "rail.m_r", "vehicle.m_w")
@@ -81,42 +84,6 @@ def train_families(base: ParameterSet, axis: rm.Axis, speed_max_kmh: float
     return [c.as_map_family() for c in curves]
 
 
-def model_responses(model: str, train: Train | None = None) -> tuple[str, ...]:
-    """The ``--response`` names that ``model`` has: a constant-force model
-    (:data:`models.vehicle.CONSTANT_FORCE_MODELS`), and the model ``"train"`` of an axle-load
-    ``train`` (moving forces), have no dynamic contact force."""
-    if model in CONSTANT_FORCE_MODELS or _moving_forces(model, train):
-        return tuple(r for r in rm.RESPONSES if r != "contact")
-    return tuple(rm.RESPONSES)
-
-
-def _moving_forces(model: str, train: Train | None) -> bool:
-    """Whether ``model`` is a train of axle loads only (no suspended car)."""
-    return model == TRAIN_MODEL and train is not None and train.kind == "axle-load"
-
-
-CLI_NAMES = {"response": "--response", "model": "--model", "vary": "--vary",
-             "limit": "--limit", "operating": "--operating", "speeds": "--speeds",
-             "grid": "--set"}
-"""What the command line calls the arguments of :func:`run_map` (its errors name them)."""
-
-
-def check_response(model: str, response: str, names: dict[str, str] = CLI_NAMES,
-                   train: Train | None = None) -> None:
-    """Raise :class:`InputError` naming ``--response`` (``names["response"]``) unless
-    ``model`` (with ``train``, the set's train) has ``response``."""
-    allowed = model_responses(model, train)
-    if response not in allowed:
-        what = (f"the axle-load train {train.name!r}" if _moving_forces(model, train)
-                else f"the {model} model")
-        why = (f"{what}'s contact force is the static wheel load by construction "
-               "(no dynamic contact force); " if response in rm.RESPONSES else "")
-        given = (f"{names['model']} {model}" if names["model"].startswith("--")
-                 else f"{names['model']} = {model!r}")
-        raise InputError(f"{names['response']} = {response!r} with {given}: {why}give one of "
-                         f"{', '.join(allowed)}")
-
-
 @dataclass(frozen=True)
 class MapOutcome:
     """What :func:`run_map` computed and wrote (``paths``: empty without a folder)."""
@@ -155,8 +122,10 @@ def run_map(base: ParameterSet, model: str, speeds_kmh: list[float], axes: list[
     before any run starts. ``cross_check``: the periodic engine beside every Exudyn run
     (:func:`runners.sweep.run_sweep`), its columns in ``map.csv``. ``out_dir`` None: the
     runs in memory (:func:`runners.sweep.run_sweep` without a folder), no files. ``names``:
-    what the errors call the arguments (:data:`CLI_NAMES`). ``max_wall_time_s``: refuse a
-    batch of runs estimated longer (:func:`runners.sweep.run_sweep`)."""
+    what the errors call the arguments (:data:`CLI_NAMES`). ``max_wall_time_s``: refuse the
+    map before its first run when the first grid's runs are estimated longer
+    (:func:`runners.sweep.check_study_cost`), and each refinement round likewise before it
+    starts (:func:`runners.sweep.run_sweep`)."""
     import time
 
     wall0 = time.perf_counter()
@@ -178,16 +147,23 @@ def run_map(base: ParameterSet, model: str, speeds_kmh: list[float], axes: list[
     counts = {"computed": 0, "cross_checked": 0}
     unreadable: list[str] = []
 
-    def sweep(batch: list) -> list[dict[str, Any]]:
-        outcome = run_sweep(batch, None if out is None else out / "sweep", jobs=jobs,
-                            executor=executor, progress=progress, cross_check=cross_check,
-                            max_wall_time_s=max_wall_time_s)
+    sweep_dir = None if out is None else out / "sweep"
+    # the first grid's estimate before any run (with --refine: the first pass; each
+    # refinement round is estimated and checked by run_sweep when its speeds are known)
+    check_study_cost("map", [(cases, sweep_dir, False)], cost_workers(jobs, executor),
+                     cross_check, max_wall_time_s, progress, first_pass=refine)
+
+    def sweep(batch: list, first: bool = False) -> list[dict[str, Any]]:
+        outcome = run_sweep(batch, sweep_dir, jobs=jobs, executor=executor,
+                            progress=progress, cross_check=cross_check,
+                            max_wall_time_s=None if first else max_wall_time_s,
+                            show_estimate=not first)
         counts["computed"] += outcome.n_computed
         counts["cross_checked"] += outcome.n_cross_checked
         unreadable.extend(outcome.unreadable)
         return outcome.records
 
-    records = sweep(cases)
+    records = sweep(cases, first=True)
     if refine:
         for _ in range(MAX_REFINE_ROUNDS):
             rows = rm.map_rows(records, axes)

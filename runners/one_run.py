@@ -190,9 +190,12 @@ def run_case(params: ParameterSet, model: str, speed_kmh: float,
                      histories=histories, engine_result=result)
 
 
-API_WORDS = (("(--engine periodic)", "(engine='periodic')"),)
-"""Command-line words in engine messages that :func:`run` can reach, and what its own
-arguments call them (the command line prints the engine's messages unchanged)."""
+API_WORDS = (("(--engine periodic)", "(engine='periodic')"),
+             ("--max-hours = ", "max_hours = "), ("or --max-hours ", "or max_hours = "))
+"""Command-line words in engine messages that the API can reach, and what its own
+arguments call them (the command line prints the engine's messages unchanged): the periodic
+engine's option, and the time limit of :func:`runners.run_plan.check_wall_time`
+(``--max-hours = 2: ..., or --max-hours 3.1 to allow it``)."""
 
 
 def run(params: ParameterSet | None = None, model: str = "sprung", *, speed_kmh: float,

@@ -34,12 +34,13 @@ from slabtrack.postprocess.report import ReportInputs, Study, write_report
 from slabtrack.postprocess.speed_refinement import GridRule, coarse_grid
 from slabtrack.runners.adaptive_sweep import Group, adaptive_sweep
 from slabtrack.runners.folder_lock import locks_folder
-from slabtrack.runners.sweep import run_sweep
+from slabtrack.runners.sweep import check_study_cost, cost_workers, run_sweep
 from slabtrack.runners.sweep_cases import Case, expand_cases
 from slabtrack.runners.sweep_files import read_record, write_sweep_table
 from slabtrack.runners.train_study import (
     TrainPlan,
     default_train_plan,
+    exudyn_check_cases,
     quick_train_plan,
     train_section,
 )
@@ -250,6 +251,34 @@ def check_plan(base: ParameterSet, plan: PaperPlan) -> None:
             raise InputError(f"irregularity study: {exc}") from None
 
 
+def check_plan_cost(out: Path, plan: PaperPlan, base: ParameterSet, workers: int,
+                    cross_check: bool, max_wall_time_s: float | None,
+                    progress: bool) -> None:
+    """Estimate every run of the plan known before the first starts, finished runs left
+    out (:func:`runners.sweep.check_study_cost`): the history runs, the speed sweeps (the
+    adaptive plan's coarse round), the irregularity study and the train study's Exudyn
+    checks, each with its periodic cross-check; print it once and refuse the plan above
+    ``max_wall_time_s`` before any run. The peak refinement (and the adaptive rounds) follow
+    from the sweeps' peaks: the estimate says it is the first pass, and they are checked
+    when they are known. The train study's periodic jobs are not in it
+    (:mod:`runners.train_study`)."""
+    sweep_dir = out / "sweep"
+    batches = [(cases, sweep_dir, True) for cases in _series_cases(base, plan).values()]
+    main: list[Case] = []
+    for study in STUDY_CASES:
+        main += expand_cases(_study_params(base, plan, study), study.model,
+                             list(plan.study_grid(study)))
+    batches.append((main, sweep_dir, False))
+    if plan.irregularity is not None:
+        batches.append((_irregularity_cases(base, plan), sweep_dir, False))
+    if plan.trains is not None:
+        cases, train_dir = exudyn_check_cases(out, plan.trains, base)
+        batches.append((cases, train_dir, False))
+    first_pass = bool(plan.refine_offsets_kmh) or plan.adaptive is not None
+    check_study_cost("paper", batches, workers, cross_check, max_wall_time_s, progress,
+                     first_pass=first_pass)
+
+
 def _series_cases(base: ParameterSet, plan: PaperPlan) -> dict[str, list[Case]]:
     """Runs whose time histories the spectra figures need."""
     vehicle = expand_cases(_study_params(base, plan, STUDY_CASES[5]), "vehicle",
@@ -329,9 +358,10 @@ def reproduce(out_dir: Path | str, plan: PaperPlan, base: ParameterSet | None = 
         ``slabtrack paper`` does it unless ``--no-periodic``): columns ``periodic_*`` of the
         table, the report's cross-check section and decided claims, ``fig_engines_ks.png``.
     max_wall_time_s : float, optional
-        Refuse a sweep of the reproduction (the history runs, the speed sweeps, the peak
-        refinement, the irregularity study) whose Exudyn runs still to compute are
-        estimated longer (s, :func:`runners.sweep.run_sweep`); None: no limit.
+        Refuse the reproduction before its first run when the runs it will compute are
+        estimated longer (s, :func:`check_plan_cost`), and the peak refinement (and the
+        adaptive rounds after the coarse one) before it starts (:func:`runners.sweep.run_sweep`);
+        None: no limit.
 
     Raises
     ------
@@ -346,7 +376,9 @@ def reproduce(out_dir: Path | str, plan: PaperPlan, base: ParameterSet | None = 
     counts = {"computed": 0, "reused": 0, "missing": 0}
     unreadable: list[str] = []
 
-    def sweep(cases: list[Case], save_series: bool) -> list[dict[str, Any]]:
+    def sweep(cases: list[Case], save_series: bool, estimated: bool = True
+              ) -> list[dict[str, Any]]:
+        # estimated: a batch of the estimate made before the first run (check_plan_cost)
         if not compute:
             found = [read_record(sweep_dir / "runs" / f"{c.key}.json") for c in cases]
             records = [r for r in found if r is not None]
@@ -355,7 +387,8 @@ def reproduce(out_dir: Path | str, plan: PaperPlan, base: ParameterSet | None = 
             return records
         outcome = run_sweep(cases, sweep_dir, jobs=jobs, executor=executor, progress=progress,
                             save_series=save_series, cross_check=cross_check,
-                            max_wall_time_s=max_wall_time_s)
+                            max_wall_time_s=None if estimated else max_wall_time_s,
+                            show_estimate=not estimated)
         counts["computed"] += outcome.n_computed
         counts["reused"] += outcome.n_reused
         unreadable.extend(outcome.unreadable)
@@ -372,6 +405,8 @@ def reproduce(out_dir: Path | str, plan: PaperPlan, base: ParameterSet | None = 
 
     if compute:
         check_plan(base, plan)
+        check_plan_cost(out, plan, base, cost_workers(jobs, executor), cross_check,
+                        max_wall_time_s, progress)
     series = _series_cases(base, plan)
     series_records = {name: sweep(cases, True) for name, cases in series.items()}
     if not compute and not all(series_records.values()):
@@ -385,7 +420,9 @@ def reproduce(out_dir: Path | str, plan: PaperPlan, base: ParameterSet | None = 
     if plan.adaptive is not None:
         groups = [Group(_study_params(base, plan, study), study.model, plan.study_grid(study))
                   for study in STUDY_CASES]
-        adaptive = adaptive_sweep(groups, lambda cases: sweep(cases, False), plan.adaptive)
+        rounds = iter([True])  # the coarse round is in the estimate, the others are not
+        adaptive = adaptive_sweep(groups, lambda cases: sweep(cases, False, next(rounds, False)),
+                                  plan.adaptive)
         records = adaptive.records
         stage(f"speed sweeps (adaptive: {adaptive.runs_per_round[0]} coarse runs, "
               f"{sum(adaptive.runs_per_round[1:])} added in {adaptive.rounds} rounds)")
@@ -403,7 +440,7 @@ def reproduce(out_dir: Path | str, plan: PaperPlan, base: ParameterSet | None = 
             if extra:
                 extra_cases += expand_cases(_study_params(base, plan, study), study.model, extra)
         if extra_cases:
-            records = records + sweep(extra_cases, False)
+            records = records + sweep(extra_cases, False, estimated=False)
         stage("peak refinement")
     irregular: list[dict[str, Any]] = []
     if plan.irregularity is not None:
@@ -427,7 +464,7 @@ def reproduce(out_dir: Path | str, plan: PaperPlan, base: ParameterSet | None = 
     stage("figures")
     if plan.trains is not None:
         train_lines, train_paths, _ = train_section(out, plan.trains, base, jobs, executor,
-                                                    progress, compute)
+                                                    progress, compute, show_estimate=False)
         extra_lines += train_lines
         paths += train_paths
         stage("train study")

@@ -12,6 +12,8 @@ from typing import TYPE_CHECKING
 from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.runners.one_run import _checked_params
+from slabtrack.runners.run_plan import DEFAULT_MAX_HOURS, max_hours_limit
+from slabtrack.runners.sweep_result import api_error
 
 if TYPE_CHECKING:
     from slabtrack.runners.paper import PaperOutcome
@@ -22,7 +24,8 @@ def reproduce_paper(out_dir: str | Path, quick: bool = False, *,
                     irregularity: bool = False, trains: bool = False,
                     report_only: bool = False,
                     jobs: int | None = None, executor: cf.Executor | None = None,
-                    progress: bool = False, cross_check: bool = True) -> PaperOutcome:
+                    progress: bool = False, cross_check: bool = True,
+                    max_hours: float | None = DEFAULT_MAX_HOURS) -> PaperOutcome:
     """Reproduce every table and figure of the paper and write ``report.md``, as
     ``slabtrack paper`` does (the same plans, run files and report).
 
@@ -55,6 +58,12 @@ def reproduce_paper(out_dir: str | Path, quick: bool = False, *,
     cross_check : bool
         The periodic engine beside every Exudyn run it can solve (``slabtrack paper``
         without ``--no-periodic``).
+    max_hours : float or None
+        Refuse the reproduction, before its first run, when the runs it will compute
+        (finished ones excluded) are estimated longer than this many hours of wall time
+        (``slabtrack paper --max-hours``, the same default of 2; the peak refinement, whose
+        speeds follow from the sweeps, is checked before it starts; docs/commands.md,
+        Estimates and the time limit). None: no limit.
 
     Returns
     -------
@@ -65,7 +74,8 @@ def reproduce_paper(out_dir: str | Path, quick: bool = False, *,
     Raises
     ------
     InputError
-        An argument not allowed, naming it, before any run.
+        An argument not allowed, naming it, before any run; runs estimated longer than
+        ``max_hours``.
     """
     from slabtrack.runners.output_paths import output_dir
     from slabtrack.runners.paper import plan_for, reproduce
@@ -85,7 +95,12 @@ def reproduce_paper(out_dir: str | Path, quick: bool = False, *,
     if executor is not None and not callable(getattr(executor, "submit", None)):
         raise InputError(f"executor = {executor!r}: a concurrent.futures.Executor (with "
                          "submit) or None")
+    limit = max_hours_limit(max_hours)
     folder = output_dir(out_dir, "out_dir")
-    return reproduce(folder, plan_for(quick, adaptive, irregularity, trains), base=base,
-                     jobs=None if jobs is None else int(jobs), executor=executor,
-                     progress=progress, compute=not report_only, cross_check=cross_check)
+    try:
+        return reproduce(folder, plan_for(quick, adaptive, irregularity, trains), base=base,
+                         jobs=None if jobs is None else int(jobs), executor=executor,
+                         progress=progress, compute=not report_only, cross_check=cross_check,
+                         max_wall_time_s=limit)
+    except InputError as exc:
+        raise api_error(exc) from None

@@ -478,9 +478,11 @@ Measured with tracemalloc on table1-damped (2026-12-22): the sprung mass at 200 
 HSLM-A1 at 200 km/h at 205 MB against 216 MB (0.95)."""
 
 
-def check_memory(params: ParameterSet, model: str, speed: float, n_wheels: int,
-                 need: int) -> None:
+def check_memory(params: ParameterSet, what: str, n_wheels: int, need: int) -> None:
     """Refuse a run whose :func:`memory_estimate` ``need`` is above ``solver.max_memory``.
+
+    ``what`` names the run (``"the periodic sprung run at 200 km/h"``,
+    ``"the periodic run of train 'HSLM-A1' at 200 km/h"``).
 
     Raises
     ------
@@ -491,10 +493,96 @@ def check_memory(params: ParameterSet, model: str, speed: float, n_wheels: int,
     if need <= limit:
         return
     raise InputError(
-        f"solver.max_memory = {limit:g}: the periodic {model} run at {ms_to_kmh(speed):g} "
-        f"km/h ({n_wheels:,} wheels) needs about {need / 1e9:.3g} GB (the arrays of "
-        f"runners/periodic.py, memory_estimate); use fewer cars or set solver.max_memory "
-        f">= {need:.3g} (bytes) to allow it")
+        f"solver.max_memory = {limit:g}: {what} ({n_wheels:,} wheels) needs about "
+        f"{need / 1e9:.3g} GB (the arrays of runners/periodic.py, memory_estimate); use "
+        f"fewer cars or set solver.max_memory >= {need:.3g} (bytes) to allow it")
+
+
+SECONDS_PER_KAPPA_SAMPLE = 2.0e-4
+"""CPU time (s) per Brillouin point and sample of the period on the default cell (82 unfolded
+rail coordinates): the cell receptance at N_t + 2 frequencies, its FFT and the sums, most of
+a damped run. Fitted to runs measured 2026-12-22 (CPU time of one BLAS thread; the machine's
+two cores loaded by other work, load average 5.4-6.8, so the wall time was about twice the
+CPU time): table1-damped sprung mass at 108 / 200 / 300 km/h 0.62 / 0.22 / 0.13 s (estimated
+0.37 / 0.22 / 0.13; the 108 km/h run was the first of its process), the vehicle 1.24 / 0.47 /
+0.27 s (estimated 1.10 / 0.54 / 0.26), HSLM-A1 at 200 km/h (moving forces, ring 140) 2.79 s
+(2.84); undamped at 200 km/h, the sprung mass on the baseline 2.81 s (rings 8 / 8 / 64 for
+the three η; estimated 2.5 s with rings 16 / 32 / 64), on k_s = 6.5e7 13.5 s (rings 64 /
+128 / 256; estimated 9.2 s) and on k_s = 6.5e6 34.4 s (rings 256 / 512 / 1024, 69.6 s of wall
+time; estimated 36.2 s), the vehicle on the baseline 5.2 s (estimated 5.0 s); AVE-S103
+(8 cars, 32 wheels) on table1-damped 16.8 s (estimated 17.9 s)."""
+
+SECONDS_PER_PAIR_ENTRY = 2.0e-7
+"""CPU time (s) per entry of the contact system (n_w N_t)² and ring size: the gather of the
+moving receptance and its solve (:func:`_solve`; GMRES from :data:`GMRES_MIN_UNKNOWNS`
+unknowns), fitted to the vehicle's runs of :data:`SECONDS_PER_KAPPA_SAMPLE` (AVE-S103's
+32 wheels: 16 of its 17.9 s estimated)."""
+
+UNDAMPED_RING = 64
+"""Ring size at which the doubling settles at η = 1e-2 on an undamped track with the
+baseline bearing (k_s = 6.5e8 N/m², sprung mass at 200 km/h, measured); a softer bearing
+needs more slabs, :data:`UNDAMPED_RING_EXPONENT`."""
+
+UNDAMPED_RING_EXPONENT = 0.6
+"""The undamped ring grows as (6.5e8 / k_s)^0.6 and as 1/η: a fit to the sprung mass at
+200 km/h on the three bearings of the paper (rings 64, 64-256 and 256-1024 at η = 1e-2 on
+k_s = 6.5e8, 6.5e7, 6.5e6; k_s = 6.5e6 settled at 256 / 512 / 1024 for η = 4e-2 / 2e-2 /
+1e-2). The slab band flattens on a softer bearing, so its peaks in the Brillouin integrand
+need a denser ring; the fit says nothing about other speeds or lightly damped tracks, whose
+rings the estimate takes as a damped track's (the first ring and one doubling)."""
+
+
+def _ring_sizes(params: ParameterSet, settings: PeriodicSettings, first: int) -> list[int]:
+    """The estimated last ring of each loss factor a run solves (module docstring: the
+    doubling from ``first``): one doubling on a damped track, :data:`UNDAMPED_RING` scaled
+    by the bearing and η on an undamped one (at least one doubling, at most
+    ``settings.kappa_max_points``)."""
+    top = min(2 * first, settings.kappa_max_points)
+    if not is_undamped(params, settings):
+        return [top]
+    rings = []
+    for eta in settings.eta_sequence:
+        need = (UNDAMPED_RING * (6.5e8 / params.slab.k_s) ** UNDAMPED_RING_EXPONENT
+                * (1e-2 / eta))
+        ring = top
+        while ring < need and 2 * ring <= settings.kappa_max_points:
+            ring *= 2
+        rings.append(ring)
+    return rings
+
+
+def time_estimate(params: ParameterSet, offsets: np.ndarray, speed: float,
+                  settings: PeriodicSettings, direct: bool) -> float:
+    """Estimated CPU time (s) of a run of wheels at ``offsets`` (m, from the rearmost) at
+    ``speed`` (m/s), before anything is built but the cell: per loss factor the Brillouin
+    points of its last ring (:func:`_ring_sizes`; the doubling reuses the points of the
+    smaller rings) times N_t samples times :data:`SECONDS_PER_KAPPA_SAMPLE` (scaled by the
+    cell's unfolded coordinates squared), and, with a contact system (not ``direct``), each
+    ring's (n_w N_t)² entries times :data:`SECONDS_PER_PAIR_ENTRY`. An estimate: the ring
+    the doubling settles at is known only when it has."""
+    cell = track_cell(params)
+    n_t = samples_per_period(cell, speed, settings)
+    L = cell.length
+    lo = math.floor(float(offsets.min()) / L + 1e-9)
+    hi = math.floor((float(offsets.max()) + (n_t - 1) * L / n_t) / L + 1e-9)
+    first = _first_ring_of(hi - lo + 1, settings)
+    per_sample = SECONDS_PER_KAPPA_SAMPLE * (cell.n_unfolded / 82.0) ** 2
+    total = 0.0
+    for ring in _ring_sizes(params, settings, first):
+        total += (ring // 2 + 1) * n_t * per_sample
+        if not direct:
+            n_rings = int(round(math.log2(ring / first))) + 1
+            total += n_rings * SECONDS_PER_PAIR_ENTRY * (offsets.size * n_t) ** 2
+    return total
+
+
+def periodic_time(params: ParameterSet, model: str, speed: float,
+                  settings: PeriodicSettings | None = None) -> float:
+    """:func:`time_estimate` of a run of :func:`periodic_run` (``model``: force, sprung or
+    vehicle; ``speed`` m/s)."""
+    settings = settings if settings is not None else PeriodicSettings()
+    return time_estimate(params, wheel_offsets(params, model), speed, settings,
+                         direct=False)
 
 
 def samples_per_period(cell: TrackCell, speed: float, settings: PeriodicSettings) -> int:
@@ -988,6 +1076,12 @@ def _change(a: dict, b: dict) -> float:
     return max(changes)
 
 
+def _first_ring_of(span_cells: int, settings: PeriodicSettings) -> int:
+    """:func:`first_ring` of wheels crossing ``span_cells`` cells in a period."""
+    n = max(settings.kappa_points, span_cells + 1)
+    return min(n + n % 2, settings.kappa_max_points)
+
+
 def first_ring(cell: TrackCell, geo: _Geometry, settings: PeriodicSettings) -> int:
     """First ring size: the smallest even number of cells at least ``settings.kappa_points``
     and longer than the cells the wheels cross in a period (a shorter ring puts a wheel's
@@ -999,9 +1093,7 @@ def first_ring(cell: TrackCell, geo: _Geometry, settings: PeriodicSettings) -> i
     the ring 16 the earlier rule (5 + 2 cells: first ring 8) reported, with 7 instead of 9
     Brillouin points; on the undamped baseline (200 km/h) the rings 24 and 32 differ by 1e-4
     in the contact force's impact factor, within the engine's stated accuracy there."""
-    span_cells = int(geo.cell_of.max() - geo.cell_of.min()) + 1
-    n = max(settings.kappa_points, span_cells + 1)
-    return min(n + n % 2, settings.kappa_max_points)
+    return _first_ring_of(int(geo.cell_of.max() - geo.cell_of.min()) + 1, settings)
 
 
 def _run_eta(cell: TrackCell, geo: _Geometry, D_w: np.ndarray, Q: np.ndarray, model: str,
@@ -1081,21 +1173,22 @@ def is_undamped(params: ParameterSet, settings: PeriodicSettings) -> bool:
 def _steady_state(params: ParameterSet, model: str, speed: float, settings: PeriodicSettings,
                   offsets: np.ndarray,
                   dynamic_stiffness: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]],
-                  direct: bool = False) -> dict:
+                  direct: bool = False, what: str | None = None) -> dict:
     """The engine for wheels at ``offsets`` (m from the rearmost, front first) with the
     condensed vehicle ``dynamic_stiffness(ω) -> (D_w, Q)``: the fields of a
     :class:`PeriodicResult` but the wall time. ``model`` ``"force"``: moving forces Q, no
     contact system (``direct``: the rail under them summed per κ point, for many axles).
+    ``what`` names the run in its errors (default ``"the periodic <model> run at <v> km/h"``).
 
     Raises
     ------
     models.errors.SimulationError
         A singular system or responses that are not finite (:func:`solve_failure`).
     """
-    what = f"the periodic {model} run at {ms_to_kmh(speed):g} km/h"
+    what = what or f"the periodic {model} run at {ms_to_kmh(speed):g} km/h"
     try:
         fields = _steady_state_fields(params, model, speed, settings, offsets,
-                                      dynamic_stiffness, direct)
+                                      dynamic_stiffness, direct, what)
     except np.linalg.LinAlgError as err:
         raise solve_failure(what, err) from None
     failure = solve_failure(what, values=fields)
@@ -1108,11 +1201,11 @@ def _steady_state_fields(params: ParameterSet, model: str, speed: float,
                          settings: PeriodicSettings, offsets: np.ndarray,
                          dynamic_stiffness: Callable[[np.ndarray],
                                                      tuple[np.ndarray, np.ndarray]],
-                         direct: bool) -> dict:
+                         direct: bool, what: str) -> dict:
     """Body of :func:`_steady_state` (its errors not yet checked)."""
     cell = track_cell(params)
     n_t = samples_per_period(cell, speed, settings)
-    check_memory(params, model, speed, offsets.size,
+    check_memory(params, what, offsets.size,
                  memory_estimate(cell, offsets, n_t, settings.passage_margin_cells, direct))
     geo = _geometry(cell, params, offsets, speed, n_t, settings.passage_margin_cells)
     omega_m = 2.0 * np.pi * np.fft.fftfreq(n_t, d=geo.period / n_t)

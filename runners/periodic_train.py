@@ -68,6 +68,7 @@ from threadpoolctl import threadpool_limits
 from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import TRAIN_MODEL, ParameterSet
 from slabtrack.models.trains import AxleLoadCar, SuspendedCar, Train
+from slabtrack.models.units import ms_to_kmh
 from slabtrack.postprocess.impact import impact_factor
 from slabtrack.runners.periodic import (
     PeriodicResult,
@@ -76,6 +77,8 @@ from slabtrack.runners.periodic import (
     _steady_state,
     check_periodic_inputs,
     periodic_run,
+    periodic_time,
+    time_estimate,
     wheel_dynamic_stiffness,
 )
 from slabtrack.runners.run_plan import check_model_agrees
@@ -221,6 +224,19 @@ def periodic_case(params: ParameterSet, model: str, speed: float,
     return periodic_run(params, model, speed, settings)
 
 
+def periodic_case_time(params: ParameterSet, model: str, speed: float,
+                       settings: PeriodicSettings | None = None) -> float:
+    """The estimated CPU time (s) of :func:`periodic_case` of a checked case
+    (:func:`runners.periodic.time_estimate`: a train's axles as its wheels, moving forces
+    without a contact system); ``speed`` in m/s."""
+    if model != TRAIN_MODEL:
+        return periodic_time(params, model, speed, settings)
+    train = params.train
+    return time_estimate(params, train.wheel_offsets(), speed,
+                         settings if settings is not None else PeriodicSettings(),
+                         direct=check_train(train) == "axle_load")
+
+
 def periodic_train(params: ParameterSet, train: Train, speed: float,
                    settings: PeriodicSettings | None = None) -> PeriodicTrainResult:
     """The moving steady state of ``train`` at ``speed`` on the infinite periodic track.
@@ -261,6 +277,7 @@ def _periodic_train(params: ParameterSet, train: Train, kind: str, speed: float,
                     settings: PeriodicSettings, start: float) -> PeriodicTrainResult:
     """Body of :func:`periodic_train` (inputs checked)."""
     offsets = train.wheel_offsets()
+    what = f"the periodic train run of {train.name!r} at {ms_to_kmh(speed):g} km/h"
     if kind == "axle_load":
         loads = train.axle_loads(params.vehicle.g)
 
@@ -269,10 +286,11 @@ def _periodic_train(params: ParameterSet, train: Train, kind: str, speed: float,
             return np.zeros((omega.size, loads.size, loads.size), dtype=complex), loads
 
         fields = _steady_state(params, "force", speed, settings, offsets, stiffness,
-                               direct=True)
+                               direct=True, what=what)
     else:
         fields = _steady_state(params, "vehicle", speed, settings, offsets,
-                               lambda omega: train_dynamic_stiffness(params, train, omega))
+                               lambda omega: train_dynamic_stiffness(params, train, omega),
+                               what=what)
         loads = train_dynamic_stiffness(params, train, np.zeros(1))[1]
     fields["model"] = TRAIN_MODEL
     wheel_max = _periodic_upsampled(fields["contact_force_lowpass"],

@@ -63,6 +63,7 @@ from slabtrack.runners.periodic_summary import ENGINE as PERIODIC
 from slabtrack.runners.run_plan import (
     StudyCost,
     check_wall_time,
+    combined_cost,
     estimate_cost,
     plan_run,
     study_cost,
@@ -122,7 +123,8 @@ def run_sweep(cases: list[Case], out_dir: Path | str | None, jobs: int | None = 
               executor: cf.Executor | None = None, progress: bool = True,
               save_series: bool = False, retry_failed: bool = False,
               cross_check: bool = False,
-              max_wall_time_s: float | None = None) -> SweepOutcome:
+              max_wall_time_s: float | None = None,
+              show_estimate: bool = True) -> SweepOutcome:
     """Run all cases that have no run file yet, save each as it finishes, return all records.
 
     Parameters
@@ -153,6 +155,9 @@ def run_sweep(cases: list[Case], out_dir: Path | str | None, jobs: int | None = 
         Refuse the sweep when the estimated wall time of its Exudyn runs still to compute
         (:func:`pending_cost`) is longer (s); None: no limit. The estimate is printed on
         stderr with ``progress``.
+    show_estimate : bool
+        False: print no estimate (a study that printed and checked the estimate of this
+        batch before its first batch started, :func:`batch_cost`).
 
     Returns
     -------
@@ -171,31 +176,18 @@ def run_sweep(cases: list[Case], out_dir: Path | str | None, jobs: int | None = 
     if out_dir is None and save_series:
         raise InputError("save_series = True: needs out_dir, the folder of the series files")
     runs = None if out_dir is None else Path(out_dir) / RUNS_DIR
-    records: dict[str, dict[str, Any]] = {}
-    pending: list[Case] = []
-    unreadable: list[str] = []
-    for case in cases if runs is not None else ():
-        path = runs / f"{case.key}.json"
-        record = read_record(path)
-        if _is_done(record, case, runs, save_series, retry_failed):
-            records[case.key] = record
-        else:
-            pending.append(case)
-            if (record is None or record.get("key") != case.key) and path.exists():
-                unreadable.append(case.key)
-    if runs is None:
-        pending = list({case.key: case for case in cases}.values())
+    pending, records, unreadable = pending_cases(cases, out_dir, save_series, retry_failed)
     n_reused = len(records)
     jobs_list: list[_Job] = [_Job(case, None) for case in pending]
     if cross_check:
         jobs_list += [_Job(c, records[c.key]) for c in cases
                       if c.key in records and wants_cross_check(records[c.key], retry_failed)]
     workers = jobs or os.cpu_count() or 1
-    # an executor of the caller's runs as many at once as it has workers; unknown: one
     if progress or max_wall_time_s is not None:
-        cost = pending_cost(pending, workers if executor is None or jobs else 1)
+        cost = pending_cost(pending, cost_workers(jobs, executor), cross_check,
+                            [job.case for job in jobs_list if job.record is not None])
         check_wall_time(cost, max_wall_time_s)
-        if progress and cost.n_runs:
+        if progress and show_estimate and cost.shown:
             print(f"sweep: estimate: {cost.text()}", file=sys.stderr, flush=True)
     if runs is not None:
         runs.mkdir(parents=True, exist_ok=True)
@@ -251,12 +243,97 @@ def run_sweep(cases: list[Case], out_dir: Path | str | None, jobs: int | None = 
                         n_cross_checked=len(jobs_list) - len(pending))
 
 
-def pending_cost(pending: list[Case], workers: int) -> StudyCost:
-    """The estimated cost of the Exudyn runs of ``pending`` (cases without a usable run
-    file) on ``workers`` (:func:`runners.run_plan.study_cost`); periodic-engine runs, about a
-    second each on a damped track, are not counted."""
+def pending_cases(cases: list[Case], out_dir: Path | str | None, save_series: bool = False,
+                  retry_failed: bool = False
+                  ) -> tuple[list[Case], dict[str, dict[str, Any]], list[str]]:
+    """The cases of a sweep in ``out_dir`` still to compute, the records of the others (by
+    key) and the keys whose run file was unreadable; without a folder every case (once)."""
+    if out_dir is None:
+        return list({case.key: case for case in cases}.values()), {}, []
+    runs = Path(out_dir) / RUNS_DIR
+    records: dict[str, dict[str, Any]] = {}
+    pending: list[Case] = []
+    unreadable: list[str] = []
+    for case in cases:
+        path = runs / f"{case.key}.json"
+        record = read_record(path)
+        if _is_done(record, case, runs, save_series, retry_failed):
+            records[case.key] = record
+        else:
+            pending.append(case)
+            if (record is None or record.get("key") != case.key) and path.exists():
+                unreadable.append(case.key)
+    return pending, records, unreadable
+
+
+def cost_workers(jobs: int | None, executor: cf.Executor | None) -> int:
+    """The runs a sweep computes at once, for its estimate: the local pool's workers
+    (``jobs``, default the CPU count); an executor of the caller's runs as many at once as it
+    has workers, given as ``jobs``, unknown: one."""
+    if executor is not None and not jobs:
+        return 1
+    return jobs or os.cpu_count() or 1
+
+
+def pending_cost(pending: list[Case], workers: int, cross_check: bool = False,
+                 cross_checks: list[Case] = ()) -> StudyCost:
+    """The estimated cost of the runs of ``pending`` (cases without a usable run file) on
+    ``workers`` (:func:`runners.run_plan.study_cost`): the Exudyn runs, the periodic-engine
+    runs and, with ``cross_check``, the periodic cross-check beside every pending Exudyn run
+    and of the reused runs ``cross_checks`` that lack one (the cases the periodic engine
+    refuses get none)."""
+    exudyn = [c for c in pending if c.params.solver.engine != PERIODIC]
+    periodic = [c for c in pending if c.params.solver.engine == PERIODIC]
+    if cross_check:
+        periodic += exudyn + list(cross_checks)
+    times = [t for t in map(_periodic_time, periodic) if t is not None]
     return study_cost([estimate_cost(plan_run(c.params, c.model, kmh_to_ms(c.speed_kmh)))
-                       for c in pending if c.params.solver.engine != PERIODIC], workers)
+                       for c in exudyn], workers, times)
+
+
+def batch_cost(cases: list[Case], out_dir: Path | str | None, workers: int,
+               save_series: bool = False, cross_check: bool = False,
+               retry_failed: bool = False) -> StudyCost:
+    """:func:`pending_cost` of what :func:`run_sweep` would compute of ``cases`` in
+    ``out_dir`` (for a study's estimate before its first batch starts)."""
+    pending, records, _ = pending_cases(cases, out_dir, save_series, retry_failed)
+    reused = [c for c in cases if c.key in records
+              and wants_cross_check(records[c.key], retry_failed)]
+    return pending_cost(pending, workers, cross_check, reused)
+
+
+def check_study_cost(what: str, batches: list[tuple[list[Case], Path | str | None, bool]],
+                     workers: int, cross_check: bool, max_wall_time_s: float | None,
+                     progress: bool, first_pass: bool = False) -> StudyCost:
+    """Estimate, before its first run, every run a study will compute: the ``batches``
+    (cases, sweep folder, save_series) it hands to :func:`run_sweep` one after the other (a
+    case of several batches counted once; the finished runs left out); refuse the study
+    above ``max_wall_time_s`` (:func:`runners.run_plan.check_wall_time`), else print the
+    estimate once on stderr with ``progress`` (``"<what>: estimate: ..."``). ``first_pass``:
+    the study adds batches later (refinements), said with the estimate."""
+    seen: set[str] = set()
+    costs = []
+    for cases, out_dir, save_series in batches:
+        fresh = [c for c in cases if c.key not in seen]
+        seen.update(c.key for c in fresh)
+        costs.append(batch_cost(fresh, out_dir, workers, save_series, cross_check))
+    cost = combined_cost(costs, first_pass)
+    check_wall_time(cost, max_wall_time_s)
+    if progress and cost.shown:
+        print(f"{what}: estimate: {cost.text()}", file=sys.stderr, flush=True)
+    return cost
+
+
+def _periodic_time(case: Case) -> float | None:
+    """The periodic engine's estimated time of ``case`` (s), None where it refuses it."""
+    from slabtrack.runners.periodic_train import check_periodic_case, periodic_case_time
+
+    speed = kmh_to_ms(case.speed_kmh)
+    try:
+        check_periodic_case(case.params, case.model, speed)
+    except InputError:
+        return None
+    return periodic_case_time(case.params, case.model, speed)
 
 
 def _sigterm_as_interrupt() -> Any:

@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING, Any
 from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.runners.one_run import API_WORDS, _checked_params, _number, _with_engine
+from slabtrack.runners.run_plan import DEFAULT_MAX_HOURS, max_hours_limit
 from slabtrack.runners.run_summary_type import RunSummary, _frozen, _plain
 
 if TYPE_CHECKING:
@@ -233,7 +234,8 @@ class SweepResult:
 def sweep(cases: Sequence[Case], *, executor: cf.Executor | None = None,
           out_dir: str | Path | None = None, progress: bool = False,
           save_series: bool = False, retry_failed: bool = False,
-          cross_check: bool = False) -> SweepResult:
+          cross_check: bool = False, max_hours: float | None = DEFAULT_MAX_HOURS
+          ) -> SweepResult:
     """Run the cases of a sweep, in memory or resumable in a folder.
 
     Parameters
@@ -260,6 +262,12 @@ def sweep(cases: Sequence[Case], *, executor: cf.Executor | None = None,
     cross_check : bool
         Also the periodic engine's answer beside every Exudyn run it can solve
         (:attr:`SweepRow.periodic`; ``slabtrack sweep`` does it unless ``--no-periodic``).
+    max_hours : float or None
+        Refuse the sweep, before any run, when the runs still to compute are estimated
+        longer than this many hours of wall time (``slabtrack sweep --max-hours``, the same
+        default of 2; the runs on ``executor`` count as one at a time unless it is the local
+        pool of the command line; docs/commands.md, Estimates and the time limit). None: no
+        limit.
 
     Returns
     -------
@@ -271,7 +279,8 @@ def sweep(cases: Sequence[Case], *, executor: cf.Executor | None = None,
     ------
     InputError
         ``cases`` empty or not Case objects, ``executor`` without ``submit``, an ``out_dir`` that
-        cannot be written, ``save_series`` without ``out_dir``.
+        cannot be written, ``save_series`` without ``out_dir``, ``max_hours`` not a number
+        of hours > 0 or None, runs estimated longer than ``max_hours``.
     runners.sweep.SweepInterrupted
         On Ctrl-C (a ``KeyboardInterrupt``); with ``out_dir`` the finished runs are saved.
 
@@ -301,6 +310,7 @@ def sweep(cases: Sequence[Case], *, executor: cf.Executor | None = None,
                         ("retry_failed", retry_failed), ("cross_check", cross_check)):
         if not isinstance(value, bool):
             raise InputError(f"{name} = {value!r}: True or False")
+    limit = max_hours_limit(max_hours)
     folder = None if out_dir is None else output_dir(out_dir, option="out_dir")
     if folder is None and save_series:
         raise InputError("save_series = True: needs out_dir, the folder of the series files")
@@ -308,8 +318,12 @@ def sweep(cases: Sequence[Case], *, executor: cf.Executor | None = None,
     if not cases:
         raise InputError("cases = []: no cases to run; at least one run made by "
                          "slabtrack.cases")
-    outcome = run_sweep(cases, folder, executor=executor or InProcessExecutor(),
-                        progress=progress, save_series=save_series,
-                        retry_failed=retry_failed, cross_check=cross_check)
+    try:
+        outcome = run_sweep(cases, folder, executor=executor or InProcessExecutor(),
+                            progress=progress, save_series=save_series,
+                            retry_failed=retry_failed, cross_check=cross_check,
+                            max_wall_time_s=limit)
+    except InputError as exc:
+        raise api_error(exc) from None
     return SweepResult.from_outcome(cases, outcome, folder)
 

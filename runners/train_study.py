@@ -357,25 +357,35 @@ def study_rows(records: tuple[dict[str, Any], ...] | list[dict[str, Any]]
 
 def exudyn_check(out_dir: Path | str, plan: TrainPlan, base: ParameterSet | None = None,
                  jobs: int | None = None, executor: cf.Executor | None = None,
-                 progress: bool = True, compute: bool = True) -> list[dict[str, Any]]:
+                 progress: bool = True, compute: bool = True,
+                 show_estimate: bool = True) -> list[dict[str, Any]]:
     """The Exudyn runs of :attr:`TrainPlan.exudyn_checks` with the periodic engine's value
     beside each (:func:`runners.sweep.run_sweep`, ``cross_check=True``), in
-    ``out_dir/trains/exudyn``; finished runs reused. Returns the run records."""
+    ``out_dir/trains/exudyn``; finished runs reused. Returns the run records.
+    ``show_estimate``: False where the paper printed their estimate with its own."""
     from slabtrack.runners.sweep import run_sweep
-    from slabtrack.runners.sweep_cases import Case
 
-    base = base if base is not None else ParameterSet()
-    tracks = {t.name: t for t in plan.tracks}
-    cases = [Case(tracks[track].params(base).with_train(library_train(name)), "train", v)
-             for track, name, v in plan.exudyn_checks]
-    sweep_dir = Path(out_dir) / "trains" / "exudyn"
+    cases, sweep_dir = exudyn_check_cases(out_dir, plan, base)
     if not cases:
         return []
     if not compute:
         found = [read_record(sweep_dir / "runs" / f"{c.key}.json") for c in cases]
         return [r for r in found if r is not None]
     return list(run_sweep(cases, sweep_dir, jobs=jobs, executor=executor, progress=progress,
-                          cross_check=True).records)
+                          cross_check=True, show_estimate=show_estimate).records)
+
+
+def exudyn_check_cases(out_dir: Path | str, plan: TrainPlan, base: ParameterSet | None = None
+                       ) -> tuple[list, Path]:
+    """The cases of :attr:`TrainPlan.exudyn_checks` and their sweep folder
+    (``out_dir/trains/exudyn``), for :func:`exudyn_check` and the paper's estimate."""
+    from slabtrack.runners.sweep_cases import Case
+
+    base = base if base is not None else ParameterSet()
+    tracks = {t.name: t for t in plan.tracks}
+    cases = [Case(tracks[track].params(base).with_train(library_train(name)), "train", v)
+             for track, name, v in plan.exudyn_checks]
+    return cases, Path(out_dir) / "trains" / "exudyn"
 
 
 def exudyn_check_lines(records: list[dict[str, Any]], plan: TrainPlan) -> list[str]:
@@ -443,10 +453,11 @@ def _cost_lines(records: tuple[dict[str, Any], ...], outcome: TrainStudyOutcome,
 @locks_folder("out_dir")
 def train_section(out_dir: Path | str, plan: TrainPlan, base: ParameterSet | None = None,
                   jobs: int | None = None, executor: cf.Executor | None = None,
-                  progress: bool = True, compute: bool = True
+                  progress: bool = True, compute: bool = True, show_estimate: bool = True
                   ) -> tuple[list[str], list[Path], TrainStudyOutcome]:
     """The whole study: the jobs (:func:`run_train_study`), the Exudyn check, the table
-    ``out_dir/trains/table.csv`` (and ``.json``), the two figures and the report lines."""
+    ``out_dir/trains/table.csv`` (and ``.json``), the two figures and the report lines.
+    ``show_estimate``: as for :func:`exudyn_check`."""
     import csv
     import io
 
@@ -455,7 +466,7 @@ def train_section(out_dir: Path | str, plan: TrainPlan, base: ParameterSet | Non
 
     out = Path(out_dir)
     outcome = run_train_study(out, plan, base, jobs, executor, progress, compute)
-    checks = exudyn_check(out, plan, base, jobs, executor, progress, compute)
+    checks = exudyn_check(out, plan, base, jobs, executor, progress, compute, show_estimate)
     rows = study_rows(outcome.records)
     table = out / "trains" / "table.csv"
     table.parent.mkdir(parents=True, exist_ok=True)

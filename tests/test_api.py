@@ -19,6 +19,7 @@ import inspect
 import io
 import json
 import math
+import re
 import subprocess
 import sys
 
@@ -537,7 +538,7 @@ def test_paper_plan_is_the_cli_plan(monkeypatch, tmp_path):
                   str(tmp_path / "cli")])
     (api_plan, api_options), (cli_plan, cli_options) = seen
     assert api_options.pop("executor") is None  # the command passes one with --scheduler only
-    assert cli_options.pop("max_wall_time_s") == 7200.0  # --max-hours; the API has no limit
+    assert cli_options["max_wall_time_s"] == 7200.0  # --max-hours and max_hours: 2 h both
     assert api_plan == cli_plan and api_plan.name == "quick"
     assert api_plan.trains is not None and api_plan.trains.name == "quick"
     assert api_options == cli_options and api_options["compute"] is False
@@ -569,3 +570,56 @@ def test_preset_of_a_non_name_is_an_input_error_naming_the_argument(name):
 def test_sweep_of_no_cases_is_refused(empty):
     with pytest.raises(slabtrack.InputError, match=r"^cases = \[\]: no cases to run"):
         slabtrack.sweep(empty)
+
+
+# -- the time limit of the API (max_hours, as the commands' --max-hours) ----------------------
+
+@pytest.mark.parametrize("value", [0, -1.0, math.nan, math.inf, "2", True])
+def test_max_hours_of_every_study_call_is_a_positive_number(tmp_path, value):
+    runs = slabtrack.cases(speeds_kmh=[200])
+    calls = [lambda: slabtrack.sweep(runs, max_hours=value),
+             lambda: slabtrack.resonance_map(speeds_kmh=[200], vary={"pads.k_p": [6e7]},
+                                             max_hours=value),
+             lambda: slabtrack.reproduce_paper(tmp_path / "paper", quick=True,
+                                               max_hours=value)]
+    for call in calls:
+        with pytest.raises(slabtrack.InputError) as err:
+            call()
+        assert str(err.value) == (f"max_hours = {value!r}: a finite number of hours > 0, or "
+                                  "None for no limit")
+    assert not (tmp_path / "paper").exists()
+
+
+def test_a_study_above_max_hours_is_refused_in_the_apis_words(tmp_path):
+    # the estimate is refused before any run (no Exudyn system is built), naming max_hours
+    runs = slabtrack.cases(speeds_kmh=[100, 200])
+    calls = [lambda: slabtrack.sweep(runs, out_dir=tmp_path / "sweep", max_hours=1e-4),
+             lambda: slabtrack.resonance_map(speeds_kmh=[100, 200], vary={"pads.k_p": [6e7]},
+                                             out_dir=tmp_path / "map", max_hours=1e-4),
+             lambda: slabtrack.reproduce_paper(tmp_path / "paper", quick=True,
+                                               max_hours=1e-4)]
+    for call in calls:
+        with pytest.raises(slabtrack.InputError) as err:
+            call()
+        text = str(err.value)
+        assert text.startswith("max_hours = 0.0001: ") and "Exudyn runs to compute" in text
+        assert re.search(r"or max_hours = 0\.[12] to allow it$", text), text
+        assert "--max-hours" not in text
+        assert "\n" not in text
+    assert not any(tmp_path.iterdir())  # no folder left: nothing ran
+
+
+def test_max_hours_none_lifts_the_limit(monkeypatch):
+    from slabtrack.runners import sweep as sweep_module
+
+    seen = []
+
+    def record(cases, out_dir, **options):
+        seen.append(options["max_wall_time_s"])
+        raise StopError
+
+    monkeypatch.setattr(sweep_module, "run_sweep", record)
+    for hours, limit in ((None, None), (0.5, 1800.0), (3, 10800.0)):
+        with pytest.raises(StopError):
+            slabtrack.sweep(slabtrack.cases(speeds_kmh=[200]), max_hours=hours)
+        assert seen.pop() == limit

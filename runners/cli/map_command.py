@@ -38,6 +38,7 @@ from slabtrack.runners.cli.options import (
     sweep_parameters,
 )
 from slabtrack.runners.cli.sweep_text import format_cross_check, format_unreadable
+from slabtrack.runners.map_responses import check_response, model_responses
 from slabtrack.runners.one_run import run_model
 from slabtrack.runners.output_paths import output_dir
 
@@ -102,15 +103,17 @@ def run_map_command(args: argparse.Namespace) -> int:
     check_model_option(base, args.model)
     check_grid_values(base, dict(axes))
     check_no_periodic(args, [base.solver.engine])
+    model = run_model(base, args.model)
+    response = args.response or model_responses(model, base.train)[0]
+    check_response(model, response, train=base.train)
     out = output_dir(args.out)
 
     from slabtrack.models.layout import observation_warning
-    from slabtrack.runners.map_sweep import model_responses, run_map
+    from slabtrack.runners.map_sweep import run_map
     from slabtrack.runners.sweep import SweepInterrupted
     from slabtrack.runners.sweep_files import RUNS_DIR
 
-    args.model = run_model(base, args.model)
-    response = args.response or model_responses(args.model, base.train)[0]
+    args.model = model
     options = dict(response=response, limit=limit, operating_kmh=operating,
                    refine=args.refine, progress=not args.no_progress,
                    cross_check=not args.no_periodic, max_wall_time_s=max_wall_time_s)

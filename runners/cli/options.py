@@ -32,6 +32,7 @@ from slabtrack.models.presets import PRESETS
 from slabtrack.models.scenario import parse_overrides, parse_value, resolve_parameters
 from slabtrack.models.trains import Train, train
 from slabtrack.models.units import MAX_SPEED_KMH, check_speed
+from slabtrack.runners.run_plan import DEFAULT_MAX_HOURS
 
 
 # -- parameters -------------------------------------------------------------------------------
@@ -401,16 +402,6 @@ def add_pool_options(p: argparse.ArgumentParser, jobs_help: str = JOBS_HELP,
 def add_progress_option(p: argparse.ArgumentParser, help_text: str = NO_PROGRESS_HELP) -> None:
     """``--no-progress`` (run, sweep, map, paper): no progress bar on stderr."""
     p.add_argument("--no-progress", action="store_true", help=help_text)
-
-
-DEFAULT_MAX_HOURS = 2.0
-"""Default of ``--max-hours`` (run, sweep, map, paper): the longest estimated wall time (h)
-of the Exudyn runs a command still has to compute (:class:`runners.run_plan.StudyCost`)
-before it is refused with its estimate. Two hours hold the paper's default reproduction
-(its speed sweeps: 1.64 M steps, about 40 min on two workers by the estimate, 40 min
-measured) with room, and refuse
-grids of millions of steps, e.g. the vehicle every 1 km/h from 1 to 1000 km/h (6.7 M steps,
-about 4.7 h on two workers). The API has no limit unless given."""
 
 
 def add_time_limit_option(p: argparse.ArgumentParser) -> None:

@@ -27,6 +27,7 @@ from pathlib import Path
 from typing import Any
 
 from slabtrack.models.parameters import ENGINES, MODELS, ParameterSet
+from slabtrack.models.units import kmh_to_ms
 from slabtrack.runners.cli.options import (
     add_progress_option,
     add_time_limit_option,
@@ -45,6 +46,7 @@ _ENGINES = {
     "save_run": "slabtrack.runners.run_summary",
     "save_periodic": "slabtrack.runners.periodic_summary",
     "steady_state_warning": "slabtrack.runners.periodic_summary",
+    "periodic_case_time": "slabtrack.runners.periodic_train",
 }
 """The engine functions ``run`` calls, by module: those of a run
 (:data:`runners.one_run.ENGINE_FUNCTIONS`) and the writers of its files, imported on first
@@ -122,15 +124,18 @@ def distance_bar(plan: Any, enabled: bool) -> Iterator[Callable[[float], None] |
             bar.close()
 
 
-def check_run_time(plan: Any, max_wall_time_s: float, show: bool) -> None:
-    """Refuse an Exudyn run estimated longer than ``max_wall_time_s``
-    (:func:`runners.run_plan.check_wall_time`), else print its estimate on stderr when
-    ``show``."""
+def check_run_time(plan: Any, max_wall_time_s: float, show: bool,
+                   periodic_s: float | None = None) -> None:
+    """Refuse a run estimated longer than ``max_wall_time_s``
+    (:func:`runners.run_plan.check_wall_time`): an Exudyn run of ``plan``, or (``plan``
+    None) a periodic-engine run estimated ``periodic_s`` (s); else print the estimate on
+    stderr when ``show`` (a periodic run's from :data:`runners.run_plan.PERIODIC_SHOWN_S`)."""
     from slabtrack.runners.run_plan import check_wall_time, estimate_cost, study_cost
 
-    cost = study_cost([estimate_cost(plan)], 1)
+    cost = study_cost([] if plan is None else [estimate_cost(plan)], 1,
+                      [] if periodic_s is None else [periodic_s])
     check_wall_time(cost, max_wall_time_s)
-    if show:
+    if show and cost.shown:
         print(f"slabtrack run: estimate: {cost.text()}", file=sys.stderr, flush=True)
 
 
@@ -166,6 +171,9 @@ def run_run(args: argparse.Namespace) -> int:
     plan = check_case(params, args.model, speed_kmh, lookup=_engine)
     if plan is not None:
         check_run_time(plan, max_wall_time_s, not args.no_progress)
+    else:
+        periodic_s = _engine("periodic_case_time")(params, args.model, kmh_to_ms(speed_kmh))
+        check_run_time(None, max_wall_time_s, not args.no_progress, periodic_s)
     out = _out_dir(args, params, speed_kmh)
     with distance_bar(plan, not (periodic or args.no_progress)) as progress:
         result = run_case(params, args.model, speed_kmh, progress=progress, lookup=_engine)
