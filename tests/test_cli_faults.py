@@ -458,3 +458,53 @@ def test_a_closed_pipe_ends_silently_with_the_sigpipe_status(args):
         os.close(write_end)
     assert (proc.returncode, proc.stderr) == (slabtrack.SIGPIPE_STATUS, "")
     assert slabtrack.SIGPIPE_STATUS == 128 + signal.SIGPIPE
+
+
+# -- a study's whole estimate before its first run (paper, map) -------------------------------
+
+class _StopError(Exception):
+    pass
+
+
+def test_paper_is_refused_before_its_first_run(tmp_path, monkeypatch, capsys):
+    from slabtrack.runners import paper
+
+    def no_run(*args, **kwargs):
+        raise AssertionError("a run started")
+
+    monkeypatch.setattr(paper, "run_sweep", no_run)
+    code = slabtrack.main(["paper", "--quick", "--no-periodic", "--max-hours", "0.01",
+                           "--out", str(tmp_path / "p")])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1, err
+    # every history run, speed sweep and irregularity run of the quick plan, at once
+    assert "--max-hours = 0.01: 70 Exudyn runs to compute" in err
+    assert not (tmp_path / "p").exists()
+
+
+def test_paper_prints_one_estimate_and_hands_its_batches_no_second_check(tmp_path,
+                                                                      monkeypatch, capsys):
+    from slabtrack.runners import paper
+
+    calls = []
+
+    def first_batch(cases, out_dir, **options):
+        calls.append(options)
+        raise _StopError
+
+    monkeypatch.setattr(paper, "run_sweep", first_batch)
+    with pytest.raises(_StopError):
+        slabtrack.main(["paper", "--quick", "--no-periodic", "--out", str(tmp_path / "p")])
+    err = capsys.readouterr().err
+    assert err.count("estimate:") == 1 and err.startswith("paper: estimate: 70 Exudyn runs")
+    assert calls[0]["max_wall_time_s"] is None and calls[0]["show_estimate"] is False
+
+
+def test_map_with_refine_estimates_its_first_pass_and_says_so(tmp_path, capsys):
+    code = slabtrack.main(["map", "--speeds", "100:400:50", "--vary", "pads.k_p=6e7,9e7",
+                           "--refine", "--max-hours", "0.001", "--out", str(tmp_path / "m")])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1
+    assert "14 Exudyn runs to compute" in err and "and 14 periodic-engine runs" in err
+    assert "the first pass, later rounds are estimated when known" in err
+    assert not (tmp_path / "m").exists()

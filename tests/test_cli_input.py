@@ -286,6 +286,10 @@ exit status and which engines (Exudyn, SciPy) it imported."""
     (["run", "--train", "HSLM-A1", "--model", "force", "--speed", "200"], "--model = 'force'"),
     (["run", "--speed", "2000"], "--speed = 2000.0"),
     (["bench", "--no-exudyn"], "--no-exudyn"),
+    (["map", "--model", "force", "--response", "contact", "--speeds", "200", "--vary",
+      "pads.k_p=6e7,9e7"], "--response = 'contact' with --model force"),
+    (["map", "--train", "HSLM-A1", "--response", "contact", "--speeds", "200", "--vary",
+      "pads.k_p=6e7,9e7"], "the axle-load train 'HSLM-A1'"),
 ])
 @pytest.mark.slow
 def test_a_refusal_imports_no_engine(tmp_path, args, fragment):
@@ -297,3 +301,29 @@ def test_a_refusal_imports_no_engine(tmp_path, args, fragment):
     assert json.loads(report) == {"status": 2, "engines": []}, proc.stderr
     assert len(lines) == 1 and fragment in lines[0], proc.stderr
     assert not (tmp_path / "out").exists()
+
+
+# -- the light modules of the refusals: no SciPy, no Exudyn ----------------------------------
+
+LIGHT_CHECK = """
+import sys
+import slabtrack.runners.run_plan, slabtrack.runners.map_responses, slabtrack.models.irregularity
+print(sorted(m for m in ("exudyn", "scipy") if m in sys.modules))
+"""
+
+
+@pytest.mark.slow
+def test_planning_a_run_and_checking_a_map_response_load_no_engine(tmp_path):
+    proc = subprocess.run([sys.executable, "-c", LIGHT_CHECK], capture_output=True, text=True,
+                          timeout=120, cwd=tmp_path)
+    assert proc.stdout.strip() == "[]", proc.stderr
+
+
+def test_a_planned_irregular_run_still_builds_its_profile():
+    # SciPy is imported where the profile needs it (the spline, the chirp-z sum)
+    from slabtrack.models.parameters import ParameterSet
+    from slabtrack.runners.run_plan import plan_run
+
+    params = ParameterSet().with_overrides({"irregularity.kind": "psd", "irregularity.seed": 1})
+    plan = plan_run(params, "sprung", 200 / 3.6)
+    assert plan.profile is not None and abs(float(plan.profile(60.0))) < 0.01

@@ -28,6 +28,7 @@ How the tolerances are set
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -524,3 +525,58 @@ def test_a_singular_periodic_system_gives_one_json_object_and_exit_1(monkeypatch
     data = json.loads(out)  # exactly one JSON object
     assert data["exit_status"] == 1 and "a singular system (Singular matrix)" in data["error"]
     assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+
+
+# -- the time estimate (before anything is built) ---------------------------------------------
+
+def test_the_time_estimate_follows_the_measured_runs():
+    from slabtrack.runners.periodic import _ring_sizes, periodic_time
+
+    damped = preset("table1-damped")
+    times = [periodic_time(damped, "sprung", v / 3.6) for v in (108, 200, 300)]
+    # measured 0.62 / 0.22 / 0.13 s of CPU (runners/periodic.py, SECONDS_PER_KAPPA_SAMPLE)
+    assert times[0] > times[1] > times[2] and 0.1 < times[1] < 0.5
+    assert periodic_time(damped, "vehicle", 200 / 3.6) > times[1]
+    # undamped: the three loss factors, a softer bearing a denser ring (measured 256 / 512 /
+    # 1024 slabs and 34 s of CPU on k_s = 6.5e6)
+    soft = preset("ks-6.5e6")
+    assert _ring_sizes(soft, PeriodicSettings(), 4) == [256, 512, 1024]
+    assert _ring_sizes(damped, PeriodicSettings(), 4) == [8]
+    assert 20.0 < periodic_time(soft, "sprung", 200 / 3.6) < 60.0
+
+
+def test_a_periodic_run_above_max_hours_is_refused_with_its_estimate(capsys):
+    from slabtrack.runners import cli
+
+    code = cli.main(["run", "--engine", "periodic", "--preset", "ks-6.5e6", "--speed", "200",
+                     "--max-hours", "0.005", "--format", "json"])
+    captured = capsys.readouterr()
+    error = json.loads(captured.out)["error"]
+    assert code == 2 and error.startswith("error: --max-hours = 0.005: 1 periodic-engine run "
+                                          "to compute, about ")
+    assert "periodic engine: runners/periodic.py, time_estimate" in error
+
+
+def test_a_studys_estimate_counts_the_cross_checks():
+    from slabtrack.runners.sweep import pending_cost
+    from slabtrack.runners.sweep_cases import expand_cases
+
+    cases = expand_cases(preset("ks-6.5e6"), "sprung", [200.0])
+    hertz = expand_cases(preset("ks-6.5e6").with_overrides({"contact.law": "hertz"}),
+                         "sprung", [200.0])
+    assert pending_cost(cases, 2).n_periodic == 0
+    cost = pending_cost(cases + hertz, 2, cross_check=True)
+    assert cost.n_runs == 2 and cost.n_periodic == 1  # the periodic engine refuses Hertz
+    assert "and 1 periodic-engine run (about " in cost.text()  # above 5 s: said
+
+
+def test_the_memory_refusal_of_an_axle_load_train_names_the_train():
+    from slabtrack.models import trains as tr
+    from slabtrack.runners.periodic_train import periodic_train
+
+    coach = tr.AxleLoadCar((1.0, 3.5), (1.0e5, 1.2e5), 6.0, "coach")
+    long = tr.Train("long", (coach,) * 2000, (tr.Coupling(gap=1.0),) * 1999)
+    with pytest.raises(InputError) as err:
+        periodic_train(ParameterSet().with_train(long), long, 200 / 3.6)
+    assert "the periodic train run of 'long' at 200 km/h (4,000 wheels)" in str(err.value)
+    assert "force run" not in str(err.value)
