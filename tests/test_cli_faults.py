@@ -200,7 +200,8 @@ def test_failed_solve_json_stdout_and_one_line(cli, command, in_process):
     assert data["exit_status"] == 1
     assert "likely cause: rail bending against the pads" in data["error"]
     assert "pads.k_p = 1 N/m" in data["error"]
-    lines = result.stderr.strip().splitlines()
+    # the run's estimate line before it starts, then the failure in one line
+    lines = [ln for ln in result.stderr.strip().splitlines() if ": estimate: " not in ln]
     assert len(lines) == 1 and "simulation failed" in lines[0], result.stderr
 
 

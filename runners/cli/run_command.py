@@ -169,12 +169,12 @@ def run_run(args: argparse.Namespace) -> int:
     args.model = run_model(params, args.model)
     periodic = params.solver.engine == "periodic"
     plan = check_case(params, args.model, speed_kmh, lookup=_engine)
+    out = _out_dir(args, params, speed_kmh)  # a bad folder refused before the estimate
     if plan is not None:
         check_run_time(plan, max_wall_time_s, not args.no_progress)
     else:
         periodic_s = _engine("periodic_case_time")(params, args.model, kmh_to_ms(speed_kmh))
         check_run_time(None, max_wall_time_s, not args.no_progress, periodic_s)
-    out = _out_dir(args, params, speed_kmh)
     with distance_bar(plan, not (periodic or args.no_progress)) as progress:
         result = run_case(params, args.model, speed_kmh, progress=progress, lookup=_engine)
     summary = result.summary.to_dict()
