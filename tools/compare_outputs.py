@@ -34,9 +34,16 @@ slabtrack installed (``AFTER`` defaults to this checkout). ``--slow`` adds
 status 0 when everything agrees, 1 when something differs (each difference is printed), 2 on
 bad input.
 
-Cost per checkout (measured 2026-12-22 with other work on the two cores, load about 5-6):
-the default set {DEFAULT_COST}; ``--slow`` adds {SLOW_COST}. Comparing a checkout with itself
-(``python tools/compare_outputs.py . .``) finds 0 differences.
+Cost per checkout (41 default commands; measured 2026-12-22 on two cores shared with other
+work, load average 13-15, so an upper bound): 392-464 s of wall time; the 21 commands of the
+first version took about three minutes on two idle cores, and the 20 added here (two short
+Exudyn force runs with their cross-check and a resume, two periodic runs of ``bench``, a
+periodic run, three refusals, fourteen ``--help``) should add about a minute of CPU time
+(an estimate, not measured on idle cores), so expect
+about four minutes on idle cores. ``--slow`` adds two quick paper reproductions (tens of
+minutes on busy cores; see ``paper --quick``). The progress lines on stderr give each
+command's wall and CPU time, the last line both sums. Comparing a checkout with itself
+(``python tools/compare_outputs.py . .``) finds 0 differences (measured the same day).
 """
 
 from __future__ import annotations
@@ -47,6 +54,7 @@ import json
 import math
 import os
 import re
+import resource
 import shutil
 import subprocess
 import sys
@@ -196,13 +204,15 @@ TEXT_FILES = (".json", ".csv", ".toml", ".md", ".txt")
 @dataclass(frozen=True)
 class Output:
     """What one command produced in one checkout: exit status, stdout, stderr, the files
-    (text, the arrays of a ``.npz``, or None: compared by name only) and its wall time."""
+    (text, the arrays of a ``.npz``, or None: compared by name only), its wall time and the
+    CPU time of its processes (s)."""
 
     status: int
     stdout: str
     stderr: str
     files: dict[str, Any]
     seconds: float
+    cpu_seconds: float
 
 
 def checkout(spec: str, work: Path) -> Path:
@@ -242,11 +252,11 @@ def run_all(folder: Path, scratch: Path, commands: dict[str, Command]) -> dict[s
         outs[name] = out
         argv = [exe] + [a.replace("{out}", str(out)) for a in command.args]
         print(f"  {folder.name}: {name}", end="", file=sys.stderr, flush=True)
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), _children_cpu()
         done = subprocess.run(argv, capture_output=True, text=True,
                               cwd=out if command.cwd_out else scratch, env=env)
-        seconds = time.perf_counter() - start
-        print(f" ({seconds:.1f} s)", file=sys.stderr, flush=True)
+        seconds, cpu = time.perf_counter() - start, _children_cpu() - cpu
+        print(f" ({seconds:.1f} s, {cpu:.1f} s of CPU)", file=sys.stderr, flush=True)
 
         labels = ((out, "{out}"), (scratch, "{scratch}"), (folder, "{checkout}"))
 
@@ -258,8 +268,14 @@ def run_all(folder: Path, scratch: Path, commands: dict[str, Command]) -> dict[s
         files = {str(p.relative_to(out)): _read(p, mask)
                  for p in sorted(out.rglob("*")) if p.is_file()}
         outputs[name] = Output(done.returncode, mask(done.stdout), mask(done.stderr), files,
-                               seconds)
+                               seconds, cpu)
     return outputs
+
+
+def _children_cpu() -> float:
+    """User and system time of the finished child processes so far (s)."""
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
 
 
 def _read(path: Path, mask) -> Any:
@@ -451,7 +467,8 @@ def main(argv: list[str] | None = None) -> int:
         before, after = (run_all(f, scratch / side, commands)
                          for f, side in zip(folders, ("before", "after")))
         for outputs in (before, after):
-            seconds.append(sum(o.seconds for o in outputs.values()))
+            seconds.append((sum(o.seconds for o in outputs.values()),
+                            sum(o.cpu_seconds for o in outputs.values())))
         found = compare(before, after, commands)
     finally:
         if args.keep:
@@ -461,8 +478,9 @@ def main(argv: list[str] | None = None) -> int:
     failing = [n for n in commands if before[n].status != 0]
     for line in shown(found):
         print(line)
-    print(f"{len(commands)} commands on {folders[0]} ({seconds[0]:.0f} s) and {folders[1]} "
-          f"({seconds[1]:.0f} s): {len(found)} differences"
+    cost = [f"{wall:.0f} s, {cpu:.0f} s of CPU" for wall, cpu in seconds]
+    print(f"{len(commands)} commands on {folders[0]} ({cost[0]}) and {folders[1]} "
+          f"({cost[1]}): {len(found)} differences"
           + (f"; exit status != 0 before: {failing}" if failing else ""))
     return 1 if found else 0
 
