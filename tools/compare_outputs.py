@@ -190,6 +190,7 @@ VOLATILE_TEXT = (
     re.compile(r"wall time [0-9.]+ s"),
     re.compile(r"\b[0-9.]+ s of CPU"),
     re.compile(r"\b[0-9.]+ s of worker time, [0-9.]+ s per run"),
+    re.compile(r"\b[0-9.]+ s of run wall time"),  # report.md
 )
 """Measured times in printed lines (stdout, stderr, text files), masked before the lines are
 compared."""
