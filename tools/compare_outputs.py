@@ -191,6 +191,8 @@ VOLATILE_TEXT = (
     re.compile(r"\b[0-9.]+ s of CPU"),
     re.compile(r"\b[0-9.]+ s of worker time, [0-9.]+ s per run"),
     re.compile(r"\b[0-9.]+ s of run wall time"),  # report.md
+    re.compile(r"wall time by stage\*\*: .*"),  # report.md: measured per stage
+    re.compile(r"\b[0-9.]+ ms per step"),  # report.md: run wall time / steps
 )
 """Measured times in printed lines (stdout, stderr, text files), masked before the lines are
 compared."""
