@@ -35,15 +35,16 @@ status 0 when everything agrees, 1 when something differs (each difference is pr
 bad input.
 
 Cost per checkout (41 default commands; measured 2026-12-22 on two cores shared with other
-work, load average 13-15, so an upper bound): 392-464 s of wall time; the 21 commands of the
-first version took about three minutes on two idle cores, and the 20 added here (two short
-Exudyn force runs with their cross-check and a resume, two periodic runs of ``bench``, a
-periodic run, three refusals, fourteen ``--help``) should add about a minute of CPU time
-(an estimate, not measured on idle cores), so expect
-about four minutes on idle cores. ``--slow`` adds two quick paper reproductions (tens of
-minutes on busy cores; see ``paper --quick``). The progress lines on stderr give each
-command's wall and CPU time, the last line both sums. Comparing a checkout with itself
-(``python tools/compare_outputs.py . .``) finds 0 differences (measured the same day).
+work, load average 13-15, so an upper bound): 392-464 s of wall time. The 21 commands of the
+first version took about three minutes on two idle cores; the 20 added here (two short Exudyn
+force runs with their cross-check and a resume, two periodic runs of ``bench``, a periodic
+run, three refusals, fourteen ``--help``) should add about a minute of CPU time (an estimate,
+not measured on idle cores), so expect about four minutes on idle cores. ``--slow`` adds two
+quick paper reproductions: ``paper --quick --no-periodic`` alone took 1492 s of wall time at
+load 12-15 (the one with ``--trains`` is longer, not measured; ``--slow`` is not yet verified
+main vs main). The progress lines on stderr give each command's wall and CPU time, the last
+line both sums. Comparing a checkout with itself (``python tools/compare_outputs.py . .``)
+finds 0 differences (the default set, measured the same day).
 """
 
 from __future__ import annotations
