@@ -47,11 +47,12 @@ def test_reproduce_tiny_plan_writes_everything_and_resumes(tmp_path):
 
 
 def test_report_only_on_an_empty_folder_is_an_input_error(tmp_path, cli):
-    """Nothing to draw Figs. 4-5 and 10-11 from: a one-line error and exit 2, no traceback
-    (also with --scheduler, which --report-only does not need)."""
-    for extra in ([], ["--scheduler", "tcp://127.0.0.1:1"]):
+    """Nothing to draw Figs. 4-5 and 10-11 from: a one-line error and exit 2, no traceback;
+    with --scheduler, which --report-only would ignore, the refusal names that option."""
+    for extra, words in (([], "no finished history runs"),
+                         (["--scheduler", "tcp://127.0.0.1:1"], "--scheduler with --report-only")):
         out = cli("paper", "--quick", "--report-only", "--no-progress", "--out",
                   str(tmp_path / "empty"), *extra)
         assert out.returncode == 2, out.stderr
-        assert "no finished history runs" in out.stderr and "Traceback" not in out.stderr
+        assert words in out.stderr and "Traceback" not in out.stderr
         assert len(out.stderr.strip().splitlines()) == 1
