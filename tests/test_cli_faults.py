@@ -7,12 +7,14 @@ so a refusal that came after the run would make the test time out."""
 
 from __future__ import annotations
 
+import argparse
 import json
 import signal
 import subprocess
 import sys
 import threading
 import time
+from pathlib import Path
 
 import pytest
 
@@ -223,26 +225,47 @@ def test_json_run_writes_no_file(tmp_path):
 
 
 # -- Ctrl-C -------------------------------------------------------------------------------------
+SIGNAL_WAIT = 300.0
+"""Deadline (s) for a state a test waits for, and for a process to end after its signal: a
+command that imports Exudyn and SciPy on a two-core machine loaded by other test runs takes
+many times its idle seconds (an upper bound the test cannot pass by waiting longer)."""
+
+
+def _has_loaded(pid: int, library: str) -> bool:
+    """``library`` is mapped into the process (Linux ``/proc/PID/maps``): it has imported it."""
+    try:
+        return library in Path(f"/proc/{pid}/maps").read_text()
+    except OSError:
+        return False
+
+
 def _interrupt(args: list[str], ready, cwd=REPO) -> tuple[int, str, str]:
-    """Start ``slabtrack ARGS``, send SIGINT once ``ready(stderr so far)``, return its exit
-    status, stdout and stderr."""
+    """Start ``slabtrack ARGS``, send SIGINT once ``ready(pid, stderr so far)``, return its
+    exit status, stdout and stderr."""
     proc = subprocess.Popen(
         [sys.executable, "-m", "slabtrack.runners.cli", *args], cwd=cwd, stdout=subprocess.PIPE,
         stderr=subprocess.PIPE, text=True, restore_signals=True,
         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     seen: list[str] = []
-    reader = threading.Thread(target=lambda: seen.extend(iter(lambda: proc.stderr.read(1), "")),
-                              daemon=True)
-    reader.start()
-    deadline = time.monotonic() + 120.0
-    while not ready("".join(seen)) and time.monotonic() < deadline and proc.poll() is None:
+    out: list[str] = []
+    readers = [threading.Thread(target=lambda: seen.extend(iter(lambda: proc.stderr.read(1), "")),
+                                daemon=True),
+               threading.Thread(target=lambda: out.append(proc.stdout.read()), daemon=True)]
+    for reader in readers:
+        reader.start()
+    deadline = time.monotonic() + SIGNAL_WAIT
+    while (not ready(proc.pid, "".join(seen)) and time.monotonic() < deadline
+           and proc.poll() is None):
         time.sleep(0.2)
-    assert ready("".join(seen)), "".join(seen)[-500:]
+    assert ready(proc.pid, "".join(seen)), "".join(seen)[-500:]
     proc.send_signal(signal.SIGINT)
-    stdout = proc.stdout.read()
-    proc.wait(timeout=60)
-    reader.join(timeout=10)
-    return proc.returncode, stdout, "".join(seen)
+    try:
+        proc.wait(timeout=SIGNAL_WAIT)
+    finally:
+        proc.kill()  # only if it did not end: this test's own process
+    for reader in readers:
+        reader.join(timeout=SIGNAL_WAIT)
+    return proc.returncode, "".join(out), "".join(seen)
 
 
 @pytest.mark.slow
@@ -251,7 +274,7 @@ def test_ctrl_c_during_a_run_exits_130():
     # the bar is drawn at the first step report; a second drawing: the run is stepping
     status, stdout, err = _interrupt(
         ["run", "--model", "vehicle", "--speed", "100", "--format", "json"],
-        lambda err: err.count(" m [") >= 2)
+        lambda pid, err: err.count(" m [") >= 2)
     assert status == 130, err
     assert err.rstrip().endswith("slabtrack run: interrupted"), err[-300:]
     assert "USER FUNCTION" not in err and "Traceback" not in err
@@ -259,8 +282,9 @@ def test_ctrl_c_during_a_run_exits_130():
 
 
 @pytest.mark.parametrize("args,ready", [
-    # a large eigenvalue problem (1.5 min): interrupted after the imports
-    (["modes", "--count", "300", "--set", "track.n_slabs=80"], None),
+    # a large eigenvalue problem (1.5 min): interrupted once the command has imported Exudyn
+    # (its handler runs: past the imports of the command line itself)
+    (["modes", "--count", "300", "--set", "track.n_slabs=80"], "exudynCPP"),
     (["sweep", "--speeds", "100,110", "--jobs", "1"], "runs=0/2"),
     (["paper", "--quick", "--jobs", "1"], "runs=0/"),
     (["map", "--speeds", "100,110", "--vary", "pads.k_p=6e7,7e7", "--jobs", "1"], "runs=0/"),
@@ -268,14 +292,52 @@ def test_ctrl_c_during_a_run_exits_130():
 @pytest.mark.slow
 @pytest.mark.exudyn
 def test_ctrl_c_everywhere_exits_130(tmp_path, args, ready):
-    start = time.monotonic()
     if args[0] in ("sweep", "paper", "map"):
         args = [*args, "--out", str(tmp_path / "out")]
-    status, _, err = _interrupt(args, (lambda e: time.monotonic() - start > 5.0)
-                                if ready is None else (lambda e: ready in e))
+    status, _, err = _interrupt(args, (lambda pid, e: _has_loaded(pid, ready))
+                                if args[0] == "modes" else (lambda pid, e: ready in e))
     assert status == 130, err[-500:]
     assert f"slabtrack {args[0]}: interrupted" in err
     assert "Traceback" not in err
+
+
+INTERRUPTED_IN_EXEC = """\
+import argparse, sys
+from slabtrack.runners import cli
+
+def handler(args):
+    exec("raise KeyboardInterrupt")  # as numpy and SciPy run exec("from numpy import *")
+
+class Parser:
+    def parse_args(self, argv):
+        return argparse.Namespace(command="modes", func=handler)
+
+cli.build_parser = Parser
+sys.exit(cli.main([]))
+"""
+"""The ``__main__`` of a package run with ``python -m``, as ``python -m slabtrack.runners.cli``
+is: a command whose Ctrl-C arrives inside an ``exec`` of a source string."""
+
+
+@pytest.mark.slow
+def test_ctrl_c_inside_an_exec_string_still_exits_130(tmp_path):
+    # CPython marks such an interrupt as unhandled even though main catches it, and then
+    # kills itself with SIGINT at exit (-2) when run with -m; main must clear the mark
+    (tmp_path / "probe").mkdir()
+    (tmp_path / "probe" / "__main__.py").write_text(INTERRUPTED_IN_EXEC, encoding="utf-8")
+    proc = subprocess.run([sys.executable, "-m", "probe"], cwd=tmp_path, capture_output=True,
+                          text=True, timeout=SIGNAL_WAIT,
+                          preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    assert (proc.returncode, proc.stderr) == (130, "slabtrack modes: interrupted\n")
+
+
+def test_ctrl_c_while_parsing_exits_130(monkeypatch, capsys):
+    def interrupted(self, *args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(argparse.ArgumentParser, "parse_known_args", interrupted)
+    assert slabtrack.main(["params"]) == 130
+    assert capsys.readouterr().err == "slabtrack: interrupted\n"
 
 
 # -- progress ---------------------------------------------------------------------------------

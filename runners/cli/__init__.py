@@ -63,19 +63,39 @@ def _fail(args: argparse.Namespace, kind: str, message: str, status: int) -> int
     return status
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Entry point of the ``slabtrack`` console script; returns the exit status."""
-    try:
-        parser = build_parser()  # imports the command modules (light: no Exudyn, no SciPy)
-    except KeyboardInterrupt:
+def _forget_interrupt() -> None:
+    """Tell CPython that the KeyboardInterrupt just caught is handled.
+
+    CPython (3.8 to 3.13 at least) keeps a process-wide "unhandled KeyboardInterrupt" flag
+    that is set whenever a KeyboardInterrupt leaves an ``exec`` of a source string, even when
+    an outer ``except`` catches it; numpy and SciPy run such strings while they import
+    (``exec("from numpy import *")``). With the flag set the interpreter kills itself with
+    SIGINT at exit, so a caught Ctrl-C would end with status -2 instead of 130. Every ``exec``
+    of a source string clears the flag before it runs, so an empty one resets it.
+    """
+    exec("")  # an empty source string: nothing runs, the flag is cleared
+
+
+def _interrupted(args: argparse.Namespace | None) -> int:
+    """Ctrl-C: one line on stderr (and the JSON object with ``--format json`` once the
+    arguments are parsed), status 130."""
+    _forget_interrupt()
+    if args is None:  # while the parser was being built or was parsing
         print("slabtrack: interrupted", file=sys.stderr)
         return 130
-    args = parser.parse_args(argv)
+    return _fail(args, "interrupted", "", 130)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``slabtrack`` console script; returns the exit status."""
+    args = None
     try:
+        parser = build_parser()  # imports the command modules (light: no Exudyn, no SciPy)
+        args = parser.parse_args(argv)
         return int(args.func(args) or 0)
     except InputError as exc:
         return _fail(args, "error: ", str(exc), 2)
     except SimulationError as exc:
         return _fail(args, "simulation failed: ", str(exc), 1)
     except KeyboardInterrupt:
-        return _fail(args, "interrupted", "", 130)
+        return _interrupted(args)
