@@ -63,13 +63,13 @@ from slabtrack.runners.sweep_cases import SCHEMA_VERSION, Case
 from slabtrack.runners.sweep_files import RUNS_DIR, _is_done, _save, read_record
 from slabtrack.runners.sweep_worker import (
     PROGRESS_POLL_S,
-    _init_worker,
     _StepReports,
     add_cross_check,
     run_case,
     software_versions,
     wants_cross_check,
 )
+from slabtrack.runners.worker_guard import init_worker
 
 
 @dataclass(frozen=True)
@@ -183,7 +183,7 @@ def run_sweep(cases: list[Case], out_dir: Path | str | None, jobs: int | None = 
 
         own_pool = cf.ProcessPoolExecutor(max_workers=min(workers, len(jobs_list)),
                                           mp_context=multiprocessing.get_context("spawn"),
-                                          initializer=_init_worker,
+                                          initializer=init_worker,
                                           initargs=(os.getpid(),))
     steps = {c.key: _case_steps(c) for c in cases} if progress else {}
     bar = _progress_bar(sum(steps.values()), sum(steps.get(k, 0) for k in records), progress)

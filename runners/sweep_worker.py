@@ -1,15 +1,13 @@
 """The worker of a sweep: one case run with its engine into a plain record
 (:func:`run_case`, never raising for a failed run), the periodic cross-check beside an Exudyn
-run, the progress files the parent's bar reads, and the worker initializer that ends a worker
-whose sweep process is gone. The record's layout is in :mod:`runners.sweep`.
+run, the progress files the parent's bar reads. The worker initializer, which ends a worker
+whose sweep process is gone, is in :mod:`runners.worker_guard`. The record's layout is in
+:mod:`runners.sweep`.
 """
 
 from __future__ import annotations
 
-import os
 import platform
-import signal
-import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -173,49 +171,3 @@ class _StepReports:
         """Remove the progress files left by runs that did not finish (Ctrl-C)."""
         for key in keys:
             _progress_path(self.runs, key).unlink(missing_ok=True)
-
-
-PARENT_POLL_S = 0.5
-"""How often a worker's watchdog thread checks that the sweep process is still alive (s)."""
-
-_PR_SET_PDEATHSIG = 1
-"""``prctl`` option (Linux, <linux/prctl.h>): the signal a process gets when its parent dies."""
-
-
-def _init_worker(parent_pid: int) -> None:
-    """Worker initializer: Ctrl-C is handled by the parent, which stops the pool; a worker
-    whose parent is gone (``kill -9`` of the sweep) ends itself instead of blocking forever.
-
-    On Linux the kernel sends SIGKILL when the parent dies (``prctl(PR_SET_PDEATHSIG)``, which
-    also stops a worker inside a long Exudyn solve); everywhere a daemon thread checks every
-    :data:`PARENT_POLL_S` s that the parent is still ``parent_pid`` and exits otherwise.
-    """
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    _die_with_parent()
-    if os.getppid() != parent_pid:  # the parent died before the line above took effect
-        os._exit(1)
-    import threading
-
-    threading.Thread(target=_watch_parent, args=(parent_pid,), name="parent-watchdog",
-                     daemon=True).start()
-
-
-def _die_with_parent() -> bool:
-    """Ask Linux to SIGKILL this process when its parent dies; False where not available."""
-    if not sys.platform.startswith("linux"):
-        return False
-    import ctypes
-    import ctypes.util
-
-    try:
-        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6", use_errno=True)
-        return libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0) == 0
-    except (OSError, AttributeError):
-        return False
-
-
-def _watch_parent(parent_pid: int) -> None:
-    """Exit the worker process once its parent is no longer ``parent_pid`` (re-parented)."""
-    while os.getppid() == parent_pid:
-        time.sleep(PARENT_POLL_S)
-    os._exit(1)

@@ -183,37 +183,92 @@ def test_sweep_table_names_the_observing_wheels_of_every_run():
 
 
 # -- the sweep's faults: a killed parent, unreadable run files ---------------------------------
+ORPHAN_WAIT = 60.0
+"""Deadline (s) for the workers of a killed sweep to be gone. The kernel kills a worker at
+once when its parent dies (``runners.worker_guard``); a worker killed while it starts up ends
+when it reaches its initializer (the interpreter's start and one standard-library import);
+the pool's resource tracker ends when the workers have. A loaded two-core machine does this in
+seconds; a worker that lives on (the fault: it blocks forever) fails the test."""
+
+START_WAIT = 300.0
+"""Deadline (s) for the sweep's workers to start, and to be in their runs, on a loaded
+machine (each imports NumPy, SciPy and Exudyn)."""
+
+
+def _wait_for(condition, what: str, proc: subprocess.Popen, err: Path) -> None:
+    """Poll ``condition()`` until true; fail if the sweep ended first or after START_WAIT."""
+    deadline = time.monotonic() + START_WAIT
+    while not condition():
+        assert proc.poll() is None, err.read_text()
+        assert time.monotonic() < deadline, f"{what} within {START_WAIT:g} s"
+        time.sleep(0.05)
+
+
+def _workers(pid: int) -> list[int]:
+    """The pool's worker processes among the children of ``pid`` (not its resource tracker)."""
+    def command(child: int) -> str:
+        try:
+            return Path(f"/proc/{child}/cmdline").read_text()
+        except OSError:
+            return ""
+    return [child for child in child_pids(pid) if "spawn_main" in command(child)]
+
+
+def _both_running(runs: Path):
+    """Both workers are in their runs: each has written its run's progress file."""
+    return lambda: len(list(runs.glob(".*.progress"))) >= 2
+
+
+@pytest.mark.parametrize("when", ["starting", "running"])
 @pytest.mark.slow
-def test_sigkill_of_the_sweep_leaves_no_worker(tmp_path):
-    # kill -9 of the sweep process itself (not its process group): the workers must notice
-    # that their parent is gone and end, instead of blocking forever.
-    out = tmp_path / "sweep"
-    proc = subprocess.Popen([sys.executable, "-m", "slabtrack.runners.cli", "sweep", "--model",
-                             "force", "--speeds", "60,70,80,90", *NINE, "--jobs", "2",
-                             "--no-progress", "--no-periodic", "--out", str(out)], cwd=REPO,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+@pytest.mark.exudyn
+def test_sigkill_of_the_sweep_leaves_no_worker(tmp_path, when):
+    # kill -9 of the sweep process itself (not its process group), while its two workers
+    # start up (import) or once both are stepping their runs: the workers must notice that
+    # their parent is gone and end, instead of blocking forever.
+    out, err = tmp_path / "sweep", tmp_path / "stderr.txt"
+    with open(err, "w", encoding="utf-8") as stderr:
+        proc = subprocess.Popen([sys.executable, "-m", "slabtrack.runners.cli", "sweep",
+                                 "--model", "force", "--speeds", "60,70,80,90", *NINE,
+                                 "--jobs", "2", "--no-periodic", "--out", str(out)], cwd=REPO,
+                                stdout=subprocess.DEVNULL, stderr=stderr)
     children: list[int] = []
     try:
-        deadline = time.monotonic() + 120.0
-        while len(children) < 2:
-            assert proc.poll() is None, proc.stderr.read().decode()
-            assert time.monotonic() < deadline, "no workers started within 120 s"
-            children = child_pids(proc.pid)
-            time.sleep(0.1)
-        time.sleep(2.0)  # the workers have imported Exudyn and are in their runs
+        _wait_for(lambda: len(_workers(proc.pid)) >= 2, "no two workers started", proc, err)
+        if when == "running":
+            _wait_for(_both_running(out / "runs"), "the two workers were not in their runs",
+                      proc, err)
         children = child_pids(proc.pid)
-        assert proc.poll() is None, "the sweep ended before it could be killed"
         proc.kill()
-        proc.wait(timeout=30)
-        deadline = time.monotonic() + 5.0
+        proc.wait(timeout=ORPHAN_WAIT)
+        deadline = time.monotonic() + ORPHAN_WAIT
         while [pid for pid in children if process_alive(pid)] and time.monotonic() < deadline:
             time.sleep(0.1)
         assert not [pid for pid in children if process_alive(pid)]
     finally:
-        proc.stderr.close()
-        for pid in children:  # only the processes this test started, if the check failed
+        proc.kill()  # only the processes this test started, if the check failed
+        for pid in children:
             if process_alive(pid):
                 subprocess.run(["kill", "-9", str(pid)], check=False)
+
+
+def test_worker_initializer_ties_the_worker_to_its_parent_before_the_engines_load():
+    # A spawned worker imports its initializer's module first: it must not import the
+    # engines (seconds on a loaded machine, during which a killed sweep would leave the
+    # worker running); and after the initializer the kernel kills the worker with its parent.
+    probe = ("import ctypes, os, signal, sys\n"
+             "from slabtrack.runners.worker_guard import init_worker\n"
+             "heavy = sorted({'scipy', 'exudyn', 'slabtrack.runners.sweep_worker'}"
+             " & set(sys.modules))\n"
+             "init_worker(os.getppid())\n"
+             "sig = ctypes.c_int()\n"
+             "ctypes.CDLL(None).prctl(2, ctypes.byref(sig), 0, 0, 0)  # PR_GET_PDEATHSIG\n"
+             "print(heavy, sig.value == signal.SIGKILL,"
+             " signal.getsignal(signal.SIGINT) == signal.SIG_IGN)\n")
+    found = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
+                           cwd=REPO, timeout=START_WAIT)
+    assert found.returncode == 0, found.stderr
+    assert found.stdout.split() == ["[]", "True", "True"]
 
 
 @pytest.mark.slow
