@@ -26,7 +26,7 @@ from slabtrack.runners.cli.run_command import default_run_dir
 from slabtrack.runners.output_paths import output_dir, output_file
 from slabtrack.runners.run_plan import estimate_cost, plan_run
 from slabtrack.runners.sweep_cases import case_key
-from tests.conftest import REPO, CliResult, run_cli
+from tests.conftest import REPO, START_WAIT, CliResult, run_cli
 
 QUICK = 60.0
 """Timeout (s) of a CLI call that must be refused before any computation."""
@@ -192,7 +192,7 @@ def test_likely_cause_names_the_fields(setting, field):
 @pytest.mark.exudyn
 def test_failed_solve_json_stdout_and_one_line(cli, command, in_process):
     args = (*command, "--set", "pads.k_p=1", "--format", "json")
-    result = cli(*args) if in_process else run_cli(*args, timeout=QUICK)
+    result = cli(*args) if in_process else run_cli(*args, timeout=START_WAIT)
     assert result.returncode == 1, result.stderr
     assert "Traceback" not in result.stdout + result.stderr
     data = json.loads(result.stdout)  # Exudyn's "STATIC SOLVER FAILED" box is not in it
@@ -225,12 +225,6 @@ def test_json_run_writes_no_file(tmp_path):
 
 
 # -- Ctrl-C -------------------------------------------------------------------------------------
-SIGNAL_WAIT = 300.0
-"""Deadline (s) for a state a test waits for, and for a process to end after its signal: a
-command that imports Exudyn and SciPy on a two-core machine loaded by other test runs takes
-many times its idle seconds (an upper bound the test cannot pass by waiting longer)."""
-
-
 def _has_loaded(pid: int, library: str) -> bool:
     """``library`` is mapped into the process (Linux ``/proc/PID/maps``): it has imported it."""
     try:
@@ -253,18 +247,18 @@ def _interrupt(args: list[str], ready, cwd=REPO) -> tuple[int, str, str]:
                threading.Thread(target=lambda: out.append(proc.stdout.read()), daemon=True)]
     for reader in readers:
         reader.start()
-    deadline = time.monotonic() + SIGNAL_WAIT
+    deadline = time.monotonic() + START_WAIT
     while (not ready(proc.pid, "".join(seen)) and time.monotonic() < deadline
            and proc.poll() is None):
         time.sleep(0.2)
     assert ready(proc.pid, "".join(seen)), "".join(seen)[-500:]
     proc.send_signal(signal.SIGINT)
     try:
-        proc.wait(timeout=SIGNAL_WAIT)
+        proc.wait(timeout=START_WAIT)
     finally:
         proc.kill()  # only if it did not end: this test's own process
     for reader in readers:
-        reader.join(timeout=SIGNAL_WAIT)
+        reader.join(timeout=START_WAIT)
     return proc.returncode, "".join(out), "".join(seen)
 
 
@@ -301,12 +295,12 @@ def test_ctrl_c_everywhere_exits_130(tmp_path, args, ready):
     assert "Traceback" not in err
 
 
-INTERRUPTED_IN_EXEC = """\
-import argparse, sys
+INTERRUPTED_COMMAND = """\
+import argparse, os, signal, sys
 from slabtrack.runners import cli
 
 def handler(args):
-    exec("raise KeyboardInterrupt")  # as numpy and SciPy run exec("from numpy import *")
+{body}
 
 class Parser:
     def parse_args(self, argv):
@@ -316,19 +310,43 @@ cli.build_parser = Parser
 sys.exit(cli.main([]))
 """
 """The ``__main__`` of a package run with ``python -m``, as ``python -m slabtrack.runners.cli``
-is: a command whose Ctrl-C arrives inside an ``exec`` of a source string."""
+is: a command (its handler's ``body``) during which Ctrl-C arrives."""
+
+INTERRUPTS = {
+    # numpy and SciPy run exec("from numpy import *") while they import: CPython marks an
+    # interrupt that leaves it as unhandled even though main catches it, and then kills
+    # itself with SIGINT at exit (-2) when run with -m; main must clear the mark
+    "inside an exec string": '    exec("raise KeyboardInterrupt")',
+    # pybind11 turns it into "ImportError: initialization failed" while Exudyn's compiled
+    # module initializes (the command imports it)
+    "turned into an ImportError": (
+        "    try:\n"
+        "        os.kill(os.getpid(), signal.SIGINT)\n"
+        "    except KeyboardInterrupt as exc:\n"
+        "        raise ImportError('initialization failed') from exc"),
+}
 
 
+@pytest.mark.parametrize("where", list(INTERRUPTS))
 @pytest.mark.slow
-def test_ctrl_c_inside_an_exec_string_still_exits_130(tmp_path):
-    # CPython marks such an interrupt as unhandled even though main catches it, and then
-    # kills itself with SIGINT at exit (-2) when run with -m; main must clear the mark
+def test_ctrl_c_in_a_command_exits_130(tmp_path, where):
     (tmp_path / "probe").mkdir()
-    (tmp_path / "probe" / "__main__.py").write_text(INTERRUPTED_IN_EXEC, encoding="utf-8")
+    (tmp_path / "probe" / "__main__.py").write_text(
+        INTERRUPTED_COMMAND.format(body=INTERRUPTS[where]), encoding="utf-8")
     proc = subprocess.run([sys.executable, "-m", "probe"], cwd=tmp_path, capture_output=True,
-                          text=True, timeout=SIGNAL_WAIT,
+                          text=True, timeout=START_WAIT,
                           preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     assert (proc.returncode, proc.stderr) == (130, "slabtrack modes: interrupted\n")
+
+
+def test_a_real_import_error_is_not_taken_for_ctrl_c(monkeypatch):
+    def broken(args):
+        raise ImportError("no module named exudynCPP")
+
+    monkeypatch.setattr(slabtrack, "build_parser", lambda: argparse.Namespace(
+        parse_args=lambda argv: argparse.Namespace(command="modes", func=broken)))
+    with pytest.raises(ImportError, match="exudynCPP"):
+        slabtrack.main([])
 
 
 def test_ctrl_c_while_parsing_exits_130(monkeypatch, capsys):

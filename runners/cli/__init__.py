@@ -18,7 +18,10 @@ from __future__ import annotations
 import argparse
 import importlib
 import json
+import os
+import signal
 import sys
+import threading
 
 from slabtrack.models.errors import InputError, SimulationError
 from slabtrack.runners.cli.options import common_parser
@@ -66,7 +69,7 @@ def _fail(args: argparse.Namespace, kind: str, message: str, status: int) -> int
 def _forget_interrupt() -> None:
     """Tell CPython that the KeyboardInterrupt just caught is handled.
 
-    CPython (3.8 to 3.13 at least) keeps a process-wide "unhandled KeyboardInterrupt" flag
+    CPython (since 3.8; seen with 3.11) keeps a process-wide "unhandled KeyboardInterrupt" flag
     that is set whenever a KeyboardInterrupt leaves an ``exec`` of a source string, even when
     an outer ``except`` catches it; numpy and SciPy run such strings while they import
     (``exec("from numpy import *")``). With the flag set the interpreter kills itself with
@@ -86,16 +89,58 @@ def _interrupted(args: argparse.Namespace | None) -> int:
     return _fail(args, "interrupted", "", 130)
 
 
+class _SigintSeen:
+    """Whether a SIGINT arrived while the command ran, whatever became of its KeyboardInterrupt.
+
+    A C extension can turn the KeyboardInterrupt of a Ctrl-C into another error: pybind11
+    reports it inside a module's initialization as ``ImportError: initialization failed``
+    (Exudyn's compiled module while a command imports it). Python's C-level signal handler
+    writes every signal's number to the wakeup file descriptor (:func:`signal.set_wakeup_fd`)
+    whichever Python handler runs, so reading it tells a Ctrl-C apart from a real failure.
+    Only in the main thread (where signals are handled); elsewhere :meth:`seen` is False.
+    """
+
+    def __enter__(self) -> _SigintSeen:
+        self.fds: tuple[int, int] | None = None
+        if threading.current_thread() is threading.main_thread():
+            read, write = os.pipe()
+            os.set_blocking(read, False)
+            os.set_blocking(write, False)
+            self.previous = signal.set_wakeup_fd(write, warn_on_full_buffer=False)
+            self.fds = (read, write)
+        return self
+
+    def seen(self) -> bool:
+        """A SIGINT arrived since :meth:`__enter__`."""
+        if self.fds is None:
+            return False
+        try:
+            return signal.SIGINT in os.read(self.fds[0], 4096)
+        except BlockingIOError:  # no signal at all
+            return False
+
+    def __exit__(self, *exc: object) -> None:
+        if self.fds is not None:
+            signal.set_wakeup_fd(self.previous)
+            for fd in self.fds:
+                os.close(fd)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``slabtrack`` console script; returns the exit status."""
     args = None
-    try:
-        parser = build_parser()  # imports the command modules (light: no Exudyn, no SciPy)
-        args = parser.parse_args(argv)
-        return int(args.func(args) or 0)
-    except InputError as exc:
-        return _fail(args, "error: ", str(exc), 2)
-    except SimulationError as exc:
-        return _fail(args, "simulation failed: ", str(exc), 1)
-    except KeyboardInterrupt:
-        return _interrupted(args)
+    with _SigintSeen() as sigint:
+        try:
+            parser = build_parser()  # imports the command modules (light: no Exudyn, no SciPy)
+            args = parser.parse_args(argv)
+            return int(args.func(args) or 0)
+        except InputError as exc:
+            return _fail(args, "error: ", str(exc), 2)
+        except SimulationError as exc:
+            return _fail(args, "simulation failed: ", str(exc), 1)
+        except KeyboardInterrupt:
+            return _interrupted(args)
+        except Exception:
+            if not sigint.seen():
+                raise
+            return _interrupted(args)  # Ctrl-C turned into another error by a C extension
