@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -78,6 +79,38 @@ def child_pids(pid: int) -> list[int]:
     """Process ids of the children of ``pid`` (``pgrep -P``)."""
     found = subprocess.run(["pgrep", "-P", str(pid)], capture_output=True, text=True)
     return [int(p) for p in found.stdout.split()]
+
+
+START_WAIT = 300.0
+"""Deadline (s) for a started command to reach a state a test waits for (workers started,
+runs stepping) or to end after its signal, on a two-core machine loaded by other test runs:
+each process imports NumPy, SciPy and Exudyn, many times its idle seconds there. Only an
+upper bound: a test polls and goes on as soon as the state is reached."""
+
+
+def wait_until(condition, what: str, proc: subprocess.Popen, err: Path | None = None) -> None:
+    """Poll ``condition()`` until true; fail if ``proc`` ended first (with its stderr file
+    ``err``) or after :data:`START_WAIT`."""
+    deadline = time.monotonic() + START_WAIT
+    while not condition():
+        assert proc.poll() is None, (proc.returncode, err.read_text() if err else "")
+        assert time.monotonic() < deadline, f"{what} within {START_WAIT:g} s"
+        time.sleep(0.05)
+
+
+def worker_pids(pid: int) -> list[int]:
+    """The process pool's workers among the children of ``pid`` (not its resource tracker)."""
+    def command(child: int) -> str:
+        try:
+            return Path(f"/proc/{child}/cmdline").read_text()
+        except OSError:
+            return ""
+    return [child for child in child_pids(pid) if "spawn_main" in command(child)]
+
+
+def runs_in_flight(runs: Path) -> int:
+    """Runs of a sweep folder's ``runs`` that are stepping: each writes a progress file."""
+    return len(list(runs.glob(".*.progress")))
 
 
 @pytest.fixture

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import json
 import math
-import time
 
 import numpy as np
 import pytest
@@ -290,12 +289,11 @@ def test_same_seed_same_profile_other_seed_other_profile_any_range():
     assert np.max(np.abs(part(x) - a(x))) <= 1e-9 * rms
 
 
-def test_fast_for_a_200_m_track_at_1e5_positions():
-    start = time.perf_counter()
+def test_a_200_m_track_at_1e5_positions():
+    # (~0.03 s measured; not asserted: a test never depends on the machine's load)
     profile = make_profile(_psd(psd="german-high", seed=9), 0.0, 200.0)
     values = profile(np.linspace(0.0, 200.0, 100_000))
     slopes = profile.slope(np.linspace(0.0, 200.0, 100_000))
-    assert time.perf_counter() - start < 2.0  # ~0.03 s measured; generous on a shared box
     assert np.all(np.isfinite(values)) and np.all(np.isfinite(slopes))
 
 

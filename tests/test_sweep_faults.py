@@ -26,7 +26,16 @@ from slabtrack.runners.cli import main
 from slabtrack.runners.cli.sweep_text import format_outcome, format_unreadable
 from slabtrack.runners.map_sweep import check_response, model_responses
 from slabtrack.runners.sweep_files import collect
-from tests.conftest import REPO, child_pids, process_alive, run_cli
+from tests.conftest import (
+    REPO,
+    START_WAIT,
+    child_pids,
+    process_alive,
+    run_cli,
+    runs_in_flight,
+    wait_until,
+    worker_pids,
+)
 
 NINE = ("--set", "track.n_slabs=9", "--set", "solver.settle_distance=10")
 MAP = ("map", "--speeds", "300", "--vary", "pads.k_p=6e7,9e7", *NINE)
@@ -190,35 +199,6 @@ when it reaches its initializer (the interpreter's start and one standard-librar
 the pool's resource tracker ends when the workers have. A loaded two-core machine does this in
 seconds; a worker that lives on (the fault: it blocks forever) fails the test."""
 
-START_WAIT = 300.0
-"""Deadline (s) for the sweep's workers to start, and to be in their runs, on a loaded
-machine (each imports NumPy, SciPy and Exudyn)."""
-
-
-def _wait_for(condition, what: str, proc: subprocess.Popen, err: Path) -> None:
-    """Poll ``condition()`` until true; fail if the sweep ended first or after START_WAIT."""
-    deadline = time.monotonic() + START_WAIT
-    while not condition():
-        assert proc.poll() is None, err.read_text()
-        assert time.monotonic() < deadline, f"{what} within {START_WAIT:g} s"
-        time.sleep(0.05)
-
-
-def _workers(pid: int) -> list[int]:
-    """The pool's worker processes among the children of ``pid`` (not its resource tracker)."""
-    def command(child: int) -> str:
-        try:
-            return Path(f"/proc/{child}/cmdline").read_text()
-        except OSError:
-            return ""
-    return [child for child in child_pids(pid) if "spawn_main" in command(child)]
-
-
-def _both_running(runs: Path):
-    """Both workers are in their runs: each has written its run's progress file."""
-    return lambda: len(list(runs.glob(".*.progress"))) >= 2
-
-
 @pytest.mark.parametrize("when", ["starting", "running"])
 @pytest.mark.slow
 @pytest.mark.exudyn
@@ -234,10 +214,10 @@ def test_sigkill_of_the_sweep_leaves_no_worker(tmp_path, when):
                                 stdout=subprocess.DEVNULL, stderr=stderr)
     children: list[int] = []
     try:
-        _wait_for(lambda: len(_workers(proc.pid)) >= 2, "no two workers started", proc, err)
+        wait_until(lambda: len(worker_pids(proc.pid)) >= 2, "no two workers started", proc, err)
         if when == "running":
-            _wait_for(_both_running(out / "runs"), "the two workers were not in their runs",
-                      proc, err)
+            wait_until(lambda: runs_in_flight(out / "runs") >= 2,
+                       "the two workers were not in their runs", proc, err)
         children = child_pids(proc.pid)
         proc.kill()
         proc.wait(timeout=ORPHAN_WAIT)

@@ -22,7 +22,15 @@ from slabtrack.runners.cli.options import parse_speeds
 from slabtrack.runners.sweep import run_sweep
 from slabtrack.runners.sweep_cases import expand_cases
 from slabtrack.runners.sweep_files import collect
-from tests.conftest import REPO, child_pids, process_alive, run_cli
+from tests.conftest import (
+    REPO,
+    START_WAIT,
+    child_pids,
+    process_alive,
+    run_cli,
+    runs_in_flight,
+    wait_until,
+)
 
 SPEEDS = "350,400,450,500"
 NINE = ("--set", "track.n_slabs=9", "--set", "solver.settle_distance=10")
@@ -43,15 +51,11 @@ def test_killed_sweep_resumes_without_recomputing(tmp_path):
                              "--no-progress", "--out", str(out)], cwd=REPO,
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                             start_new_session=True)
-    deadline = time.monotonic() + 120.0
     try:
-        while not list((out / "runs").glob("*.json")):
-            assert proc.poll() is None, proc.stderr.read().decode()
-            assert time.monotonic() < deadline, "no run finished within 120 s"
-            time.sleep(0.05)
+        wait_until(lambda: list((out / "runs").glob("*.json")), "no run finished", proc)
     finally:
         os.killpg(proc.pid, signal.SIGKILL)  # main process and its worker, like a power cut
-        proc.wait(timeout=30)
+        proc.wait(timeout=START_WAIT)
         proc.stderr.close()
 
     before = _run_files(out)
@@ -123,27 +127,27 @@ def test_sweep_on_dask_cluster(tmp_path):
 
 
 @pytest.mark.slow
+@pytest.mark.exudyn
 def test_sigterm_stops_the_workers_too(tmp_path):
     # `kill PID` (SIGTERM) of a sweep must stop like Ctrl-C: exit 130, keep finished runs,
-    # and leave no worker process computing on as an orphan.
-    out = tmp_path / "sweep"
-    proc = subprocess.Popen([sys.executable, "-m", "slabtrack.runners.cli", *SWEEP, "--jobs", "2",
-                             "--no-progress", "--out", str(out)], cwd=REPO,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-    deadline = time.monotonic() + 120.0
-    children: list[int] = []
-    while not children:
-        assert proc.poll() is None, proc.stderr.read().decode()
-        assert time.monotonic() < deadline, "no worker started within 120 s"
+    # and leave no worker process computing on as an orphan. Sent once a run is stepping.
+    out, err = tmp_path / "sweep", tmp_path / "stderr.txt"
+    with open(err, "w", encoding="utf-8") as stderr:
+        proc = subprocess.Popen([sys.executable, "-m", "slabtrack.runners.cli", *SWEEP,
+                                 "--jobs", "2", "--out", str(out)], cwd=REPO,
+                                stdout=subprocess.DEVNULL, stderr=stderr)
+    try:
+        wait_until(lambda: runs_in_flight(out / "runs") >= 1, "no run was stepping", proc, err)
         children = child_pids(proc.pid)
+        proc.send_signal(signal.SIGTERM)
+        assert proc.wait(timeout=START_WAIT) == 130
+    finally:
+        proc.kill()  # only if it did not end: this test's own process
+    text = err.read_text()
+    assert "interrupted" in text and "Traceback" not in text
+    deadline = time.monotonic() + START_WAIT
+    while [pid for pid in children if process_alive(pid)] and time.monotonic() < deadline:
         time.sleep(0.1)
-    time.sleep(1.0)  # let the workers start their runs
-    proc.send_signal(signal.SIGTERM)
-    assert proc.wait(timeout=60) == 130
-    err = proc.stderr.read().decode()
-    proc.stderr.close()
-    assert "interrupted" in err and "Traceback" not in err
-    time.sleep(1.0)
     assert not [pid for pid in children if process_alive(pid)]
 
 
