@@ -28,8 +28,10 @@ from slabtrack.runners.run_plan import estimate_cost, plan_run
 from slabtrack.runners.sweep_cases import case_key
 from tests.conftest import REPO, START_WAIT, CliResult, run_cli
 
-QUICK = 60.0
-"""Timeout (s) of a CLI call that must be refused before any computation."""
+QUICK = 90.0
+"""Timeout (s) of a CLI call that must be refused before any computation: a refusal takes
+at most ~13 s on a loaded two-core machine, the refused vehicle run at 20 km/h (25 800 steps
+at ~5 ms, ``run_plan.estimate_cost``) about 130 s on an idle one, longer on a loaded one."""
 
 NINE_CLI = ["--set", "track.n_slabs=9", "--set", "solver.settle_distance=10"]
 """A short track: a sprung-mass run of ~1000 steps."""
