@@ -7,6 +7,7 @@ so a refusal that came after the run would make the test time out."""
 
 from __future__ import annotations
 
+import argparse
 import json
 import os
 import signal
@@ -27,10 +28,12 @@ from slabtrack.runners.cli.run_command import default_run_dir
 from slabtrack.runners.output_paths import output_dir, output_file
 from slabtrack.runners.run_plan import estimate_cost, plan_run
 from slabtrack.runners.sweep_cases import case_key
-from tests.conftest import REPO, CliResult, run_cli
+from tests.conftest import REPO, START_WAIT, CliResult, run_cli
 
-QUICK = 60.0
-"""Timeout (s) of a CLI call that must be refused before any computation."""
+QUICK = 90.0
+"""Timeout (s) of a CLI call that must be refused before any computation: a refusal takes
+at most ~13 s on a loaded two-core machine, the refused vehicle run at 20 km/h (25 800 steps
+at ~5 ms, ``run_plan.estimate_cost``) about 130 s on an idle one, longer on a loaded one."""
 
 NINE_CLI = ["--set", "track.n_slabs=9", "--set", "solver.settle_distance=10"]
 """A short track: a sprung-mass run of ~1000 steps."""
@@ -193,7 +196,7 @@ def test_likely_cause_names_the_fields(setting, field):
 @pytest.mark.exudyn
 def test_failed_solve_json_stdout_and_one_line(cli, command, in_process):
     args = (*command, "--set", "pads.k_p=1", "--format", "json")
-    result = cli(*args) if in_process else run_cli(*args, timeout=QUICK)
+    result = cli(*args) if in_process else run_cli(*args, timeout=START_WAIT)
     assert result.returncode == 1, result.stderr
     assert "Traceback" not in result.stdout + result.stderr
     data = json.loads(result.stdout)  # Exudyn's "STATIC SOLVER FAILED" box is not in it
@@ -227,26 +230,41 @@ def test_json_run_writes_no_file(tmp_path):
 
 
 # -- Ctrl-C -------------------------------------------------------------------------------------
+def _has_loaded(pid: int, library: str) -> bool:
+    """``library`` is mapped into the process (Linux ``/proc/PID/maps``): it has imported it."""
+    try:
+        return library in Path(f"/proc/{pid}/maps").read_text()
+    except OSError:
+        return False
+
+
 def _interrupt(args: list[str], ready, cwd=REPO) -> tuple[int, str, str]:
-    """Start ``slabtrack ARGS``, send SIGINT once ``ready(stderr so far)``, return its exit
-    status, stdout and stderr."""
+    """Start ``slabtrack ARGS``, send SIGINT once ``ready(pid, stderr so far)``, return its
+    exit status, stdout and stderr."""
     proc = subprocess.Popen(
         [sys.executable, "-m", "slabtrack.runners.cli", *args], cwd=cwd, stdout=subprocess.PIPE,
         stderr=subprocess.PIPE, text=True, restore_signals=True,
         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     seen: list[str] = []
-    reader = threading.Thread(target=lambda: seen.extend(iter(lambda: proc.stderr.read(1), "")),
-                              daemon=True)
-    reader.start()
-    deadline = time.monotonic() + 120.0
-    while not ready("".join(seen)) and time.monotonic() < deadline and proc.poll() is None:
+    out: list[str] = []
+    readers = [threading.Thread(target=lambda: seen.extend(iter(lambda: proc.stderr.read(1), "")),
+                                daemon=True),
+               threading.Thread(target=lambda: out.append(proc.stdout.read()), daemon=True)]
+    for reader in readers:
+        reader.start()
+    deadline = time.monotonic() + START_WAIT
+    while (not ready(proc.pid, "".join(seen)) and time.monotonic() < deadline
+           and proc.poll() is None):
         time.sleep(0.2)
-    assert ready("".join(seen)), "".join(seen)[-500:]
+    assert ready(proc.pid, "".join(seen)), "".join(seen)[-500:]
     proc.send_signal(signal.SIGINT)
-    stdout = proc.stdout.read()
-    proc.wait(timeout=60)
-    reader.join(timeout=10)
-    return proc.returncode, stdout, "".join(seen)
+    try:
+        proc.wait(timeout=START_WAIT)
+    finally:
+        proc.kill()  # only if it did not end: this test's own process
+    for reader in readers:
+        reader.join(timeout=START_WAIT)
+    return proc.returncode, "".join(out), "".join(seen)
 
 
 @pytest.mark.slow
@@ -255,7 +273,7 @@ def test_ctrl_c_during_a_run_exits_130():
     # the bar is drawn at the first step report; a second drawing: the run is stepping
     status, stdout, err = _interrupt(
         ["run", "--model", "vehicle", "--speed", "100", "--format", "json"],
-        lambda err: err.count(" m [") >= 2)
+        lambda pid, err: err.count(" m [") >= 2)
     assert status == 130, err
     assert err.rstrip().endswith("slabtrack run: interrupted"), err[-300:]
     assert "USER FUNCTION" not in err and "Traceback" not in err
@@ -263,8 +281,9 @@ def test_ctrl_c_during_a_run_exits_130():
 
 
 @pytest.mark.parametrize("args,ready", [
-    # a large eigenvalue problem (1.5 min): interrupted after the imports
-    (["modes", "--count", "300", "--set", "track.n_slabs=80"], None),
+    # a large eigenvalue problem (1.5 min): interrupted once the command has imported Exudyn
+    # (its handler runs: past the imports of the command line itself)
+    (["modes", "--count", "300", "--set", "track.n_slabs=80"], "exudynCPP"),
     (["sweep", "--speeds", "100,110", "--jobs", "1"], "runs=0/2"),
     (["paper", "--quick", "--jobs", "1"], "runs=0/"),
     (["map", "--speeds", "100,110", "--vary", "pads.k_p=6e7,7e7", "--jobs", "1"], "runs=0/"),
@@ -272,14 +291,76 @@ def test_ctrl_c_during_a_run_exits_130():
 @pytest.mark.slow
 @pytest.mark.exudyn
 def test_ctrl_c_everywhere_exits_130(tmp_path, args, ready):
-    start = time.monotonic()
     if args[0] in ("sweep", "paper", "map"):
         args = [*args, "--out", str(tmp_path / "out")]
-    status, _, err = _interrupt(args, (lambda e: time.monotonic() - start > 5.0)
-                                if ready is None else (lambda e: ready in e))
+    status, _, err = _interrupt(args, (lambda pid, e: _has_loaded(pid, ready))
+                                if args[0] == "modes" else (lambda pid, e: ready in e))
     assert status == 130, err[-500:]
     assert f"slabtrack {args[0]}: interrupted" in err
     assert "Traceback" not in err
+
+
+INTERRUPTED_COMMAND = """\
+import argparse, os, signal, sys
+from slabtrack.runners import cli
+
+def handler(args):
+{body}
+
+class Parser:
+    def parse_args(self, argv):
+        return argparse.Namespace(command="modes", func=handler)
+
+cli.build_parser = Parser
+sys.exit(cli.main([]))
+"""
+"""The ``__main__`` of a package run with ``python -m``, as ``python -m slabtrack.runners.cli``
+is: a command (its handler's ``body``) during which Ctrl-C arrives."""
+
+INTERRUPTS = {
+    # numpy and SciPy run exec("from numpy import *") while they import: CPython marks an
+    # interrupt that leaves it as unhandled even though main catches it, and then kills
+    # itself with SIGINT at exit (-2) when run with -m; main must clear the mark
+    "inside an exec string": '    exec("raise KeyboardInterrupt")',
+    # pybind11 turns it into "ImportError: initialization failed" while Exudyn's compiled
+    # module initializes (the command imports it)
+    "turned into an ImportError": (
+        "    try:\n"
+        "        os.kill(os.getpid(), signal.SIGINT)\n"
+        "    except KeyboardInterrupt as exc:\n"
+        "        raise ImportError('initialization failed') from exc"),
+}
+
+
+@pytest.mark.parametrize("where", list(INTERRUPTS))
+@pytest.mark.slow
+def test_ctrl_c_in_a_command_exits_130(tmp_path, where):
+    (tmp_path / "probe").mkdir()
+    (tmp_path / "probe" / "__main__.py").write_text(
+        INTERRUPTED_COMMAND.format(body=INTERRUPTS[where]), encoding="utf-8")
+    proc = subprocess.run([sys.executable, "-m", "probe"], cwd=tmp_path, capture_output=True,
+                          text=True, timeout=START_WAIT,
+                          preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    assert (proc.returncode, proc.stderr) == (130, "slabtrack modes: interrupted\n")
+
+
+def test_a_real_import_error_is_not_taken_for_ctrl_c(monkeypatch):
+    def broken(args):
+        raise ImportError("no module named exudynCPP")
+
+    monkeypatch.setattr(slabtrack, "build_parser", lambda: argparse.Namespace(
+        parse_args=lambda argv: argparse.Namespace(command="modes", func=broken)))
+    with pytest.raises(ImportError, match="exudynCPP"):
+        slabtrack.main([])
+
+
+def test_ctrl_c_while_parsing_exits_130(monkeypatch, capsys):
+    def interrupted(self, *args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(argparse.ArgumentParser, "parse_known_args", interrupted)
+    assert slabtrack.main(["params"]) == 130
+    assert capsys.readouterr().err == "slabtrack: interrupted\n"
 
 
 # -- progress ---------------------------------------------------------------------------------

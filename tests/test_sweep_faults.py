@@ -26,7 +26,16 @@ from slabtrack.runners.cli import main
 from slabtrack.runners.cli.sweep_text import format_outcome, format_unreadable
 from slabtrack.runners.map_sweep import check_response, model_responses
 from slabtrack.runners.sweep_files import collect
-from tests.conftest import REPO, child_pids, process_alive, run_cli
+from tests.conftest import (
+    REPO,
+    START_WAIT,
+    child_pids,
+    process_alive,
+    run_cli,
+    runs_in_flight,
+    wait_until,
+    worker_pids,
+)
 
 NINE = ("--set", "track.n_slabs=9", "--set", "solver.settle_distance=10")
 MAP = ("map", "--speeds", "300", "--vary", "pads.k_p=6e7,9e7", *NINE)
@@ -183,37 +192,63 @@ def test_sweep_table_names_the_observing_wheels_of_every_run():
 
 
 # -- the sweep's faults: a killed parent, unreadable run files ---------------------------------
+ORPHAN_WAIT = 60.0
+"""Deadline (s) for the workers of a killed sweep to be gone. The kernel kills a worker at
+once when its parent dies (``runners.worker_guard``); a worker killed while it starts up ends
+when it reaches its initializer (the interpreter's start and one standard-library import);
+the pool's resource tracker ends when the workers have. A loaded two-core machine does this in
+seconds; a worker that lives on (the fault: it blocks forever) fails the test."""
+
+@pytest.mark.parametrize("when", ["starting", "running"])
 @pytest.mark.slow
-def test_sigkill_of_the_sweep_leaves_no_worker(tmp_path):
-    # kill -9 of the sweep process itself (not its process group): the workers must notice
-    # that their parent is gone and end, instead of blocking forever.
-    out = tmp_path / "sweep"
-    proc = subprocess.Popen([sys.executable, "-m", "slabtrack.runners.cli", "sweep", "--model",
-                             "force", "--speeds", "60,70,80,90", *NINE, "--jobs", "2",
-                             "--no-progress", "--no-periodic", "--out", str(out)], cwd=REPO,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+@pytest.mark.exudyn
+def test_sigkill_of_the_sweep_leaves_no_worker(tmp_path, when):
+    # kill -9 of the sweep process itself (not its process group), while its two workers
+    # start up (import) or once both are stepping their runs: the workers must notice that
+    # their parent is gone and end, instead of blocking forever.
+    out, err = tmp_path / "sweep", tmp_path / "stderr.txt"
+    with open(err, "w", encoding="utf-8") as stderr:
+        proc = subprocess.Popen([sys.executable, "-m", "slabtrack.runners.cli", "sweep",
+                                 "--model", "force", "--speeds", "60,70,80,90", *NINE,
+                                 "--jobs", "2", "--no-periodic", "--out", str(out)], cwd=REPO,
+                                stdout=subprocess.DEVNULL, stderr=stderr)
     children: list[int] = []
     try:
-        deadline = time.monotonic() + 120.0
-        while len(children) < 2:
-            assert proc.poll() is None, proc.stderr.read().decode()
-            assert time.monotonic() < deadline, "no workers started within 120 s"
-            children = child_pids(proc.pid)
-            time.sleep(0.1)
-        time.sleep(2.0)  # the workers have imported Exudyn and are in their runs
+        wait_until(lambda: len(worker_pids(proc.pid)) >= 2, "no two workers started", proc, err)
+        if when == "running":
+            wait_until(lambda: runs_in_flight(out / "runs") >= 2,
+                       "the two workers were not in their runs", proc, err)
         children = child_pids(proc.pid)
-        assert proc.poll() is None, "the sweep ended before it could be killed"
         proc.kill()
-        proc.wait(timeout=30)
-        deadline = time.monotonic() + 5.0
+        proc.wait(timeout=ORPHAN_WAIT)
+        deadline = time.monotonic() + ORPHAN_WAIT
         while [pid for pid in children if process_alive(pid)] and time.monotonic() < deadline:
             time.sleep(0.1)
         assert not [pid for pid in children if process_alive(pid)]
     finally:
-        proc.stderr.close()
-        for pid in children:  # only the processes this test started, if the check failed
+        proc.kill()  # only the processes this test started, if the check failed
+        for pid in children:
             if process_alive(pid):
                 subprocess.run(["kill", "-9", str(pid)], check=False)
+
+
+def test_worker_initializer_ties_the_worker_to_its_parent_before_the_engines_load():
+    # A spawned worker imports its initializer's module first: it must not import the
+    # engines (seconds on a loaded machine, during which a killed sweep would leave the
+    # worker running); and after the initializer the kernel kills the worker with its parent.
+    probe = ("import ctypes, os, signal, sys\n"
+             "from slabtrack.runners.worker_guard import init_worker\n"
+             "heavy = sorted({'scipy', 'exudyn', 'slabtrack.runners.sweep_worker'}"
+             " & set(sys.modules))\n"
+             "init_worker(os.getppid())\n"
+             "sig = ctypes.c_int()\n"
+             "ctypes.CDLL(None).prctl(2, ctypes.byref(sig), 0, 0, 0)  # PR_GET_PDEATHSIG\n"
+             "print(heavy, sig.value == signal.SIGKILL,"
+             " signal.getsignal(signal.SIGINT) == signal.SIG_IGN)\n")
+    found = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
+                           cwd=REPO, timeout=START_WAIT)
+    assert found.returncode == 0, found.stderr
+    assert found.stdout.split() == ["[]", "True", "True"]
 
 
 @pytest.mark.slow

@@ -19,7 +19,9 @@ import argparse
 import importlib
 import json
 import os
+import signal
 import sys
+import threading
 from typing import Any
 
 from slabtrack.models.errors import InputError, SimulationError
@@ -165,25 +167,88 @@ def _stdout_failed(stream: Any, argv: list[str] | None, error: Any) -> int:
     return 1
 
 
-def _main(argv: list[str] | None) -> int:
-    """The command of ``argv``: parse it, run its handler and report its failures."""
-    try:
-        parser = build_parser()  # imports the command modules (light: no Exudyn, no SciPy)
-    except KeyboardInterrupt:
+def _forget_interrupt() -> None:
+    """Tell CPython that the KeyboardInterrupt just caught is handled.
+
+    CPython (since 3.8; seen with 3.11) keeps a process-wide "unhandled KeyboardInterrupt" flag
+    that is set whenever a KeyboardInterrupt leaves an ``exec`` of a source string, even when
+    an outer ``except`` catches it; numpy and SciPy run such strings while they import
+    (``exec("from numpy import *")``). With the flag set the interpreter kills itself with
+    SIGINT at exit, so a caught Ctrl-C would end with status -2 instead of 130. Every ``exec``
+    of a source string clears the flag before it runs, so an empty one resets it.
+    """
+    exec("")  # an empty source string: nothing runs, the flag is cleared
+
+
+def _interrupted(args: argparse.Namespace | None) -> int:
+    """Ctrl-C: one line on stderr (and the JSON object with ``--format json`` once the
+    arguments are parsed), status 130."""
+    _forget_interrupt()
+    if args is None:  # while the parser was being built or was parsing
         print("slabtrack: interrupted", file=sys.stderr)
         return 130
-    try:
-        args = parser.parse_args(argv)
-    except _UsageError as exc:
-        words = sys.argv[1:] if argv is None else argv
-        if _asks_json(words):
-            print(json.dumps({"error": f"error: {exc.args[1]}", "exit_status": 2}))
-        raise SystemExit(2) from None
-    try:
-        return int(args.func(args) or 0)
-    except InputError as exc:
-        return _fail(args, "error: ", str(exc), 2)
-    except SimulationError as exc:
-        return _fail(args, "simulation failed: ", str(exc), 1)
-    except KeyboardInterrupt:
-        return _fail(args, "interrupted", "", 130)
+    return _fail(args, "interrupted", "", 130)
+
+
+class _SigintSeen:
+    """Whether a SIGINT arrived while the command ran, whatever became of its KeyboardInterrupt.
+
+    A C extension can turn the KeyboardInterrupt of a Ctrl-C into another error: pybind11
+    reports it inside a module's initialization as ``ImportError: initialization failed``
+    (Exudyn's compiled module while a command imports it). Python's C-level signal handler
+    writes every signal's number to the wakeup file descriptor (:func:`signal.set_wakeup_fd`)
+    whichever Python handler runs, so reading it tells a Ctrl-C apart from a real failure.
+    Only in the main thread (where signals are handled); elsewhere :meth:`seen` is False.
+    """
+
+    def __enter__(self) -> _SigintSeen:
+        self.fds: tuple[int, int] | None = None
+        if threading.current_thread() is threading.main_thread():
+            read, write = os.pipe()
+            os.set_blocking(read, False)
+            os.set_blocking(write, False)
+            self.previous = signal.set_wakeup_fd(write, warn_on_full_buffer=False)
+            self.fds = (read, write)
+        return self
+
+    def seen(self) -> bool:
+        """A SIGINT arrived since :meth:`__enter__`."""
+        if self.fds is None:
+            return False
+        try:
+            return signal.SIGINT in os.read(self.fds[0], 4096)
+        except BlockingIOError:  # no signal at all
+            return False
+
+    def __exit__(self, *exc: object) -> None:
+        if self.fds is not None:
+            signal.set_wakeup_fd(self.previous)
+            for fd in self.fds:
+                os.close(fd)
+
+
+def _main(argv: list[str] | None) -> int:
+    """The command of ``argv``: parse it, run its handler and report its failures (a Ctrl-C
+    at any point after the package is imported: one line and status 130)."""
+    args = None
+    with _SigintSeen() as sigint:
+        try:
+            parser = build_parser()  # imports the command modules (light: no Exudyn, no SciPy)
+            try:
+                args = parser.parse_args(argv)
+            except _UsageError as exc:
+                words = sys.argv[1:] if argv is None else argv
+                if _asks_json(words):
+                    print(json.dumps({"error": f"error: {exc.args[1]}", "exit_status": 2}))
+                raise SystemExit(2) from None
+            return int(args.func(args) or 0)
+        except InputError as exc:
+            return _fail(args, "error: ", str(exc), 2)
+        except SimulationError as exc:
+            return _fail(args, "simulation failed: ", str(exc), 1)
+        except KeyboardInterrupt:
+            return _interrupted(args)
+        except Exception:
+            if not sigint.seen():
+                raise
+            return _interrupted(args)  # Ctrl-C turned into another error by a C extension
