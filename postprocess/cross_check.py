@@ -36,6 +36,20 @@ IMPACT_KEYS = ("impact_contact_force_lowpass", "impact_rail_deflection_pad",
 PREFIX = "periodic_"
 CHANGE_PREFIX = "periodic_change_"
 
+CROSS_CHECK_KEY = "periodic"
+"""The key of a run record that holds the periodic engine's answer (``record["periodic"]``):
+part of the run files, so it never changes (old sweep folders resume)."""
+
+OWN_RUN = "exudyn"
+"""Label of a :class:`DecidedCurve` number taken from the run itself (the Exudyn run, steady
+or without a verdict); shown as it is in report.md."""
+CROSS_CHECKED = "periodic"
+"""Label of a :class:`DecidedCurve` number taken from the run's cross-check
+(:data:`CROSS_CHECK_KEY`, the periodic engine, bounded); shown as it is in report.md."""
+DECIDED_BY = ((OWN_RUN, "Exudyn"), (CROSS_CHECKED, "periodic"))
+"""Each label of :attr:`DecidedCurve.engines` and the word that counts it in report.md
+(``"40 Exudyn, 12 periodic"``), in that order."""
+
 
 def column_names() -> list[str]:
     """Every cross-check column, in the table's order."""
@@ -46,7 +60,7 @@ def column_names() -> list[str]:
 
 def periodic_of(record: Mapping[str, Any]) -> Mapping[str, Any] | None:
     """The periodic engine's answer kept in a run record, or None (no cross-check)."""
-    value = record.get("periodic")
+    value = record.get(CROSS_CHECK_KEY)
     return value if isinstance(value, Mapping) else None
 
 
@@ -100,13 +114,14 @@ class DecidedCurve:
     speeds_kmh: np.ndarray
     values: np.ndarray
     engines: tuple[str, ...]
-    """``"exudyn"`` or ``"periodic"`` per number."""
+    """:data:`OWN_RUN` (``"exudyn"``) or :data:`CROSS_CHECKED` (``"periodic"``) per number."""
     undecided: tuple[tuple[float, str], ...]
     """(speed in km/h, why) of the runs without a number: ``"resonant"``, ``"undecided"``
     or ``"no cross-check"``."""
 
-    def count(self, engine: str) -> int:
-        return sum(e == engine for e in self.engines)
+    def count(self, label: str) -> int:
+        """How many numbers carry ``label`` (:data:`OWN_RUN` or :data:`CROSS_CHECKED`)."""
+        return sum(e == label for e in self.engines)
 
     def largest(self) -> tuple[float, float, str] | None:
         """(value, speed, engine) of the largest number, None without numbers."""
@@ -125,11 +140,11 @@ def decided_curve(records: Iterable[Mapping[str, Any]], field: str) -> DecidedCu
         if steady_verdict(rec).usable:
             speeds.append(speed)
             values.append(float(rec["summary"][field]))
-            engines.append("exudyn")
+            engines.append(OWN_RUN)
         elif periodic_state(rec) == "bounded":
             speeds.append(speed)
             values.append(float(periodic_value(rec, field)))
-            engines.append("periodic")
+            engines.append(CROSS_CHECKED)
         else:
             undecided.append((speed, periodic_state(rec) or "no cross-check"))
     return DecidedCurve(np.array(speeds), np.array(values), tuple(engines), tuple(undecided))

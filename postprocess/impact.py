@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 from scipy import signal
 
-from slabtrack.postprocess.steady_verdict import steady_verdict
+from slabtrack.postprocess.steady_verdict import WINDOW, steady_verdict
 
 
 def impact_factor(dynamic_max: float, static_max: float) -> float:
@@ -145,10 +145,11 @@ def steady_check(t: np.ndarray, parts: tuple[tuple[float, float], tuple[float, f
 
 
 def steady_warning(summary: dict[str, Any]) -> str | None:
-    """One-line warning for a summary whose window is not steady (None if it is, or if the
-    check was not made)."""
+    """One-line warning for a summary whose window is not steady (None if it is, if the
+    check was not made, or if the verdict is not the window's: a periodic-engine summary has
+    no steady parts)."""
     verdict = steady_verdict(summary)
-    if verdict.engine != "exudyn" or not verdict.not_steady:
+    if verdict.source != WINDOW or not verdict.not_steady:
         return None
     contact, rail = summary["steady_change_contact"], summary["steady_change_rail"]
     if abs(contact) >= abs(rail):

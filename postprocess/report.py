@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from slabtrack.postprocess.cross_check import (
+    DECIDED_BY,
     DecidedCurve,
     decided_curve,
     periodic_change,
@@ -212,7 +213,7 @@ def _cross_check_section(inputs: ReportInputs) -> list[str]:
 
 def _decided_text(curve: DecidedCurve) -> str:
     """Where a decided curve's numbers come from, e.g. ``"40 Exudyn, 12 periodic"``."""
-    text = f"{curve.count('exudyn')} Exudyn, {curve.count('periodic')} periodic"
+    text = ", ".join(f"{curve.count(label)} {word}" for label, word in DECIDED_BY)
     if curve.undecided:
         text += ("; no number at " + ", ".join(f"{v:g} km/h ({why})"
                                                for v, why in curve.undecided))

@@ -7,9 +7,11 @@ import pytest
 from slabtrack.postprocess.curves import steady_mask
 from slabtrack.postprocess.impact import steady_warning
 from slabtrack.postprocess.steady_verdict import (
+    ETA,
     NOT_STEADY,
     STEADY,
     UNKNOWN,
+    WINDOW,
     is_not_steady,
     steady_verdict,
 )
@@ -52,3 +54,17 @@ def test_users_share_the_verdict():
     assert steady_mask(runs).tolist() == [True, False, True, False, True]
     # the time-domain warning is for Exudyn runs only (a periodic summary has no steady parts)
     assert steady_warning(runs[3]["summary"]) is None
+
+
+@pytest.mark.parametrize("run, source, state", [
+    ({"steady": False}, WINDOW, NOT_STEADY),                     # an old record: no engine
+    ({"engine": "exudyn", "steady": True}, WINDOW, STEADY),
+    ({"engine": "periodic", "steady_state": "resonant"}, ETA, NOT_STEADY),
+    ({"steady_state": "bounded"}, ETA, STEADY),                   # the field decides, not the name
+    # a map row of an Exudyn run: the periodic columns are blank (None), so the window decides
+    ({"engine": None, "steady_state": None, "steady": False}, WINDOW, NOT_STEADY),
+])
+def test_the_verdict_is_read_from_the_field_the_run_carries(run, source, state):
+    verdict = steady_verdict(run)
+    assert (verdict.source, verdict.state) == (source, state)
+    assert verdict.engine == (run.get("engine") or "exudyn")
