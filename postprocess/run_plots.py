@@ -19,15 +19,41 @@ MAX_PANELS = 8
 (:func:`shown_wheels`)."""
 
 
+CONSTANT_FORCE_RTOL = 1e-9
+"""A wheel's contact force counts as constant when its range over the run is at most this
+fraction of the largest force: a moving force's contact force is its prescribed axle load,
+exact up to the round-off of the solver (relative 1e-16 per operation), while a suspended
+wheel's force varies by at least the dynamic increment the impact factors measure (1e-4 and
+more of the load)."""
+
+
+def varying_wheels(force: np.ndarray) -> np.ndarray:
+    """Which wheels' contact force varies over the run, shape (n_wheels,) of bool; a moving
+    force (an axle-load car, the ``force`` model) carries its constant load
+    (:data:`CONSTANT_FORCE_RTOL`)."""
+    force = np.asarray(force, dtype=float)
+    scale = float(np.max(np.abs(force))) if force.size else 0.0
+    return np.ptp(force, axis=0) > CONSTANT_FORCE_RTOL * scale
+
+
 def shown_wheels(force: np.ndarray, max_panels: int = MAX_PANELS) -> np.ndarray:
     """Indices of the wheels a force figure draws, in train order: every wheel up to
-    ``max_panels``; beyond, the first and the last wheel and those with the largest force."""
+    ``max_panels``; beyond, among the wheels whose force varies (:func:`varying_wheels`;
+    a constant axle load is a flat line), the first, the last and those with the largest
+    force."""
     n_wheels = force.shape[1]
     if n_wheels <= max_panels:
         return np.arange(n_wheels)
-    largest = [int(w) for w in np.argsort(-force.max(axis=0), kind="stable")
-               if w not in (0, n_wheels - 1)][:max_panels - 2]
-    return np.array(sorted({0, n_wheels - 1, *largest}))
+    candidates = np.flatnonzero(varying_wheels(force))
+    if not candidates.size:  # every force constant: nothing to prefer
+        candidates = np.arange(n_wheels)
+    if candidates.size <= max_panels:
+        return candidates
+    ends = {int(candidates[0]), int(candidates[-1])}
+    peaks = force[:, candidates].max(axis=0)
+    largest = [int(candidates[k]) for k in np.argsort(-peaks, kind="stable")
+               if int(candidates[k]) not in ends][:max_panels - 2]
+    return np.array(sorted({*ends, *largest}))
 
 
 def force_figure(wheel_x: np.ndarray, contact_force: np.ndarray, window: np.ndarray,
@@ -93,18 +119,89 @@ def force_figure(wheel_x: np.ndarray, contact_force: np.ndarray, window: np.ndar
     axes[-1].set_xlabel(x_label)
     handles, labels = axes[0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="outside lower center", ncol=len(handles), fontsize=8)
-    which = (f"\n{shown.size} of {n_wheels} wheels shown: the first, the last and those with "
-             "the largest force" if shown.size < n_wheels else "")
+    which = _shown_text(shown.size, n_wheels, int(varying_wheels(force).sum()))
     fig.suptitle(f"wheel-rail contact force, {title}{which}", fontsize=10)
     return fig
 
 
-def plot_force_distance(wheel_x: np.ndarray, contact_force: np.ndarray, window: np.ndarray,
-                        title: str, path: Path, static_force_n: float | None = None,
-                        dt: float | None = None, lowpass_hz: float | None = None,
-                        lowpassed: np.ndarray | None = None,
-                        x_label: str = "wheel position along the rail (m)") -> Path:
-    """Write :func:`force_figure` (same arguments) as a PNG at ``path``; return ``path``."""
-    force_figure(wheel_x, contact_force, window, title, static_force_n, dt,
-                 lowpass_hz, lowpassed, x_label).savefig(path, dpi=120)
+def _shown_text(n_shown: int, n_wheels: int, n_varying: int) -> str:
+    """The title line saying which wheels a force figure shows ('' if all)."""
+    if n_shown == n_wheels:
+        return ""
+    if n_varying == n_wheels:
+        return (f"\n{n_shown} of {n_wheels} wheels shown: the first, the last and those with "
+                "the largest force")
+    return (f"\n{n_shown} of {n_wheels} wheels shown, of the {n_varying} whose force varies "
+            "(the others carry their constant axle load): the first, the last and those "
+            "with the largest force")
+
+
+def passage_figure(travel_m: np.ndarray, deflection: np.ndarray, static: np.ndarray,
+                   obs_x: tuple[float, float], title: str,
+                   window: np.ndarray | None = None,
+                   x_label: str = "distance travelled by the train (m)") -> Figure:
+    """Rail deflection (mm) at the two observation points (over a pad, at mid-span) while the
+    wheels pass, dynamic (``gid`` ``"dynamic"``) and static (dashed, ``gid`` ``"static"``):
+    the picture of a run whose contact forces are all constant (moving forces, where the
+    force figure would be flat lines). One panel per observation point and one of the dynamic
+    increment (dynamic minus static, ``gid`` ``"increment"``) at both.
+
+    Parameters
+    ----------
+    travel_m : numpy.ndarray, shape (n,)
+        Distance the train has travelled at each sample (m).
+    deflection, static : numpy.ndarray, shape (n, 2)
+        Dynamic and static rail deflection at the observation points (m, positive down).
+    obs_x : tuple of float
+        Positions of the observation points (m).
+    title : str
+        Figure title (the model, speed and engine).
+    window : numpy.ndarray of bool, shape (n,), optional
+        Samples of the evaluation window, shaded (``gid`` ``"window"``).
+    x_label : str, optional
+        Label of the travel axis.
+    """
+    travel = np.asarray(travel_m, dtype=float)
+    dyn = np.asarray(deflection, dtype=float)
+    stat = np.asarray(static, dtype=float)
+    fig = Figure(figsize=(9, 7.5), layout="constrained")
+    axes = fig.subplots(3, 1, sharex=True, squeeze=False)[:, 0]
+    names = ("over a pad", "at mid-span")
+    for k, (ax, name) in enumerate(zip(axes, names)):
+        ax.plot(travel, dyn[:, k] * 1e3, lw=1.1, color="tab:blue", gid="dynamic",
+                label="dynamic")
+        ax.plot(travel, stat[:, k] * 1e3, lw=0.9, color="k", ls="--", gid="static",
+                label="static (the same loads standing)")
+        ax.set_ylabel(f"rail {name}\nx = {obs_x[k]:g} m\ndeflection (mm)", fontsize=9)
+        ax.invert_yaxis()  # deflection positive down: drawn downwards
+    # the dynamic increment, a few per cent of the deflection, is invisible on the
+    # deflection's scale: its own panel
+    for k, (colour, name) in enumerate(zip(("tab:blue", "tab:orange"), names)):
+        axes[2].plot(travel, (dyn[:, k] - stat[:, k]) * 1e6, lw=0.9, color=colour,
+                     gid="increment", label=f"{name}, x = {obs_x[k]:g} m")
+    axes[2].set_ylabel("dynamic - static\n(µm, + down)", fontsize=9)
+    axes[2].legend(fontsize=8, loc="upper left")
+    for ax in axes:
+        if window is not None and window.any():
+            ax.axvspan(travel[window][0], travel[window][-1], color="tab:green", alpha=0.12,
+                       lw=0, zorder=0, gid="window",
+                       label="evaluation window" if ax is axes[0] else None)
+        ax.grid(True, lw=0.3)
+    axes[-1].set_xlabel(x_label)
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncol=len(handles), fontsize=8)
+    fig.suptitle(f"rail deflection at the observation points as the train passes, {title}\n"
+                 "every contact force is its constant axle load (moving forces): the rail "
+                 "deflection is what varies", fontsize=10)
+    return fig
+
+
+RUN_PNG_DPI = 120
+"""Resolution of a single run's ``force.png`` (dots per inch)."""
+
+
+def save_png(fig: Figure, path: Path) -> Path:
+    """Write a single run's figure as a PNG at ``path`` (:data:`RUN_PNG_DPI`); return
+    ``path``."""
+    fig.savefig(path, dpi=RUN_PNG_DPI)
     return Path(path)

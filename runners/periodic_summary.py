@@ -153,13 +153,43 @@ def save_periodic(result: PeriodicResult, out: Path, summary: dict[str, Any],
 def force_plot(result: PeriodicResult, path: Path | None = None) -> Any:
     """One period of the contact force of every wheel against its position within its slab
     (raw and low-passed, static load line): the ``force.png`` of ``run --engine periodic``
-    (:func:`postprocess.run_plots.force_figure`).
+    (:func:`postprocess.run_plots.force_figure`). When every contact force is constant (a
+    train of moving axle loads, the ``force`` model), the rail deflection at the observation
+    points over the passage instead (:func:`postprocess.run_plots.passage_figure`).
 
     Returns the matplotlib Figure, or with ``path`` writes it there as a PNG and returns
     ``path``.
     """
-    from slabtrack.postprocess.run_plots import force_figure, plot_force_distance
+    from slabtrack.postprocess.run_plots import (
+        force_figure,
+        passage_figure,
+        save_png,
+        varying_wheels,
+    )
 
+    if not varying_wheels(result.contact_force).any():
+        fig = passage_figure(result.speed * result.passage_t, result.passage_deflection,
+                             result.passage_static, result.obs_x, _plot_title(result),
+                             x_label="distance travelled by the train (m, 0 = rearmost "
+                                     "wheel over the observed slab's start)")
+    else:
+        fig = _period_force_figure(result, force_figure)
+    if path is None:
+        return fig
+    return save_png(fig, Path(path))
+
+
+def _plot_title(result: PeriodicResult) -> str:
+    """The run's model, speed and steady state, for the figure titles."""
+    state = ("" if result.steady_state == "bounded" else
+             f"; {result.steady_state.upper()}: at loss factor {result.loss_factor:g}")
+    if result.extrapolated:
+        state = f"; at loss factor {result.loss_factor:g} (impact factors: eta -> 0)"
+    return f"{result.model} model, {result.speed_kmh:g} km/h (periodic engine{state})"
+
+
+def _period_force_figure(result: PeriodicResult, force_figure: Any) -> Any:
+    """One period of every wheel's contact force against its position within its slab."""
     p = result.params
     wheel_x = result.wheel_x0[None, :] + result.speed * result.t[:, None]
     # one period = one slab of travel: every wheel over the same slab coordinate, each
@@ -170,19 +200,13 @@ def force_plot(result: PeriodicResult, path: Path | None = None) -> Any:
     def pick(a: np.ndarray) -> np.ndarray:
         return np.take_along_axis(np.asarray(a), order, axis=0)
 
-    state = ("" if result.steady_state == "bounded" else
-             f"; {result.steady_state.upper()}: at loss factor {result.loss_factor:g}")
-    if result.extrapolated:
-        state = f"; at loss factor {result.loss_factor:g} (impact factors: eta -> 0)"
-    args = (pick(local), pick(result.contact_force), np.zeros(result.t.size, dtype=bool),
-            f"{result.model} model, {result.speed_kmh:g} km/h, one period "
-            f"(periodic engine{state})")
-    kwargs = {"static_force_n": result.static_contact_force_n, "lowpass_hz": p.solver.lowpass_hz,
-              "lowpassed": pick(result.contact_force_lowpass),
-              "x_label": "wheel position within its slab (m, 0 = slab start)"}
-    if path is None:
-        return force_figure(*args, **kwargs)
-    return plot_force_distance(*args, Path(path), **kwargs)
+    return force_figure(pick(local), pick(result.contact_force),
+                        np.zeros(result.t.size, dtype=bool),
+                        _plot_title(result).replace(" (periodic", ", one period (periodic"),
+                        static_force_n=result.static_contact_force_n,
+                        lowpass_hz=p.solver.lowpass_hz,
+                        lowpassed=pick(result.contact_force_lowpass),
+                        x_label="wheel position within its slab (m, 0 = slab start)")
 
 
 def steady_state_warning(summary: dict[str, Any]) -> str | None:

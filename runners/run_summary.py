@@ -92,21 +92,33 @@ def run_arrays(result: ExudynResult, static_obs: np.ndarray) -> dict[str, np.nda
 
 def force_plot(result: ExudynResult, path: Path | None = None) -> Any:
     """The contact force against distance (like the paper's Fig. 4) of an Exudyn run: the
-    ``force.png`` of ``slabtrack run`` (:func:`postprocess.run_plots.force_figure`).
+    ``force.png`` of ``slabtrack run`` (:func:`postprocess.run_plots.force_figure`). When
+    every contact force is constant (a train of moving axle loads, the ``force`` model), the
+    rail deflection at the observation points over the run instead, beside its static value
+    (:func:`postprocess.run_plots.passage_figure`).
 
     Returns the matplotlib Figure, or with ``path`` writes it there as a PNG and returns
     ``path``.
     """
-    from slabtrack.postprocess.run_plots import force_figure, plot_force_distance
+    from slabtrack.postprocess.run_plots import (
+        force_figure,
+        passage_figure,
+        save_png,
+        varying_wheels,
+    )
 
-    params = result.params
-    args = (result.wheel_x, result.contact_force, result.window_mask(),
-            f"{result.model} model, {result.speed_kmh:g} km/h")
-    kwargs = {"static_force_n": static_force(result), "dt": result.plan.time_step,
-              "lowpass_hz": params.solver.lowpass_hz}
+    title = f"{result.model} model, {result.speed_kmh:g} km/h"
+    if not varying_wheels(result.contact_force).any():
+        travel = result.wheel_x[:, 0] - result.wheel_x[0, 0]
+        fig = passage_figure(travel, result.rail_obs, static_observation(result.params, result),
+                             result.obs_x, title, window=result.window_mask())
+    else:
+        fig = force_figure(result.wheel_x, result.contact_force, result.window_mask(), title,
+                           static_force_n=static_force(result), dt=result.plan.time_step,
+                           lowpass_hz=result.params.solver.lowpass_hz)
     if path is None:
-        return force_figure(*args, **kwargs)
-    return plot_force_distance(*args, Path(path), **kwargs)
+        return fig
+    return save_png(fig, Path(path))
 
 
 def save_run(result: ExudynResult, out: Path, summary: dict[str, Any],

@@ -172,6 +172,26 @@ def test_a_long_train_shows_eight_wheels_first_last_and_largest():
     from slabtrack.postprocess.run_plots import MAX_PANELS, shown_wheels
 
     force = np.ones((5, 50))
+    force[1] = 1.5  # every wheel's force varies
     force[2, [7, 3, 40, 22, 11, 30, 45]] = [9, 8, 7, 6, 5, 4, 3]
     assert shown_wheels(force).tolist() == [0, 3, 7, 11, 22, 30, 40, 49]
     assert MAX_PANELS == 8 and shown_wheels(np.ones((5, 4))).tolist() == [0, 1, 2, 3]
+
+
+def test_a_long_train_shows_no_constant_axle_load_among_varying_wheels():
+    """A train whose front cars carry constant axle loads (larger than any suspended wheel's
+    force) and whose rear cars vary: the panels are the varying wheels, the first and the
+    last of them and the largest, never a flat line."""
+    from slabtrack.postprocess.run_plots import shown_wheels, varying_wheels
+
+    force = np.full((6, 50), 200e3)  # wheels 0-19: moving axle loads of 200 kN
+    rng = np.random.default_rng(1)
+    force[:, 20:] = 85e3 + 2e3 * rng.standard_normal((6, 30))
+    assert varying_wheels(force).tolist() == [False] * 20 + [True] * 30
+    shown = shown_wheels(force)
+    assert shown.size == 8 and shown[0] == 20 and shown[-1] == 49
+    assert (np.ptp(force[:, shown], axis=0) > 0).all()
+    largest = 21 + np.argsort(-force[:, 21:49].max(axis=0))[:6]  # between the two ends
+    assert shown[1:-1].tolist() == sorted(largest.tolist())
+    # a constant force, rounded in its last bit, is still constant
+    assert not varying_wheels(np.full((4, 3), 170e3) * (1 + 1e-15 * np.arange(4))[:, None]).any()

@@ -494,3 +494,39 @@ def test_lines_named_in_keep_stay_in_view_when_unsteady_runs_are_clipped():
     assert [line for line in kept.get_lines() if line.get_gid() == OFF_SCALE_GID]  # 9.0 is not
     plain = axes(())
     assert plain.get_ylim()[1] < 0.05  # without keep the axis hugs the steady runs
+
+
+def _moving_force_train_result():
+    from slabtrack.models.presets import preset
+    from slabtrack.models.trains import AxleLoadCar, Train
+    from slabtrack.runners.periodic_train import periodic_train
+
+    cars = (AxleLoadCar((0.0, 2.5, 17.0, 19.5), (170e3,) * 4, length=22.0),) * 2
+    return periodic_train(preset("table1-damped"), Train("two-car-axles", cars), 300 / 3.6)
+
+
+@pytest.mark.slow
+def test_moving_force_train_force_png_is_the_passage_not_flat_lines():
+    """Every contact force of a moving-force train is its axle load: ``force.png`` shows the
+    rail deflection at the observation points over the passage (dynamic, static and their
+    difference), every drawn curve varying, and says why."""
+    from slabtrack.runners.periodic_summary import force_plot
+
+    result = _moving_force_train_result()
+    assert np.ptp(result.contact_force) == 0.0  # the premise: flat forces
+    fig = force_plot(result)
+    lines = [line for ax in fig.axes for line in ax.get_lines()]
+    assert {line.get_gid() for line in lines} == {"dynamic", "static", "increment"}
+    for line in lines:
+        assert np.ptp(np.asarray(line.get_ydata(), dtype=float)) > 0.0, line.get_gid()
+    dynamic = [line for line in lines if line.get_gid() == "dynamic"]
+    np.testing.assert_allclose([np.max(line.get_ydata()) for line in dynamic],
+                               result.passage_deflection.max(axis=0) * 1e3)
+    assert "every contact force is its constant axle load" in fig.get_suptitle()
+
+
+def test_a_suspended_wheels_force_counts_as_varying():
+    from slabtrack.postprocess.run_plots import varying_wheels
+
+    t, dt, wheel_x, force, window = _vehicle_history()
+    assert varying_wheels(force).all()
