@@ -194,6 +194,52 @@ LIMIT_GID = "limit"
 CELL_TEXT_GID = "cell value"
 """``gid`` of the value texts in the cells."""
 
+EQ22_GID = "eq22"
+"""``gid`` of the dashed Eq. (22) lines of :func:`map_figure`."""
+
+LINE_ZORDER = 2.0
+"""Drawing order of the map's Eq. (22) lines: above the cells (1), under the cell values
+(:data:`CELL_TEXT_ZORDER`), so no line overprints a number."""
+
+PEAK_GID = "computed peaks"
+"""``gid`` of the ridge's peak markers of :func:`map_figure`."""
+
+PEAK_OFFSET_PT = 6.5
+"""How far (pt) the peak markers sit under their row's value line: half the height of the
+largest cell value (:data:`CELL_FONT_SIZES`, digits 0.73 em high) plus the marker's radius
+(2 pt), so a peak marker never covers the value written at its cell's centre."""
+
+CELL_TEXT_ZORDER = 4.0
+"""Drawing order of the cell values: above every line and marker of the map."""
+
+IMPACT_RESOLUTION = 2.0e-3
+"""How well a map's impact factor is known (-): the default ``solver.steady_tolerance``, the
+largest change between the window's parts an Exudyn run may have and still count as steady,
+and the change of the impact factors when the time step is halved (<= 0.002, docs/model.md).
+Differences below it are not findings."""
+
+MIN_COLOUR_SPAN = 10.0 * IMPACT_RESOLUTION
+"""Smallest span of the map's colour scale (-): a difference of :data:`IMPACT_RESOLUTION`
+moves the colour by at most a tenth of the scale, so differences below the resolution do not
+look like contrasts (a map of 0.002 against 0.004 is nearly one colour); the numbers in the
+cells carry the digits."""
+
+
+def colour_range(values: Sequence[float]) -> tuple[float, float]:
+    """The colour scale (vmin, vmax) of a map of impact factors ``values``: from the smaller
+    of 0 and the least value to the larger of 0 and the largest (0 is the static response,
+    so the colour of a cell grows with its dynamic amplification), widened away from 0 to at
+    least :data:`MIN_COLOUR_SPAN`; (0, 1) without values."""
+    if not len(values):
+        return 0.0, 1.0
+    lo, hi = min(0.0, float(min(values))), max(0.0, float(max(values)))
+    if hi - lo < MIN_COLOUR_SPAN:
+        if hi >= -lo:  # mostly amplification: widen upwards
+            hi = lo + MIN_COLOUR_SPAN
+        else:  # mostly reduction (a negative impact factor): widen downwards
+            lo = hi - MIN_COLOUR_SPAN
+    return lo, hi
+
 
 def _cell_grid(rows: Sequence[dict[str, Any]], y_name: str, y_values: Sequence[float],
                field: str) -> tuple[np.ndarray, np.ndarray]:
@@ -242,6 +288,7 @@ def map_figure(rows: Sequence[dict[str, Any]], axes: Sequence[Axis], field: str,
     """
     from matplotlib.figure import Figure
     from matplotlib.lines import Line2D
+    from matplotlib.transforms import offset_copy
 
     from slabtrack.postprocess.steady_marks import UNSTEADY_LABEL, mark_unsteady
 
@@ -253,8 +300,7 @@ def map_figure(rows: Sequence[dict[str, Any]], axes: Sequence[Axis], field: str,
     fig = Figure(figsize=(min(panel_width * len(panels), 20.0),
                           1.4 + min(max(3.6, 0.55 * len(y_values)), 9.0)), layout="constrained")
     axs = fig.subplots(1, len(panels), squeeze=False)[0]
-    finite = [float(r[field]) for r in rows if usable(r, field)]
-    vmin, vmax = (min(finite), max(finite)) if finite else (0.0, 1.0)
+    vmin, vmax = colour_range([float(r[field]) for r in rows if usable(r, field)])
     cmap = _cmap("viridis")
     image = None
     extra_handles: dict[str, Any] = {}
@@ -301,10 +347,15 @@ def map_figure(rows: Sequence[dict[str, Any]], axes: Sequence[Axis], field: str,
                 [], [], ls="none", marker="o", ms=7, mfc="white", mec="k", mew=1.2)
         points = ridge(sub_rows, axes[:1], field)
         if points:
+            # at the peak's speed on its row, shifted just under the centred cell value so
+            # that neither hides the other
             ax.plot([p.speed_kmh for p in points], [p.combo[0] for p in points], "o",
-                    mfc="white", mec="k", ms=4, label="computed peaks")
+                    mfc="white", mec="k", ms=4, label="computed peaks", gid=PEAK_GID,
+                    zorder=CELL_TEXT_ZORDER + 1,
+                    transform=offset_copy(ax.transData, fig=fig, y=-PEAK_OFFSET_PT,
+                                          units="points"))
         for n, (ys, vs) in sorted((analytic or {}).items()):
-            ax.plot(vs, ys, "--", color="w", lw=1.0,
+            ax.plot(vs, ys, "--", color="w", lw=1.0, zorder=LINE_ZORDER, gid=EQ22_GID,
                     label="Eq. (22) n·v_1" if n == min(analytic) else None)
         _draw_families(ax, families or (), extra_handles, x_edges)
         if limit is not None:
@@ -373,30 +424,40 @@ def _cmap(name: str) -> Any:
     return matplotlib.colormaps[name]
 
 
+CELL_FONT_SIZES = (8.0, 7.0, 6.0, 5.5)
+"""Font sizes (pt) tried for a cell value, largest first; below 5.5 pt (9 px at
+:data:`MAP_DPI`) a value is not written."""
+
+
 def _cell_text(ax: Any, size_in: tuple[float, float], x: float, y: float, value: float,
                x_span: tuple[float, float], y_span: tuple[float, float], log_y: bool,
                rgba: Any) -> None:
-    """The value in its cell when it fits (the cell's size estimated from its share of the
-    axes and the axes' approximate size ``size_in`` in inches), dark or light against the
-    cell colour."""
+    """The value at the centre of its cell (in the axis' scale) in the largest of
+    :data:`CELL_FONT_SIZES` that fits (the cell's size estimated from its share of the axes
+    and the axes' approximate size ``size_in`` in inches), dark or light against the cell
+    colour, above the map's lines (:data:`CELL_TEXT_ZORDER`)."""
+    from matplotlib import patheffects
+
     text = f"{value:.3f}"
     (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
     scale = np.log if log_y else (lambda v: v)
     width_pt = 72.0 * size_in[0] * (x_span[1] - x_span[0]) / (x1 - x0)
     height_pt = 72.0 * size_in[1] * ((scale(y_span[1]) - scale(y_span[0]))
                                      / (scale(y1) - scale(y0)))
-    # DejaVu Sans: digits 0.64 em wide, the point 0.32 em; 1.5 pt clear on each side
-    fits = [fs for fs in (6.5, 5.5) if fs * (0.64 * (len(text) - 1) + 0.32) + 3.0 <= width_pt
-            and 1.4 * fs <= height_pt]
+    # DejaVu Sans: digits 0.64 em wide, the point 0.32 em; 0.3 em clear on each side, so
+    # neighbouring values do not run together
+    fits = [fs for fs in CELL_FONT_SIZES
+            if fs * (0.64 * (len(text) - 1) + 0.32 + 0.6) <= width_pt and 1.4 * fs <= height_pt]
     if not fits:
         return
-    fontsize = fits[0]
     luminance = 0.299 * rgba[0] + 0.587 * rgba[1] + 0.114 * rgba[2]
-    if height_pt >= 2.6 * fontsize:  # above the row's markers (peaks, Eq. 22) at y
-        y = float(np.exp(0.5 * (np.log(y) + np.log(y_span[1])))) if log_y \
-            else 0.5 * (y + y_span[1])
-    ax.text(x, y, text, ha="center", va="center", fontsize=fontsize,
-            color="k" if luminance > 0.5 else "w", gid=CELL_TEXT_GID)
+    centre_y = (float(np.exp(0.5 * (np.log(y_span[0]) + np.log(y_span[1])))) if log_y
+                else 0.5 * (y_span[0] + y_span[1]))
+    ax.text(0.5 * (x_span[0] + x_span[1]), centre_y, text, ha="center", va="center",
+            fontsize=fits[0], color="k" if luminance > 0.5 else "w", gid=CELL_TEXT_GID,
+            zorder=CELL_TEXT_ZORDER,
+            # a rim in the cell's colour keeps the digits legible over a line or marker
+            path_effects=[patheffects.withStroke(linewidth=2.0, foreground=rgba)])
 
 
 MAP_DPI = 120

@@ -530,3 +530,71 @@ def test_a_suspended_wheels_force_counts_as_varying():
 
     t, dt, wheel_x, force, window = _vehicle_history()
     assert varying_wheels(force).all()
+
+
+# -- map.png: legibility ------------------------------------------------------------------------
+def _one_row_map(values, analytic=None):
+    from slabtrack.postprocess import map_analysis as rm
+    from tests.test_resonance_map import _record
+
+    axes = [("pads.k_p", (6e7,))]
+    speeds = [60.0 + 20.0 * k for k in range(len(values))]
+    rows = rm.map_rows([_record(6e7, v, x) for v, x in zip(speeds, values)], axes)
+    return rm.map_figure(rows, axes, "impact_contact_force_lowpass", analytic=analytic), speeds
+
+
+def test_map_cell_values_sit_at_cell_centres_above_the_eq22_lines():
+    from slabtrack.postprocess import map_analysis as rm
+
+    fig, speeds = _one_row_map([0.003, 0.006, 0.013, 0.016, 0.011, 0.007],
+                               analytic={1: (np.array([5e7, 7e7]), np.array([80.0, 150.0]))})
+    ax = fig.axes[0]
+    texts = [t for t in ax.texts if t.get_gid() == rm.CELL_TEXT_GID]
+    assert len(texts) == len(speeds)
+    (y0, y1) = ax.get_ylim()
+    for t, v in zip(sorted(texts, key=lambda t: t.get_position()[0]), speeds):
+        x, y = t.get_position()
+        assert x == pytest.approx(v) and y == pytest.approx(0.5 * (y0 + y1))
+        assert (t.get_ha(), t.get_va()) == ("center", "center")
+        assert t.get_fontsize() == max(rm.CELL_FONT_SIZES)  # wide cells: the largest
+    eq22 = [line for line in ax.get_lines() if line.get_gid() == rm.EQ22_GID]
+    assert eq22 and all(line.get_zorder() < t.get_zorder() for line in eq22 for t in texts)
+
+
+def test_map_peak_markers_do_not_cover_the_cell_values():
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    from slabtrack.postprocess import map_analysis as rm
+    from tests.test_resonance_map import AXES, _synthetic
+
+    fig = rm.map_figure(rm.map_rows(_synthetic(), AXES), AXES, "impact_contact_force_lowpass",
+                        log_y=True)
+    ax = fig.axes[0]
+    renderer = FigureCanvasAgg(fig).get_renderer()
+    fig.draw(renderer)
+    (peaks,) = [line for line in ax.get_lines() if line.get_gid() == rm.PEAK_GID]
+    centres = peaks.get_transform().transform(np.column_stack(peaks.get_data()))
+    radius = 0.5 * peaks.get_markersize() * fig.dpi / 72.0
+    boxes = [t.get_window_extent(renderer) for t in ax.texts if t.get_gid() == rm.CELL_TEXT_GID]
+    for cx, cy in centres:
+        for box in boxes:
+            overlap_x = box.x0 - radius < cx < box.x1 + radius
+            overlap_y = box.y0 - radius < cy < box.y1 + radius
+            assert not (overlap_x and overlap_y)
+    assert len(boxes) > len(centres) > 0
+
+
+def test_map_colour_scale_starts_at_zero_and_spans_ten_resolutions():
+    """A difference below the impact factor's resolution (0.002: the steady tolerance) moves
+    the colour by at most a tenth of the scale; a wide map keeps its own range from 0."""
+    from slabtrack.models.parameters import ParameterSet
+    from slabtrack.postprocess import map_analysis as rm
+
+    assert rm.IMPACT_RESOLUTION == ParameterSet().solver.steady_tolerance
+    assert rm.colour_range([0.002, 0.004]) == pytest.approx((0.0, 0.02))
+    assert rm.colour_range([0.003, 0.04]) == pytest.approx((0.0, 0.04))
+    assert rm.colour_range([-0.013, -0.005]) == pytest.approx((-0.02, 0.0))
+    assert rm.colour_range([-0.01, 0.03]) == pytest.approx((-0.01, 0.03))
+    fig, _ = _one_row_map([0.002, 0.004, 0.003])
+    (mesh,) = [c for c in fig.axes[0].collections if hasattr(c, "norm")]
+    assert (mesh.norm.vmin, mesh.norm.vmax) == pytest.approx((0.0, 0.02))
