@@ -527,7 +527,9 @@ no value (resonant or undecided)."""
 def fig_engines_ks(records: Sequence[Mapping[str, Any]], path: str | Path,
                    k_s_values: Sequence[float] = (6.5e8, 6.5e7, 6.5e6), k_p: float = 6.0e7,
                    model: str = "sprung", match: Mapping[str, Any] | None = None) -> Path:
-    """Beyond the paper: impact factor over speed from both engines, one column per k_s.
+    """Beyond the paper: impact factor over speed from both engines, one column per k_s
+    (the Exudyn runs alone, and the title says so, where no record has the periodic engine's
+    cross-check).
 
     Exudyn runs are markers (filled where steady, hollow where not,
     :mod:`postprocess.steady_marks`); the periodic engine's value of the same case
@@ -535,7 +537,6 @@ def fig_engines_ks(records: Sequence[Mapping[str, Any]], path: str | Path,
     values, broken where it is resonant or undecided, which are marked by crosses at the
     bottom of the panel. Rows: rail deflection over a pad, low-passed contact force.
     """
-    from matplotlib.lines import Line2D
 
     from slabtrack.postprocess.cross_check import periodic_state, periodic_value
 
@@ -575,11 +576,12 @@ def fig_engines_ks(records: Sequence[Mapping[str, Any]], path: str | Path,
     for ax in axes.flat:
         for h, label in zip(*legend_handles(ax)):
             handles.setdefault(label, h)
-    if not any("periodic engine" in label for label in handles):
-        handles["periodic engine: no cross-check in these runs"] = Line2D([], [],
-                                                                          color="tab:red")
+    # the legend lists only what is drawn; without the cross-check the title says so
+    both = any("periodic engine" in label for label in handles)
+    engines = ("both engines" if both else "Exudyn runs only (no periodic-engine cross-check "
+               "in these runs)")
     fig.legend(list(handles.values()), list(handles), loc="outside right upper", fontsize=7)
-    fig.suptitle(f"Beyond the paper: both engines, {model} model, k_p = {_sci(k_p)} N/m; "
+    fig.suptitle(f"Beyond the paper: {engines}, {model} model, k_p = {_sci(k_p)} N/m; "
                  "impact factor I = (R_d − R_s)/R_s (Eq. 23)", fontsize=10)
     _footnote(fig, curves)
     return _save(fig, path)

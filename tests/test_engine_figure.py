@@ -53,4 +53,21 @@ def test_engines_figure_without_cross_check_says_so(captured, tmp_path):  # noqa
     figures.fig_engines_ks(_unsteady_records(), tmp_path / "unused.png")
     (fig,) = captured
     labels = [t.get_text() for t in fig.legends[0].get_texts()]
-    assert "periodic engine: no cross-check in these runs" in labels
+    assert not any("periodic" in label for label in labels)  # no entry for an undrawn line
+    assert not [ln for ax in fig.axes for ln in ax.get_lines()
+                if ln.get_gid() in ("periodic", figures.PERIODIC_NO_VALUE_GID)]
+    title = fig.get_suptitle()
+    assert "both engines" not in title
+    assert "Exudyn runs only (no periodic-engine cross-check in these runs)" in title
+
+
+def test_engines_figure_legend_entries_are_the_drawn_lines(captured, tmp_path):  # noqa: F811
+    figures.fig_engines_ks(_with_periodic(), tmp_path / "unused.png")
+    (fig,) = captured
+    lines = [ln for ax in fig.axes for ln in ax.get_lines()]
+    drawn = {ln.get_label() for ln in lines}
+    if any(ln.get_gid() == UNSTEADY_GID for ln in lines):  # its legend entry is a proxy
+        drawn.add(UNSTEADY_LABEL)
+    labels = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert labels and set(labels) <= drawn
+    assert "both engines" in fig.get_suptitle()
