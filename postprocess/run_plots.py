@@ -190,8 +190,8 @@ def passage_figure(travel_m: np.ndarray, deflection: np.ndarray, static: np.ndar
     axes[-1].set_xlabel(x_label)
     handles, labels = axes[0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="outside lower center", ncol=len(handles), fontsize=8)
-    fig.suptitle(f"rail deflection at the observation points as the train passes, {title}\n"
-                 "every contact force is its constant axle load (moving forces): the rail "
+    fig.suptitle(f"rail deflection at the observation points as the loads pass, {title}\n"
+                 "every contact force is its constant load (moving forces): the rail "
                  "deflection is what varies", fontsize=10)
     return fig
 

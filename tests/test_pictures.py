@@ -522,7 +522,31 @@ def test_moving_force_train_force_png_is_the_passage_not_flat_lines():
     dynamic = [line for line in lines if line.get_gid() == "dynamic"]
     np.testing.assert_allclose([np.max(line.get_ydata()) for line in dynamic],
                                result.passage_deflection.max(axis=0) * 1e3)
-    assert "every contact force is its constant axle load" in fig.get_suptitle()
+    assert "every contact force is its constant load" in fig.get_suptitle()
+
+
+@pytest.mark.exudyn
+@pytest.mark.slow
+def test_exudyn_force_model_png_is_the_passage_with_its_window():
+    """The Exudyn ``force`` model's contact force is its constant load: ``force.png`` is the
+    rail deflection at the observation points beside the static one, the window shaded."""
+    from slabtrack.models.parameters import ParameterSet
+    from slabtrack.postprocess.run_plots import CONSTANT_FORCE_RTOL
+    from slabtrack.runners.run_summary import force_plot, static_observation
+    from slabtrack.runners.simulate import simulate
+    from tests.test_runs import P_STATIC, SHORT
+
+    result = simulate(ParameterSet().with_overrides(SHORT), "force", 100.0)
+    # the premise: constant up to the solver's round-off (it reads back 85347 N +- 3e-9 N)
+    assert np.ptp(result.contact_force) <= CONSTANT_FORCE_RTOL * P_STATIC
+    fig = force_plot(result)
+    lines = [line for ax in fig.axes for line in ax.get_lines()]
+    assert {line.get_gid() for line in lines} == {"dynamic", "static", "increment"}
+    assert all(np.ptp(np.asarray(line.get_ydata(), dtype=float)) > 0.0 for line in lines)
+    static = [line for line in lines if line.get_gid() == "static"]
+    np.testing.assert_allclose(np.column_stack([line.get_ydata() for line in static]),
+                               static_observation(result.params, result) * 1e3)
+    assert all(any(p.get_gid() == "window" for p in ax.patches) for ax in fig.axes)
 
 
 def test_a_suspended_wheels_force_counts_as_varying():
