@@ -578,11 +578,12 @@ def fig_engines_ks(records: Sequence[Mapping[str, Any]], path: str | Path,
             handles.setdefault(label, h)
     # the legend lists only what is drawn; without the cross-check the title says so
     both = any("periodic engine" in label for label in handles)
-    engines = ("both engines" if both else "Exudyn runs only (no periodic-engine cross-check "
-               "in these runs)")
+    engines = "both engines" if both else "Exudyn runs only"
     fig.legend(list(handles.values()), list(handles), loc="outside right upper", fontsize=7)
     fig.suptitle(f"Beyond the paper: {engines}, {model} model, k_p = {_sci(k_p)} N/m; "
-                 "impact factor I = (R_d − R_s)/R_s (Eq. 23)", fontsize=10)
+                 "impact factor I = (R_d − R_s)/R_s (Eq. 23)"
+                 + ("" if both else "\n(no periodic-engine cross-check in these runs)"),
+                 fontsize=10)
     _footnote(fig, curves)
     return _save(fig, path)
 

@@ -58,7 +58,8 @@ def test_engines_figure_without_cross_check_says_so(captured, tmp_path):  # noqa
                 if ln.get_gid() in ("periodic", figures.PERIODIC_NO_VALUE_GID)]
     title = fig.get_suptitle()
     assert "both engines" not in title
-    assert "Exudyn runs only (no periodic-engine cross-check in these runs)" in title
+    assert "Exudyn runs only" in title
+    assert "(no periodic-engine cross-check in these runs)" in title
 
 
 def test_engines_figure_legend_entries_are_the_drawn_lines(captured, tmp_path):  # noqa: F811
