@@ -128,7 +128,7 @@ def _shown_text(n_shown: int, n_wheels: int, n_varying: int) -> str:
     """The title line saying which wheels a force figure shows ('' if all)."""
     if n_shown == n_wheels:
         return ""
-    if n_varying == n_wheels:
+    if n_varying in (0, n_wheels):  # no constant load among varying ones to mention
         return (f"\n{n_shown} of {n_wheels} wheels shown: the first, the last and those with "
                 "the largest force")
     return (f"\n{n_shown} of {n_wheels} wheels shown, of the {n_varying} whose force varies "
