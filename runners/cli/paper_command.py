@@ -26,7 +26,9 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
     p.add_argument("--out", metavar="DIR", default="results/paper",
                    help="output folder (default results/paper); finished runs are reused")
     p.add_argument("--quick", action="store_true",
-                   help="coarse version (8 speeds, coarser time step) that finishes in minutes")
+                   help="coarse version (8 speeds, coarser time step): about 6 min on two idle "
+                        "cores with --no-periodic, about 18 min with the periodic cross-check "
+                        "(derived from measured CPU time, docs/performance.md)")
     add_pool_options(p, jobs_help="worker processes (default: all cores)",
                      scheduler_help="run the runs on a Dask distributed cluster at ADDRESS")
     add_progress_option(p, "no progress bars")
