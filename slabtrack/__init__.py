@@ -36,8 +36,9 @@ from slabtrack.models.parameters import ParameterSet
 from slabtrack.models.presets import PRESETS
 from slabtrack.models.presets import preset as _preset
 from slabtrack.models.scenario import load_scenario as _read_scenario
+from slabtrack.runners.engines.result import RunHistories, RunResult
 from slabtrack.runners.map_result import DesignVerdict, ResonanceMap, resonance_map
-from slabtrack.runners.one_run import RunHistories, RunResult, run
+from slabtrack.runners.one_run import run
 from slabtrack.runners.paper_api import reproduce_paper
 from slabtrack.runners.rail_profile import ProfileResult
 from slabtrack.runners.run_summary_type import RunSummary

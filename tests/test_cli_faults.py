@@ -356,12 +356,12 @@ def test_max_hours_must_be_a_positive_number(text, capsys):
 
 
 def test_run_prints_its_estimate_before_it_starts(monkeypatch, capsys):
-    from slabtrack.runners.cli import run_command
+    from slabtrack.runners.engines.exudyn.engine import ExudynEngine
 
     def interrupted(*args, **kwargs):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(run_command, "run_case", interrupted)
+    monkeypatch.setattr(ExudynEngine, "run", interrupted)
     code = slabtrack.main(["run", "--model", "sprung", "--speed", "1", "--format", "json"])
     captured = capsys.readouterr()
     steps = plan_run(ParameterSet(), "sprung", kmh_to_ms(1)).n_steps

@@ -107,12 +107,12 @@ def test_sweep_refuses_a_repeated_set_key(tmp_path, capsys):
 
 
 def test_run_refuses_a_repeated_set_key(monkeypatch, capsys):
-    import slabtrack.runners.cli.run_command
+    from slabtrack.runners.engines.exudyn.engine import ExudynEngine
 
     def no_run(*args, **kwargs):
         raise AssertionError("the run started")
 
-    monkeypatch.setattr(slabtrack.runners.cli.run_command, "simulate", no_run)
+    monkeypatch.setattr(ExudynEngine, "run", no_run)
     code = main(["run", "--speed", "300", "--set", "pads.k_p=6e7", "--set", " pads.k_p = 9e7"])
     err = capsys.readouterr().err
     assert code == 2 and "--set pads.k_p: given twice (6e7 and 9e7); give each key once" in err

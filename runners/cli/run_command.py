@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import importlib
 import json
 import sys
 from collections.abc import Callable, Iterator
@@ -27,7 +26,6 @@ from pathlib import Path
 from typing import Any
 
 from slabtrack.models.parameters import ENGINES, MODELS, ParameterSet
-from slabtrack.models.units import kmh_to_ms
 from slabtrack.runners.cli.options import (
     add_progress_option,
     add_time_limit_option,
@@ -37,35 +35,12 @@ from slabtrack.runners.cli.options import (
     parse_max_hours,
     parse_speed,
 )
-from slabtrack.runners.cli.run_text import format_periodic_summary, format_summary
-from slabtrack.runners.one_run import ENGINE_FUNCTIONS, check_case, run_case, run_model
+from slabtrack.runners.cli.run_text import format_run
+from slabtrack.runners.engines.base import Estimate
+from slabtrack.runners.engines.case import Case, case_key
+from slabtrack.runners.engines.registry import engine_for
+from slabtrack.runners.one_run import run_model
 from slabtrack.runners.output_paths import output_dir
-
-_ENGINES = {
-    **ENGINE_FUNCTIONS,
-    "save_run": "slabtrack.runners.run_summary",
-    "save_periodic": "slabtrack.runners.periodic_summary",
-    "steady_state_warning": "slabtrack.runners.periodic_summary",
-    "periodic_case_time": "slabtrack.runners.periodic_train",
-}
-"""The engine functions ``run`` calls, by module: those of a run
-(:data:`runners.one_run.ENGINE_FUNCTIONS`) and the writers of its files, imported on first
-use, so that ``slabtrack --help`` imports no engine (Exudyn, SciPy)."""
-
-
-def __getattr__(name: str) -> Any:
-    """An engine function of :data:`_ENGINES` as an attribute of this module (PEP 562),
-    imported on first use; a test may replace it here (``monkeypatch.setattr``)."""
-    if name in _ENGINES:
-        value = getattr(importlib.import_module(_ENGINES[name]), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-def _engine(name: str) -> Any:
-    """The engine function ``name`` (a replacement set on this module first)."""
-    return globals()[name] if name in globals() else __getattr__(name)
 
 
 def register(subparsers, common: argparse.ArgumentParser) -> None:
@@ -95,21 +70,22 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
 
 
 @contextlib.contextmanager
-def distance_bar(plan: Any, enabled: bool) -> Iterator[Callable[[float], None] | None]:
+def distance_bar(estimate: Estimate, enabled: bool) -> Iterator[Callable[[float], None] | None]:
     """A tqdm bar on stderr by the distance the vehicle has travelled (m), drawn from the
     first step on (a run refused or failing in its static solve draws none); yields the
-    callback for :func:`runners.simulate.simulate` (None when not ``enabled``)."""
-    if not enabled:
+    callback for the engine's run (None when not ``enabled`` or when the engine reports no
+    progress, ``estimate.distance_m`` None)."""
+    if not enabled or estimate.distance_m is None:
         yield None
         return
     from tqdm import tqdm
 
-    total = plan.duration * plan.speed
+    total = estimate.distance_m
     bars: list[Any] = []
 
     def advance(fraction: float) -> None:
         if not bars:
-            bars.append(tqdm(total=total, unit="m", desc=f"{plan.model} run",
+            bars.append(tqdm(total=total, unit="m", desc=estimate.label,
                              file=sys.stderr, dynamic_ncols=True,
                              bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} m "
                                         "[{elapsed}<{remaining}]"))
@@ -124,26 +100,22 @@ def distance_bar(plan: Any, enabled: bool) -> Iterator[Callable[[float], None] |
             bar.close()
 
 
-def check_run_time(plan: Any, max_wall_time_s: float, show: bool,
-                   periodic_s: float | None = None) -> None:
+def check_run_time(estimate: Estimate, max_wall_time_s: float, show: bool) -> None:
     """Refuse a run estimated longer than ``max_wall_time_s``
-    (:func:`runners.run_plan.check_wall_time`): an Exudyn run of ``plan``, or (``plan``
-    None) a periodic-engine run estimated ``periodic_s`` (s); else print the estimate on
-    stderr when ``show`` (a periodic run's from :data:`runners.run_plan.PERIODIC_SHOWN_S`)."""
-    from slabtrack.runners.run_plan import check_wall_time, estimate_cost, study_cost
+    (:func:`runners.run_plan.check_wall_time`); else print the estimate on stderr when
+    ``show`` and it is worth printing (a periodic run's from
+    :data:`runners.run_plan.PERIODIC_SHOWN_S` on)."""
+    from slabtrack.runners.run_plan import check_wall_time
 
-    cost = study_cost([] if plan is None else [estimate_cost(plan)], 1,
-                      [] if periodic_s is None else [periodic_s])
-    check_wall_time(cost, max_wall_time_s)
-    if show and cost.shown:
-        print(f"slabtrack run: estimate: {cost.text()}", file=sys.stderr, flush=True)
+    check_wall_time(estimate.cost, max_wall_time_s)
+    if show and estimate.cost.shown:
+        print(f"slabtrack run: estimate: {estimate.cost.text()}", file=sys.stderr, flush=True)
 
 
 def default_run_dir(params: ParameterSet, model: str, speed_kmh: float) -> Path:
     """``results/run-<model>-<speed>kmh-<key>``: ``<key>`` is the sweep's key of the case
-    (:func:`runners.sweep_cases.case_key`), so a run with other parameters gets another folder."""
-    from slabtrack.runners.sweep_cases import case_key
-
+    (:func:`runners.engines.case.case_key`), so a run with other parameters gets another
+    folder."""
     key = case_key(params.to_dict(), model, speed_kmh)
     return Path("results") / f"run-{model}-{speed_kmh:g}kmh-{key}"
 
@@ -158,40 +130,30 @@ def _out_dir(args: argparse.Namespace, params: ParameterSet, speed_kmh: float) -
 
 
 def run_run(args: argparse.Namespace) -> int:
-    """``slabtrack run``: the options, then :func:`runners.one_run.check_case` (refusals
-    first), the output folder, :func:`runners.one_run.run_case` (the run behind
-    ``slabtrack.run``), the files and the summary's text or JSON
+    """``slabtrack run``: the options, then the engine's refusals and estimate (before the
+    output folder exists), the output folder, the time limit, the engine's run (the run
+    behind ``slabtrack.run``), its files and the summary's text or JSON
     (:meth:`RunSummary.to_dict`)."""
     params = engine_parameters(args)
     speed_kmh = parse_speed(args.speed)
     max_wall_time_s = parse_max_hours(args.max_hours)
     check_model_option(params, args.model)
     args.model = run_model(params, args.model)
-    periodic = params.solver.engine == "periodic"
-    plan = check_case(params, args.model, speed_kmh, lookup=_engine)
+    engine = engine_for(params)
+    case = Case(params, args.model, speed_kmh)
+    estimate = engine.estimate(case)
     out = _out_dir(args, params, speed_kmh)  # a bad folder refused before the estimate
-    if plan is not None:
-        check_run_time(plan, max_wall_time_s, not args.no_progress)
-    else:
-        periodic_s = _engine("periodic_case_time")(params, args.model, kmh_to_ms(speed_kmh))
-        check_run_time(None, max_wall_time_s, not args.no_progress, periodic_s)
-    with distance_bar(plan, not (periodic or args.no_progress)) as progress:
-        result = run_case(params, args.model, speed_kmh, progress=progress, lookup=_engine)
+    check_run_time(estimate, max_wall_time_s, not args.no_progress)
+    with distance_bar(estimate, not args.no_progress) as progress:
+        result = engine.run(case, progress=progress)
+    if out is not None:
+        result.save(out, plot=not args.no_plot)
+    warning = result.warning()
+    if warning:
+        print(f"slabtrack run: {warning}", file=sys.stderr)
     summary = result.summary.to_dict()
-    if periodic:
-        if out is not None:
-            _engine("save_periodic")(result.engine_result, out, summary, plot=not args.no_plot)
-        warning = _engine("steady_state_warning")(summary)
-        if warning:
-            print(f"slabtrack run: {warning}", file=sys.stderr)
-    elif out is not None:
-        _engine("save_run")(result.engine_result, out, summary, result.histories.static_obs)
-        if not args.no_plot:
-            result.plot(out / "force.png")
     if args.format == "json":
         print(json.dumps(summary, indent=2))
-    elif periodic:
-        print(format_periodic_summary(summary, out))
     else:
-        print(format_summary(summary, out))
+        print(format_run(summary, out))
     return 0

@@ -7,6 +7,15 @@ from pathlib import Path
 from typing import Any
 
 
+def format_run(s: dict[str, Any], out: Path | None) -> str:
+    """Human-readable summary of a run of either engine: :func:`format_periodic_summary`
+    for a summary with the periodic engine's own steady-state decision (``steady_state``,
+    held by no time-domain run), else :func:`format_summary`."""
+    if "steady_state" in s:
+        return format_periodic_summary(s, out)
+    return format_summary(s, out)
+
+
 def format_periodic_summary(s: dict[str, Any], out: Path | None) -> str:
     """Human-readable summary of a periodic run (kN, mm, km/h at the user's edge)."""
     n = s["numerics"]

@@ -1,0 +1,88 @@
+"""The Exudyn engine behind the engine interface: an adapter over the run's plan
+(:mod:`runners.run_plan`), its build and solve (:mod:`runners.simulate`) and its summary and
+files (:mod:`runners.run_summary`).
+
+The plan imports no Exudyn, so a case is checked and estimated before Exudyn loads; the
+modules that build, solve and save are imported when a run starts.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from slabtrack.models.units import kmh_to_ms
+from slabtrack.runners.engines.base import Estimate, Progress
+from slabtrack.runners.engines.case import Case
+from slabtrack.runners.engines.result import RunHistories, RunResult
+from slabtrack.runners.run_plan import RunPlan, estimate_cost, plan_run, study_cost
+from slabtrack.runners.run_summary_type import EXUDYN, RunSummary
+
+
+class ExudynEngine:
+    """Time integration of the finite track and its vehicle with Exudyn
+    (``solver.engine = "exudyn"``).
+
+    Attributes
+    ----------
+    name : str
+        ``"exudyn"``.
+    """
+
+    name = EXUDYN
+
+    def plan(self, case: Case) -> RunPlan:
+        """The run's layout and time step (:func:`runners.run_plan.plan_run`), which refuses
+        what this engine cannot run (:class:`InputError` naming the field)."""
+        return plan_run(case.params, case.model, kmh_to_ms(case.speed_kmh))
+
+    def check(self, case: Case) -> None:
+        """Refuse what :func:`runners.run_plan.plan_run` refuses: a loss factor, a track or
+        step that do not fit, another ``solver.engine``, a model that disagrees with the
+        set's train, a run above the cost limits."""
+        self.plan(case)
+
+    def estimate(self, case: Case) -> Estimate:
+        """The run's time steps, the distance the vehicle travels (``duration * speed``) and
+        its wall time on one worker (:func:`runners.run_plan.estimate_cost`)."""
+        plan = self.plan(case)
+        return Estimate(steps=plan.n_steps, distance_m=plan.duration * plan.speed,
+                        label=f"{plan.model} run", cost=study_cost([estimate_cost(plan)], 1))
+
+    def run(self, case: Case, progress: Progress | None = None) -> RunResult:
+        """Build and solve the run (:func:`runners.simulate.simulate`), then its summary
+        (:func:`runners.run_summary.summarize`); ``progress`` gets the fraction of the
+        passage simulated."""
+        from slabtrack.runners.run_summary import summarize
+        from slabtrack.runners.simulate import simulate
+
+        result = simulate(case.params, case.model, case.speed_kmh, progress=progress)
+        summary, static_obs = summarize(result)
+        histories = RunHistories(
+            t=result.t, wheel_x=result.wheel_x, contact_force=result.contact_force,
+            rail_under_wheel=result.rail_under_wheel, obs_x=tuple(result.obs_x),
+            obs_t=result.t, rail_obs=result.rail_obs, static_obs=static_obs)
+        return RunResult(params=case.params, model=case.model, speed_kmh=case.speed_kmh,
+                         engine=self.name, summary=RunSummary.from_dict(summary),
+                         histories=histories, engine_result=result)
+
+    def save(self, result: RunResult, out: Path, plot: bool = True) -> None:
+        """``result.npz`` and ``summary.json`` (:func:`runners.run_summary.save_run`), then
+        with ``plot`` ``force.png``."""
+        from slabtrack.runners.run_summary import save_run
+
+        save_run(result.engine_result, out, result.summary.to_dict(),
+                 result.histories.static_obs)
+        if plot:
+            self.figure(result, out / "force.png")
+
+    def figure(self, result: RunResult, path: Path | None = None) -> Any:
+        """The contact force of every wheel over the passage
+        (:func:`runners.run_summary.force_plot`)."""
+        from slabtrack.runners.run_summary import force_plot
+
+        return force_plot(result.engine_result, path)
+
+    def warning(self, result: RunResult) -> str | None:
+        """None: the steady check of an Exudyn run is part of its summary's text."""
+        return None

@@ -1,0 +1,81 @@
+"""The periodic engine behind the engine interface: an adapter over its refusals, run and
+time estimate (:mod:`runners.periodic_train`, :mod:`runners.periodic`) and its summary and
+files (:mod:`runners.periodic_summary`).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from slabtrack.models.units import kmh_to_ms
+from slabtrack.runners.engines.base import Estimate, Progress
+from slabtrack.runners.engines.case import Case
+from slabtrack.runners.engines.result import RunHistories, RunResult
+from slabtrack.runners.periodic_summary import (
+    force_plot,
+    periodic_summary,
+    save_periodic,
+    steady_state_warning,
+)
+from slabtrack.runners.periodic_train import check_periodic_case, periodic_case, periodic_case_time
+from slabtrack.runners.run_plan import study_cost
+from slabtrack.runners.run_summary_type import PERIODIC, RunSummary
+
+
+class PeriodicEngine:
+    """The moving steady state on the infinite periodic track, computed directly
+    (``solver.engine = "periodic"``).
+
+    Attributes
+    ----------
+    name : str
+        ``"periodic"``.
+    """
+
+    name = PERIODIC
+
+    def check(self, case: Case) -> None:
+        """Refuse what :func:`runners.periodic_train.check_periodic_case` refuses (Hertz
+        contact, an irregular rail, a train it cannot solve, a run above
+        ``solver.max_memory``, ...)."""
+        check_periodic_case(case.params, case.model, kmh_to_ms(case.speed_kmh))
+
+    def estimate(self, case: Case) -> Estimate:
+        """Weight 1 in a study's bar (no time steps), no distance bar, and the estimated
+        time of the run (:func:`runners.periodic_train.periodic_case_time`)."""
+        self.check(case)
+        seconds = periodic_case_time(case.params, case.model, kmh_to_ms(case.speed_kmh))
+        return Estimate(steps=1, distance_m=None, label=f"{case.model} run",
+                        cost=study_cost([], 1, [seconds]))
+
+    def run(self, case: Case, progress: Progress | None = None) -> RunResult:
+        """The moving steady state (:func:`runners.periodic_train.periodic_case`) and its
+        summary (:func:`runners.periodic_summary.periodic_summary`); the run reports no
+        progress. Histories: one period of the wheels, the passage over the observation
+        points."""
+        result = periodic_case(case.params, case.model, kmh_to_ms(case.speed_kmh))
+        summary = periodic_summary(result)
+        histories = RunHistories(
+            t=result.t, wheel_x=result.wheel_x0[None, :] + result.speed * result.t[:, None],
+            contact_force=result.contact_force, rail_under_wheel=result.rail_under_wheel,
+            obs_x=tuple(result.obs_x), obs_t=result.passage_t,
+            rail_obs=result.passage_deflection, static_obs=result.passage_static)
+        return RunResult(params=case.params, model=case.model, speed_kmh=case.speed_kmh,
+                         engine=self.name, summary=RunSummary.from_dict(summary),
+                         histories=histories, engine_result=result)
+
+    def save(self, result: RunResult, out: Path, plot: bool = True) -> None:
+        """``periodic.npz``, ``summary.json`` and with ``plot`` ``force.png``
+        (:func:`runners.periodic_summary.save_periodic`)."""
+        save_periodic(result.engine_result, out, result.summary.to_dict(), plot=plot)
+
+    def figure(self, result: RunResult, path: Path | None = None) -> Any:
+        """One period of the contact force of every wheel
+        (:func:`runners.periodic_summary.force_plot`)."""
+        return force_plot(result.engine_result, path)
+
+    def warning(self, result: RunResult) -> str | None:
+        """The line of a resonant or undecided run
+        (:func:`runners.periodic_summary.steady_state_warning`)."""
+        return steady_state_warning(result.summary.to_dict())
