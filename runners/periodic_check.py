@@ -23,11 +23,10 @@ from __future__ import annotations
 from typing import Any
 
 from slabtrack.models.errors import InputError
-from slabtrack.models.parameters import TRAIN_MODEL, ParameterSet
+from slabtrack.models.parameters import ParameterSet
 from slabtrack.models.units import kmh_to_ms
-from slabtrack.runners.periodic import periodic_run
 from slabtrack.runners.periodic_summary import RESPONSE_KEYS, periodic_summary
-from slabtrack.runners.periodic_train import check_periodic_case, periodic_train
+from slabtrack.runners.periodic_train import check_periodic_case, periodic_case
 
 
 def periodic_check(params: ParameterSet, model: str, speed_kmh: float) -> dict[str, Any]:
@@ -39,8 +38,7 @@ def periodic_check(params: ParameterSet, model: str, speed_kmh: float) -> dict[s
     except InputError as exc:
         return {"status": "refused", "reason": str(exc)}
     try:
-        result = (periodic_train(params, params.train, speed) if model == TRAIN_MODEL
-                  else periodic_run(params, model, speed))
+        result = periodic_case(params, model, speed)
         summary = periodic_summary(result)
     except Exception as exc:  # a failed cross-check leaves the Exudyn run standing
         message = str(exc).splitlines()[0] if str(exc) else ""

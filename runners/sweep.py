@@ -50,24 +50,16 @@ import signal
 import sys
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from slabtrack.models.errors import InputError
-from slabtrack.models.units import kmh_to_ms
+from slabtrack.runners.engines.registry import engine, engine_for
 from slabtrack.runners.folder_lock import locks_folder
-from slabtrack.runners.periodic_summary import ENGINE as PERIODIC
-from slabtrack.runners.run_plan import (
-    StudyCost,
-    check_wall_time,
-    combined_cost,
-    estimate_cost,
-    plan_run,
-    study_cost,
-)
+from slabtrack.runners.run_plan import StudyCost, check_wall_time, combined_cost
 from slabtrack.runners.sweep_cases import SCHEMA_VERSION, Case
 from slabtrack.runners.sweep_files import RUNS_DIR, _is_done, _save, read_record
 from slabtrack.runners.sweep_worker import (
@@ -278,17 +270,15 @@ def cost_workers(jobs: int | None, executor: cf.Executor | None) -> int:
 def pending_cost(pending: list[Case], workers: int, cross_check: bool = False,
                  cross_checks: list[Case] = ()) -> StudyCost:
     """The estimated cost of the runs of ``pending`` (cases without a usable run file) on
-    ``workers`` (:func:`runners.run_plan.study_cost`): the Exudyn runs, the periodic-engine
-    runs and, with ``cross_check``, the periodic cross-check beside every pending Exudyn run
-    and of the reused runs ``cross_checks`` that lack one (the cases the periodic engine
+    ``workers`` (:func:`runners.run_plan.combined_cost` of each engine's estimate): the runs
+    and, with ``cross_check``, the cross-check beside every pending run whose engine has one
+    and of the reused runs ``cross_checks`` that lack one (the cases the cross-check engine
     refuses get none)."""
-    exudyn = [c for c in pending if c.params.solver.engine != PERIODIC]
-    periodic = [c for c in pending if c.params.solver.engine == PERIODIC]
+    costs = [engine_for(c.params).estimate(c).cost for c in pending]
     if cross_check:
-        periodic += exudyn + list(cross_checks)
-    times = [t for t in map(_periodic_time, periodic) if t is not None]
-    return study_cost([estimate_cost(plan_run(c.params, c.model, kmh_to_ms(c.speed_kmh)))
-                       for c in exudyn], workers, times)
+        costs += [cost for cost in map(_cross_check_cost, [*pending, *cross_checks])
+                  if cost is not None]
+    return replace(combined_cost(costs), workers=workers)
 
 
 def batch_cost(cases: list[Case], out_dir: Path | str | None, workers: int,
@@ -324,16 +314,16 @@ def check_study_cost(what: str, batches: list[tuple[list[Case], Path | str | Non
     return cost
 
 
-def _periodic_time(case: Case) -> float | None:
-    """The periodic engine's estimated time of ``case`` (s), None where it refuses it."""
-    from slabtrack.runners.periodic_train import check_periodic_case, periodic_case_time
-
-    speed = kmh_to_ms(case.speed_kmh)
+def _cross_check_cost(case: Case) -> StudyCost | None:
+    """The estimated cost of the cross-check of ``case`` (the engine its engine names), None
+    where it has none or that engine refuses the case."""
+    own = engine_for(case.params)
+    if own.cross_check is None:
+        return None
     try:
-        check_periodic_case(case.params, case.model, speed)
+        return engine(own.cross_check).estimate(case).cost
     except InputError:
         return None
-    return periodic_case_time(case.params, case.model, speed)
 
 
 def _sigterm_as_interrupt() -> Any:
@@ -354,9 +344,7 @@ def _case_steps(case: Case) -> int:
     """Time steps of a case's run: the progress bar's weight (the cost per step is nearly
     the same for every run, the steps differ tenfold between 20 and 500 km/h); a periodic-
     engine run, which has no time steps, weighs 1."""
-    if case.params.solver.engine == PERIODIC:
-        return 1
-    return plan_run(case.params, case.model, kmh_to_ms(case.speed_kmh)).n_steps
+    return engine_for(case.params).estimate(case).steps
 
 
 @dataclass(frozen=True)

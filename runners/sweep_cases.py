@@ -10,13 +10,11 @@ from typing import Any
 
 from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import MODELS, TRAIN_MODEL, ParameterSet
-from slabtrack.models.units import check_speed, kmh_to_ms
+from slabtrack.models.units import check_speed
 from slabtrack.runners.engines.case import SCHEMA_VERSION, Case, case_key
 
-__all__ = ["CLI_NAMES", "SCHEMA_VERSION", "Case", "case_key", "check_case", "expand_cases"]
-from slabtrack.runners.periodic_summary import ENGINE as PERIODIC
-from slabtrack.runners.periodic_train import check_periodic_case
-from slabtrack.runners.run_plan import plan_run
+__all__ = ["CLI_NAMES", "SCHEMA_VERSION", "Case", "case_key", "expand_cases"]
+from slabtrack.runners.engines.registry import engine_for
 
 CLI_NAMES = {"model": "--model", "speeds": "--speeds", "grid": "--set"}
 """What the command line calls the arguments of :func:`expand_cases` (its errors name them)."""
@@ -71,24 +69,13 @@ def expand_cases(base: ParameterSet, model: str, speeds_kmh: list[float],
     for combo in itertools.product(*(grid[n] for n in names)):
         params = base.with_overrides(dict(zip(names, combo)))
         for speed in speeds:
+            case = Case(params, model, speed)
             try:
-                check_case(params, model, speed)
+                engine_for(params).check(case)
             except InputError as exc:
                 if not names:
                     raise
                 where = ", ".join(f"{n} = {v!r}" for n, v in zip(names, combo))
                 raise InputError(f"case {where}: {exc}") from None
-            case = Case(params, model, speed)
             cases.setdefault(case.key, case)
     return list(cases.values())
-
-
-def check_case(params: ParameterSet, model: str, speed_kmh: float) -> None:
-    """Refuse what the case's engine (``solver.engine``) cannot run: the periodic engine's
-    refusals (:func:`runners.periodic_train.check_periodic_case`), or the Exudyn run's layout
-    and step (:func:`runners.run_plan.plan_run`); both refuse a model that disagrees with the
-    set's train."""
-    if params.solver.engine == PERIODIC:
-        check_periodic_case(params, model, kmh_to_ms(speed_kmh))
-    else:
-        plan_run(params, model, kmh_to_ms(speed_kmh))

@@ -17,14 +17,8 @@ from typing import Any
 
 import numpy as np
 
-from slabtrack.models.units import kmh_to_ms
-from slabtrack.runners.periodic_check import periodic_check
-from slabtrack.runners.periodic_summary import ENGINE as PERIODIC
-from slabtrack.runners.periodic_summary import periodic_arrays, periodic_summary
-from slabtrack.runners.periodic_train import periodic_case
-from slabtrack.runners.run_summary import run_arrays, summarize
-from slabtrack.runners.run_summary_type import RunSummary
-from slabtrack.runners.simulate import simulate, versions
+from slabtrack.runners.engines.registry import engine, engine_for, engine_of
+from slabtrack.runners.simulate import versions
 from slabtrack.runners.sweep_cases import SCHEMA_VERSION, Case
 
 
@@ -52,8 +46,9 @@ def run_case(case: Case, save_series: bool = False, progress_dir: Path | None = 
     progress_dir : Path, optional
         Where to write the run's progress file while it steps (:class:`_StepReports`).
     cross_check : bool
-        After a successful Exudyn run, also the periodic engine's answer for the case
-        (``record["periodic"]``, :func:`runners.periodic_check.periodic_check`).
+        After a successful run whose engine names a cross-check (an Exudyn run), also that
+        engine's answer for the case under its name (``record["periodic"]``,
+        :func:`cross_check_answer`).
 
     Returns
     -------
@@ -71,24 +66,17 @@ def run_case(case: Case, save_series: bool = False, progress_dir: Path | None = 
     }
     arrays = None
     try:
-        if case.params.solver.engine == PERIODIC:
-            result = periodic_case(case.params, case.model, kmh_to_ms(case.speed_kmh))
-            record["summary"] = RunSummary.from_dict(periodic_summary(result)).to_dict()
-            if save_series:
-                arrays = periodic_arrays(result, record["summary"])
-        else:
-            result = simulate(case.params, case.model, case.speed_kmh,
-                              progress=_reporter(progress_dir, case.key))
-            summary, static_obs = summarize(result)
-            record["summary"] = RunSummary.from_dict(summary).to_dict()
-            if save_series:
-                arrays = run_arrays(result, static_obs)
+        own = engine_for(case.params)
+        result = own.run(case, progress=_reporter(progress_dir, case.key))
+        record["summary"] = result.summary.to_dict()
+        if save_series:
+            arrays = own.arrays(result)
     except Exception as exc:  # a failed run is a result of the sweep, recorded and skipped
         record["status"] = "failed"
         message = str(exc).splitlines()[0] if str(exc) else ""
         record["error"] = f"{type(exc).__name__}: {message}".rstrip(": ")
     if cross_check and wants_cross_check(record):
-        record["periodic"] = periodic_check(case.params, case.model, case.speed_kmh)
+        record.update(cross_check_answer(case, record))
     record["wall_time_s"] = time.perf_counter() - wall0
     record["versions"] = software_versions()
     record["series"] = f"{case.key}.npz" if arrays is not None else None
@@ -96,21 +84,30 @@ def run_case(case: Case, save_series: bool = False, progress_dir: Path | None = 
 
 
 def wants_cross_check(record: dict[str, Any], retry_failed: bool = False) -> bool:
-    """A finished Exudyn run without the periodic engine's answer yet (with
-    ``retry_failed``: or with a cross-check that failed)."""
-    summary = record.get("summary") or {}
-    if record.get("status") != "ok" or summary.get("engine", "exudyn") == PERIODIC:
+    """A finished run whose engine has a cross-check, without that engine's answer yet
+    (with ``retry_failed``: or with a cross-check that failed)."""
+    if record.get("status") != "ok":
         return False
-    periodic = record.get("periodic")
-    return periodic is None or (retry_failed and isinstance(periodic, dict)
-                                and periodic.get("status") == "failed")
+    other = engine_of(record.get("summary") or {}).cross_check
+    if other is None:
+        return False
+    answer = record.get(other)
+    return answer is None or (retry_failed and isinstance(answer, dict)
+                              and answer.get("status") == "failed")
+
+
+def cross_check_answer(case: Case, record: dict[str, Any]) -> dict[str, dict[str, Any]]:
+    """The cross-check of a finished run, by the name of the engine that answers it
+    (``{"periodic": ...}`` beside an Exudyn run, :meth:`Engine.answer`)."""
+    other = engine(engine_of(record["summary"]).cross_check)
+    return {other.name: other.answer(case)}
 
 
 def add_cross_check(case: Case, record: dict[str, Any]
                     ) -> tuple[dict[str, Any], dict[str, np.ndarray] | None]:
-    """The worker job of a resumed sweep: the periodic answer for a finished Exudyn run whose
-    file lacks it (the record otherwise unchanged; its series file stays as it is)."""
-    return {**record, "periodic": periodic_check(case.params, case.model, case.speed_kmh)}, None
+    """The worker job of a resumed sweep: the cross-check of a finished run whose file lacks
+    it (the record otherwise unchanged; its series file stays as it is)."""
+    return {**record, **cross_check_answer(case, record)}, None
 
 
 PROGRESS_POLL_S = 0.5

@@ -160,3 +160,34 @@ def test_an_exudyn_result_writes_the_engines_files(tmp_path):
     result.save(tmp_path / "no-plot", plot=False)
     assert _files(tmp_path / "no-plot") == ["result.npz", "summary.json"]
     assert result.warning() is None
+
+
+def test_the_cross_check_engines_and_their_record_key():
+    # an Exudyn run keeps the periodic engine's answer under its name (postprocess reads
+    # record["periodic"]); a periodic run keeps none
+    assert engine("exudyn").cross_check == "periodic" == engine("periodic").name
+    assert engine("periodic").cross_check is None
+    assert engine("exudyn").answer(Case(ParameterSet(), "sprung", 200.0))["status"] == "refused"
+
+
+def test_the_periodic_answer_refuses_naming_the_field():
+    case = Case(preset("table1-damped").with_overrides({"contact.law": "hertz"}), "sprung", 200.0)
+    answer = engine("periodic").answer(case)
+    assert answer["status"] == "refused" and answer["reason"].startswith("contact.law")
+
+
+def test_the_stored_summarys_engine():
+    from slabtrack.runners.engines.registry import engine_of
+
+    assert engine_of({}) is engine("exudyn")  # an Exudyn summary holds no "engine" key
+    assert engine_of({"engine": "periodic"}) is engine("periodic")
+
+
+def test_the_periodic_arrays_are_the_series_file():
+    from slabtrack.runners.periodic_summary import periodic_arrays
+
+    result = engine("periodic").run(_periodic_case())
+    arrays = engine("periodic").arrays(result)
+    own = periodic_arrays(result.engine_result, result.summary.to_dict())
+    assert list(arrays) == list(own)
+    assert all(np.array_equal(arrays[k], own[k]) for k in own)

@@ -15,7 +15,7 @@ from slabtrack.models.errors import InputError, SimulationError
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.postprocess.sweep_table import flatten_parameters, write_table
 from slabtrack.runners import cli
-from slabtrack.runners import sweep_worker as sweep  # the worker: where a run calls simulate
+from slabtrack.runners import sweep_worker as sweep
 from slabtrack.runners.cli.options import parse_speeds
 from slabtrack.runners.sweep import run_sweep
 from slabtrack.runners.sweep_cases import Case, case_key, expand_cases
@@ -188,14 +188,16 @@ def test_table_has_every_parameter_column_and_one_row_per_run(tmp_path):
 def test_any_worker_exception_is_recorded_and_the_sweep_goes_on(tmp_path, monkeypatch):
     # An unexpected error inside the worker (not a SimulationError) stands for any bug or
     # library failure; a thread executor lets the monkeypatch reach the worker.
-    real = sweep.simulate
+    from slabtrack.runners import simulate as exudyn_solve  # the Exudyn engine's run calls it
+
+    real = exudyn_solve.simulate
 
     def flaky(params, model, speed_kmh, **options):
         if speed_kmh == 500.0:
             raise RuntimeError("solver library crashed")
         return real(params, model, speed_kmh, **options)
 
-    monkeypatch.setattr(sweep, "simulate", flaky)
+    monkeypatch.setattr(exudyn_solve, "simulate", flaky)
     cases = expand_cases(ParameterSet().with_overrides(SHORT), "force", [500.0, 450.0])
     with ThreadPoolExecutor(max_workers=1) as executor:
         outcome = run_sweep(cases, tmp_path, executor=executor, progress=False)
@@ -208,7 +210,7 @@ def test_any_worker_exception_is_recorded_and_the_sweep_goes_on(tmp_path, monkey
     assert {r["key"] for r in collect(tmp_path)} == {c.key for c in cases}
 
     # failed runs count as finished on resume, unless retry_failed
-    monkeypatch.setattr(sweep, "simulate", real)
+    monkeypatch.setattr(exudyn_solve, "simulate", real)
     with ThreadPoolExecutor(max_workers=1) as executor:
         again = run_sweep(cases, tmp_path, executor=executor, progress=False)
     assert (again.n_computed, again.n_reused, again.n_failed) == (0, 2, 1)
@@ -220,8 +222,10 @@ def test_retry_failed_recomputes_only_failed(tmp_path, monkeypatch):
     def failing(params, model, speed_kmh, **options):
         raise SimulationError("the run diverged at t = 0.01 s")
 
+    from slabtrack.runners import simulate as exudyn_solve  # the Exudyn engine's run calls it
+
     cases = expand_cases(ParameterSet().with_overrides(SHORT), "force", [500.0])
-    monkeypatch.setattr(sweep, "simulate", failing)
+    monkeypatch.setattr(exudyn_solve, "simulate", failing)
     with ThreadPoolExecutor(max_workers=1) as executor:
         first = run_sweep(cases, tmp_path, executor=executor, progress=False)
     assert first.records[0]["error"] == "SimulationError: the run diverged at t = 0.01 s"

@@ -151,7 +151,7 @@ def test_a_failing_periodic_engine_leaves_the_exudyn_record_standing(monkeypatch
     def broken(*args, **kwargs):
         raise RuntimeError("singular cell matrix\nsecond line")
 
-    monkeypatch.setattr(pc, "periodic_run", broken)
+    monkeypatch.setattr(pc, "periodic_case", broken)
     answer = pc.periodic_check(preset("table1-damped"), "sprung", 200.0)
     assert answer == {"status": "failed", "error": "RuntimeError: singular cell matrix"}
     record = {"status": "ok", "summary": {"impact_contact_force": 0.1}, "periodic": answer}

@@ -13,6 +13,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 if TYPE_CHECKING:
+    import numpy as np
+
     from slabtrack.runners.engines.case import Case
     from slabtrack.runners.engines.result import RunResult
     from slabtrack.runners.run_plan import StudyCost
@@ -55,9 +57,13 @@ class Engine(Protocol):
     name : str
         The value of ``solver.engine`` that selects it
         (:data:`models.parameters.ENGINES`).
+    cross_check : str or None
+        The engine whose answer a study keeps beside each of this engine's runs, in the run
+        record under that engine's name (:meth:`answer`); None: no cross-check.
     """
 
     name: str
+    cross_check: str | None
 
     def check(self, case: Case) -> None:
         """Refuse what this engine cannot run: :class:`InputError`, one line naming the
@@ -69,6 +75,13 @@ class Engine(Protocol):
     def run(self, case: Case, progress: Progress | None = None) -> RunResult:
         """Run a checked case; :class:`SimulationError` for a failed run. ``progress`` is
         called as the run advances (engines with a distance in their estimate)."""
+
+    def answer(self, case: Case) -> dict[str, Any]:
+        """This engine's answer for ``case`` as another engine's cross-check (status
+        ``"ok"``, ``"refused"`` or ``"failed"``); never raises."""
+
+    def arrays(self, result: RunResult) -> dict[str, np.ndarray]:
+        """The arrays of ``result``'s series file (a sweep's ``<key>.npz``)."""
 
     def save(self, result: RunResult, out: Path, plot: bool = True) -> None:
         """Write ``result``'s files into the folder ``out`` (with ``plot``: ``force.png``

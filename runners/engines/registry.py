@@ -8,9 +8,11 @@ importing this module imports no engine (Exudyn, SciPy).
 from __future__ import annotations
 
 import importlib
+from collections.abc import Mapping
+from typing import Any
 
 from slabtrack.models.errors import InputError
-from slabtrack.models.parameters import ENGINES, ParameterSet
+from slabtrack.models.parameters import ENGINES, ParameterSet, SolverParams
 from slabtrack.runners.engines.base import Engine
 
 PACKAGES = {"exudyn": "slabtrack.runners.engines.exudyn",
@@ -39,3 +41,9 @@ def engine(name: str) -> Engine:
 def engine_for(params: ParameterSet) -> Engine:
     """The engine of ``params`` (its ``solver.engine``)."""
     return engine(params.solver.engine)
+
+
+def engine_of(summary: Mapping[str, Any]) -> Engine:
+    """The engine that made a stored run summary: its ``engine`` key, and without one the
+    default engine (an Exudyn summary holds no ``engine`` key)."""
+    return engine(summary.get("engine", SolverParams().engine))

@@ -11,12 +11,14 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from slabtrack.models.units import kmh_to_ms
 from slabtrack.runners.engines.base import Estimate, Progress
 from slabtrack.runners.engines.case import Case
 from slabtrack.runners.engines.result import RunHistories, RunResult
 from slabtrack.runners.run_plan import RunPlan, estimate_cost, plan_run, study_cost
-from slabtrack.runners.run_summary_type import EXUDYN, RunSummary
+from slabtrack.runners.run_summary_type import EXUDYN, PERIODIC, RunSummary
 
 
 class ExudynEngine:
@@ -27,9 +29,13 @@ class ExudynEngine:
     ----------
     name : str
         ``"exudyn"``.
+    cross_check : str
+        ``"periodic"``: a study keeps the periodic engine's answer beside every run
+        (``record["periodic"]``).
     """
 
     name = EXUDYN
+    cross_check = PERIODIC
 
     def plan(self, case: Case) -> RunPlan:
         """The run's layout and time step (:func:`runners.run_plan.plan_run`), which refuses
@@ -65,6 +71,18 @@ class ExudynEngine:
         return RunResult(params=case.params, model=case.model, speed_kmh=case.speed_kmh,
                          engine=self.name, summary=RunSummary.from_dict(summary),
                          histories=histories, engine_result=result)
+
+    def answer(self, case: Case) -> dict[str, Any]:
+        """Refused: no study asks an Exudyn run as another engine's cross-check."""
+        return {"status": "refused",
+                "reason": f"solver.engine = {self.name!r}: not a cross-check engine"}
+
+    def arrays(self, result: RunResult) -> dict[str, np.ndarray]:
+        """The passage histories with the static observation
+        (:func:`runners.run_summary.run_arrays`)."""
+        from slabtrack.runners.run_summary import run_arrays
+
+        return run_arrays(result.engine_result, result.histories.static_obs)
 
     def save(self, result: RunResult, out: Path, plot: bool = True) -> None:
         """``result.npz`` and ``summary.json`` (:func:`runners.run_summary.save_run`), then

@@ -8,12 +8,16 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from slabtrack.models.units import kmh_to_ms
 from slabtrack.runners.engines.base import Estimate, Progress
 from slabtrack.runners.engines.case import Case
 from slabtrack.runners.engines.result import RunHistories, RunResult
+from slabtrack.runners.periodic_check import periodic_check
 from slabtrack.runners.periodic_summary import (
     force_plot,
+    periodic_arrays,
     periodic_summary,
     save_periodic,
     steady_state_warning,
@@ -31,9 +35,12 @@ class PeriodicEngine:
     ----------
     name : str
         ``"periodic"``.
+    cross_check : None
+        No other engine's answer is kept beside a periodic run.
     """
 
     name = PERIODIC
+    cross_check = None
 
     def check(self, case: Case) -> None:
         """Refuse what :func:`runners.periodic_train.check_periodic_case` refuses (Hertz
@@ -64,6 +71,16 @@ class PeriodicEngine:
         return RunResult(params=case.params, model=case.model, speed_kmh=case.speed_kmh,
                          engine=self.name, summary=RunSummary.from_dict(summary),
                          histories=histories, engine_result=result)
+
+    def answer(self, case: Case) -> dict[str, Any]:
+        """The cross-check record of ``case`` (:func:`runners.periodic_check.periodic_check`:
+        the response keys, or refused, or failed)."""
+        return periodic_check(case.params, case.model, case.speed_kmh)
+
+    def arrays(self, result: RunResult) -> dict[str, np.ndarray]:
+        """One period's histories and the passage, with the summary as JSON
+        (:func:`runners.periodic_summary.periodic_arrays`)."""
+        return periodic_arrays(result.engine_result, result.summary.to_dict())
 
     def save(self, result: RunResult, out: Path, plot: bool = True) -> None:
         """``periodic.npz``, ``summary.json`` and with ``plot`` ``force.png``
