@@ -27,13 +27,8 @@ ENGINE_CONSTANTS = frozenset({"EXUDYN", "PERIODIC", "ENGINE"})
 PERIODIC``, ``run_summary_type.EXUDYN``)."""
 
 ENGINE_NAME_ALLOWED: dict[str, str] = {
-    # the engine dispatch of the runners, being converted to the engine interface (steps 1-3
-    # of the refactoring): each entry goes when its file decides through the registry
-    "runners/one_run.py": "RunResult.plot, check_case and run_case pick the engine (step 1)",
-    "runners/cli/run_command.py": "the periodic flag: progress bar, saver, text (step 1)",
-    "runners/sweep_worker.py": "the worker runs a case and adds the cross-check (step 2)",
-    "runners/sweep_cases.py": "check_case refuses a case per engine (step 2)",
-    "runners/sweep.py": "progress weights and the --max-hours estimate per engine (step 2)",
+    # the engine dispatch left in the runners, to go through the engine interface: each
+    # entry goes when its file decides through the registry
     "runners/cli/bench_command.py": "--family and the bench per engine (step 3)",
     "runners/cli/options.py": "check_no_periodic: --no-periodic refused when every case is "
                               "periodic; to be asked of the engines' cross-check (step 2)",
