@@ -84,28 +84,28 @@ def test_killed_sweep_resumes_without_recomputing(tmp_path):
 @pytest.mark.slow
 @pytest.mark.exudyn
 def test_failing_run_is_recorded_and_others_complete(tmp_path):
-    # A car body of 1e12 kg is a valid (positive, finite) mass, but its static wheel load of
-    # ~2.5e12 N exceeds simulate's divergence guard (|force| > 1e9 N), so that run really
-    # fails in the worker with a SimulationError, while the baseline mass runs normally.
+    # A pad stiffness of 1 N/m is inside the parameter bounds (> 0) but frees the rail, so
+    # the static equilibrium of that run really fails in the worker with a SimulationError
+    # (models.stiffness_ratios names the likely cause), while the baseline pads run normally.
     out = tmp_path / "sweep"
     result = run_cli("sweep", "--model", "sprung", "--speeds", "450", *NINE,
-                     "--set", "vehicle.m_c=26800,1e12", "--jobs", "2", "--no-progress",
+                     "--set", "pads.k_p=6e7,1", "--jobs", "2", "--no-progress",
                      "--no-periodic", "--out", str(out))
     assert result.returncode == 1, result.stderr
     assert "2 computed now, 0 reused, 1 failed" in result.stdout
-    records = {r["parameters"]["vehicle"]["m_c"]: r for r in collect(out)}
-    assert records[26800.0]["status"] == "ok"
-    assert records[26800.0]["summary"]["impact_contact_force"] == pytest.approx(0.0, abs=0.1)
-    bad = records[1e12]
+    records = {r["parameters"]["pads"]["k_p"]: r for r in collect(out)}
+    assert records[6e7]["status"] == "ok"
+    assert records[6e7]["summary"]["impact_contact_force"] == pytest.approx(0.0, abs=0.1)
+    bad = records[1.0]
     assert bad["status"] == "failed" and bad["summary"] is None
-    assert bad["error"].startswith("SimulationError: the run diverged")
+    assert bad["error"].startswith("SimulationError: static equilibrium failed")
 
     with open(out / "table.csv", newline="", encoding="utf-8") as handle:
         rows = list(csv.DictReader(handle))
     assert len(rows) == 2
     assert set(flatten_parameters(ParameterSet().to_dict())) <= set(rows[0])
-    assert [r["status"] for r in rows] == ["ok", "failed"]  # sorted by m_c
-    assert rows[1]["error"].startswith("SimulationError")
+    assert [r["status"] for r in rows] == ["failed", "ok"]  # sorted by k_p
+    assert rows[0]["error"].startswith("SimulationError")
 
 
 @pytest.mark.slow
