@@ -21,10 +21,10 @@ from typing import TYPE_CHECKING, Any
 from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import MODELS, TRAIN_MODEL, ParameterSet
 from slabtrack.models.units import MAX_SPEED_KMH
-from slabtrack.runners.one_run import _checked_params, _with_engine
+from slabtrack.runners.api.arguments import checked_params, speed_list, vary_grid, with_engine
 from slabtrack.runners.run_plan import DEFAULT_MAX_HOURS, max_hours_limit
-from slabtrack.runners.run_summary_type import _frozen, _plain
-from slabtrack.runners.sweep_result import _grid, _speed_list, api_error
+from slabtrack.runners.run_summary_type import frozen, plain
+from slabtrack.runners.sweep_result import api_error
 
 if TYPE_CHECKING:
     from slabtrack.postprocess.map_analysis import RidgePoint
@@ -157,7 +157,7 @@ class ResonanceMap:
         dict
             ``"columns"`` (:attr:`columns`) and ``"rows"`` (fresh plain dicts).
         """
-        return {"columns": list(self.columns), "rows": [_plain(r) for r in self.rows]}
+        return {"columns": list(self.columns), "rows": [plain(r) for r in self.rows]}
 
     def to_dict(self) -> dict[str, Any]:
         """Everything of the map as plain JSON values.
@@ -199,7 +199,7 @@ class ResonanceMap:
 
         figure = map_plot(self.params, self.model, max(self.speeds_kmh),
                           [(name, values) for name, values in self.axes], self.field,
-                          [_plain(r) for r in self.rows],
+                          [plain(r) for r in self.rows],
                           None if self.design is None else [v.to_dict() for v in self.design],
                           self.limit, self.operating_kmh)
         if path is None:
@@ -281,9 +281,9 @@ def resonance_map(params: ParameterSet | None = None, model: str = "sprung", *,
     from slabtrack.runners.map_sweep import run_map
     from slabtrack.runners.output_paths import output_dir
 
-    params = _checked_params(params)
-    speeds = _speed_list(speeds_kmh)
-    grid = _grid(vary)
+    params = checked_params(params)
+    speeds = speed_list(speeds_kmh)
+    grid = vary_grid(vary)
     if not grid:
         raise InputError(f"vary = {vary!r}: one or two axes, e.g. {{'pads.k_p': [6e7, 7.5e7]}}")
     for name, values in grid.items():
@@ -292,7 +292,7 @@ def resonance_map(params: ParameterSet | None = None, model: str = "sprung", *,
     axes = [(name, tuple(float(v) for v in values)) for name, values in grid.items()]
     if engine is not None and "solver.engine" in grid:
         raise InputError(f"engine = {engine!r}: contradicts vary['solver.engine']")
-    params = _with_engine(params, engine)
+    params = with_engine(params, engine)
     if model not in MODELS + (TRAIN_MODEL,):
         # 'train' is not listed: it needs a parameter set with a train (expand_cases says so)
         raise InputError(f"model = {model!r}: one of {', '.join(map(repr, MODELS))}")
@@ -313,13 +313,13 @@ def resonance_map(params: ParameterSet | None = None, model: str = "sprung", *,
         raise api_error(exc) from None
     names = [name for name, _ in axes]
     design = None if outcome.design is None else tuple(
-        DesignVerdict(values=_frozen({n: row[n] for n in names}), worst=row["worst"],
+        DesignVerdict(values=frozen({n: row[n] for n in names}), worst=row["worst"],
                       worst_speed_kmh=row["worst_speed_kmh"], n_speeds=row["n_speeds"],
                       admissible=row["admissible"], reason=row["reason"])
         for row in outcome.design)
     return ResonanceMap(
         params=params, model=model, response=response, field=RESPONSES[response],
-        axes=tuple(axes), speeds_kmh=tuple(speeds), rows=tuple(_frozen(r) for r in outcome.rows),
+        axes=tuple(axes), speeds_kmh=tuple(speeds), rows=tuple(frozen(r) for r in outcome.rows),
         columns=outcome.columns, ridge=tuple(outcome.ridge), limit=_limit(limit),
         operating_kmh=_operating(operating_kmh), design=design, out_dir=folder,
         n_runs=outcome.n_runs, n_computed=outcome.n_computed, n_failed=outcome.n_failed,

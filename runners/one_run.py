@@ -12,13 +12,12 @@ The engines (Exudyn, SciPy) are imported when a run starts, not with this module
 
 from __future__ import annotations
 
-import numbers
 from collections.abc import Callable
-from typing import Any
 
 from slabtrack.models.errors import InputError
-from slabtrack.models.parameters import ENGINES, MODELS, TRAIN_MODEL, ParameterSet, SolverParams
+from slabtrack.models.parameters import MODELS, TRAIN_MODEL, ParameterSet
 from slabtrack.models.units import check_speed
+from slabtrack.runners.api.arguments import checked_params, real_number, with_engine
 from slabtrack.runners.engines.case import Case
 from slabtrack.runners.engines.registry import engine_for
 from slabtrack.runners.engines.result import RunResult
@@ -85,12 +84,12 @@ def run(params: ParameterSet | None = None, model: str = "sprung", *, speed_kmh:
     >>> round(r.summary.impact_contact_force_lowpass, 4)
     0.0133
     """
-    params = _checked_params(params)
+    params = checked_params(params)
     if model not in MODELS + (TRAIN_MODEL,):
         # 'train' is not listed: it needs a parameter set with a train (plan_run says so)
         raise InputError(f"model = {model!r}: one of {', '.join(map(repr, MODELS))}")
-    speed_kmh = check_speed(_number(speed_kmh), "speed_kmh")
-    params = _with_engine(params, engine)
+    speed_kmh = check_speed(real_number(speed_kmh), "speed_kmh")
+    params = with_engine(params, engine)
     case = Case(params, model, speed_kmh)
     engine = engine_for(params)
     try:
@@ -101,34 +100,3 @@ def run(params: ParameterSet | None = None, model: str = "sprung", *, speed_kmh:
         for cli_words, api_words in API_WORDS:
             message = message.replace(cli_words, api_words)
         raise InputError(message) from None
-
-
-def _checked_params(params: Any) -> ParameterSet:
-    if params is None:
-        return ParameterSet()
-    if not isinstance(params, ParameterSet):
-        raise InputError(f"params = {params!r}: a ParameterSet (slabtrack.preset, "
-                         "slabtrack.load_scenario) or None")
-    return params
-
-
-def _number(value: Any) -> Any:
-    """A numpy real scalar as float; anything else unchanged (a Python number is checked as
-    given, so an error shows it as given; the rest is refused by
-    :func:`models.units.check_speed`)."""
-    if (isinstance(value, numbers.Real) and not isinstance(value, (bool, int, float))):
-        return float(value)
-    return value
-
-
-def _with_engine(params: ParameterSet, engine: str | None) -> ParameterSet:
-    """``params`` with ``engine`` as its ``solver.engine``; refused when it contradicts an
-    engine the parameters set themselves."""
-    if engine is None or engine == params.solver.engine:
-        return params
-    if engine not in ENGINES:
-        raise InputError(f"engine = {engine!r}: one of {', '.join(map(repr, ENGINES))}")
-    if params.solver.engine != SolverParams().engine:
-        raise InputError(f"engine = {engine!r}: contradicts solver.engine = "
-                         f"{params.solver.engine!r} of params; give one of them")
-    return params.with_overrides({"solver.engine": engine})

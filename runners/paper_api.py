@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING
 
 from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import ParameterSet
-from slabtrack.runners.one_run import _checked_params
+from slabtrack.runners.api.arguments import checked_params
 from slabtrack.runners.run_plan import DEFAULT_MAX_HOURS, max_hours_limit
 from slabtrack.runners.sweep_result import api_error
 
@@ -80,7 +80,7 @@ def reproduce_paper(out_dir: str | Path, quick: bool = False, *,
     from slabtrack.runners.output_paths import output_dir
     from slabtrack.runners.paper import plan_for, reproduce
 
-    base = _checked_params(params)
+    base = checked_params(params)
     flags = {"quick": quick, "adaptive": adaptive, "irregularity": irregularity,
              "trains": trains,
              "report_only": report_only, "progress": progress, "cross_check": cross_check}

@@ -164,7 +164,7 @@ class RunSummary:
         if unknown or missing:
             raise ValueError(f"{engine} summary and RunSummary disagree: undeclared keys "
                              f"{unknown}, missing keys {missing}")
-        values = {name: _frozen(value) for name, value in summary.items()}
+        values = {name: frozen(value) for name, value in summary.items()}
         return cls(**{**values, "engine": engine})
 
     def to_dict(self) -> dict[str, Any]:
@@ -177,7 +177,7 @@ class RunSummary:
                 continue
             if value is None and f.metadata["optional"]:
                 continue
-            out[f.name] = _plain(value)
+            out[f.name] = plain(value)
         return out
 
 
@@ -186,19 +186,43 @@ def fields_of(engine: str) -> tuple[dataclasses.Field, ...]:
     return tuple(f for f in dataclasses.fields(RunSummary) if engine in f.metadata["engines"])
 
 
-def _frozen(value: Any) -> Any:
-    """A JSON value made immutable: lists to tuples, tables to read-only mappings."""
+def frozen(value: Any) -> Any:
+    """A JSON value made immutable (the values of the API's result types).
+
+    Parameters
+    ----------
+    value : object
+        A JSON value: a mapping, list or tuple (any depth), or a scalar.
+
+    Returns
+    -------
+    object
+        The same value with every list or tuple as a tuple and every mapping as a read-only
+        ``types.MappingProxyType``; scalars unchanged.
+    """
     if isinstance(value, Mapping):
-        return types.MappingProxyType({k: _frozen(v) for k, v in value.items()})
+        return types.MappingProxyType({k: frozen(v) for k, v in value.items()})
     if isinstance(value, (list, tuple)):
-        return tuple(_frozen(v) for v in value)
+        return tuple(frozen(v) for v in value)
     return value
 
 
-def _plain(value: Any) -> Any:
-    """The inverse of :func:`_frozen`: plain dicts and lists (a fresh copy)."""
+def plain(value: Any) -> Any:
+    """The inverse of :func:`frozen`: plain dicts and lists (a fresh copy).
+
+    Parameters
+    ----------
+    value : object
+        A value made by :func:`frozen` (or any JSON value).
+
+    Returns
+    -------
+    object
+        The same value with every mapping as a new ``dict`` and every tuple as a new
+        ``list`` (any depth); scalars unchanged.
+    """
     if isinstance(value, Mapping):
-        return {k: _plain(v) for k, v in value.items()}
+        return {k: plain(v) for k, v in value.items()}
     if isinstance(value, tuple):
-        return [_plain(v) for v in value]
+        return [plain(v) for v in value]
     return value

@@ -22,9 +22,10 @@ from typing import TYPE_CHECKING, Any
 
 from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import ParameterSet
-from slabtrack.runners.one_run import API_WORDS, _checked_params, _number, _with_engine
+from slabtrack.runners.api.arguments import checked_params, speed_list, vary_grid, with_engine
+from slabtrack.runners.one_run import API_WORDS
 from slabtrack.runners.run_plan import DEFAULT_MAX_HOURS, max_hours_limit
-from slabtrack.runners.run_summary_type import RunSummary, _frozen, _plain
+from slabtrack.runners.run_summary_type import RunSummary, frozen, plain
 
 if TYPE_CHECKING:
     from slabtrack.runners.sweep import SweepOutcome
@@ -79,40 +80,17 @@ def cases(params: ParameterSet | None = None, model: str = "sprung", *,
     """
     from slabtrack.runners.sweep_cases import expand_cases
 
-    params = _checked_params(params)
-    speeds = _speed_list(speeds_kmh)
-    grid = _grid(vary)
+    params = checked_params(params)
+    speeds = speed_list(speeds_kmh)
+    grid = vary_grid(vary)
     if engine is not None and "solver.engine" in grid:
         raise InputError(f"engine = {engine!r}: contradicts vary['solver.engine'] = "
                          f"{grid['solver.engine']!r}; give one of them")
-    params = _with_engine(params, engine)
+    params = with_engine(params, engine)
     try:
         return tuple(expand_cases(params, model, speeds, grid, names=API_NAMES))
     except InputError as exc:
         raise api_error(exc) from None
-
-
-def _speed_list(speeds_kmh: Any) -> list[Any]:
-    if isinstance(speeds_kmh, (str, bytes, Mapping)) or not hasattr(speeds_kmh, "__iter__"):
-        raise InputError(f"speeds_kmh = {speeds_kmh!r}: a sequence of speeds in km/h, "
-                         "e.g. [200, 250] or numpy.arange(20, 505, 5)")
-    return [_number(s) for s in speeds_kmh]
-
-
-def _grid(vary: Any) -> dict[str, list[Any]]:
-    if vary is None:
-        return {}
-    if not isinstance(vary, Mapping):
-        raise InputError(f"vary = {vary!r}: a mapping of dotted parameter names to lists of "
-                         "values, e.g. {'pads.k_p': [6e7, 7.5e7]}")
-    grid = {}
-    for name, values in vary.items():
-        if hasattr(values, "tolist"):  # a numpy array: its Python numbers
-            values = values.tolist()
-        if not isinstance(values, (list, tuple)) or not values:
-            raise InputError(f"vary {name}: {values!r}: a non-empty list of values")
-        grid[name] = [_number(v) for v in values]
-    return grid
 
 
 @dataclass(frozen=True, eq=False)
@@ -195,13 +173,13 @@ class SweepResult:
                      summary=(RunSummary.from_dict(record["summary"])
                               if record.get("summary") is not None else None),
                      wall_time_s=record.get("wall_time_s"),
-                     periodic=_frozen(record["periodic"]) if record.get("periodic") else None)
+                     periodic=frozen(record["periodic"]) if record.get("periodic") else None)
             for case, record in zip(sweep_cases, outcome.records))
         return cls(rows=rows, out_dir=out_dir, n_computed=outcome.n_computed,
                    n_reused=outcome.n_reused, n_failed=outcome.n_failed,
                    n_cross_checked=outcome.n_cross_checked, unreadable=outcome.unreadable,
                    wall_time_s=outcome.wall_time_s,
-                   _records=tuple(_frozen(r) for r in outcome.records))
+                   _records=tuple(frozen(r) for r in outcome.records))
 
     def to_dicts(self) -> list[dict[str, Any]]:
         """The run records, one per row: what ``runs/<key>.json`` holds (module docstring
@@ -212,7 +190,7 @@ class SweepResult:
         -------
         list of dict
         """
-        return [_plain(r) for r in self._records]
+        return [plain(r) for r in self._records]
 
     def table(self) -> dict[str, list[Any]]:
         """The sweep's table: exactly what ``slabtrack sweep`` writes to ``table.json``.

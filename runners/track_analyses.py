@@ -20,7 +20,7 @@ import numpy as np
 
 from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import ParameterSet
-from slabtrack.runners.one_run import _checked_params
+from slabtrack.runners.api.arguments import checked_params
 from slabtrack.runners.track_limits import (
     DEFAULT_LOSS_FACTOR,
     MODES_COUNT_LIMIT,
@@ -69,7 +69,7 @@ def static(params: ParameterSet | None = None, *, load_n: float | None = None,
     """
     from slabtrack.runners.track_static import static_response
 
-    params = _checked_params(params)
+    params = checked_params(params)
     if load_n is not None:
         load_n = _real("load_n", load_n, "a finite load in N > 0", lambda v: v > 0.0)
     if at_m is not None:
@@ -107,7 +107,7 @@ def modes(params: ParameterSet | None = None, *, count: int | None = None,
     """
     from slabtrack.runners.track_modes import track_modes
 
-    params = _checked_params(params)
+    params = checked_params(params)
     if count is not None and f_max_hz is not None:
         raise InputError("count and f_max_hz: give one (the lowest N modes, or every mode up "
                          "to a frequency)")
@@ -162,7 +162,7 @@ def receptance(params: ParameterSet | None = None, *,
     )
     from slabtrack.runners.track_receptance import receptance as track_receptance
 
-    params = _checked_params(params)
+    params = checked_params(params)
     if frequencies_hz is None:
         freqs = default_frequencies()
     else:
@@ -218,7 +218,7 @@ def profile(params: ParameterSet | None = None, *, length_m: float, start_m: flo
     from slabtrack.runners.output_paths import output_file
     from slabtrack.runners.rail_profile import rail_profile
 
-    params = _checked_params(params)
+    params = checked_params(params)
     length_m = _real("length_m", length_m, "the profile length in m (a finite number > 0)",
                      lambda v: v > 0.0)
     start_m = _real("start_m", start_m, "a position in m (a finite number)", lambda v: True)
