@@ -6,6 +6,12 @@ in one place, the engines and their registry; every other module decides by what
 files that still compare are listed in :data:`ENGINE_NAME_ALLOWED`, each with its reason; the
 list shrinks as the engine interface takes their decisions over, and a comparison in any other
 file fails.
+
+``test_no_private_import_across_modules``: a module's private names (``_name``) are its own;
+no other module of the package imports them (``from slabtrack.x import _name``) or reaches
+them as an attribute (``x._name`` of an imported module). What two modules share is public and
+documented. The uses that remain are listed in :data:`PRIVATE_IMPORT_ALLOWED`, each with its
+reason; a new one fails, and so does an entry that is no longer used.
 """
 
 from __future__ import annotations
@@ -38,6 +44,32 @@ ENGINE_NAME_ALLOWED: dict[str, str] = {
                                    "(the result type of the engines)",
 }
 """Files (relative to the repository) allowed to compare with an engine's name, and why."""
+
+
+PRIVATE_IMPORT_ALLOWED: dict[str, str] = {
+    # the periodic engine's internals shared by its family and train solvers: public in the
+    # split of runners/periodic.py into runners/engines/periodic/ (step 7)
+    "runners/periodic_family.py: slabtrack.runners.periodic._Accumulator":
+        "the Brillouin-zone sums of one run, summed over a family (step 7)",
+    "runners/periodic_family.py: slabtrack.runners.periodic._decide":
+        "the steady-state decision of one run, for each member (step 7)",
+    "runners/periodic_family.py: slabtrack.runners.periodic._geometry":
+        "the sampled geometry of one run, shared by the family (step 7)",
+    "runners/periodic_family.py: slabtrack.runners.periodic._passage_max":
+        "the passage maxima of one run, for each member (step 7)",
+    "runners/periodic_train.py: slabtrack.runners.periodic._periodic_upsampled":
+        "the upsampled contact solution of one run, for a train (step 7)",
+    "runners/periodic_train.py: slabtrack.runners.periodic._steady_state":
+        "the steady-state solve of one run, for a train (step 7)",
+    # the sweep's pool and run store: public in runners/studies/ (step 6)
+    "runners/sweep.py: slabtrack.runners.sweep_files._is_done":
+        "whether a run file can be reused (run_store.is_done, step 6)",
+    "runners/sweep.py: slabtrack.runners.sweep_files._save":
+        "writes a run file (run_store.save_record, step 6)",
+    "runners/sweep.py: slabtrack.runners.sweep_worker._StepReports":
+        "the workers' progress files read by the bar (pool.StepReports, step 6)",
+}
+"""``"file: module.name"`` of the private names still used outside their module, and why."""
 
 
 def _source_files() -> list[Path]:
@@ -94,3 +126,112 @@ def test_no_engine_name_comparison_outside_the_engines():
     # an entry whose file no longer compares is stale: take it out so the list only shrinks
     stale = sorted(set(ENGINE_NAME_ALLOWED) - set(found))
     assert not stale, f"allowed but no longer comparing, remove from ENGINE_NAME_ALLOWED: {stale}"
+
+
+def module_name(path: Path, root: Path = REPO) -> str:
+    """The installed name of the source file ``path`` (``runners/one_run.py`` ->
+    ``slabtrack.runners.one_run``, ``slabtrack/__init__.py`` -> ``slabtrack``)."""
+    parts = list(path.relative_to(root).with_suffix("").parts)
+    if parts[-1] == "__init__":
+        parts = parts[:-1]
+    if parts[0] != "slabtrack":
+        parts = ["slabtrack", *parts]
+    return ".".join(parts)
+
+
+def _is_private(name: str) -> bool:
+    return name.startswith("_") and not name.startswith("__")
+
+
+def _ours(module: str) -> bool:
+    return module == "slabtrack" or module.startswith("slabtrack.")
+
+
+def _dotted(node: ast.AST) -> str | None:
+    """``a.b.c`` of a chain of names and attributes, else None."""
+    if isinstance(node, ast.Name):
+        return node.id
+    if isinstance(node, ast.Attribute):
+        head = _dotted(node.value)
+        return None if head is None else f"{head}.{node.attr}"
+    return None
+
+
+def private_imports(source: str, module: str, is_package: bool = False,
+                    filename: str = "<source>") -> Iterator[tuple[int, str]]:
+    """``(line, "module.name")`` of every private name of another ``slabtrack`` module that the
+    source of ``module`` imports (``from m import _name``, relative or absolute) or uses as an
+    attribute of an imported module (``m._name``, ``import slabtrack.x as m``, ``from slabtrack
+    import x``)."""
+    package = module if is_package else module.rpartition(".")[0]
+    tree = ast.parse(source, filename)
+    aliases: dict[str, str] = {}  # local name -> the slabtrack module (or package) it names
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                anchor = package.split(".")[:len(package.split(".")) - (node.level - 1)]
+                base = ".".join([*anchor, *([base] if base else [])])
+            if not _ours(base):
+                continue
+            for a in node.names:
+                if _is_private(a.name) and base != module:
+                    yield node.lineno, f"{base}.{a.name}"
+                aliases[a.asname or a.name] = f"{base}.{a.name}"
+        elif isinstance(node, ast.Import):
+            for a in node.names:
+                if _ours(a.name):
+                    aliases[a.asname or a.name.split(".")[0]] = (
+                        a.name if a.asname else a.name.split(".")[0])
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Attribute) and _is_private(node.attr):
+            dotted = _dotted(node.value)
+            if dotted is None:
+                continue
+            head, _, rest = dotted.partition(".")
+            if head not in aliases:
+                continue
+            target = aliases[head] + (f".{rest}" if rest else "")
+            if target != module:
+                yield node.lineno, f"{target}.{node.attr}"
+
+
+def private_imports_by_use(root: Path = REPO) -> dict[str, list[int]]:
+    """{``"file: module.name"``: lines} of the private names used outside their module."""
+    found: dict[str, list[int]] = {}
+    for path in _source_files():
+        uses = private_imports(path.read_text(), module_name(path, root),
+                               path.name == "__init__.py", str(path))
+        for line, name in uses:
+            found.setdefault(f"{path.relative_to(root).as_posix()}: {name}", []).append(line)
+    return found
+
+
+def test_the_scan_finds_every_form_of_private_import():
+    source = ("from slabtrack.runners.one_run import _a, b\n"
+              "from . import _c\n"
+              "from .sweep import _d as d\n"
+              "import slabtrack.runners.sweep_files as sf\n"
+              "from slabtrack.runners import sweep_worker\n"
+              "import slabtrack.runners.periodic\n"
+              "x = sf._e + sweep_worker._f + slabtrack.runners.periodic._g\n"
+              # not private imports across modules:
+              "from slabtrack.runners.here import _own\n"
+              "import os\nos._exit(0)\nfrom numpy import _h\nsf.__doc__\nself._x\n")
+    found = sorted(private_imports(source, "slabtrack.runners.here"))
+    assert found == [(1, "slabtrack.runners.one_run._a"), (2, "slabtrack.runners._c"),
+                     (3, "slabtrack.runners.sweep._d"),
+                     (7, "slabtrack.runners.periodic._g"),
+                     (7, "slabtrack.runners.sweep_files._e"),
+                     (7, "slabtrack.runners.sweep_worker._f")]
+
+
+def test_no_private_import_across_modules():
+    found = private_imports_by_use()
+    new = {use: lines for use, lines in found.items() if use not in PRIVATE_IMPORT_ALLOWED}
+    assert not new, (
+        "private names used outside their module (make the name public and documented in "
+        f"the module that owns it, or in the module both use): {new}")
+    # an entry no longer used is stale: take it out so the list only shrinks
+    stale = sorted(set(PRIVATE_IMPORT_ALLOWED) - set(found))
+    assert not stale, f"allowed but no longer used, remove from PRIVATE_IMPORT_ALLOWED: {stale}"
