@@ -19,8 +19,7 @@ from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.models.presets import preset
 from slabtrack.postprocess.impact import run_summary
-from slabtrack.runners import cli
-from slabtrack.runners.engines.periodic import engine as periodic_engine
+from slabtrack.runners import cli, periodic_train
 from slabtrack.runners.periodic import PeriodicSettings, periodic_run
 from slabtrack.runners.periodic_summary import (
     ENGINE,
@@ -138,7 +137,7 @@ def test_refusals_name_the_field_before_computing(extra, field, tmp_path, capsys
     def no_run(*args, **kwargs):
         raise AssertionError("computed before refusing")
 
-    monkeypatch.setattr(periodic_engine, "periodic_case", no_run)
+    monkeypatch.setattr(periodic_train, "periodic_case", no_run)
     status = cli.main(RUN + extra + ["--out", str(tmp_path / "r")])
     err = capsys.readouterr().err
     assert status == 2
@@ -148,7 +147,7 @@ def test_refusals_name_the_field_before_computing(extra, field, tmp_path, capsys
 
 def test_resonant_run_prints_one_warning_line(direct, capsys, monkeypatch):
     resonant = dataclasses.replace(direct, steady_state="resonant")
-    monkeypatch.setattr(periodic_engine, "periodic_case", lambda *a, **k: resonant)
+    monkeypatch.setattr(periodic_train, "periodic_case", lambda *a, **k: resonant)
     assert cli.main(RUN + ["--format", "json"]) == 0
     captured = capsys.readouterr()
     lines = captured.err.strip().splitlines()

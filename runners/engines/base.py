@@ -2,12 +2,13 @@
 (:class:`Estimate`).
 
 A caller never asks which engine it runs: it gets the engine of a case from
-:mod:`runners.engines.registry` and calls these methods.
+:mod:`runners.engines.registry` and calls these methods. An engine may offer more
+(:class:`FamilySolver`); a caller asks for that with ``isinstance``.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
@@ -15,6 +16,8 @@ from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 if TYPE_CHECKING:
     import numpy as np
 
+    from slabtrack.models.parameters import ParameterSet
+    from slabtrack.models.trains import Train
     from slabtrack.runners.engines.case import Case
     from slabtrack.runners.engines.result import RunResult
     from slabtrack.runners.run_plan import StudyCost
@@ -92,3 +95,22 @@ class Engine(Protocol):
 
     def warning(self, result: RunResult) -> str | None:
         """A one-line warning about ``result`` for the user (None: nothing to say)."""
+
+
+@runtime_checkable
+class FamilySolver(Protocol):
+    """An optional capability of an engine: many axle-load trains on one track in one solve
+    (``slabtrack bench --family``). A caller asks for it with ``isinstance(engine,
+    FamilySolver)``."""
+
+    def run_family(self, params: ParameterSet, trains: Sequence[Train], speed_kmh: float,
+                   settings: Any = None) -> Any:
+        """The responses of every train of ``trains`` at ``speed_kmh`` (km/h) on the track of
+        ``params``, from one solve; ``settings``: the engine's own settings (None: its
+        defaults). The result holds ``members`` (each train's ``values``), ``wall_time_s``
+        and ``kappa_points``."""
+
+    def run_train(self, params: ParameterSet, train: Train, speed_kmh: float,
+                  settings: Any = None) -> Any:
+        """The responses of the one axle-load ``train`` at ``speed_kmh`` (km/h) on the track
+        of ``params``, solved alone (the same responses as attributes)."""

@@ -47,3 +47,11 @@ def engine_of(summary: Mapping[str, Any]) -> Engine:
     """The engine that made a stored run summary: its ``engine`` key, and without one the
     default engine (an Exudyn summary holds no ``engine`` key)."""
     return engine(summary.get("engine", SolverParams().engine))
+
+
+def reference_of(eng: Engine) -> Engine | None:
+    """The engine that keeps ``eng``'s answer beside its own runs (the one whose
+    ``cross_check`` names ``eng``), the reference ``eng`` is compared with; None: no engine
+    cross-checks against ``eng``."""
+    return next((other for other in map(engine, ENGINES) if other.cross_check == eng.name),
+                None)
