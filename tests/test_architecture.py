@@ -27,11 +27,6 @@ ENGINE_CONSTANTS = frozenset({"EXUDYN", "PERIODIC", "ENGINE"})
 PERIODIC``, ``run_summary_type.EXUDYN``)."""
 
 ENGINE_NAME_ALLOWED: dict[str, str] = {
-    # the engine dispatch left in the runners, to go through the engine interface: each
-    # entry goes when its file decides through the registry
-    "runners/cli/bench_command.py": "--family and the bench per engine (step 3)",
-    "runners/cli/options.py": "check_no_periodic: --no-periodic refused when every case is "
-                              "periodic; to be asked of the engines' cross-check (step 2)",
     # inside an engine: allowed for good once the module lives under runners/engines/
     "runners/run_plan.py": "the Exudyn plan refuses another engine (moves in step 8)",
     "runners/run_summary_type.py": "RunSummary leaves Exudyn's implicit engine key out "

@@ -483,7 +483,7 @@ def test_exudyn_refuses_a_loss_factor():
 
 def test_bench_smoke():
     from slabtrack.runners.cli.bench_command import format_line
-    from slabtrack.runners.periodic_bench import bench
+    from slabtrack.runners.studies.bench import bench
 
     lines = bench(_winkler_cell(), ("force",), (300.0,), PeriodicSettings(loss_factor=1e-2))
     assert len(lines) == 1 and lines[0].exudyn is None

@@ -111,7 +111,7 @@ def test_library_hslm_offsets_need_few_unit_forces():
 def test_family_bench_times_both_ways_and_they_agree():
     """bench --family's numbers: the family and the trains one by one agree within the ring
     tolerance (here both on the same fixed ring: to round-off)."""
-    from slabtrack.runners.periodic_bench import family_bench
+    from slabtrack.runners.studies.bench import family_bench
 
     settings = PeriodicSettings(kappa_points=24, kappa_max_points=24)
     (line,) = family_bench(preset("table1-damped"), (300.0,), SHORT, settings)

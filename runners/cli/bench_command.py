@@ -7,7 +7,7 @@ solve's CPU time (Exudyn's timers: factorization, Jacobians, right-hand sides, P
 functions, ...). With ``--engine periodic``: per model and speed the wall time of the
 periodic steady-state engine beside that of the Exudyn run of the same case (run and summary,
 as ``slabtrack run``; ``--no-exudyn`` skips it), their ratio and both engines' impact
-factors (:func:`runners.periodic_bench.bench`); the periodic run twice: right after the
+factors (:func:`runners.studies.bench.bench`); the periodic run twice: right after the
 previous case's Exudyn run (as the cross-check beside a sweep's Exudyn runs) and repeated at
 once (as the runs of a periodic sweep), each with its ratio. Tests never assert on these
 numbers.
@@ -18,11 +18,9 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
-import time
 from typing import Any
 
-from slabtrack.models.parameters import ENGINES
-from slabtrack.models.units import kmh_to_ms
+from slabtrack.models.parameters import ENGINES, SolverParams
 from slabtrack.runners.cli.options import (
     check_distinct,
     parameters_from_args,
@@ -71,7 +69,13 @@ DEFAULT_SPEEDS = ("120", "300")
 def check_bench_options(args: argparse.Namespace) -> None:
     """Refuse the combinations of options in which one would be ignored or contradict
     another (one line naming the option); fills in the defaults of ``--models``,
-    ``--speeds`` and ``--engine``."""
+    ``--speeds`` and ``--engine``. The options an engine takes follow from what it offers:
+    ``--family`` from a :class:`~runners.engines.base.FamilySolver`, ``--no-exudyn`` from a
+    reference engine (:func:`runners.engines.registry.reference_of`), ``--profile`` from
+    none."""
+    from slabtrack.runners.engines.base import FamilySolver
+    from slabtrack.runners.engines.registry import engine, reference_of
+
     if args.paper:
         refuse_ignored((("--models", args.models is not None),
                         ("--speeds", args.speeds is not None),
@@ -84,21 +88,23 @@ def check_bench_options(args: argparse.Namespace) -> None:
         refuse_ignored((("--jobs", args.jobs is not None),), "without --paper",
                        "ignored (the single runs are timed one at a time); give --paper or "
                        "drop --jobs")
-    engine = args.engine or "exudyn"
-    if engine != "periodic":
-        refuse_ignored((("--family", args.family), ("--no-exudyn", args.no_exudyn)),
-                       f"with --engine {engine}", "needs --engine periodic (it times the "
-                       "periodic engine)")
+    eng = engine(args.engine or SolverParams().engine)
+    if not isinstance(eng, FamilySolver):
+        refuse_ignored((("--family", args.family),), f"with --engine {eng.name}",
+                       "needs --engine periodic (it times the periodic engine)")
+    if reference_of(eng) is None:
+        refuse_ignored((("--no-exudyn", args.no_exudyn),), f"with --engine {eng.name}",
+                       "needs --engine periodic (it times the periodic engine)")
     else:
-        refuse_ignored((("--profile", args.profile),), "with --engine periodic",
+        refuse_ignored((("--profile", args.profile),), f"with --engine {eng.name}",
                        "ignored (--profile prints Exudyn's timers of the Exudyn bench); drop "
                        "one of them")
-        if args.family:
-            refuse_ignored((("--models", args.models is not None),
-                            ("--no-exudyn", args.no_exudyn)), "with --family",
-                           "ignored (--family times HSLM-A1 to A10 in the periodic engine "
-                           "alone); drop one of them")
-    args.engine = engine
+    if args.family:
+        refuse_ignored((("--models", args.models is not None),
+                        ("--no-exudyn", args.no_exudyn)), "with --family",
+                       "ignored (--family times HSLM-A1 to A10 in the periodic engine "
+                       "alone); drop one of them")
+    args.engine = eng.name
     args.models = list(args.models or DEFAULT_MODELS)
     args.speeds = list(args.speeds or DEFAULT_SPEEDS)
     check_distinct("--models", args.models, "it would be timed twice")
@@ -111,50 +117,41 @@ def run_bench(args: argparse.Namespace) -> int:
         return _bench_paper(params, args)
     speeds = [parse_speed(s, "--speeds") for s in args.speeds]
     check_distinct("--speeds", speeds, "it would be timed twice")
-    if args.engine == "periodic":
-        return _bench_periodic(params, args, speeds)
-    from slabtrack.runners.simulate import simulate
+    from slabtrack.runners.engines.registry import engine, reference_of
+
+    eng = engine(args.engine)
+    if args.family:
+        return _bench_family(eng, params, args, speeds)
+    reference = reference_of(eng)
+    if reference is not None:
+        return _bench_periodic(reference, params, args, speeds)
+    from slabtrack.runners.studies.bench import time_runs
 
     rows = []
     if args.format == "table":
         print(f"{'model':<8} {'km/h':>6} {'ODE2':>6} {'AE':>5} {'steps':>6} {'dt (ms)':>8} "
               f"{'sim (s)':>8} {'wall (s)':>9} {'wall/sim s':>10} {'ms/step':>8}")
-    for model in args.models:
-        for speed in speeds:
-            t0 = time.perf_counter()
-            r = simulate(params, model, speed, show_timers=args.profile)
-            wall = time.perf_counter() - t0
-            row = {"model": model, "speed_kmh": speed, "n_coordinates": r.n_coordinates,
-                   "n_algebraic": r.n_algebraic,
-                   "n_steps": r.plan.n_steps, "time_step_s": r.plan.time_step,
-                   "simulated_s": r.plan.duration, "wall_s": wall,
-                   "wall_per_simulated_s": wall / r.plan.duration,
-                   "ms_per_step": 1e3 * wall / r.plan.n_steps}
-            if r.solver_timers_s:
-                row["solver_cpu_s"] = dict(r.solver_timers_s)
-            rows.append(row)
-            if args.format == "table":
-                print(f"{model:<8} {speed:>6g} {row['n_coordinates']:>6} "
-                      f"{row['n_algebraic']:>5} {row['n_steps']:>6} "
-                      f"{row['time_step_s'] * 1e3:>8.3f} {row['simulated_s']:>8.3f} "
-                      f"{wall:>9.2f} {row['wall_per_simulated_s']:>10.2f} "
-                      f"{row['ms_per_step']:>8.2f}", flush=True)
-                if r.solver_timers_s:
-                    print("  " + profile_split(r.solver_timers_s, r.plan.n_steps), flush=True)
+    for row in time_runs(params, args.models, speeds, show_timers=args.profile):
+        rows.append(row)
+        if args.format == "table":
+            print(f"{row['model']:<8} {row['speed_kmh']:>6g} {row['n_coordinates']:>6} "
+                  f"{row['n_algebraic']:>5} {row['n_steps']:>6} "
+                  f"{row['time_step_s'] * 1e3:>8.3f} {row['simulated_s']:>8.3f} "
+                  f"{row['wall_s']:>9.2f} {row['wall_per_simulated_s']:>10.2f} "
+                  f"{row['ms_per_step']:>8.2f}", flush=True)
+            if "solver_cpu_s" in row:
+                print("  " + profile_split(row["solver_cpu_s"], row["n_steps"]), flush=True)
     if args.format == "json":
         print(json.dumps(rows, indent=2))
     return 0
 
 
-def _bench_periodic(params, args: argparse.Namespace, speeds: list[float]) -> int:
-    """Wall time of the periodic engine beside Exudyn's, per model and speed."""
-    from slabtrack.runners.periodic import check_periodic_inputs
-    from slabtrack.runners.periodic_bench import bench
+def _bench_periodic(reference, params, args: argparse.Namespace, speeds: list[float]) -> int:
+    """Wall time of the periodic engine beside its ``reference`` engine's (Exudyn), per
+    model and speed."""
+    from slabtrack.runners.studies.bench import bench, check_bench
 
-    if args.family:
-        return _bench_family(params, args, speeds)
-    for model in args.models:
-        check_periodic_inputs(params, model, kmh_to_ms(max(speeds)))
+    check_bench(params, args.models, speeds)
     if args.format == "table":
         print(f"{'model':<8} {'km/h':>6} {'periodic (s)':>12} {'repeat (s)':>10} "
               f"{'exudyn (s)':>10} {'ratio':>7} {'repeat':>7}   {'I_F lp':>8} {'exudyn':>8} "
@@ -162,7 +159,8 @@ def _bench_periodic(params, args: argparse.Namespace, speeds: list[float]) -> in
     rows = []
     for model in args.models:
         for speed in speeds:
-            line = bench(params, (model,), (speed,), exudyn=not args.no_exudyn)[0]
+            line = bench(params, (model,), (speed,),
+                         reference=None if args.no_exudyn else reference)[0]
             ratio = (line.exudyn_wall_s / line.periodic_wall_s
                      if line.exudyn_wall_s is not None else None)
             repeat = (line.exudyn_wall_s / line.periodic_repeat_wall_s
@@ -175,18 +173,18 @@ def _bench_periodic(params, args: argparse.Namespace, speeds: list[float]) -> in
     return 0
 
 
-def _bench_family(params, args: argparse.Namespace, speeds: list[float]) -> int:
-    """Wall time of the HSLM family against its trains one by one, per speed."""
-    from slabtrack.runners.periodic import check_periodic_inputs
-    from slabtrack.runners.periodic_bench import family_bench
+def _bench_family(solver, params, args: argparse.Namespace, speeds: list[float]) -> int:
+    """Wall time of the HSLM family against its trains one by one, per speed, in the
+    :class:`~runners.engines.base.FamilySolver` ``solver``."""
+    from slabtrack.runners.studies.bench import check_family_bench, family_bench
 
-    check_periodic_inputs(params, "force", kmh_to_ms(max(speeds)))
+    check_family_bench(params, speeds)
     if args.format == "table":
         print(f"{'km/h':>6} {'family (s)':>10} {'one by one (s)':>14} {'ratio':>7} "
               f"{'ring':>5} {'largest |difference|':>21}")
     rows = []
     for speed in speeds:
-        (line,) = family_bench(params, (speed,))
+        (line,) = family_bench(params, (speed,), solver=solver)
         rows.append({**dataclasses.asdict(line),
                      "ratio": line.separate_wall_s / line.family_wall_s})
         if args.format == "table":
@@ -250,7 +248,7 @@ def _bench_paper(params, args: argparse.Namespace) -> int:
 
 
 def format_line(line: Any) -> str:
-    """One text line of a :class:`runners.periodic_bench.BenchLine`."""
+    """One text line of a :class:`runners.studies.bench.BenchLine`."""
     p = line.periodic
     text = (f"{line.model:8s} {line.speed_kmh:6.1f} km/h  periodic "
             f"{line.periodic_wall_s:6.2f} s (N_t {line.samples_per_period}, "

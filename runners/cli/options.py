@@ -180,9 +180,15 @@ def check_grid_values(base: ParameterSet, grid: dict[str, Sequence[Any]]) -> Non
 
 
 def check_no_periodic(args: argparse.Namespace, engines: Iterable[str]) -> None:
-    """Refuse ``--no-periodic`` when every case runs in the periodic engine (``engines``:
-    the engines of the cases): the cross-check it skips is the one beside Exudyn runs."""
-    if getattr(args, "no_periodic", False) and set(engines) == {"periodic"}:
+    """Refuse ``--no-periodic`` when no case runs in an engine with a cross-check
+    (``engines``: the engines of the cases, by name; the periodic engine has none): the
+    cross-check it skips is the one beside Exudyn runs."""
+    if not getattr(args, "no_periodic", False):
+        return
+    from slabtrack.runners.engines.registry import engine
+
+    names = set(engines)
+    if names and all(engine(name).cross_check is None for name in names):
         raise InputError("--no-periodic: every run is in the periodic engine, there is no "
                          "periodic cross-check beside an Exudyn run to skip; drop "
                          "--no-periodic")
