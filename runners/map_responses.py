@@ -4,6 +4,9 @@ before it imports an engine (:mod:`runners.map_sweep` computes the map)."""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import Any
+
 from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import CONSTANT_FORCE_MODELS, TRAIN_MODEL
 from slabtrack.models.trains import Train
@@ -44,3 +47,21 @@ def check_response(model: str, response: str, names: dict[str, str] = CLI_NAMES,
                  else f"{names['model']} = {model!r}")
         raise InputError(f"{names['response']} = {response!r} with {given}: {why}give one of "
                          f"{', '.join(allowed)}")
+
+
+def check_axes(axes: Sequence[tuple[str, Any]], limit: Any, operating_kmh: Any,
+               names: dict[str, str] = CLI_NAMES) -> None:
+    """Raise :class:`InputError` (naming ``names["vary"]``, ``names["limit"]``,
+    ``names["operating"]``) unless there are one or two axes, each of another key (a map has
+    one panel per value of the second axis), and the design query's ``limit`` and
+    ``operating_kmh`` are given together or not at all."""
+    if not 1 <= len(axes) <= 2:
+        raise InputError(f"{names['vary']}: {len(axes)} axes given; give one or two")
+    keys = [name for name, _ in axes]
+    for i, name in enumerate(keys):
+        if name in keys[:i]:
+            raise InputError(f"{names['vary']} {name}: given twice; give each key once (a "
+                             "second axis is another key)")
+    if (limit is None) != (operating_kmh is None):
+        raise InputError(f"{names['limit']} and {names['operating']} go together: give both "
+                         "or neither")

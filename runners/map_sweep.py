@@ -19,7 +19,6 @@ from typing import Any
 import numpy as np
 
 from slabtrack.models.analytical import resonance_estimate
-from slabtrack.models.errors import InputError
 from slabtrack.models.layout import partial_layouts
 from slabtrack.models.parameters import LOG_UNITS, TABLES, TRAIN_MODEL, ParameterSet, field_unit
 from slabtrack.models.units import kmh_to_ms, ms_to_kmh
@@ -29,11 +28,7 @@ from slabtrack.postprocess.io import write_text_atomic
 from slabtrack.postprocess.steady_verdict import is_not_steady
 from slabtrack.postprocess.sweep_table import csv_value
 from slabtrack.runners.folder_lock import locks_folder
-from slabtrack.runners.map_responses import (  # noqa: F401 (model_responses: here too)
-    CLI_NAMES,
-    check_response,
-    model_responses,
-)
+from slabtrack.runners.map_responses import CLI_NAMES, check_axes, check_response
 from slabtrack.runners.sweep import check_study_cost, cost_workers, run_sweep
 from slabtrack.runners.sweep_cases import expand_cases
 
@@ -130,16 +125,8 @@ def run_map(base: ParameterSet, model: str, speeds_kmh: list[float], axes: list[
 
     wall0 = time.perf_counter()
     check_response(model, response, names, base.train)
-    if not 1 <= len(axes) <= 2:
-        raise InputError(f"{names['vary']}: {len(axes)} axes given; give one or two")
+    check_axes(axes, limit, operating_kmh, names)
     keys = [name for name, _ in axes]
-    for i, name in enumerate(keys):
-        if name in keys[:i]:
-            raise InputError(f"{names['vary']} {name}: given twice; give each key once (a "
-                             "second axis is another key)")
-    if (limit is None) != (operating_kmh is None):
-        raise InputError(f"{names['limit']} and {names['operating']} go together: give both "
-                         "or neither")
     field = rm.RESPONSES[response]
     out = None if out_dir is None else Path(out_dir)
     grid = {name: list(values) for name, values in axes}

@@ -24,7 +24,7 @@ from slabtrack.postprocess.sweep_table import table_row
 from slabtrack.runners.adaptive_sweep import ADAPTIVE_FIELDS, Group, adaptive_sweep, model_fields
 from slabtrack.runners.cli import main
 from slabtrack.runners.cli.sweep_text import format_outcome, format_unreadable
-from slabtrack.runners.map_sweep import check_response, model_responses
+from slabtrack.runners.map_responses import check_response, model_responses
 from slabtrack.runners.sweep_files import collect
 from tests.conftest import (
     REPO,

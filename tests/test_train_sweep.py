@@ -15,7 +15,7 @@ from slabtrack.models.presets import preset
 from slabtrack.models.units import kmh_to_ms
 from slabtrack.postprocess.sweep_table import flatten_parameters, table_row
 from slabtrack.runners import cli
-from slabtrack.runners.map_sweep import check_response, model_responses
+from slabtrack.runners.map_responses import check_response, model_responses
 from slabtrack.runners.periodic_check import periodic_check
 from slabtrack.runners.periodic_summary import RESPONSE_KEYS, periodic_summary
 from slabtrack.runners.periodic_train import periodic_train

@@ -38,7 +38,7 @@ from slabtrack.runners.cli.options import (
     sweep_parameters,
 )
 from slabtrack.runners.cli.sweep_text import format_cross_check, format_unreadable
-from slabtrack.runners.map_responses import check_response, model_responses
+from slabtrack.runners.map_responses import check_axes, check_response, model_responses
 from slabtrack.runners.one_run import run_model
 from slabtrack.runners.output_paths import output_dir
 
@@ -85,7 +85,6 @@ def run_map_command(args: argparse.Namespace) -> int:
         raise InputError("--set: one value per parameter here; map axes are given with --vary")
     speeds = parse_speeds(args.speeds, stderr_warning("map"))
     axes = [parse_vary(text) for text in args.vary]
-    _check_axes(axes)
     fixed = parse_overrides(args.overrides)
     for name, _ in axes:
         if name in fixed:
@@ -96,9 +95,7 @@ def run_map_command(args: argparse.Namespace) -> int:
     jobs = parse_jobs(args.jobs)
     max_wall_time_s = parse_max_hours(args.max_hours)
     limit, operating = parse_limit(args.limit), parse_operating(args.operating)
-    if (limit is None) != (operating is None):
-        raise InputError("--limit and --operating go together (the design query): give both "
-                         "or neither")
+    check_axes(axes, limit, operating)
     base = sweep_parameters(args, fixed)
     check_model_option(base, args.model)
     check_grid_values(base, dict(axes))
@@ -148,17 +145,6 @@ def run_map_command(args: argparse.Namespace) -> int:
     print("files: " + ", ".join(str(p) for p in outcome.paths.values()))
     return 1 if outcome.n_failed else 0
 
-
-def _check_axes(axes: Sequence[tuple[str, Any]]) -> None:
-    """One or two ``--vary`` axes, each of another key (a map has one panel per value of
-    the second axis)."""
-    if len(axes) > 2:
-        raise InputError(f"--vary: {len(axes)} axes given; give one or two")
-    keys = [name for name, _ in axes]
-    for i, name in enumerate(keys):
-        if name in keys[:i]:
-            raise InputError(f"--vary {name}: given twice; give each key once (a second axis "
-                             "is another key)")
 
 
 def format_design(table: Sequence[dict[str, Any]], axes: Sequence[tuple[str, Any]],
