@@ -175,9 +175,13 @@ def run_sweep(cases: list[Case], out_dir: Path | str | None, jobs: int | None = 
         jobs_list += [_Job(c, records[c.key]) for c in cases
                       if c.key in records and wants_cross_check(records[c.key], retry_failed)]
     workers = jobs or os.cpu_count() or 1
-    if progress or max_wall_time_s is not None:
+    # each case's estimate once: the time limit's cost and the progress bar's weights
+    estimates = ({c.key: engine_for(c.params).estimate(c) for c in cases}
+                 if progress or max_wall_time_s is not None else {})
+    if estimates:
         cost = pending_cost(pending, cost_workers(jobs, executor), cross_check,
-                            [job.case for job in jobs_list if job.record is not None])
+                            [job.case for job in jobs_list if job.record is not None],
+                            estimates)
         check_wall_time(cost, max_wall_time_s)
         if progress and show_estimate and cost.shown:
             print(f"sweep: estimate: {cost.text()}", file=sys.stderr, flush=True)
@@ -191,7 +195,7 @@ def run_sweep(cases: list[Case], out_dir: Path | str | None, jobs: int | None = 
                                           mp_context=multiprocessing.get_context("spawn"),
                                           initializer=init_worker,
                                           initargs=(os.getpid(),))
-    steps = {c.key: _case_steps(c) for c in cases} if progress else {}
+    steps = {key: estimate.steps for key, estimate in estimates.items()} if progress else {}
     bar = _progress_bar(sum(steps.values()), sum(steps.get(k, 0) for k in records), progress)
     _show_failures(bar, records, len(cases))
     # in-run progress from the local workers (they share this machine's folders)
@@ -268,13 +272,16 @@ def cost_workers(jobs: int | None, executor: cf.Executor | None) -> int:
 
 
 def pending_cost(pending: list[Case], workers: int, cross_check: bool = False,
-                 cross_checks: list[Case] = ()) -> StudyCost:
+                 cross_checks: list[Case] = (),
+                 estimates: dict[str, Any] | None = None) -> StudyCost:
     """The estimated cost of the runs of ``pending`` (cases without a usable run file) on
     ``workers`` (:func:`runners.run_plan.combined_cost` of each engine's estimate): the runs
     and, with ``cross_check``, the cross-check beside every pending run whose engine has one
     and of the reused runs ``cross_checks`` that lack one (the cases the cross-check engine
-    refuses get none)."""
-    costs = [engine_for(c.params).estimate(c).cost for c in pending]
+    refuses get none). ``estimates``: each case's own estimate by its key, where the caller
+    has made them already."""
+    estimates = estimates or {}
+    costs = [(estimates.get(c.key) or engine_for(c.params).estimate(c)).cost for c in pending]
     if cross_check:
         costs += [cost for cost in map(_cross_check_cost, [*pending, *cross_checks])
                   if cost is not None]
@@ -338,13 +345,6 @@ def _sigterm_as_interrupt() -> Any:
         raise KeyboardInterrupt
 
     return signal.signal(signal.SIGTERM, handler)
-
-
-def _case_steps(case: Case) -> int:
-    """Time steps of a case's run: the progress bar's weight (the cost per step is nearly
-    the same for every run, the steps differ tenfold between 20 and 500 km/h); a periodic-
-    engine run, which has no time steps, weighs 1."""
-    return engine_for(case.params).estimate(case).steps
 
 
 @dataclass(frozen=True)
