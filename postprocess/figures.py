@@ -434,14 +434,22 @@ def _impact_figure(curves: Sequence[tuple[str, SpeedCurve]],
     return _save(fig, path)
 
 
-def fig8_9_impact_kp(records: Sequence[Mapping[str, Any]], path: str | Path,
-                     band_speeds_kmh: Mapping[float, Sequence[float]],
-                     k_p_values: Sequence[float] = (6.0e7, 7.5e7, 9.0e7), k_s: float = 6.5e8,
-                     model: str = "sprung", points: Sequence[str] = ("pad", "mid"),
-                     force_kinds: Sequence[str] = ("raw", "lowpass"),
-                     band_half_width_kmh: float = 5.0,
-                     match: Mapping[str, Any] | None = None) -> Path:
-    """Figs. 8-9: impact factors of rail deflection and contact force vs speed for three k_p.
+STIFFNESS_FIGURES = MappingProxyType({
+    "k_p": ("Figs. 8-9", "rail pad stiffness", "N/m", "k_s", "N/m²"),
+    "k_s": ("Figs. 12-13", "slab bearing stiffness", "N/m²", "k_p", "N/m")})
+"""The stiffness studies of the paper: varied parameter -> (figures, what it is, its unit, the
+parameter held fixed, that one's unit)."""
+
+
+def fig_impact_stiffness(records: Sequence[Mapping[str, Any]], path: str | Path,
+                         parameter: str, values: Sequence[float], fixed: float,
+                         band_speeds_kmh: Mapping[float, Sequence[float]] | Sequence[float],
+                         model: str = "sprung", points: Sequence[str] = ("pad", "mid"),
+                         force_kinds: Sequence[str] = ("raw", "lowpass"),
+                         band_half_width_kmh: float = 5.0,
+                         match: Mapping[str, Any] | None = None) -> Path:
+    """Figs. 8-9 (``parameter="k_p"``) and 12-13 (``"k_s"``): impact factors (Eq. 23) of rail
+    deflection and contact force vs speed, one curve per stiffness value.
 
     Parameters
     ----------
@@ -449,13 +457,18 @@ def fig8_9_impact_kp(records: Sequence[Mapping[str, Any]], path: str | Path,
         Sweep run records (:mod:`postprocess.curves`).
     path : str or Path
         Output PNG.
-    band_speeds_kmh : mapping of float to sequence of float
-        ``k_p -> n·v_1`` (km/h, n = 1..4, Table 3) of each curve: a grey band each, with a
-        dashed line in the curve's colour; a k_p missing from the mapping gets no band.
-    k_p_values : sequence of float
-        Pad stiffnesses (N/m), one curve each.
-    k_s : float
-        Bearing stiffness of all curves (N/m²).
+    parameter : {"k_p", "k_s"}
+        The varied stiffness: the pad's k_p (N/m, Figs. 8-9) or the bearing's k_s (N/m²,
+        Figs. 12-13); the other one is held at ``fixed``.
+    values : sequence of float
+        The varied stiffness's values, one curve each.
+    fixed : float
+        The other stiffness, the same for every curve.
+    band_speeds_kmh : mapping of float to sequence of float, or sequence of float
+        n·v_1 of Eq. (22) (km/h) as grey bands. A mapping ``value -> speeds`` gives each curve
+        its own bands with a dashed line in the curve's colour (Eq. (22) depends on k_p; a value
+        missing from the mapping gets no band); a sequence gives one set of bands for all curves
+        (Eq. (22) does not depend on k_s).
     model : str
         ``"sprung"`` (the paper) or ``"vehicle"``.
     points, force_kinds, band_half_width_kmh, match
@@ -465,53 +478,30 @@ def fig8_9_impact_kp(records: Sequence[Mapping[str, Any]], path: str | Path,
     -------
     Path
         The written PNG.
+
+    Examples
+    --------
+    >>> fig_impact_stiffness(records, "fig12_13.png", "k_s", (6.5e8, 6.5e7, 6.5e6), 6.0e7,
+    ...                      [115.8 * n for n in range(1, 5)])  # doctest: +SKIP
     """
-    curves = [(f"k_p = {_sci(kp)} N/m", select_curve(records, model, kp, k_s, match))
-              for kp in k_p_values]
-    bands = []
-    for i, kp in enumerate(k_p_values):
-        for key, speeds in band_speeds_kmh.items():
-            if abs(key - kp) <= 1e-9 * abs(kp):
-                bands.append((speeds, COLORS[i % len(COLORS)]))
+    if parameter not in STIFFNESS_FIGURES:
+        raise ValueError(f"parameter = {parameter!r}: one of {', '.join(STIFFNESS_FIGURES)}")
+    figs, what, unit, other, other_unit = STIFFNESS_FIGURES[parameter]
+
+    def stiffnesses(value: float) -> tuple[float, float]:  # (k_p, k_s) of a curve
+        return (value, fixed) if parameter == "k_p" else (fixed, value)
+
+    curves = [(f"{parameter} = {_sci(v)} {unit}",
+               select_curve(records, model, *stiffnesses(v), match)) for v in values]
+    if isinstance(band_speeds_kmh, Mapping):
+        bands = [(speeds, COLORS[i % len(COLORS)]) for i, v in enumerate(values)
+                 for key, speeds in band_speeds_kmh.items() if abs(key - v) <= 1e-9 * abs(v)]
+    else:
+        bands = [(band_speeds_kmh, None)]
     return _impact_figure(curves, bands, path,
-                          f"Figs. 8-9: rail pad stiffness k_p, {model} model, "
-                          f"k_s = {_sci(k_s)} N/m²", points, force_kinds, band_half_width_kmh)
-
-
-def fig12_13_impact_ks(records: Sequence[Mapping[str, Any]], path: str | Path,
-                       band_speeds_kmh: Sequence[float],
-                       k_s_values: Sequence[float] = (6.5e8, 6.5e7, 6.5e6), k_p: float = 6.0e7,
-                       model: str = "sprung", points: Sequence[str] = ("pad", "mid"),
-                       force_kinds: Sequence[str] = ("raw", "lowpass"),
-                       band_half_width_kmh: float = 5.0,
-                       match: Mapping[str, Any] | None = None) -> Path:
-    """Figs. 12-13: impact factors of rail deflection and contact force vs speed for three k_s.
-
-    Parameters
-    ----------
-    records : sequence of mapping
-        Sweep run records (:mod:`postprocess.curves`).
-    path : str or Path
-        Output PNG.
-    band_speeds_kmh : sequence of float
-        n·v_1 (km/h) for k_p (Eq. 22 does not depend on k_s): grey bands.
-    k_s_values : sequence of float
-        Bearing stiffnesses (N/m²), one curve each.
-    k_p : float
-        Pad stiffness of all curves (N/m).
-    model, points, force_kinds, band_half_width_kmh, match
-        As in :func:`fig8_9_impact_kp`.
-
-    Returns
-    -------
-    Path
-        The written PNG.
-    """
-    curves = [(f"k_s = {_sci(ks)} N/m²", select_curve(records, model, k_p, ks, match))
-              for ks in k_s_values]
-    return _impact_figure(curves, [(band_speeds_kmh, None)], path,
-                          f"Figs. 12-13: slab bearing stiffness k_s, {model} model, "
-                          f"k_p = {_sci(k_p)} N/m", points, force_kinds, band_half_width_kmh)
+                          f"{figs}: {what} {parameter}, {model} model, "
+                          f"{other} = {_sci(fixed)} {other_unit}", points, force_kinds,
+                          band_half_width_kmh)
 
 
 ENGINE_FIELDS = MappingProxyType({
@@ -611,7 +601,7 @@ def fig14_15_impact_models(records: Sequence[Mapping[str, Any]], path: str | Pat
         Models, one curve each (``"sprung"``, ``"vehicle"``). For the vehicle the records'
         contact force is the one its summary reports (the maximum over its wheels).
     points, force_kinds, band_half_width_kmh, match
-        As in :func:`fig8_9_impact_kp`.
+        As in :func:`fig_impact_stiffness`.
 
     Returns
     -------

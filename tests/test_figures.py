@@ -13,13 +13,13 @@ from slabtrack.postprocess.figures import (
     fig4_force_histories,
     fig5_force_spectra,
     fig6_7_sprung_baseline,
-    fig8_9_impact_kp,
     fig10_11_spectra_ks,
-    fig12_13_impact_ks,
     fig14_15_impact_models,
+    fig_impact_stiffness,
 )
 
 STATIC_FORCE_N = 85_347.0
+KS = (6.5e8, 6.5e7, 6.5e6)  # the paper's bearing stiffnesses (N/m²), Figs. 12-13
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
 
@@ -148,12 +148,13 @@ def test_speed_curve_figures_write_pngs(tmp_path):
     out = fig6_7_sprung_baseline(recs, tmp_path / "sub" / "fig6_7.png", table2)
     assert out == tmp_path / "sub" / "fig6_7.png"
     assert_png(out)
-    assert_png(fig8_9_impact_kp(recs, tmp_path / "fig8_9.png", table3))
-    assert_png(fig12_13_impact_ks(recs, tmp_path / "fig12_13.png", table3[6.0e7],
-                                  points=("mid",), force_kinds=("lowpass",)))
+    assert_png(fig_impact_stiffness(recs, tmp_path / "fig8_9.png", "k_p",
+                                          (6.0e7, 7.5e7, 9.0e7), 6.5e8, table3))
+    assert_png(fig_impact_stiffness(recs, tmp_path / "fig12_13.png", "k_s", KS, 6.0e7,
+                                    table3[6.0e7], points=("mid",), force_kinds=("lowpass",)))
     assert_png(fig14_15_impact_models(recs, tmp_path / "fig14_15.png", table3[6.0e7]))
     with pytest.raises(ValueError, match="point"):
-        fig12_13_impact_ks(recs, tmp_path / "bad.png", table2, points=("rail",))
+        fig_impact_stiffness(recs, tmp_path / "bad.png", "k_s", KS, 6.0e7, table2, points=("rail",))
 
 
 @pytest.mark.slow

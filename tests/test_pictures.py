@@ -18,6 +18,7 @@ from slabtrack.postprocess.steady_marks import (
 from tests.test_figures import make_record
 
 UNSTEADY_KMH = (120.0, 170.0)
+KS = (6.5e8, 6.5e7, 6.5e6)  # the paper's bearing stiffnesses (N/m²), Figs. 12-13
 
 
 def _unsteady_records(speeds=tuple(range(50, 201, 10)), k_s=(6.5e8, 6.5e7, 6.5e6)):
@@ -65,7 +66,8 @@ def test_mark_unsteady_draws_nothing_for_steady_runs():
 
 def test_fig12_13_marks_exactly_the_unsteady_runs(captured):
     recs = _unsteady_records()
-    figures.fig12_13_impact_ks(recs, "unused.png", [115.8 * n for n in range(1, 5)])
+    figures.fig_impact_stiffness(recs, "unused.png", "k_s", KS, 6.0e7,
+                                 [115.8 * n for n in range(1, 5)])
     (fig,) = captured
     hollow = _hollow(fig)
     # one set per drawn curve of the k_s = 6.5e6 case: 2 deflection points + 2 force kinds
@@ -80,7 +82,7 @@ def test_fig12_13_marks_exactly_the_unsteady_runs(captured):
 def test_fig6_7_and_14_15_without_unsteady_runs_have_no_hollow_entry(captured):
     recs = _unsteady_records(k_s=(6.5e8,))
     figures.fig6_7_sprung_baseline(recs, "unused.png", [115.76])
-    figures.fig8_9_impact_kp(recs, "unused.png", {}, k_p_values=(6e7,))
+    figures.fig_impact_stiffness(recs, "unused.png", "k_p", (6e7,), 6.5e8, {})
     for fig in captured:
         assert not _hollow(fig)
         for ax in fig.axes:
@@ -403,7 +405,7 @@ def test_runs_far_above_the_steady_ones_do_not_set_the_scale(captured):
             for key in ("impact_contact_force", "impact_contact_force_lowpass",
                         "impact_rail_deflection_pad", "impact_rail_deflection_mid"):
                 rec["summary"][key] = 2.8
-    figures.fig12_13_impact_ks(recs, "unused.png", [115.8])
+    figures.fig_impact_stiffness(recs, "unused.png", "k_s", KS, 6.0e7, [115.8])
     (fig,) = captured
     for ax in fig.axes:
         steady_max = max(max(line.get_ydata()[line.get_markevery()]) for line in ax.get_lines()
