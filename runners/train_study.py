@@ -462,7 +462,7 @@ def train_section(out_dir: Path | str, plan: TrainPlan, base: ParameterSet | Non
     import io
 
     from slabtrack.postprocess.io import write_text_atomic
-    from slabtrack.postprocess.train_study import plot_trains, report_lines
+    from slabtrack.postprocess.train_report import plot_trains, report_lines
 
     out = Path(out_dir)
     outcome = run_train_study(out, plan, base, jobs, executor, progress, compute)

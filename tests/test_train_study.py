@@ -1,4 +1,4 @@
-"""The train study (runners.train_study, postprocess.train_study): jobs, resume, failures,
+"""The train study (runners.train_study, postprocess.train_report): jobs, resume, failures,
 which train governs, the figure and the report section."""
 
 from __future__ import annotations
@@ -9,7 +9,7 @@ import json
 import pytest
 
 from slabtrack.models.errors import InputError
-from slabtrack.postprocess.train_study import Band, governing, not_bounded, plot_trains
+from slabtrack.postprocess.train_report import Band, governing, not_bounded, plot_trains
 from slabtrack.runners import train_study as ts
 from slabtrack.runners.periodic_train import periodic_train
 
@@ -196,7 +196,7 @@ def test_exudyn_check_of_moving_forces_shows_no_contact_impact_factor():
 
 
 def test_bands_of_negative_values_read_as_a_range():
-    from slabtrack.postprocess.train_study import _band_text
+    from slabtrack.postprocess.train_report import _band_text
 
     assert _band_text(Band("HSLM-A8", 250, 260, -0.004, -0.001), 1.0, "") == (
         "250-260 km/h HSLM-A8 (-0.004 to -0.001)")
