@@ -144,13 +144,41 @@ def impact_figure(combos: Sequence[Combination], peaks: Sequence[dict[str, Any]]
     return fig
 
 
-def write_sweep_curves(records: Sequence[dict[str, Any]], out_dir: Path | str,
-                       noise_spacing_kmh: float | None = None) -> tuple[Path, Path]:
-    """Write ``out_dir/impact.png`` (:func:`impact_figure`) and ``out_dir/peaks.csv``
-    (:func:`peak_rows`, header only when no peak is found); return both paths."""
-    out = Path(out_dir)
+IMPACT_DPI = 120
+"""Resolution of ``impact.png`` (dots per inch)."""
+
+
+def sweep_figure(records: Sequence[dict[str, Any]], noise_spacing_kmh: float | None = None
+                 ) -> tuple[Any, list[dict[str, Any]]]:
+    """The sweep's impact curves with their peaks (:func:`impact_figure` over
+    :func:`combinations` and :func:`peak_rows` of ``records``), titled by the models.
+
+    Parameters
+    ----------
+    records : sequence of dict
+        Run records (``runs/<key>.json``).
+    noise_spacing_kmh : float, optional
+        As in :func:`peak_rows` (the adaptive grid's noise spacing).
+
+    Returns
+    -------
+    (matplotlib.figure.Figure, list of dict)
+        The figure and the peak rows drawn on it.
+    """
     combos = combinations(records)
     rows = peak_rows(combos, noise_spacing_kmh)
+    models = sorted({c.model for c in combos})
+    fig = impact_figure(combos, rows, title=f"sweep: {', '.join(models)} model"
+                        + ("s" if len(models) > 1 else ""))
+    return fig, rows
+
+
+def write_sweep_curves(records: Sequence[dict[str, Any]], out_dir: Path | str,
+                       noise_spacing_kmh: float | None = None) -> tuple[Path, Path]:
+    """Write ``out_dir/impact.png`` (:func:`sweep_figure`) and ``out_dir/peaks.csv``
+    (:func:`peak_rows`, header only when no peak is found); return both paths."""
+    out = Path(out_dir)
+    fig, rows = sweep_figure(records, noise_spacing_kmh)
     names = varied_parameters(list(records))
     text = io.StringIO()
     writer = csv.DictWriter(text, fieldnames=["model", *names, *PEAK_COLUMNS],
@@ -161,9 +189,6 @@ def write_sweep_curves(records: Sequence[dict[str, Any]], out_dir: Path | str,
     csv_path = out / "peaks.csv"
     write_text_atomic(csv_path, text.getvalue())
     png_path = out / "impact.png"
-    models = sorted({c.model for c in combos})
-    fig = impact_figure(combos, rows, title=f"sweep: {', '.join(models)} model"
-                        + ("s" if len(models) > 1 else ""))
-    fig.savefig(png_path, dpi=120)
+    fig.savefig(png_path, dpi=IMPACT_DPI)
     return png_path, csv_path
 

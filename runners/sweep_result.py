@@ -208,6 +208,36 @@ class SweepResult:
 
         return table_data(self.to_dicts())
 
+    def plot(self, path: str | Path | None = None) -> Any:
+        """The impact factors over speed that ``slabtrack sweep`` writes as ``impact.png``: one
+        panel per response (rail deflection over a pad and at mid-span, contact force), one
+        curve per combination of the varied parameters, runs that are not steady hollow, the
+        resonance peaks as triangles.
+
+        Parameters
+        ----------
+        path : str or pathlib.Path, optional
+            Where to write it as a PNG.
+
+        Returns
+        -------
+        matplotlib.figure.Figure or pathlib.Path
+            The figure, or with ``path`` the path written.
+
+        Examples
+        --------
+        >>> result = slabtrack.sweep(slabtrack.cases(speeds_kmh=[100, 200],
+        ...                                          engine="periodic"))  # doctest: +SKIP
+        >>> result.plot("impact.png")  # doctest: +SKIP
+        """
+        from slabtrack.postprocess.sweep_curves import IMPACT_DPI, sweep_figure
+
+        figure, _ = sweep_figure(self.to_dicts())
+        if path is None:
+            return figure
+        figure.savefig(Path(path), dpi=IMPACT_DPI)
+        return Path(path)
+
 
 def sweep(cases: Sequence[Case], *, executor: cf.Executor | None = None,
           out_dir: str | Path | None = None, progress: bool = False,

@@ -275,6 +275,8 @@ def test_sweep_table_is_the_cli_table_json(sweep_cases, tmp_path, capsys):
     assert "0 computed" in capsys.readouterr().out
     table = json.loads((out / "table.json").read_text())
     assert table == json_copy(resumed.table())
+    assert resumed.plot(tmp_path / "api.png").read_bytes() == (out / "impact.png").read_bytes()
+    assert len(resumed.plot().axes) == 3
     assert table["columns"] == in_memory["columns"]
     for a, b in zip(table["rows"], json_copy(in_memory["rows"])):
         assert_same({k: v for k, v in a.items() if k not in TIMES},
