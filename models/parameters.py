@@ -512,6 +512,11 @@ class ParameterSet:
         ----------
         train : models.trains.Train or None
             E.g. ``models.trains.train("HSLM-A3")``.
+
+        Returns
+        -------
+        ParameterSet
+            A new set; this one is unchanged.
         """
         model = AUTO if train is None else "train"
         return dataclasses.replace(self, train=train,
@@ -519,8 +524,15 @@ class ParameterSet:
 
     # -- conversion ---------------------------------------------------------------------------
     def to_dict(self) -> dict[str, dict[str, Any]]:
-        """Nested plain dict ``{table: {key: value}}`` (JSON/TOML-serialisable); with a
-        ``train`` table (:func:`models.trains.train_table`) only when the set has a train."""
+        """This set as plain data: what a scenario file and every result file hold.
+
+        Returns
+        -------
+        dict
+            ``{table: {key: value}}`` (JSON/TOML-serialisable), SI units; with a ``train``
+            table (:func:`models.trains.train_table`) only when the set has a train.
+            ``ParameterSet.from_dict(p.to_dict()) == p``.
+        """
         out = {t.table: getattr(self, t.table).to_dict() for t in TABLES}
         if self.train is not None:
             out[TRAIN_TABLE] = train_table(self.train)
@@ -535,6 +547,19 @@ class ParameterSet:
         user train) replaces the base's train and sets ``vehicle.model = "train"`` unless
         ``data`` sets ``vehicle.model`` itself; ``vehicle.model = "auto"`` without a ``train``
         table drops the base's train.
+
+        Parameters
+        ----------
+        data : dict
+            ``{table: {key: value}}``, e.g. a scenario file's tables or :meth:`to_dict`'s
+            result; every value is checked (type, bounds).
+        base : ParameterSet, optional
+            The set whose values ``data`` leaves alone (default: the paper's baseline).
+
+        Returns
+        -------
+        ParameterSet
+            The new set.
         """
         base = base if base is not None else cls()
         if not isinstance(data, dict):
@@ -602,8 +627,19 @@ class ParameterSet:
         return self.with_overrides(dict(values))
 
     def with_overrides(self, overrides: dict[str, Any]) -> ParameterSet:
-        """Apply dotted overrides ``{"pads.k_p": 7.5e7}`` and return the new set (the
-        command line's ``--set``; :meth:`with_values` is the public name)."""
+        """Apply dotted overrides (the command line's ``--set``; :meth:`with_values` is the
+        public name).
+
+        Parameters
+        ----------
+        overrides : dict
+            ``{"table.key": value}``, e.g. ``{"pads.k_p": 7.5e7}``.
+
+        Returns
+        -------
+        ParameterSet
+            The new set; this one is unchanged.
+        """
         nested: dict[str, dict[str, Any]] = {}
         for dotted, value in overrides.items():
             table, sep, key = dotted.partition(".")

@@ -122,6 +122,13 @@ class RunResult:
         registry.engine(self.engine).save(self, Path(out_dir), plot)
 
     def warning(self) -> str | None:
-        """The engine's one-line warning about this run (the periodic engine: a speed with
-        no steady state), None when it has none."""
+        """The engine's one-line warning about this run.
+
+        Returns
+        -------
+        str or None
+            What ``slabtrack run`` prints on stderr after the run (the periodic engine: a
+            speed with no steady state on an undamped track, or one it could not decide), None when
+            there is nothing to say.
+        """
         return registry.engine(self.engine).warning(self)
