@@ -83,7 +83,7 @@ def static_passage(x_nodes: np.ndarray, w_unit: np.ndarray, theta_unit: np.ndarr
 def steady_check(t: np.ndarray, parts: tuple[tuple[float, float], tuple[float, float]] | None,
                  force_lowpass: np.ndarray, rail_under_wheel: np.ndarray, static_force: float,
                  static_deflection: float, tolerance: float) -> dict[str, Any]:
-    """Is the evaluation window in the moving steady state? (issue 8, paper-reading §5)
+    """Is the evaluation window in the moving steady state? (docs/paper-reading.md §5)
 
     In the moving steady state on identical slabs every response under a wheel is periodic
     over a slab length, so its maximum over any whole number of slabs of travel is the same.

@@ -1,4 +1,4 @@
-"""The rail-irregularity study (issue 9, beyond the paper): impact factors over several random
+"""The rail-irregularity study (beyond the paper): impact factors over several random
 profiles of one spectrum, their mean and spread per speed, beside the smooth track.
 
 Works on sweep run records (plain dicts, :mod:`postprocess.curves`); no Exudyn import. A

@@ -1,6 +1,6 @@
 """Resonance maps: a response over speed x one or two track parameters, its ridges, and the
 design query "which parameter values keep the response below a limit over my operating
-speeds?" (issue 10). Plain records in, plain rows and figures out; no Exudyn import.
+speeds?". Plain records in, plain rows and figures out; no Exudyn import.
 
 A record is a sweep run record (:mod:`runners.sweep`); an *axis* is a dotted parameter name
 with its values (``("pads.k_p", (3e7, ...))``). A *combination* is one value per axis.

@@ -119,7 +119,8 @@ def _left_out(inputs: ReportInputs, names: tuple[str, ...]) -> list[str]:
 
 
 def _steady_section(inputs: ReportInputs) -> list[str]:
-    """Runs whose window was not in the moving steady state (issue 8)."""
+    """Runs whose window was not in the moving steady state
+    (:func:`postprocess.impact.steady_check`)."""
     lines = ["## Runs that are not steady", "",
              "Every run compares the maxima of the low-passed contact force and of the rail "
              "deflection under the wheels in the first and the last part of its evaluation "
@@ -170,7 +171,8 @@ def _periodic_text(record: dict[str, Any], field: str) -> str:
 
 
 def _cross_check_section(inputs: ReportInputs) -> list[str]:
-    """The periodic engine beside every Exudyn run (issue 16 item 4), per study."""
+    """The periodic engine beside every Exudyn run, per study: the two engines' impact factors and
+    which one decides each value (:mod:`postprocess.cross_check`)."""
     lines = ["## Cross-check: the periodic engine beside every Exudyn run", "",
              "The periodic steady-state engine (`runners/periodic.py`: the moving steady state "
              "on the infinite periodic track, computed directly) solved the case of every "

@@ -1,4 +1,4 @@
-"""Adaptive speed grid (issue 11): a coarse grid refined where a response curve needs it.
+"""Adaptive speed grid: a coarse grid refined where a response curve needs it.
 
 Most of a uniform sweep's cost goes to speeds where nothing happens (a run's time steps grow
 as 1/v, so the low speeds of a fine grid cost most). This module chooses speeds instead:

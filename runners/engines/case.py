@@ -21,7 +21,8 @@ from slabtrack.models.parameters import COST_LIMITS, KEY_DEFAULTS, ParameterSet
 
 SCHEMA_VERSION = 2
 """Version of the run-record layout and of what a key stands for; part of every key
-(2: the steady-state run layout of issue 8, with ``solver.settle_distance``)."""
+(2: the run layout with a settle distance before the evaluation window,
+``solver.settle_distance``, so that the window lies in the moving steady state)."""
 
 def case_key(parameters: dict[str, dict[str, Any]], model: str, speed_kmh: float) -> str:
     """Key of one run: SHA-256 (first 16 hex) of the canonical JSON of what defines it.
