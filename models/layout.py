@@ -89,7 +89,7 @@ def static_wheel_loads(params: ParameterSet, model: str) -> np.ndarray:
 
     The vehicle models: the paper's w/4 + m_w g for each of their wheels
     (:attr:`models.parameters.VehicleParams.static_wheel_load`); a train (``model =
-    "train"``): :meth:`models.trains.Train.axle_loads` at ``vehicle.g`` (the given axle loads
+    "train"``): :meth:`models.trains.train.Train.axle_loads` at ``vehicle.g`` (the given axle loads
     of axle-load cars, w/4 + m_w g of each suspended car).
     """
     if model == TRAIN_MODEL:

@@ -22,7 +22,9 @@ from typing import Any, ClassVar
 
 from slabtrack.models.bounds import check_bound
 from slabtrack.models.errors import InputError, ParameterError
-from slabtrack.models.trains import Train, train_from_scenario, train_table
+from slabtrack.models.trains.library import train_from_scenario
+from slabtrack.models.trains.tables import train_table
+from slabtrack.models.trains.train import Train
 
 # Kinds of constraint a field can carry.
 POSITIVE = "positive"
@@ -426,9 +428,9 @@ class ParameterSet:
     even, so every pad is on a rail node and a slab node for any l_p); a train is given
     exactly when ``vehicle.model = "train"`` (:meth:`with_train` sets both).
 
-    ``train`` is a :class:`models.trains.Train` (the scenario's ``[train]`` table) or ``None``
+    ``train`` is a :class:`models.trains.train.Train` (the scenario's ``[train]`` table) or ``None``
     (no train: the run's model is the vehicle, as before trains). :meth:`to_dict` writes it as
-    a ``[train]`` table (:func:`models.trains.train_table`) only when there is one, so a set
+    a ``[train]`` table (:func:`models.trains.tables.train_table`) only when there is one, so a set
     without a train gives the dict, and the run keys, it gave before trains.
     """
 
@@ -510,8 +512,8 @@ class ParameterSet:
 
         Parameters
         ----------
-        train : models.trains.Train or None
-            E.g. ``models.trains.train("HSLM-A3")``.
+        train : models.trains.train.Train or None
+            E.g. ``models.trains.library.train("HSLM-A3")``.
 
         Returns
         -------
@@ -530,7 +532,7 @@ class ParameterSet:
         -------
         dict
             ``{table: {key: value}}`` (JSON/TOML-serialisable), SI units; with a ``train``
-            table (:func:`models.trains.train_table`) only when the set has a train.
+            table (:func:`models.trains.tables.train_table`) only when the set has a train.
             ``ParameterSet.from_dict(p.to_dict()) == p``.
         """
         out = {t.table: getattr(self, t.table).to_dict() for t in TABLES}
@@ -543,7 +545,7 @@ class ParameterSet:
         """Build a set from ``{table: {key: value}}`` on top of ``base`` (default: baseline).
 
         Unknown tables or keys raise :class:`ParameterError` naming the closest valid name.
-        A ``train`` table (:func:`models.trains.train_from_scenario`: a library name or a
+        A ``train`` table (:func:`models.trains.library.train_from_scenario`: a library name or a
         user train) replaces the base's train and sets ``vehicle.model = "train"`` unless
         ``data`` sets ``vehicle.model`` itself; ``vehicle.model = "auto"`` without a ``train``
         table drops the base's train.

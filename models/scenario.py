@@ -12,7 +12,7 @@ Resolution order: the baseline (or a named preset), then the scenario file, then
 
 A ``[train]`` table makes a train the vehicle (``vehicle.model = "train"``): ``name =
 "HSLM-A3"`` alone for a library train (``slabtrack trains``), or a user train's
-``composition`` and ``car_types`` (:func:`models.trains.train_from_scenario`).
+``composition`` and ``car_types`` (:func:`models.trains.library.train_from_scenario`).
 
 Every problem (missing or unreadable file, malformed TOML, unknown table or key, wrong type,
 non-finite or out-of-range value) raises :class:`models.errors.InputError` with one line naming
@@ -30,7 +30,7 @@ from typing import Any
 from slabtrack.models.errors import InputError, ParameterError
 from slabtrack.models.parameters import TABLES, TRAIN_TABLE, ParameterSet, field_info
 from slabtrack.models.presets import preset
-from slabtrack.models.trains import Train
+from slabtrack.models.trains.train import Train
 
 if sys.version_info >= (3, 11):
     import tomllib

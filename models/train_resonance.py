@@ -13,7 +13,7 @@ passing frequency, so the family's speeds decrease with n.)
 
 Spacings (m):
 
-* the train's, read from its axles (:class:`models.trains.Train`):
+* the train's, read from its axles (:class:`models.trains.train.Train`):
   ``axle`` the distances between consecutive axles of a bogie (:meth:`Train.bogies`),
   ``bogie`` the distances between the centres of consecutive bogies (within a car: 2 l_c of a
   suspended car; across a joint: the overhangs and the gap), ``car`` the distance between the
@@ -51,7 +51,8 @@ from slabtrack.models.analytical import (
 )
 from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import ParameterSet
-from slabtrack.models.trains import AxleLoadCar, SuspendedCar, Train
+from slabtrack.models.trains.cars import AxleLoadCar, SuspendedCar
+from slabtrack.models.trains.train import Train
 from slabtrack.models.units import ms_to_kmh
 
 TRAIN_SPACINGS = ("axle", "bogie", "car")
@@ -212,7 +213,7 @@ def train_spacings(train: Train) -> tuple[Spacing, ...]:
 
     Parameters
     ----------
-    train : models.trains.Train
+    train : models.trains.train.Train
 
     Returns
     -------
@@ -275,7 +276,7 @@ def track_frequencies(params: ParameterSet, train: Train) -> tuple[TrackFrequenc
     ----------
     params : ParameterSet
         The track (rail, pads, slab).
-    train : models.trains.Train
+    train : models.trains.train.Train
         Its suspended cars' distinct m_w, and m_w = 0 if it has axle-load cars.
     """
     return _frequencies(_track_values(params), train)
@@ -289,7 +290,7 @@ def train_resonances(params: ParameterSet, train: Train, speed_min: float, speed
     ----------
     params : ParameterSet
         The track (rail, pads, slab).
-    train : models.trains.Train
+    train : models.trains.train.Train
         The train (:func:`train_spacings`).
     speed_min, speed_max : float
         Speed range (m/s), 0 < speed_min <= speed_max, both included.
@@ -390,7 +391,7 @@ def family_curves(base: ParameterSet, train: Train, axis: str, values: tuple[flo
     ----------
     base : ParameterSet
         The track at the map's base.
-    train : models.trains.Train
+    train : models.trains.train.Train
     axis : str
         The axis parameter (``"pads.k_p"``); one of :data:`FREQUENCY_KEYS` moves the
         frequencies (evaluated on ``points`` values from its lowest to its highest value,

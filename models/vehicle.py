@@ -22,11 +22,11 @@ suspension acts vertically, so the bodies' x never enters a force).
     the closed-form checks.
 
 ``train``
-    The parameter set's :class:`models.trains.Train` (``vehicle.model = "train"``): every
-    :class:`~models.trains.SuspendedCar` is the ``vehicle`` above with the car's own values
+    The parameter set's :class:`models.trains.train.Train` (``vehicle.model = "train"``): every
+    :class:`~models.trains.cars.SuspendedCar` is the ``vehicle`` above with the car's own values
     (one builder, :func:`_build_car`, for both), placed at its wheels; every axle of an
-    :class:`~models.trains.AxleLoadCar` is the ``force`` model's massless wheel with its own
-    constant axle load; the wheels sit at :meth:`models.trains.Train.wheel_offsets` (the
+    :class:`~models.trains.cars.AxleLoadCar` is the ``force`` model's massless wheel with its own
+    constant axle load; the wheels sit at :meth:`models.trains.train.Train.wheel_offsets` (the
     couplings and gaps are in the axle positions). The cars interact only through the track.
     A one-car train of the ``[vehicle]`` table builds the ``vehicle`` system item for item
     (tests/test_train_exudyn.py: the same run summary to 1e-12). Bogies shared between
@@ -50,7 +50,7 @@ from slabtrack.models.parameters import (  # noqa: F401 (MODELS and CONSTANT_FOR
     TRAIN_MODEL,
     ParameterSet,
 )
-from slabtrack.models.trains import AxleLoadCar, SuspendedCar
+from slabtrack.models.trains.cars import AxleLoadCar, SuspendedCar
 
 
 @dataclass(frozen=True, eq=False)
@@ -97,7 +97,7 @@ class VehicleHandles:
 
 def wheel_offsets(params: ParameterSet, model: str) -> np.ndarray:
     """Wheel positions relative to the rearmost wheel (m), front wheel first (a train's:
-    :meth:`models.trains.Train.wheel_offsets`)."""
+    :meth:`models.trains.train.Train.wheel_offsets`)."""
     if model == TRAIN_MODEL:
         return params.train.wheel_offsets()
     if model == "vehicle":
@@ -156,7 +156,7 @@ def _build_car(mbs, ground_marker: int, car, g: float, x_front_wheel: float,
     mbs : exudyn.MainSystem
     ground_marker : int
         Ground coordinate marker the bodies' x are fixed to.
-    car : VehicleParams or models.trains.SuspendedCar
+    car : VehicleParams or models.trains.cars.SuspendedCar
         The eleven vehicle fields (m_c, r_c, m_t, r_t, l_c, l_t, k_tz, c_tz, k_pz, c_pz; m_w
         is the wheels', built by the caller).
     g : float
@@ -207,11 +207,11 @@ def build_vehicle(mbs, params: ParameterSet, model: str, x_rear: float) -> Vehic
         ``params.vehicle.g``.
     model : str
         ``"vehicle"``, ``"sprung"``, ``"force"`` (:data:`MODELS`) or ``"train"``: every
-        :class:`~models.trains.SuspendedCar` built as the ``vehicle`` (:func:`_build_car`
+        :class:`~models.trains.cars.SuspendedCar` built as the ``vehicle`` (:func:`_build_car`
         with the car's values, at the car's wheels), every axle of an
-        :class:`~models.trains.AxleLoadCar` a massless wheel carrying its constant axle
+        :class:`~models.trains.cars.AxleLoadCar` a massless wheel carrying its constant axle
         load (the ``force`` model's mechanism, one per axle), the cars placed by
-        :meth:`models.trains.Train.wheel_offsets`.
+        :meth:`models.trains.train.Train.wheel_offsets`.
     x_rear : float
         Position of the rearmost wheel along the rail at t = 0 (m).
 

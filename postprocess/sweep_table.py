@@ -31,7 +31,7 @@ _RENAMED = {"wall_time_s": "simulate_wall_time_s"}
 
 
 TRAIN_TABLE = "train"
-"""The parameter dict's train table (``models.trains.train_table``: name, description,
+"""The parameter dict's train table (``models.trains.tables.train_table``: name, description,
 source, composition, car types, couplings): one column ``train``, the train's name, in the
 table; the whole table stays in the run files."""
 

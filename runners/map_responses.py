@@ -9,7 +9,7 @@ from typing import Any
 
 from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import CONSTANT_FORCE_MODELS, TRAIN_MODEL
-from slabtrack.models.trains import Train
+from slabtrack.models.trains.train import Train
 from slabtrack.postprocess.map_analysis import RESPONSES
 
 CLI_NAMES = {"response": "--response", "model": "--model", "vary": "--vary",

@@ -227,7 +227,8 @@ def resonance_map(params: ParameterSet | None = None, model: str = "sprung", *,
         The base case (default: the paper's baseline).
     model : {"sprung", "vehicle", "force", "train"}
         The vehicle model; ``"train"``: the parameter set's train (:attr:`ParameterSet.train`,
-        e.g. ``slabtrack.preset(...).with_train(slabtrack.models.trains.train("HSLM-A1"))``).
+        e.g. ``slabtrack.preset(...).with_train(
+        slabtrack.models.trains.library.train("HSLM-A1"))``).
     speeds_kmh : sequence of float
         The map's speeds in km/h, each > 0 and <= 1000.
     vary : mapping of str to sequence of float

@@ -38,7 +38,7 @@ from threadpoolctl import threadpool_limits
 from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.models.track_cell import TrackCell, track_cell
-from slabtrack.models.trains import Train
+from slabtrack.models.trains.train import Train
 from slabtrack.models.units import ms_to_kmh
 from slabtrack.postprocess.impact import impact_factor
 from slabtrack.runners.periodic import (
@@ -194,7 +194,7 @@ def periodic_family(params: ParameterSet, trains: list[Train], speed: float,
     ----------
     params : ParameterSet
         The track (the vehicle fields are not used: the trains carry their loads).
-    trains : list of models.trains.Train
+    trains : list of models.trains.train.Train
         Axle-load trains (:func:`runners.periodic_train.check_train`), at least one.
     speed : float
         m/s, > 0.

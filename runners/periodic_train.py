@@ -1,7 +1,7 @@
 """The periodic steady-state engine for a train: many axles or many suspended cars (issue 18).
 
 :func:`periodic_train` runs the engine of :mod:`runners.periodic` (Floquet-Bloch over the slab
-index, harmonic balance over T = l_s / v) for a :class:`models.trains.Train` at constant speed
+index, harmonic balance over T = l_s / v) for a :class:`models.trains.train.Train` at constant speed
 on the infinite periodic track, and returns the engine's result with the train's per-wheel
 static loads and impact factors (:class:`PeriodicTrainResult`).
 
@@ -13,7 +13,7 @@ static loads and impact factors (:class:`PeriodicTrainResult`).
   (:meth:`runners.periodic._Accumulator.observe`); neither the moving receptance of every
   axle pair nor its sums over the cell offsets Γ_q are formed. One axle is the engine's
   ``force`` model (tests/test_periodic_train.py: equal to 1e-10).
-* **Suspended trains** (every car a :class:`models.trains.SuspendedCar`): the contact system
+* **Suspended trains** (every car a :class:`models.trains.cars.SuspendedCar`): the contact system
   of the engine with the vehicle's dynamic stiffness block diagonal, one car's 4 x 4 block per
   car (each exactly the ``vehicle`` model's, :func:`runners.periodic.wheel_dynamic_stiffness`
   with the car's eleven fields): the cars interact only through the track. One car is the
@@ -67,7 +67,8 @@ from threadpoolctl import threadpool_limits
 
 from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import TRAIN_MODEL, ParameterSet
-from slabtrack.models.trains import AxleLoadCar, SuspendedCar, Train
+from slabtrack.models.trains.cars import AxleLoadCar, SuspendedCar
+from slabtrack.models.trains.train import Train
 from slabtrack.models.units import ms_to_kmh
 from slabtrack.postprocess.impact import impact_factor
 from slabtrack.runners.periodic import (
@@ -95,7 +96,7 @@ class PeriodicTrainResult(PeriodicResult):
 
     Attributes
     ----------
-    train : models.trains.Train
+    train : models.trains.train.Train
         The train that was run.
     kind : str
         ``"axle_load"`` (moving forces, no contact system) or ``"suspended"``.
@@ -127,7 +128,7 @@ def check_train(train: Train) -> str:
     Raises
     ------
     models.errors.InputError
-        Not a :class:`~models.trains.Train`, a train mixing suspended and axle-load cars, or
+        Not a :class:`~models.trains.train.Train`, a train mixing suspended and axle-load cars, or
         an articulated suspended train.
     """
     if not isinstance(train, Train):
@@ -154,8 +155,8 @@ def train_dynamic_stiffness(params: ParameterSet, train: Train,
     Parameters
     ----------
     params : ParameterSet
-    train : models.trains.Train
-        Every car a :class:`~models.trains.SuspendedCar`.
+    train : models.trains.train.Train
+        Every car a :class:`~models.trains.cars.SuspendedCar`.
     omega : numpy.ndarray, shape (n_ω,)
         Circular frequencies (rad/s).
 
@@ -247,7 +248,7 @@ def periodic_train(params: ParameterSet, train: Train, speed: float,
         Track, ``solver.lowpass_hz`` and, for suspended cars, ``vehicle.g`` and
         ``vehicle.sprung_damper`` (the car's own fields replace the other vehicle fields);
         ``track.n_slabs`` and the time-domain solver fields are not used.
-    train : models.trains.Train
+    train : models.trains.train.Train
         All axle-load cars or all suspended cars, not articulated between suspended cars.
     speed : float
         Train speed v (m/s), > 0.

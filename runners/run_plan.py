@@ -28,7 +28,7 @@ from slabtrack.models.errors import InputError
 from slabtrack.models.irregularity import check_coverage, make_profile, shortest_wavelength
 from slabtrack.models.layout import Layout, resolve_layout, steady_parts
 from slabtrack.models.parameters import AUTO, MODELS, TRAIN_MODEL, ParameterSet
-from slabtrack.models.trains import SuspendedCar
+from slabtrack.models.trains.cars import SuspendedCar
 from slabtrack.models.units import ms_to_kmh
 
 AUTO_MAX_TIME_STEP = {"sprung": 5.0e-4, "force": 5.0e-4, "vehicle": 1.25e-4}

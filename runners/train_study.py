@@ -34,8 +34,8 @@ from typing import Any
 from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.models.presets import PRESETS
-from slabtrack.models.trains import train as library_train
-from slabtrack.models.trains import train_table
+from slabtrack.models.trains.library import train as library_train
+from slabtrack.models.trains.tables import train_table
 from slabtrack.models.units import kmh_to_ms
 from slabtrack.postprocess.io import write_json_atomic
 from slabtrack.runners.folder_lock import locks_folder

@@ -182,14 +182,14 @@ def test_loss_factors_up_to_one_are_accepted():
 
 
 def test_every_preset_and_the_paper_values_lie_inside_the_bounds():
-    from slabtrack.models import trains
+    from slabtrack.models.trains.library import library, names
 
     for name in PRESETS:
         preset(name)
     # the paper's k_p and k_s studies (Sections 5.1, 5.2), Table 1's damping and k_s
     ParameterSet().with_values({"pads.k_p": 9.0e7, "slab.k_s": 6.5e6, "pads.c_p": 7.5e4,
                                 "slab.c_s": 7.5e4})
-    assert len(trains.library()) == len(trains.names()) >= 14
+    assert len(library()) == len(names()) >= 14
 
 
 def test_the_vehicle_bounds_keep_every_wheel_load_below_the_axle_load_bound():

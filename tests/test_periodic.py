@@ -571,11 +571,12 @@ def test_a_studys_estimate_counts_the_cross_checks():
 
 
 def test_the_memory_refusal_of_an_axle_load_train_names_the_train():
-    from slabtrack.models import trains as tr
+    from slabtrack.models.trains.cars import AxleLoadCar, Coupling
+    from slabtrack.models.trains.train import Train
     from slabtrack.runners.periodic_train import periodic_train
 
-    coach = tr.AxleLoadCar((1.0, 3.5), (1.0e5, 1.2e5), 6.0, "coach")
-    long = tr.Train("long", (coach,) * 2000, (tr.Coupling(gap=1.0),) * 1999)
+    coach = AxleLoadCar((1.0, 3.5), (1.0e5, 1.2e5), 6.0, "coach")
+    long = Train("long", (coach,) * 2000, (Coupling(gap=1.0),) * 1999)
     with pytest.raises(InputError) as err:
         periodic_train(ParameterSet().with_train(long), long, 200 / 3.6)
     assert "the periodic train run of 'long' at 200 km/h (4,000 wheels)" in str(err.value)

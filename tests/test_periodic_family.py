@@ -17,7 +17,8 @@ import pytest
 from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.models.presets import preset
-from slabtrack.models.trains import hslm_a, train
+from slabtrack.models.trains.hslm import hslm_a
+from slabtrack.models.trains.library import train
 from slabtrack.runners.periodic import PeriodicSettings
 from slabtrack.runners.periodic_family import FAMILY_KEYS, periodic_family
 from slabtrack.runners.periodic_train import periodic_train

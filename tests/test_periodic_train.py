@@ -40,7 +40,9 @@ import pytest
 from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.models.presets import preset
-from slabtrack.models.trains import AxleLoadCar, Coupling, SuspendedCar, Train, train
+from slabtrack.models.trains.cars import AxleLoadCar, Coupling, SuspendedCar
+from slabtrack.models.trains.library import train
+from slabtrack.models.trains.train import Train
 from slabtrack.runners.periodic import PeriodicSettings, _periodic_upsampled, periodic_run
 from slabtrack.runners.periodic_train import check_train, periodic_train
 from tests import dynamic_oracle as oracle
@@ -232,7 +234,7 @@ def test_refuses_mixed_and_articulated_suspended_trains():
 
 def test_no_library_suspended_train_is_articulated():
     """The refusal above loses no library train."""
-    from slabtrack.models.trains import library
+    from slabtrack.models.trains.library import library
 
     for name, t in library().items():
         assert check_train(t) in ("axle_load", "suspended"), name
@@ -242,13 +244,12 @@ def test_no_library_suspended_train_is_articulated():
 # -- a train too large for memory: refused before anything is allocated ------------------------
 
 def test_a_train_above_the_memory_limit_is_refused_with_its_estimate():
-    from slabtrack.models import trains as tr
     from slabtrack.models.errors import InputError as Refused
     from slabtrack.models.parameters import ParameterSet as Params
     from slabtrack.runners.periodic_train import periodic_train as run_train
 
-    coach = tr.AxleLoadCar((1.0, 3.5), (1.0e5, 1.2e5), 6.0, "coach")
-    long = tr.Train("long", (coach,) * 2000, (tr.Coupling(gap=1.0),) * 1999)
+    coach = AxleLoadCar((1.0, 3.5), (1.0e5, 1.2e5), 6.0, "coach")
+    long = Train("long", (coach,) * 2000, (Coupling(gap=1.0),) * 1999)
     params = Params().with_train(long)
     with pytest.raises(Refused) as err:
         run_train(params, long, 200 / 3.6)

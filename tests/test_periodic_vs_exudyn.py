@@ -88,8 +88,9 @@ from dataclasses import dataclass, field
 import numpy as np
 import pytest
 
-from slabtrack.models import trains
 from slabtrack.models.presets import preset
+from slabtrack.models.trains.library import train as library_train
+from slabtrack.models.trains.train import Train
 from slabtrack.models.units import kmh_to_ms
 from slabtrack.runners.periodic import IMPACT_KEYS, PeriodicSettings, periodic_run
 from slabtrack.runners.periodic_train import periodic_train
@@ -126,7 +127,7 @@ class Case:
     model: str
     kmh: float
     overrides: dict = field(default_factory=dict)
-    train: trains.Train | None = None  # the vehicle of model "train"
+    train: Train | None = None  # the vehicle of model "train"
 
     def params(self):
         params = preset(self.preset).with_overrides(self.overrides)
@@ -141,12 +142,12 @@ UNDAMPED = [Case(f"baseline sprung {v:g}", "baseline", "sprung", v) for v in (20
 SPRUNG_200, SPRUNG_300 = CASES[1], CASES[2]
 
 
-def _two_cars() -> trains.Train:
+def _two_cars() -> Train:
     """The first two cars of the library's AVE S-103 (end car C1 and intermediate car C2367)
     with their coupling: the 2-car train of issue 18, item 6."""
-    ave = trains.train("AVE-S103")
-    return trains.Train(name="AVE-S103 cars 1-2", cars=ave.cars[:2],
-                        couplings=ave.couplings[:1])
+    ave = library_train("AVE-S103")
+    return Train(name="AVE-S103 cars 1-2", cars=ave.cars[:2],
+                 couplings=ave.couplings[:1])
 
 
 TWO_CARS = Case("table1-damped AVE-S103 cars 1-2 300", "table1-damped", "train", 300.0,

@@ -500,7 +500,8 @@ def test_lines_named_in_keep_stay_in_view_when_unsteady_runs_are_clipped():
 
 def _moving_force_train_result():
     from slabtrack.models.presets import preset
-    from slabtrack.models.trains import AxleLoadCar, Train
+    from slabtrack.models.trains.cars import AxleLoadCar
+    from slabtrack.models.trains.train import Train
     from slabtrack.runners.periodic_train import periodic_train
 
     cars = (AxleLoadCar((0.0, 2.5, 17.0, 19.5), (170e3,) * 4, length=22.0),) * 2

@@ -25,7 +25,7 @@ import pytest
 
 from slabtrack.models.parameters import KEY_DEFAULTS
 from slabtrack.models.presets import preset
-from slabtrack.models.trains import train
+from slabtrack.models.trains.library import train
 from slabtrack.runners import cli
 from slabtrack.runners.in_process import InProcessExecutor
 from slabtrack.runners.sweep import run_sweep

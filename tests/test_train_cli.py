@@ -8,9 +8,9 @@ import json
 import numpy as np
 import pytest
 
-from slabtrack.models import trains
 from slabtrack.models.analytical import resonance_estimate
 from slabtrack.models.parameters import ParameterSet
+from slabtrack.models.trains.library import names, train
 from slabtrack.runners import cli
 
 
@@ -28,9 +28,9 @@ def _refused(capsys, *argv) -> str:
 
 def test_trains_lists_the_library(capsys):
     rows = _json(capsys, "trains", "--format", "json")
-    assert [r["name"] for r in rows] == list(trains.names())
+    assert [r["name"] for r in rows] == list(names())
     for r in rows:
-        tr = trains.train(r["name"])
+        tr = train(r["name"])
         assert (r["n_axles"], r["n_cars"], r["kind"]) == (tr.n_axles, len(tr.cars), tr.kind)
         assert r["length_m"] == pytest.approx(tr.length)
         assert r["axle_load_min_N"] == pytest.approx(tr.axle_loads().min())
@@ -40,14 +40,14 @@ def test_trains_lists_the_library(capsys):
     assert (hslm["kind"], hslm["n_axles"], hslm["axle_load_max_N"]) == ("axle-load", 50, 170e3)
     assert cli.main(["trains"]) == 0
     text = capsys.readouterr().out
-    for name in trains.names():
+    for name in names():
         assert name in text
     assert "EN 1991-2:2003 Annex E" in text
 
 
 def test_params_train_json_shows_every_axle(capsys):
     data = _json(capsys, "params", "--train", "HSLM-A2", "--format", "json")
-    tr = trains.train("HSLM-A2")
+    tr = train("HSLM-A2")
     axles = data["train_axles"]["axles"]
     assert len(axles) == tr.n_axles == 2 * 17 + 14
     np.testing.assert_array_equal([a["position_m"] for a in axles], tr.axle_positions())

@@ -10,10 +10,13 @@ import math
 import numpy as np
 import pytest
 
-from slabtrack.models import trains
 from slabtrack.models.errors import InputError
 from slabtrack.models.layout import resolve_layout, static_wheel_loads
 from slabtrack.models.presets import preset
+from slabtrack.models.trains.cars import AxleLoadCar, Coupling, SuspendedCar
+from slabtrack.models.trains.library import train as library_train
+from slabtrack.models.trains.tables import train_from_vehicle
+from slabtrack.models.trains.train import Train
 from slabtrack.models.units import kmh_to_ms
 from slabtrack.runners import run_plan
 from slabtrack.runners.run_plan import plan_run
@@ -28,10 +31,10 @@ def _one_line(err: pytest.ExceptionInfo, *words: str) -> str:
     return text
 
 
-def _two_cars() -> trains.Train:
+def _two_cars() -> Train:
     """The first two cars of the library's AVE S-103 (end car and an intermediate car)."""
-    ave = trains.train("AVE-S103")
-    return trains.Train(name="AVE-2", cars=ave.cars[:2], couplings=ave.couplings[:1])
+    ave = library_train("AVE-S103")
+    return Train(name="AVE-2", cars=ave.cars[:2], couplings=ave.couplings[:1])
 
 
 # -- layout (no Exudyn) ------------------------------------------------------------------------
@@ -71,7 +74,7 @@ def test_layout_of_a_two_car_train_follows_its_wheels():
 
 def test_a_longer_train_gets_a_longer_track():
     base = preset("table1-damped")
-    one = resolve_layout(base.with_train(trains.train_from_vehicle(base.vehicle)), "train")
+    one = resolve_layout(base.with_train(train_from_vehicle(base.vehicle)), "train")
     two = resolve_layout(base.with_train(_two_cars()), "train")
     vehicle = resolve_layout(base, "vehicle")
     assert one.n_slabs == vehicle.n_slabs
@@ -95,8 +98,8 @@ def test_two_car_plan_uses_the_vehicles_step_and_an_axle_load_train_the_forces()
     suspended = plan_run(base.with_train(_two_cars()), "train", speed)
     vehicle = plan_run(base, "vehicle", speed)
     assert suspended.params.solver.max_time_step == vehicle.params.solver.max_time_step
-    axles = trains.Train(name="two axles", cars=(trains.AxleLoadCar((0.0, 3.0), (1e5, 1e5),
-                                                                    3.0),))
+    axles = Train(name="two axles", cars=(AxleLoadCar((0.0, 3.0), (1e5, 1e5),
+                                                      3.0),))
     forces = plan_run(base.with_train(axles), "train", speed)
     assert forces.params.solver.max_time_step == plan_run(base, "force", speed) \
         .params.solver.max_time_step
@@ -112,18 +115,18 @@ def test_train_model_without_a_train_is_refused():
 
 
 def test_articulated_suspended_train_is_refused_in_one_line():
-    car = trains.SuspendedCar.from_vehicle(preset("baseline").vehicle, front_overhang=0.0,
-                                           rear_overhang=0.0)
-    jacobs = trains.Train(name="Jacobs", cars=(car, car),
-                          couplings=(trains.Coupling(articulated=True),))
+    car = SuspendedCar.from_vehicle(preset("baseline").vehicle, front_overhang=0.0,
+                                    rear_overhang=0.0)
+    jacobs = Train(name="Jacobs", cars=(car, car),
+                   couplings=(Coupling(articulated=True),))
     with pytest.raises(InputError) as err:
         plan_run(preset("baseline").with_train(jacobs), "train", 50.0)
     assert _one_line(err, "'Jacobs'", "shared").startswith("train.couplings[0].articulated")
 
 
-def _sixteen_cars() -> trains.Train:
+def _sixteen_cars() -> Train:
     """Two units of the library's 8-car AVE S-103 coupled: 16 suspended cars, 393.6 m."""
-    return trains.Train(name="AVE-S103 x 2", cars=trains.train("AVE-S103").cars * 2)
+    return Train(name="AVE-S103 x 2", cars=library_train("AVE-S103").cars * 2)
 
 
 def test_too_long_a_train_is_refused_naming_train_length_track_and_limit():
@@ -142,7 +145,7 @@ def test_the_library_trains_the_limit_admits_at_200_kmh():
     """The limit lets the 8-car AVE S-103 and HSLM-A1 through at 200 km/h (estimated 16.5 and
     18 min: docs/performance.md, "Trains in the Exudyn engine")."""
     for name in ("AVE-S103", "HSLM-A1"):
-        params = preset("table1-damped").with_train(trains.train(name))
+        params = preset("table1-damped").with_train(library_train(name))
         plan = plan_run(params, "train", kmh_to_ms(200.0))
         assert run_plan.estimate_cost(plan).wall_time_s <= run_plan.MAX_TRAIN_RUN_S
 
@@ -162,7 +165,7 @@ def test_one_car_train_gives_todays_vehicle_run_exactly():
     # step at 400 km/h (the largest step allowed)
     base = preset("table1-damped").with_overrides({"solver.time_step": 1.25e-3})
     vehicle, _ = summarize(simulate(base, "vehicle", 400.0))
-    train, _ = summarize(simulate(base.with_train(trains.train_from_vehicle(base.vehicle)),
+    train, _ = summarize(simulate(base.with_train(train_from_vehicle(base.vehicle)),
                                   "train", 400.0))
     assert train["model"] == "train" and vehicle["model"] == "vehicle"
     skip = {"model", "parameters", "wall_time_s", "versions"}
@@ -193,8 +196,8 @@ def test_two_axle_loads_at_low_speed_are_the_static_superposition():
     from slabtrack.runners.track_static import static_response
 
     loads = (1.0e5, 1.6e5)
-    axles = trains.Train(name="two axles",
-                         cars=(trains.AxleLoadCar((0.0, 2.5), loads, 2.5, "pair"),))
+    axles = Train(name="two axles",
+                  cars=(AxleLoadCar((0.0, 2.5), loads, 2.5, "pair"),))
     # 4e-3 s: 0.074 of a rail element per step at 10 km/h (a quasi-static passage)
     params = preset("table1-damped").with_overrides({"solver.time_step": 4e-3}) \
         .with_train(axles)
@@ -286,7 +289,7 @@ def test_api_run_of_a_train_in_the_periodic_engine_equals_periodic_train():
     from slabtrack.runners.periodic_summary import periodic_summary
     from slabtrack.runners.periodic_train import periodic_train
 
-    train = trains.train("HSLM-A1")
+    train = library_train("HSLM-A1")
     params = preset("table1-damped").with_train(train)
     api = slabtrack.run(params, "train", speed_kmh=300.0, engine="periodic").summary.to_dict()
     direct = periodic_summary(periodic_train(params.with_values({"solver.engine": "periodic"}),

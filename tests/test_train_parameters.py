@@ -8,10 +8,12 @@ import numpy as np
 import pytest
 import tomllib
 
-from slabtrack.models import trains
 from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import ParameterSet, VehicleParams
 from slabtrack.models.scenario import resolve_parameters, to_toml
+from slabtrack.models.trains.cars import SuspendedCar
+from slabtrack.models.trains.library import names, train
+from slabtrack.models.trains.tables import train_from_vehicle
 from slabtrack.runners.periodic import wheel_offsets
 from slabtrack.runners.sweep_cases import case_key
 
@@ -30,13 +32,13 @@ def _one_line(err: pytest.ExceptionInfo, field: str) -> str:
 
 
 def _vehicle_lines(vehicle: VehicleParams) -> str:
-    return "\n".join(f"{f} = {getattr(vehicle, f)!r}" for f in trains.SuspendedCar.VEHICLE_FIELDS)
+    return "\n".join(f"{f} = {getattr(vehicle, f)!r}" for f in SuspendedCar.VEHICLE_FIELDS)
 
 
 def test_library_train_by_name(tmp_path):
     params = _scenario(tmp_path, '[train]\nname = "HSLM-A3"\n')
     assert params.vehicle.model == "train"
-    assert params.train == trains.train("HSLM-A3")
+    assert params.train == train("HSLM-A3")
     assert params.train.n_axles == 2 * 16 + 14  # EN 1991-2 Annex E: 2 N + 14 axles
 
 
@@ -61,14 +63,14 @@ def test_one_car_train_from_todays_vehicle_table_is_todays_vehicle(tmp_path):
                                    rtol=1e-15)
         car = tr.cars[0]
         assert car.vehicle_fields() == {f: getattr(vehicle, f)
-                                        for f in trains.SuspendedCar.VEHICLE_FIELDS}
+                                        for f in SuspendedCar.VEHICLE_FIELDS}
         assert (car.m_c, car.m_t, car.m_w) == (vehicle.m_c, vehicle.m_t, vehicle.m_w)
-        assert tr.cars == trains.train_from_vehicle(vehicle, name="car").cars
+        assert tr.cars == train_from_vehicle(vehicle, name="car").cars
 
 
-@pytest.mark.parametrize("name", trains.names())
+@pytest.mark.parametrize("name", names())
 def test_train_round_trips_through_saved_results(name):
-    params = ParameterSet().with_train(trains.train(name))
+    params = ParameterSet().with_train(train(name))
     data = params.to_dict()
     assert data["vehicle"]["model"] == "train"
     assert ParameterSet.from_dict(data) == params
@@ -103,16 +105,16 @@ def test_sets_without_a_train_keep_their_dict_and_run_keys():
     legacy = plain.to_dict()
     del legacy["vehicle"]["model"]
     assert case_key(legacy, "sprung", 300) == case_key(plain.to_dict(), "sprung", 300)
-    with_train = plain.with_train(trains.train("HSLM-A1"))
+    with_train = plain.with_train(train("HSLM-A1"))
     assert case_key(with_train.to_dict(), "sprung", 300) != case_key(legacy, "sprung", 300)
     assert with_train.with_train(None) == plain
     assert with_train.with_overrides({"vehicle.model": "auto"}) == plain
 
 
 def test_train_replaces_the_base_train():
-    base = ParameterSet().with_train(trains.train("HSLM-A1"))
+    base = ParameterSet().with_train(train("HSLM-A1"))
     other = base.with_overrides({"train.name": "AVE-S103"})
-    assert other.train == trains.train("AVE-S103") and other.vehicle.model == "train"
+    assert other.train == train("AVE-S103") and other.vehicle.model == "train"
 
 
 @pytest.mark.parametrize(("data", "field", "words"), [
@@ -143,7 +145,7 @@ def test_train_replaces_the_base_train():
                                     "length": 2.0}}}}, "train.car_types.a.axle_load",
      "did you mean 'axle_loads'"),
     ({"train": {"composition": ["a"], "car_types": {"a": dict(
-        trains.train("Paper-Table1").cars[0].vehicle_fields(), k_pz=-1.0)}}},
+        train("Paper-Table1").cars[0].vehicle_fields(), k_pz=-1.0)}}},
      "train.car_types.a.k_pz", "> 0 (N/m)"),
 ])
 def test_bad_train_tables_name_the_field(data, field, words):
@@ -157,7 +159,7 @@ def test_train_field_is_typed():
         ParameterSet(train="HSLM-A3")
     _one_line(err, "train")
     with pytest.raises(InputError) as err:
-        ParameterSet(train=trains.train("HSLM-A3"))
+        ParameterSet(train=train("HSLM-A3"))
     _one_line(err, "vehicle.model")
 
 
@@ -166,7 +168,7 @@ def test_exudyn_engine_refuses_a_train_rather_than_run_another_vehicle():
     the run (it would otherwise be saved under the train's parameters)."""
     from slabtrack.runners.run_plan import plan_run
 
-    params = ParameterSet().with_train(trains.train("HSLM-A1"))
+    params = ParameterSet().with_train(train("HSLM-A1"))
     with pytest.raises(InputError) as err:
         plan_run(params, "vehicle", 50.0)
     assert "HSLM-A1" in _one_line(err, "vehicle.model")
@@ -176,7 +178,7 @@ def test_exudyn_engine_refuses_a_train_rather_than_run_another_vehicle():
 def test_toml_of_a_train_with_awkward_text_reads_back():
     import dataclasses
 
-    odd = dataclasses.replace(trains.train("AVE-S103"), name='ICE "3" m², 😀',
+    odd = dataclasses.replace(train("AVE-S103"), name='ICE "3" m², 😀',
                               description="two\nlines \\ backslash")
     params = ParameterSet().with_train(odd)
     assert ParameterSet.from_dict(tomllib.loads(to_toml(params))) == params
@@ -197,13 +199,13 @@ def test_a_user_train_with_a_library_trains_name_is_refused(tmp_path):
     with pytest.raises(InputError) as err:
         _scenario(tmp_path, text)
     message = _one_line(err, "train.name")
-    assert "'HSLM-A1'" in message and all(n in message for n in trains.names())
+    assert "'HSLM-A1'" in message and all(n in message for n in names())
 
 
 @pytest.mark.parametrize("name", ["HSLM-A3", "AVE-S103"])
 def test_a_library_train_written_as_a_table_reads_back_as_that_train(tmp_path, name):
-    p = ParameterSet().with_train(trains.train(name))
-    assert _scenario(tmp_path, to_toml(p)).train == trains.train(name)
+    p = ParameterSet().with_train(train(name))
+    assert _scenario(tmp_path, to_toml(p)).train == train(name)
 
 
 def test_several_cars_without_couplings_are_refused_naming_the_count(tmp_path):
@@ -228,7 +230,7 @@ def test_a_suspended_car_above_the_vehicle_bounds_is_refused():
     from slabtrack.models.bounds import BOUNDS
 
     fields = dict(ParameterSet().vehicle.to_dict())
-    car = {k: fields[k] for k in trains.SuspendedCar.VEHICLE_FIELDS}
+    car = {k: fields[k] for k in SuspendedCar.VEHICLE_FIELDS}
     with pytest.raises(InputError, match=r"^car\.m_c = 10000000\.0: at most 2e\+05 kg"):
-        trains.SuspendedCar(**{**car, "m_c": 1e7})
+        SuspendedCar(**{**car, "m_c": 1e7})
     assert BOUNDS["vehicle.m_c"].high == 2e5

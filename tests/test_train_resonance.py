@@ -8,7 +8,6 @@ import math
 import numpy as np
 import pytest
 
-from slabtrack.models import trains
 from slabtrack.models.analytical import resonance_estimate
 from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import ParameterSet
@@ -19,6 +18,10 @@ from slabtrack.models.train_resonance import (
     train_resonances,
     train_spacings,
 )
+from slabtrack.models.trains.cars import AxleLoadCar
+from slabtrack.models.trains.library import train
+from slabtrack.models.trains.tables import train_from_vehicle
+from slabtrack.models.trains.train import Train
 
 # Round-off: a speed is two products and a quotient of doubles from the same formulas, and
 # the frequencies repeat a few elementary operations: ~1e-15 relative; 1e-12 leaves room for
@@ -43,7 +46,7 @@ def test_car_family_order_one_is_f_times_D():
     """On the soft bearing (k_s = 6.5e6 N/m², issue 18: about 8 Hz) the slab bounce meets
     AVE S-103's car length D = 24.775 m (ICE 3 intermediate car) at v = f D for n = 1."""
     params = ParameterSet().with_overrides({"slab.k_s": 6.5e6})
-    res = train_resonances(params, trains.train("AVE-S103"), 50 * KMH, 1000 * KMH, n_max=3)
+    res = train_resonances(params, train("AVE-S103"), 50 * KMH, 1000 * KMH, n_max=3)
     f = math.sqrt(6.5e6 / 2500.0) / (2.0 * math.pi)
     assert f == pytest.approx(8.11, abs=0.01)
     (D,) = [s for s in res.spacings if s.kind == "car"]
@@ -60,7 +63,7 @@ def test_car_family_order_one_is_f_times_D():
 def test_every_listed_speed_satisfies_its_definition_and_none_is_missing(name, k_s):
     params = ParameterSet().with_overrides({"slab.k_s": k_s})
     lo, hi, n_max = 50 * KMH, 500 * KMH, 9
-    res = train_resonances(params, trains.train(name), lo, hi, n_max=n_max)
+    res = train_resonances(params, train(name), lo, hi, n_max=n_max)
     for s in res.speeds:
         assert 1 <= s.order <= n_max and lo <= s.speed <= hi
         assert s.speed * s.order / s.spacing.length == pytest.approx(s.frequency.frequency_hz,
@@ -77,7 +80,7 @@ def test_every_listed_speed_satisfies_its_definition_and_none_is_missing(name, k
 
 def test_frequencies_are_the_closed_forms():
     params = ParameterSet()
-    res = train_resonances(params, trains.train("AVE-S103"), 1.0, 300.0)
+    res = train_resonances(params, train("AVE-S103"), 1.0, 300.0)
     by_kind = {f.kind: f for f in res.frequencies}
     assert by_kind["slab-bounce"].frequency_hz == pytest.approx(
         math.sqrt(6.5e8 / 2500.0) / (2 * math.pi), rel=RTOL)
@@ -89,7 +92,7 @@ def test_frequencies_are_the_closed_forms():
 def test_pad_family_order_one_is_eq_22():
     """The pad spacing with Eq. (20)'s frequency at n = 1 is Eq. (22)'s v_1 for the same m_w."""
     params = ParameterSet()
-    res = train_resonances(params, trains.train("Paper-Table1"), 1.0, 300.0)
+    res = train_resonances(params, train("Paper-Table1"), 1.0, 300.0)
     v1 = resonance_estimate(params).speeds[0]
     pad = [s for s in res.speeds if s.spacing.kind == "pad" and s.order == 1
            and s.frequency.kind == "loaded-track"]
@@ -97,19 +100,19 @@ def test_pad_family_order_one_is_eq_22():
 
 
 def test_a_train_with_one_axle_spacing_lists_only_that_family():
-    one = trains.Train("pair", (trains.AxleLoadCar((0.0, 2.5), (1e5, 1e5), 2.5),))
+    one = Train("pair", (AxleLoadCar((0.0, 2.5), (1e5, 1e5), 2.5),))
     assert train_spacings(one) == (Spacing("axle", 2.5, 1),)
     res = train_resonances(ParameterSet(), one, 10 * KMH, 1000 * KMH, n_max=5)
     assert {s.spacing.kind for s in res.speeds} - {"pad", "slab"} == {"axle"}
     assert {s.spacing.length for s in res.speeds if s.spacing.kind == "axle"} == {2.5}
     # a single axle has no spacing at all
-    single = trains.Train("one", (trains.AxleLoadCar((1.0,), (1e5,), 2.0),))
+    single = Train("one", (AxleLoadCar((1.0,), (1e5,), 2.0),))
     assert train_spacings(single) == ()
 
 
 def test_one_car_spacings_are_its_wheelbase_and_bogie_centres():
     v = ParameterSet().vehicle
-    sp = train_spacings(trains.train_from_vehicle(v))
+    sp = train_spacings(train_from_vehicle(v))
     assert sp == (Spacing("axle", 2 * v.l_t, 2), Spacing("bogie", 2 * v.l_c, 1))
 
 
@@ -119,7 +122,7 @@ def test_hslm_spacings_follow_annex_e(name):
     the 2 outer end-coach bogies of d, the shared bogie centres D apart (N times) and N
     intermediate coaches repeating with D (N - 1 pairs)."""
     N, D, d = TABLE_E1[name]
-    sp = train_spacings(trains.train(name))
+    sp = train_spacings(train(name))
     axle = {3.0: 4, d: N + 3} if d != 3.0 else {3.0: N + 7}
     assert _kinds(sp, "axle") == axle
     assert _kinds(sp, "car") == {D: N - 1}
@@ -135,7 +138,7 @@ def test_hslm_spacings_follow_annex_e(name):
 ])
 def test_bad_arguments_name_the_argument(args, words):
     with pytest.raises(InputError, match=words.replace(".", r"\.")):
-        train_resonances(ParameterSet(), trains.train("HSLM-A1"), *args)
+        train_resonances(ParameterSet(), train("HSLM-A1"), *args)
     with pytest.raises(InputError, match="train = 'HSLM-A1'"):
         train_resonances(ParameterSet(), "HSLM-A1", 1.0, 5.0)
 
@@ -148,7 +151,7 @@ def test_family_curves_follow_eq_20_over_k_p():
     """Over a k_p axis the loaded-track family of the paper's car is Eq. (20)'s f_w/t(k_p)
     times L / n (the same m_w = 1200 kg as the [vehicle] table's)."""
     base = ParameterSet()
-    curves = family_curves(base, trains.train("Paper-Table1"), "pads.k_p", (3e7, 1.5e8),
+    curves = family_curves(base, train("Paper-Table1"), "pads.k_p", (3e7, 1.5e8),
                            speed_max=1000 * KMH, n_max=3)
     loaded = [c for c in curves if c.frequency.kind == "loaded-track"]
     # f_w/t grows with k_p, so a family is drawn when its speed at the softest pad is in range
@@ -173,7 +176,7 @@ def test_family_curves_follow_eq_20_over_k_p():
 def test_family_curves_over_l_p_need_no_valid_parameter_set():
     """l_p between 0.5 and 0.6 m is mostly not a divisor of l_s = 6 m: the frequencies are
     evaluated from the values, so the curve exists; k_f = k_p / l_p moves f_w/t."""
-    curves = family_curves(ParameterSet(), trains.train("AVE-S103"), "pads.l_p", (0.5, 0.6),
+    curves = family_curves(ParameterSet(), train("AVE-S103"), "pads.l_p", (0.5, 0.6),
                            speed_max=500 * KMH)
     loaded = [c for c in curves if c.frequency.kind == "loaded-track"]
     assert loaded and all(np.all(np.diff(c.speeds) < 0) for c in loaded)  # softer: lower f
@@ -181,7 +184,7 @@ def test_family_curves_over_l_p_need_no_valid_parameter_set():
 
 def test_dominant_spacings_of_hslm():
     N, D, d = TABLE_E1["HSLM-A8"]
-    dom = dominant_spacings(trains.train("HSLM-A8"))
+    dom = dominant_spacings(train("HSLM-A8"))
     assert [s.kind for s in dom] == ["axle", "bogie", "car"]
     # bogie centres are means of axle positions: round-off of a few 1e-15 relative
     assert [s.length for s in dom] == pytest.approx([d, D, D], rel=RTOL)
@@ -192,7 +195,7 @@ def test_map_figure_draws_the_families():
     from tests.test_resonance_map import AXES, _synthetic
 
     rows = rm.map_rows(_synthetic(), AXES)
-    curves = family_curves(ParameterSet(), trains.train("AVE-S103"), "pads.k_p",
+    curves = family_curves(ParameterSet(), train("AVE-S103"), "pads.k_p",
                            AXES[0][1], speed_max=500 * KMH)
     families = [c.as_map_family() for c in curves]
     fig = rm.map_figure(rows, AXES, "impact_contact_force_lowpass", families=families,
@@ -212,7 +215,7 @@ def test_map_draws_the_base_train_only():
 
     axis = ("pads.k_p", (3e7, 1.2e8))
     assert train_families(ParameterSet(), axis, 500.0) is None
-    with_train = ParameterSet().with_train(trains.train("AVE-S103"))
+    with_train = ParameterSet().with_train(train("AVE-S103"))
     families = train_families(with_train, axis, 500.0)
     expected = family_curves(with_train, with_train.train, *axis, speed_max=500 * KMH)
     assert [f[:2] for f in families] == [(c.label, c.order) for c in expected] and families

@@ -10,8 +10,8 @@ import json
 import pytest
 
 import slabtrack
-from slabtrack.models import trains
 from slabtrack.models.presets import preset
+from slabtrack.models.trains.library import train, train_from_scenario
 from slabtrack.models.units import kmh_to_ms
 from slabtrack.postprocess.sweep_table import flatten_parameters, table_row
 from slabtrack.runners import cli
@@ -34,7 +34,7 @@ are the same computation; only the order of BLAS summations may differ between p
 
 
 def _params(name: str):
-    return preset("table1-damped").with_train(trains.train(name))
+    return preset("table1-damped").with_train(train(name))
 
 
 # -- no run ------------------------------------------------------------------------------------
@@ -52,7 +52,7 @@ def test_table_carries_the_trains_name_and_the_run_file_the_whole_train():
               "wall_time_s": 1.0, "parameters": params.to_dict(), "summary": None}
     row = table_row(record)
     assert row["train"] == "AVE-S103" and row["model"] == "train"
-    assert trains.train_from_scenario(record["parameters"]["train"]) == params.train
+    assert train_from_scenario(record["parameters"]["train"]) == params.train
 
 
 def test_sweep_with_a_train_and_a_model_is_refused_as_run_is(capsys, tmp_path):
@@ -84,7 +84,7 @@ def test_api_cases_of_a_train():
 
 
 def test_map_response_of_a_train_follows_its_kind():
-    hslm, car = trains.train("HSLM-A1"), trains.train("Paper-Table1")
+    hslm, car = train("HSLM-A1"), train("Paper-Table1")
     assert model_responses("train", hslm) == ("rail_pad", "rail_mid")
     assert model_responses("train", car) == ("contact", "rail_pad", "rail_mid")
     with pytest.raises(slabtrack.InputError, match="axle-load train 'HSLM-A1'"):
@@ -172,7 +172,7 @@ def test_a_scenarios_train_makes_the_sweep_cases_trains(tmp_path):
     args = argparse.Namespace(preset="table1-damped", scenario=str(path), train=None,
                               engine="periodic")
     base = sweep_parameters(args)
-    assert base.train == trains.train("HSLM-A1")
+    assert base.train == train("HSLM-A1")
     cases = expand_cases(base, run_model(base, None), [300.0])
     assert [(c.model, c.params.train.name) for c in cases] == [("train", "HSLM-A1")]
 

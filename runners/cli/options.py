@@ -30,7 +30,8 @@ from slabtrack.models.parameters import (
 )
 from slabtrack.models.presets import PRESETS
 from slabtrack.models.scenario import parse_overrides, parse_value, resolve_parameters
-from slabtrack.models.trains import Train, train
+from slabtrack.models.trains.library import train
+from slabtrack.models.trains.train import Train
 from slabtrack.models.units import MAX_SPEED_KMH, check_speed
 from slabtrack.runners.run_plan import DEFAULT_MAX_HOURS
 

@@ -66,7 +66,7 @@ def train_text(train, g: float) -> str:
 
     Parameters
     ----------
-    train : models.trains.Train
+    train : models.trains.train.Train
     g : float
         Gravitational acceleration (m/s²) of the suspended cars' loads.
     """

@@ -19,7 +19,8 @@ def register(subparsers: Any, common: argparse.ArgumentParser) -> None:
 
 def run_trains(args: argparse.Namespace) -> int:
     """Print the library as a table or JSON."""
-    from slabtrack.models.trains import library, summary
+    from slabtrack.models.trains.library import library
+    from slabtrack.models.trains.summary import summary
 
     rows = [summary(tr) for tr in library().values()]
     if args.format == "json":
@@ -34,7 +35,7 @@ def format_table(rows: list[Any]) -> str:
 
     Parameters
     ----------
-    rows : list of models.trains.TrainSummary
+    rows : list of models.trains.summary.TrainSummary
     """
     width = max(len(r.name) for r in rows)
     lines = [f"{'name':<{width}}  {'kind':<9} {'cars':>4} {'axles':>5} {'length':>8} "

@@ -17,7 +17,7 @@ if TYPE_CHECKING:
     import numpy as np
 
     from slabtrack.models.parameters import ParameterSet
-    from slabtrack.models.trains import Train
+    from slabtrack.models.trains.train import Train
     from slabtrack.runners.engines.case import Case
     from slabtrack.runners.engines.result import RunResult
     from slabtrack.runners.run_plan import StudyCost

@@ -191,7 +191,7 @@ def check_family_bench(params: ParameterSet, speeds_kmh: Sequence[float]) -> Non
 def family_bench(params: ParameterSet, speeds_kmh: tuple[float, ...],
                  trains: list | None = None, settings: PeriodicSettings | None = None,
                  solver: FamilySolver | None = None) -> list[FamilyBenchLine]:
-    """Time the family solve of the axle-load ``trains`` (:class:`models.trains.Train`;
+    """Time the family solve of the axle-load ``trains`` (:class:`models.trains.train.Train`;
     default HSLM-A1 to A10) against each train solved alone, at every speed, on the same
     track in one process.
 
@@ -205,7 +205,7 @@ def family_bench(params: ParameterSet, speeds_kmh: tuple[float, ...],
     solver : FamilySolver, optional
         The engine that solves them (default :func:`family_solver`).
     """
-    from slabtrack.models.trains import train
+    from slabtrack.models.trains.library import train
 
     solver = solver or family_solver()
     trains = trains or [train(f"HSLM-A{i}") for i in range(1, 11)]

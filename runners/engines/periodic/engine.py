@@ -25,7 +25,7 @@ from slabtrack.runners.run_summary_type import PERIODIC, RunSummary
 
 if TYPE_CHECKING:
     from slabtrack.models.parameters import ParameterSet
-    from slabtrack.models.trains import Train
+    from slabtrack.models.trains.train import Train
     from slabtrack.runners.periodic import PeriodicSettings
     from slabtrack.runners.periodic_family import FamilyResult
     from slabtrack.runners.periodic_train import PeriodicTrainResult
