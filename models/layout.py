@@ -180,7 +180,7 @@ def _try_layout(params: ParameterSet, offsets: np.ndarray, n_slabs: int
 
 
 def resolve_layout(params: ParameterSet, model: str) -> Layout:
-    """Lay out a run of ``model`` (wheel offsets of :func:`models.vehicle.wheel_offsets`).
+    """Lay out a run of ``model`` (wheel offsets of :func:`models.exudyn.vehicle.wheel_offsets`).
 
     Raises
     ------
@@ -189,7 +189,7 @@ def resolve_layout(params: ParameterSet, model: str) -> Layout:
         or for any wheel to pass the observation points inside it; the message says how many
         slabs would do.
     """
-    from slabtrack.models.vehicle import wheel_offsets
+    from slabtrack.models.exudyn.vehicle import wheel_offsets
 
     offsets = wheel_offsets(params, model)
     given = params.track.n_slabs

@@ -44,12 +44,12 @@ ENGINES = ("exudyn", "periodic")
 steady-state engine (:mod:`runners.periodic`)."""
 
 MODELS = ("vehicle", "sprung", "force")
-"""Vehicle model names of :func:`models.vehicle.build_vehicle` (here, without Exudyn, so that
+"""Vehicle model names of :func:`models.exudyn.vehicle.build_vehicle` (here, without Exudyn, so that
 the command line can list them without importing it)."""
 
 TRAIN_MODEL = "train"
 """The run's model when the parameter set has a train (``vehicle.model = "train"``): the
-Exudyn engine builds the train (:func:`models.vehicle.build_vehicle`)."""
+Exudyn engine builds the train (:func:`models.exudyn.vehicle.build_vehicle`)."""
 
 VEHICLE_MODELS = ("auto", TRAIN_MODEL)
 """Values of ``vehicle.model``: ``"auto"``, the run's model argument (:data:`MODELS`) decides,
@@ -306,7 +306,7 @@ class SolverParams(_Table):
 
 @dataclass(frozen=True)
 class ContactParams(_Table):
-    """Wheel-rail contact law (models.contact)."""
+    """Wheel-rail contact law (models.exudyn.contact)."""
 
     table: ClassVar[str] = "contact"
     law: str = _p("bilateral", "-", "'bilateral': wheel always on the rail (the paper's Eq. 17); "

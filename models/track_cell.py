@@ -1,7 +1,7 @@
 """One periodic cell of the slab track and its Floquet-Bloch receptance (numpy only).
 
 The cell is one slab of length L = l_s with its rail, exactly the finite-element
-discretisation of :mod:`models.track` (no Exudyn here):
+discretisation of :mod:`models.exudyn.track` (no Exudyn here):
 
 * rail: Hermite Euler-Bernoulli elements of length h = l_p / ``track.rail_elements_per_bay``
   from x = 0 to x = L (nodes 0 ... n_e), consistent mass (Eq. 10) and bending stiffness
@@ -128,7 +128,8 @@ def _assemble(n_nodes: int, lengths: np.ndarray, element) -> np.ndarray:
 
 
 def track_cell(params: ParameterSet) -> TrackCell:
-    """The cell matrices of the track of ``params`` (mesh of :func:`models.track.track_mesh`).
+    """The cell matrices of the track of ``params`` (the mesh of
+    :func:`models.exudyn.track.track_mesh`).
 
     Parameters
     ----------

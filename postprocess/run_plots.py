@@ -11,7 +11,7 @@ from slabtrack.postprocess.impact import lowpass
 
 WHEEL_NAMES = {4: ("front bogie", "front bogie", "rear bogie", "rear bogie")}
 """Which bogie each wheel is under, by the number of wheels (wheels 1, 2 under the front
-bogie, 3, 4 under the rear: Eq. (18), :mod:`models.vehicle`)."""
+bogie, 3, 4 under the rear: Eq. (18), :mod:`models.exudyn.vehicle`)."""
 
 
 MAX_PANELS = 8

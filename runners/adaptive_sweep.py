@@ -16,8 +16,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from slabtrack.models.parameters import ParameterSet
-from slabtrack.models.vehicle import CONSTANT_FORCE_MODELS
+from slabtrack.models.parameters import CONSTANT_FORCE_MODELS, ParameterSet
 from slabtrack.postprocess.speed_refinement import GridRule, refinement_speeds
 from slabtrack.postprocess.steady_verdict import is_not_steady
 from slabtrack.runners.sweep_cases import Case, expand_cases

@@ -114,7 +114,7 @@ from slabtrack.models.units import ms_to_kmh
 from slabtrack.postprocess.impact import impact_factor
 
 MODELS = ("force", "sprung", "vehicle")
-"""Vehicle models of :func:`periodic_run` (as :data:`models.vehicle.MODELS`)."""
+"""Vehicle models of :func:`periodic_run` (as :data:`models.parameters.MODELS`)."""
 
 
 @dataclass(frozen=True)
@@ -314,7 +314,7 @@ IMPACT_KEYS = ("impact_contact_force_lowpass", "impact_rail_deflection_pad",
 
 def wheel_offsets(params: ParameterSet, model: str) -> np.ndarray:
     """Wheel positions relative to the rearmost wheel (m), front first (as
-    :func:`models.vehicle.wheel_offsets`, which imports Exudyn)."""
+    :func:`models.exudyn.vehicle.wheel_offsets`, which imports Exudyn)."""
     if model == "vehicle":
         v = params.vehicle
         span = 2.0 * (v.l_c + v.l_t)
@@ -1131,7 +1131,7 @@ def periodic_run(params: ParameterSet, model: str, speed: float,
         Track, vehicle and ``solver.lowpass_hz``; ``track.n_slabs`` and the time-domain
         solver fields are not used.
     model : str
-        ``"force"``, ``"sprung"`` or ``"vehicle"`` (see :mod:`models.vehicle`).
+        ``"force"``, ``"sprung"`` or ``"vehicle"`` (see :mod:`models.exudyn.vehicle`).
     speed : float
         Vehicle speed v (m/s), > 0.
     settings : PeriodicSettings, optional

@@ -74,7 +74,7 @@ class RunPlan:
     params: ParameterSet
     """The parameters the run is built from (``track.n_slabs`` resolved)."""
     model: str
-    """Vehicle model (:data:`models.vehicle.MODELS`)."""
+    """Vehicle model (:data:`models.parameters.MODELS`)."""
     layout: Layout
     """Where the wheels start and settle, the window, the observation points."""
     speed: float

@@ -1,10 +1,10 @@
 """One dynamic run: a vehicle model crossing the slab track at constant speed, in Exudyn.
 
-:func:`simulate` builds a fresh system (track of :mod:`models.track`, vehicle of
-:mod:`models.vehicle`, moving contacts of :mod:`models.contact`), solves the static equilibrium
-of the coupled system with the vehicle at its start position (Exudyn's static solver, the
-contacts frozen at t = 0), and then integrates in time with generalized-α (spectral radius
-``solver.spectral_radius``, full Newton, sparse LU with reused pattern).
+:func:`simulate` builds a fresh system (track of :mod:`models.exudyn.track`, vehicle of
+:mod:`models.exudyn.vehicle`, moving contacts of :mod:`models.exudyn.contact`), solves the
+static equilibrium of the coupled system with the vehicle at its start position (Exudyn's
+static solver, the contacts frozen at t = 0), and then integrates in time with generalized-α
+(spectral radius ``solver.spectral_radius``, full Newton, sparse LU with reused pattern).
 
 The run's plan (layout, time step, cost) is made first by :func:`runners.run_plan.plan_run`;
 the result is a :class:`runners.exudyn_result.ExudynResult`.
@@ -23,12 +23,12 @@ from typing import Any
 import exudyn as exu
 import numpy as np
 
-from slabtrack.models.contact import MovingContacts
 from slabtrack.models.errors import InputError, SimulationError
-from slabtrack.models.parameters import TRAIN_MODEL, ParameterSet
-from slabtrack.models.track import TrackHandles, build_track
+from slabtrack.models.exudyn.contact import MovingContacts
+from slabtrack.models.exudyn.track import TrackHandles, build_track
+from slabtrack.models.exudyn.vehicle import VehicleHandles, build_vehicle
+from slabtrack.models.parameters import MODELS, TRAIN_MODEL, ParameterSet
 from slabtrack.models.units import check_speed
-from slabtrack.models.vehicle import MODELS, VehicleHandles, build_vehicle
 from slabtrack.runners.exudyn_console import exudyn_console
 from slabtrack.runners.exudyn_result import ExudynResult
 from slabtrack.runners.run_plan import RunPlan, plan_run
@@ -229,8 +229,8 @@ def simulate(params: ParameterSet, model: str, speed_kmh: float,
     ----------
     params : ParameterSet
     model : str
-        ``"vehicle"``, ``"sprung"`` or ``"force"`` (:data:`models.vehicle.MODELS`), or
-        ``"train"``: the parameter set's train (:func:`models.vehicle.build_vehicle`).
+        ``"vehicle"``, ``"sprung"`` or ``"force"`` (:data:`models.parameters.MODELS`), or
+        ``"train"``: the parameter set's train (:func:`models.exudyn.vehicle.build_vehicle`).
     speed_kmh : float
         Speed in km/h (the user's unit; converted once here).
     show_timers : bool

@@ -337,7 +337,7 @@ def track_modes(params: ParameterSet, count: int | None = None,
     ``f_max_hz`` (default :func:`default_f_max`), or with ``count`` the lowest ``count``.
 
     Mass and stiffness matrices are those Exudyn assembles for the system built by
-    :func:`models.track.build_track` (``mbs.ComputeLinearizedSystem``); the eigenproblem
+    :func:`models.exudyn.track.build_track` (``mbs.ComputeLinearizedSystem``); the eigenproblem
     K φ = ω² M φ is solved by scipy's ``eigsh`` in shift-invert mode: about ω² = -1 for the
     lowest ``count`` (K is positive definite because every slab rests on its bearing), in
     windows up to ``f_max_hz`` otherwise (:func:`eigen_below`).

@@ -12,8 +12,8 @@ import numpy as np
 import scipy.sparse.linalg as spla
 
 from slabtrack.models.errors import InputError
+from slabtrack.models.exudyn.track import observation_points
 from slabtrack.models.parameters import ParameterSet
-from slabtrack.models.track import observation_points
 from slabtrack.runners.output_paths import output_dir
 from slabtrack.runners.track_limits import DEFAULT_LOSS_FACTOR
 from slabtrack.runners.track_system import (

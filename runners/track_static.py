@@ -15,8 +15,8 @@ import numpy as np
 
 from slabtrack.models.beam_matrices import shape_functions
 from slabtrack.models.errors import InputError
+from slabtrack.models.exudyn.track import TrackHandles, build_track, observation_points
 from slabtrack.models.parameters import ParameterSet
-from slabtrack.models.track import TrackHandles, build_track, observation_points
 from slabtrack.runners.static_solve import solve_static
 from slabtrack.runners.track_system import (
     bearing_reaction,
@@ -126,7 +126,7 @@ def static_response(params: ParameterSet, load_n: float | None = None,
         Downward load P (N), > 0; default ``params.vehicle.static_wheel_load`` (85 347 N).
     at_x : float, optional
         Load position (m) on the rail; default the pad at or just before the track centre
-        (50.7 m on the default track, :func:`models.track.observation_points`).
+        (50.7 m on the default track, :func:`models.exudyn.track.observation_points`).
 
     Returns
     -------

@@ -3,7 +3,7 @@
 settings, reading nodal states, and the assembled sparse M, K, D.
 
 Reports use deflection positive **downward** and pad force compressive positive (the model
-itself has w up, ``models/track.py``).
+itself has w up, ``models/exudyn/track.py``).
 """
 
 from __future__ import annotations
@@ -18,8 +18,8 @@ import numpy as np
 import scipy.sparse as sp
 
 from slabtrack.models.errors import InputError
+from slabtrack.models.exudyn.track import TrackHandles, build_track
 from slabtrack.models.parameters import ParameterSet
-from slabtrack.models.track import TrackHandles, build_track
 from slabtrack.postprocess.impact import hermite_interpolate
 from slabtrack.runners.exudyn_console import exudyn_console
 

@@ -186,7 +186,8 @@ def test_import_slabtrack_imports_no_engine():
     code = ("import sys, slabtrack; print(sorted(m for m in ('exudyn', 'scipy', "
             "'scipy.signal', 'matplotlib', 'slabtrack.runners.simulate', "
             "'slabtrack.runners.periodic', 'slabtrack.runners.engines.exudyn', "
-            "'slabtrack.runners.engines.periodic') if m in sys.modules))")
+            "'slabtrack.runners.engines.periodic', 'slabtrack.models.exudyn') "
+            "if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True, cwd=REPO)
     assert out.stdout.strip() == "[]"

@@ -167,7 +167,7 @@ def test_refuses_what_it_cannot_solve(overrides, speed, field):
 
 
 def test_wheel_offsets_match_the_exudyn_vehicle():
-    from slabtrack.models.vehicle import wheel_offsets as exudyn_offsets
+    from slabtrack.models.exudyn.vehicle import wheel_offsets as exudyn_offsets
 
     params = ParameterSet()
     for model in ("force", "sprung", "vehicle"):

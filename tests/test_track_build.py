@@ -1,4 +1,4 @@
-"""Track mesh and Exudyn handles (models/track.py)."""
+"""Track mesh and Exudyn handles (models/exudyn/track.py)."""
 
 from __future__ import annotations
 
@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from slabtrack.models.errors import InputError, ParameterError
+from slabtrack.models.exudyn.track import build_track, observation_points, track_mesh
 from slabtrack.models.parameters import ParameterSet
-from slabtrack.models.track import build_track, observation_points, track_mesh
 
 
 def _build(params):

@@ -3,7 +3,7 @@ moving constant force (verification only).
 
 The vehicle is built in a frame that moves with it: every body keeps its longitudinal position
 x (constrained), and its longitudinal motion x(t) = x(0) + v t is prescribed in the wheel-rail
-contact kinematics (:mod:`models.contact`), which is all the vertical-plane model needs (the
+contact kinematics (:mod:`models.exudyn.contact`), which is all the vertical-plane model needs (the
 suspension acts vertically, so the bodies' x never enters a force).
 
 ``vehicle``
@@ -44,12 +44,7 @@ import exudyn.itemInterface as eii
 import numpy as np
 
 from slabtrack.models.errors import InputError
-from slabtrack.models.parameters import (  # noqa: F401 (MODELS and CONSTANT_FORCE_MODELS: here too)
-    CONSTANT_FORCE_MODELS,
-    MODELS,
-    TRAIN_MODEL,
-    ParameterSet,
-)
+from slabtrack.models.parameters import MODELS, TRAIN_MODEL, ParameterSet
 from slabtrack.models.trains.cars import AxleLoadCar, SuspendedCar
 
 

@@ -7,7 +7,7 @@ Differentiating the constraint in time gives Eq. (17)'s z̈_w = N q̈ + 2 v N' q
 implicit integrator enforces the position-level constraint, so these terms arise by themselves.
 
 Exudyn realisation (measured on Exudyn 1.13.6): one ``ObjectConnectorCoordinateVector`` per
-rail segment (pad bay, :mod:`models.track`) on the wheel's path, between the wheel's
+rail segment (pad bay, :mod:`models.exudyn.track`) on the wheel's path, between the wheel's
 coordinates (``MarkerNodeCoordinates``, scaling row picking y) and the segment's coordinates
 (``MarkerObjectODE2Coordinates``). Exudyn enforces S0 q0 − S1 q1 = 0, so S1 holding N(ξ) in
 the four columns of the element under the wheel (zeros elsewhere) gives z_w − N q_e = 0. Only
@@ -47,8 +47,8 @@ import exudyn.itemInterface as eii
 import numpy as np
 
 from slabtrack.models.beam_matrices import shape_functions
-from slabtrack.models.track import TrackHandles
-from slabtrack.models.vehicle import VehicleHandles
+from slabtrack.models.exudyn.track import TrackHandles
+from slabtrack.models.exudyn.vehicle import VehicleHandles
 
 
 class MovingContacts:

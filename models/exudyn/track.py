@@ -16,7 +16,7 @@ The rail is one ``ObjectGenericODE2`` per **rail segment**: a pad bay (from one 
 next, ``track.rail_elements_per_bay`` elements) or a half bay at a rail end, its constant mass
 and stiffness matrices assembled from the 4 x 4 element matrices of
 :mod:`models.beam_matrices`; a segment object is also what the moving contact attaches to
-(one connector per wheel and segment, :mod:`models.contact`). Every slab element is one small
+(one connector per wheel and segment, :mod:`models.exudyn.contact`). Every slab element is one small
 ``ObjectGenericODE2`` (4 x 4 mass, stiffness and, for c_s > 0, damping) on two
 ``NodeGenericODE2`` nodes with the coordinates (w, θ); each pad is an
 ``ObjectConnectorCoordinateSpringDamper`` between the w coordinates of a rail node and a slab
