@@ -17,7 +17,7 @@ inside.
 - ``"none"``: r ≡ 0.
 - ``"harmonic"``: r(x) = amplitude · sin(2π x / wavelength + phase), evaluated exactly.
 - ``"psd"``: a random profile of the one-sided spectrum S(Ω) of ``irregularity.psd``
-  (:mod:`models.irregularity_spectra`: the convention and the sources), with all its variance
+  (:mod:`models.irregularity_psd`: the convention and the sources), with all its variance
   in the band Ω_lo = 2π/wavelength_max <= Ω <= Ω_hi = 2π/wavelength_min. Generator: the
   spectral representation with random phases and deterministic amplitudes (Shinozuka &
   Deodatis, *Simulation of stochastic processes by spectral representation*, Appl. Mech. Rev.
@@ -52,7 +52,7 @@ from pathlib import Path
 import numpy as np
 
 from slabtrack.models.errors import InputError
-from slabtrack.models.irregularity_spectra import SPECTRA, Spectrum
+from slabtrack.models.irregularity_psd import SPECTRA, RoughnessPsd
 from slabtrack.models.parameters import IrregularityParams
 
 SAMPLES_PER_WAVELENGTH = 20
@@ -95,7 +95,7 @@ class Profile:
     curve : callable
         ``curve(x, nu)``: r (nu = 0) or dr/dx (nu = 1) inside the samples' range (exact sine,
         cubic spline or linear interpolation by kind).
-    spectrum : Spectrum or None
+    spectrum : RoughnessPsd or None
         The target PSD (kind ``"psd"``).
     band : (float, float) or None
         (Ω_lo, Ω_hi) in rad/m of a PSD profile.
@@ -105,7 +105,7 @@ class Profile:
     x: np.ndarray
     r: np.ndarray
     curve: Callable[[np.ndarray, int], np.ndarray]
-    spectrum: Spectrum | None = None
+    spectrum: RoughnessPsd | None = None
     band: tuple[float, float] | None = None
 
     @property
@@ -176,13 +176,13 @@ def make_profile(params: IrregularityParams, x_min: float, x_max: float) -> Prof
     return Profile(params, x, r, _Linear(x, r))
 
 
-def psd_components(spectrum: Spectrum, wavelength_min: float, wavelength_max: float,
+def psd_components(spectrum: RoughnessPsd, wavelength_min: float, wavelength_max: float,
                    seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Wavenumbers, amplitudes and phases of the random-phase cosine sum of a PSD profile.
 
     Parameters
     ----------
-    spectrum : Spectrum
+    spectrum : RoughnessPsd
         One-sided target S(Ω), m²/(rad/m).
     wavelength_min, wavelength_max : float
         Band edges as wavelengths (m), 0 < wavelength_min < wavelength_max.
@@ -293,7 +293,7 @@ def estimate_psd(x: np.ndarray, r: np.ndarray, segment_length: float | None = No
     :func:`scipy.signal.welch` (Hann segments, 50 % overlap, mean removed per segment) gives
     the one-sided density G(n) in m²/(cycles/m) over n in cycles/m, with ∫ G dn = variance;
     with Ω = 2π n and S dΩ = G dn this is S(Ω) = G(n)/2π in m²/(rad/m), the convention of
-    :mod:`models.irregularity_spectra`.
+    :mod:`models.irregularity_psd`.
 
     Parameters
     ----------

@@ -38,7 +38,7 @@ from slabtrack.models.units import kmh_to_ms
 from slabtrack.postprocess.curves import SpeedCurve, parameter, select_curve
 from slabtrack.postprocess.paper_reference import PEAK_SPEEDS_KMH
 from slabtrack.postprocess.spectra import (
-    Spectrum,
+    AmplitudeSpectrum,
     distance_spectrum,
     distance_to_time,
     trim_to_whole_periods,
@@ -170,7 +170,7 @@ def _check_points(points: Sequence[str], force_kinds: Sequence[str]) -> None:
         raise ValueError("at least one observation point and one force kind")
 
 
-def _spectrum_panel(ax: Axes, spectra: Mapping[str, Spectrum], speed_kmh: float,
+def _spectrum_panel(ax: Axes, spectra: Mapping[str, AmplitudeSpectrum], speed_kmh: float,
                     marks_wavelength_m: Sequence[float], max_wavenumber: float,
                     axis: str, log_amplitude: bool) -> None:
     """Amplitude (kN) against cycles/m (or Hz), wavelength marks as dotted lines."""
@@ -204,7 +204,7 @@ def _spectrum_caption(window: str, remove_mean: bool, whole_period_m: float | No
 
 
 def _spectrum(history: History, window: str, remove_mean: bool,
-              whole_period_m: float | None) -> Spectrum:
+              whole_period_m: float | None) -> AmplitudeSpectrum:
     x, force = history
     if whole_period_m:
         x, force = trim_to_whole_periods(x, force, whole_period_m)

@@ -2,7 +2,7 @@
 
 Every function takes plain arrays: positions x (m), the dip r (m, > 0: running surface lower,
 :mod:`models.irregularity`), and PSDs S(Ω) in m²/(rad/m) over angular wavenumbers Ω in rad/m
-(one-sided, :mod:`models.irregularity_spectra`).
+(one-sided, :mod:`models.irregularity_psd`).
 """
 
 from __future__ import annotations

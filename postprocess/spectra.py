@@ -10,7 +10,7 @@ Conventions (all functions here):
 - **Samples.** Positions x (m) or times t (s), strictly increasing. They are uniformly spaced
   for a constant-speed run; if the spacing varies by more than ``rtol`` of its mean, the values
   are linearly interpolated onto a uniform grid with the same first and last sample and the
-  same number of samples (``Spectrum.resampled`` says so).
+  same number of samples (``AmplitudeSpectrum.resampled`` says so).
 - **Mean.** Removed by default (``remove_mean=True``): the static wheel load would otherwise
   put a large zero-wavenumber line, and its window leakage, over the low-wavenumber content.
   With ``remove_mean=False`` the mean stays in: the bin at 0 then holds the mean value, and
@@ -54,7 +54,7 @@ for harmonic analysis with the discrete Fourier transform", Proc. IEEE 66, 1978,
 
 
 @dataclass(frozen=True)
-class Spectrum:
+class AmplitudeSpectrum:
     """Single-sided amplitude spectrum of one record."""
 
     frequencies: np.ndarray
@@ -186,7 +186,7 @@ def trim_to_whole_periods(samples: np.ndarray, values: np.ndarray,
 
 def amplitude_spectrum(samples: np.ndarray, values: np.ndarray, unit: str,
                        window: str = "hann", remove_mean: bool = True,
-                       n_fft: int | None = None, rtol: float = 1e-6) -> Spectrum:
+                       n_fft: int | None = None, rtol: float = 1e-6) -> AmplitudeSpectrum:
     """Single-sided, coherent-gain-corrected amplitude spectrum (conventions: module docstring).
 
     Parameters
@@ -208,7 +208,7 @@ def amplitude_spectrum(samples: np.ndarray, values: np.ndarray, unit: str,
 
     Returns
     -------
-    Spectrum
+    AmplitudeSpectrum
         Frequencies 0 .. 1/(2Δ) with bin spacing 1/(n_fft Δ) and amplitudes in the unit of
         ``values``.
     """
@@ -229,7 +229,7 @@ def amplitude_spectrum(samples: np.ndarray, values: np.ndarray, unit: str,
     spectrum[1:] *= 2.0
     if n_fft % 2 == 0:
         spectrum[-1] /= 2.0
-    return Spectrum(
+    return AmplitudeSpectrum(
         frequencies=np.fft.rfftfreq(n_fft, d=spacing), amplitudes=spectrum, unit=unit,
         window=window, resolution=1.0 / (n * spacing), bin_spacing=1.0 / (n_fft * spacing),
         spacing=spacing, n_samples=n, mean=mean, mean_removed=remove_mean,
@@ -239,7 +239,7 @@ def amplitude_spectrum(samples: np.ndarray, values: np.ndarray, unit: str,
 
 def distance_spectrum(x: np.ndarray, values: np.ndarray, window: str = "hann",
                       remove_mean: bool = True, n_fft: int | None = None,
-                      rtol: float = 1e-6) -> Spectrum:
+                      rtol: float = 1e-6) -> AmplitudeSpectrum:
     """Spectrum over distance (cycles/m) of a contact force sampled at wheel positions x.
 
     Used for the paper's Figs. 5, 10 and 11 (paper-reading §5). Pass only the evaluation window
@@ -256,7 +256,7 @@ def distance_spectrum(x: np.ndarray, values: np.ndarray, window: str = "hann",
 
     Returns
     -------
-    Spectrum
+    AmplitudeSpectrum
         ``unit == "cycles/m"``; a component of wavelength λ (m) peaks at 1/λ.
     """
     return amplitude_spectrum(x, values, "cycles/m", window, remove_mean, n_fft, rtol)
@@ -264,7 +264,7 @@ def distance_spectrum(x: np.ndarray, values: np.ndarray, window: str = "hann",
 
 def time_spectrum(t: np.ndarray, values: np.ndarray, window: str = "hann",
                   remove_mean: bool = True, n_fft: int | None = None,
-                  rtol: float = 1e-6) -> Spectrum:
+                  rtol: float = 1e-6) -> AmplitudeSpectrum:
     """Spectrum over time (Hz) of a signal sampled at times t.
 
     Parameters
@@ -278,25 +278,25 @@ def time_spectrum(t: np.ndarray, values: np.ndarray, window: str = "hann",
 
     Returns
     -------
-    Spectrum
+    AmplitudeSpectrum
         ``unit == "Hz"``.
     """
     return amplitude_spectrum(t, values, "Hz", window, remove_mean, n_fft, rtol)
 
 
-def distance_to_time(spectrum: Spectrum, speed_kmh: float) -> Spectrum:
+def distance_to_time(spectrum: AmplitudeSpectrum, speed_kmh: float) -> AmplitudeSpectrum:
     """Re-express a distance spectrum (cycles/m) over time (Hz) for a constant speed: f = κ v.
 
     Parameters
     ----------
-    spectrum : Spectrum
+    spectrum : AmplitudeSpectrum
         A spectrum with ``unit == "cycles/m"``.
     speed_kmh : float
         The constant speed of the run (km/h), > 0.
 
     Returns
     -------
-    Spectrum
+    AmplitudeSpectrum
         Same amplitudes; frequencies, resolution and bin spacing multiplied by v (m/s), and
         the sample spacing divided by it.
     """
@@ -305,7 +305,7 @@ def distance_to_time(spectrum: Spectrum, speed_kmh: float) -> Spectrum:
     if not (math.isfinite(speed_kmh) and speed_kmh > 0.0):
         raise ValueError(f"speed_kmh = {speed_kmh!r}: a positive speed")
     v = kmh_to_ms(speed_kmh)
-    return Spectrum(
+    return AmplitudeSpectrum(
         frequencies=spectrum.frequencies * v, amplitudes=spectrum.amplitudes, unit="Hz",
         window=spectrum.window, resolution=spectrum.resolution * v,
         bin_spacing=spectrum.bin_spacing * v, spacing=spectrum.spacing / v,

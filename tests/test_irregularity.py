@@ -24,7 +24,7 @@ from slabtrack.models.irregularity import (
     read_profile_csv,
     shortest_wavelength,
 )
-from slabtrack.models.irregularity_spectra import SPECTRA
+from slabtrack.models.irregularity_psd import SPECTRA
 from slabtrack.models.parameters import TABLES, IrregularityParams, ParameterSet
 from slabtrack.models.scenario import parse_overrides, resolve_parameters, to_toml
 from slabtrack.runners import cli

@@ -45,7 +45,7 @@ import numpy as np
 
 
 @dataclass(frozen=True)
-class Spectrum:
+class RoughnessPsd:
     """One-sided vertical-profile PSD S(Ω) = k A_v Ω_c² / ((Ω² + Ω_r²)(Ω² + Ω_c²)).
 
     Attributes
@@ -113,14 +113,14 @@ _FRA_A_V_CM2 = (1.2107, 1.0181, 0.6816, 0.5376, 0.2095, 0.0339)
 CM2_TO_M2 = 1.0e-4
 """m² per cm² (exact)."""
 
-SPECTRA: dict[str, Spectrum] = {
-    **{f"fra{n}": Spectrum(f"fra{n}", a * CM2_TO_M2, 0.8245, 0.0, 0.25,
-                           _FRA_SOURCE.format(n=n, a=a))
+SPECTRA: dict[str, RoughnessPsd] = {
+    **{f"fra{n}": RoughnessPsd(f"fra{n}", a * CM2_TO_M2, 0.8245, 0.0, 0.25,
+                               _FRA_SOURCE.format(n=n, a=a))
        for n, a in enumerate(_FRA_A_V_CM2, start=1)},
-    "german-low": Spectrum("german-low", 4.032e-7, 0.8246, 0.0206, 1.0,
-                           "German high-speed spectrum, low disturbance (Guo et al. 2012 "
-                           "via TTB-2D A04_Options.m)"),
-    "german-high": Spectrum("german-high", 1.080e-6, 0.8246, 0.0206, 1.0,
-                            "German high-speed spectrum, high disturbance"),
+    "german-low": RoughnessPsd("german-low", 4.032e-7, 0.8246, 0.0206, 1.0,
+                               "German high-speed spectrum, low disturbance (Guo et al. 2012 "
+                               "via TTB-2D A04_Options.m)"),
+    "german-high": RoughnessPsd("german-high", 1.080e-6, 0.8246, 0.0206, 1.0,
+                                "German high-speed spectrum, high disturbance"),
 }
 """The spectra of ``irregularity.psd`` by name (the module docstring gives the sources)."""
