@@ -12,6 +12,13 @@ no other module of the package imports them (``from slabtrack.x import _name``) 
 them as an attribute (``x._name`` of an imported module). What two modules share is public and
 documented. The uses that remain are listed in :data:`PRIVATE_IMPORT_ALLOWED`, each with its
 reason; a new one fails, and so does an entry that is no longer used.
+
+``test_no_import_cycle``: the modules' imports (every ``import`` and ``from`` of a
+``slabtrack`` module, at any depth: top level, inside functions, under ``TYPE_CHECKING``) form
+a graph without loops, so every module can be read, imported and tested after the ones it
+imports. A loop is a strongly connected component of more than one module (Tarjan); the loops
+that remain are listed in :data:`IMPORT_CYCLE_ALLOWED`, each with its reason; a new loop
+fails, and so does an entry that is no longer a loop.
 """
 
 from __future__ import annotations
@@ -230,3 +237,117 @@ def test_no_private_import_across_modules():
     # an entry no longer used is stale: take it out so the list only shrinks
     stale = sorted(set(PRIVATE_IMPORT_ALLOWED) - set(found))
     assert not stale, f"allowed but no longer used, remove from PRIVATE_IMPORT_ALLOWED: {stale}"
+
+
+IMPORT_CYCLE_ALLOWED: dict[str, str] = {
+    "slabtrack.models.exudyn.vehicle | slabtrack.models.layout":
+        "layout imports wheel_offsets from the Exudyn vehicle (lazily) and the vehicle imports "
+        "static_wheel_loads from layout (lazily); wheel_offsets moves into models/layout.py "
+        "(step 7), which removes the loop",
+    "slabtrack.runners.engines.base | slabtrack.runners.engines.registry | "
+    "slabtrack.runners.engines.result":
+        "type-only: the Engine protocol names RunResult under TYPE_CHECKING, and RunResult "
+        "finds its engine through the registry, which imports the protocol",
+}
+"""``" | "``-joined sorted modules of the import loops that remain, and why."""
+
+
+def imported_modules(source: str, module: str, is_package: bool, known: set[str],
+                     filename: str = "<source>") -> set[str]:
+    """The modules of ``known`` that the source of ``module`` imports, at any depth:
+    ``import a.b``, ``from a import b`` (the module ``a.b`` if it is one, else ``a``),
+    relative imports. Importing a module also runs its packages' ``__init__``; those edges are
+    left out (every module would then depend on ``slabtrack``'s API)."""
+    package = module if is_package else module.rpartition(".")[0]
+    found = set()
+    for node in ast.walk(ast.parse(source, filename)):
+        if isinstance(node, ast.Import):
+            found |= {a.name for a in node.names if a.name in known}
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                anchor = package.split(".")[:len(package.split(".")) - (node.level - 1)]
+                base = ".".join([*anchor, *([base] if base else [])])
+            for a in node.names:
+                if f"{base}.{a.name}" in known:
+                    found.add(f"{base}.{a.name}")
+                elif base in known:
+                    found.add(base)
+    found.discard(module)
+    return found
+
+
+def import_graph(root: Path = REPO) -> dict[str, set[str]]:
+    """{module: the modules it imports} over the installed package's source."""
+    paths = {module_name(p, root): p for p in _source_files()}
+    known = set(paths)
+    return {m: imported_modules(p.read_text(), m, p.name == "__init__.py", known, str(p))
+            for m, p in paths.items()}
+
+
+def strongly_connected(graph: dict[str, set[str]]) -> list[list[str]]:
+    """Tarjan's strongly connected components of ``graph`` (each sorted), iteratively."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on_stack: set[str] = set()
+    components: list[list[str]] = []
+    for start in sorted(graph):
+        if start in index:
+            continue
+        work = [(start, iter(sorted(graph[start])))]
+        index[start] = low[start] = len(index)
+        stack.append(start)
+        on_stack.add(start)
+        while work:
+            node, successors = work[-1]
+            for nxt in successors:
+                if nxt not in index:
+                    index[nxt] = low[nxt] = len(index)
+                    stack.append(nxt)
+                    on_stack.add(nxt)
+                    work.append((nxt, iter(sorted(graph.get(nxt, ())))))
+                    break
+                if nxt in on_stack:
+                    low[node] = min(low[node], index[nxt])
+            else:
+                work.pop()
+                if work:
+                    low[work[-1][0]] = min(low[work[-1][0]], low[node])
+                if low[node] == index[node]:
+                    component = []
+                    while True:
+                        member = stack.pop()
+                        on_stack.discard(member)
+                        component.append(member)
+                        if member == node:
+                            break
+                    components.append(sorted(component))
+    return components
+
+
+def test_the_scan_finds_every_form_of_import_and_every_loop():
+    known = {"slabtrack.a", "slabtrack.b", "slabtrack.p", "slabtrack.p.c", "slabtrack.p.d"}
+    source = ("import slabtrack.a\n"
+              "from slabtrack.p import c\n"
+              "from . import d\n"
+              "def f():\n    from slabtrack.b import name\n"
+              "if TYPE_CHECKING:\n    from slabtrack.p import Thing\n"
+              # not imports of a known module:
+              "import numpy\nfrom slabtrack.p.d import x as y\nimport slabtrack.zz\n")
+    assert imported_modules(source, "slabtrack.p.d", False, known) == {
+        "slabtrack.a", "slabtrack.b", "slabtrack.p", "slabtrack.p.c"}
+    graph = {"a": {"b"}, "b": {"c"}, "c": {"a", "d"}, "d": set(), "e": {"e", "d"}, "f": {"g"},
+             "g": {"f"}}
+    assert sorted(strongly_connected(graph)) == [["a", "b", "c"], ["d"], ["e"], ["f", "g"]]
+
+
+def test_no_import_cycle():
+    loops = {" | ".join(c) for c in strongly_connected(import_graph()) if len(c) > 1}
+    new = sorted(loops - set(IMPORT_CYCLE_ALLOWED))
+    assert not new, (
+        "modules that import each other, directly or through others (move what they share "
+        f"into one module below both): {new}")
+    # an entry that is no longer a loop is stale: take it out so the list only shrinks
+    stale = sorted(set(IMPORT_CYCLE_ALLOWED) - loops)
+    assert not stale, f"allowed but no longer a loop, remove from IMPORT_CYCLE_ALLOWED: {stale}"
