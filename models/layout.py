@@ -89,7 +89,7 @@ def static_wheel_loads(params: ParameterSet, model: str) -> np.ndarray:
 
     The vehicle models: the paper's w/4 + m_w g for each of their wheels
     (:attr:`models.parameters.VehicleParams.static_wheel_load`); a train (``model =
-    "train"``): :meth:`models.trains.Train.axle_loads` at ``vehicle.g`` (the given axle loads
+    "train"``): :meth:`models.trains.train.Train.axle_loads` at ``vehicle.g`` (the given axle loads
     of axle-load cars, w/4 + m_w g of each suspended car).
     """
     if model == TRAIN_MODEL:
@@ -180,7 +180,7 @@ def _try_layout(params: ParameterSet, offsets: np.ndarray, n_slabs: int
 
 
 def resolve_layout(params: ParameterSet, model: str) -> Layout:
-    """Lay out a run of ``model`` (wheel offsets of :func:`models.vehicle.wheel_offsets`).
+    """Lay out a run of ``model`` (wheel offsets of :func:`models.exudyn.vehicle.wheel_offsets`).
 
     Raises
     ------
@@ -189,7 +189,7 @@ def resolve_layout(params: ParameterSet, model: str) -> Layout:
         or for any wheel to pass the observation points inside it; the message says how many
         slabs would do.
     """
-    from slabtrack.models.vehicle import wheel_offsets
+    from slabtrack.models.exudyn.vehicle import wheel_offsets
 
     offsets = wheel_offsets(params, model)
     given = params.track.n_slabs
