@@ -84,6 +84,19 @@ class Layout:
                 "n_slabs_every_wheel": self.n_slabs_every_wheel}
 
 
+def wheel_offsets(params: ParameterSet, model: str) -> np.ndarray:
+    """Wheel positions relative to the rearmost wheel (m), front wheel first (a train's:
+    :meth:`models.trains.Train.wheel_offsets`): where the Exudyn vehicle
+    (:func:`models.vehicle.build_vehicle`) and the periodic engine put the wheels."""
+    if model == TRAIN_MODEL:
+        return params.train.wheel_offsets()
+    if model == "vehicle":
+        v = params.vehicle
+        span = 2.0 * (v.l_c + v.l_t)
+        return np.array([span, span - 2.0 * v.l_t, 2.0 * v.l_t, 0.0])
+    return np.array([0.0])
+
+
 def static_wheel_loads(params: ParameterSet, model: str) -> np.ndarray:
     """Static wheel-rail force of every wheel (N), front first.
 
@@ -180,7 +193,7 @@ def _try_layout(params: ParameterSet, offsets: np.ndarray, n_slabs: int
 
 
 def resolve_layout(params: ParameterSet, model: str) -> Layout:
-    """Lay out a run of ``model`` (wheel offsets of :func:`models.vehicle.wheel_offsets`).
+    """Lay out a run of ``model`` (wheel offsets of :func:`wheel_offsets`).
 
     Raises
     ------
@@ -189,8 +202,6 @@ def resolve_layout(params: ParameterSet, model: str) -> Layout:
         or for any wheel to pass the observation points inside it; the message says how many
         slabs would do.
     """
-    from slabtrack.models.vehicle import wheel_offsets
-
     offsets = wheel_offsets(params, model)
     given = params.track.n_slabs
     if given == AUTO:

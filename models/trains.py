@@ -16,7 +16,7 @@ the bogie at the joint (Jacobs bogie), as in HSLM-A and in articulated trainsets
 
 Positions follow the convention of the runners: a train's axle positions are measured from its
 first axle and increase backwards (:meth:`Train.axle_positions`); :meth:`Train.wheel_offsets`
-gives them as :func:`runners.periodic.wheel_offsets` does (from the rearmost wheel, front
+gives them as :func:`models.layout.wheel_offsets` does (from the rearmost wheel, front
 first). Static axle loads are in N on the one rail line (:meth:`Train.axle_loads`): for a
 suspended car the paper's w/4 + m_w g per wheelset (paper-reading §3, 85 347 N for Table 1).
 
@@ -529,7 +529,7 @@ class Train:
 
     def wheel_offsets(self) -> np.ndarray:
         """Axle positions (m) from the rearmost axle, front first, as
-        :func:`runners.periodic.wheel_offsets`."""
+        :func:`models.layout.wheel_offsets`."""
         x = self.axle_positions()
         return x[-1] - x
 

@@ -44,6 +44,7 @@ import exudyn.itemInterface as eii
 import numpy as np
 
 from slabtrack.models.errors import InputError
+from slabtrack.models.layout import static_wheel_loads, wheel_offsets
 from slabtrack.models.parameters import (  # noqa: F401 (MODELS and CONSTANT_FORCE_MODELS: here too)
     CONSTANT_FORCE_MODELS,
     MODELS,
@@ -93,18 +94,6 @@ class VehicleHandles:
     @property
     def n_wheels(self) -> int:
         return len(self.wheel_nodes)
-
-
-def wheel_offsets(params: ParameterSet, model: str) -> np.ndarray:
-    """Wheel positions relative to the rearmost wheel (m), front wheel first (a train's:
-    :meth:`models.trains.Train.wheel_offsets`)."""
-    if model == TRAIN_MODEL:
-        return params.train.wheel_offsets()
-    if model == "vehicle":
-        v = params.vehicle
-        span = 2.0 * (v.l_c + v.l_t)
-        return np.array([span, span - 2.0 * v.l_t, 2.0 * v.l_t, 0.0])
-    return np.array([0.0])
 
 
 def _fix_x(mbs, ground_marker: int, node: int) -> None:
@@ -219,8 +208,6 @@ def build_vehicle(mbs, params: ParameterSet, model: str, x_rear: float) -> Vehic
     -------
     VehicleHandles
     """
-    from slabtrack.models.layout import static_wheel_loads
-
     if model not in MODELS and model != TRAIN_MODEL:
         raise InputError(f"--model = {model!r}: one of {', '.join(MODELS)}")
     v = params.vehicle

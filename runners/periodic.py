@@ -108,6 +108,7 @@ from threadpoolctl import threadpool_limits
 
 from slabtrack.models.bloch_bands import Tangency, nearest_tangency
 from slabtrack.models.errors import InputError, SimulationError
+from slabtrack.models.layout import wheel_offsets
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.models.track_cell import TrackCell, rail_receptance, track_cell
 from slabtrack.models.units import ms_to_kmh
@@ -311,16 +312,6 @@ IMPACT_KEYS = ("impact_contact_force_lowpass", "impact_rail_deflection_pad",
 
 
 # -- vehicle ------------------------------------------------------------------------------------
-
-def wheel_offsets(params: ParameterSet, model: str) -> np.ndarray:
-    """Wheel positions relative to the rearmost wheel (m), front first (as
-    :func:`models.vehicle.wheel_offsets`, which imports Exudyn)."""
-    if model == "vehicle":
-        v = params.vehicle
-        span = 2.0 * (v.l_c + v.l_t)
-        return np.array([span, span - 2.0 * v.l_t, 2.0 * v.l_t, 0.0])
-    return np.array([0.0])
-
 
 @dataclass(frozen=True)
 class _Vehicle:

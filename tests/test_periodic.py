@@ -35,6 +35,7 @@ import numpy as np
 import pytest
 
 from slabtrack.models.errors import InputError
+from slabtrack.models.layout import wheel_offsets
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.models.presets import preset
 from slabtrack.models.track_cell import rail_receptance, rail_receptance_direct, track_cell
@@ -46,7 +47,6 @@ from slabtrack.runners.periodic import (
     _lowpass_gain,
     periodic_run,
     wheel_dynamic_stiffness,
-    wheel_offsets,
 )
 from tests import dynamic_oracle as oracle
 from tests.track_oracle import assemble
@@ -164,15 +164,6 @@ def test_refuses_what_it_cannot_solve(overrides, speed, field):
         periodic_run(params, "sprung", speed)
     message = str(info.value)
     assert message.startswith(field) and "\n" not in message
-
-
-def test_wheel_offsets_match_the_exudyn_vehicle():
-    from slabtrack.models.vehicle import wheel_offsets as exudyn_offsets
-
-    params = ParameterSet()
-    for model in ("force", "sprung", "vehicle"):
-        np.testing.assert_array_equal(wheel_offsets(params, model),
-                                      exudyn_offsets(params, model))
 
 
 def test_vehicle_static_loads_and_zero_static_stiffness():

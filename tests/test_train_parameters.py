@@ -10,9 +10,9 @@ import tomllib
 
 from slabtrack.models import trains
 from slabtrack.models.errors import InputError
+from slabtrack.models.layout import wheel_offsets
 from slabtrack.models.parameters import ParameterSet, VehicleParams
 from slabtrack.models.scenario import resolve_parameters, to_toml
-from slabtrack.runners.periodic import wheel_offsets
 from slabtrack.runners.sweep_cases import case_key
 
 

@@ -10,8 +10,8 @@ import pytest
 
 from slabtrack.models import trains
 from slabtrack.models.errors import InputError
+from slabtrack.models.layout import wheel_offsets
 from slabtrack.models.parameters import ParameterSet
-from slabtrack.runners.periodic import wheel_offsets
 
 # EN 1991-2:2003 Annex E, Table E.1: HSLM-A name -> (N intermediate coaches, coach length D m,
 # bogie axle spacing d m, point force P kN). Cross-checked against the axle files
