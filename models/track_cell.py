@@ -305,7 +305,8 @@ def rail_receptance(cell: TrackCell, kappa: float, omega: np.ndarray,
         k (1 + i(η_cell + η) sgn ω).
     bending_loss : float
         η (-) of the rail's and the slab's bending stiffness, EI (1 + iη sgn ω) (the
-        periodic engine's regularisation of an undamped track, :mod:`runners.periodic`).
+        periodic engine's regularisation of an undamped track,
+        :mod:`runners.engines.periodic.single`).
 
     Returns
     -------

@@ -1,6 +1,7 @@
 """The cross-check columns of a run: the periodic engine's value beside an Exudyn run's.
 
-A run record of an Exudyn run may hold ``record["periodic"]`` (:mod:`runners.periodic_check`):
+A run record of an Exudyn run may hold ``record["periodic"]``
+(:mod:`runners.engines.periodic.cross_check`):
 the periodic engine's answer for the same case. Its columns in ``table.csv`` / ``table.json``
 (and ``map.csv``) are, for every impact factor k of :data:`IMPACT_KEYS`,
 

@@ -4,7 +4,8 @@ Every place that keeps or drops a run for not being steady (the report's claims,
 peaks and warnings, the adaptive grid, the resonance map, the hollow markers of the figures)
 asks :func:`steady_verdict`, so that the rule is stated once:
 
-- a run that carries ``steady_state`` (a periodic-engine run, :mod:`runners.periodic_summary`;
+- a run that carries ``steady_state`` (a periodic-engine run,
+:mod:`runners.engines.periodic.summary`;
   :class:`runners.run_summary_type.RunSummary` declares the field for that engine only) is
   judged by it (:data:`ETA`): ``"bounded"`` is :data:`STEADY`, ``"resonant"`` (no steady state
   exists: a Bloch wave of the undamped track travels with the load) is :data:`NOT_STEADY`,

@@ -52,7 +52,8 @@ def run(params: ParameterSet | None = None, model: str = "sprung", *, speed_kmh:
     model : {"sprung", "vehicle", "force", "train"}
         Sprung mass (Eq. 19), the full vehicle (car body, bogies, wheelsets), a moving
         constant wheel load, or the parameter set's train (``params.with_train(...)``, a
-        scenario's ``[train]``; both engines: :func:`runners.periodic_train.periodic_train`).
+        scenario's ``[train]``; both engines:
+        :func:`runners.engines.periodic.train.periodic_train`).
     speed_kmh : float
         Speed in km/h, > 0 and <= 1000 (converted to m/s inside).
     engine : {"exudyn", "periodic"}, optional

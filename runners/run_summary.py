@@ -51,7 +51,7 @@ def static_loads(result: ExudynResult) -> float | np.ndarray:
 def static_force(result: ExudynResult) -> float:
     """R_s of the contact force's impact factor (Eq. 23), N: the vehicle's static wheel load;
     for a train its largest static wheel load (the largest force of any wheel is compared
-    with it, as :mod:`runners.periodic_train` does)."""
+    with it, as :mod:`runners.engines.periodic.train` does)."""
     return float(np.max(static_loads(result)))
 
 

@@ -2,7 +2,7 @@
 json`` declared once, with its unit, its meaning and the engines whose summary holds it.
 
 Both engines build their summary as a plain dict (:func:`runners.run_summary.summarize` for
-Exudyn, :func:`runners.periodic_summary.periodic_summary` for the periodic engine);
+Exudyn, :func:`runners.engines.periodic.summary.periodic_summary` for the periodic engine);
 :meth:`RunSummary.from_dict` checks it against this declaration (a key missing, or one not
 declared for that engine, is an error) and :meth:`RunSummary.to_dict` gives it back, which is
 what ``run --format json`` prints and ``summary.json`` holds.

@@ -30,14 +30,15 @@ Record (``runs/<key>.json``)::
      "periodic": {...}}   (optional: the cross-check, below)
 
 Engines. A case whose parameters say ``solver.engine = "periodic"`` is run by the periodic
-steady-state engine (:func:`runners.periodic.periodic_run`, its summary
-:func:`runners.periodic_summary.periodic_summary`, with ``engine`` and ``steady_state``);
+steady-state engine (:func:`runners.engines.periodic.single.periodic_run`, its summary
+:func:`runners.engines.periodic.summary.periodic_summary`, with ``engine`` and ``steady_state``);
 the engine is a parameter, so it is part of the key and the two engines never share a run
 file. Its refusals (Hertz contact, an irregular rail) come from :func:`expand_cases`, before
 any run. With ``cross_check`` (the default of ``sweep``, ``map`` and ``paper`` on the
 command line; ``--no-periodic`` turns it off) every Exudyn run whose case the periodic engine
 solves also gets the periodic engine's answer, computed in the same worker after the Exudyn
-run and kept in the run file as ``"periodic"`` (:mod:`runners.periodic_check`); a resumed
+run and kept in the run file as ``"periodic"`` (:mod:`runners.engines.periodic.cross_check`); a
+resumed
 sweep computes it for the finished Exudyn runs whose files lack it (older files, or files of a
 sweep run with ``--no-periodic``) and rewrites those files.
 """

@@ -5,8 +5,8 @@ over speed, of the Eurocode's HSLM-A1 to A10 and the library's suspended trains 
 tracks: the paper's baseline bearing k_s = 6.5e8 N/m² and the two soft bearings 6.5e7 and
 6.5e6 (Section 5.2), each without track damping (the paper's tracks) and with Table 1's
 (c_p = c_s = 7.5e4). Every number is the periodic steady-state engine's: the HSLM family from
-moving unit forces (:func:`runners.periodic_family.periodic_family`, ten trains per solve),
-each suspended train by :func:`runners.periodic_train.periodic_train`. Undamped tracks are
+moving unit forces (:func:`runners.engines.periodic.family.periodic_family`, ten trains per solve),
+each suspended train by :func:`runners.engines.periodic.train.periodic_train`. Undamped tracks are
 decided bounded / resonant / undecided by the engine's η → 0 sequence; only bounded values
 enter the "which train governs" answer.
 
@@ -105,7 +105,7 @@ class TrainPlan:
     speeds_kmh : tuple of float
     tracks : tuple of TrackCase
     family : tuple of str
-        Axle-load library trains solved together (:func:`runners.periodic_family.
+        Axle-load library trains solved together (:func:`runners.engines.periodic.family.
         periodic_family`).
     suspended : tuple of str
         Suspended library trains, one job each.
@@ -128,7 +128,7 @@ class TrainPlan:
 DEFAULT_STRIDES = {"AVE-S103": 5}
 """The 8-car AVE-S103 every 50 km/h: its periodic runs cost 30-40 s on a damped track and
 ~200 s on an undamped one at 200 km/h (32 axles, 1024 wheel pairs in the contact system;
-runners/periodic_train.py), 25 times a one-car train's."""
+runners/engines/periodic/train.py), 25 times a one-car train's."""
 
 
 def default_train_plan() -> TrainPlan:
@@ -160,7 +160,7 @@ class Job:
         return "HSLM family" if self.family else self.trains[0]
 
     def key(self, base: ParameterSet) -> str:
-        from slabtrack.runners.periodic import PeriodicSettings
+        from slabtrack.runners.engines.periodic.single import PeriodicSettings
 
         canonical = json.dumps({
             "schema": STUDY_SCHEMA, "params": self.track.params(base).to_dict(),
@@ -206,7 +206,7 @@ def planned_trains(plan: TrainPlan) -> dict[float, list[str]]:
 
 def check_train_plan(plan: TrainPlan) -> None:
     """Every train of ``plan`` is in the library and of the right kind, before any work."""
-    from slabtrack.runners.periodic_train import check_train
+    from slabtrack.runners.engines.periodic.train import check_train
 
     for name in plan.family + plan.suspended:
         library_train(name)
@@ -233,8 +233,8 @@ ROW_KEYS = ("impact_rail_deflection_pad", "impact_rail_deflection_mid",
 def run_job(job: Job, base: ParameterSet, key: str) -> dict[str, Any]:
     """Compute one job: a record with one row per train (``rows``), or ``status: failed``
     and the error (a job never raises: one bad job does not stop the study)."""
-    from slabtrack.runners.periodic_family import periodic_family
-    from slabtrack.runners.periodic_train import periodic_train
+    from slabtrack.runners.engines.periodic.family import periodic_family
+    from slabtrack.runners.engines.periodic.train import periodic_train
 
     start = time.perf_counter()
     record: dict[str, Any] = {"schema": STUDY_SCHEMA, "key": key, "track": job.track.name,

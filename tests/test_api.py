@@ -185,7 +185,7 @@ def test_errors_name_the_api_arguments(call, message):
 def test_import_slabtrack_imports_no_engine():
     code = ("import sys, slabtrack; print(sorted(m for m in ('exudyn', 'scipy', "
             "'scipy.signal', 'matplotlib', 'slabtrack.runners.simulate', "
-            "'slabtrack.runners.periodic', 'slabtrack.runners.engines.exudyn', "
+            "'slabtrack.runners.engines.periodic.single', 'slabtrack.runners.engines.exudyn', "
             "'slabtrack.runners.engines.periodic') if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True, cwd=REPO)

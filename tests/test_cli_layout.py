@@ -80,7 +80,7 @@ def test_a_command_module_that_fails_to_import_is_an_error(monkeypatch, tmp_path
 def test_help_imports_no_engine():
     code = ("import sys; from slabtrack.runners.cli import build_parser; build_parser(); "
             "print(sorted(m for m in ('exudyn', 'scipy', 'matplotlib', 'slabtrack.runners.sweep',"
-            " 'slabtrack.runners.simulate', 'slabtrack.runners.periodic', "
+            " 'slabtrack.runners.simulate', 'slabtrack.runners.engines.periodic.single', "
             "'slabtrack.runners.engines.exudyn', 'slabtrack.runners.engines.periodic') "
             "if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,

@@ -1,4 +1,4 @@
-"""The periodic steady-state engine (runners/periodic.py, models/track_cell.py).
+"""The periodic steady-state engine (runners/engines/periodic/single.py, models/track_cell.py).
 
 How the tolerances are set
 --------------------------
@@ -40,7 +40,7 @@ from slabtrack.models.parameters import ParameterSet
 from slabtrack.models.presets import preset
 from slabtrack.models.track_cell import rail_receptance, rail_receptance_direct, track_cell
 from slabtrack.postprocess.impact import lowpass
-from slabtrack.runners.periodic import (
+from slabtrack.runners.engines.periodic.single import (
     IMPACT_KEYS,
     PeriodicSettings,
     _decide,
@@ -88,7 +88,11 @@ def test_real_wave_mirrored_frequencies_equal_direct():
 
 
 def _accumulated(model, speed_kmh, ring):
-    from slabtrack.runners.periodic import _Accumulator, _geometry, samples_per_period
+    from slabtrack.runners.engines.periodic.single import (
+        _Accumulator,
+        _geometry,
+        samples_per_period,
+    )
 
     params = preset("table1-damped")
     settings = PeriodicSettings()
@@ -134,7 +138,7 @@ def test_gmres_contact_solve_equals_dense_solve():
     (D_w A + I) P = Q formed explicitly: the engine accepts GMRES at a true residual of
     1e-12 of the load, so with the system's condition number (~1e2 here, asserted < 1e3) the
     error is below 1e-9 of the solution (2-norms)."""
-    from slabtrack.runners.periodic import _gmres_solve
+    from slabtrack.runners.engines.periodic.single import _gmres_solve
 
     acc, D_w, Q = _accumulated("vehicle", 200.0, 8)
     A, _ = acc.operators()
@@ -486,7 +490,7 @@ def test_bench_smoke():
 
 def test_solve_failure_is_one_line_naming_the_run():
     from slabtrack.models.errors import SimulationError
-    from slabtrack.runners.periodic import solve_failure
+    from slabtrack.runners.engines.periodic.single import solve_failure
 
     what = "the periodic sprung run at 200 km/h"
     err = solve_failure(what, np.linalg.LinAlgError("Singular matrix"))
@@ -502,7 +506,8 @@ def test_solve_failure_is_one_line_naming_the_run():
 def test_a_singular_periodic_system_gives_one_json_object_and_exit_1(monkeypatch, capsys):
     import json
 
-    from slabtrack.runners import cli, periodic
+    from slabtrack.runners import cli
+    from slabtrack.runners.engines.periodic import single as periodic
 
     def singular(*args, **kwargs):
         raise np.linalg.LinAlgError("Singular matrix")
@@ -521,11 +526,12 @@ def test_a_singular_periodic_system_gives_one_json_object_and_exit_1(monkeypatch
 # -- the time estimate (before anything is built) ---------------------------------------------
 
 def test_the_time_estimate_follows_the_measured_runs():
-    from slabtrack.runners.periodic import _ring_sizes, periodic_time
+    from slabtrack.runners.engines.periodic.single import _ring_sizes, periodic_time
 
     damped = preset("table1-damped")
     times = [periodic_time(damped, "sprung", v / 3.6) for v in (108, 200, 300)]
-    # measured 0.62 / 0.22 / 0.13 s of CPU (runners/periodic.py, SECONDS_PER_KAPPA_SAMPLE)
+    # measured 0.62 / 0.22 / 0.13 s of CPU (runners/engines/periodic/single.py,
+    # SECONDS_PER_KAPPA_SAMPLE)
     assert times[0] > times[1] > times[2] and 0.1 < times[1] < 0.5
     assert periodic_time(damped, "vehicle", 200 / 3.6) > times[1]
     # undamped: the three loss factors, a softer bearing a denser ring (measured 256 / 512 /
@@ -563,7 +569,7 @@ def test_a_studys_estimate_counts_the_cross_checks():
 
 def test_the_memory_refusal_of_an_axle_load_train_names_the_train():
     from slabtrack.models import trains as tr
-    from slabtrack.runners.periodic_train import periodic_train
+    from slabtrack.runners.engines.periodic.train import periodic_train
 
     coach = tr.AxleLoadCar((1.0, 3.5), (1.0e5, 1.2e5), 6.0, "coach")
     long = tr.Train("long", (coach,) * 2000, (tr.Coupling(gap=1.0),) * 1999)

@@ -1,4 +1,4 @@
-"""``run --engine periodic`` (runners/cli/run_command.py, runners/periodic_summary.py).
+"""``run --engine periodic`` (runners/cli/run_command.py, runners/engines/periodic/summary.py).
 
 What is checked: the summary keys against the Exudyn summary's
 (:func:`postprocess.impact.run_summary` on a synthetic run, so no Exudyn run is needed), that
@@ -19,9 +19,10 @@ from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.models.presets import preset
 from slabtrack.postprocess.impact import run_summary
-from slabtrack.runners import cli, periodic_train
-from slabtrack.runners.periodic import PeriodicSettings, periodic_run
-from slabtrack.runners.periodic_summary import (
+from slabtrack.runners import cli
+from slabtrack.runners.engines.periodic import train as periodic_train
+from slabtrack.runners.engines.periodic.single import PeriodicSettings, periodic_run
+from slabtrack.runners.engines.periodic.summary import (
     ENGINE,
     RESPONSE_KEYS,
     TIME_DOMAIN_ONLY,

@@ -1,4 +1,4 @@
-"""The axle-load family (runners.periodic_family): superposed unit forces equal the periodic
+"""The axle-load family (runners.engines.periodic.family): superposed unit forces equal the periodic
 engine's train run, train by train.
 
 The superposition is exact algebra on the same ring and samples (module docstring), so the
@@ -18,9 +18,9 @@ from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.models.presets import preset
 from slabtrack.models.trains import hslm_a, train
-from slabtrack.runners.periodic import PeriodicSettings
-from slabtrack.runners.periodic_family import FAMILY_KEYS, periodic_family
-from slabtrack.runners.periodic_train import periodic_train
+from slabtrack.runners.engines.periodic.family import FAMILY_KEYS, periodic_family
+from slabtrack.runners.engines.periodic.single import PeriodicSettings
+from slabtrack.runners.engines.periodic.train import periodic_train
 
 SHORT = [hslm_a("short-A", 2, 18.0, 2.0, 170e3), hslm_a("short-B", 2, 21.0, 3.0, 200e3)]
 """Two short HSLM-like trains with different coach lengths, bogie spacings and loads: their
@@ -96,8 +96,8 @@ def test_library_hslm_offsets_need_few_unit_forces():
     """HSLM's axles (0.0125 m grid) fall on at most 4 remainders of the 0.05 m samples at
     300 km/h (N_t = 120): the family costs a few passage correlations, not ten runs."""
     from slabtrack.models.track_cell import track_cell
-    from slabtrack.runners.periodic import samples_per_period
-    from slabtrack.runners.periodic_family import _axle_split
+    from slabtrack.runners.engines.periodic.family import _axle_split
+    from slabtrack.runners.engines.periodic.single import samples_per_period
 
     params = ParameterSet()
     cell = track_cell(params)

@@ -1,4 +1,4 @@
-"""The periodic engine for trains (runners/periodic_train.py; issue 18 items 3 and 6).
+"""The periodic engine for trains (runners/engines/periodic/train.py; issue 18 items 3 and 6).
 
 How the tolerances are set
 --------------------------
@@ -41,8 +41,12 @@ from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.models.presets import preset
 from slabtrack.models.trains import AxleLoadCar, Coupling, SuspendedCar, Train, train
-from slabtrack.runners.periodic import PeriodicSettings, _periodic_upsampled, periodic_run
-from slabtrack.runners.periodic_train import check_train, periodic_train
+from slabtrack.runners.engines.periodic.single import (
+    PeriodicSettings,
+    _periodic_upsampled,
+    periodic_run,
+)
+from slabtrack.runners.engines.periodic.train import check_train, periodic_train
 from tests import dynamic_oracle as oracle
 from tests.test_periodic import _oracle_track  # the same finite track as the force's test
 
@@ -245,7 +249,7 @@ def test_a_train_above_the_memory_limit_is_refused_with_its_estimate():
     from slabtrack.models import trains as tr
     from slabtrack.models.errors import InputError as Refused
     from slabtrack.models.parameters import ParameterSet as Params
-    from slabtrack.runners.periodic_train import periodic_train as run_train
+    from slabtrack.runners.engines.periodic.train import periodic_train as run_train
 
     coach = tr.AxleLoadCar((1.0, 3.5), (1.0e5, 1.2e5), 6.0, "coach")
     long = tr.Train("long", (coach,) * 2000, (tr.Coupling(gap=1.0),) * 1999)

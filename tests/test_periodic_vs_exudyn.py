@@ -39,7 +39,8 @@ tol = e_exudyn + e_periodic + d_model, per quantity, each computed in the test:
   last change bounds the final ring's error).
 * **d_model** = 0: both engines use the same finite-element model (Hermite rail elements per
   bay, the slab beams, pad and bearing spring-dampers, the bilateral contact through the
-  rail's shape functions; ``runners/periodic.py``'s docstring). What Exudyn has and the
+  rail's shape functions; ``runners/engines/periodic/single.py``'s docstring). What Exudyn has and
+  the
   infinite periodic track has not, the rail ends, lie >= 45 m from the observation points
   and >= 20 m from the wheels in the settled window (``solver.end_margin``); the static
   influence decays by e^{-1} per ~1 m of rail, and what returns dynamically from the ends is
@@ -91,8 +92,8 @@ import pytest
 from slabtrack.models import trains
 from slabtrack.models.presets import preset
 from slabtrack.models.units import kmh_to_ms
-from slabtrack.runners.periodic import IMPACT_KEYS, PeriodicSettings, periodic_run
-from slabtrack.runners.periodic_train import periodic_train
+from slabtrack.runners.engines.periodic.single import IMPACT_KEYS, PeriodicSettings, periodic_run
+from slabtrack.runners.engines.periodic.train import periodic_train
 
 # Exudyn runs in module-scoped fixtures and most tests
 pytestmark = [pytest.mark.slow, pytest.mark.exudyn]

@@ -501,7 +501,7 @@ def test_lines_named_in_keep_stay_in_view_when_unsteady_runs_are_clipped():
 def _moving_force_train_result():
     from slabtrack.models.presets import preset
     from slabtrack.models.trains import AxleLoadCar, Train
-    from slabtrack.runners.periodic_train import periodic_train
+    from slabtrack.runners.engines.periodic.train import periodic_train
 
     cars = (AxleLoadCar((0.0, 2.5, 17.0, 19.5), (170e3,) * 4, length=22.0),) * 2
     return periodic_train(preset("table1-damped"), Train("two-car-axles", cars), 300 / 3.6)
@@ -512,7 +512,7 @@ def test_moving_force_train_force_png_is_the_passage_not_flat_lines():
     """Every contact force of a moving-force train is its axle load: ``force.png`` shows the
     rail deflection at the observation points over the passage (dynamic, static and their
     difference), every drawn curve varying, and says why."""
-    from slabtrack.runners.periodic_summary import force_plot
+    from slabtrack.runners.engines.periodic.summary import force_plot
 
     result = _moving_force_train_result()
     assert np.ptp(result.contact_force) == 0.0  # the premise: flat forces

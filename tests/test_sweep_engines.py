@@ -17,8 +17,8 @@ from slabtrack.models.presets import preset
 from slabtrack.models.units import kmh_to_ms
 from slabtrack.postprocess.cross_check import IMPACT_KEYS, cross_check_columns
 from slabtrack.runners import cli
-from slabtrack.runners import periodic_check as pc
-from slabtrack.runners.periodic import periodic_run
+from slabtrack.runners.engines.periodic import cross_check as pc
+from slabtrack.runners.engines.periodic.single import periodic_run
 from slabtrack.runners.sweep_cases import case_key
 from slabtrack.runners.sweep_files import collect
 

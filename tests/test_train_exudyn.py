@@ -246,7 +246,8 @@ def test_run_with_a_train_and_a_model_is_refused(capsys):
 def test_run_of_a_one_car_train_in_the_periodic_engine_is_the_vehicle(capsys):
     """``run --train Paper-Table1 --engine periodic`` (the paper's car as a one-car train)
     gives the periodic vehicle run's numbers through the whole command: both are the same
-    contact system (runners/periodic_train.py; the engine-level equality is asserted to 1e-10
+    contact system (runners/engines/periodic/train.py; the engine-level equality is asserted to
+    1e-10
     in tests/test_periodic_train.py), so every response key agrees to round-off (1e-9)."""
     from slabtrack.runners import cli
 
@@ -283,8 +284,8 @@ def test_api_run_of_a_train_in_the_periodic_engine_equals_periodic_train():
     """slabtrack.run(..., engine='periodic') of an axle-load train is periodic_train's result
     (the same call; the summary to 1e-12)."""
     import slabtrack
-    from slabtrack.runners.periodic_summary import periodic_summary
-    from slabtrack.runners.periodic_train import periodic_train
+    from slabtrack.runners.engines.periodic.summary import periodic_summary
+    from slabtrack.runners.engines.periodic.train import periodic_train
 
     train = trains.train("HSLM-A1")
     params = preset("table1-damped").with_train(train)

@@ -11,7 +11,7 @@ import pytest
 from slabtrack.models.errors import InputError
 from slabtrack.postprocess.train_report import Band, governing, not_bounded, plot_trains
 from slabtrack.runners import train_study as ts
-from slabtrack.runners.periodic_train import periodic_train
+from slabtrack.runners.engines.periodic.train import periodic_train
 
 TINY = ts.TrainPlan("tiny", (300.0,), tracks=(ts.TRACKS[3],), family=("HSLM-A1", "HSLM-A9"),
                     suspended=("Paper-Table1",), exudyn_checks=())
@@ -85,7 +85,7 @@ def test_failed_job_is_recorded_and_retried(tmp_path, monkeypatch):
     def broken(*args, **kwargs):
         raise RuntimeError("solver exploded")
 
-    monkeypatch.setattr("slabtrack.runners.periodic_train.periodic_train", broken)
+    monkeypatch.setattr("slabtrack.runners.engines.periodic.train.periodic_train", broken)
     with cf.ThreadPoolExecutor(1) as pool:
         out = ts.run_train_study(tmp_path, plan, executor=pool, progress=False)
     assert (out.n_failed, out.n_missing) == (1, 1)

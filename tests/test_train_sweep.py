@@ -15,10 +15,10 @@ from slabtrack.models.presets import preset
 from slabtrack.models.units import kmh_to_ms
 from slabtrack.postprocess.sweep_table import flatten_parameters, table_row
 from slabtrack.runners import cli
+from slabtrack.runners.engines.periodic.cross_check import periodic_check
+from slabtrack.runners.engines.periodic.summary import RESPONSE_KEYS, periodic_summary
+from slabtrack.runners.engines.periodic.train import periodic_train
 from slabtrack.runners.map_responses import check_response, model_responses
-from slabtrack.runners.periodic_check import periodic_check
-from slabtrack.runners.periodic_summary import RESPONSE_KEYS, periodic_summary
-from slabtrack.runners.periodic_train import periodic_train
 from slabtrack.runners.sweep_cases import case_key
 from tests.test_train_cli import _refused
 

@@ -199,7 +199,7 @@ def _bench_family(solver, params, args: argparse.Namespace, speeds: list[float])
 def _periodic_row(line, ratio: float | None, repeat: float | None) -> str:
     """One table row of :func:`_bench_periodic` (impact factors: periodic, then Exudyn; the
     periodic run's wall time after the Exudyn run of the previous case, then repeated)."""
-    from slabtrack.runners.periodic import IMPACT_KEYS
+    from slabtrack.runners.engines.periodic.single import IMPACT_KEYS
 
     p, e = line.periodic, line.exudyn
     cells = []

@@ -10,9 +10,10 @@ time histories, with the parameter set, solver settings and versions embedded as
 atomically (temporary file, then rename).
 
 With ``--engine periodic`` (``solver.engine = "periodic"``) the run is the periodic
-steady-state engine's (:mod:`runners.periodic`): its refusals come first, then the same
+steady-state engine's (:mod:`runners.engines.periodic.single`): its refusals come first, then the
+same
 folder rule, with ``periodic.npz``, ``summary.json`` and a one-period ``force.png``
-(:mod:`runners.periodic_summary`).
+(:mod:`runners.engines.periodic.summary`).
 """
 
 from __future__ import annotations

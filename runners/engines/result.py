@@ -78,7 +78,8 @@ class RunResult:
     histories : RunHistories
         Time histories (arrays, SI).
     engine_result : ExudynResult or PeriodicResult
-        The engine's own result (:mod:`runners.exudyn_result`, :mod:`runners.periodic`),
+        The engine's own result (:mod:`runners.exudyn_result`,
+        :mod:`runners.engines.periodic.single`),
         from which the engine writes the files (:meth:`save`).
     """
 

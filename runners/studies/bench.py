@@ -19,14 +19,14 @@ from slabtrack.models.parameters import ENGINES, ParameterSet
 from slabtrack.models.units import kmh_to_ms
 from slabtrack.runners.engines.base import Engine, FamilySolver
 from slabtrack.runners.engines.case import Case
-from slabtrack.runners.engines.registry import engine
-from slabtrack.runners.periodic import (
+from slabtrack.runners.engines.periodic.single import (
     PeriodicResult,
     PeriodicSettings,
     check_periodic_inputs,
     periodic_run,
 )
-from slabtrack.runners.periodic_summary import RESPONSE_KEYS
+from slabtrack.runners.engines.periodic.summary import RESPONSE_KEYS
+from slabtrack.runners.engines.registry import engine
 
 COMPARED = tuple(k for k in RESPONSE_KEYS if k != "max_rail_under_wheel_m")
 """Summary keys compared between the engines (the ``run --format json`` names; the rail

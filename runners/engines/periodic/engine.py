@@ -1,7 +1,8 @@
 """The periodic engine behind the engine interface: an adapter over its refusals, run and
-time estimate (:mod:`runners.periodic_train`, :mod:`runners.periodic`) and its summary and
-files (:mod:`runners.periodic_summary`); it is also a
-:class:`~runners.engines.base.FamilySolver` (:mod:`runners.periodic_family`).
+time estimate (:mod:`runners.engines.periodic.train`, :mod:`runners.engines.periodic.single`) and
+its summary and
+files (:mod:`runners.engines.periodic.summary`); it is also a
+:class:`~runners.engines.base.FamilySolver` (:mod:`runners.engines.periodic.family`).
 
 The adapter imports no SciPy: what an engine is and offers (its name, its cross-check, its
 capabilities) is known without loading the engine's modules, so that a refusal of the
@@ -26,9 +27,9 @@ from slabtrack.runners.run_summary_type import PERIODIC, RunSummary
 if TYPE_CHECKING:
     from slabtrack.models.parameters import ParameterSet
     from slabtrack.models.trains import Train
-    from slabtrack.runners.periodic import PeriodicSettings
-    from slabtrack.runners.periodic_family import FamilyResult
-    from slabtrack.runners.periodic_train import PeriodicTrainResult
+    from slabtrack.runners.engines.periodic.family import FamilyResult
+    from slabtrack.runners.engines.periodic.single import PeriodicSettings
+    from slabtrack.runners.engines.periodic.train import PeriodicTrainResult
 
 
 class PeriodicEngine:
@@ -47,17 +48,17 @@ class PeriodicEngine:
     cross_check = None
 
     def check(self, case: Case) -> None:
-        """Refuse what :func:`runners.periodic_train.check_periodic_case` refuses (Hertz
+        """Refuse what :func:`runners.engines.periodic.train.check_periodic_case` refuses (Hertz
         contact, an irregular rail, a train it cannot solve, a run above
         ``solver.max_memory``, ...)."""
-        from slabtrack.runners.periodic_train import check_periodic_case
+        from slabtrack.runners.engines.periodic.train import check_periodic_case
 
         check_periodic_case(case.params, case.model, kmh_to_ms(case.speed_kmh))
 
     def estimate(self, case: Case) -> Estimate:
         """Weight 1 in a study's bar (no time steps), no distance bar, and the estimated
-        time of the run (:func:`runners.periodic_train.periodic_case_time`)."""
-        from slabtrack.runners.periodic_train import periodic_case_time
+        time of the run (:func:`runners.engines.periodic.train.periodic_case_time`)."""
+        from slabtrack.runners.engines.periodic.train import periodic_case_time
 
         self.check(case)
         seconds = periodic_case_time(case.params, case.model, kmh_to_ms(case.speed_kmh))
@@ -65,12 +66,12 @@ class PeriodicEngine:
                         cost=study_cost([], 1, [seconds]))
 
     def run(self, case: Case, progress: Progress | None = None) -> RunResult:
-        """The moving steady state (:func:`runners.periodic_train.periodic_case`) and its
-        summary (:func:`runners.periodic_summary.periodic_summary`); the run reports no
+        """The moving steady state (:func:`runners.engines.periodic.train.periodic_case`) and its
+        summary (:func:`runners.engines.periodic.summary.periodic_summary`); the run reports no
         progress. Histories: one period of the wheels, the passage over the observation
         points."""
-        from slabtrack.runners.periodic_summary import periodic_summary
-        from slabtrack.runners.periodic_train import periodic_case
+        from slabtrack.runners.engines.periodic.summary import periodic_summary
+        from slabtrack.runners.engines.periodic.train import periodic_case
 
         result = periodic_case(case.params, case.model, kmh_to_ms(case.speed_kmh))
         summary = periodic_summary(result)
@@ -84,51 +85,52 @@ class PeriodicEngine:
                          histories=histories, engine_result=result)
 
     def answer(self, case: Case) -> dict[str, Any]:
-        """The cross-check record of ``case`` (:func:`runners.periodic_check.periodic_check`:
-        the response keys, or refused, or failed)."""
-        from slabtrack.runners.periodic_check import periodic_check
+        """The cross-check record of ``case``
+        (:func:`runners.engines.periodic.cross_check.periodic_check`: the response keys, or
+        refused, or failed)."""
+        from slabtrack.runners.engines.periodic.cross_check import periodic_check
 
         return periodic_check(case.params, case.model, case.speed_kmh)
 
     def arrays(self, result: RunResult) -> dict[str, np.ndarray]:
         """One period's histories and the passage, with the summary as JSON
-        (:func:`runners.periodic_summary.periodic_arrays`)."""
-        from slabtrack.runners.periodic_summary import periodic_arrays
+        (:func:`runners.engines.periodic.summary.periodic_arrays`)."""
+        from slabtrack.runners.engines.periodic.summary import periodic_arrays
 
         return periodic_arrays(result.engine_result, result.summary.to_dict())
 
     def save(self, result: RunResult, out: Path, plot: bool = True) -> None:
         """``periodic.npz``, ``summary.json`` and with ``plot`` ``force.png``
-        (:func:`runners.periodic_summary.save_periodic`)."""
-        from slabtrack.runners.periodic_summary import save_periodic
+        (:func:`runners.engines.periodic.summary.save_periodic`)."""
+        from slabtrack.runners.engines.periodic.summary import save_periodic
 
         save_periodic(result.engine_result, out, result.summary.to_dict(), plot=plot)
 
     def figure(self, result: RunResult, path: Path | None = None) -> Any:
         """One period of the contact force of every wheel
-        (:func:`runners.periodic_summary.force_plot`)."""
-        from slabtrack.runners.periodic_summary import force_plot
+        (:func:`runners.engines.periodic.summary.force_plot`)."""
+        from slabtrack.runners.engines.periodic.summary import force_plot
 
         return force_plot(result.engine_result, path)
 
     def warning(self, result: RunResult) -> str | None:
         """The line of a resonant or undecided run
-        (:func:`runners.periodic_summary.steady_state_warning`)."""
-        from slabtrack.runners.periodic_summary import steady_state_warning
+        (:func:`runners.engines.periodic.summary.steady_state_warning`)."""
+        from slabtrack.runners.engines.periodic.summary import steady_state_warning
 
         return steady_state_warning(result.summary.to_dict())
 
     def run_family(self, params: ParameterSet, trains: Sequence[Train], speed_kmh: float,
                    settings: PeriodicSettings | None = None) -> FamilyResult:
         """The axle-load ``trains`` in one solve of moving unit forces
-        (:func:`runners.periodic_family.periodic_family`)."""
-        from slabtrack.runners.periodic_family import periodic_family
+        (:func:`runners.engines.periodic.family.periodic_family`)."""
+        from slabtrack.runners.engines.periodic.family import periodic_family
 
         return periodic_family(params, list(trains), kmh_to_ms(speed_kmh), settings)
 
     def run_train(self, params: ParameterSet, train: Train, speed_kmh: float,
                   settings: PeriodicSettings | None = None) -> PeriodicTrainResult:
-        """The axle-load ``train`` alone (:func:`runners.periodic_train.periodic_train`)."""
-        from slabtrack.runners.periodic_train import periodic_train
+        """The axle-load ``train`` alone (:func:`runners.engines.periodic.train.periodic_train`)."""
+        from slabtrack.runners.engines.periodic.train import periodic_train
 
         return periodic_train(params, train, kmh_to_ms(speed_kmh), settings)

@@ -6,16 +6,16 @@ sweep keeps it too. The table's ``periodic_*`` columns come from it
 (:mod:`postprocess.cross_check`). What it holds:
 
 - ``{"status": "ok", "steady_state": "bounded" | "resonant" | "undecided", <the response keys
-  of runners.periodic_summary.RESPONSE_KEYS>, "kappa_converged", "wall_time_s"}`` when the
+  of runners.engines.periodic.summary.RESPONSE_KEYS>, "kappa_converged", "wall_time_s"}`` when the
   periodic engine solved the case;
 - ``{"status": "refused", "reason": "contact.law = 'hertz': ..."}`` for a case the engine does
   not solve (Hertz contact, an irregular rail, a mixed train:
-  :func:`runners.periodic_train.check_periodic_case`);
+  :func:`runners.engines.periodic.train.check_periodic_case`);
 - ``{"status": "failed", "error": "Type: message"}`` if it raised (the Exudyn result stands).
 
 The parameter set is the Exudyn run's own (``solver.engine`` is not read by the engine), so
 both engines see the same track, vehicle (or train: model ``"train"`` runs
-:func:`runners.periodic_train.periodic_train`) and speed.
+:func:`runners.engines.periodic.train.periodic_train`) and speed.
 """
 
 from __future__ import annotations
@@ -25,8 +25,8 @@ from typing import Any
 from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.models.units import kmh_to_ms
-from slabtrack.runners.periodic_summary import RESPONSE_KEYS, periodic_summary
-from slabtrack.runners.periodic_train import check_periodic_case, periodic_case
+from slabtrack.runners.engines.periodic.summary import RESPONSE_KEYS, periodic_summary
+from slabtrack.runners.engines.periodic.train import check_periodic_case, periodic_case
 
 
 def periodic_check(params: ParameterSet, model: str, speed_kmh: float) -> dict[str, Any]:

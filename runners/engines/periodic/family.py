@@ -7,20 +7,21 @@ during the train's passage is the superposition of moving unit forces' passages,
     w(t) = Σ_j P_j w_1(t + x_j / v; r_j),
 
 and its static counterpart likewise. :func:`periodic_family` computes them once per speed
-with the periodic engine (:mod:`runners.periodic`: Floquet-Bloch over the slab index,
+with the periodic engine (:mod:`runners.engines.periodic.single`: Floquet-Bloch over the slab index,
 harmonics of T = l_s / v, the engine's own N_t) on a ring long enough for the longest train,
 and every train of the family (HSLM-A1 to A10: ten trains for about the cost of one) from
 them. Exact, with no interpolation: axle j is k_j whole samples h = l_s / N_t and a
 remainder r_j in [0, h) ahead of the rear axle; one unit force is solved per distinct
 remainder (the Brillouin-zone sums, the cost, are shared: only the cheap passage
 cross-correlation is per force), and axle j's passage is its remainder's force's, shifted by
-k_j samples. A one-train family equals :func:`runners.periodic_train.periodic_train` of that
+k_j samples. A one-train family equals :func:`runners.engines.periodic.train.periodic_train` of that
 train on the same ring to round-off (tests/test_periodic_family.py).
 
 The ring: the engine's first-ring rule for the longest train (a shorter ring overlays the
 train on its own periodic image), doubled until every train's impact factors and maxima
 change by at most ``settings.kappa_tol``. An undamped track is decided bounded / resonant /
-undecided per train by the engine's η → 0 sequence (:func:`runners.periodic._decide`).
+undecided per train by the engine's η → 0 sequence
+(:func:`runners.engines.periodic.single._decide`).
 
 What it does not give: the rail deflection under each axle (a unit force's solve knows it
 under that force only; a train's needs the force's response at every other axle's position
@@ -41,7 +42,7 @@ from slabtrack.models.track_cell import TrackCell, track_cell
 from slabtrack.models.trains import Train
 from slabtrack.models.units import ms_to_kmh
 from slabtrack.postprocess.impact import impact_factor
-from slabtrack.runners.periodic import (
+from slabtrack.runners.engines.periodic.single import (
     PeriodicSettings,
     _Accumulator,
     _decide,
@@ -52,7 +53,7 @@ from slabtrack.runners.periodic import (
     samples_per_period,
     solve_failure,
 )
-from slabtrack.runners.periodic_train import check_train
+from slabtrack.runners.engines.periodic.train import check_train
 
 FAMILY_KEYS = ("impact_rail_deflection_pad", "impact_rail_deflection_mid",
                "max_rail_deflection_pad_m", "max_rail_deflection_mid_m",
@@ -95,7 +96,7 @@ class FamilyResult:
     speed : float
         m/s.
     samples_per_period : int
-        N_t (the engine's rule, :func:`runners.periodic.samples_per_period`).
+        N_t (the engine's rule, :func:`runners.engines.periodic.single.samples_per_period`).
     kappa_points : int
         Ring size of the last loss factor.
     kappa_converged : bool
@@ -116,7 +117,7 @@ class FamilyResult:
 
 def _axle_split(train: Train, n_t: int, length: float) -> tuple[np.ndarray, np.ndarray]:
     """Whole samples k_j and remainders r_j in [0, h) of the axle offsets (h = l_s / N_t;
-    the floor's tolerance as :func:`runners.periodic._geometry`'s)."""
+    the floor's tolerance as :func:`runners.engines.periodic.single._geometry`'s)."""
     x = train.wheel_offsets()
     h = length / n_t
     k = np.floor(x / h + 1e-9).astype(int)
@@ -125,7 +126,7 @@ def _axle_split(train: Train, n_t: int, length: float) -> tuple[np.ndarray, np.n
 
 def _front_cell(train: Train, n_t: int, length: float) -> int:
     """Cell of the front axle at the period's last sample (the train's own passage window
-    ends ``margin`` cells after it, :func:`runners.periodic._geometry`)."""
+    ends ``margin`` cells after it, :func:`runners.engines.periodic.single._geometry`)."""
     x = float(train.wheel_offsets().max()) + (n_t - 1) * length / n_t
     return int(np.floor(x / length + 1e-9))
 
@@ -175,7 +176,7 @@ def _unit_passages(acc: _Accumulator, cell: TrackCell) -> tuple[np.ndarray, np.n
 
 def _change(a: dict, b: dict) -> float:
     """Largest change in impact-factor units: the impact factors, the maxima over their
-    static references (as :func:`runners.periodic._change`)."""
+    static references (as :func:`runners.engines.periodic.single._change`)."""
     out = [abs(a[k] - b[k]) for k in FAMILY_KEYS[:2]]
     for key, ref in (("max_rail_deflection_pad_m", "static_rail_deflection_pad_m"),
                      ("max_rail_deflection_mid_m", "static_rail_deflection_mid_m"),
@@ -195,7 +196,7 @@ def periodic_family(params: ParameterSet, trains: list[Train], speed: float,
     params : ParameterSet
         The track (the vehicle fields are not used: the trains carry their loads).
     trains : list of models.trains.Train
-        Axle-load trains (:func:`runners.periodic_train.check_train`), at least one.
+        Axle-load trains (:func:`runners.engines.periodic.train.check_train`), at least one.
     speed : float
         m/s, > 0.
     settings : PeriodicSettings, optional
@@ -208,7 +209,8 @@ def periodic_family(params: ParameterSet, trains: list[Train], speed: float,
     Raises
     ------
     models.errors.InputError
-        A suspended or mixed train, no train, or what the engine refuses (:func:`runners.periodic.
+        A suspended or mixed train, no train, or what the engine refuses
+        (:func:`runners.engines.periodic.single.
         check_periodic_inputs`).
     """
     start = time.perf_counter()
@@ -248,7 +250,8 @@ def _family(params: ParameterSet, trains: list[Train], speed: float,
     c_front = max(_front_cell(t, n_t, cell.length) for t in trains)
     # unit forces at the remainders, their passage over every cell a train's window reaches
     geo = _geometry(cell, params, remainders, speed, n_t, c_front + margin)
-    # the first ring of the longest train (runners.periodic.first_ring on its geometry)
+    # the first ring of the longest train (runners.engines.periodic.single.first_ring on its
+    # geometry)
     ring0 = min(max(settings.kappa_points, c_front + 2), settings.kappa_max_points)
     ring0 += ring0 % 2
     undamped = is_undamped(params, settings)

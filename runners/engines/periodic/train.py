@@ -1,25 +1,30 @@
 """The periodic steady-state engine for a train: many axles or many suspended cars (issue 18).
 
-:func:`periodic_train` runs the engine of :mod:`runners.periodic` (Floquet-Bloch over the slab
+:func:`periodic_train` runs the engine of :mod:`runners.engines.periodic.single` (Floquet-Bloch over
+the slab
 index, harmonic balance over T = l_s / v) for a :class:`models.trains.Train` at constant speed
 on the infinite periodic track, and returns the engine's result with the train's per-wheel
 static loads and impact factors (:class:`PeriodicTrainResult`).
 
 * **Axle-load trains** (moving constant forces, any number of axles; HSLM-A1 to A10): there
   is no contact system, the wheel loads are the given axle loads. The rail under each axle is
-  summed per Brillouin point directly (:meth:`runners.periodic._Accumulator._add_under`: one
+  summed per Brillouin point directly
+  (:meth:`runners.engines.periodic.single._Accumulator._add_under`: one
   FFT pair over the period and N_t (2 n_e + 2)² operations per κ point, whatever the number
   of axles) and the passage at the observation points is the engine's FFT cross-correlation
-  (:meth:`runners.periodic._Accumulator.observe`); neither the moving receptance of every
+  (:meth:`runners.engines.periodic.single._Accumulator.observe`); neither the moving receptance of
+  every
   axle pair nor its sums over the cell offsets Γ_q are formed. One axle is the engine's
   ``force`` model (tests/test_periodic_train.py: equal to 1e-10).
 * **Suspended trains** (every car a :class:`models.trains.SuspendedCar`): the contact system
   of the engine with the vehicle's dynamic stiffness block diagonal, one car's 4 x 4 block per
-  car (each exactly the ``vehicle`` model's, :func:`runners.periodic.wheel_dynamic_stiffness`
+  car (each exactly the ``vehicle`` model's,
+  :func:`runners.engines.periodic.single.wheel_dynamic_stiffness`
   with the car's eleven fields): the cars interact only through the track. One car is the
   engine's ``vehicle`` model. Articulated suspended trains are refused (no library train
   has one: their shared bogie would couple two bodies in one block).
-* The ring: the engine's first-ring rule (:func:`runners.periodic.first_ring`): the smallest
+* The ring: the engine's first-ring rule (:func:`runners.engines.periodic.single.first_ring`): the
+smallest
   even number of slabs longer than the cells the axles span plus those crossed in a period,
   then doubled until converged; undamped tracks decided bounded / resonant by the engine's
   η → 0 sequence.
@@ -70,7 +75,7 @@ from slabtrack.models.parameters import TRAIN_MODEL, ParameterSet
 from slabtrack.models.trains import AxleLoadCar, SuspendedCar, Train
 from slabtrack.models.units import ms_to_kmh
 from slabtrack.postprocess.impact import impact_factor
-from slabtrack.runners.periodic import (
+from slabtrack.runners.engines.periodic.single import (
     PeriodicResult,
     PeriodicSettings,
     _periodic_upsampled,
@@ -86,8 +91,9 @@ from slabtrack.runners.run_plan import check_model_agrees
 
 @dataclass(frozen=True, eq=False)
 class PeriodicTrainResult(PeriodicResult):
-    """The moving steady state of a train (SI; as :class:`runners.periodic.PeriodicResult`,
-    with ``model = "train"`` and one column per axle, front first).
+    """The moving steady state of a train (SI; as
+    :class:`runners.engines.periodic.single.PeriodicResult`, with ``model = "train"`` and one
+    column per axle, front first).
 
     The inherited contact-force impact factors compare the largest force of any wheel with
     the largest static wheel load (as for the single vehicle); the per-wheel arrays below
@@ -147,7 +153,8 @@ def check_train(train: Train) -> str:
 def train_dynamic_stiffness(params: ParameterSet, train: Train,
                             omega: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The suspended train's dynamic stiffness condensed to its wheels and its static wheel
-    loads: block diagonal, each car's block :func:`runners.periodic.wheel_dynamic_stiffness`
+    loads: block diagonal, each car's block
+    :func:`runners.engines.periodic.single.wheel_dynamic_stiffness`
     of the ``vehicle`` model with the car's eleven fields (the other vehicle fields, g and
     the switches, from ``params.vehicle``).
 
@@ -162,7 +169,7 @@ def train_dynamic_stiffness(params: ParameterSet, train: Train,
     Returns
     -------
     (D_w, Q) : (numpy.ndarray (n_ω, 4 n_cars, 4 n_cars) complex, numpy.ndarray (4 n_cars,))
-        As :func:`runners.periodic.wheel_dynamic_stiffness`, wheels front first.
+        As :func:`runners.engines.periodic.single.wheel_dynamic_stiffness`, wheels front first.
     """
     n_w = 4 * len(train.cars)
     D_w = np.zeros((np.size(omega), n_w, n_w), dtype=complex)
@@ -180,7 +187,8 @@ def check_periodic_train(params: ParameterSet, model: str, speed: float) -> str:
     """The periodic engine's refusals of a run of ``params``' train (``model = "train"``),
     before anything is computed: the model and the train agree
     (:func:`runners.run_plan.check_model_agrees`), the engine runs this kind of train
-    (:func:`check_train`) and the track and speed (:func:`runners.periodic.check_periodic_inputs`).
+    (:func:`check_train`) and the track and speed
+    (:func:`runners.engines.periodic.single.check_periodic_inputs`).
 
     Returns
     -------
@@ -201,7 +209,7 @@ def check_periodic_train(params: ParameterSet, model: str, speed: float) -> str:
 def check_periodic_case(params: ParameterSet, model: str, speed: float) -> None:
     """The periodic engine's refusals of a case of any model: :func:`check_periodic_train`
     for a train (``model = "train"``, or a set with a train, whose model must then agree),
-    else :func:`runners.periodic.check_periodic_inputs`.
+    else :func:`runners.engines.periodic.single.check_periodic_inputs`.
 
     Raises
     ------
@@ -218,7 +226,7 @@ def periodic_case(params: ParameterSet, model: str, speed: float,
                   settings: PeriodicSettings | None = None) -> PeriodicResult:
     """The periodic engine's run of a checked case (:func:`check_periodic_case`):
     :func:`periodic_train` of the set's train for ``model = "train"``, else
-    :func:`runners.periodic.periodic_run` of the model; ``speed`` in m/s."""
+    :func:`runners.engines.periodic.single.periodic_run` of the model; ``speed`` in m/s."""
     if model == TRAIN_MODEL:
         return periodic_train(params, params.train, speed, settings)
     return periodic_run(params, model, speed, settings)
@@ -227,7 +235,8 @@ def periodic_case(params: ParameterSet, model: str, speed: float,
 def periodic_case_time(params: ParameterSet, model: str, speed: float,
                        settings: PeriodicSettings | None = None) -> float:
     """The estimated CPU time (s) of :func:`periodic_case` of a checked case
-    (:func:`runners.periodic.time_estimate`: a train's axles as its wheels, moving forces
+    (:func:`runners.engines.periodic.single.time_estimate`: a train's axles as its wheels, moving
+    forces
     without a contact system); ``speed`` in m/s."""
     if model != TRAIN_MODEL:
         return periodic_time(params, model, speed, settings)
@@ -260,7 +269,7 @@ def periodic_train(params: ParameterSet, train: Train, speed: float,
     Raises
     ------
     models.errors.InputError
-        What :func:`runners.periodic.periodic_run` refuses, and the trains
+        What :func:`runners.engines.periodic.single.periodic_run` refuses, and the trains
         :func:`check_train` refuses.
     """
     start = time.perf_counter()

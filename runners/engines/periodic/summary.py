@@ -2,14 +2,15 @@
 
 The summary holds the keys of an Exudyn ``run --format json`` wherever they mean the same
 thing here, under the same names: the response keys are the scalar fields of
-:class:`runners.periodic.PeriodicResult` (:data:`RESPONSE_KEYS`, one declaration), which carry
+:class:`runners.engines.periodic.single.PeriodicResult` (:data:`RESPONSE_KEYS`, one declaration),
+which carry
 the names of :func:`postprocess.impact.run_summary`. Keys that only a time-domain run has
 (the steady check, the evaluation window, the run layout, the contact-loss count, the time
 step) are absent; ``time_domain_only`` names each group and why. In their place the engine's
 own evidence: ``steady_state`` (``"bounded"`` | ``"resonant"`` | ``"undecided"``) with
 ``steady_state_evidence`` (the impact factors at each loss factor η of the η → 0 sequence on
 an undamped track) and ``numerics`` (harmonics, Brillouin-zone ring sizes, cell mesh and the
-:class:`runners.periodic.PeriodicSettings`).
+:class:`runners.engines.periodic.single.PeriodicSettings`).
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from slabtrack.postprocess.io import write_json_atomic, write_npz_atomic
-from slabtrack.runners.periodic import PeriodicResult
+from slabtrack.runners.engines.periodic.single import PeriodicResult
 
 ENGINE = "periodic"
 """Value of ``solver.engine`` and of the summary's ``engine`` for this engine."""
