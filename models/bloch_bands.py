@@ -2,7 +2,7 @@
 
 A load moving at v over the periodic track excites, in the Bloch wave κ (per cell of length
 L = l_s, period T = L / v), the frequencies ω_m(κ) = (2πm − κ) / T
-(:mod:`runners.engines.periodic.single`).
+(:mod:`runners.engines.periodic`).
 Where |ω_m(κ)| meets a band ω_b(κ) of the undamped cell, the cell receptance has a pole on
 the real κ axis; a light damping moves it off by
 
@@ -12,7 +12,7 @@ the real κ axis; a light damping moves it off by
 that carry the loss factor η). That is a peak of half-width δκ in the Brillouin-zone
 integrand, which a uniform ring resolves only with N ≳ 10/δκ cells. :func:`crossings` gives
 every peak's place and width: the engine does not call it (a quadrature mapped onto ~200 such
-peaks would be no cheaper than the ring, :mod:`runners.engines.periodic.single`), it is the
+peaks would be no cheaper than the ring, :mod:`runners.engines.periodic`), it is the
 measurement
 behind that choice and its test. :func:`nearest_tangency`, which the engine reports on an
 undamped track, names the Bloch wave that travels with the load.

@@ -39,7 +39,7 @@ TEXT = "text"  # any string (a file path; "" when unused)
 
 ENGINES = ("exudyn", "periodic")
 """Values of ``solver.engine``: the time-domain run (:mod:`runners.simulate`) or the periodic
-steady-state engine (:mod:`runners.engines.periodic.single`)."""
+steady-state engine (:mod:`runners.engines.periodic`)."""
 
 MODELS = ("vehicle", "sprung", "force")
 """Vehicle model names of :func:`models.vehicle.build_vehicle` (here, without Exudyn, so that

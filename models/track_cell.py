@@ -306,7 +306,7 @@ def rail_receptance(cell: TrackCell, kappa: float, omega: np.ndarray,
     bending_loss : float
         η (-) of the rail's and the slab's bending stiffness, EI (1 + iη sgn ω) (the
         periodic engine's regularisation of an undamped track,
-        :mod:`runners.engines.periodic.single`).
+        :mod:`runners.engines.periodic`).
 
     Returns
     -------

@@ -427,7 +427,7 @@ class StudyCost:
     n_periodic: int = 0
     """Periodic-engine runs to compute (runs and cross-checks)."""
     periodic_time_s: float = 0.0
-    """Sum of their estimated times (s, :func:`runners.engines.periodic.single.time_estimate`)."""
+    """Sum of their estimated times (s, :func:`runners.engines.periodic.cost.time_estimate`)."""
     longest_periodic_s: float = 0.0
     first_pass: bool = False
     """The estimate holds the runs known before the first starts only (a map's refinement

@@ -160,7 +160,7 @@ class Job:
         return "HSLM family" if self.family else self.trains[0]
 
     def key(self, base: ParameterSet) -> str:
-        from slabtrack.runners.engines.periodic.single import PeriodicSettings
+        from slabtrack.runners.engines.periodic.settings import PeriodicSettings
 
         canonical = json.dumps({
             "schema": STUDY_SCHEMA, "params": self.track.params(base).to_dict(),

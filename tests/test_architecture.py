@@ -42,21 +42,6 @@ ENGINE_NAME_ALLOWED: dict[str, str] = {
 
 
 PRIVATE_IMPORT_ALLOWED: dict[str, str] = {
-    # the periodic engine's internals shared by its family and train solvers: public in the
-    # split of runners/engines/periodic/single.py by job (step 7)
-    "runners/engines/periodic/family.py: slabtrack.runners.engines.periodic.single._Accumulator":
-        "the Brillouin-zone sums of one run, summed over a family (step 7)",
-    "runners/engines/periodic/family.py: slabtrack.runners.engines.periodic.single._decide":
-        "the steady-state decision of one run, for each member (step 7)",
-    "runners/engines/periodic/family.py: slabtrack.runners.engines.periodic.single._geometry":
-        "the sampled geometry of one run, shared by the family (step 7)",
-    "runners/engines/periodic/family.py: slabtrack.runners.engines.periodic.single._passage_max":
-        "the passage maxima of one run, for each member (step 7)",
-    "runners/engines/periodic/train.py: "
-    "slabtrack.runners.engines.periodic.single._periodic_upsampled":
-        "the upsampled contact solution of one run, for a train (step 7)",
-    "runners/engines/periodic/train.py: slabtrack.runners.engines.periodic.single._steady_state":
-        "the steady-state solve of one run, for a train (step 7)",
     # the sweep's pool and run store: public in runners/studies/ (step 6)
     "runners/sweep.py: slabtrack.runners.sweep_files._is_done":
         "whether a run file can be reused (run_store.is_done, step 6)",

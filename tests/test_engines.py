@@ -116,7 +116,7 @@ def _same_npz(a, b):
 
 
 def test_a_periodic_result_writes_the_engines_files(tmp_path):
-    from slabtrack.runners.engines.periodic.summary import save_periodic, steady_state_warning
+    from slabtrack.runners.engines.periodic.files import save_periodic, steady_state_warning
 
     result = engine("periodic").run(_periodic_case())
     assert result.engine == "periodic" and result.summary.engine == "periodic"
@@ -184,7 +184,7 @@ def test_the_stored_summarys_engine():
 
 
 def test_the_periodic_arrays_are_the_series_file():
-    from slabtrack.runners.engines.periodic.summary import periodic_arrays
+    from slabtrack.runners.engines.periodic.files import periodic_arrays
 
     result = engine("periodic").run(_periodic_case())
     arrays = engine("periodic").arrays(result)

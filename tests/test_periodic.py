@@ -40,14 +40,12 @@ from slabtrack.models.parameters import ParameterSet
 from slabtrack.models.presets import preset
 from slabtrack.models.track_cell import rail_receptance, rail_receptance_direct, track_cell
 from slabtrack.postprocess.impact import lowpass
-from slabtrack.runners.engines.periodic.single import (
-    IMPACT_KEYS,
-    PeriodicSettings,
-    _decide,
-    _lowpass_gain,
-    periodic_run,
-    wheel_dynamic_stiffness,
-)
+from slabtrack.runners.engines.periodic.contact_solve import _lowpass_gain
+from slabtrack.runners.engines.periodic.result import CONVERGENCE_KEYS
+from slabtrack.runners.engines.periodic.settings import PeriodicSettings
+from slabtrack.runners.engines.periodic.single import periodic_run
+from slabtrack.runners.engines.periodic.steady_state import decide_steady_state
+from slabtrack.runners.engines.periodic.vehicle import wheel_dynamic_stiffness
 from tests import dynamic_oracle as oracle
 from tests.track_oracle import assemble
 
@@ -88,11 +86,8 @@ def test_real_wave_mirrored_frequencies_equal_direct():
 
 
 def _accumulated(model, speed_kmh, ring):
-    from slabtrack.runners.engines.periodic.single import (
-        _Accumulator,
-        _geometry,
-        samples_per_period,
-    )
+    from slabtrack.runners.engines.periodic.brillouin import BrillouinSums
+    from slabtrack.runners.engines.periodic.geometry import sample_geometry, samples_per_period
 
     params = preset("table1-damped")
     settings = PeriodicSettings()
@@ -100,17 +95,17 @@ def _accumulated(model, speed_kmh, ring):
     speed = speed_kmh / 3.6
     n_t = samples_per_period(cell, speed, settings)
     offsets = wheel_offsets(params, model)
-    geo = _geometry(cell, params, offsets, speed, n_t, settings.passage_margin_cells)
+    geo = sample_geometry(cell, params, offsets, speed, n_t, settings.passage_margin_cells)
     omega = 2.0 * np.pi * np.fft.fftfreq(n_t, d=geo.period / n_t)
     D_w, Q = wheel_dynamic_stiffness(params, model, omega)
     D_w[n_t // 2] = np.real(D_w[n_t // 2])
-    acc = _Accumulator(cell, geo, Q, 0.0)
+    acc = BrillouinSums(cell, geo, Q, 0.0)
     acc.refine_to(ring)
     return acc, D_w, Q
 
 
 def test_passage_by_correlation_equals_explicit_sum():
-    """:meth:`_Accumulator.observe` (one FFT cross-correlation over z = s N_t - p) against
+    """:meth:`BrillouinSums.observe` (one FFT cross-correlation over z = s N_t - p) against
     the sum written out over every passage cell, sample, wheel, source sample and Hermite
     row (the definition in the engine's docstring); round-off: 1e-10 of the largest value."""
     acc, _, _ = _accumulated("vehicle", 300.0, 8)
@@ -138,7 +133,7 @@ def test_gmres_contact_solve_equals_dense_solve():
     (D_w A + I) P = Q formed explicitly: the engine accepts GMRES at a true residual of
     1e-12 of the load, so with the system's condition number (~1e2 here, asserted < 1e3) the
     error is below 1e-9 of the solution (2-norms)."""
-    from slabtrack.runners.engines.periodic.single import _gmres_solve
+    from slabtrack.runners.engines.periodic.contact_solve import _gmres_solve
 
     acc, D_w, Q = _accumulated("vehicle", 200.0, 8)
     A, _ = acc.operators()
@@ -208,21 +203,21 @@ def test_decision_bounded_and_resonant():
     keys = ("impact_contact_force_lowpass", "impact_rail_deflection_pad",
             "impact_rail_deflection_mid")
     converging = [{k: 0.05 + 3.0 * e for k in keys} for e in etas]
-    state, limit = _decide(etas, converging)
+    state, limit = decide_steady_state(etas, converging)
     assert state == "bounded"
     for k in keys:
         assert limit[k] == pytest.approx(0.05, abs=1e-12)  # exact for a first-order limit
     growing = [{k: 0.05 + 1e-4 / e for k in keys} for e in etas]
-    assert _decide(etas, growing) == ("resonant", {})
+    assert decide_steady_state(etas, growing) == ("resonant", {})
     # a small part growing (under a tenth of the response ratio 1 + I per step) is not the
     # absence of a steady state: undecided
     creeping = [{k: 1.0 + 1e-6 / e for k in keys} for e in etas]
-    assert _decide(etas, creeping)[0] == "undecided"
+    assert decide_steady_state(etas, creeping)[0] == "undecided"
     # a smallest η the ring did not resolve leaves the question open, whatever its value
-    assert _decide(etas, converging, [True, True, False])[0] == "undecided"
+    assert decide_steady_state(etas, converging, [True, True, False])[0] == "undecided"
     # changes within the quadrature noise are not growth
     noisy = [{k: 0.05 + d for k in keys} for d in (0.0, 1e-5, -4e-5)]
-    assert _decide(etas, noisy, noise=2e-4)[0] == "bounded"
+    assert decide_steady_state(etas, noisy, noise=2e-4)[0] == "bounded"
 
 
 # -- static and quasi-static ----------------------------------------------------------------
@@ -465,7 +460,7 @@ def test_loss_factor_fields_are_the_engines_loss_factor():
     b = periodic_run(params.with_overrides({"pads.eta_p": 1e-2, "slab.eta_s": 1e-2}),
                      "force", 300.0 / 3.6)
     assert b.steady_state == "bounded" and not b.eta_values  # damped: no η sequence
-    for key in IMPACT_KEYS:
+    for key in CONVERGENCE_KEYS:
         assert getattr(b, key) == pytest.approx(getattr(a, key), abs=1e-12)
 
 
@@ -490,7 +485,7 @@ def test_bench_smoke():
 
 def test_solve_failure_is_one_line_naming_the_run():
     from slabtrack.models.errors import SimulationError
-    from slabtrack.runners.engines.periodic.single import solve_failure
+    from slabtrack.runners.engines.periodic.steady_state import solve_failure
 
     what = "the periodic sprung run at 200 km/h"
     err = solve_failure(what, np.linalg.LinAlgError("Singular matrix"))
@@ -507,12 +502,12 @@ def test_a_singular_periodic_system_gives_one_json_object_and_exit_1(monkeypatch
     import json
 
     from slabtrack.runners import cli
-    from slabtrack.runners.engines.periodic import single as periodic
+    from slabtrack.runners.engines.periodic import contact_solve
 
     def singular(*args, **kwargs):
         raise np.linalg.LinAlgError("Singular matrix")
 
-    monkeypatch.setattr(periodic, "lu_factor", singular)
+    monkeypatch.setattr(contact_solve, "lu_factor", singular)
     status = cli.main(["run", "--model", "sprung", "--speed", "200", "--engine", "periodic",
                        "--set", "pads.c_p=7.5e4", "--format", "json", "--no-plot",
                        "--no-progress"])
@@ -526,7 +521,7 @@ def test_a_singular_periodic_system_gives_one_json_object_and_exit_1(monkeypatch
 # -- the time estimate (before anything is built) ---------------------------------------------
 
 def test_the_time_estimate_follows_the_measured_runs():
-    from slabtrack.runners.engines.periodic.single import _ring_sizes, periodic_time
+    from slabtrack.runners.engines.periodic.cost import _ring_sizes, periodic_time
 
     damped = preset("table1-damped")
     times = [periodic_time(damped, "sprung", v / 3.6) for v in (108, 200, 300)]

@@ -20,14 +20,11 @@ from slabtrack.models.parameters import ParameterSet
 from slabtrack.models.presets import preset
 from slabtrack.postprocess.impact import run_summary
 from slabtrack.runners import cli
-from slabtrack.runners.engines.periodic import train as periodic_train
-from slabtrack.runners.engines.periodic.single import PeriodicSettings, periodic_run
-from slabtrack.runners.engines.periodic.summary import (
-    ENGINE,
-    RESPONSE_KEYS,
-    TIME_DOMAIN_ONLY,
-    steady_state_warning,
-)
+from slabtrack.runners.engines.periodic import cases
+from slabtrack.runners.engines.periodic.files import steady_state_warning
+from slabtrack.runners.engines.periodic.settings import PeriodicSettings
+from slabtrack.runners.engines.periodic.single import periodic_run
+from slabtrack.runners.engines.periodic.summary import ENGINE, RESPONSE_KEYS, TIME_DOMAIN_ONLY
 from slabtrack.runners.run_plan import plan_run
 from slabtrack.runners.sweep_cases import case_key
 
@@ -138,7 +135,7 @@ def test_refusals_name_the_field_before_computing(extra, field, tmp_path, capsys
     def no_run(*args, **kwargs):
         raise AssertionError("computed before refusing")
 
-    monkeypatch.setattr(periodic_train, "periodic_case", no_run)
+    monkeypatch.setattr(cases, "periodic_case", no_run)
     status = cli.main(RUN + extra + ["--out", str(tmp_path / "r")])
     err = capsys.readouterr().err
     assert status == 2
@@ -148,7 +145,7 @@ def test_refusals_name_the_field_before_computing(extra, field, tmp_path, capsys
 
 def test_resonant_run_prints_one_warning_line(direct, capsys, monkeypatch):
     resonant = dataclasses.replace(direct, steady_state="resonant")
-    monkeypatch.setattr(periodic_train, "periodic_case", lambda *a, **k: resonant)
+    monkeypatch.setattr(cases, "periodic_case", lambda *a, **k: resonant)
     assert cli.main(RUN + ["--format", "json"]) == 0
     captured = capsys.readouterr()
     lines = captured.err.strip().splitlines()

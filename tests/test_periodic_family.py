@@ -19,7 +19,7 @@ from slabtrack.models.parameters import ParameterSet
 from slabtrack.models.presets import preset
 from slabtrack.models.trains import hslm_a, train
 from slabtrack.runners.engines.periodic.family import FAMILY_KEYS, periodic_family
-from slabtrack.runners.engines.periodic.single import PeriodicSettings
+from slabtrack.runners.engines.periodic.settings import PeriodicSettings
 from slabtrack.runners.engines.periodic.train import periodic_train
 
 SHORT = [hslm_a("short-A", 2, 18.0, 2.0, 170e3), hslm_a("short-B", 2, 21.0, 3.0, 200e3)]
@@ -97,7 +97,7 @@ def test_library_hslm_offsets_need_few_unit_forces():
     300 km/h (N_t = 120): the family costs a few passage correlations, not ten runs."""
     from slabtrack.models.track_cell import track_cell
     from slabtrack.runners.engines.periodic.family import _axle_split
-    from slabtrack.runners.engines.periodic.single import samples_per_period
+    from slabtrack.runners.engines.periodic.geometry import samples_per_period
 
     params = ParameterSet()
     cell = track_cell(params)

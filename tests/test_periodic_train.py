@@ -41,11 +41,9 @@ from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.models.presets import preset
 from slabtrack.models.trains import AxleLoadCar, Coupling, SuspendedCar, Train, train
-from slabtrack.runners.engines.periodic.single import (
-    PeriodicSettings,
-    _periodic_upsampled,
-    periodic_run,
-)
+from slabtrack.runners.engines.periodic.contact_solve import upsampled
+from slabtrack.runners.engines.periodic.settings import PeriodicSettings
+from slabtrack.runners.engines.periodic.single import periodic_run
 from slabtrack.runners.engines.periodic.train import check_train, periodic_train
 from tests import dynamic_oracle as oracle
 from tests.test_periodic import _oracle_track  # the same finite track as the force's test
@@ -205,7 +203,7 @@ def test_two_cars_far_apart_each_give_the_single_car():
         diff = result.rail_under_wheel[:, first:first + 4] - single.rail_under_wheel
         assert np.abs(diff).max() <= 2 * delta * w_s
     # each wheel's impact factor is the single car's (bounded, as on this damped track)
-    single_max = _periodic_upsampled(single.contact_force_lowpass, 8).max(axis=0)
+    single_max = upsampled(single.contact_force_lowpass, 8).max(axis=0)
     np.testing.assert_allclose(result.wheel_impact_contact_force_lowpass,
                                np.tile(single_max / q - 1.0, 2),
                                rtol=0, atol=2 * amplification["contact_force_lowpass"] * delta)

@@ -92,7 +92,9 @@ import pytest
 from slabtrack.models import trains
 from slabtrack.models.presets import preset
 from slabtrack.models.units import kmh_to_ms
-from slabtrack.runners.engines.periodic.single import IMPACT_KEYS, PeriodicSettings, periodic_run
+from slabtrack.runners.engines.periodic.result import CONVERGENCE_KEYS
+from slabtrack.runners.engines.periodic.settings import PeriodicSettings
+from slabtrack.runners.engines.periodic.single import periodic_run
 from slabtrack.runners.engines.periodic.train import periodic_train
 
 # Exudyn runs in module-scoped fixtures and most tests
@@ -179,14 +181,14 @@ def exudyn_run(case: Case, dt: float) -> dict:
 
 def exudyn_values(summary: dict) -> dict:
     """The six compared numbers of an Exudyn summary."""
-    values = {k: summary[k] for k in IMPACT_KEYS}
+    values = {k: summary[k] for k in CONVERGENCE_KEYS}
     values.update({k: summary[m] / summary[s] for k, (m, s) in RATIO_KEYS.items()})
     return values
 
 
 def periodic_values(result, static: dict) -> dict:
     """The six compared numbers of a periodic result, maxima over Exudyn's ``static``."""
-    values = {k: getattr(result, k) for k in IMPACT_KEYS}
+    values = {k: getattr(result, k) for k in CONVERGENCE_KEYS}
     values.update({k: getattr(result, m) / static[s] for k, (m, s) in RATIO_KEYS.items()})
     return values
 
@@ -214,7 +216,7 @@ def ring_error(result) -> dict:
     """The Brillouin-zone error estimate of a periodic result (see the module docstring)."""
     assert result.kappa_converged, result.kappa_history
     last, before = result.kappa_history[-1], result.kappa_history[-2]
-    errors = {k: abs(getattr(last, k) - getattr(before, k)) for k in IMPACT_KEYS}
+    errors = {k: abs(getattr(last, k) - getattr(before, k)) for k in CONVERGENCE_KEYS}
     errors.update(dict.fromkeys(RATIO_KEYS, result.settings.kappa_tol))
     return errors
 
@@ -401,16 +403,16 @@ def test_agreement_undamped_baseline(case):
     if result.steady_state != "bounded":
         rings = {e: (d["kappa_points"], d["kappa_converged"])
                  for e, d in result.eta_values.items()}
-        print(f"\n| {case.name} | Exudyn {[round(exu[k], 6) for k in IMPACT_KEYS]} | periodic "
+        print(f"\n| {case.name} | Exudyn {[round(exu[k], 6) for k in CONVERGENCE_KEYS]} | periodic "
               f"{result.steady_state}, η -> (ring, converged) {rings} | "
               f"{wall_text([coarse['wall_time_s'], fine['wall_time_s']], [wall_eta])} |")
     assert result.steady_state == "bounded", (case.name, result.eta_values)
     # the result's responses are the η -> 0 values (result.extrapolated)
     per = periodic_values(result, fine)
     last = result.eta_values[result.settings.eta_sequence[-1]]
-    at_last = {k: last[k] for k in IMPACT_KEYS}
+    at_last = {k: last[k] for k in CONVERGENCE_KEYS}
     at_last.update({k: last[m] / fine[s] for k, (m, s) in RATIO_KEYS.items()})
-    error_of = {k: abs(result.extrapolated[k + "_error"]) for k in IMPACT_KEYS}
+    error_of = {k: abs(result.extrapolated[k + "_error"]) for k in CONVERGENCE_KEYS}
     error_of.update({k: abs(result.extrapolated[m + "_error"]) / fine[s]
                      for k, (m, s) in RATIO_KEYS.items()})
     lossy = periodic_pair(case, loss_factor=1e-2)  # the harmonics change at η = 1e-2

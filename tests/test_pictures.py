@@ -512,11 +512,11 @@ def test_moving_force_train_force_png_is_the_passage_not_flat_lines():
     """Every contact force of a moving-force train is its axle load: ``force.png`` shows the
     rail deflection at the observation points over the passage (dynamic, static and their
     difference), every drawn curve varying, and says why."""
-    from slabtrack.runners.engines.periodic.summary import force_plot
+    from slabtrack.runners.engines.periodic.files import period_figure
 
     result = _moving_force_train_result()
     assert np.ptp(result.contact_force) == 0.0  # the premise: flat forces
-    fig = force_plot(result)
+    fig = period_figure(result)
     lines = [line for ax in fig.axes for line in ax.get_lines()]
     assert {line.get_gid() for line in lines} == {"dynamic", "static", "increment"}
     for line in lines:

@@ -199,11 +199,11 @@ def _bench_family(solver, params, args: argparse.Namespace, speeds: list[float])
 def _periodic_row(line, ratio: float | None, repeat: float | None) -> str:
     """One table row of :func:`_bench_periodic` (impact factors: periodic, then Exudyn; the
     periodic run's wall time after the Exudyn run of the previous case, then repeated)."""
-    from slabtrack.runners.engines.periodic.single import IMPACT_KEYS
+    from slabtrack.runners.engines.periodic.result import CONVERGENCE_KEYS
 
     p, e = line.periodic, line.exudyn
     cells = []
-    for key in IMPACT_KEYS:
+    for key in CONVERGENCE_KEYS:
         cells.append(f"{p[key]:>8.5f} " + (f"{e[key]:>8.5f}" if e else f"{'-':>8}"))
     ex = f"{line.exudyn_wall_s:>10.2f}" if e else f"{'-':>10}"
     rt = f"{ratio:>7.1f}" if ratio is not None else f"{'-':>7}"

@@ -10,7 +10,7 @@ time histories, with the parameter set, solver settings and versions embedded as
 atomically (temporary file, then rename).
 
 With ``--engine periodic`` (``solver.engine = "periodic"``) the run is the periodic
-steady-state engine's (:mod:`runners.engines.periodic.single`): its refusals come first, then the
+steady-state engine's (:mod:`runners.engines.periodic`): its refusals come first, then the
 same
 folder rule, with ``periodic.npz``, ``summary.json`` and a one-period ``force.png``
 (:mod:`runners.engines.periodic.summary`).

@@ -29,7 +29,7 @@ def format_periodic_summary(s: dict[str, Any], out: Path | None) -> str:
         f"  steady state    {s['steady_state']} ({s['steady_state_evidence']['reason']})",
         f"  wall time {s['wall_time_s']:.2f} s" + (f"; files in {out}" if out else ""),
     ]
-    from slabtrack.runners.engines.periodic.summary import steady_state_warning
+    from slabtrack.runners.engines.periodic.files import steady_state_warning
 
     warning = steady_state_warning(s)
     if warning:

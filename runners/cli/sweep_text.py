@@ -57,7 +57,7 @@ def format_outcome(outcome: Any, csv_path: Path, json_path: Path,
     unreadable and failed runs, table paths."""
     from slabtrack.postprocess.impact import steady_warning
     from slabtrack.postprocess.steady_verdict import is_not_steady
-    from slabtrack.runners.engines.periodic.summary import steady_state_warning
+    from slabtrack.runners.engines.periodic.files import steady_state_warning
 
     n = len(outcome.records)
     lines = [f"sweep: {n} runs: {outcome.n_computed} computed now, {outcome.n_reused} reused, "

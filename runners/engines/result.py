@@ -79,8 +79,8 @@ class RunResult:
         Time histories (arrays, SI).
     engine_result : ExudynResult or PeriodicResult
         The engine's own result (:mod:`runners.exudyn_result`,
-        :mod:`runners.engines.periodic.single`),
-        from which the engine writes the files (:meth:`save`).
+        :mod:`runners.engines.periodic.result`), from which the engine writes the files
+        (:meth:`save`).
     """
 
     params: ParameterSet

@@ -19,12 +19,9 @@ from slabtrack.models.parameters import ENGINES, ParameterSet
 from slabtrack.models.units import kmh_to_ms
 from slabtrack.runners.engines.base import Engine, FamilySolver
 from slabtrack.runners.engines.case import Case
-from slabtrack.runners.engines.periodic.single import (
-    PeriodicResult,
-    PeriodicSettings,
-    check_periodic_inputs,
-    periodic_run,
-)
+from slabtrack.runners.engines.periodic.result import PeriodicResult
+from slabtrack.runners.engines.periodic.settings import PeriodicSettings
+from slabtrack.runners.engines.periodic.single import check_periodic_inputs, periodic_run
 from slabtrack.runners.engines.periodic.summary import RESPONSE_KEYS
 from slabtrack.runners.engines.registry import engine
 

@@ -1,4 +1,4 @@
-"""The periodic engine beside an Exudyn run: the cross-check of every study (issue 16 item 4).
+"""The periodic engine beside an Exudyn run: the cross-check of every study.
 
 A sweep's worker runs :func:`periodic_check` after the Exudyn run of a case and keeps what it
 returns in the run record as ``record["periodic"]`` (:mod:`runners.sweep`), so that a resumed
@@ -10,7 +10,7 @@ sweep keeps it too. The table's ``periodic_*`` columns come from it
   periodic engine solved the case;
 - ``{"status": "refused", "reason": "contact.law = 'hertz': ..."}`` for a case the engine does
   not solve (Hertz contact, an irregular rail, a mixed train:
-  :func:`runners.engines.periodic.train.check_periodic_case`);
+  :func:`runners.engines.periodic.cases.check_periodic_case`);
 - ``{"status": "failed", "error": "Type: message"}`` if it raised (the Exudyn result stands).
 
 The parameter set is the Exudyn run's own (``solver.engine`` is not read by the engine), so
@@ -25,8 +25,8 @@ from typing import Any
 from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.models.units import kmh_to_ms
+from slabtrack.runners.engines.periodic.cases import check_periodic_case, periodic_case
 from slabtrack.runners.engines.periodic.summary import RESPONSE_KEYS, periodic_summary
-from slabtrack.runners.engines.periodic.train import check_periodic_case, periodic_case
 
 
 def periodic_check(params: ParameterSet, model: str, speed_kmh: float) -> dict[str, Any]:

@@ -1,8 +1,8 @@
 """The periodic engine behind the engine interface: an adapter over its refusals, run and
-time estimate (:mod:`runners.engines.periodic.train`, :mod:`runners.engines.periodic.single`) and
-its summary and
-files (:mod:`runners.engines.periodic.summary`); it is also a
-:class:`~runners.engines.base.FamilySolver` (:mod:`runners.engines.periodic.family`).
+time estimate (:mod:`runners.engines.periodic.cases`), its summary
+(:mod:`runners.engines.periodic.summary`) and files (:mod:`runners.engines.periodic.files`);
+it is also a :class:`~runners.engines.base.FamilySolver` (:mod:`runners.engines.periodic.family`,
+:mod:`runners.engines.periodic.train`).
 
 The adapter imports no SciPy: what an engine is and offers (its name, its cross-check, its
 capabilities) is known without loading the engine's modules, so that a refusal of the
@@ -28,7 +28,7 @@ if TYPE_CHECKING:
     from slabtrack.models.parameters import ParameterSet
     from slabtrack.models.trains import Train
     from slabtrack.runners.engines.periodic.family import FamilyResult
-    from slabtrack.runners.engines.periodic.single import PeriodicSettings
+    from slabtrack.runners.engines.periodic.settings import PeriodicSettings
     from slabtrack.runners.engines.periodic.train import PeriodicTrainResult
 
 
@@ -48,17 +48,17 @@ class PeriodicEngine:
     cross_check = None
 
     def check(self, case: Case) -> None:
-        """Refuse what :func:`runners.engines.periodic.train.check_periodic_case` refuses (Hertz
+        """Refuse what :func:`runners.engines.periodic.cases.check_periodic_case` refuses (Hertz
         contact, an irregular rail, a train it cannot solve, a run above
         ``solver.max_memory``, ...)."""
-        from slabtrack.runners.engines.periodic.train import check_periodic_case
+        from slabtrack.runners.engines.periodic.cases import check_periodic_case
 
         check_periodic_case(case.params, case.model, kmh_to_ms(case.speed_kmh))
 
     def estimate(self, case: Case) -> Estimate:
         """Weight 1 in a study's bar (no time steps), no distance bar, and the estimated
-        time of the run (:func:`runners.engines.periodic.train.periodic_case_time`)."""
-        from slabtrack.runners.engines.periodic.train import periodic_case_time
+        time of the run (:func:`runners.engines.periodic.cases.periodic_case_time`)."""
+        from slabtrack.runners.engines.periodic.cases import periodic_case_time
 
         self.check(case)
         seconds = periodic_case_time(case.params, case.model, kmh_to_ms(case.speed_kmh))
@@ -66,12 +66,12 @@ class PeriodicEngine:
                         cost=study_cost([], 1, [seconds]))
 
     def run(self, case: Case, progress: Progress | None = None) -> RunResult:
-        """The moving steady state (:func:`runners.engines.periodic.train.periodic_case`) and its
+        """The moving steady state (:func:`runners.engines.periodic.cases.periodic_case`) and its
         summary (:func:`runners.engines.periodic.summary.periodic_summary`); the run reports no
         progress. Histories: one period of the wheels, the passage over the observation
         points."""
+        from slabtrack.runners.engines.periodic.cases import periodic_case
         from slabtrack.runners.engines.periodic.summary import periodic_summary
-        from slabtrack.runners.engines.periodic.train import periodic_case
 
         result = periodic_case(case.params, case.model, kmh_to_ms(case.speed_kmh))
         summary = periodic_summary(result)
@@ -94,29 +94,29 @@ class PeriodicEngine:
 
     def arrays(self, result: RunResult) -> dict[str, np.ndarray]:
         """One period's histories and the passage, with the summary as JSON
-        (:func:`runners.engines.periodic.summary.periodic_arrays`)."""
-        from slabtrack.runners.engines.periodic.summary import periodic_arrays
+        (:func:`runners.engines.periodic.files.periodic_arrays`)."""
+        from slabtrack.runners.engines.periodic.files import periodic_arrays
 
         return periodic_arrays(result.engine_result, result.summary.to_dict())
 
     def save(self, result: RunResult, out: Path, plot: bool = True) -> None:
         """``periodic.npz``, ``summary.json`` and with ``plot`` ``force.png``
-        (:func:`runners.engines.periodic.summary.save_periodic`)."""
-        from slabtrack.runners.engines.periodic.summary import save_periodic
+        (:func:`runners.engines.periodic.files.save_periodic`)."""
+        from slabtrack.runners.engines.periodic.files import save_periodic
 
         save_periodic(result.engine_result, out, result.summary.to_dict(), plot=plot)
 
     def figure(self, result: RunResult, path: Path | None = None) -> Any:
         """One period of the contact force of every wheel
-        (:func:`runners.engines.periodic.summary.force_plot`)."""
-        from slabtrack.runners.engines.periodic.summary import force_plot
+        (:func:`runners.engines.periodic.files.period_figure`)."""
+        from slabtrack.runners.engines.periodic.files import period_figure
 
-        return force_plot(result.engine_result, path)
+        return period_figure(result.engine_result, path)
 
     def warning(self, result: RunResult) -> str | None:
         """The line of a resonant or undecided run
-        (:func:`runners.engines.periodic.summary.steady_state_warning`)."""
-        from slabtrack.runners.engines.periodic.summary import steady_state_warning
+        (:func:`runners.engines.periodic.files.steady_state_warning`)."""
+        from slabtrack.runners.engines.periodic.files import steady_state_warning
 
         return steady_state_warning(result.summary.to_dict())
 

@@ -1,4 +1,4 @@
-"""A family of axle-load trains at one speed from a few moving unit forces (issue 18, item 5).
+"""A family of axle-load trains at one speed from a few moving unit forces.
 
 The track is linear and an axle-load train is a set of moving constant forces P_j at fixed
 offsets x_j (m ahead of the rearmost axle), so the rail deflection at an observation point
@@ -7,7 +7,7 @@ during the train's passage is the superposition of moving unit forces' passages,
     w(t) = Σ_j P_j w_1(t + x_j / v; r_j),
 
 and its static counterpart likewise. :func:`periodic_family` computes them once per speed
-with the periodic engine (:mod:`runners.engines.periodic.single`: Floquet-Bloch over the slab index,
+with the periodic engine (:mod:`runners.engines.periodic`: Floquet-Bloch over the slab index,
 harmonics of T = l_s / v, the engine's own N_t) on a ring long enough for the longest train,
 and every train of the family (HSLM-A1 to A10: ten trains for about the cost of one) from
 them. Exact, with no interpolation: axle j is k_j whole samples h = l_s / N_t and a
@@ -21,7 +21,7 @@ The ring: the engine's first-ring rule for the longest train (a shorter ring ove
 train on its own periodic image), doubled until every train's impact factors and maxima
 change by at most ``settings.kappa_tol``. An undamped track is decided bounded / resonant /
 undecided per train by the engine's η → 0 sequence
-(:func:`runners.engines.periodic.single._decide`).
+(:func:`runners.engines.periodic.steady_state.decide_steady_state`).
 
 What it does not give: the rail deflection under each axle (a unit force's solve knows it
 under that force only; a train's needs the force's response at every other axle's position
@@ -42,15 +42,14 @@ from slabtrack.models.track_cell import TrackCell, track_cell
 from slabtrack.models.trains import Train
 from slabtrack.models.units import ms_to_kmh
 from slabtrack.postprocess.impact import impact_factor
-from slabtrack.runners.engines.periodic.single import (
-    PeriodicSettings,
-    _Accumulator,
-    _decide,
-    _geometry,
-    _passage_max,
-    check_periodic_inputs,
-    is_undamped,
-    samples_per_period,
+from slabtrack.runners.engines.periodic.brillouin import BrillouinSums
+from slabtrack.runners.engines.periodic.contact_solve import passage_max
+from slabtrack.runners.engines.periodic.geometry import sample_geometry, samples_per_period
+from slabtrack.runners.engines.periodic.settings import PeriodicSettings, is_undamped
+from slabtrack.runners.engines.periodic.single import check_periodic_inputs
+from slabtrack.runners.engines.periodic.steady_state import (
+    decide_steady_state,
+    ring_change,
     solve_failure,
 )
 from slabtrack.runners.engines.periodic.train import check_train
@@ -96,7 +95,7 @@ class FamilyResult:
     speed : float
         m/s.
     samples_per_period : int
-        N_t (the engine's rule, :func:`runners.engines.periodic.single.samples_per_period`).
+        N_t (the engine's rule, :func:`runners.engines.periodic.geometry.samples_per_period`).
     kappa_points : int
         Ring size of the last loss factor.
     kappa_converged : bool
@@ -117,7 +116,7 @@ class FamilyResult:
 
 def _axle_split(train: Train, n_t: int, length: float) -> tuple[np.ndarray, np.ndarray]:
     """Whole samples k_j and remainders r_j in [0, h) of the axle offsets (h = l_s / N_t;
-    the floor's tolerance as :func:`runners.engines.periodic.single._geometry`'s)."""
+    the floor's tolerance as :func:`runners.engines.periodic.geometry.sample_geometry`'s)."""
     x = train.wheel_offsets()
     h = length / n_t
     k = np.floor(x / h + 1e-9).astype(int)
@@ -126,7 +125,7 @@ def _axle_split(train: Train, n_t: int, length: float) -> tuple[np.ndarray, np.n
 
 def _front_cell(train: Train, n_t: int, length: float) -> int:
     """Cell of the front axle at the period's last sample (the train's own passage window
-    ends ``margin`` cells after it, :func:`runners.engines.periodic.single._geometry`)."""
+    ends ``margin`` cells after it, :func:`runners.engines.periodic.geometry.sample_geometry`)."""
     x = float(train.wheel_offsets().max()) + (n_t - 1) * length / n_t
     return int(np.floor(x / length + 1e-9))
 
@@ -142,7 +141,7 @@ def _member_values(w1: np.ndarray, s1: np.ndarray, remainders: np.ndarray, i0: i
     idx = i0 + np.arange(-(_front_cell(train, n_t, length) + margin) * n_t, (margin + 1) * n_t)
     w = sum(p * w1[m, idx + kj] for p, m, kj in zip(loads, which, k))
     s = sum(p * s1[m, idx + kj] for p, m, kj in zip(loads, which, k))
-    d_max, s_max = _passage_max(w, upsample), _passage_max(s, upsample)
+    d_max, s_max = passage_max(w, upsample), passage_max(s, upsample)
     return {
         "impact_rail_deflection_pad": impact_factor(float(d_max[0]), float(s_max[0])),
         "impact_rail_deflection_mid": impact_factor(float(d_max[1]), float(s_max[1])),
@@ -153,7 +152,7 @@ def _member_values(w1: np.ndarray, s1: np.ndarray, remainders: np.ndarray, i0: i
     }
 
 
-def _unit_passages(acc: _Accumulator, cell: TrackCell) -> tuple[np.ndarray, np.ndarray, int]:
+def _unit_passages(acc: BrillouinSums, cell: TrackCell) -> tuple[np.ndarray, np.ndarray, int]:
     """Each unit force's passage at the observation points and its static counterpart,
     sorted in time: (forces, samples, 2) twice, and the sample where a force sits at its
     remainder ahead of the observation cell's origin."""
@@ -172,18 +171,6 @@ def _unit_passages(acc: _Accumulator, cell: TrackCell) -> tuple[np.ndarray, np.n
         s1.append(static.reshape(-1, 2)[order])
     i0 = int(np.searchsorted(t_pass[order], -1e-9 * geo.period))
     return np.array(w1), np.array(s1), i0
-
-
-def _change(a: dict, b: dict) -> float:
-    """Largest change in impact-factor units: the impact factors, the maxima over their
-    static references (as :func:`runners.engines.periodic.single._change`)."""
-    out = [abs(a[k] - b[k]) for k in FAMILY_KEYS[:2]]
-    for key, ref in (("max_rail_deflection_pad_m", "static_rail_deflection_pad_m"),
-                     ("max_rail_deflection_mid_m", "static_rail_deflection_mid_m"),
-                     ("static_rail_deflection_pad_m", "static_rail_deflection_pad_m"),
-                     ("static_rail_deflection_mid_m", "static_rail_deflection_mid_m")):
-        out.append(abs(a[key] - b[key]) / abs(a[ref]))
-    return max(out)
 
 
 def periodic_family(params: ParameterSet, trains: list[Train], speed: float,
@@ -210,8 +197,7 @@ def periodic_family(params: ParameterSet, trains: list[Train], speed: float,
     ------
     models.errors.InputError
         A suspended or mixed train, no train, or what the engine refuses
-        (:func:`runners.engines.periodic.single.
-        check_periodic_inputs`).
+        (:func:`runners.engines.periodic.single.check_periodic_inputs`).
     """
     start = time.perf_counter()
     trains = list(trains)
@@ -249,8 +235,8 @@ def _family(params: ParameterSet, trains: list[Train], speed: float,
                                            for t in trains]))
     c_front = max(_front_cell(t, n_t, cell.length) for t in trains)
     # unit forces at the remainders, their passage over every cell a train's window reaches
-    geo = _geometry(cell, params, remainders, speed, n_t, c_front + margin)
-    # the first ring of the longest train (runners.engines.periodic.single.first_ring on its
+    geo = sample_geometry(cell, params, remainders, speed, n_t, c_front + margin)
+    # the first ring of the longest train (runners.engines.periodic.geometry.first_ring on its
     # geometry)
     ring0 = min(max(settings.kappa_points, c_front + 2), settings.kappa_max_points)
     ring0 += ring0 % 2
@@ -260,8 +246,8 @@ def _family(params: ParameterSet, trains: list[Train], speed: float,
     converged_all: list[bool] = []
     ring = ring0
     for eta in etas:
-        acc = _Accumulator(cell, geo, np.ones(remainders.size), eta,
-                           eta if undamped else 0.0, None, direct=True)
+        acc = BrillouinSums(cell, geo, np.ones(remainders.size), eta,
+                            eta if undamped else 0.0, None, direct=True)
         ring, previous = ring0, None
         while True:
             acc.refine_to(ring)
@@ -269,7 +255,7 @@ def _family(params: ParameterSet, trains: list[Train], speed: float,
             values = [_member_values(w1, s1, remainders, i0, t, n_t, cell.length, margin,
                                      settings.upsample) for t in trains]
             if previous is not None and max(
-                    _change(a, b) for a, b in zip(values, previous)) <= settings.kappa_tol:
+                    ring_change(a, b) for a, b in zip(values, previous)) <= settings.kappa_tol:
                 converged = True
                 break
             if 2 * ring > settings.kappa_max_points:
@@ -284,7 +270,7 @@ def _family(params: ParameterSet, trains: list[Train], speed: float,
         state = "bounded"
         if undamped:
             runs = [dict(v[i], impact_contact_force_lowpass=0.0) for v in per_eta]
-            state, extrapolated = _decide(etas, runs, converged_all, settings.kappa_tol)
+            state, extrapolated = decide_steady_state(etas, runs, converged_all, settings.kappa_tol)
             if extrapolated:
                 values = {key: extrapolated[key] for key in FAMILY_KEYS}
                 values.update({f"{key}_error": extrapolated[f"{key}_error"]

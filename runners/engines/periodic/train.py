@@ -1,6 +1,6 @@
-"""The periodic steady-state engine for a train: many axles or many suspended cars (issue 18).
+"""The periodic steady-state engine for a train: many axles or many suspended cars.
 
-:func:`periodic_train` runs the engine of :mod:`runners.engines.periodic.single` (Floquet-Bloch over
+:func:`periodic_train` runs the engine of :mod:`runners.engines.periodic` (Floquet-Bloch over
 the slab
 index, harmonic balance over T = l_s / v) for a :class:`models.trains.Train` at constant speed
 on the infinite periodic track, and returns the engine's result with the train's per-wheel
@@ -9,21 +9,20 @@ static loads and impact factors (:class:`PeriodicTrainResult`).
 * **Axle-load trains** (moving constant forces, any number of axles; HSLM-A1 to A10): there
   is no contact system, the wheel loads are the given axle loads. The rail under each axle is
   summed per Brillouin point directly
-  (:meth:`runners.engines.periodic.single._Accumulator._add_under`: one
+  (:meth:`runners.engines.periodic.brillouin.BrillouinSums._add_under`: one
   FFT pair over the period and N_t (2 n_e + 2)² operations per κ point, whatever the number
   of axles) and the passage at the observation points is the engine's FFT cross-correlation
-  (:meth:`runners.engines.periodic.single._Accumulator.observe`); neither the moving receptance of
-  every
-  axle pair nor its sums over the cell offsets Γ_q are formed. One axle is the engine's
+  (:meth:`runners.engines.periodic.brillouin.BrillouinSums.observe`); neither the moving receptance
+  of every axle pair nor its sums over the cell offsets Γ_q are formed. One axle is the engine's
   ``force`` model (tests/test_periodic_train.py: equal to 1e-10).
 * **Suspended trains** (every car a :class:`models.trains.SuspendedCar`): the contact system
   of the engine with the vehicle's dynamic stiffness block diagonal, one car's 4 x 4 block per
   car (each exactly the ``vehicle`` model's,
-  :func:`runners.engines.periodic.single.wheel_dynamic_stiffness`
+  :func:`runners.engines.periodic.vehicle.wheel_dynamic_stiffness`
   with the car's eleven fields): the cars interact only through the track. One car is the
   engine's ``vehicle`` model. Articulated suspended trains are refused (no library train
   has one: their shared bogie would couple two bodies in one block).
-* The ring: the engine's first-ring rule (:func:`runners.engines.periodic.single.first_ring`): the
+* The ring: the engine's first-ring rule (:func:`runners.engines.periodic.geometry.first_ring`): the
 smallest
   even number of slabs longer than the cells the axles span plus those crossed in a period,
   then doubled until converged; undamped tracks decided bounded / resonant by the engine's
@@ -75,24 +74,24 @@ from slabtrack.models.parameters import TRAIN_MODEL, ParameterSet
 from slabtrack.models.trains import AxleLoadCar, SuspendedCar, Train
 from slabtrack.models.units import ms_to_kmh
 from slabtrack.postprocess.impact import impact_factor
-from slabtrack.runners.engines.periodic.single import (
-    PeriodicResult,
-    PeriodicSettings,
-    _periodic_upsampled,
-    _steady_state,
-    check_periodic_inputs,
-    periodic_run,
-    periodic_time,
-    time_estimate,
-    wheel_dynamic_stiffness,
+from slabtrack.runners.engines.periodic.contact_solve import (
+    upsampled,
 )
-from slabtrack.runners.run_plan import check_model_agrees
+from slabtrack.runners.engines.periodic.result import PeriodicResult
+from slabtrack.runners.engines.periodic.settings import (
+    PeriodicSettings,
+)
+from slabtrack.runners.engines.periodic.single import check_periodic_inputs
+from slabtrack.runners.engines.periodic.steady_state import (
+    solve_steady_state,
+)
+from slabtrack.runners.engines.periodic.vehicle import wheel_dynamic_stiffness
 
 
 @dataclass(frozen=True, eq=False)
 class PeriodicTrainResult(PeriodicResult):
     """The moving steady state of a train (SI; as
-    :class:`runners.engines.periodic.single.PeriodicResult`, with ``model = "train"`` and one
+    :class:`runners.engines.periodic.result.PeriodicResult`, with ``model = "train"`` and one
     column per axle, front first).
 
     The inherited contact-force impact factors compare the largest force of any wheel with
@@ -154,7 +153,7 @@ def train_dynamic_stiffness(params: ParameterSet, train: Train,
                             omega: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The suspended train's dynamic stiffness condensed to its wheels and its static wheel
     loads: block diagonal, each car's block
-    :func:`runners.engines.periodic.single.wheel_dynamic_stiffness`
+    :func:`runners.engines.periodic.vehicle.wheel_dynamic_stiffness`
     of the ``vehicle`` model with the car's eleven fields (the other vehicle fields, g and
     the switches, from ``params.vehicle``).
 
@@ -169,7 +168,7 @@ def train_dynamic_stiffness(params: ParameterSet, train: Train,
     Returns
     -------
     (D_w, Q) : (numpy.ndarray (n_ω, 4 n_cars, 4 n_cars) complex, numpy.ndarray (4 n_cars,))
-        As :func:`runners.engines.periodic.single.wheel_dynamic_stiffness`, wheels front first.
+        As :func:`runners.engines.periodic.vehicle.wheel_dynamic_stiffness`, wheels front first.
     """
     n_w = 4 * len(train.cars)
     D_w = np.zeros((np.size(omega), n_w, n_w), dtype=complex)
@@ -181,69 +180,6 @@ def train_dynamic_stiffness(params: ParameterSet, train: Train,
         D_w[:, 4 * i:4 * i + 4, 4 * i:4 * i + 4] = block
         Q[4 * i:4 * i + 4] = loads
     return D_w, Q
-
-
-def check_periodic_train(params: ParameterSet, model: str, speed: float) -> str:
-    """The periodic engine's refusals of a run of ``params``' train (``model = "train"``),
-    before anything is computed: the model and the train agree
-    (:func:`runners.run_plan.check_model_agrees`), the engine runs this kind of train
-    (:func:`check_train`) and the track and speed
-    (:func:`runners.engines.periodic.single.check_periodic_inputs`).
-
-    Returns
-    -------
-    str
-        The train's kind, ``"axle_load"`` or ``"suspended"``.
-
-    Raises
-    ------
-    models.errors.InputError
-        One line naming the field.
-    """
-    check_model_agrees(params, model)
-    kind = check_train(params.train)
-    check_periodic_inputs(params, "force" if kind == "axle_load" else "vehicle", speed)
-    return kind
-
-
-def check_periodic_case(params: ParameterSet, model: str, speed: float) -> None:
-    """The periodic engine's refusals of a case of any model: :func:`check_periodic_train`
-    for a train (``model = "train"``, or a set with a train, whose model must then agree),
-    else :func:`runners.engines.periodic.single.check_periodic_inputs`.
-
-    Raises
-    ------
-    models.errors.InputError
-        One line naming the field.
-    """
-    if params.train is not None or model == TRAIN_MODEL:
-        check_periodic_train(params, model, speed)
-    else:
-        check_periodic_inputs(params, model, speed)
-
-
-def periodic_case(params: ParameterSet, model: str, speed: float,
-                  settings: PeriodicSettings | None = None) -> PeriodicResult:
-    """The periodic engine's run of a checked case (:func:`check_periodic_case`):
-    :func:`periodic_train` of the set's train for ``model = "train"``, else
-    :func:`runners.engines.periodic.single.periodic_run` of the model; ``speed`` in m/s."""
-    if model == TRAIN_MODEL:
-        return periodic_train(params, params.train, speed, settings)
-    return periodic_run(params, model, speed, settings)
-
-
-def periodic_case_time(params: ParameterSet, model: str, speed: float,
-                       settings: PeriodicSettings | None = None) -> float:
-    """The estimated CPU time (s) of :func:`periodic_case` of a checked case
-    (:func:`runners.engines.periodic.single.time_estimate`: a train's axles as its wheels, moving
-    forces
-    without a contact system); ``speed`` in m/s."""
-    if model != TRAIN_MODEL:
-        return periodic_time(params, model, speed, settings)
-    train = params.train
-    return time_estimate(params, train.wheel_offsets(), speed,
-                         settings if settings is not None else PeriodicSettings(),
-                         direct=check_train(train) == "axle_load")
 
 
 def periodic_train(params: ParameterSet, train: Train, speed: float,
@@ -294,16 +230,16 @@ def _periodic_train(params: ParameterSet, train: Train, kind: str, speed: float,
             # moving forces: no vehicle dynamics, the wheel loads the axle loads
             return np.zeros((omega.size, loads.size, loads.size), dtype=complex), loads
 
-        fields = _steady_state(params, "force", speed, settings, offsets, stiffness,
-                               direct=True, what=what)
+        fields = solve_steady_state(params, "force", speed, settings, offsets, stiffness,
+                                    direct=True, what=what)
     else:
-        fields = _steady_state(params, "vehicle", speed, settings, offsets,
-                               lambda omega: train_dynamic_stiffness(params, train, omega),
-                               what=what)
+        fields = solve_steady_state(params, "vehicle", speed, settings, offsets,
+                                    lambda omega: train_dynamic_stiffness(params, train, omega),
+                                    what=what)
         loads = train_dynamic_stiffness(params, train, np.zeros(1))[1]
     fields["model"] = TRAIN_MODEL
-    wheel_max = _periodic_upsampled(fields["contact_force_lowpass"],
-                                    settings.upsample).max(axis=0)
+    wheel_max = upsampled(fields["contact_force_lowpass"],
+                          settings.upsample).max(axis=0)
     wheel_impact = np.array([impact_factor(float(f), float(q))
                              for f, q in zip(wheel_max, loads)])
     return PeriodicTrainResult(**fields, wall_time_s=time.perf_counter() - start,

@@ -1,0 +1,264 @@
+"""The moving steady state of wheels at given offsets with a condensed vehicle
+(:func:`solve_steady_state`): the ring doubling at one loss factor until the impact factors
+settle (:func:`ring_change`), on an undamped track the η → 0 sequence and its decision bounded /
+resonant / undecided (:func:`decide_steady_state`), and the one-line error of a solve that
+failed (:func:`solve_failure`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+
+import numpy as np
+
+from slabtrack.models.bloch_bands import nearest_tangency
+from slabtrack.models.errors import SimulationError
+from slabtrack.models.parameters import ParameterSet
+from slabtrack.models.track_cell import TrackCell, track_cell
+from slabtrack.models.units import ms_to_kmh
+from slabtrack.runners.engines.periodic.brillouin import BrillouinSums
+from slabtrack.runners.engines.periodic.contact_solve import (
+    Solution,
+    solve_contact,
+)
+from slabtrack.runners.engines.periodic.cost import (
+    check_memory,
+    memory_estimate,
+)
+from slabtrack.runners.engines.periodic.geometry import (
+    SampleGeometry,
+    first_ring,
+    sample_geometry,
+    samples_per_period,
+)
+from slabtrack.runners.engines.periodic.result import CONVERGENCE_KEYS
+from slabtrack.runners.engines.periodic.settings import (
+    KappaStep,
+    PeriodicSettings,
+    is_undamped,
+)
+
+
+def solve_failure(what: str, error: Exception | None = None,
+                  values: Mapping[str, object] | None = None) -> SimulationError | None:
+    """The one-line :class:`SimulationError` of a periodic solve that failed: a linear
+    system that is singular in floating point (``error``, a ``LinAlgError``) or responses
+    that are not finite (``values``: the impact factors and maxima); None where neither.
+
+    Parameters
+    ----------
+    what : str
+        The run, e.g. ``"the periodic sprung run at 200 km/h"``.
+    error : Exception, optional
+        The error the solve raised.
+    values : mapping, optional
+        The solution's numeric values, checked for NaN and infinity.
+    """
+    hint = ("the track's stiffness ratios are likely far from any real track (a value near "
+            "a bound of docs/model.md, Bounds)")
+    if error is not None:
+        first = str(error).splitlines()[0] if str(error) else type(error).__name__
+        return SimulationError(f"{what} failed: a singular system ({first}); {hint}")
+    bad = sorted(k for k, v in (values or {}).items()
+                 if isinstance(v, float) and not math.isfinite(v))
+    if bad:
+        return SimulationError(f"{what} failed: {bad[0]} is not finite "
+                               f"({len(bad)} values); {hint}")
+    return None
+
+
+CHANGE_REFERENCES = {"max_contact_force_lowpass_n": "static_contact_force_n",
+                     "max_rail_deflection_pad_m": "static_rail_deflection_pad_m",
+                     "max_rail_deflection_mid_m": "static_rail_deflection_mid_m",
+                     "max_rail_under_wheel_m": "static_rail_deflection_pad_m",
+                     "static_rail_deflection_pad_m": "static_rail_deflection_pad_m",
+                     "static_rail_deflection_mid_m": "static_rail_deflection_mid_m"}
+"""The values :func:`ring_change` compares over a static reference, each with its reference."""
+
+
+def ring_change(a: dict, b: dict) -> float:
+    """Largest change between two solutions in impact-factor units: the impact factors, and
+    the maxima themselves over their static references (the impact factors alone would hide
+    a quadrature error common to the dynamic and the static value). Keys that ``a`` does not
+    hold are left out (a family's member holds the rail deflections only,
+    :mod:`runners.engines.periodic.family`)."""
+    changes = [abs(a[k] - b[k]) for k in CONVERGENCE_KEYS if k in a]
+    changes += [abs(a[k] - b[k]) / abs(a[r]) for k, r in CHANGE_REFERENCES.items() if k in a]
+    return max(changes)
+
+
+def _run_eta(cell: TrackCell, geo: SampleGeometry, D_w: np.ndarray, Q: np.ndarray, model: str,
+             params: ParameterSet, settings: PeriodicSettings, eta: float,
+             bending_loss: float = 0.0, pairs: list | None = None, direct: bool = False
+             ) -> tuple[Solution, int, tuple[KappaStep, ...], bool]:
+    """Ring doubling at one loss factor until the impact factors settle (``pairs``: the
+    gather indices shared between the loss factors of one run; ``direct``: moving forces,
+    the rail under the wheels summed per κ point,
+    :meth:`runners.engines.periodic.brillouin.BrillouinSums._add_under`)."""
+    acc = BrillouinSums(cell, geo, Q, eta, bending_loss, pairs, direct)
+    history: list[KappaStep] = []
+    n_kappa = first_ring(cell, geo, settings)
+    previous = lu = None
+    while True:
+        acc.refine_to(n_kappa)
+        sol, lu = solve_contact(acc, D_w, Q, model, params, settings, lu)
+        history.append(KappaStep(n_kappa, *(sol.impacts[k] for k in CONVERGENCE_KEYS)))
+        if previous is not None:
+            change = ring_change(sol.impacts, previous.impacts)
+            if change <= settings.kappa_tol:
+                return sol, n_kappa, tuple(history), True
+        if 2 * n_kappa > settings.kappa_max_points:
+            return sol, n_kappa, tuple(history), False
+        previous = sol
+        n_kappa *= 2
+
+
+def solve_steady_state(params: ParameterSet, model: str, speed: float, settings: PeriodicSettings,
+                       offsets: np.ndarray,
+                       dynamic_stiffness: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]],
+                       direct: bool = False, what: str | None = None) -> dict:
+    """The engine for wheels at ``offsets`` (m from the rearmost, front first) with the
+    condensed vehicle ``dynamic_stiffness(ω) -> (D_w, Q)``: the fields of a
+    :class:`runners.engines.periodic.result.PeriodicResult` but the wall time. ``model``
+    ``"force"``: moving forces Q, no contact system (``direct``: the rail under them summed
+    per κ point, for many axles).
+    ``what`` names the run in its errors (default ``"the periodic <model> run at <v> km/h"``).
+
+    Raises
+    ------
+    models.errors.SimulationError
+        A singular system or responses that are not finite (:func:`solve_failure`).
+    """
+    what = what or f"the periodic {model} run at {ms_to_kmh(speed):g} km/h"
+    try:
+        fields = _steady_state_fields(params, model, speed, settings, offsets,
+                                      dynamic_stiffness, direct, what)
+    except np.linalg.LinAlgError as err:
+        raise solve_failure(what, err) from None
+    failure = solve_failure(what, values=fields)
+    if failure is not None:
+        raise failure
+    return fields
+
+
+def _steady_state_fields(params: ParameterSet, model: str, speed: float,
+                         settings: PeriodicSettings, offsets: np.ndarray,
+                         dynamic_stiffness: Callable[[np.ndarray],
+                                                     tuple[np.ndarray, np.ndarray]],
+                         direct: bool, what: str) -> dict:
+    """Body of :func:`solve_steady_state` (its errors not yet checked)."""
+    cell = track_cell(params)
+    n_t = samples_per_period(cell, speed, settings)
+    check_memory(params, what, offsets.size,
+                 memory_estimate(cell, offsets, n_t, settings.passage_margin_cells, direct))
+    geo = sample_geometry(cell, params, offsets, speed, n_t, settings.passage_margin_cells)
+    omega_m = 2.0 * np.pi * np.fft.fftfreq(n_t, d=geo.period / n_t)
+    D_w, Q = dynamic_stiffness(omega_m)
+    D_w[n_t // 2] = np.real(D_w[n_t // 2])  # Nyquist: the mean of ±N_t/2 (real operator)
+    undamped = is_undamped(params, settings)
+    eta_values: dict = {}
+    extrapolated: dict = {}
+    steady_state = "bounded"
+    tangency = None
+    if not undamped:
+        sol, n_kappa, history, converged = _run_eta(cell, geo, D_w, Q, model, params,
+                                                    settings, settings.loss_factor,
+                                                    direct=direct)
+        eta = settings.loss_factor
+    else:
+        # the regularising loss factor acts on every stiffness of the track (pads, bearing,
+        # rail and slab bending): its limit η -> 0 is the undamped track's causal steady
+        # state whichever parts carry it, and damping the bending too keeps the ring small
+        runs = []
+        pairs: list = []
+        for eta in settings.eta_sequence:
+            runs.append(_run_eta(cell, geo, D_w, Q, model, params, settings, eta,
+                                 bending_loss=eta, pairs=pairs, direct=direct))
+            eta_values[eta] = dict(runs[-1][0].impacts, kappa_points=runs[-1][1],
+                                   kappa_converged=runs[-1][3])
+        sol, n_kappa, history, converged = runs[-1]
+        eta = settings.eta_sequence[-1]
+        steady_state, extrapolated = decide_steady_state(settings.eta_sequence,
+                                                         [r[0].impacts for r in runs],
+                                                         [r[3] for r in runs], settings.kappa_tol)
+        tangency = nearest_tangency(cell, geo.period, n_t // 2)
+    impacts = dict(sol.impacts)
+    if extrapolated:  # undamped and bounded: the values of the undamped track, η -> 0
+        impacts = {key: extrapolated[key] for key in impacts}
+    return dict(
+        params=params, model=model, speed=speed, settings=settings, period=geo.period,
+        t=np.arange(n_t) * geo.period / n_t, wheel_x0=offsets,
+        contact_force=sol.contact_force, contact_force_lowpass=sol.contact_force_lowpass,
+        rail_under_wheel=sol.rail_under_wheel, obs_x=geo.obs_x, passage_t=sol.passage_t,
+        passage_deflection=sol.passage_deflection, passage_static=sol.passage_static,
+        **impacts, loss_factor=eta, steady_state=steady_state, eta_values=eta_values,
+        extrapolated=extrapolated, nearest_tangency=tangency, samples_per_period=n_t,
+        highest_harmonic_hz=n_t / (2.0 * geo.period), kappa_points=n_kappa,
+        kappa_history=history, kappa_converged=converged)
+
+
+def decide_steady_state(etas: tuple[float, ...], impacts: list[dict],
+                        converged: list[bool] | None = None,
+                        noise: float = 0.0) -> tuple[str, dict]:
+    """Bounded, resonant or undecided from the responses at decreasing loss factors η.
+
+    Only the η whose Brillouin-zone quadrature converged are used; fewer than three left
+    (two if only two were asked for): ``"undecided"``. For each impact factor the changes
+    d_i between successive η give the rate ρ = |d_last| / |d_prev|: a response bounded as
+    η -> 0 and smooth in η changes in proportion to η (ρ ≈ η_last / η_prev, 1/2 for halving
+    steps); one growing like η^-a has ρ = (η_prev / η_last)^a (1/η: 2, 1/√η: √2 at halving
+    steps; a moving load at a critical speed grows like 1/√η). Changes within twice the
+    quadrature tolerance ``noise`` are no change.
+
+    * ``"bounded"``: every impact factor converges, ρ <= 0.75 (or its changes are noise);
+    * ``"resonant"``: some impact factor I grows, ρ >= 1.3 (faster than η^-0.38), by at least
+      a tenth of the response ratio 1 + I at the last halving (a resonance makes the
+      response itself diverge, η^-1/2 adds 29 % per halving; a small part growing, as a
+      nearly flat slab band does before its limit, is no absence of a steady state);
+    * ``"undecided"``: anything between (the η sequence has not reached the response's
+      limit; a nearly flat band of the slabs converges that slowly).
+
+    Bounded: every numeric key of the responses extrapolated to η = 0 by the quadratic in η
+    through the last three points (the line through the last two if only two), with
+    ``"<key>_error"`` the difference between the two extrapolations.
+
+    Returns
+    -------
+    (state, extrapolated) : (str, dict)
+    """
+    ok = [i for i in range(len(etas)) if converged is None or converged[i]]
+    if len(ok) < min(3, len(etas)):
+        return "undecided", {}
+    etas = tuple(etas[i] for i in ok)
+    impacts = [impacts[i] for i in ok]
+    steady = "bounded"
+    for key in CONVERGENCE_KEYS:
+        vals = [d[key] for d in impacts]
+        d_last = abs(vals[-1] - vals[-2])
+        if len(vals) < 3 or d_last <= 2.0 * noise:
+            continue
+        d_prev = abs(vals[-2] - vals[-3])
+        rate = d_last / max(d_prev, 1e-300)
+        if rate >= 1.3 and d_last >= 0.1 * (1.0 + abs(vals[-1])):
+            return "resonant", {}
+        if rate >= 1.3:
+            steady = "undecided"
+        if rate > 0.75 and d_prev > 2.0 * noise:
+            steady = "undecided"
+    if steady != "bounded":
+        return steady, {}
+    extrapolated: dict = {}
+    for key, value in impacts[-1].items():
+        if not isinstance(value, float):
+            continue
+        vals = np.array([d[key] for d in impacts])
+        e = np.array(etas)
+        linear = vals[-1] - (vals[-2] - vals[-1]) * e[-1] / (e[-2] - e[-1])
+        if len(vals) >= 3:
+            quad = float(np.polyval(np.polyfit(e[-3:], vals[-3:], 2), 0.0))
+        else:
+            quad = linear
+        extrapolated[key] = quad
+        extrapolated[f"{key}_error"] = abs(quad - linear)
+    return steady, extrapolated
