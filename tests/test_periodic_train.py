@@ -1,4 +1,4 @@
-"""The periodic engine for trains (runners/periodic_train.py; issue 18 items 3 and 6).
+"""The periodic engine for trains (runners/engines/periodic/train.py; issue 18 items 3 and 6).
 
 How the tolerances are set
 --------------------------
@@ -43,8 +43,10 @@ from slabtrack.models.presets import preset
 from slabtrack.models.trains.cars import AxleLoadCar, Coupling, SuspendedCar
 from slabtrack.models.trains.library import train
 from slabtrack.models.trains.train import Train
-from slabtrack.runners.periodic import PeriodicSettings, _periodic_upsampled, periodic_run
-from slabtrack.runners.periodic_train import check_train, periodic_train
+from slabtrack.runners.engines.periodic.contact_solve import upsampled
+from slabtrack.runners.engines.periodic.settings import PeriodicSettings
+from slabtrack.runners.engines.periodic.single import periodic_run
+from slabtrack.runners.engines.periodic.train import check_train, periodic_train
 from tests import dynamic_oracle as oracle
 from tests.test_periodic import _oracle_track  # the same finite track as the force's test
 
@@ -203,7 +205,7 @@ def test_two_cars_far_apart_each_give_the_single_car():
         diff = result.rail_under_wheel[:, first:first + 4] - single.rail_under_wheel
         assert np.abs(diff).max() <= 2 * delta * w_s
     # each wheel's impact factor is the single car's (bounded, as on this damped track)
-    single_max = _periodic_upsampled(single.contact_force_lowpass, 8).max(axis=0)
+    single_max = upsampled(single.contact_force_lowpass, 8).max(axis=0)
     np.testing.assert_allclose(result.wheel_impact_contact_force_lowpass,
                                np.tile(single_max / q - 1.0, 2),
                                rtol=0, atol=2 * amplification["contact_force_lowpass"] * delta)
@@ -246,7 +248,7 @@ def test_no_library_suspended_train_is_articulated():
 def test_a_train_above_the_memory_limit_is_refused_with_its_estimate():
     from slabtrack.models.errors import InputError as Refused
     from slabtrack.models.parameters import ParameterSet as Params
-    from slabtrack.runners.periodic_train import periodic_train as run_train
+    from slabtrack.runners.engines.periodic.train import periodic_train as run_train
 
     coach = AxleLoadCar((1.0, 3.5), (1.0e5, 1.2e5), 6.0, "coach")
     long = Train("long", (coach,) * 2000, (Coupling(gap=1.0),) * 1999)

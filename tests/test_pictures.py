@@ -502,7 +502,7 @@ def _moving_force_train_result():
     from slabtrack.models.presets import preset
     from slabtrack.models.trains.cars import AxleLoadCar
     from slabtrack.models.trains.train import Train
-    from slabtrack.runners.periodic_train import periodic_train
+    from slabtrack.runners.engines.periodic.train import periodic_train
 
     cars = (AxleLoadCar((0.0, 2.5, 17.0, 19.5), (170e3,) * 4, length=22.0),) * 2
     return periodic_train(preset("table1-damped"), Train("two-car-axles", cars), 300 / 3.6)
@@ -513,11 +513,11 @@ def test_moving_force_train_force_png_is_the_passage_not_flat_lines():
     """Every contact force of a moving-force train is its axle load: ``force.png`` shows the
     rail deflection at the observation points over the passage (dynamic, static and their
     difference), every drawn curve varying, and says why."""
-    from slabtrack.runners.periodic_summary import force_plot
+    from slabtrack.runners.engines.periodic.files import period_figure
 
     result = _moving_force_train_result()
     assert np.ptp(result.contact_force) == 0.0  # the premise: flat forces
-    fig = force_plot(result)
+    fig = period_figure(result)
     lines = [line for ax in fig.axes for line in ax.get_lines()]
     assert {line.get_gid() for line in lines} == {"dynamic", "static", "increment"}
     for line in lines:

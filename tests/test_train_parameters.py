@@ -9,12 +9,12 @@ import pytest
 import tomllib
 
 from slabtrack.models.errors import InputError
+from slabtrack.models.layout import wheel_offsets
 from slabtrack.models.parameters import ParameterSet, VehicleParams
 from slabtrack.models.scenario import resolve_parameters, to_toml
 from slabtrack.models.trains.cars import SuspendedCar
 from slabtrack.models.trains.library import names, train
 from slabtrack.models.trains.tables import train_from_vehicle
-from slabtrack.runners.periodic import wheel_offsets
 from slabtrack.runners.sweep_cases import case_key
 
 

@@ -14,13 +14,13 @@ import numpy as np
 import pytest
 
 from slabtrack.models.errors import InputError
+from slabtrack.models.layout import wheel_offsets
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.models.trains.cars import G_STANDARD, AxleLoadCar, Coupling, SuspendedCar
 from slabtrack.models.trains.hslm import hslm_a
 from slabtrack.models.trains.library import library, names, train
 from slabtrack.models.trains.tables import train_from_table
 from slabtrack.models.trains.train import Train
-from slabtrack.runners.periodic import wheel_offsets
 from tests.conftest import REPO
 
 # EN 1991-2:2003 Annex E, Table E.1: HSLM-A name -> (N intermediate coaches, coach length D m,

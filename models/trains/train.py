@@ -2,7 +2,7 @@
 
 A :class:`Train`'s axle positions are measured from its first axle and increase backwards
 (:meth:`Train.axle_positions`); :meth:`Train.wheel_offsets` gives them as
-:func:`runners.periodic.wheel_offsets` does (from the rearmost wheel, front first). Static axle
+:func:`models.layout.wheel_offsets` does (from the rearmost wheel, front first). Static axle
 loads are in N on the one rail line (:meth:`Train.axle_loads`): for a suspended car the paper's
 w/4 + m_w g per wheelset (paper-reading §3, 85 347 N for Table 1).
 """
@@ -242,7 +242,7 @@ class Train:
 
     def wheel_offsets(self) -> np.ndarray:
         """Axle positions (m) from the rearmost axle, front first, as
-        :func:`runners.periodic.wheel_offsets`."""
+        :func:`models.layout.wheel_offsets`."""
         x = self.axle_positions()
         return x[-1] - x
 

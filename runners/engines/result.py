@@ -78,8 +78,9 @@ class RunResult:
     histories : RunHistories
         Time histories (arrays, SI).
     engine_result : ExudynResult or PeriodicResult
-        The engine's own result (:mod:`runners.exudyn_result`, :mod:`runners.periodic`),
-        from which the engine writes the files (:meth:`save`).
+        The engine's own result (:mod:`runners.exudyn_result`,
+        :mod:`runners.engines.periodic.result`), from which the engine writes the files
+        (:meth:`save`).
     """
 
     params: ParameterSet
