@@ -226,10 +226,6 @@ def test_no_private_import_across_modules():
 
 
 IMPORT_CYCLE_ALLOWED: dict[str, str] = {
-    "slabtrack.models.exudyn.vehicle | slabtrack.models.layout":
-        "layout imports wheel_offsets from the Exudyn vehicle (lazily) and the vehicle imports "
-        "static_wheel_loads from layout (lazily); wheel_offsets moves into models/layout.py "
-        "(step 7), which removes the loop",
     "slabtrack.runners.engines.base | slabtrack.runners.engines.registry | "
     "slabtrack.runners.engines.result":
         "type-only: the Engine protocol names RunResult under TYPE_CHECKING, and RunResult "

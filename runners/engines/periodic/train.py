@@ -2,8 +2,8 @@
 
 :func:`periodic_train` runs the engine of :mod:`runners.engines.periodic` (Floquet-Bloch over
 the slab index, harmonic balance over T = l_s / v) for a :class:`models.trains.train.Train` at
-constant speed on the infinite periodic track, and returns the engine's result with the train's per-wheel
-static loads and impact factors (:class:`PeriodicTrainResult`).
+constant speed on the infinite periodic track, and returns the engine's result with the train's
+per-wheel static loads and impact factors (:class:`PeriodicTrainResult`).
 
 * **Axle-load trains** (moving constant forces, any number of axles; HSLM-A1 to A10): there
   is no contact system, the wheel loads are the given axle loads. The rail under each axle is
