@@ -1,8 +1,10 @@
 """Sweeps: many runs (parameter grid x speeds) over a process pool, resumable, one table.
 
-This module runs the pool (:func:`run_sweep`: submission window, Ctrl-C and SIGTERM, the bar);
-the cases and keys are in :mod:`runners.sweep_cases`, the worker in :mod:`runners.sweep_worker`,
-the run files and the table in :mod:`runners.sweep_files`.
+This module runs a sweep's runs (:func:`run_sweep`: what to compute, the estimate, the bar, a
+failed record for a lost worker) through the studies' pool :func:`runners.studies.pool.run_jobs`
+(submission window, Ctrl-C and SIGTERM, the workers' progress files); the cases and keys are in
+:mod:`runners.sweep_cases`, the worker in :mod:`runners.sweep_worker`, the run files and the
+table in :mod:`runners.sweep_files`.
 
 A sweep is a list of :class:`Case` (a validated parameter set, a model, a speed in km/h and a
 key) mapped over a ``concurrent.futures``-style executor: a local
@@ -46,10 +48,8 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import os
-import signal
 import sys
 import time
-from collections.abc import Callable
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -60,17 +60,15 @@ from slabtrack.models.errors import InputError
 from slabtrack.runners.engines.registry import engine, engine_for
 from slabtrack.runners.folder_lock import locks_folder
 from slabtrack.runners.run_plan import StudyCost, check_wall_time, combined_cost
+from slabtrack.runners.studies.pool import StepReports, run_jobs
 from slabtrack.runners.sweep_cases import SCHEMA_VERSION, Case
-from slabtrack.runners.sweep_files import RUNS_DIR, _is_done, _save, read_record
+from slabtrack.runners.sweep_files import RUNS_DIR, is_done, read_record, save_record
 from slabtrack.runners.sweep_worker import (
-    PROGRESS_POLL_S,
-    _StepReports,
     add_cross_check,
     run_case,
     software_versions,
     wants_cross_check,
 )
-from slabtrack.runners.worker_guard import init_worker
 
 
 @dataclass(frozen=True)
@@ -187,46 +185,42 @@ def run_sweep(cases: list[Case], out_dir: Path | str | None, jobs: int | None = 
             print(f"sweep: estimate: {cost.text()}", file=sys.stderr, flush=True)
     if runs is not None:
         runs.mkdir(parents=True, exist_ok=True)
-    own_pool = None
-    if jobs_list and executor is None:
-        import multiprocessing
-
-        own_pool = cf.ProcessPoolExecutor(max_workers=min(workers, len(jobs_list)),
-                                          mp_context=multiprocessing.get_context("spawn"),
-                                          initializer=init_worker,
-                                          initargs=(os.getpid(),))
     steps = {key: estimate.steps for key, estimate in estimates.items()} if progress else {}
     bar = _progress_bar(sum(steps.values()), sum(steps.get(k, 0) for k in records), progress)
     _show_failures(bar, records, len(cases))
     # in-run progress from the local workers (they share this machine's folders)
-    reports = (_StepReports(bar, steps, runs.resolve())
-               if bar is not None and own_pool is not None and runs is not None else None)
+    reports = (StepReports(bar, steps, runs.resolve())
+               if bar is not None and jobs_list and executor is None and runs is not None
+               else None)
+    progress_dir = runs if reports is not None else None
 
-    def advance(key: str, ran: bool) -> None:
-        if not ran:  # a cross-check added to a reused run: its steps are counted already
+    def call(job: _Job) -> tuple[Any, tuple]:
+        if job.record is not None:
+            return add_cross_check, (job.case, job.record)
+        return run_case, (job.case, save_series, progress_dir, cross_check)
+
+    def done(job: _Job, future: cf.Future) -> None:
+        record, arrays = _outcome(future, job)
+        if runs is not None:
+            save_record(runs, record, arrays)
+        records[job.case.key] = record
+        if job.record is not None:  # a cross-check added to a reused run: steps counted
             if bar is not None:
                 bar.refresh()
             return
         if reports is not None:
-            reports.finish(key)
+            reports.finish(job.case.key)
         elif bar is not None:
-            bar.update(steps[key])
+            bar.update(steps[job.case.key])
         if bar is not None:
             _show_failures(bar, records, len(cases))
 
-    previous = _sigterm_as_interrupt()
     try:
-        _compute(jobs_list, own_pool or executor, 2 * workers, runs, save_series, records,
-                 advance, reports, cross_check)
+        run_jobs(jobs_list, call, done, executor=executor, workers=workers, reports=reports,
+                 report_key=lambda job: job.case.key if job.record is None else None)
     except KeyboardInterrupt:
-        if own_pool is not None:
-            _stop_pool(own_pool)
         raise SweepInterrupted(len(records), len(cases)) from None
     finally:
-        if previous is not None:
-            signal.signal(signal.SIGTERM, previous)
-        if own_pool is not None:
-            own_pool.shutdown(wait=True, cancel_futures=True)
         if reports is not None:
             reports.remove_files([c.key for c in pending])
         if bar is not None:
@@ -253,7 +247,7 @@ def pending_cases(cases: list[Case], out_dir: Path | str | None, save_series: bo
     for case in cases:
         path = runs / f"{case.key}.json"
         record = read_record(path)
-        if _is_done(record, case, runs, save_series, retry_failed):
+        if is_done(record, case, runs, save_series, retry_failed):
             records[case.key] = record
         else:
             pending.append(case)
@@ -333,20 +327,6 @@ def _cross_check_cost(case: Case) -> StudyCost | None:
         return None
 
 
-def _sigterm_as_interrupt() -> Any:
-    """Treat SIGTERM (``kill``) like Ctrl-C while a sweep runs, so that the worker processes
-    are stopped too instead of finishing their runs as orphans; returns the old handler."""
-    import threading
-
-    if threading.current_thread() is not threading.main_thread():
-        return None
-
-    def handler(signum: int, frame: Any) -> None:
-        raise KeyboardInterrupt
-
-    return signal.signal(signal.SIGTERM, handler)
-
-
 @dataclass(frozen=True)
 class _Job:
     """One job of a sweep's workers: a case to run, or (``record`` given) the periodic
@@ -354,51 +334,6 @@ class _Job:
 
     case: Case
     record: dict[str, Any] | None
-
-
-def _submit(executor: cf.Executor, job: _Job, save_series: bool, progress_dir: Path | None,
-            cross_check: bool) -> cf.Future:
-    if job.record is not None:
-        return executor.submit(add_cross_check, job.case, job.record)
-    return executor.submit(run_case, job.case, save_series, progress_dir, cross_check)
-
-
-def _compute(pending: list[_Job], executor: cf.Executor | None, window: int, runs: Path | None,
-             save_series: bool, records: dict[str, dict[str, Any]],
-             advance: Callable[[str, bool], None], reports: _StepReports | None = None,
-             cross_check: bool = False) -> None:
-    """Submit at most ``window`` jobs at a time; save each record as its job finishes, then
-    call ``advance`` with its key and whether a run was made (the progress bar; no file
-    when ``runs`` is None); with
-    ``reports``, the bar also follows the runs in flight (:class:`_StepReports`)."""
-    queue = iter(pending)
-    in_flight: dict[cf.Future, _Job] = {}
-    try:
-        while True:
-            while len(in_flight) < window:
-                job = next(queue, None)
-                if job is None:
-                    break
-                in_flight[_submit(executor, job, save_series,
-                                  runs if reports is not None else None, cross_check)] = job
-            if not in_flight:
-                return
-            done, _ = cf.wait(in_flight, return_when=cf.FIRST_COMPLETED,
-                              timeout=PROGRESS_POLL_S if reports is not None else None)
-            if reports is not None:
-                reports.poll([j.case.key for f, j in in_flight.items()
-                              if f not in done and j.record is None])
-            for future in done:
-                job = in_flight.pop(future)
-                record, arrays = _outcome(future, job)
-                if runs is not None:
-                    _save(runs, record, arrays)
-                records[job.case.key] = record
-                advance(job.case.key, job.record is None)
-    except BaseException:
-        for future in in_flight:
-            future.cancel()
-        raise
 
 
 def _outcome(future: cf.Future, job: _Job
@@ -418,33 +353,6 @@ def _outcome(future: cf.Future, job: _Job
                   "summary": None, "wall_time_s": None, "versions": software_versions(),
                   "series": None}
         return record, None
-
-
-def _stop_pool(pool: cf.ProcessPoolExecutor) -> None:
-    """Cancel what is queued and end the worker processes of a pool we own.
-
-    Ending the workers makes the pool's management thread fail on futures that were already
-    cancelled (``InvalidStateError``, a CPython race that is harmless here); that thread's
-    traceback is kept off the user's screen.
-    """
-    import threading
-
-    default_hook = threading.excepthook
-
-    def quiet(args: Any) -> None:
-        if not isinstance(args.exc_value, cf.InvalidStateError):
-            default_hook(args)
-
-    threading.excepthook = quiet
-    terminate = getattr(pool, "terminate_workers", None)  # Python >= 3.14
-    if terminate is not None:
-        terminate()
-        return
-    # before 3.14 there is no public way; shutdown() forgets the processes, so take them first
-    processes = list((getattr(pool, "_processes", None) or {}).values())
-    pool.shutdown(wait=False, cancel_futures=True)
-    for process in processes:
-        process.terminate()
 
 
 def _progress_bar(total_steps: int, initial_steps: int, enabled: bool) -> Any:

@@ -45,15 +45,19 @@ def collect(out_dir: Path | str) -> list[dict[str, Any]]:
     return [r for r in records if r is not None]
 
 
-def _save(runs: Path, record: dict[str, Any], arrays: dict[str, np.ndarray] | None) -> None:
-    """Write ``<key>.npz`` (if any), then ``<key>.json``: the JSON marks a finished run."""
+def save_record(runs: Path, record: dict[str, Any], arrays: dict[str, np.ndarray] | None) -> None:
+    """Write ``runs/<key>.npz`` (if any), then ``runs/<key>.json``, each atomically: the JSON
+    marks a finished run (or a study's finished job)."""
     if arrays is not None:
         write_npz_atomic(runs / f"{record['key']}.npz", arrays)
     write_json_atomic(runs / f"{record['key']}.json", record)
 
 
-def _is_done(record: dict[str, Any] | None, case: Case, runs: Path, save_series: bool,
-             retry_failed: bool) -> bool:
+def is_done(record: dict[str, Any] | None, case: Case, runs: Path, save_series: bool,
+            retry_failed: bool) -> bool:
+    """Whether ``record`` (read from ``runs``) is the finished run of ``case``, to reuse: its
+    key, and ok (with ``save_series``: its ``<key>.npz`` there too) or failed (unless
+    ``retry_failed``)."""
     if record is None or record.get("key") != case.key:
         return False
     if record.get("status") == "failed":

@@ -1,7 +1,7 @@
 """The worker of a sweep: one case run with its engine into a plain record
-(:func:`run_case`, never raising for a failed run), the periodic cross-check beside an Exudyn
-run, the progress files the parent's bar reads. The worker initializer, which ends a worker
-whose sweep process is gone, is in :mod:`runners.worker_guard`. The record's layout is in
+(:func:`run_case`, never raising for a failed run, its progress into the file the parent's bar
+reads), the periodic cross-check beside an Exudyn run. The pool that runs it and ends a worker
+whose sweep process is gone is :mod:`runners.studies.pool`. The record's layout is in
 :mod:`runners.sweep`.
 """
 
@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import platform
 import time
-from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -17,6 +16,7 @@ import numpy as np
 
 from slabtrack.runners.engines.registry import engine, engine_for, engine_of
 from slabtrack.runners.simulate import versions
+from slabtrack.runners.studies.pool import progress_reporter
 from slabtrack.runners.sweep_cases import SCHEMA_VERSION, Case
 
 
@@ -42,7 +42,8 @@ def run_case(case: Case, save_series: bool = False, progress_dir: Path | None = 
     save_series : bool
         Also return the time histories.
     progress_dir : Path, optional
-        Where to write the run's progress file while it steps (:class:`_StepReports`).
+        Where to write the run's progress file while it steps
+        (:class:`runners.studies.pool.StepReports`).
     cross_check : bool
         After a successful run whose engine names a cross-check (an Exudyn run), also that
         engine's answer for the case under its name (``record["periodic"]``,
@@ -65,7 +66,7 @@ def run_case(case: Case, save_series: bool = False, progress_dir: Path | None = 
     arrays = None
     try:
         own = engine_for(case.params)
-        result = own.run(case, progress=_reporter(progress_dir, case.key))
+        result = own.run(case, progress=progress_reporter(progress_dir, case.key))
         record["summary"] = result.summary.to_dict()
         if save_series:
             arrays = own.arrays(result)
@@ -106,65 +107,3 @@ def add_cross_check(case: Case, record: dict[str, Any]
     """The worker job of a resumed sweep: the cross-check of a finished run whose file lacks
     it (the record otherwise unchanged; its series file stays as it is)."""
     return {**record, **cross_check_answer(case, record)}, None
-
-
-PROGRESS_POLL_S = 0.5
-"""How often the sweep's bar reads the running runs' progress files (s)."""
-
-
-def _progress_path(runs: Path, key: str) -> Path:
-    """``runs/.<key>.progress``: the fraction done of a running run (not a run file)."""
-    return runs / f".{key}.progress"
-
-
-def _reporter(progress_dir: Path | None, key: str) -> Callable[[float], None] | None:
-    """The progress callback of a worker's run: its fraction done into its progress file."""
-    if progress_dir is None:
-        return None
-    path = _progress_path(progress_dir, key)
-
-    def report(fraction: float) -> None:
-        try:
-            path.write_text(f"{fraction:.6f}", encoding="ascii")
-        except OSError:  # progress only: never fail a run for it
-            pass
-
-    return report
-
-
-class _StepReports:
-    """Progress of the runs inside the worker processes, for the sweep's bar.
-
-    Each worker writes the fraction done of its run to ``runs/.<key>.progress``
-    (:func:`_reporter`, 200 times per run); the parent reads the files of the runs in flight
-    every :data:`PROGRESS_POLL_S` and moves the bar by those fractions of each run's steps,
-    so that the bar advances during a run, not only when it ends. Files, not a queue: no
-    extra process to outlive a killed sweep, and it works for any executor whose workers see
-    the sweep folder.
-    """
-
-    def __init__(self, bar: Any, steps: dict[str, int], runs: Path) -> None:
-        self.bar, self.steps, self.runs = bar, steps, runs
-        self.done: dict[str, int] = {}
-
-    def poll(self, keys: list[str]) -> None:
-        for key in keys:
-            try:
-                fraction = float(_progress_path(self.runs, key).read_text(encoding="ascii"))
-            except (OSError, ValueError):  # not started yet, or being written
-                continue
-            now = int(min(max(fraction, 0.0), 1.0) * self.steps[key])
-            if now > self.done.get(key, 0):
-                self.bar.update(now - self.done.get(key, 0))
-                self.done[key] = now
-
-    def finish(self, key: str) -> None:
-        """A run ended: the bar gets the rest of its steps; its progress file goes."""
-        self.bar.update(self.steps[key] - self.done.get(key, 0))
-        self.done[key] = self.steps[key]
-        _progress_path(self.runs, key).unlink(missing_ok=True)
-
-    def remove_files(self, keys: list[str]) -> None:
-        """Remove the progress files left by runs that did not finish (Ctrl-C)."""
-        for key in keys:
-            _progress_path(self.runs, key).unlink(missing_ok=True)

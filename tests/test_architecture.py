@@ -56,13 +56,6 @@ PRIVATE_IMPORT_ALLOWED: dict[str, str] = {
         "the upsampled contact solution of one run, for a train (step 7)",
     "runners/periodic_train.py: slabtrack.runners.periodic._steady_state":
         "the steady-state solve of one run, for a train (step 7)",
-    # the sweep's pool and run store: public in runners/studies/ (step 6)
-    "runners/sweep.py: slabtrack.runners.sweep_files._is_done":
-        "whether a run file can be reused (run_store.is_done, step 6)",
-    "runners/sweep.py: slabtrack.runners.sweep_files._save":
-        "writes a run file (run_store.save_record, step 6)",
-    "runners/sweep.py: slabtrack.runners.sweep_worker._StepReports":
-        "the workers' progress files read by the bar (pool.StepReports, step 6)",
 }
 """``"file: module.name"`` of the private names still used outside their module, and why."""
 

@@ -373,14 +373,14 @@ class _Bar:
 
 
 def test_sweep_bar_follows_a_run_in_flight(tmp_path):
-    from slabtrack.runners.sweep_worker import _reporter, _StepReports
+    from slabtrack.runners.studies.pool import StepReports, progress_reporter
 
     bar = _Bar()
-    reports = _StepReports(bar, {"a": 1000, "b": 500}, tmp_path)
-    _reporter(tmp_path, "a")(0.25)  # what the worker's run calls while it steps
+    reports = StepReports(bar, {"a": 1000, "b": 500}, tmp_path)
+    progress_reporter(tmp_path, "a")(0.25)  # what the worker's run calls while it steps
     reports.poll(["a", "b"])  # "b" has not started: no file
     assert bar.n == 250
-    _reporter(tmp_path, "a")(0.6)
+    progress_reporter(tmp_path, "a")(0.6)
     reports.poll(["a"])
     assert bar.n == 600
     reports.finish("a")
