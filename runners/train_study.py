@@ -39,7 +39,8 @@ from slabtrack.models.trains import train_table
 from slabtrack.models.units import kmh_to_ms
 from slabtrack.postprocess.io import write_json_atomic
 from slabtrack.runners.folder_lock import locks_folder
-from slabtrack.runners.sweep_files import read_record
+from slabtrack.runners.studies.pool import run_jobs
+from slabtrack.runners.sweep_files import read_record, save_record
 
 STUDY_SCHEMA = 1
 """Version of the study's job record; part of every key."""
@@ -290,11 +291,11 @@ def run_train_study(out_dir: Path | str, plan: TrainPlan, base: ParameterSet | N
                     progress: bool = True, compute: bool = True) -> TrainStudyOutcome:
     """Run (or, ``compute=False``, only collect) the study's jobs into ``out_dir/trains``.
 
-    Finished jobs are reused; a KeyboardInterrupt keeps every job finished so far (the next
-    run resumes). ``jobs`` worker processes (default: all cores) or ``executor``.
+    Finished jobs are reused; each job is saved as it finishes, so a KeyboardInterrupt (or
+    SIGTERM) keeps every job finished so far and the next run resumes. The jobs run on the
+    studies' pool (:func:`runners.studies.pool.run_jobs`): ``jobs`` worker processes (default:
+    all cores) that end with this process, or ``executor``.
     """
-    import os
-
     wall0 = time.perf_counter()
     base = base if base is not None else ParameterSet()
     check_train_plan(plan)
@@ -308,36 +309,34 @@ def run_train_study(out_dir: Path | str, plan: TrainPlan, base: ParameterSet | N
         else:
             todo.append((job, key))
     n_reused = len(done)
-    computed = failed = 0
+    counts = {"computed": 0, "failed": 0}
     if compute and todo:
         runs.mkdir(parents=True, exist_ok=True)
-        own = executor is None
-        pool = executor or cf.ProcessPoolExecutor(max_workers=jobs or os.cpu_count() or 1)
         t0 = time.perf_counter()
+
+        def finished(item: tuple[Job, str], future: cf.Future) -> None:
+            record = future.result()
+            save_record(runs, record, None)
+            counts["computed"] += 1
+            if record["status"] == "ok":
+                done.append(record)
+            else:
+                counts["failed"] += 1
+            if progress:
+                job, i = item[0], counts["computed"]
+                eta = (time.perf_counter() - t0) / i * (len(todo) - i)
+                print(f"trains: {i}/{len(todo)} {job.track.name} {job.speed_kmh:g} km/h "
+                      f"{job.group}: {record['status']} in {record['wall_time_s']:.1f} s "
+                      f"(about {eta / 60:.0f} min left)", file=sys.stderr, flush=True)
+
         try:
-            futures = {pool.submit(run_job, job, base, key): job for job, key in todo}
-            for i, future in enumerate(cf.as_completed(futures), 1):
-                record = future.result()
-                write_json_atomic(runs / f"{record['key']}.json", record)
-                computed += 1
-                if record["status"] == "ok":
-                    done.append(record)
-                else:
-                    failed += 1
-                if progress:
-                    job = futures[future]
-                    eta = (time.perf_counter() - t0) / i * (len(todo) - i)
-                    print(f"trains: {i}/{len(todo)} {job.track.name} {job.speed_kmh:g} km/h "
-                          f"{job.group}: {record['status']} in {record['wall_time_s']:.1f} s "
-                          f"(about {eta / 60:.0f} min left)", file=sys.stderr, flush=True)
+            run_jobs(todo, lambda item: (run_job, (item[0], base, item[1])), finished,
+                     executor=executor, workers=jobs)
         except KeyboardInterrupt:
-            print(f"trains: interrupted; {computed} jobs of this run are saved in {runs}, "
-                  "the next run resumes", file=sys.stderr, flush=True)
-            if own:
-                pool.shutdown(wait=False, cancel_futures=True)
+            print(f"trains: interrupted; {counts['computed']} jobs of this run are saved in "
+                  f"{runs}, the next run resumes", file=sys.stderr, flush=True)
             raise
-        if own:
-            pool.shutdown()
+    computed, failed = counts["computed"], counts["failed"]
     n_jobs = len(todo) + n_reused
     return TrainStudyOutcome(tuple(done), n_jobs, computed, n_reused, failed,
                              n_jobs - len(done), time.perf_counter() - wall0)

@@ -113,6 +113,40 @@ def runs_in_flight(runs: Path) -> int:
     return len(list(runs.glob(".*.progress")))
 
 
+def has_loaded(pid: int, library: str) -> bool:
+    """``library`` is mapped into the process (Linux ``/proc/PID/maps``): it has imported it."""
+    try:
+        return library in Path(f"/proc/{pid}/maps").read_text()
+    except OSError:
+        return False
+
+
+TRAIN_STUDY = """\
+import argparse, sys
+from slabtrack.runners import cli
+from slabtrack.runners.train_study import quick_train_plan, run_train_study
+
+def handler(args):
+    run_train_study(sys.argv[1], quick_train_plan(), jobs=2)
+
+class Parser:
+    def parse_args(self, argv):
+        return argparse.Namespace(command="paper", func=handler)
+
+cli.build_parser = Parser
+sys.exit(cli.main([]))
+"""
+"""The train study of ``slabtrack paper --trains`` alone, as the command line runs it (its
+handler inside :func:`runners.cli.main`): the quick plan on two workers, a progress line on
+stderr per finished job; the output folder is its one argument."""
+
+
+def train_study_command(out: Path) -> list[str]:
+    """The command of :data:`TRAIN_STUDY` into the folder ``out`` (its jobs in
+    ``out/trains/runs``)."""
+    return [sys.executable, "-c", TRAIN_STUDY, str(out)]
+
+
 @pytest.fixture
 def cli():
     return run_cli

@@ -28,7 +28,16 @@ from slabtrack.runners.cli.run_command import default_run_dir
 from slabtrack.runners.output_paths import output_dir, output_file
 from slabtrack.runners.run_plan import estimate_cost, plan_run
 from slabtrack.runners.sweep_cases import case_key
-from tests.conftest import REPO, START_WAIT, CliResult, run_cli
+from tests.conftest import (
+    REPO,
+    START_WAIT,
+    CliResult,
+    has_loaded,
+    process_alive,
+    run_cli,
+    train_study_command,
+    worker_pids,
+)
 
 QUICK = 90.0
 """Timeout (s) of a CLI call that must be refused before any computation: a refusal takes
@@ -230,19 +239,13 @@ def test_json_run_writes_no_file(tmp_path):
 
 
 # -- Ctrl-C -------------------------------------------------------------------------------------
-def _has_loaded(pid: int, library: str) -> bool:
-    """``library`` is mapped into the process (Linux ``/proc/PID/maps``): it has imported it."""
-    try:
-        return library in Path(f"/proc/{pid}/maps").read_text()
-    except OSError:
-        return False
-
-
-def _interrupt(args: list[str], ready, cwd=REPO) -> tuple[int, str, str]:
-    """Start ``slabtrack ARGS``, send SIGINT once ``ready(pid, stderr so far)``, return its
-    exit status, stdout and stderr."""
+def _interrupt(args: list[str], ready, cwd=REPO, command: list[str] | None = None
+               ) -> tuple[int, str, str]:
+    """Start ``slabtrack ARGS`` (or ``command``), send SIGINT once ``ready(pid, stderr so
+    far)``, return its exit status, stdout and stderr."""
+    command = command or [sys.executable, "-m", "slabtrack.runners.cli", *args]
     proc = subprocess.Popen(
-        [sys.executable, "-m", "slabtrack.runners.cli", *args], cwd=cwd, stdout=subprocess.PIPE,
+        command, cwd=cwd, stdout=subprocess.PIPE,
         stderr=subprocess.PIPE, text=True, restore_signals=True,
         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     seen: list[str] = []
@@ -293,11 +296,40 @@ def test_ctrl_c_during_a_run_exits_130():
 def test_ctrl_c_everywhere_exits_130(tmp_path, args, ready):
     if args[0] in ("sweep", "paper", "map"):
         args = [*args, "--out", str(tmp_path / "out")]
-    status, _, err = _interrupt(args, (lambda pid, e: _has_loaded(pid, ready))
+    status, _, err = _interrupt(args, (lambda pid, e: has_loaded(pid, ready))
                                 if args[0] == "modes" else (lambda pid, e: ready in e))
     assert status == 130, err[-500:]
     assert f"slabtrack {args[0]}: interrupted" in err
     assert "Traceback" not in err
+
+
+@pytest.mark.slow
+def test_ctrl_c_of_the_train_study_exits_130_and_its_finished_jobs_resume(tmp_path):
+    # interrupted once a job has finished (its progress line): the jobs finished so far are
+    # saved, the message counts them, the workers end, and a second run reuses them all
+    from slabtrack.runners.train_study import quick_train_plan, run_train_study
+
+    runs = tmp_path / "trains" / "runs"
+    workers: list[int] = []
+
+    def ready(pid: int, err: str) -> bool:
+        workers[:] = worker_pids(pid) or workers
+        return "trains: 1/" in err
+
+    status, _, err = _interrupt([], ready, command=train_study_command(tmp_path))
+    assert status == 130, err[-500:]
+    saved = list(runs.glob("*.json"))
+    assert saved and (f"trains: interrupted; {len(saved)} jobs of this run are saved in {runs}, "
+                      "the next run resumes") in err, err[-500:]
+    assert err.rstrip().endswith("slabtrack paper: interrupted") and "Traceback" not in err
+    assert len(workers) == 2
+    deadline = time.monotonic() + START_WAIT
+    while [pid for pid in workers if process_alive(pid)] and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert not [pid for pid in workers if process_alive(pid)]
+    again = run_train_study(tmp_path, quick_train_plan(), progress=False, compute=False)
+    assert (again.n_reused, again.n_computed) == (len(saved), 0)
+    assert again.n_missing == again.n_jobs - len(saved) > 0
 
 
 INTERRUPTED_COMMAND = """\

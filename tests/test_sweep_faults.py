@@ -30,9 +30,11 @@ from tests.conftest import (
     REPO,
     START_WAIT,
     child_pids,
+    has_loaded,
     process_alive,
     run_cli,
     runs_in_flight,
+    train_study_command,
     wait_until,
     worker_pids,
 )
@@ -193,31 +195,47 @@ def test_sweep_table_names_the_observing_wheels_of_every_run():
 
 # -- the sweep's faults: a killed parent, unreadable run files ---------------------------------
 ORPHAN_WAIT = 60.0
-"""Deadline (s) for the workers of a killed sweep to be gone. The kernel kills a worker at
+"""Deadline (s) for the workers of a killed study to be gone. The kernel kills a worker at
 once when its parent dies (``runners.worker_guard``); a worker killed while it starts up ends
 when it reaches its initializer (the interpreter's start and one standard-library import);
 the pool's resource tracker ends when the workers have. A loaded two-core machine does this in
 seconds; a worker that lives on (the fault: it blocks forever) fails the test."""
 
+STUDIES = {
+    "sweep": lambda out: [sys.executable, "-m", "slabtrack.runners.cli", "sweep", "--model",
+                          "force", "--speeds", "60,70,80,90", *NINE, "--jobs", "2",
+                          "--no-periodic", "--out", str(out)],
+    "trains": train_study_command,
+}
+"""The studies whose workers a kill of the parent must end (both on the studies' pool): a
+sweep of four short Exudyn runs, the train study's quick plan (periodic jobs), two workers."""
+
+IN_THEIR_JOBS = {
+    "sweep": lambda pid, out: runs_in_flight(out / "runs") >= 2,  # both runs stepping
+    "trains": lambda pid, out: sum(has_loaded(w, "/scipy/") for w in worker_pids(pid)) >= 2,
+}
+"""Both workers are in their jobs: the sweep's runs write progress files; a train job is the
+first thing a worker does that imports SciPy (the periodic engine)."""
+
+
 @pytest.mark.parametrize("when", ["starting", "running"])
+@pytest.mark.parametrize("study", list(STUDIES))
 @pytest.mark.slow
 @pytest.mark.exudyn
-def test_sigkill_of_the_sweep_leaves_no_worker(tmp_path, when):
-    # kill -9 of the sweep process itself (not its process group), while its two workers
-    # start up (import) or once both are stepping their runs: the workers must notice that
+def test_sigkill_of_a_study_leaves_no_worker(tmp_path, study, when):
+    # kill -9 of the study process itself (not its process group), while its two workers
+    # start up (import) or once both are in their jobs: the workers must notice that
     # their parent is gone and end, instead of blocking forever.
-    out, err = tmp_path / "sweep", tmp_path / "stderr.txt"
+    out, err = tmp_path / "study", tmp_path / "stderr.txt"
     with open(err, "w", encoding="utf-8") as stderr:
-        proc = subprocess.Popen([sys.executable, "-m", "slabtrack.runners.cli", "sweep",
-                                 "--model", "force", "--speeds", "60,70,80,90", *NINE,
-                                 "--jobs", "2", "--no-periodic", "--out", str(out)], cwd=REPO,
-                                stdout=subprocess.DEVNULL, stderr=stderr)
+        proc = subprocess.Popen(STUDIES[study](out), cwd=REPO, stdout=subprocess.DEVNULL,
+                                stderr=stderr)
     children: list[int] = []
     try:
         wait_until(lambda: len(worker_pids(proc.pid)) >= 2, "no two workers started", proc, err)
         if when == "running":
-            wait_until(lambda: runs_in_flight(out / "runs") >= 2,
-                       "the two workers were not in their runs", proc, err)
+            wait_until(lambda: IN_THEIR_JOBS[study](proc.pid, out),
+                       "the two workers were not in their jobs", proc, err)
         children = child_pids(proc.pid)
         proc.kill()
         proc.wait(timeout=ORPHAN_WAIT)
