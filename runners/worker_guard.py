@@ -1,11 +1,12 @@
-"""The initializer of a sweep's worker processes: ignore Ctrl-C, end with the sweep process.
+"""The initializer of a study's worker processes: ignore Ctrl-C, end with the study process.
 
-A module of its own, importing only the standard library: a spawned worker imports the module
-of its initializer before it runs it, and the worker's engines (NumPy, SciPy, Exudyn through
-:mod:`runners.sweep_worker`) take seconds to import on a loaded machine. Here the worker is
-tied to its parent first; the engines are imported afterwards, with its first job. A worker
-whose sweep is killed while it starts up thus ends once it reaches :func:`init_worker`
-instead of after its imports, and one killed later ends at once.
+The initializer of the studies' pool (:func:`runners.studies.pool.run_jobs`). A module of its
+own, importing only the standard library: a spawned worker imports the module of its
+initializer before it runs it, and the worker's engines (NumPy, SciPy, Exudyn with its first
+job) take seconds to import on a loaded machine. Here the worker is tied to its parent first;
+the engines are imported afterwards, with its first job. A worker whose study is killed while
+it starts up thus ends once it reaches :func:`init_worker` instead of after its imports, and
+one killed later ends at once.
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ import threading
 import time
 
 PARENT_POLL_S = 0.5
-"""How often a worker's watchdog thread checks that the sweep process is still alive (s)."""
+"""How often a worker's watchdog thread checks that the study process is still alive (s)."""
 
 _PR_SET_PDEATHSIG = 1
 """``prctl`` option (Linux, <linux/prctl.h>): the signal a process gets when its parent dies."""
@@ -25,7 +26,7 @@ _PR_SET_PDEATHSIG = 1
 
 def init_worker(parent_pid: int) -> None:
     """Worker initializer: Ctrl-C is handled by the parent, which stops the pool; a worker
-    whose parent is gone (``kill -9`` of the sweep) ends itself instead of blocking forever.
+    whose parent is gone (``kill -9`` of the study) ends itself instead of blocking forever.
 
     On Linux the kernel sends SIGKILL when the parent dies (``prctl(PR_SET_PDEATHSIG)``, which
     also stops a worker inside a long Exudyn solve); everywhere a daemon thread checks every
@@ -34,7 +35,7 @@ def init_worker(parent_pid: int) -> None:
     Parameters
     ----------
     parent_pid : int
-        Process id of the sweep process that started the pool.
+        Process id of the study process that started the pool.
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     die_with_parent()
