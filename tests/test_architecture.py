@@ -48,15 +48,7 @@ ENGINE_NAME_ALLOWED: dict[str, str] = {
 """Files (relative to the repository) allowed to compare with an engine's name, and why."""
 
 
-PRIVATE_IMPORT_ALLOWED: dict[str, str] = {
-    # the sweep's pool and run store: public in runners/studies/ (step 6)
-    "runners/sweep.py: slabtrack.runners.sweep_files._is_done":
-        "whether a run file can be reused (run_store.is_done, step 6)",
-    "runners/sweep.py: slabtrack.runners.sweep_files._save":
-        "writes a run file (run_store.save_record, step 6)",
-    "runners/sweep.py: slabtrack.runners.sweep_worker._StepReports":
-        "the workers' progress files read by the bar (pool.StepReports, step 6)",
-}
+PRIVATE_IMPORT_ALLOWED: dict[str, str] = {}
 """``"file: module.name"`` of the private names still used outside their module, and why."""
 
 
