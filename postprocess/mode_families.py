@@ -4,7 +4,7 @@ frequency (no Exudyn import).
 A finite slab track repeats each motion once per slab or per pad bay: its 17 slabs give 17
 nearly equal slab-bounce modes at ~80 Hz, its rail 170 bays a band of rail-on-pads modes
 from ~207 Hz. A family is such a band: consecutive modes (in increasing frequency) sharing a
-label (:func:`runners.track_modes.label_mode`), with its frequency range and count.
+label (:func:`runners.track.modes.label_mode`), with its frequency range and count.
 """
 
 from __future__ import annotations

@@ -184,7 +184,7 @@ def receptance_peaks(result: Any) -> dict[str, tuple[float, float] | None]:
     little); rail on pads: the largest local maximum of the above-pad receptance within a
     factor 2 of sqrt(k_f / m_r) / 2π; pinned-pinned: the largest local maximum of the mid-span
     receptance within -15 % / +10 % of (π / l_p)² sqrt(EI / m_r) / 2π (softer pads lower it
-    slightly). ``result``: a :class:`runners.track_receptance.ReceptanceResult`.
+    slightly). ``result``: a :class:`runners.track.receptance.ReceptanceResult`.
     """
     from slabtrack.models.analytical import (
         pinned_pinned_frequency,

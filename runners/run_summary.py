@@ -29,7 +29,7 @@ def static_observation(params: ParameterSet, result: ExudynResult) -> np.ndarray
     of the static wheel loads (paper-reading §5: a static solve, not a slow dynamic run); a
     train's wheels each with its own load (:func:`models.layout.static_wheel_loads`).
     """
-    from slabtrack.runners.track_static import static_response
+    from slabtrack.runners.track.static import static_response
 
     loads = static_loads(result)
     columns = []

@@ -29,10 +29,10 @@ from slabtrack.models.exudyn.track import TrackHandles, build_track
 from slabtrack.models.exudyn.vehicle import VehicleHandles, build_vehicle
 from slabtrack.models.parameters import MODELS, TRAIN_MODEL, ParameterSet
 from slabtrack.models.units import check_speed
-from slabtrack.runners.exudyn_console import exudyn_console
 from slabtrack.runners.exudyn_result import ExudynResult
 from slabtrack.runners.run_plan import RunPlan, plan_run
-from slabtrack.runners.static_solve import solve_static
+from slabtrack.runners.track.console import exudyn_console
+from slabtrack.runners.track.static_solve import solve_static
 
 
 def versions() -> dict[str, str]:

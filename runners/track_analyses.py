@@ -2,9 +2,9 @@
 (``slabtrack static | modes | receptance``) and :func:`profile` (``slabtrack profile``), with
 the checks of their arguments, whose errors name them.
 
-The computations are :func:`runners.track_static.static_response`,
-:func:`runners.track_modes.track_modes`, :func:`runners.track_receptance.receptance` and
-:func:`runners.rail_profile.rail_profile`; their results are the types those modules declare.
+The computations are :func:`runners.track.static.static_response`,
+:func:`runners.track.modes.track_modes`, :func:`runners.track.receptance.receptance` and
+:func:`runners.track.profile.rail_profile`; their results are the types those modules declare.
 Exudyn and SciPy are imported when an analysis is called, not with this module.
 """
 
@@ -21,17 +21,17 @@ import numpy as np
 from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.runners.api.arguments import checked_params
-from slabtrack.runners.track_limits import (
+from slabtrack.runners.track.limits import (
     DEFAULT_LOSS_FACTOR,
     MODES_COUNT_LIMIT,
     MODES_FMAX_LIMIT_HZ,
 )
 
 if TYPE_CHECKING:
-    from slabtrack.runners.rail_profile import ProfileResult
-    from slabtrack.runners.track_modes import ModesResult
-    from slabtrack.runners.track_receptance import ReceptanceResult
-    from slabtrack.runners.track_static import StaticResult
+    from slabtrack.runners.track.modes import ModesResult
+    from slabtrack.runners.track.profile import ProfileResult
+    from slabtrack.runners.track.receptance import ReceptanceResult
+    from slabtrack.runners.track.static import StaticResult
 
 
 def _real(name: str, value: Any, allowed: str, ok: Any) -> float:
@@ -58,7 +58,7 @@ def static(params: ParameterSet | None = None, *, load_n: float | None = None,
 
     Returns
     -------
-    runners.track_static.StaticResult
+    runners.track.static.StaticResult
         Deflections (m, positive down), pad forces (N, compression positive), reactions;
         ``.to_dict()`` is what ``slabtrack static --format json`` prints.
 
@@ -67,7 +67,7 @@ def static(params: ParameterSet | None = None, *, load_n: float | None = None,
     InputError
         ``load_n``, ``at_m`` or ``params`` not allowed, naming it.
     """
-    from slabtrack.runners.track_static import static_response
+    from slabtrack.runners.track.static import static_response
 
     params = checked_params(params)
     if load_n is not None:
@@ -96,7 +96,7 @@ def modes(params: ParameterSet | None = None, *, count: int | None = None,
 
     Returns
     -------
-    runners.track_modes.ModesResult
+    runners.track.modes.ModesResult
         ``frequencies_hz``, ``labels``, ``energies``, ``families``; ``.to_dict()`` is what
         ``slabtrack modes --format json`` prints.
 
@@ -105,7 +105,7 @@ def modes(params: ParameterSet | None = None, *, count: int | None = None,
     InputError
         Both ``count`` and ``f_max_hz``, or either out of range, naming it.
     """
-    from slabtrack.runners.track_modes import track_modes
+    from slabtrack.runners.track.modes import track_modes
 
     params = checked_params(params)
     if count is not None and f_max_hz is not None:
@@ -146,7 +146,7 @@ def receptance(params: ParameterSet | None = None, *,
 
     Returns
     -------
-    runners.track_receptance.ReceptanceResult
+    runners.track.receptance.ReceptanceResult
         ``frequencies_hz``, ``values`` (complex w/F in m/N, one row per point),
         ``magnitude``, ``phase_deg``.
 
@@ -156,11 +156,11 @@ def receptance(params: ParameterSet | None = None, *,
         ``frequencies_hz``, ``loss_factor`` or ``out_dir`` not allowed, naming it.
     """
     from slabtrack.runners.output_paths import output_dir
-    from slabtrack.runners.track_receptance import (
+    from slabtrack.runners.track.receptance import (
         default_frequencies,
         write_receptance,
     )
-    from slabtrack.runners.track_receptance import receptance as track_receptance
+    from slabtrack.runners.track.receptance import receptance as track_receptance
 
     params = checked_params(params)
     if frequencies_hz is None:
@@ -205,7 +205,7 @@ def profile(params: ParameterSet | None = None, *, length_m: float, start_m: flo
 
     Returns
     -------
-    runners.rail_profile.ProfileResult
+    runners.track.profile.ProfileResult
         ``x_m``, ``r_m`` (m; r > 0 a dip), ``rms_m``, ``max_dip_m``, ``max_rise_m``,
         ``write_csv()``, ``plot()``.
 
@@ -216,7 +216,7 @@ def profile(params: ParameterSet | None = None, *, length_m: float, start_m: flo
         does not cover the range, naming it.
     """
     from slabtrack.runners.output_paths import output_file
-    from slabtrack.runners.rail_profile import rail_profile
+    from slabtrack.runners.track.profile import rail_profile
 
     params = checked_params(params)
     length_m = _real("length_m", length_m, "the profile length in m (a finite number > 0)",

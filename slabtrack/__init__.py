@@ -40,9 +40,9 @@ from slabtrack.runners.engines.result import RunHistories, RunResult
 from slabtrack.runners.map_result import DesignVerdict, ResonanceMap, resonance_map
 from slabtrack.runners.one_run import run
 from slabtrack.runners.paper_api import reproduce_paper
-from slabtrack.runners.rail_profile import ProfileResult
 from slabtrack.runners.run_summary_type import RunSummary
 from slabtrack.runners.sweep_result import SweepResult, SweepRow, cases, sweep
+from slabtrack.runners.track.profile import ProfileResult
 from slabtrack.runners.track_analyses import modes, profile, receptance, static
 
 __version__ = "0.2.0"
@@ -81,10 +81,10 @@ __all__ = [
 
 _LAZY = {
     "Case": "slabtrack.runners.sweep_cases",
-    "ModesResult": "slabtrack.runners.track_modes",
+    "ModesResult": "slabtrack.runners.track.modes",
     "PaperOutcome": "slabtrack.runners.paper",
-    "ReceptanceResult": "slabtrack.runners.track_receptance",
-    "StaticResult": "slabtrack.runners.track_static",
+    "ReceptanceResult": "slabtrack.runners.track.receptance",
+    "StaticResult": "slabtrack.runners.track.static",
 }
 """Public types whose modules import an engine (SciPy, Exudyn): imported on first use, so
 that ``import slabtrack`` stays light."""

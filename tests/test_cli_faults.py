@@ -431,7 +431,7 @@ def test_sweep_bar_follows_a_run_in_flight(tmp_path):
 def test_static_solve_fails_where_the_ratios_say(setting, works):
     # the measured boundaries of models.stiffness_ratios, on both sides
     from slabtrack.models.errors import SimulationError
-    from slabtrack.runners.track_static import static_response
+    from slabtrack.runners.track.static import static_response
 
     params = ParameterSet().with_overrides(setting)
     assert all(r.inside for r in stiffness_ratios(params)) == works

@@ -3,7 +3,7 @@ forms and against the receptance model F = r / (α_W + α_R).
 
 The receptance model: a harmonic dip r(x) = A sin(2πx/λ) met at speed v is a displacement
 excitation at f = v/λ between wheel and rail. With the rail receptance α_R (m/N, force and
-deflection positive down, from the product's own track model: ``runners.track_receptance
+deflection positive down, from the product's own track model: ``runners.track.receptance
 .receptance``, Exudyn's M, K, D) and the wheel receptance α_W of the sprung mass of Eq. (19),
 the contact force amplitude of a wheel standing on the rail would be |P| = A / |α_W + α_R(f)|.
 
@@ -29,7 +29,7 @@ import pytest
 
 from slabtrack.runners.run_plan import plan_run
 from slabtrack.runners.simulate import simulate
-from slabtrack.runners.track_receptance import receptance
+from slabtrack.runners.track.receptance import receptance
 
 DAMPED_SHORT = {"track.n_slabs": 11, "solver.settle_distance": 10.0,
                 "pads.c_p": 7.5e4, "slab.c_s": 7.5e4}

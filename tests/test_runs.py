@@ -16,7 +16,7 @@ from slabtrack.runners import cli
 from slabtrack.runners.run_plan import plan_run
 from slabtrack.runners.run_summary import summarize
 from slabtrack.runners.simulate import build_coupled, simulate, solve_coupled_static
-from slabtrack.runners.track_static import static_response
+from slabtrack.runners.track.static import static_response
 from tests.conftest import run_cli
 
 pytestmark = pytest.mark.slow  # Exudyn runs in module-scoped fixtures and most tests

@@ -1,4 +1,4 @@
-"""Natural modes of the track (runners/track_modes.py).
+"""Natural modes of the track (runners/track/modes.py).
 
 Tolerances:
 
@@ -26,7 +26,7 @@ from slabtrack.models.analytical import (
 from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.postprocess.mode_families import mode_families
-from slabtrack.runners.track_modes import (
+from slabtrack.runners.track.modes import (
     MODE_LABELS,
     ModeEnergy,
     default_f_max,
@@ -34,7 +34,7 @@ from slabtrack.runners.track_modes import (
     label_mode,
     track_modes,
 )
-from slabtrack.runners.track_system import assemble as _assemble
+from slabtrack.runners.track.system import assemble as _assemble
 from tests.track_oracle import assemble, natural_frequencies, oracle_h_s
 
 

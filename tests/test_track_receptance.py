@@ -1,4 +1,4 @@
-"""Rail point receptance (runners/track_receptance.py) and its post-processing.
+"""Rail point receptance (runners/track/receptance.py) and its post-processing.
 
 Tolerances:
 
@@ -25,8 +25,8 @@ from slabtrack.postprocess.receptance_plot import (
     receptance_peaks,
     write_receptance_csv,
 )
-from slabtrack.runners.track_receptance import receptance
-from slabtrack.runners.track_static import static_response
+from slabtrack.runners.track.receptance import receptance
+from slabtrack.runners.track.static import static_response
 from tests.track_oracle import assemble, oracle_h_s
 
 SMALL = {"track.n_slabs": 3}

@@ -1,4 +1,4 @@
-"""Static point load on the track through Exudyn's static solver (runners/track_static.py).
+"""Static point load on the track through Exudyn's static solver (runners/track/static.py).
 
 Tolerances, from the physics of the discrete model:
 
@@ -22,7 +22,7 @@ import pytest
 from slabtrack.models.analytical import winkler_beta, winkler_static_deflection
 from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import ParameterSet
-from slabtrack.runners.track_static import static_response
+from slabtrack.runners.track.static import static_response
 from tests.track_oracle import assemble, oracle_h_s, static_rail_deflection
 
 P = 85347.0

@@ -193,7 +193,7 @@ def test_two_axle_loads_at_low_speed_are_the_static_superposition():
     static deflections, each a separate static solve with the force where the axle is."""
     from slabtrack.runners.run_summary import summarize
     from slabtrack.runners.simulate import simulate
-    from slabtrack.runners.track_static import static_response
+    from slabtrack.runners.track.static import static_response
 
     loads = (1.0e5, 1.6e5)
     axles = Train(name="two axles",

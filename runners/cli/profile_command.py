@@ -1,7 +1,7 @@
 """``slabtrack profile``: write the rail irregularity profile of a parameter set (issue 9).
 
 Registered by :mod:`runners.cli` through :func:`register`; the profile and its files are
-:mod:`runners.rail_profile`'s (also :func:`slabtrack.profile`). The profile is the one a run
+:mod:`runners.track.profile`'s (also :func:`slabtrack.profile`). The profile is the one a run
 would use (:func:`models.irregularity.make_profile` of the ``[irregularity]`` table), from
 ``--start`` to ``--start + --length``, written as CSV ``x_m,r_m`` (r > 0: a dip), which
 ``irregularity.kind = "file"`` reads back. With ``--plot`` a PNG of the same stem shows the
@@ -52,7 +52,7 @@ def _number(option: str, text: str | None, allowed: str, ok: Any) -> float:
 
 def run_profile(args: argparse.Namespace) -> int:
     """Handler of ``slabtrack profile``."""
-    from slabtrack.runners.rail_profile import rail_profile
+    from slabtrack.runners.track.profile import rail_profile
 
     params = parameters_from_args(args)
     length = _number("--length", args.length, "the profile length in m (a finite number > 0)",

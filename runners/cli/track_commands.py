@@ -1,7 +1,7 @@
 """``slabtrack static | modes | receptance``: analyses of the track alone (issue 3).
 
 Registered by :mod:`runners.cli` through :func:`register`. The computations are in
-:mod:`runners.track_static`, :mod:`runners.track_modes` and :mod:`runners.track_receptance`;
+:mod:`runners.track.static`, :mod:`runners.track.modes` and :mod:`runners.track.receptance`;
 this module parses and checks the options, prints tables or JSON and writes files.
 Deflection is reported positive down, pad force compressive positive.
 """
@@ -17,7 +17,7 @@ from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.runners.cli.options import parameters_from_args
 from slabtrack.runners.output_paths import output_dir
-from slabtrack.runners.track_limits import MODES_COUNT_LIMIT, MODES_FMAX_LIMIT_HZ
+from slabtrack.runners.track.limits import MODES_COUNT_LIMIT, MODES_FMAX_LIMIT_HZ
 
 
 def register(subparsers: Any, common: argparse.ArgumentParser) -> None:
@@ -93,7 +93,7 @@ def _whole(option: str, text: str, low: int, high: int | None = None) -> int:
 
 def run_static(args: argparse.Namespace) -> int:
     """Handler of ``slabtrack static``."""
-    from slabtrack.runners.track_static import static_response
+    from slabtrack.runners.track.static import static_response
 
     params = parameters_from_args(args)
     load = None if args.load is None else _number(
@@ -126,7 +126,7 @@ def run_static(args: argparse.Namespace) -> int:
 
 def run_modes(args: argparse.Namespace) -> int:
     """Handler of ``slabtrack modes``."""
-    from slabtrack.runners.track_modes import track_modes
+    from slabtrack.runners.track.modes import track_modes
 
     params = parameters_from_args(args)
     if args.count is not None and args.fmax is not None:
@@ -168,7 +168,7 @@ def run_modes(args: argparse.Namespace) -> int:
 def run_receptance(args: argparse.Namespace) -> int:
     """Handler of ``slabtrack receptance``."""
     from slabtrack.postprocess.receptance_plot import receptance_peaks
-    from slabtrack.runners.track_receptance import (
+    from slabtrack.runners.track.receptance import (
         default_frequencies,
         receptance,
         write_receptance,

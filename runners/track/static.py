@@ -17,8 +17,8 @@ from slabtrack.models.beam_matrices import shape_functions
 from slabtrack.models.errors import InputError
 from slabtrack.models.exudyn.track import TrackHandles, build_track, observation_points
 from slabtrack.models.parameters import ParameterSet
-from slabtrack.runners.static_solve import solve_static
-from slabtrack.runners.track_system import (
+from slabtrack.runners.track.static_solve import solve_static
+from slabtrack.runners.track.system import (
     bearing_reaction,
     check_position,
     interpolate,

@@ -15,8 +15,8 @@ from slabtrack.models.errors import InputError
 from slabtrack.models.exudyn.track import observation_points
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.runners.output_paths import output_dir
-from slabtrack.runners.track_limits import DEFAULT_LOSS_FACTOR
-from slabtrack.runners.track_system import (
+from slabtrack.runners.track.limits import DEFAULT_LOSS_FACTOR
+from slabtrack.runners.track.system import (
     assemble,
     track_versions,
 )

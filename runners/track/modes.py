@@ -23,7 +23,7 @@ from slabtrack.models.beam_matrices import (
 from slabtrack.models.errors import InputError, SimulationError
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.postprocess.mode_families import ModeFamily, mode_families
-from slabtrack.runners.track_system import (
+from slabtrack.runners.track.system import (
     Assembled,
     assemble,
     track_versions,

@@ -3,7 +3,7 @@
 A failed static solve of this linear track means an ill-conditioned system; the error names
 the stiffness ratio that is outside its measured working range
 (:func:`models.stiffness_ratios.likely_cause`), and Exudyn's own console output stays off
-stdout (:func:`runners.exudyn_console.exudyn_console`).
+stdout (:func:`runners.track.console.exudyn_console`).
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ import exudyn as exu
 from slabtrack.models.errors import SimulationError
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.models.stiffness_ratios import likely_cause
-from slabtrack.runners.exudyn_console import exudyn_console
+from slabtrack.runners.track.console import exudyn_console
 
 
 def solve_static(mbs: Any, settings: exu.SimulationSettings, params: ParameterSet,

@@ -1,5 +1,5 @@
-"""The Exudyn track system shared by the track analyses (:mod:`runners.track_static`,
-:mod:`runners.track_modes`, :mod:`runners.track_receptance`): a fresh system, the static solver
+"""The Exudyn track system shared by the track analyses (:mod:`runners.track.static`,
+:mod:`runners.track.modes`, :mod:`runners.track.receptance`): a fresh system, the static solver
 settings, reading nodal states, and the assembled sparse M, K, D.
 
 Reports use deflection positive **downward** and pad force compressive positive (the model
@@ -21,7 +21,7 @@ from slabtrack.models.errors import InputError
 from slabtrack.models.exudyn.track import TrackHandles, build_track
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.postprocess.impact import hermite_interpolate
-from slabtrack.runners.exudyn_console import exudyn_console
+from slabtrack.runners.track.console import exudyn_console
 
 
 def track_versions() -> dict[str, str]:
