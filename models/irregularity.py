@@ -1,6 +1,6 @@
 """Vertical rail irregularity profiles r(x) under the wheels (issue 9); numpy, and SciPy inside
-the functions that need it (so that planning a run, :mod:`runners.run_plan`, loads no SciPy);
-no Exudyn.
+the functions that need it (so that planning a run, :mod:`runners.engines.exudyn.plan`, loads no
+SciPy); no Exudyn.
 
 :func:`make_profile` turns the ``[irregularity]`` table
 (:class:`models.parameters.IrregularityParams`) into a :class:`Profile`, a callable r(x)

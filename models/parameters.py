@@ -40,8 +40,8 @@ FINITE = "finite"  # any finite number (a phase angle)
 TEXT = "text"  # any string (a file path; "" when unused)
 
 ENGINES = ("exudyn", "periodic")
-"""Values of ``solver.engine``: the time-domain run (:mod:`runners.simulate`) or the periodic
-steady-state engine (:mod:`runners.engines.periodic`)."""
+"""Values of ``solver.engine``: the time-domain run (:mod:`runners.engines.exudyn.solve`) or the
+periodic steady-state engine (:mod:`runners.engines.periodic`)."""
 
 MODELS = ("vehicle", "sprung", "force")
 """Vehicle model names of :func:`models.exudyn.vehicle.build_vehicle` (here, without Exudyn, so that

@@ -88,7 +88,7 @@ def steady_check(t: np.ndarray, parts: tuple[tuple[float, float], tuple[float, f
     In the moving steady state on identical slabs every response under a wheel is periodic
     over a slab length, so its maximum over any whole number of slabs of travel is the same.
     The check compares the first and the last such part of the window (``parts``, times in s,
-    :meth:`runners.run_plan.RunPlan.steady_parts`), in the units of the impact factors
+    :meth:`runners.engines.exudyn.plan.RunPlan.steady_parts`), in the units of the impact factors
     (Eq. 23), for the maxima that the run reports (over all wheels):
 
     - contact force: (max of the low-passed force in the last part − in the first) / R_s;

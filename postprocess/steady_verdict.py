@@ -6,7 +6,7 @@ asks :func:`steady_verdict`, so that the rule is stated once:
 
 - a run that carries ``steady_state`` (a periodic-engine run,
 :mod:`runners.engines.periodic.summary`;
-  :class:`runners.run_summary_type.RunSummary` declares the field for that engine only) is
+  :class:`runners.engines.summary.RunSummary` declares the field for that engine only) is
   judged by it (:data:`ETA`): ``"bounded"`` is :data:`STEADY`, ``"resonant"`` (no steady state
   exists: a Bloch wave of the undamped track travels with the load) is :data:`NOT_STEADY`,
   ``"undecided"`` (the Brillouin-zone ring did not resolve the smallest loss factors) is

@@ -5,13 +5,13 @@ A row is made from a run record of :mod:`runners.sweep` (a plain dict): the reco
 parameter flattened to ``table.key`` (``pads.k_p``, ``slab.k_s``, ...; a train: one column
 ``train``, its name, the train's whole table staying in the run file), then the scalar fields
 of the run summary (maxima, static values, impact factors of Eq. 23, time step, ...). The
-summary's own ``wall_time_s`` (the time of :func:`runners.simulate.simulate` alone) becomes
-``simulate_wall_time_s``; list-valued summary fields (``window_s``, ``obs_x_m``, ...) stay in
-the run files only, except ``obs_wheels``: the wheels that observe the rail (``"1 2 3 4"``;
-fewer on a given track too short for every wheel, :mod:`models.layout`). Failed runs have
-empty summary columns. A periodic-engine run's row has its summary's ``engine`` and
-``steady_state``; an Exudyn run cross-checked by the periodic engine has the ``periodic_*``
-columns of :mod:`postprocess.cross_check`.
+summary's own ``wall_time_s`` (the time of :func:`runners.engines.exudyn.solve.simulate` alone)
+becomes ``simulate_wall_time_s``; list-valued summary fields (``window_s``, ``obs_x_m``, ...) stay
+in the run files only, except ``obs_wheels``: the wheels that observe the rail (``"1 2 3 4"``; fewer
+on a given track too short for every wheel, :mod:`models.layout`). Failed runs have empty summary
+columns. A periodic-engine run's row has its summary's ``engine`` and ``steady_state``; an Exudyn
+run cross-checked by the periodic engine has the ``periodic_*`` columns of
+:mod:`postprocess.cross_check`.
 """
 
 from __future__ import annotations

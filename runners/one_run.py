@@ -35,7 +35,7 @@ API_WORDS = (("(--engine periodic)", "(engine='periodic')"),
              ("--max-hours = ", "max_hours = "), ("or --max-hours ", "or max_hours = "))
 """Command-line words in engine messages that the API can reach, and what its own
 arguments call them (the command line prints the engine's messages unchanged): the periodic
-engine's option, and the time limit of :func:`runners.run_plan.check_wall_time`
+engine's option, and the time limit of :func:`runners.engines.cost.check_wall_time`
 (``--max-hours = 2: ..., or --max-hours 3.1 to allow it``)."""
 
 

@@ -610,7 +610,7 @@ def _settings_text(base: ParameterSet, plan: PaperPlan) -> dict[str, str]:
 
 def _layout_text(params: ParameterSet, model: str) -> str:
     """One line on a model's run layout (models.layout) as the studies use it."""
-    from slabtrack.runners.run_plan import plan_run
+    from slabtrack.runners.engines.exudyn.plan import plan_run
 
     plan = plan_run(params, model, 100.0 / 3.6)
     lay, s = plan.layout, plan.params.solver

@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING
 from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.runners.api.arguments import checked_params
-from slabtrack.runners.run_plan import DEFAULT_MAX_HOURS, max_hours_limit
+from slabtrack.runners.engines.cost import DEFAULT_MAX_HOURS, max_hours_limit
 from slabtrack.runners.sweep_result import api_error
 
 if TYPE_CHECKING:

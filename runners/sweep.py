@@ -10,10 +10,10 @@ A sweep is a list of :class:`Case` (a validated parameter set, a model, a speed 
 key) mapped over a ``concurrent.futures``-style executor: a local
 :class:`concurrent.futures.ProcessPoolExecutor` by default, or any executor with ``submit``
 (e.g. ``dask.distributed.Client(address).get_executor()``). Each worker runs
-:func:`runners.simulate.simulate` (a fresh Exudyn system per run) and
-:func:`runners.run_summary.summarize`, and returns a plain record; the calling process writes
-it atomically to ``<out>/runs/<key>.json`` (and the time histories to ``<key>.npz`` first, with
-``save_series``). A run file exists only once its run has finished, so a sweep that is
+:func:`runners.engines.exudyn.solve.simulate` (a fresh Exudyn system per run) and
+:func:`runners.engines.exudyn.summary.summarize`, and returns a plain record; the calling process
+writes it atomically to ``<out>/runs/<key>.json`` (and the time histories to ``<key>.npz`` first,
+with ``save_series``). A run file exists only once its run has finished, so a sweep that is
 interrupted (Ctrl-C, kill -9, power loss) and started again recomputes only what has no file.
 
 The key is the first 16 hex digits of the SHA-256 of the canonical JSON (sorted keys, no
@@ -58,9 +58,9 @@ from typing import Any
 import numpy as np
 
 from slabtrack.models.errors import InputError
+from slabtrack.runners.engines.cost import StudyCost, check_wall_time, combined_cost
 from slabtrack.runners.engines.registry import engine, engine_for
 from slabtrack.runners.folder_lock import locks_folder
-from slabtrack.runners.run_plan import StudyCost, check_wall_time, combined_cost
 from slabtrack.runners.studies.pool import StepReports, run_jobs
 from slabtrack.runners.sweep_cases import SCHEMA_VERSION, Case
 from slabtrack.runners.sweep_files import RUNS_DIR, is_done, read_record, save_record
@@ -157,7 +157,7 @@ def run_sweep(cases: list[Case], out_dir: Path | str | None, jobs: int | None = 
     Raises
     ------
     InputError
-        The estimate is above ``max_wall_time_s`` (:func:`runners.run_plan.check_wall_time`).
+        The estimate is above ``max_wall_time_s`` (:func:`runners.engines.cost.check_wall_time`).
     SweepInterrupted
         On Ctrl-C: pending runs are cancelled, the pool is stopped, finished runs are kept.
     """
@@ -270,7 +270,7 @@ def pending_cost(pending: list[Case], workers: int, cross_check: bool = False,
                  cross_checks: list[Case] = (),
                  estimates: dict[str, Any] | None = None) -> StudyCost:
     """The estimated cost of the runs of ``pending`` (cases without a usable run file) on
-    ``workers`` (:func:`runners.run_plan.combined_cost` of each engine's estimate): the runs
+    ``workers`` (:func:`runners.engines.cost.combined_cost` of each engine's estimate): the runs
     and, with ``cross_check``, the cross-check beside every pending run whose engine has one
     and of the reused runs ``cross_checks`` that lack one (the cases the cross-check engine
     refuses get none). ``estimates``: each case's own estimate by its key, where the caller
@@ -300,7 +300,7 @@ def check_study_cost(what: str, batches: list[tuple[list[Case], Path | str | Non
     """Estimate, before its first run, every run a study will compute: the ``batches``
     (cases, sweep folder, save_series) it hands to :func:`run_sweep` one after the other (a
     case of several batches counted once; the finished runs left out); refuse the study
-    above ``max_wall_time_s`` (:func:`runners.run_plan.check_wall_time`), else print the
+    above ``max_wall_time_s`` (:func:`runners.engines.cost.check_wall_time`), else print the
     estimate once on stderr with ``progress`` (``"<what>: estimate: ..."``). ``first_pass``:
     the study adds batches later (refinements), said with the estimate."""
     seen: set[str] = set()

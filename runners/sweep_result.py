@@ -23,9 +23,9 @@ from typing import TYPE_CHECKING, Any
 from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.runners.api.arguments import checked_params, speed_list, vary_grid, with_engine
+from slabtrack.runners.engines.cost import DEFAULT_MAX_HOURS, max_hours_limit
+from slabtrack.runners.engines.summary import RunSummary, frozen, plain
 from slabtrack.runners.one_run import API_WORDS
-from slabtrack.runners.run_plan import DEFAULT_MAX_HOURS, max_hours_limit
-from slabtrack.runners.run_summary_type import RunSummary, frozen, plain
 
 if TYPE_CHECKING:
     from slabtrack.runners.sweep import SweepOutcome

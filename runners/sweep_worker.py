@@ -14,8 +14,8 @@ from typing import Any
 
 import numpy as np
 
+from slabtrack.runners.engines.exudyn.solve import versions
 from slabtrack.runners.engines.registry import engine, engine_for, engine_of
-from slabtrack.runners.simulate import versions
 from slabtrack.runners.studies.pool import progress_reporter
 from slabtrack.runners.sweep_cases import SCHEMA_VERSION, Case
 

@@ -91,9 +91,10 @@ EXUDYN_CHECKS = (("ks-6.5e8-damped", "Manchester-Benchmark", 200.0),
                  ("ks-6.5e7-damped", "HSLM-A4", 380.0))
 """(track, train, km/h) of the Exudyn cross-check runs, on damped tracks where the time domain
 settles: one-car library trains, whose Exudyn runs cost about a vehicle run's (~1-2 min), and
-two whole HSLM trains (about 400 m, 10-13 min each by :func:`runners.run_plan.estimate_cost`):
-HSLM-A9, which governs the rail deflection on the baseline, and HSLM-A4 at its largest impact
-factor of the damped study (k_s = 6.5e7, 380 km/h)."""
+two whole HSLM trains (about 400 m, 10-13 min each by
+:func:`runners.engines.exudyn.cost.estimate_cost`): HSLM-A9, which governs the rail deflection on
+the baseline, and HSLM-A4 at its largest impact factor of the damped study (k_s = 6.5e7, 380
+km/h)."""
 
 
 @dataclass(frozen=True)

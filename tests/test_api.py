@@ -1,5 +1,5 @@
 """The public API ``slabtrack`` (slabtrack/__init__.py, runners/one_run.py,
-runners/run_summary_type.py).
+runners/engines/summary.py).
 
 What is checked: ``run(...).summary.to_dict()`` equals the JSON that ``slabtrack run --format
 json`` prints for the same case (the same keys; every value to 1e-12 relative, except
@@ -184,7 +184,7 @@ def test_errors_name_the_api_arguments(call, message):
 
 def test_import_slabtrack_imports_no_engine():
     code = ("import sys, slabtrack; print(sorted(m for m in ('exudyn', 'scipy', "
-            "'scipy.signal', 'matplotlib', 'slabtrack.runners.simulate', "
+            "'scipy.signal', 'matplotlib', 'slabtrack.runners.engines.exudyn.solve', "
             "'slabtrack.runners.engines.periodic.single', 'slabtrack.runners.engines.exudyn', "
             "'slabtrack.runners.engines.periodic', 'slabtrack.models.exudyn') "
             "if m in sys.modules))")
@@ -209,7 +209,7 @@ def test_every_public_name_is_documented():
 
 
 def test_exudyn_keys_and_the_optional_steady_note():
-    from slabtrack.runners.run_summary_type import fields_of
+    from slabtrack.runners.engines.summary import fields_of
 
     keys = [f.name for f in fields_of("exudyn")
             if f.name != "engine" and not f.metadata["optional"]]

@@ -1,11 +1,11 @@
 """Rules of the code's architecture, checked on the source (parsed, not imported).
 
 ``test_no_engine_name_comparison_outside_the_engines``: which engine runs a case is decided
-in one place, the engines and their registry; every other module decides by what it is given
-(a field of a summary or record, an engine object), never by comparing an engine's name. The
-files that still compare are listed in :data:`ENGINE_NAME_ALLOWED`, each with its reason; the
-list shrinks as the engine interface takes their decisions over, and a comparison in any other
-file fails.
+in one place, the engines and their registry (the files under :data:`ENGINES_DIR`, allowed
+by rule); every other module decides by what it is given (a field of a summary or record, an
+engine object), never by comparing an engine's name. The files outside that still compare are
+listed in :data:`ENGINE_NAME_ALLOWED`, each with its reason; the list shrinks as the engine
+interface takes their decisions over, and a comparison in any other file fails.
 
 ``test_no_private_import_across_modules``: a module's private names (``_name``) are its own;
 no other module of the package imports them (``from slabtrack.x import _name``) or reaches
@@ -37,15 +37,16 @@ ENGINE_NAMES = frozenset(ENGINES)
 """The engine names as written in the source (``solver.engine``'s choices)."""
 ENGINE_CONSTANTS = frozenset({"EXUDYN", "PERIODIC", "ENGINE"})
 """Names under which the source holds an engine's name (``from ... import ENGINE as
-PERIODIC``, ``run_summary_type.EXUDYN``)."""
+PERIODIC``, ``engines.summary.EXUDYN``)."""
 
-ENGINE_NAME_ALLOWED: dict[str, str] = {
-    # inside an engine: allowed for good once the module lives under runners/engines/
-    "runners/run_plan.py": "the Exudyn plan refuses another engine (moves in step 8)",
-    "runners/run_summary_type.py": "RunSummary leaves Exudyn's implicit engine key out "
-                                   "(the result type of the engines)",
-}
-"""Files (relative to the repository) allowed to compare with an engine's name, and why."""
+ENGINES_DIR = "runners/engines/"
+"""The engines, their interface and registry (relative to the repository): a file under it may
+compare with an engine's name (the Exudyn plan refuses another engine, ``RunSummary`` leaves
+Exudyn's implicit engine key out)."""
+
+ENGINE_NAME_ALLOWED: dict[str, str] = {}
+"""Files (relative to the repository) outside :data:`ENGINES_DIR` allowed to compare with an
+engine's name, and why."""
 
 
 PRIVATE_IMPORT_ALLOWED: dict[str, str] = {}
@@ -99,7 +100,8 @@ def test_the_scan_finds_every_form_of_comparison():
 
 def test_no_engine_name_comparison_outside_the_engines():
     found = comparisons_by_file()
-    outside = {f: lines for f, lines in found.items() if f not in ENGINE_NAME_ALLOWED}
+    outside = {f: lines for f, lines in found.items()
+               if f not in ENGINE_NAME_ALLOWED and not f.startswith(ENGINES_DIR)}
     assert not outside, (
         "comparisons with an engine's name outside the engines (decide by a field of the "
         f"summary or record, or through the engine interface): {outside}")
@@ -218,6 +220,11 @@ def test_no_private_import_across_modules():
 
 
 IMPORT_CYCLE_ALLOWED: dict[str, str] = {
+    "slabtrack.runners.engines.cost | slabtrack.runners.engines.exudyn.cost | "
+    "slabtrack.runners.engines.exudyn.plan":
+        "type-only: the Exudyn cost names RunPlan and the study sums name the Exudyn RunCost "
+        "under TYPE_CHECKING (the plan calls check_cost, the Exudyn cost uses the sums' "
+        "duration_text at run time); a plan-free RunCost protocol would remove the loop",
     "slabtrack.runners.engines.base | slabtrack.runners.engines.registry | "
     "slabtrack.runners.engines.result":
         "type-only: the Engine protocol names RunResult under TYPE_CHECKING, and RunResult "

@@ -25,8 +25,9 @@ from slabtrack.models.stiffness_ratios import likely_cause, stiffness_ratios
 from slabtrack.models.units import kmh_to_ms
 from slabtrack.runners import cli as slabtrack
 from slabtrack.runners.cli.run_command import default_run_dir
+from slabtrack.runners.engines.exudyn.cost import estimate_cost
+from slabtrack.runners.engines.exudyn.plan import plan_run
 from slabtrack.runners.output_paths import output_dir, output_file
-from slabtrack.runners.run_plan import estimate_cost, plan_run
 from slabtrack.runners.sweep_cases import case_key
 from tests.conftest import (
     REPO,
@@ -42,7 +43,8 @@ from tests.conftest import (
 QUICK = 90.0
 """Timeout (s) of a CLI call that must be refused before any computation: a refusal takes
 at most ~13 s on a loaded two-core machine, the refused vehicle run at 20 km/h (25 800 steps
-at ~5 ms, ``run_plan.estimate_cost``) about 130 s on an idle one, longer on a loaded one."""
+at ~5 ms, ``engines.exudyn.cost.estimate_cost``) about 130 s on an idle one, longer on a
+loaded one."""
 
 NINE_CLI = ["--set", "track.n_slabs=9", "--set", "solver.settle_distance=10"]
 """A short track: a sprung-mass run of ~1000 steps."""
@@ -152,7 +154,7 @@ def test_fine_mesh_memory_estimate_grows():
     base = ParameterSet()
     fine = base.with_overrides({"track.rail_elements_per_bay": 200})
     small, large = (estimate_cost(plan_run(p, "sprung", kmh_to_ms(300))) for p in (base, fine))
-    # measured: 471 MB more resident memory for the 200-element mesh (runners.simulate)
+    # measured: 471 MB more resident memory for the 200-element mesh (runners.engines.exudyn.solve)
     assert 0.2e9 < large.system_bytes < 1.0e9
     assert small.memory_bytes < 0.05e9
 

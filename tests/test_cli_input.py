@@ -307,7 +307,8 @@ def test_a_refusal_imports_no_engine(tmp_path, args, fragment):
 
 LIGHT_CHECK = """
 import sys
-import slabtrack.runners.run_plan, slabtrack.runners.map_responses, slabtrack.models.irregularity
+import slabtrack.runners.engines.exudyn.plan, slabtrack.runners.engines.cost
+import slabtrack.runners.map_responses, slabtrack.models.irregularity
 print(sorted(m for m in ("exudyn", "scipy") if m in sys.modules))
 """
 
@@ -322,7 +323,7 @@ def test_planning_a_run_and_checking_a_map_response_load_no_engine(tmp_path):
 def test_a_planned_irregular_run_still_builds_its_profile():
     # SciPy is imported where the profile needs it (the spline, the chirp-z sum)
     from slabtrack.models.parameters import ParameterSet
-    from slabtrack.runners.run_plan import plan_run
+    from slabtrack.runners.engines.exudyn.plan import plan_run
 
     params = ParameterSet().with_overrides({"irregularity.kind": "psd", "irregularity.seed": 1})
     plan = plan_run(params, "sprung", 200 / 3.6)

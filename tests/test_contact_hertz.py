@@ -10,8 +10,8 @@ import pytest
 
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.postprocess.impact import run_summary
-from slabtrack.runners.run_plan import plan_run
-from slabtrack.runners.simulate import build_coupled, simulate, solve_coupled_static
+from slabtrack.runners.engines.exudyn.plan import plan_run
+from slabtrack.runners.engines.exudyn.solve import build_coupled, simulate, solve_coupled_static
 
 P_STATIC = 85347.0
 SHORT = {"track.n_slabs": 9, "solver.settle_distance": 10.0}

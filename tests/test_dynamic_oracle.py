@@ -1,4 +1,5 @@
-"""Exudyn runs (``runners.simulate``) against the independent oracle of ``dynamic_oracle.py``.
+"""Exudyn runs (``runners.engines.exudyn.solve``) against the independent oracle of
+``dynamic_oracle.py``.
 
 The oracle integrates the same semi-discrete model (track of ``track_oracle``, vehicle, moving
 bilateral contact) by other means: wheel coordinates eliminated instead of an index-3
@@ -60,8 +61,8 @@ import pytest
 from scipy import signal
 
 from slabtrack.models.parameters import ParameterSet
-from slabtrack.runners.exudyn_result import ExudynResult
-from slabtrack.runners.simulate import simulate
+from slabtrack.runners.engines.exudyn.result import ExudynResult
+from slabtrack.runners.engines.exudyn.solve import simulate
 from tests import dynamic_oracle as oracle
 from tests.track_oracle import oracle_h_s, static_rail_deflection
 

@@ -16,8 +16,8 @@ from slabtrack.models.presets import preset
 from slabtrack.models.units import kmh_to_ms
 from slabtrack.runners.engines.base import Engine
 from slabtrack.runners.engines.case import Case
+from slabtrack.runners.engines.exudyn.plan import plan_run
 from slabtrack.runners.engines.registry import engine, engine_for
-from slabtrack.runners.run_plan import plan_run
 from tests.conftest import REPO
 
 SHORT = {"track.n_slabs": 9, "solver.settle_distance": 10.0}
@@ -49,7 +49,8 @@ def test_the_registry_imports_no_engine():
     code = ("import sys, slabtrack.runners.engines.registry, slabtrack.runners.engines.result, "
             "slabtrack.runners.engines.case; print(sorted(m for m in sys.modules if m in "
             "('exudyn', 'scipy') or m.startswith(('slabtrack.runners.engines.exudyn', "
-            "'slabtrack.runners.engines.periodic', 'slabtrack.runners.simulate', "
+            "'slabtrack.runners.engines.periodic', 'slabtrack.runners.track.console', "
+            "'slabtrack.runners.engines.exudyn.solve', "
             "'slabtrack.runners.engines.periodic.single'))))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True, cwd=REPO)
@@ -139,7 +140,7 @@ def test_a_periodic_result_writes_the_engines_files(tmp_path):
 @pytest.mark.exudyn
 @pytest.mark.slow
 def test_an_exudyn_result_writes_the_engines_files(tmp_path):
-    from slabtrack.runners.run_summary import force_plot, save_run
+    from slabtrack.runners.engines.exudyn.files import force_figure_of, save_run
 
     case = Case(preset("table1-damped").with_overrides(SHORT), "force", 300.0)
     progress = []
@@ -150,7 +151,7 @@ def test_an_exudyn_result_writes_the_engines_files(tmp_path):
     (tmp_path / "own").mkdir()
     save_run(result.engine_result, tmp_path / "own", result.summary.to_dict(),
              result.histories.static_obs)
-    force_plot(result.engine_result, tmp_path / "own" / "force.png")
+    force_figure_of(result.engine_result, tmp_path / "own" / "force.png")
     assert _files(tmp_path / "api") == _files(tmp_path / "own") == [
         "force.png", "result.npz", "summary.json"]
     _same_npz(tmp_path / "api" / "result.npz", tmp_path / "own" / "result.npz")

@@ -27,8 +27,8 @@ import math
 import numpy as np
 import pytest
 
-from slabtrack.runners.run_plan import plan_run
-from slabtrack.runners.simulate import simulate
+from slabtrack.runners.engines.exudyn.plan import plan_run
+from slabtrack.runners.engines.exudyn.solve import simulate
 from slabtrack.runners.track.receptance import receptance
 
 DAMPED_SHORT = {"track.n_slabs": 11, "solver.settle_distance": 10.0,

@@ -13,7 +13,7 @@ from slabtrack.models.errors import InputError
 from slabtrack.models.layout import observation_margin, resolve_layout, steady_parts
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.postprocess.impact import steady_check, steady_warning
-from slabtrack.runners.run_plan import plan_run
+from slabtrack.runners.engines.exudyn.plan import plan_run
 
 
 def _passes_all(layout, params) -> bool:

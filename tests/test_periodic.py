@@ -465,7 +465,7 @@ def test_loss_factor_fields_are_the_engines_loss_factor():
 
 
 def test_exudyn_refuses_a_loss_factor():
-    from slabtrack.runners.run_plan import plan_run
+    from slabtrack.runners.engines.exudyn.plan import plan_run
 
     with pytest.raises(InputError, match=r"^pads.eta_p = 0.02: a loss factor"):
         plan_run(preset("baseline").with_overrides({"pads.eta_p": 0.02}), "sprung", 50.0)

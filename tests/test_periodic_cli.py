@@ -20,12 +20,12 @@ from slabtrack.models.parameters import ParameterSet
 from slabtrack.models.presets import preset
 from slabtrack.postprocess.impact import run_summary
 from slabtrack.runners import cli
+from slabtrack.runners.engines.exudyn.plan import plan_run
 from slabtrack.runners.engines.periodic import cases
 from slabtrack.runners.engines.periodic.files import steady_state_warning
 from slabtrack.runners.engines.periodic.settings import PeriodicSettings
 from slabtrack.runners.engines.periodic.single import periodic_run
 from slabtrack.runners.engines.periodic.summary import ENGINE, RESPONSE_KEYS, TIME_DOMAIN_ONLY
-from slabtrack.runners.run_plan import plan_run
 from slabtrack.runners.sweep_cases import case_key
 
 RUN = ["run", "--engine", "periodic", "--preset", "table1-damped", "--model", "sprung",

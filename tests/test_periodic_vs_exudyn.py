@@ -12,7 +12,7 @@ How the tolerance is derived (not fitted)
 tol = e_exudyn + e_periodic + d_model, per quantity, each computed in the test:
 
 * **e_exudyn**, the error of the Exudyn run at step dt/2, from a step-halving pair
-  (dt the run's default step, :func:`runners.run_plan.plan_run`): |X(dt) − X(dt/2)|, plus
+  (dt the run's default step, :func:`runners.engines.exudyn.plan.plan_run`): |X(dt) − X(dt/2)|, plus
   the |change| of its steady check (first against last part of the settled window, in the
   summary: ``steady_change_contact`` for the force, ``steady_change_rail`` for the rail),
   which bounds what is left of the start transient. Why the change bounds the finer run's
@@ -162,15 +162,15 @@ TWO_CARS = Case("table1-damped AVE-S103 cars 1-2 300", "table1-damped", "train",
 
 def default_step(case: Case) -> float:
     """The step an Exudyn run of the case takes by default (s)."""
-    from slabtrack.runners.run_plan import plan_run
+    from slabtrack.runners.engines.exudyn.plan import plan_run
 
     return plan_run(case.params(), case.model, kmh_to_ms(case.kmh)).time_step
 
 
 def exudyn_run(case: Case, dt: float) -> dict:
     """The summary of ``slabtrack run --format json`` at the step ``dt``, with its wall time."""
-    from slabtrack.runners.run_summary import summarize
-    from slabtrack.runners.simulate import simulate
+    from slabtrack.runners.engines.exudyn.solve import simulate
+    from slabtrack.runners.engines.exudyn.summary import summarize
 
     start = time.perf_counter()
     params = case.params().with_overrides({"solver.time_step": dt})

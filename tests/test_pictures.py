@@ -535,14 +535,15 @@ def test_exudyn_force_model_png_is_the_passage_with_its_window():
     rail deflection at the observation points beside the static one, the window shaded."""
     from slabtrack.models.parameters import ParameterSet
     from slabtrack.postprocess.run_plots import CONSTANT_FORCE_RTOL
-    from slabtrack.runners.run_summary import force_plot, static_observation
-    from slabtrack.runners.simulate import simulate
+    from slabtrack.runners.engines.exudyn.files import force_figure_of
+    from slabtrack.runners.engines.exudyn.solve import simulate
+    from slabtrack.runners.engines.exudyn.summary import static_observation
     from tests.test_runs import P_STATIC, SHORT
 
     result = simulate(ParameterSet().with_overrides(SHORT), "force", 100.0)
     # the premise: constant up to the solver's round-off (it reads back 85347 N +- 3e-9 N)
     assert np.ptp(result.contact_force) <= CONSTANT_FORCE_RTOL * P_STATIC
-    fig = force_plot(result)
+    fig = force_figure_of(result)
     lines = [line for ax in fig.axes for line in ax.get_lines()]
     assert {line.get_gid() for line in lines} == {"dynamic", "static", "increment"}
     assert all(np.ptp(np.asarray(line.get_ydata(), dtype=float)) > 0.0 for line in lines)

@@ -13,9 +13,9 @@ import pytest
 from slabtrack.models import analytical as an
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.runners import cli
-from slabtrack.runners.run_plan import plan_run
-from slabtrack.runners.run_summary import summarize
-from slabtrack.runners.simulate import build_coupled, simulate, solve_coupled_static
+from slabtrack.runners.engines.exudyn.plan import plan_run
+from slabtrack.runners.engines.exudyn.solve import build_coupled, simulate, solve_coupled_static
+from slabtrack.runners.engines.exudyn.summary import summarize
 from slabtrack.runners.track.static import static_response
 from tests.conftest import run_cli
 
@@ -262,7 +262,7 @@ def test_cli_run_writes_summary_and_result(tmp_path):
 @pytest.mark.exudyn
 def test_divergence_is_reported_with_time(monkeypatch, capsys):
     # Force a non-finite contact force half way through to exercise the divergence path.
-    import slabtrack.runners.simulate as sim
+    import slabtrack.runners.engines.exudyn.solve as sim
 
     original = sim._Recorder.record
 
@@ -337,10 +337,11 @@ def test_time_step_convergence_at_resonance():
 
 @pytest.mark.exudyn
 def test_time_step_convergence_at_low_speed_with_the_grown_cap():
-    # Below 72 km/h the automatic cap grows as 1/v (runners.run_plan.auto_time_step_cap): at
-    # 30 km/h it is 1.2e-3 s, 2.4 times the cap at the resonance. Halving it must change every
-    # impact factor by < 0.002 (the bound of the step studies). Measured on the 102 m track at
-    # 40 km/h: 5e-4 / 1e-3 / 2e-3 s give contact impact 0.00113 / 0.00109 / 0.00089.
+    # Below 72 km/h the automatic cap grows as 1/v
+    # (runners.engines.exudyn.plan.auto_time_step_cap): at 30 km/h it is 1.2e-3 s, 2.4 times the cap
+    # at the resonance. Halving it must change every impact factor by < 0.002 (the bound of the step
+    # studies). Measured on the 102 m track at 40 km/h: 5e-4 / 1e-3 / 2e-3 s give contact impact
+    # 0.00113 / 0.00109 / 0.00089.
     base = ParameterSet().with_overrides(NINE)
     cap = plan_run(base, "sprung", 30 / 3.6).params.solver.max_time_step
     assert cap == pytest.approx(1.2e-3)

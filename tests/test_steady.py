@@ -16,9 +16,9 @@ from __future__ import annotations
 import pytest
 
 from slabtrack.models.parameters import ParameterSet
-from slabtrack.runners.run_plan import plan_run
-from slabtrack.runners.run_summary import summarize
-from slabtrack.runners.simulate import simulate
+from slabtrack.runners.engines.exudyn.plan import plan_run
+from slabtrack.runners.engines.exudyn.solve import simulate
+from slabtrack.runners.engines.exudyn.summary import summarize
 
 pytestmark = pytest.mark.slow  # Exudyn runs in module-scoped fixtures and most tests
 

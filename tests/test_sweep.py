@@ -188,7 +188,9 @@ def test_table_has_every_parameter_column_and_one_row_per_run(tmp_path):
 def test_any_worker_exception_is_recorded_and_the_sweep_goes_on(tmp_path, monkeypatch):
     # An unexpected error inside the worker (not a SimulationError) stands for any bug or
     # library failure; a thread executor lets the monkeypatch reach the worker.
-    from slabtrack.runners import simulate as exudyn_solve  # the Exudyn engine's run calls it
+    from slabtrack.runners.engines.exudyn import (
+        solve as exudyn_solve,  # the Exudyn engine's run calls it
+    )
 
     real = exudyn_solve.simulate
 
@@ -222,7 +224,9 @@ def test_retry_failed_recomputes_only_failed(tmp_path, monkeypatch):
     def failing(params, model, speed_kmh, **options):
         raise SimulationError("the run diverged at t = 0.01 s")
 
-    from slabtrack.runners import simulate as exudyn_solve  # the Exudyn engine's run calls it
+    from slabtrack.runners.engines.exudyn import (
+        solve as exudyn_solve,  # the Exudyn engine's run calls it
+    )
 
     cases = expand_cases(ParameterSet().with_overrides(SHORT), "force", [500.0])
     monkeypatch.setattr(exudyn_solve, "simulate", failing)

@@ -160,7 +160,7 @@ def test_progress_bar_counts_time_steps_and_runs(tmp_path):
     from tqdm import tqdm
 
     from slabtrack.models.units import kmh_to_ms
-    from slabtrack.runners.run_plan import plan_run
+    from slabtrack.runners.engines.exudyn.plan import plan_run
 
     base = ParameterSet().with_overrides({"track.n_slabs": 9,
                                            "solver.settle_distance": 10.0})

@@ -18,8 +18,8 @@ from slabtrack.models.trains.library import train as library_train
 from slabtrack.models.trains.tables import train_from_vehicle
 from slabtrack.models.trains.train import Train
 from slabtrack.models.units import kmh_to_ms
-from slabtrack.runners import run_plan
-from slabtrack.runners.run_plan import plan_run
+from slabtrack.runners.engines.exudyn import cost as exudyn_cost
+from slabtrack.runners.engines.exudyn.plan import plan_run
 from tests.test_train_cli import _refused
 
 
@@ -147,7 +147,7 @@ def test_the_library_trains_the_limit_admits_at_200_kmh():
     for name in ("AVE-S103", "HSLM-A1"):
         params = preset("table1-damped").with_train(library_train(name))
         plan = plan_run(params, "train", kmh_to_ms(200.0))
-        assert run_plan.estimate_cost(plan).wall_time_s <= run_plan.MAX_TRAIN_RUN_S
+        assert exudyn_cost.estimate_cost(plan).wall_time_s <= exudyn_cost.MAX_TRAIN_RUN_S
 
 
 # -- Exudyn runs -------------------------------------------------------------------------------
@@ -158,8 +158,8 @@ def test_the_library_trains_the_limit_admits_at_200_kmh():
 def test_one_car_train_gives_todays_vehicle_run_exactly():
     """The one-car train of the [vehicle] table builds the same system as --model vehicle:
     the same summary to round-off (1e-12 relative: the loads are summed in another order)."""
-    from slabtrack.runners.run_summary import summarize
-    from slabtrack.runners.simulate import simulate
+    from slabtrack.runners.engines.exudyn.solve import simulate
+    from slabtrack.runners.engines.exudyn.summary import summarize
 
     # a coarse step at a high speed keeps it cheap: 1.25e-3 s is 0.93 of a rail element per
     # step at 400 km/h (the largest step allowed)
@@ -191,8 +191,8 @@ def test_two_axle_loads_at_low_speed_are_the_static_superposition():
     """Two moving constant forces (axle-load car) at 10 km/h on the damped track: the rail
     deflection at the observation points equals the superposition of the two single-force
     static deflections, each a separate static solve with the force where the axle is."""
-    from slabtrack.runners.run_summary import summarize
-    from slabtrack.runners.simulate import simulate
+    from slabtrack.runners.engines.exudyn.solve import simulate
+    from slabtrack.runners.engines.exudyn.summary import summarize
     from slabtrack.runners.track.static import static_response
 
     loads = (1.0e5, 1.6e5)

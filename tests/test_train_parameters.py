@@ -166,7 +166,7 @@ def test_train_field_is_typed():
 def test_exudyn_engine_refuses_a_train_rather_than_run_another_vehicle():
     """A set with a train runs as the model 'train' only: --model vehicle is refused before
     the run (it would otherwise be saved under the train's parameters)."""
-    from slabtrack.runners.run_plan import plan_run
+    from slabtrack.runners.engines.exudyn.plan import plan_run
 
     params = ParameterSet().with_train(train("HSLM-A1"))
     with pytest.raises(InputError) as err:

@@ -36,7 +36,7 @@ coordinates by 4 (the vehicle's 1408 to 352). The earlier measurements:
   0.40 ms with modified Newton (the linear track's factorization is reused) and 2.3 ms with
   full Newton (a new Jacobian and sparse LU every step). A moving wheel's contact row
   changes every step, so coupled runs pay the full-Newton cost (2.4 ms per step with the
-  sprung mass; modified Newton is slower there, ``runners/simulate.py``);
+  sprung mass; modified Newton is slower there, ``runners/engines/exudyn/solve.py``);
 * the same M and K as ONE ``ObjectGenericODE2`` with sparse matrix containers on one big
   node: measured here 6.0 ms per step with the fixed load (16 times slower); the issue reports
   ~58 ms per step at n = 1400 with a moving wheel, as the big object's Jacobian is handled

@@ -30,7 +30,8 @@ suspension acts vertically, so the bodies' x never enters a force).
     couplings and gaps are in the axle positions). The cars interact only through the track.
     A one-car train of the ``[vehicle]`` table builds the ``vehicle`` system item for item
     (tests/test_train_exudyn.py: the same run summary to 1e-12). Bogies shared between
-    suspended cars (articulated) are refused by :func:`runners.run_plan.check_train_model`.
+    suspended cars (articulated) are refused by
+    :func:`runners.engines.exudyn.plan.check_train_model`.
 
 Wheels are numbered as in Eq. (18): 1, 2 under the front bogie, 3, 4 under the rear, front
 first (the vehicle runs towards +x). Sign convention: y up.

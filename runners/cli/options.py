@@ -33,7 +33,7 @@ from slabtrack.models.scenario import parse_overrides, parse_value, resolve_para
 from slabtrack.models.trains.library import train
 from slabtrack.models.trains.train import Train
 from slabtrack.models.units import MAX_SPEED_KMH, check_speed
-from slabtrack.runners.run_plan import DEFAULT_MAX_HOURS
+from slabtrack.runners.engines.cost import DEFAULT_MAX_HOURS
 
 
 # -- parameters -------------------------------------------------------------------------------
@@ -84,8 +84,9 @@ def parse_train(name: str | None) -> Train | None:
 def check_model_option(params: ParameterSet, model: str | None) -> None:
     """Refuse ``--model`` given with a train (run, sweep, map): the train is the vehicle.
 
-    The engines refuse the same disagreement (``runners.run_plan.check_model_agrees``), but
-    only after importing SciPy; this check names the option and comes before any engine.
+    The engines refuse the same disagreement
+    (``runners.engines.model_agreement.check_model_agrees``), but only after importing SciPy; this
+    check names the option and comes before any engine.
     """
     if model is not None and params.train is not None:
         raise InputError(f"--model = {model!r}: the parameters have a train "

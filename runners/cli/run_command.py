@@ -103,10 +103,10 @@ def distance_bar(estimate: Estimate, enabled: bool) -> Iterator[Callable[[float]
 
 def check_run_time(estimate: Estimate, max_wall_time_s: float, show: bool) -> None:
     """Refuse a run estimated longer than ``max_wall_time_s``
-    (:func:`runners.run_plan.check_wall_time`); else print the estimate on stderr when
+    (:func:`runners.engines.cost.check_wall_time`); else print the estimate on stderr when
     ``show`` and it is worth printing (a periodic run's from
-    :data:`runners.run_plan.PERIODIC_SHOWN_S` on)."""
-    from slabtrack.runners.run_plan import check_wall_time
+    :data:`runners.engines.cost.PERIODIC_SHOWN_S` on)."""
+    from slabtrack.runners.engines.cost import check_wall_time
 
     check_wall_time(estimate.cost, max_wall_time_s)
     if show and estimate.cost.shown:

@@ -19,8 +19,8 @@ if TYPE_CHECKING:
     from slabtrack.models.parameters import ParameterSet
     from slabtrack.models.trains.train import Train
     from slabtrack.runners.engines.case import Case
+    from slabtrack.runners.engines.cost import StudyCost
     from slabtrack.runners.engines.result import RunResult
-    from slabtrack.runners.run_plan import StudyCost
 
 Progress = Callable[[float], None]
 """Called with the fraction of the run done (0 to 1)."""
@@ -40,7 +40,7 @@ class Estimate:
         the engine reports no progress, no bar is drawn.
     label : str
         The bar's caption (``"sprung run"``).
-    cost : runners.run_plan.StudyCost
+    cost : runners.engines.cost.StudyCost
         The run's estimated wall time on one worker, as the time limit
         (``--max-hours``) checks it and the estimate line prints it.
     """

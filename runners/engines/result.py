@@ -15,7 +15,7 @@ import numpy as np
 
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.runners.engines import registry
-from slabtrack.runners.run_summary_type import RunSummary
+from slabtrack.runners.engines.summary import RunSummary
 
 
 @dataclass(frozen=True, eq=False)
@@ -78,7 +78,7 @@ class RunResult:
     histories : RunHistories
         Time histories (arrays, SI).
     engine_result : ExudynResult or PeriodicResult
-        The engine's own result (:mod:`runners.exudyn_result`,
+        The engine's own result (:mod:`runners.engines.exudyn.result`,
         :mod:`runners.engines.periodic.result`), from which the engine writes the files
         (:meth:`save`).
     """

@@ -58,7 +58,7 @@ def time_runs(params: ParameterSet, models: Sequence[str], speeds_kmh: Sequence[
         ``wall_s``, ``wall_per_simulated_s``, ``ms_per_step`` and, with timers,
         ``solver_cpu_s``.
     """
-    from slabtrack.runners.simulate import simulate
+    from slabtrack.runners.engines.exudyn.solve import simulate
 
     for model in models:
         for speed in speeds_kmh:

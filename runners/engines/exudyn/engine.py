@@ -1,6 +1,7 @@
 """The Exudyn engine behind the engine interface: an adapter over the run's plan
-(:mod:`runners.run_plan`), its build and solve (:mod:`runners.simulate`) and its summary and
-files (:mod:`runners.run_summary`).
+(:mod:`runners.engines.exudyn.plan`) and cost (:mod:`~runners.engines.exudyn.cost`), its build
+and solve (:mod:`~runners.engines.exudyn.solve`), its summary
+(:mod:`~runners.engines.exudyn.summary`) and files (:mod:`~runners.engines.exudyn.files`).
 
 The plan imports no Exudyn, so a case is checked and estimated before Exudyn loads; the
 modules that build, solve and save are imported when a run starts.
@@ -16,9 +17,11 @@ import numpy as np
 from slabtrack.models.units import kmh_to_ms
 from slabtrack.runners.engines.base import Estimate, Progress
 from slabtrack.runners.engines.case import Case
+from slabtrack.runners.engines.cost import study_cost
+from slabtrack.runners.engines.exudyn.cost import estimate_cost
+from slabtrack.runners.engines.exudyn.plan import RunPlan, plan_run
 from slabtrack.runners.engines.result import RunHistories, RunResult
-from slabtrack.runners.run_plan import RunPlan, estimate_cost, plan_run, study_cost
-from slabtrack.runners.run_summary_type import EXUDYN, PERIODIC, RunSummary
+from slabtrack.runners.engines.summary import EXUDYN, PERIODIC, RunSummary
 
 
 class ExudynEngine:
@@ -38,29 +41,29 @@ class ExudynEngine:
     cross_check = PERIODIC
 
     def plan(self, case: Case) -> RunPlan:
-        """The run's layout and time step (:func:`runners.run_plan.plan_run`), which refuses
-        what this engine cannot run (:class:`InputError` naming the field)."""
+        """The run's layout and time step (:func:`runners.engines.exudyn.plan.plan_run`),
+        which refuses what this engine cannot run (:class:`InputError` naming the field)."""
         return plan_run(case.params, case.model, kmh_to_ms(case.speed_kmh))
 
     def check(self, case: Case) -> None:
-        """Refuse what :func:`runners.run_plan.plan_run` refuses: a loss factor, a track or
-        step that do not fit, another ``solver.engine``, a model that disagrees with the
-        set's train, a run above the cost limits."""
+        """Refuse what :func:`runners.engines.exudyn.plan.plan_run` refuses: a loss factor, a
+        track or step that do not fit, another ``solver.engine``, a model that disagrees with
+        the set's train, a run above the cost limits."""
         self.plan(case)
 
     def estimate(self, case: Case) -> Estimate:
         """The run's time steps, the distance the vehicle travels (``duration * speed``) and
-        its wall time on one worker (:func:`runners.run_plan.estimate_cost`)."""
+        its wall time on one worker (:func:`runners.engines.exudyn.cost.estimate_cost`)."""
         plan = self.plan(case)
         return Estimate(steps=plan.n_steps, distance_m=plan.duration * plan.speed,
                         label=f"{plan.model} run", cost=study_cost([estimate_cost(plan)], 1))
 
     def run(self, case: Case, progress: Progress | None = None) -> RunResult:
-        """Build and solve the run (:func:`runners.simulate.simulate`), then its summary
-        (:func:`runners.run_summary.summarize`); ``progress`` gets the fraction of the
+        """Build and solve the run (:func:`runners.engines.exudyn.solve.simulate`), then its summary
+        (:func:`runners.engines.exudyn.summary.summarize`); ``progress`` gets the fraction of the
         passage simulated."""
-        from slabtrack.runners.run_summary import summarize
-        from slabtrack.runners.simulate import simulate
+        from slabtrack.runners.engines.exudyn.solve import simulate
+        from slabtrack.runners.engines.exudyn.summary import summarize
 
         result = simulate(case.params, case.model, case.speed_kmh, progress=progress)
         summary, static_obs = summarize(result)
@@ -79,15 +82,15 @@ class ExudynEngine:
 
     def arrays(self, result: RunResult) -> dict[str, np.ndarray]:
         """The passage histories with the static observation
-        (:func:`runners.run_summary.run_arrays`)."""
-        from slabtrack.runners.run_summary import run_arrays
+        (:func:`runners.engines.exudyn.files.run_arrays`)."""
+        from slabtrack.runners.engines.exudyn.files import run_arrays
 
         return run_arrays(result.engine_result, result.histories.static_obs)
 
     def save(self, result: RunResult, out: Path, plot: bool = True) -> None:
-        """``result.npz`` and ``summary.json`` (:func:`runners.run_summary.save_run`), then
+        """``result.npz`` and ``summary.json`` (:func:`runners.engines.exudyn.files.save_run`), then
         with ``plot`` ``force.png``."""
-        from slabtrack.runners.run_summary import save_run
+        from slabtrack.runners.engines.exudyn.files import save_run
 
         save_run(result.engine_result, out, result.summary.to_dict(),
                  result.histories.static_obs)
@@ -96,10 +99,10 @@ class ExudynEngine:
 
     def figure(self, result: RunResult, path: Path | None = None) -> Any:
         """The contact force of every wheel over the passage
-        (:func:`runners.run_summary.force_plot`)."""
-        from slabtrack.runners.run_summary import force_plot
+        (:func:`runners.engines.exudyn.files.force_figure_of`)."""
+        from slabtrack.runners.engines.exudyn.files import force_figure_of
 
-        return force_plot(result.engine_result, path)
+        return force_figure_of(result.engine_result, path)
 
     def warning(self, result: RunResult) -> str | None:
         """None: the steady check of an Exudyn run is part of its summary's text."""

@@ -8,6 +8,7 @@ estimated time (:func:`periodic_case_time`).
 from __future__ import annotations
 
 from slabtrack.models.parameters import TRAIN_MODEL, ParameterSet
+from slabtrack.runners.engines.model_agreement import check_model_agrees
 from slabtrack.runners.engines.periodic.cost import (
     periodic_time,
     time_estimate,
@@ -21,13 +22,12 @@ from slabtrack.runners.engines.periodic.train import (
     check_train,
     periodic_train,
 )
-from slabtrack.runners.run_plan import check_model_agrees
 
 
 def check_periodic_train(params: ParameterSet, model: str, speed: float) -> str:
     """The periodic engine's refusals of a run of ``params``' train (``model = "train"``),
     before anything is computed: the model and the train agree
-    (:func:`runners.run_plan.check_model_agrees`), the engine runs this kind of train
+    (:func:`runners.engines.model_agreement.check_model_agrees`), the engine runs this kind of train
     (:func:`runners.engines.periodic.train.check_train`) and the track and speed
     (:func:`runners.engines.periodic.single.check_periodic_inputs`).
 

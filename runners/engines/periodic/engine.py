@@ -20,9 +20,9 @@ import numpy as np
 from slabtrack.models.units import kmh_to_ms
 from slabtrack.runners.engines.base import Estimate, Progress
 from slabtrack.runners.engines.case import Case
+from slabtrack.runners.engines.cost import study_cost
 from slabtrack.runners.engines.result import RunHistories, RunResult
-from slabtrack.runners.run_plan import study_cost
-from slabtrack.runners.run_summary_type import PERIODIC, RunSummary
+from slabtrack.runners.engines.summary import PERIODIC, RunSummary
 
 if TYPE_CHECKING:
     from slabtrack.models.parameters import ParameterSet

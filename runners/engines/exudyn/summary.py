@@ -1,15 +1,13 @@
-"""The summary of an Exudyn run: maxima in the window, static values, impact factors (Eq. 23),
-and the arrays and files a run is saved as.
+"""The summary of an Exudyn run: maxima in the window, static values (the static observation,
+from the track's static load, :func:`runners.track.static.static_response`), impact factors
+(Eq. 23). Its arrays, files and figure: :mod:`runners.engines.exudyn.files`.
 
-The engine side of ``slabtrack run`` and of every sweep worker (:mod:`runners.sweep`): the
-command line (:mod:`runners.cli.run_command`) calls it and formats its summary
-(:mod:`runners.cli.run_text`); it never imports the command line.
+The engine side of ``slabtrack run`` and of every sweep worker: the Exudyn engine
+(:mod:`runners.engines.exudyn.engine`) calls it; it never imports the command line.
 """
 
 from __future__ import annotations
 
-import json
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -17,8 +15,7 @@ import numpy as np
 from slabtrack.models.layout import static_wheel_loads
 from slabtrack.models.parameters import TRAIN_MODEL, ParameterSet
 from slabtrack.postprocess.impact import run_summary, static_passage
-from slabtrack.postprocess.io import write_json_atomic, write_npz_atomic
-from slabtrack.runners.exudyn_result import ExudynResult, result_metadata
+from slabtrack.runners.engines.exudyn.result import ExudynResult, result_metadata
 
 
 def static_observation(params: ParameterSet, result: ExudynResult) -> np.ndarray:
@@ -75,55 +72,3 @@ def summarize(result: ExudynResult) -> tuple[dict[str, Any], np.ndarray]:
                                   "depends on where the profile's deepest dips lie, so the "
                                   "window's parts differ; compare several seeds")
     return summary, static_obs
-
-
-def run_arrays(result: ExudynResult, static_obs: np.ndarray) -> dict[str, np.ndarray]:
-    """The time histories of a run as saved in ``result.npz`` (with its metadata as JSON)."""
-    return {
-        "t": result.t, "wheel_x": result.wheel_x, "contact_force": result.contact_force,
-        "rail_under_wheel": result.rail_under_wheel, "rail_obs": result.rail_obs,
-        "irregularity_under_wheel": result.irregularity_under_wheel,
-        "static_obs": static_obs, "obs_x": np.array(result.obs_x),
-        "body_names": np.array(result.body_names), "body_disp": result.body_disp,
-        "body_pitch": result.body_pitch, "body_acc": result.body_acc,
-        "metadata": np.array(json.dumps(result_metadata(result))),
-    }
-
-
-def force_plot(result: ExudynResult, path: Path | None = None) -> Any:
-    """The contact force against distance (like the paper's Fig. 4) of an Exudyn run: the
-    ``force.png`` of ``slabtrack run`` (:func:`postprocess.run_plots.force_figure`). When
-    every contact force is constant (a train of moving axle loads, the ``force`` model), the
-    rail deflection at the observation points over the run instead, beside its static value
-    (:func:`postprocess.run_plots.passage_figure`).
-
-    Returns the matplotlib Figure, or with ``path`` writes it there as a PNG and returns
-    ``path``.
-    """
-    from slabtrack.postprocess.run_plots import (
-        force_figure,
-        passage_figure,
-        save_png,
-        varying_wheels,
-    )
-
-    title = f"{result.model} model, {result.speed_kmh:g} km/h"
-    if not varying_wheels(result.contact_force).any():
-        travel = result.wheel_x[:, 0] - result.wheel_x[0, 0]
-        fig = passage_figure(travel, result.rail_obs, static_observation(result.params, result),
-                             result.obs_x, title, window=result.window_mask())
-    else:
-        fig = force_figure(result.wheel_x, result.contact_force, result.window_mask(), title,
-                           static_force_n=static_force(result), dt=result.plan.time_step,
-                           lowpass_hz=result.params.solver.lowpass_hz)
-    if path is None:
-        return fig
-    return save_png(fig, Path(path))
-
-
-def save_run(result: ExudynResult, out: Path, summary: dict[str, Any],
-             static_obs: np.ndarray) -> None:
-    """Write result.npz and summary.json into ``out`` atomically."""
-    out.mkdir(parents=True, exist_ok=True)
-    write_npz_atomic(out / "result.npz", run_arrays(result, static_obs))
-    write_json_atomic(out / "summary.json", summary)

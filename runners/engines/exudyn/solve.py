@@ -6,8 +6,9 @@ static equilibrium of the coupled system with the vehicle at its start position 
 static solver, the contacts frozen at t = 0), and then integrates in time with generalized-α
 (spectral radius ``solver.spectral_radius``, full Newton, sparse LU with reused pattern).
 
-The run's plan (layout, time step, cost) is made first by :func:`runners.run_plan.plan_run`;
-the result is a :class:`runners.exudyn_result.ExudynResult`.
+The run's plan (layout, time step, cost) is made first by
+:func:`runners.engines.exudyn.plan.plan_run`; the result is a
+:class:`runners.engines.exudyn.result.ExudynResult`.
 """
 
 from __future__ import annotations
@@ -29,8 +30,8 @@ from slabtrack.models.exudyn.track import TrackHandles, build_track
 from slabtrack.models.exudyn.vehicle import VehicleHandles, build_vehicle
 from slabtrack.models.parameters import MODELS, TRAIN_MODEL, ParameterSet
 from slabtrack.models.units import check_speed
-from slabtrack.runners.exudyn_result import ExudynResult
-from slabtrack.runners.run_plan import RunPlan, plan_run
+from slabtrack.runners.engines.exudyn.plan import RunPlan, plan_run
+from slabtrack.runners.engines.exudyn.result import ExudynResult
 from slabtrack.runners.track.console import exudyn_console
 from slabtrack.runners.track.static_solve import solve_static
 

@@ -1,11 +1,12 @@
 """The typed summary of one run (:class:`RunSummary`): every key of ``slabtrack run --format
 json`` declared once, with its unit, its meaning and the engines whose summary holds it.
 
-Both engines build their summary as a plain dict (:func:`runners.run_summary.summarize` for
-Exudyn, :func:`runners.engines.periodic.summary.periodic_summary` for the periodic engine);
-:meth:`RunSummary.from_dict` checks it against this declaration (a key missing, or one not
-declared for that engine, is an error) and :meth:`RunSummary.to_dict` gives it back, which is
-what ``run --format json`` prints and ``summary.json`` holds.
+Both engines build their summary as a plain dict
+(:func:`runners.engines.exudyn.summary.summarize` for Exudyn,
+:func:`runners.engines.periodic.summary.periodic_summary` for the periodic engine);
+:meth:`RunSummary.from_dict` checks it against this declaration (a key missing, or one not declared
+for that engine, is an error) and :meth:`RunSummary.to_dict` gives it back, which is what ``run
+--format json`` prints and ``summary.json`` holds.
 
 The two engines' summaries differ: keys only a time-domain run has (the steady check, the
 evaluation window, the run layout, contact-loss counts, the time step) are absent from a

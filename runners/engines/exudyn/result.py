@@ -11,7 +11,7 @@ import numpy as np
 
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.models.units import ms_to_kmh
-from slabtrack.runners.run_plan import RunPlan
+from slabtrack.runners.engines.exudyn.plan import RunPlan
 
 
 @dataclass(frozen=True, eq=False)
