@@ -21,10 +21,15 @@ from typing import TYPE_CHECKING, Any
 from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import MODELS, TRAIN_MODEL, ParameterSet
 from slabtrack.models.units import MAX_SPEED_KMH
-from slabtrack.runners.api.arguments import checked_params, speed_list, vary_grid, with_engine
+from slabtrack.runners.api.arguments import (
+    api_error,
+    checked_params,
+    speed_list,
+    vary_grid,
+    with_engine,
+)
 from slabtrack.runners.run_plan import DEFAULT_MAX_HOURS, max_hours_limit
 from slabtrack.runners.run_summary_type import frozen, plain
-from slabtrack.runners.sweep_result import api_error
 
 if TYPE_CHECKING:
     from slabtrack.postprocess.map_analysis import RidgePoint

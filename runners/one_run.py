@@ -17,7 +17,7 @@ from collections.abc import Callable
 from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import MODELS, TRAIN_MODEL, ParameterSet
 from slabtrack.models.units import check_speed
-from slabtrack.runners.api.arguments import checked_params, real_number, with_engine
+from slabtrack.runners.api.arguments import api_error, checked_params, real_number, with_engine
 from slabtrack.runners.engines.case import Case
 from slabtrack.runners.engines.registry import engine_for
 from slabtrack.runners.engines.result import RunResult
@@ -29,14 +29,6 @@ def run_model(params: ParameterSet, model: str | None) -> str:
     if model is not None:
         return model
     return TRAIN_MODEL if params.train is not None else "sprung"
-
-
-API_WORDS = (("(--engine periodic)", "(engine='periodic')"),
-             ("--max-hours = ", "max_hours = "), ("or --max-hours ", "or max_hours = "))
-"""Command-line words in engine messages that the API can reach, and what its own
-arguments call them (the command line prints the engine's messages unchanged): the periodic
-engine's option, and the time limit of :func:`runners.run_plan.check_wall_time`
-(``--max-hours = 2: ..., or --max-hours 3.1 to allow it``)."""
 
 
 def run(params: ParameterSet | None = None, model: str = "sprung", *, speed_kmh: float,
@@ -97,7 +89,4 @@ def run(params: ParameterSet | None = None, model: str = "sprung", *, speed_kmh:
         engine.check(case)
         return engine.run(case, progress=progress)
     except InputError as exc:
-        message = str(exc)
-        for cli_words, api_words in API_WORDS:
-            message = message.replace(cli_words, api_words)
-        raise InputError(message) from None
+        raise api_error(exc) from None

@@ -11,9 +11,8 @@ from typing import TYPE_CHECKING
 
 from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import ParameterSet
-from slabtrack.runners.api.arguments import checked_params
+from slabtrack.runners.api.arguments import api_error, checked_params
 from slabtrack.runners.run_plan import DEFAULT_MAX_HOURS, max_hours_limit
-from slabtrack.runners.sweep_result import api_error
 
 if TYPE_CHECKING:
     from slabtrack.runners.paper import PaperOutcome

@@ -22,8 +22,13 @@ from typing import TYPE_CHECKING, Any
 
 from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import ParameterSet
-from slabtrack.runners.api.arguments import checked_params, speed_list, vary_grid, with_engine
-from slabtrack.runners.one_run import API_WORDS
+from slabtrack.runners.api.arguments import (
+    api_error,
+    checked_params,
+    speed_list,
+    vary_grid,
+    with_engine,
+)
 from slabtrack.runners.run_plan import DEFAULT_MAX_HOURS, max_hours_limit
 from slabtrack.runners.run_summary_type import RunSummary, frozen, plain
 
@@ -33,15 +38,6 @@ if TYPE_CHECKING:
 
 API_NAMES = {"model": "model", "speeds": "speeds_kmh", "grid": "vary"}
 """What :func:`cases` calls the arguments of :func:`runners.sweep_cases.expand_cases`."""
-
-
-def api_error(exc: InputError) -> InputError:
-    """``exc`` with the command-line words of an engine message in the API's words
-    (:data:`runners.one_run.API_WORDS`)."""
-    message = str(exc)
-    for cli_words, api_words in API_WORDS:
-        message = message.replace(cli_words, api_words)
-    return InputError(message)
 
 
 def cases(params: ParameterSet | None = None, model: str = "sprung", *,

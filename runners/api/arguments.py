@@ -5,7 +5,9 @@
 Each check returns the argument as the engines take it or raises
 :class:`models.errors.InputError` in one line that names the argument as the API calls it
 (``params = ...``, ``engine = ...``, ``speeds_kmh = ...``, ``vary ...``), not as the command
-line does. No engine (Exudyn, SciPy) is imported with this module.
+line does. The command line calls the same functions with ``words="cli"``
+(:data:`WORDS`): then their errors name its options, as ``slabtrack`` prints them. No engine
+(Exudyn, SciPy) is imported with this module.
 """
 
 from __future__ import annotations
@@ -16,6 +18,67 @@ from typing import Any
 
 from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import ENGINES, ParameterSet, SolverParams
+
+API_WORDS = (("(--engine periodic)", "(engine='periodic')"),
+             ("--max-hours = ", "max_hours = "), ("or --max-hours ", "or max_hours = "))
+"""Command-line words in engine messages that the API can reach, and what its own
+arguments call them (the command line prints the engine's messages unchanged): the periodic
+engine's option, and the time limit of :func:`runners.run_plan.check_wall_time`
+(``--max-hours = 2: ..., or --max-hours 3.1 to allow it``)."""
+
+CLI_WORDS: tuple[tuple[str, str], ...] = ()
+"""The command line's words: none replaced (the engines' messages name its options)."""
+
+WORDS = {"api": API_WORDS, "cli": CLI_WORDS}
+"""The ``words`` argument of the API functions that the commands call: ``"api"`` (default,
+errors name the function's arguments) or ``"cli"`` (errors name the command's options)."""
+
+
+def checked_words(words: Any) -> str:
+    """The ``words`` argument of an API function, checked.
+
+    Parameters
+    ----------
+    words : {"api", "cli"}
+        How the errors name what was given: the function's arguments, or the command line's
+        options (what ``slabtrack``'s commands pass).
+
+    Returns
+    -------
+    str
+        ``words``.
+
+    Raises
+    ------
+    InputError
+        ``words`` is not one of :data:`WORDS`.
+    """
+    if not isinstance(words, str) or words not in WORDS:
+        raise InputError(f"words = {words!r}: 'api' (errors name the arguments) or 'cli' "
+                         "(errors name the command line's options)")
+    return words
+
+
+def api_error(exc: InputError, words: str = "api") -> InputError:
+    """``exc`` with the command-line words of an engine message in the caller's words.
+
+    Parameters
+    ----------
+    exc : InputError
+        An error of an engine or a study, in the command line's words.
+    words : {"api", "cli"}
+        The caller's words (:data:`WORDS`): ``"api"`` replaces those of :data:`API_WORDS`,
+        ``"cli"`` none.
+
+    Returns
+    -------
+    InputError
+        A new error with the message in the caller's words.
+    """
+    message = str(exc)
+    for cli_words, api_words in WORDS[words]:
+        message = message.replace(cli_words, api_words)
+    return InputError(message)
 
 
 def checked_params(params: Any) -> ParameterSet:
