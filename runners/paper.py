@@ -196,6 +196,8 @@ class PaperOutcome:
     """What :func:`reproduce` wrote and how long it took."""
 
     out_dir: Path
+    plan_name: str
+    """The plan's name (:attr:`PaperPlan.name`: ``"default"``, ``"quick"``, ...)."""
     report: Path
     figures: tuple[Path, ...]
     n_runs: int
@@ -484,9 +486,10 @@ def reproduce(out_dir: Path | str, plan: PaperPlan, base: ParameterSet | None = 
     report = write_report(out / "report.md", inputs)
     stage("report")
     n_failed = sum(r["status"] != "ok" for r in records)
-    return PaperOutcome(out_dir=out, report=report, figures=tuple(paths), n_runs=len(records),
-                        n_computed=counts["computed"], n_reused=counts["reused"],
-                        n_failed=n_failed, wall_time_s=time.perf_counter() - wall0,
+    return PaperOutcome(out_dir=out, plan_name=plan.name, report=report, figures=tuple(paths),
+                        n_runs=len(records), n_computed=counts["computed"],
+                        n_reused=counts["reused"], n_failed=n_failed,
+                        wall_time_s=time.perf_counter() - wall0,
                         unreadable=tuple(dict.fromkeys(unreadable)),
                         partial_layouts=tuple(partial_layouts(all_records)),
                         stage_times_s=stages, step_statistics=step_stats)

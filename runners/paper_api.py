@@ -1,6 +1,7 @@
 """The public paper reproduction, :func:`reproduce_paper` (``slabtrack paper``): the argument
-checks over :func:`runners.paper.reproduce` with the plan of :func:`runners.paper.plan_for`.
-Exudyn is imported when the reproduction starts, not with this module."""
+checks over :func:`runners.paper.reproduce` with the plan of :func:`runners.paper.plan_for`;
+``slabtrack paper`` is a layer over it (``words="cli"``). Exudyn is imported when the
+reproduction starts, not with this module."""
 
 from __future__ import annotations
 
@@ -11,7 +12,7 @@ from typing import TYPE_CHECKING
 
 from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import ParameterSet
-from slabtrack.runners.api.arguments import api_error, checked_params
+from slabtrack.runners.api.arguments import api_error, checked_params, checked_words
 from slabtrack.runners.run_plan import DEFAULT_MAX_HOURS, max_hours_limit
 
 if TYPE_CHECKING:
@@ -24,7 +25,8 @@ def reproduce_paper(out_dir: str | Path, quick: bool = False, *,
                     report_only: bool = False,
                     jobs: int | None = None, executor: cf.Executor | None = None,
                     progress: bool = False, cross_check: bool = True,
-                    max_hours: float | None = DEFAULT_MAX_HOURS) -> PaperOutcome:
+                    max_hours: float | None = DEFAULT_MAX_HOURS,
+                    words: str = "api") -> PaperOutcome:
     """Reproduce every table and figure of the paper and write ``report.md``, as
     ``slabtrack paper`` does (the same plans, run files and report).
 
@@ -63,12 +65,16 @@ def reproduce_paper(out_dir: str | Path, quick: bool = False, *,
         (``slabtrack paper --max-hours``, the same default of 2; the peak refinement, whose
         speeds follow from the sweeps, is checked before it starts; docs/commands.md,
         Estimates and the time limit). None: no limit.
+    words : {"api", "cli"}
+        How the errors name what was given: these arguments (default), or the options of
+        ``slabtrack paper``, which calls this function with ``"cli"``.
 
     Returns
     -------
     runners.paper.PaperOutcome
-        ``report`` (the path of report.md), ``figures``, the counts of runs and the wall
-        time.
+        ``report`` (the path of report.md), ``figures``, ``plan_name``, the counts of runs
+        (``n_runs``, ``n_computed``, ``n_reused``, ``n_failed``), ``unreadable`` (keys of run
+        files recomputed), ``partial_layouts`` and the wall time.
 
     Raises
     ------
@@ -79,6 +85,7 @@ def reproduce_paper(out_dir: str | Path, quick: bool = False, *,
     from slabtrack.runners.output_paths import output_dir
     from slabtrack.runners.paper import plan_for, reproduce
 
+    words = checked_words(words)
     base = checked_params(params)
     flags = {"quick": quick, "adaptive": adaptive, "irregularity": irregularity,
              "trains": trains,
@@ -102,4 +109,4 @@ def reproduce_paper(out_dir: str | Path, quick: bool = False, *,
                          progress=progress, compute=not report_only, cross_check=cross_check,
                          max_wall_time_s=limit)
     except InputError as exc:
-        raise api_error(exc) from None
+        raise api_error(exc, words) from None

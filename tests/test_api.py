@@ -524,7 +524,8 @@ class StopError(Exception):
 
 
 def test_paper_plan_is_the_cli_plan(monkeypatch, tmp_path):
-    # reproduce_paper and 'slabtrack paper' hand the same plan and options to reproduce()
+    # 'slabtrack paper' is a layer over reproduce_paper: both hand the same plan and options
+    # to reproduce()
     from slabtrack.runners import paper
 
     seen = []
@@ -542,6 +543,7 @@ def test_paper_plan_is_the_cli_plan(monkeypatch, tmp_path):
                   str(tmp_path / "cli")])
     (api_plan, api_options), (cli_plan, cli_options) = seen
     assert api_options.pop("executor") is None  # the command passes one with --scheduler only
+    assert cli_options.pop("executor") is None
     assert cli_options["max_wall_time_s"] == 7200.0  # --max-hours and max_hours: 2 h both
     assert api_plan == cli_plan and api_plan.name == "quick"
     assert api_plan.trains is not None and api_plan.trains.name == "quick"

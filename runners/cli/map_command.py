@@ -41,6 +41,7 @@ from slabtrack.runners.cli.sweep_text import format_cross_check, format_unreadab
 from slabtrack.runners.map_responses import check_axes, check_response, model_responses
 from slabtrack.runners.one_run import run_model
 from slabtrack.runners.output_paths import output_dir
+from slabtrack.runners.run_plan import max_hours_limit
 
 
 def register(subparsers, common: argparse.ArgumentParser) -> None:
@@ -93,7 +94,7 @@ def run_map_command(args: argparse.Namespace) -> int:
             raise InputError(f"--vary {name}: also given with --set {name}={text}; give a key "
                              "either as a map axis (--vary) or fixed (--set), not both")
     jobs = parse_jobs(args.jobs)
-    max_wall_time_s = parse_max_hours(args.max_hours)
+    max_wall_time_s = max_hours_limit(parse_max_hours(args.max_hours))
     limit, operating = parse_limit(args.limit), parse_operating(args.operating)
     check_axes(axes, limit, operating)
     base = sweep_parameters(args, fixed)

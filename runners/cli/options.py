@@ -420,14 +420,15 @@ def add_time_limit_option(p: argparse.ArgumentParser) -> None:
 
 
 def parse_max_hours(text: str) -> float:
-    """``--max-hours``: a finite number > 0 of hours; returns seconds."""
+    """``--max-hours``: a finite number > 0 of hours, returned as the API's ``max_hours``
+    (:func:`runners.run_plan.max_hours_limit` makes seconds of it)."""
     try:
         hours = float(text)
     except ValueError:
         hours = math.nan
     if not math.isfinite(hours) or hours <= 0.0:
         raise InputError(f"--max-hours = {text!r}: a finite number of hours > 0")
-    return hours * 3600.0
+    return hours
 
 
 def parse_jobs(text: str | None) -> int | None:

@@ -57,33 +57,36 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
 
 
 def run_paper(args: argparse.Namespace) -> int:
+    """``slabtrack paper``: the options, then :func:`slabtrack.reproduce_paper` (its errors in
+    the command line's words), then its counts, report and figures."""
     # every option and parameter is checked before an engine (Exudyn, SciPy) is imported, so
     # that a refusal comes at once
     base = parameters_from_args(args)
     jobs = parse_jobs(args.jobs)
-    max_wall_time_s = parse_max_hours(args.max_hours)
+    max_hours = parse_max_hours(args.max_hours)
     if args.report_only:
         refuse_ignored((("--jobs", args.jobs is not None),
                         ("--scheduler", args.scheduler is not None)),
                        "with --report-only", "ignored (--report-only computes nothing, so "
                        "it runs no worker); drop one of them")
-    output_dir(args.out)
+    out = output_dir(args.out)
 
     from slabtrack.models.layout import observation_warning
-    from slabtrack.runners.paper import plan_for, reproduce
+    from slabtrack.runners.paper_api import reproduce_paper
     from slabtrack.runners.sweep_files import RUNS_DIR
 
-    plan = plan_for(args.quick, args.adaptive, args.irregularity, args.trains)
-    options = {"progress": not args.no_progress, "compute": not args.report_only,
-               "cross_check": not args.no_periodic,
-               "max_wall_time_s": max_wall_time_s}
+    # --quick takes its own grid: with --adaptive too it is the quick plan (runners.paper.
+    # plan_for), where reproduce_paper refuses quick and adaptive together
+    options = {"quick": args.quick, "adaptive": args.adaptive and not args.quick,
+               "irregularity": args.irregularity, "trains": args.trains, "params": base,
+               "report_only": args.report_only, "progress": not args.no_progress,
+               "cross_check": not args.no_periodic, "max_hours": max_hours, "words": "cli"}
     if args.scheduler and not args.report_only:
         with dask_executor(args.scheduler) as (executor, threads):
-            outcome = reproduce(args.out, plan, base=base, jobs=jobs or threads,
-                                executor=executor, **options)
+            outcome = reproduce_paper(out, jobs=jobs or threads, executor=executor, **options)
     else:
-        outcome = reproduce(args.out, plan, base=base, jobs=jobs, **options)
-    print(f"paper reproduction ({plan.name}): {outcome.n_runs} runs in the table, "
+        outcome = reproduce_paper(out, jobs=jobs, **options)
+    print(f"paper reproduction ({outcome.plan_name}): {outcome.n_runs} runs in the table, "
           f"{outcome.n_computed} computed, {outcome.n_reused} reused, {outcome.n_failed} failed; "
           f"wall time {outcome.wall_time_s:.0f} s")
     unreadable = format_unreadable(outcome.unreadable, outcome.out_dir / "sweep" / RUNS_DIR)

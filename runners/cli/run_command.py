@@ -42,6 +42,7 @@ from slabtrack.runners.engines.case import Case, case_key
 from slabtrack.runners.engines.registry import engine_for
 from slabtrack.runners.one_run import run_model
 from slabtrack.runners.output_paths import output_dir
+from slabtrack.runners.run_plan import max_hours_limit
 
 
 def register(subparsers, common: argparse.ArgumentParser) -> None:
@@ -137,7 +138,7 @@ def run_run(args: argparse.Namespace) -> int:
     (:meth:`RunSummary.to_dict`)."""
     params = engine_parameters(args)
     speed_kmh = parse_speed(args.speed)
-    max_wall_time_s = parse_max_hours(args.max_hours)
+    max_wall_time_s = max_hours_limit(parse_max_hours(args.max_hours))
     check_model_option(params, args.model)
     args.model = run_model(params, args.model)
     engine = engine_for(params)

@@ -44,6 +44,7 @@ from slabtrack.runners.cli.options import (
 from slabtrack.runners.cli.sweep_text import format_outcome
 from slabtrack.runners.one_run import run_model
 from slabtrack.runners.output_paths import output_dir
+from slabtrack.runners.run_plan import max_hours_limit
 
 
 def register(subparsers, common: argparse.ArgumentParser) -> None:
@@ -83,7 +84,7 @@ def run_sweep_command(args: argparse.Namespace) -> int:
     # that a refusal comes at once
     speeds = parse_speeds(args.speeds, stderr_warning("sweep"))
     jobs = parse_jobs(args.jobs)
-    max_wall_time_s = parse_max_hours(args.max_hours)
+    max_wall_time_s = max_hours_limit(parse_max_hours(args.max_hours))
     grid = parse_overrides(args.overrides, allow_lists=True)
     for name, values in grid.items():
         check_distinct(f"--set {name}", values, "equal runs are merged")
