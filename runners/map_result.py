@@ -1,10 +1,12 @@
 """The public resonance map: :func:`resonance_map` (an impact factor over speed x one or two
 parameters, with the design query) and its typed :class:`ResonanceMap`.
 
-The same computation as ``slabtrack map`` (:func:`runners.map_sweep.run_map`: the sweep, the
-refinement around the ridge peaks, the rows, the ridge and the design verdicts of
+``slabtrack map`` is a layer over :func:`resonance_map` (``words="cli"``, ``jobs`` or a Dask
+executor, ``out_dir``). The computation is :func:`runners.map_sweep.run_map`'s (the sweep,
+the refinement around the ridge peaks, the rows, the ridge and the design verdicts of
 :mod:`postprocess.map_analysis`); only the defaults differ: the runs go one after the other
-in this process unless an executor is given, and nothing is written unless ``out_dir`` is.
+in this process unless an executor or ``jobs`` is given, and nothing is written unless
+``out_dir`` is.
 The engines are imported when :func:`resonance_map` is called, not with this module.
 """
 
@@ -23,7 +25,10 @@ from slabtrack.models.parameters import MODELS, TRAIN_MODEL, ParameterSet
 from slabtrack.models.units import MAX_SPEED_KMH
 from slabtrack.runners.api.arguments import (
     api_error,
+    checked_executor,
+    checked_jobs,
     checked_params,
+    checked_words,
     speed_list,
     vary_grid,
     with_engine,
@@ -115,6 +120,17 @@ class ResonanceMap:
         Runs in the map, computed now, failed, finished but not steady.
     wall_time_s : float
         Wall time (s).
+    n_cross_checked : int
+        Reused Exudyn runs that got the periodic cross-check now.
+    unreadable : tuple of str
+        Keys whose run file existed but could not be used, and that were computed again.
+    partial_layouts : tuple of (mapping, int)
+        The layouts (:meth:`models.layout.Layout.to_dict`, read-only) of the runs that
+        observe the rail with some wheels only, each with its number of runs
+        (:func:`models.layout.observation_warning` says why).
+    paths : mapping of str to pathlib.Path
+        The files written into ``out_dir`` by name (``map.csv``, ``map.png`` and, with the
+        design query, ``design.csv``); empty without ``out_dir``.
     """
 
     params: ParameterSet
@@ -135,6 +151,21 @@ class ResonanceMap:
     n_failed: int
     n_not_steady: int
     wall_time_s: float
+    n_cross_checked: int
+    unreadable: tuple[str, ...]
+    partial_layouts: tuple[tuple[Mapping[str, Any], int], ...]
+    paths: Mapping[str, Path]
+    _records: tuple[Mapping[str, Any], ...]
+
+    def to_dicts(self) -> list[dict[str, Any]]:
+        """The run records of the map, as its run files ``sweep/runs/<key>.json`` hold them
+        (:meth:`SweepResult.to_dicts`; with the periodic cross-check if any); fresh copies.
+
+        Returns
+        -------
+        list of dict
+        """
+        return [plain(r) for r in self._records]
 
     def admissible(self) -> tuple[Mapping[str, float], ...]:
         """The parameter combinations that pass the design query.
@@ -220,7 +251,8 @@ def resonance_map(params: ParameterSet | None = None, model: str = "sprung", *,
                   engine: str | None = None, executor: cf.Executor | None = None,
                   out_dir: str | Path | None = None, progress: bool = False,
                   cross_check: bool = False,
-                  max_hours: float | None = DEFAULT_MAX_HOURS) -> ResonanceMap:
+                  max_hours: float | None = DEFAULT_MAX_HOURS, jobs: int | None = None,
+                  words: str = "api") -> ResonanceMap:
     """A resonance map: an impact factor (Eq. 23) over speed x one or two parameters, its
     ridge, the Eq. (22) resonant speeds and, with ``limit`` and ``operating_kmh``, the
     design query "which values keep the response at or below the limit over the operating
@@ -254,7 +286,7 @@ def resonance_map(params: ParameterSet | None = None, model: str = "sprung", *,
         The engine of every run (default: ``params.solver.engine``).
     executor : concurrent.futures.Executor, optional
         Where the runs go (as for :func:`slabtrack.sweep`); default one after the other in
-        this process.
+        this process, or with ``jobs`` a local process pool.
     out_dir : str or pathlib.Path, optional
         A map folder as ``slabtrack map --out`` makes (resumable: ``sweep/runs``;
         ``map.csv``, ``map.png``, ``design.csv``); default nothing written.
@@ -267,12 +299,20 @@ def resonance_map(params: ParameterSet | None = None, model: str = "sprung", *,
         than this many hours of wall time (``slabtrack map --max-hours``, the same default of
         2; with ``refine``, the first grid before it starts and each refinement round before
         it starts; docs/commands.md, Estimates and the time limit). None: no limit.
+    jobs : int, optional
+        As for :func:`slabtrack.sweep`: without ``executor`` the runs go to a local pool of
+        this many worker processes (``slabtrack map`` gives ``--jobs``, else one per CPU);
+        with it, how many runs it computes at once.
+    words : {"api", "cli"}
+        How the errors name what was given: these arguments (default), or the options of
+        ``slabtrack map``, which calls this function with ``"cli"``.
 
     Returns
     -------
     ResonanceMap
         ``.rows``, ``.ridge``, ``.design`` (typed verdicts), ``.admissible()``,
-        ``.table()`` (``map.csv``), ``.to_dict()``, ``.plot()``.
+        ``.table()`` (``map.csv``), ``.to_dict()``, ``.to_dicts()`` (the run records),
+        ``.plot()``, ``.paths`` (the files written).
 
     Raises
     ------
@@ -283,10 +323,11 @@ def resonance_map(params: ParameterSet | None = None, model: str = "sprung", *,
     """
     from slabtrack.postprocess.map_analysis import RESPONSES
     from slabtrack.runners.in_process import InProcessExecutor
-    from slabtrack.runners.map_responses import model_responses
+    from slabtrack.runners.map_responses import CLI_NAMES, model_responses
     from slabtrack.runners.map_sweep import run_map
     from slabtrack.runners.output_paths import output_dir
 
+    words = checked_words(words)
     params = checked_params(params)
     speeds = speed_list(speeds_kmh)
     grid = vary_grid(vary)
@@ -306,17 +347,19 @@ def resonance_map(params: ParameterSet | None = None, model: str = "sprung", *,
         response = model_responses(model, params.train)[0]
     limit_s = max_hours_limit(max_hours)
     folder = None if out_dir is None else output_dir(out_dir, option="out_dir")
-    if executor is not None and not callable(getattr(executor, "submit", None)):
-        raise InputError(f"executor = {executor!r}: a concurrent.futures.Executor (with "
-                         "submit) or None")
+    executor = checked_executor(executor)
+    jobs = checked_jobs(jobs)
+    if executor is None and jobs is None:
+        executor = InProcessExecutor()
     try:
         outcome = run_map(params, model, speeds, axes, folder, response=response,
                           limit=_limit(limit), operating_kmh=_operating(operating_kmh),
-                          refine=bool(refine), executor=executor or InProcessExecutor(),
+                          refine=bool(refine), jobs=jobs, executor=executor,
                           progress=bool(progress), cross_check=bool(cross_check),
-                          names=API_NAMES, max_wall_time_s=limit_s)
+                          names=API_NAMES if words == "api" else CLI_NAMES,
+                          max_wall_time_s=limit_s)
     except InputError as exc:
-        raise api_error(exc) from None
+        raise api_error(exc, words) from None
     names = [name for name, _ in axes]
     design = None if outcome.design is None else tuple(
         DesignVerdict(values=frozen({n: row[n] for n in names}), worst=row["worst"],
@@ -329,7 +372,11 @@ def resonance_map(params: ParameterSet | None = None, model: str = "sprung", *,
         columns=outcome.columns, ridge=tuple(outcome.ridge), limit=_limit(limit),
         operating_kmh=_operating(operating_kmh), design=design, out_dir=folder,
         n_runs=outcome.n_runs, n_computed=outcome.n_computed, n_failed=outcome.n_failed,
-        n_not_steady=outcome.n_not_steady, wall_time_s=outcome.wall_time_s)
+        n_not_steady=outcome.n_not_steady, wall_time_s=outcome.wall_time_s,
+        n_cross_checked=outcome.n_cross_checked, unreadable=outcome.unreadable,
+        partial_layouts=tuple((frozen(layout), count)
+                              for layout, count in outcome.partial_layouts),
+        paths=frozen(outcome.paths), _records=tuple(frozen(r) for r in outcome.records))
 
 
 def _limit(limit: Any) -> float | None:

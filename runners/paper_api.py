@@ -6,13 +6,18 @@ reproduction starts, not with this module."""
 from __future__ import annotations
 
 import concurrent.futures as cf
-import numbers
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import ParameterSet
-from slabtrack.runners.api.arguments import api_error, checked_params, checked_words
+from slabtrack.runners.api.arguments import (
+    api_error,
+    checked_executor,
+    checked_jobs,
+    checked_params,
+    checked_words,
+)
 from slabtrack.runners.run_plan import DEFAULT_MAX_HOURS, max_hours_limit
 
 if TYPE_CHECKING:
@@ -95,17 +100,13 @@ def reproduce_paper(out_dir: str | Path, quick: bool = False, *,
             raise InputError(f"{name} = {value!r}: True or False")
     if quick and adaptive:
         raise InputError("quick and adaptive: give one (the quick plan has its own grid)")
-    if jobs is not None and (isinstance(jobs, bool) or not isinstance(jobs, numbers.Integral)
-                             or jobs < 1):
-        raise InputError(f"jobs = {jobs!r}: a whole number >= 1 or None")
-    if executor is not None and not callable(getattr(executor, "submit", None)):
-        raise InputError(f"executor = {executor!r}: a concurrent.futures.Executor (with "
-                         "submit) or None")
+    jobs = checked_jobs(jobs)
+    executor = checked_executor(executor)
     limit = max_hours_limit(max_hours)
     folder = output_dir(out_dir, "out_dir")
     try:
         return reproduce(folder, plan_for(quick, adaptive, irregularity, trains), base=base,
-                         jobs=None if jobs is None else int(jobs), executor=executor,
+                         jobs=jobs, executor=executor,
                          progress=progress, compute=not report_only, cross_check=cross_check,
                          max_wall_time_s=limit)
     except InputError as exc:

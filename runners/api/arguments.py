@@ -81,6 +81,55 @@ def api_error(exc: InputError, words: str = "api") -> InputError:
     return InputError(message)
 
 
+def checked_jobs(jobs: Any) -> int | None:
+    """The ``jobs`` argument of a study: worker processes of a local pool, or None.
+
+    Parameters
+    ----------
+    jobs : int or None
+        As given.
+
+    Returns
+    -------
+    int or None
+        ``jobs`` as an ``int``.
+
+    Raises
+    ------
+    InputError
+        ``jobs`` is not a whole number >= 1 or None.
+    """
+    if jobs is not None and (isinstance(jobs, bool) or not isinstance(jobs, numbers.Integral)
+                             or jobs < 1):
+        raise InputError(f"jobs = {jobs!r}: a whole number >= 1 or None")
+    return None if jobs is None else int(jobs)
+
+
+def checked_executor(executor: Any) -> Any:
+    """The ``executor`` argument of a study: a ``concurrent.futures.Executor`` or None.
+
+    Parameters
+    ----------
+    executor : concurrent.futures.Executor or None
+        As given (anything with a ``submit`` method, e.g. a Dask client's
+        ``get_executor()``).
+
+    Returns
+    -------
+    concurrent.futures.Executor or None
+        ``executor``.
+
+    Raises
+    ------
+    InputError
+        ``executor`` has no ``submit`` method.
+    """
+    if executor is not None and not callable(getattr(executor, "submit", None)):
+        raise InputError(f"executor = {executor!r}: a concurrent.futures.Executor (with "
+                         "submit) or None")
+    return executor
+
+
 def checked_params(params: Any) -> ParameterSet:
     """The parameter set of a call: the one given, or the paper's baseline for ``None``.
 

@@ -10,6 +10,7 @@ bad input, 130 on Ctrl-C (finished runs are kept; the same command resumes).
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Sequence
 from typing import Any
@@ -41,7 +42,6 @@ from slabtrack.runners.cli.sweep_text import format_cross_check, format_unreadab
 from slabtrack.runners.map_responses import check_axes, check_response, model_responses
 from slabtrack.runners.one_run import run_model
 from slabtrack.runners.output_paths import output_dir
-from slabtrack.runners.run_plan import max_hours_limit
 
 
 def register(subparsers, common: argparse.ArgumentParser) -> None:
@@ -80,8 +80,10 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
 
 
 def run_map_command(args: argparse.Namespace) -> int:
+    """``slabtrack map``: the options, then :func:`slabtrack.resonance_map` (its errors in the
+    command line's words), then its counts, ridge, design table and files."""
     # every option and parameter is checked before an engine (Exudyn, SciPy) is imported, so
-    # that a refusal comes at once; run_map checks its arguments again (for the API)
+    # that a refusal comes at once; resonance_map checks its arguments again
     if args.overrides and any("," in item for item in args.overrides):
         raise InputError("--set: one value per parameter here; map axes are given with --vary")
     speeds = parse_speeds(args.speeds, stderr_warning("map"))
@@ -94,7 +96,7 @@ def run_map_command(args: argparse.Namespace) -> int:
             raise InputError(f"--vary {name}: also given with --set {name}={text}; give a key "
                              "either as a map axis (--vary) or fixed (--set), not both")
     jobs = parse_jobs(args.jobs)
-    max_wall_time_s = max_hours_limit(parse_max_hours(args.max_hours))
+    max_hours = parse_max_hours(args.max_hours)
     limit, operating = parse_limit(args.limit), parse_operating(args.operating)
     check_axes(axes, limit, operating)
     base = sweep_parameters(args, fixed)
@@ -107,45 +109,44 @@ def run_map_command(args: argparse.Namespace) -> int:
     out = output_dir(args.out)
 
     from slabtrack.models.layout import observation_warning
-    from slabtrack.runners.map_sweep import run_map
+    from slabtrack.runners.map_result import resonance_map
     from slabtrack.runners.sweep import SweepInterrupted
     from slabtrack.runners.sweep_files import RUNS_DIR
 
-    args.model = model
-    options = dict(response=response, limit=limit, operating_kmh=operating,
-                   refine=args.refine, progress=not args.no_progress,
-                   cross_check=not args.no_periodic, max_wall_time_s=max_wall_time_s)
+    options = dict(speeds_kmh=speeds, vary=dict(axes), response=response, limit=limit,
+                   operating_kmh=operating, refine=args.refine, out_dir=out,
+                   progress=not args.no_progress, cross_check=not args.no_periodic,
+                   max_hours=max_hours, words="cli")
     try:
         if args.scheduler:
             with dask_executor(args.scheduler) as (executor, threads):
-                outcome = run_map(base, args.model, speeds, axes, out, jobs=jobs or threads,
-                                  executor=executor, **options)
-        else:
-            outcome = run_map(base, args.model, speeds, axes, out, jobs=jobs, **options)
+                result = resonance_map(base, model, jobs=jobs or threads, executor=executor,
+                                       **options)
+        else:  # the local pool: --jobs, else one worker per CPU
+            result = resonance_map(base, model, jobs=jobs or os.cpu_count() or 1, **options)
     except SweepInterrupted as exc:
         print(f"slabtrack map: interrupted: {exc.n_finished} of {exc.n_total} runs finished "
               f"and are saved in {out / 'sweep' / 'runs'}; run the same command again to "
               "resume", file=sys.stderr)
         return 130
-    print(f"map: {outcome.n_runs} runs ({outcome.n_computed} computed now, "
-          f"{outcome.n_failed} failed, {outcome.n_not_steady} not steady); wall time "
-          f"{outcome.wall_time_s:.1f} s")
-    unreadable = format_unreadable(outcome.unreadable, out / "sweep" / RUNS_DIR)
+    print(f"map: {result.n_runs} runs ({result.n_computed} computed now, "
+          f"{result.n_failed} failed, {result.n_not_steady} not steady); wall time "
+          f"{result.wall_time_s:.1f} s")
+    unreadable = format_unreadable(result.unreadable, out / "sweep" / RUNS_DIR)
     if unreadable:
         print(unreadable)
-    for layout, count in outcome.partial_layouts:
+    for layout, count in result.partial_layouts:
         print(f"{observation_warning(layout)} ({count} runs)")
-    cross = format_cross_check(list(outcome.records), outcome.n_cross_checked)
+    cross = format_cross_check(result.to_dicts(), result.n_cross_checked)
     if cross:
         print(cross)
-    for point in outcome.ridge:
+    for point in result.ridge:
         combo = ", ".join(f"{name} = {v:.4g}" for (name, _), v in zip(axes, point.combo))
         print(f"  peak at {point.speed_kmh:.1f} km/h ({point.value:.4f}) for {combo}")
-    if outcome.design is not None:
-        print(format_design(outcome.design, axes, response))
-    print("files: " + ", ".join(str(p) for p in outcome.paths.values()))
-    return 1 if outcome.n_failed else 0
-
+    if result.design is not None:
+        print(format_design([v.to_dict() for v in result.design], axes, response))
+    print("files: " + ", ".join(str(p) for p in result.paths.values()))
+    return 1 if result.n_failed else 0
 
 
 def format_design(table: Sequence[dict[str, Any]], axes: Sequence[tuple[str, Any]],
