@@ -11,6 +11,7 @@ over.
 
 from __future__ import annotations
 
+import json
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -42,6 +43,19 @@ class Group:
     params: ParameterSet
     model: str
     coarse_speeds_kmh: tuple[float, ...]
+
+
+def case_groups(cases: Sequence[Case]) -> list[Group]:
+    """The groups of an adaptive sweep over the cases of a sweep: one per parameter set and
+    model (in first-seen order), its coarse speeds those of its cases, in their order."""
+    groups: dict[tuple[str, str], Group] = {}
+    for case in cases:
+        tag = (json.dumps(case.params.to_dict(), sort_keys=True), case.model)
+        if tag not in groups:
+            speeds = tuple(c.speed_kmh for c in cases
+                           if c.params == case.params and c.model == case.model)
+            groups[tag] = Group(case.params, case.model, speeds)
+    return list(groups.values())
 
 
 @dataclass(frozen=True)

@@ -2,11 +2,14 @@
 ``concurrent.futures`` executor, in memory or resumable in a folder) and its typed
 :class:`SweepResult`.
 
-The same machinery as ``slabtrack sweep``: the cases and keys of
+``slabtrack sweep`` is a layer over :func:`cases` and :func:`sweep` (``words="cli"``, ``jobs``
+or a Dask executor, ``adaptive``), which use the cases and keys of
 :func:`runners.sweep_cases.expand_cases`, the pool, run files and resumption of
 :func:`runners.sweep.run_sweep`, the table of :func:`postprocess.sweep_table.table_data`
-(``table.json``). Only the defaults differ: no executor runs the cases one after the other in
-this process (the command line starts a process pool), no folder keeps the records in memory.
+(``table.json``) and, with ``adaptive``, the refinement rounds of
+:func:`runners.adaptive_sweep.adaptive_sweep`. Only the defaults differ: neither executor nor
+``jobs`` runs the cases one after the other in this process (the command line starts a process
+pool), no folder keeps the records in memory.
 
 The engines (Exudyn, SciPy) are imported when :func:`cases` or :func:`sweep` is called, not
 with this module.
@@ -24,7 +27,10 @@ from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.runners.api.arguments import (
     api_error,
+    checked_executor,
+    checked_jobs,
     checked_params,
+    checked_words,
     speed_list,
     vary_grid,
     with_engine,
@@ -42,7 +48,7 @@ API_NAMES = {"model": "model", "speeds": "speeds_kmh", "grid": "vary"}
 
 def cases(params: ParameterSet | None = None, model: str = "sprung", *,
           speeds_kmh: Sequence[float], vary: Mapping[str, Sequence[Any]] | None = None,
-          engine: str | None = None) -> tuple[Case, ...]:
+          engine: str | None = None, words: str = "api") -> tuple[Case, ...]:
     """The runs of a sweep: every combination of the ``vary`` values, times the speeds, each
     checked before any run starts.
 
@@ -60,6 +66,9 @@ def cases(params: ParameterSet | None = None, model: str = "sprung", *,
         cartesian product of all of them (first name outermost).
     engine : {"exudyn", "periodic"}, optional
         The engine of every run (default: ``params.solver.engine``).
+    words : {"api", "cli"}
+        How the errors name what was given: these arguments (default), or the options of
+        ``slabtrack sweep``, which calls this function with ``"cli"``.
 
     Returns
     -------
@@ -74,8 +83,9 @@ def cases(params: ParameterSet | None = None, model: str = "sprung", *,
         the engine refuses), naming it: ``speeds_kmh = ...``, ``vary pads.k_p: ...``,
         ``pads.k_p = 0.0: ...``.
     """
-    from slabtrack.runners.sweep_cases import expand_cases
+    from slabtrack.runners.sweep_cases import CLI_NAMES, expand_cases
 
+    words = checked_words(words)
     params = checked_params(params)
     speeds = speed_list(speeds_kmh)
     grid = vary_grid(vary)
@@ -84,9 +94,10 @@ def cases(params: ParameterSet | None = None, model: str = "sprung", *,
                          f"{grid['solver.engine']!r}; give one of them")
     params = with_engine(params, engine)
     try:
-        return tuple(expand_cases(params, model, speeds, grid, names=API_NAMES))
+        return tuple(expand_cases(params, model, speeds, grid,
+                                  names=API_NAMES if words == "api" else CLI_NAMES))
     except InputError as exc:
-        raise api_error(exc) from None
+        raise api_error(exc, words) from None
 
 
 @dataclass(frozen=True, eq=False)
@@ -135,7 +146,8 @@ class SweepResult:
     Attributes
     ----------
     rows : tuple of SweepRow
-        One per case, in the order of the cases.
+        One per case, in the order of the cases (an adaptive sweep: per parameter
+        combination, its coarse speeds, then those added in each round).
     out_dir : pathlib.Path or None
         The sweep folder (``runs/<key>.json`` per run), None for a sweep in memory.
     n_computed, n_reused, n_failed : int
@@ -146,6 +158,9 @@ class SweepResult:
         Keys whose run file existed but could not be used, and that were computed again.
     wall_time_s : float
         Wall time of the sweep (s).
+    runs_per_round : tuple of int
+        Runs asked for in each round: ``(len(cases),)``; an adaptive sweep's coarse grid,
+        then the runs added in each refinement round.
     """
 
     rows: tuple[SweepRow, ...]
@@ -156,13 +171,16 @@ class SweepResult:
     n_cross_checked: int
     unreadable: tuple[str, ...]
     wall_time_s: float
+    runs_per_round: tuple[int, ...]
     _records: tuple[Mapping[str, Any], ...]
 
     @classmethod
     def from_outcome(cls, sweep_cases: Sequence[Case], outcome: SweepOutcome,
-                     out_dir: Path | None) -> SweepResult:
+                     out_dir: Path | None, runs_per_round: tuple[int, ...] | None = None
+                     ) -> SweepResult:
         """The result of :func:`runners.sweep.run_sweep`'s ``outcome`` for ``sweep_cases``
-        (its records are in the order of the cases)."""
+        (its records are in the order of the cases); ``runs_per_round`` default one round of
+        all of them."""
         rows = tuple(
             SweepRow(params=case.params, model=case.model, speed_kmh=case.speed_kmh,
                      key=case.key, status=record["status"], error=record.get("error"),
@@ -175,6 +193,8 @@ class SweepResult:
                    n_reused=outcome.n_reused, n_failed=outcome.n_failed,
                    n_cross_checked=outcome.n_cross_checked, unreadable=outcome.unreadable,
                    wall_time_s=outcome.wall_time_s,
+                   runs_per_round=(runs_per_round if runs_per_round is not None
+                                   else (len(sweep_cases),)),
                    _records=tuple(frozen(r) for r in outcome.records))
 
     def to_dicts(self) -> list[dict[str, Any]]:
@@ -238,7 +258,8 @@ class SweepResult:
 def sweep(cases: Sequence[Case], *, executor: cf.Executor | None = None,
           out_dir: str | Path | None = None, progress: bool = False,
           save_series: bool = False, retry_failed: bool = False,
-          cross_check: bool = False, max_hours: float | None = DEFAULT_MAX_HOURS
+          cross_check: bool = False, max_hours: float | None = DEFAULT_MAX_HOURS,
+          jobs: int | None = None, adaptive: bool = False, words: str = "api"
           ) -> SweepResult:
     """Run the cases of a sweep, in memory or resumable in a folder.
 
@@ -250,7 +271,7 @@ def sweep(cases: Sequence[Case], *, executor: cf.Executor | None = None,
         Where the runs go: e.g. ``concurrent.futures.ProcessPoolExecutor(4)`` (in a script
         guarded by ``if __name__ == "__main__":``) or a Dask client's ``get_executor()``;
         the caller owns it and shuts it down. Default: one run after the other in this
-        process.
+        process, or with ``jobs`` a local process pool.
     out_dir : str or pathlib.Path, optional
         A sweep folder as ``slabtrack sweep --out`` makes: every finished run is saved to
         ``out_dir/runs/<key>.json`` at once, and a sweep started again (after Ctrl-C, a
@@ -272,17 +293,34 @@ def sweep(cases: Sequence[Case], *, executor: cf.Executor | None = None,
         default of 2; the runs on ``executor`` count as one at a time unless it is the local
         pool of the command line; docs/commands.md, Estimates and the time limit). None: no
         limit.
+    jobs : int, optional
+        Without ``executor``: run on a local pool of this many worker processes, the one of
+        ``slabtrack sweep`` (``--jobs``, else one per CPU; in-run progress, stopped at
+        Ctrl-C; in a script guarded by ``if __name__ == "__main__":``). With ``executor``: how
+        many runs it computes at once (its workers), for the estimate of ``max_hours``; twice
+        as many are kept in flight.
+    adaptive : bool
+        The speeds of the cases are a coarse grid per parameter combination (and model):
+        speeds are added in rounds around every resonance peak and where the impact curves
+        bend, to 2.5 km/h (``slabtrack sweep --adaptive``,
+        :func:`runners.adaptive_sweep.adaptive_sweep`); the rows are those of every round
+        (:attr:`SweepResult.runs_per_round`).
+    words : {"api", "cli"}
+        How the errors name what was given: these arguments (default), or the options of
+        ``slabtrack sweep``, which calls this function with ``"cli"``.
 
     Returns
     -------
     SweepResult
         ``.rows`` (a typed :class:`SweepRow` per case), ``.table()`` (``table.json``),
-        ``.to_dicts()`` (the run records).
+        ``.to_dicts()`` (the run records), the counts (``n_computed``, ``n_reused``,
+        ``n_failed``, ``n_cross_checked``), ``unreadable`` and ``runs_per_round``.
 
     Raises
     ------
     InputError
-        ``cases`` empty or not Case objects, ``executor`` without ``submit``, an ``out_dir`` that
+        ``cases`` empty or not Case objects, ``executor`` without ``submit``, ``jobs`` not a
+        whole number >= 1, an ``out_dir`` that
         cannot be written, ``save_series`` without ``out_dir``, ``max_hours`` not a number
         of hours > 0 or None, runs estimated longer than ``max_hours``.
     runners.sweep.SweepInterrupted
@@ -301,17 +339,18 @@ def sweep(cases: Sequence[Case], *, executor: cf.Executor | None = None,
     from slabtrack.runners.sweep import run_sweep
     from slabtrack.runners.sweep_cases import Case
 
+    words = checked_words(words)
     if isinstance(cases, (str, bytes, Mapping)) or not hasattr(cases, "__iter__"):
         raise InputError(f"cases = {cases!r}: a sequence of runs made by slabtrack.cases")
     cases = list(cases)
     for case in cases:
         if not isinstance(case, Case):
             raise InputError(f"cases: {case!r} is not a run made by slabtrack.cases")
-    if executor is not None and not callable(getattr(executor, "submit", None)):
-        raise InputError(f"executor = {executor!r}: a concurrent.futures.Executor (with "
-                         "submit) or None")
+    executor = checked_executor(executor)
+    jobs = checked_jobs(jobs)
     for name, value in (("progress", progress), ("save_series", save_series),
-                        ("retry_failed", retry_failed), ("cross_check", cross_check)):
+                        ("retry_failed", retry_failed), ("cross_check", cross_check),
+                        ("adaptive", adaptive)):
         if not isinstance(value, bool):
             raise InputError(f"{name} = {value!r}: True or False")
     limit = max_hours_limit(max_hours)
@@ -322,12 +361,53 @@ def sweep(cases: Sequence[Case], *, executor: cf.Executor | None = None,
     if not cases:
         raise InputError("cases = []: no cases to run; at least one run made by "
                          "slabtrack.cases")
+    if executor is None and jobs is None:
+        executor = InProcessExecutor()
+    options = {"jobs": jobs, "executor": executor, "progress": progress,
+               "save_series": save_series, "retry_failed": retry_failed,
+               "cross_check": cross_check, "max_wall_time_s": limit}
     try:
-        outcome = run_sweep(cases, folder, executor=executor or InProcessExecutor(),
-                            progress=progress, save_series=save_series,
-                            retry_failed=retry_failed, cross_check=cross_check,
-                            max_wall_time_s=limit)
+        if adaptive:
+            return _adaptive_sweep(cases, folder, options)
+        outcome = run_sweep(cases, folder, **options)
     except InputError as exc:
-        raise api_error(exc) from None
+        raise api_error(exc, words) from None
     return SweepResult.from_outcome(cases, outcome, folder)
+
+
+def _adaptive_sweep(cases: list[Case], folder: Path | None, options: dict[str, Any]
+                    ) -> SweepResult:
+    """The adaptive sweep of :func:`sweep`: one group per parameter combination and model,
+    its speeds in ``cases`` the coarse grid, each round through
+    :func:`runners.sweep.run_sweep` with ``options``; the result counts the runs of all
+    rounds."""
+    import time
+
+    from slabtrack.runners.adaptive_sweep import adaptive_sweep, case_groups
+    from slabtrack.runners.sweep import SweepOutcome, run_sweep
+
+    swept: dict[str, Case] = {}
+    totals = {"computed": 0, "reused": 0, "cross_checked": 0}
+    unreadable: list[str] = []
+    wall0 = time.perf_counter()
+
+    def sweep_round(round_cases: list[Case]) -> list[dict[str, Any]]:
+        swept.update((case.key, case) for case in round_cases)
+        outcome = run_sweep(round_cases, folder, **options)
+        totals["computed"] += outcome.n_computed
+        totals["reused"] += outcome.n_reused
+        totals["cross_checked"] += outcome.n_cross_checked
+        unreadable.extend(outcome.unreadable)
+        return outcome.records
+
+    adaptive = adaptive_sweep(case_groups(cases), sweep_round)
+    records = adaptive.records
+    outcome = SweepOutcome(records=records, n_computed=totals["computed"],
+                           n_reused=totals["reused"],
+                           n_failed=sum(r["status"] == "failed" for r in records),
+                           wall_time_s=time.perf_counter() - wall0,
+                           unreadable=tuple(unreadable),
+                           n_cross_checked=totals["cross_checked"])
+    return SweepResult.from_outcome([swept[r["key"]] for r in records], outcome, folder,
+                                    runs_per_round=adaptive.runs_per_round)
 

@@ -302,8 +302,10 @@ def test_unreadable_list_is_cut_after_a_few_keys():
 
 def test_sweep_report_without_faults_has_no_warning(tmp_path):
     from slabtrack.runners.sweep import SweepOutcome
+    from slabtrack.runners.sweep_result import SweepResult
 
     outcome = SweepOutcome(records=[], n_computed=0, n_reused=0, n_failed=0, wall_time_s=0.0)
-    text = format_outcome(outcome, tmp_path / "t.csv", tmp_path / "t.json", tmp_path / "runs")
+    result = SweepResult.from_outcome([], outcome, None)
+    text = format_outcome(result, tmp_path / "t.csv", tmp_path / "t.json", tmp_path / "runs")
     assert "WARNING" not in text
 

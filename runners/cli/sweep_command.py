@@ -16,8 +16,8 @@ the table), 2 on bad input, 130 on Ctrl-C (finished runs are kept).
 from __future__ import annotations
 
 import argparse
+import os
 import sys
-from pathlib import Path
 from typing import Any
 
 from slabtrack.models.errors import InputError
@@ -44,7 +44,6 @@ from slabtrack.runners.cli.options import (
 from slabtrack.runners.cli.sweep_text import format_outcome
 from slabtrack.runners.one_run import run_model
 from slabtrack.runners.output_paths import output_dir
-from slabtrack.runners.run_plan import max_hours_limit
 
 
 def register(subparsers, common: argparse.ArgumentParser) -> None:
@@ -80,11 +79,14 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
 
 
 def run_sweep_command(args: argparse.Namespace) -> int:
+    """``slabtrack sweep``: the options, then :func:`slabtrack.cases` and
+    :func:`slabtrack.sweep` (their errors in the command line's words), then the table, the
+    impact curves and the report of the :class:`SweepResult`."""
     # every option and parameter is checked before an engine (Exudyn, SciPy) is imported, so
     # that a refusal comes at once
     speeds = parse_speeds(args.speeds, stderr_warning("sweep"))
     jobs = parse_jobs(args.jobs)
-    max_wall_time_s = max_hours_limit(parse_max_hours(args.max_hours))
+    max_hours = parse_max_hours(args.max_hours)
     grid = parse_overrides(args.overrides, allow_lists=True)
     for name, values in grid.items():
         check_distinct(f"--set {name}", values, "equal runs are merged")
@@ -100,86 +102,40 @@ def run_sweep_command(args: argparse.Namespace) -> int:
     from slabtrack.postprocess.speed_refinement import GridRule
     from slabtrack.postprocess.sweep_curves import write_sweep_curves
     from slabtrack.runners.folder_lock import folder_lock
-    from slabtrack.runners.sweep import SweepInterrupted, run_sweep
-    from slabtrack.runners.sweep_cases import expand_cases
+    from slabtrack.runners.sweep import SweepInterrupted
     from slabtrack.runners.sweep_files import RUNS_DIR, write_sweep_table
+    from slabtrack.runners.sweep_result import cases, sweep
 
-    cases = expand_cases(base, run_model(base, args.model), speeds, grid)
-    options: dict[str, Any] = {"progress": not args.no_progress,
+    runs = cases(base, run_model(base, args.model), speeds_kmh=speeds, vary=grid,
+                 words="cli")
+    options: dict[str, Any] = {"out_dir": out, "progress": not args.no_progress,
                                "save_series": args.save_series,
                                "retry_failed": args.retry_failed,
-                               "cross_check": not args.no_periodic,
-                               "max_wall_time_s": max_wall_time_s}
+                               "cross_check": not args.no_periodic, "max_hours": max_hours,
+                               "adaptive": args.adaptive, "words": "cli"}
     # the folder's one writer across the runs (every adaptive round) and the table
     with folder_lock(out):
         try:
-            if args.adaptive:
-                outcome = _run_adaptive(args, cases, out, jobs, options)
-            elif args.scheduler:
-                outcome = _run_on_dask(args.scheduler, cases, out, jobs, options)
-            else:
-                outcome = run_sweep(cases, out, jobs=jobs, **options)
+            if args.scheduler:
+                with dask_executor(args.scheduler) as (executor, threads):
+                    result = sweep(runs, executor=executor, jobs=jobs or threads, **options)
+            else:  # the local pool: --jobs, else one worker per CPU
+                result = sweep(runs, jobs=jobs or os.cpu_count() or 1, **options)
         except SweepInterrupted as exc:
             print(f"slabtrack sweep: interrupted: {exc.n_finished} of {exc.n_total} runs finished "
                   f"and are saved in {out / 'runs'}; run the same command again to resume",
                   file=sys.stderr)
             return 130
-        csv_path, json_path = write_sweep_table(outcome.records, out)
-        print(format_outcome(outcome, csv_path, json_path, out / RUNS_DIR))
+        if args.adaptive:
+            added = result.runs_per_round[1:]
+            print(f"adaptive grid: {result.runs_per_round[0]} coarse runs, then "
+                  f"{', '.join(str(n) for n in added) or 'none'} added in "
+                  f"{len(added)} rounds", file=sys.stderr)
+        records = result.to_dicts()
+        csv_path, json_path = write_sweep_table(records, out)
+        print(format_outcome(result, csv_path, json_path, out / RUNS_DIR))
         impact_path, peaks_path = write_sweep_curves(
-            outcome.records, out, noise_spacing_kmh=GridRule().noise_spacing_kmh
+            records, out, noise_spacing_kmh=GridRule().noise_spacing_kmh
             if args.adaptive else None)
         print(f"impact curves: {impact_path}; resonance peaks: {peaks_path}")
-        return 1 if outcome.n_failed else 0
-
-
-def _run_adaptive(args: argparse.Namespace, cases: list, out: Path, jobs: int | None,
-                  options: dict[str, Any]) -> Any:
-    """Adaptive sweep (:mod:`runners.adaptive_sweep`): one group per parameter combination, the
-    speeds of ``--speeds`` as its coarse grid; the outcome counts the runs of all rounds."""
-    import json
-    import time
-
-    from slabtrack.runners.adaptive_sweep import Group, adaptive_sweep
-    from slabtrack.runners.sweep import SweepOutcome, run_sweep
-
-    groups: dict[str, Group] = {}
-    for case in cases:
-        tag = json.dumps(case.params.to_dict(), sort_keys=True)
-        if tag not in groups:
-            speeds = tuple(c.speed_kmh for c in cases if c.params == case.params)
-            groups[tag] = Group(case.params, case.model, speeds)
-    totals = {"computed": 0, "reused": 0, "cross_checked": 0}
-    unreadable: list[str] = []
-    wall0 = time.perf_counter()
-
-    def sweep(round_cases: list) -> list[dict[str, Any]]:
-        if args.scheduler:
-            result = _run_on_dask(args.scheduler, round_cases, out, jobs, options)
-        else:
-            result = run_sweep(round_cases, out, jobs=jobs, **options)
-        totals["computed"] += result.n_computed
-        totals["reused"] += result.n_reused
-        totals["cross_checked"] += result.n_cross_checked
-        unreadable.extend(result.unreadable)
-        return result.records
-
-    adaptive = adaptive_sweep(list(groups.values()), sweep)
-    print(f"adaptive grid: {adaptive.runs_per_round[0]} coarse runs, then "
-          f"{', '.join(str(n) for n in adaptive.runs_per_round[1:]) or 'none'} added in "
-          f"{adaptive.rounds} rounds", file=sys.stderr)
-    records = adaptive.records
-    return SweepOutcome(records=records, n_computed=totals["computed"],
-                        n_reused=totals["reused"],
-                        n_failed=sum(r["status"] == "failed" for r in records),
-                        wall_time_s=time.perf_counter() - wall0, unreadable=tuple(unreadable),
-                        n_cross_checked=totals["cross_checked"])
-
-
-def _run_on_dask(address: str, cases: list, out: Path, jobs: int | None,
-                 options: dict[str, Any]) -> Any:
-    """The sweep on a Dask cluster through its concurrent.futures executor."""
-    from slabtrack.runners.sweep import run_sweep
-
-    with dask_executor(address) as (executor, threads):
-        return run_sweep(cases, out, jobs=jobs or threads, executor=executor, **options)
+        return 1 if result.n_failed else 0

@@ -5,7 +5,10 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from slabtrack.runners.sweep_result import SweepResult
 
 UNREADABLE_SHOWN = 3
 """Keys of unreadable run files listed by :func:`format_unreadable` (the rest are counted)."""
@@ -51,27 +54,28 @@ def format_cross_check(records: list[dict[str, Any]], n_added: int = 0) -> str |
     return text
 
 
-def format_outcome(outcome: Any, csv_path: Path, json_path: Path,
+def format_outcome(result: SweepResult, csv_path: Path, json_path: Path,
                    runs_dir: Path) -> str:
-    """Short report of a sweep (a :class:`runners.sweep.SweepOutcome`): counts, wall time,
+    """Short report of a sweep (:func:`slabtrack.sweep`'s result): counts, wall time,
     unreadable and failed runs, table paths."""
     from slabtrack.postprocess.impact import steady_warning
     from slabtrack.postprocess.steady_verdict import is_not_steady
     from slabtrack.runners.engines.periodic.files import steady_state_warning
 
-    n = len(outcome.records)
-    lines = [f"sweep: {n} runs: {outcome.n_computed} computed now, {outcome.n_reused} reused, "
-             f"{outcome.n_failed} failed; wall time {outcome.wall_time_s:.1f} s"]
-    unreadable = format_unreadable(outcome.unreadable, runs_dir)
+    records = result.to_dicts()
+    n = len(records)
+    lines = [f"sweep: {n} runs: {result.n_computed} computed now, {result.n_reused} reused, "
+             f"{result.n_failed} failed; wall time {result.wall_time_s:.1f} s"]
+    unreadable = format_unreadable(result.unreadable, runs_dir)
     if unreadable:
         lines.append(unreadable)
-    failed = [r for r in outcome.records if r["status"] == "failed"]
+    failed = [r for r in records if r["status"] == "failed"]
     for record in failed[:5]:
         lines.append(f"  failed {record['key']} ({record['model']}, {record['speed_kmh']:g} "
                      f"km/h): {record['error']}")
     if len(failed) > 5:
         lines.append(f"  ... and {len(failed) - 5} more (column 'error' of the table)")
-    unsteady = [r for r in outcome.records
+    unsteady = [r for r in records
                 if r["status"] == "ok" and is_not_steady(r)]
     if unsteady:
         lines.append(f"WARNING: {len(unsteady)} runs are not steady (column 'steady' of the "
@@ -83,8 +87,8 @@ def format_outcome(outcome: Any, csv_path: Path, json_path: Path,
                          f"km/h): {steady_warning(s) or steady_state_warning(s)}")
         if len(unsteady) > 5:
             lines.append(f"  ... and {len(unsteady) - 5} more")
-    lines += format_partial_observation(outcome.records)
-    cross = format_cross_check(outcome.records, outcome.n_cross_checked)
+    lines += format_partial_observation(records)
+    cross = format_cross_check(records, result.n_cross_checked)
     if cross:
         lines.append(cross)
     lines.append(f"table: {csv_path}, {json_path}")
