@@ -550,6 +550,32 @@ def test_paper_plan_is_the_cli_plan(monkeypatch, tmp_path):
     assert api_options == cli_options and api_options["compute"] is False
 
 
+@pytest.mark.parametrize("module, function, argv", [
+    ("sweep_result", "sweep", ["sweep", "--engine", "periodic", "--speeds", "200,250"]),
+    ("map_result", "resonance_map", ["map", "--engine", "periodic", "--speeds", "200,250",
+                                     "--vary", "pads.k_p=6e7,7e7"]),
+    ("paper_api", "reproduce_paper", ["paper", "--quick", "--report-only"]),
+])
+def test_command_calls_its_api_function(monkeypatch, tmp_path, module, function, argv):
+    # 'slabtrack sweep|map|paper' parse their options and call the public function, in the
+    # command line's words, with the local pool's jobs (no executor without --scheduler)
+    import importlib
+
+    seen = []
+
+    def record(*args, **options):
+        seen.append(options)
+        raise StopError
+
+    monkeypatch.setattr(importlib.import_module(f"slabtrack.runners.{module}"), function,
+                        record)
+    with pytest.raises(StopError):
+        cli.main([*argv, "--out", str(tmp_path / "out")])
+    (options,) = seen
+    assert options["words"] == "cli" and options.get("executor") is None
+    assert function == "reproduce_paper" or options["jobs"] >= 1
+
+
 @pytest.mark.slow
 def test_api_page_example_runs():
     # docs/api.md's Python block (12 periodic-engine runs, ~5 s of CPU) prints what it shows
