@@ -524,7 +524,8 @@ class StopError(Exception):
 
 
 def test_paper_plan_is_the_cli_plan(monkeypatch, tmp_path):
-    # reproduce_paper and 'slabtrack paper' hand the same plan and options to reproduce()
+    # 'slabtrack paper' is a layer over reproduce_paper: both hand the same plan and options
+    # to reproduce()
     from slabtrack.runners import paper
 
     seen = []
@@ -542,10 +543,37 @@ def test_paper_plan_is_the_cli_plan(monkeypatch, tmp_path):
                   str(tmp_path / "cli")])
     (api_plan, api_options), (cli_plan, cli_options) = seen
     assert api_options.pop("executor") is None  # the command passes one with --scheduler only
+    assert cli_options.pop("executor") is None
     assert cli_options["max_wall_time_s"] == 7200.0  # --max-hours and max_hours: 2 h both
     assert api_plan == cli_plan and api_plan.name == "quick"
     assert api_plan.trains is not None and api_plan.trains.name == "quick"
     assert api_options == cli_options and api_options["compute"] is False
+
+
+@pytest.mark.parametrize("module, function, argv", [
+    ("sweep_result", "sweep", ["sweep", "--engine", "periodic", "--speeds", "200,250"]),
+    ("map_result", "resonance_map", ["map", "--engine", "periodic", "--speeds", "200,250",
+                                     "--vary", "pads.k_p=6e7,7e7"]),
+    ("paper_api", "reproduce_paper", ["paper", "--quick", "--report-only"]),
+])
+def test_command_calls_its_api_function(monkeypatch, tmp_path, module, function, argv):
+    # 'slabtrack sweep|map|paper' parse their options and call the public function, in the
+    # command line's words, with the local pool's jobs (no executor without --scheduler)
+    import importlib
+
+    seen = []
+
+    def record(*args, **options):
+        seen.append(options)
+        raise StopError
+
+    monkeypatch.setattr(importlib.import_module(f"slabtrack.runners.{module}"), function,
+                        record)
+    with pytest.raises(StopError):
+        cli.main([*argv, "--out", str(tmp_path / "out")])
+    (options,) = seen
+    assert options["words"] == "cli" and options.get("executor") is None
+    assert function == "reproduce_paper" or options["jobs"] >= 1
 
 
 @pytest.mark.slow
