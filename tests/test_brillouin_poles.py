@@ -1,0 +1,216 @@
+"""The causal limit η → 0+ by pole subtraction (:mod:`models.brillouin_poles`, issue 29).
+
+The oracle is written here from the definition of the engine's Brillouin sums
+(``runners/periodic.py``'s docstring): the ring mean over N_κ points κ = 2πn/N_κ of
+F_{q,p}(κ) = e^{iκq} e^{−iκp/N_t} (1/N_t) Σ'_m e^{2πimp/N_t} H̃_κ(ω_m(κ)) for a few rail
+coordinates, offsets q and lags p, with the cell receptance of :func:`models.track_cell.
+rail_receptance` (which the pole module does not use: it finds its poles and residues from
+the whole cell's dynamic stiffness).
+
+Tolerances:
+
+* the ring means of a periodic function converge geometrically, but the engine's harmonic
+  sum Σ' is periodic in κ only up to its highest harmonics (module docstring of
+  :mod:`models.brillouin_poles`), which leaves the trapezoidal rule's Euler-Maclaurin term
+  c h² (h = 2π/N_κ); every comparison therefore uses the Richardson value
+  (4 V(N) − V(N/2)) / 3 and states |V(N) − V(N/2)| / 3 as the estimate of that term;
+* residues: the symmetric difference ½δ (H(κ_p + δ) − H(κ_p − δ)) = R + O(δ² / d²) with d the
+  distance to the next singularity (>= 0.05 rad here, the poles listed) plus the pole's
+  location error over δ (Newton to 1e-14 rad): 1e-6 at δ = 1e-6 rad bounds both
+  ((1e-6 / 0.05)² = 4e-10, 1e-14 / 1e-6 = 1e-8) with the round-off of H ~ |R| / δ at
+  1e-16 relative.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from slabtrack.models.brillouin_poles import (
+    brillouin_poles,
+    is_undamped_cell,
+    ring_correction,
+    sums_correction,
+)
+from slabtrack.models.presets import preset
+from slabtrack.models.track_cell import rail_receptance, track_cell
+
+SPEED = 200.0 / 3.6
+N_T = 40  # harmonics |m| <= 20: to 185 Hz at 200 km/h (the oracle's cost, not the engine's)
+Q = np.array([-1, 0, 1])
+P = np.array([0, 5, 21, 39])
+
+
+def _cell(c: float = 0.0):
+    """The paper's baseline cell with 2 rail elements per bay (an exact cell of the model,
+    cheaper for the oracle) and viscous pads and bearing c (N s/m, N s/m²)."""
+    params = preset("baseline").with_values({"track.rail_elements_per_bay": 2,
+                                             "pads.c_p": c, "slab.c_s": c})
+    return track_cell(params)
+
+
+def _dofs(cell) -> np.ndarray:
+    """w of the rail at the 5th pad, the slab centre and the cell start."""
+    return np.array([2 * cell.rail_node(x) for x in (2.7, 3.0, 0.0)])
+
+
+def _ring_means(cell, n_kappa: int) -> np.ndarray:
+    """The oracle: ring means of Re-symmetrised F_{q,p} on :data:`Q` x :data:`P` x dofs²."""
+    T = cell.length / SPEED
+    half = N_T // 2
+    m = np.concatenate([np.arange(half), np.arange(-half, 0), [half]])
+    dofs = _dofs(cell)
+    out = np.zeros((Q.size, P.size, dofs.size, dofs.size))
+    for i in range(n_kappa // 2 + 1):
+        k = 2.0 * np.pi * i / n_kappa
+        H = rail_receptance(cell, k, m * 2.0 * np.pi / T - k / T)[:, dofs][:, :, dofs]
+        H[half] = 0.5 * (H[half] + H[N_T])
+        G = np.fft.ifft(H[:N_T], axis=0) * np.exp(-1j * k * np.arange(N_T) / N_T)[:, None, None]
+        F = np.exp(1j * k * Q)[:, None, None, None] * G[None, P]
+        out += (1.0 if i in (0, n_kappa // 2) else 2.0) * F.real
+    return out / n_kappa
+
+
+def _limit(cell, n_kappa: int) -> np.ndarray:
+    """Ring means plus the poles' terms, Eq. (3) of the module."""
+    T = cell.length / SPEED
+    poles = brillouin_poles(cell, T, N_T // 2)
+    dofs = _dofs(cell)
+    corr = sums_correction(poles, n_kappa, N_T, T, Q)[:, P][:, :, dofs][:, :, :, dofs]
+    return _ring_means(cell, n_kappa) + corr
+
+
+def _richardson(coarse: np.ndarray, fine: np.ndarray) -> tuple[np.ndarray, float]:
+    """(4 fine − coarse) / 3 and the estimate |fine − coarse| / 3 of the h² term removed."""
+    return (4.0 * fine - coarse) / 3.0, float(np.abs(fine - coarse).max()) / 3.0
+
+
+@pytest.fixture(scope="module")
+def undamped_limit():
+    cell = _cell()
+    value, error = _richardson(_limit(cell, 64), _limit(cell, 128))
+    return value, error
+
+
+def test_ring_correction_closed_form():
+    """(3) against the ring sum of ½cot written out (a complex and a real pole)."""
+    for kappa, side in ((1.234 - 0.05j, -1), (0.4321 + 0.0j, 1)):
+        for n in (6, 16, 64):
+            k = 2.0 * np.pi * np.arange(n) / n
+            ring = np.mean(0.5 / np.tan(0.5 * (k - kappa)))
+            zone = 0.5j * (side if kappa.imag == 0 else np.sign(kappa.imag))
+            assert abs(zone - ring - ring_correction(kappa, side, n)) <= 1e-12
+
+
+def test_residue_against_numerical_derivative():
+    """(e) R_p of every pole = lim (κ − κ_p) H̃_κ(ω_m(κ)), by the symmetric difference at
+    δ = 1e-6 rad (tolerance: module docstring of this file)."""
+    cell = _cell()
+    T = cell.length / SPEED
+    poles = brillouin_poles(cell, T, N_T // 2)
+    assert len(poles) >= 3 and is_undamped_cell(cell)
+    gaps = np.diff(sorted(p.kappa.real for p in poles))
+    assert gaps.min() > 0.05
+    d = 1e-6
+    for p in poles:
+        k0 = p.kappa.real
+        H = [rail_receptance(cell, k0 + s * d, np.array([(2 * np.pi * p.harmonic
+                                                         - (k0 + s * d)) / T]))[0]
+             for s in (1.0, -1.0)]
+        numeric = 0.5 * d * (H[0] - H[1])
+        R = p.residue()
+        assert np.abs(numeric - R).max() <= 1e-6 * np.abs(R).max()
+
+
+def test_causal_side_is_where_damping_moves_the_pole():
+    """(e) the side σ from the group velocity, Eq. (2), is the sign of Im κ of the same
+    pole continued with a small viscous damping (c = 50: Im κ ~ 1e-3 rad), and the shift
+    is first order in c (halving c halves it within 10 %: the O(c²) term is ~(Im κ)² / κ)."""
+    cell = _cell()
+    T = cell.length / SPEED
+    undamped = brillouin_poles(cell, T, N_T // 2)
+    damped = {c: brillouin_poles(_cell(c), T, N_T // 2) for c in (50.0, 25.0)}
+    for poles in damped.values():
+        assert [(p.harmonic, p.band) for p in poles] == [(p.harmonic, p.band)
+                                                         for p in undamped]
+    for u, a, b in zip(undamped, damped[50.0], damped[25.0]):
+        assert u.margin > 0.1  # far from a tangency: a simple pole
+        assert np.sign(a.kappa.imag) == u.side == a.side
+        assert abs(b.kappa.imag / a.kappa.imag - 0.5) <= 0.05
+
+
+@pytest.mark.slow
+def test_damped_track_subtraction_equals_converged_ring():
+    """(a) c_p = c_s = 7500 (poles 0.15-0.64 rad off the axis): ring 64/128 with the complex
+    poles subtracted = the plain ring 512/1024 (converged: each ring's h² term is removed by
+    Richardson and stated) within 1e-6 of the largest value."""
+    cell = _cell(7500.0)
+    new, new_err = _richardson(_limit(cell, 64), _limit(cell, 128))
+    plain, plain_err = _richardson(_ring_means(cell, 512), _ring_means(cell, 1024))
+    scale = np.abs(plain).max()
+    assert plain_err <= 1e-7 * scale and new_err <= 1e-5 * scale  # a tenth of the tolerance
+    assert np.abs(new - plain).max() <= 1e-6 * scale
+
+
+@pytest.mark.long
+def test_undamped_limit_equals_plain_viscous_ladder(undamped_limit):
+    """(b), independent of the pole module: the undamped limit = the viscous ladder
+    c_p = c_s = 4000, 2000, 1000, 500 of plain rings (256 ... 2048 slabs: N_κ Im κ_c >= 20
+    for each, converged; the h² terms removed by Richardson) extrapolated to c = 0 by the
+    quadratic through the three smallest c, within the change from the quadratic through
+    the three largest (the extrapolation's error estimate: at c >= 4000 the poles move by
+    >= 0.08 rad, so the ladder is only asymptotically quadratic) plus the rings' stated h²
+    terms times the extrapolation's gain Σ|w_i|."""
+    limit, limit_err = undamped_limit
+    cs = np.array([4000.0, 2000.0, 1000.0, 500.0])
+    ladder, errs = [], []
+    for c, n in zip(cs, (256, 512, 1024, 2048)):
+        value, err = _richardson(_ring_means(_cell(c), n // 2), _ring_means(_cell(c), n))
+        ladder.append(value)
+        errs.append(err)
+    ladder = np.array(ladder)
+    weights = _lagrange_at_zero(cs[1:])
+    quad = np.tensordot(weights, ladder[1:], axes=1)
+    previous = np.tensordot(_lagrange_at_zero(cs[:3]), ladder[:3], axes=1)
+    bound = (np.abs(quad - previous).max() + float(np.abs(weights) @ np.array(errs[1:]))
+             + limit_err)
+    scale = np.abs(limit).max()
+    assert np.abs(ladder[-1] - limit).max() > bound  # the damping's effect is resolved
+    assert np.abs(quad - limit).max() <= bound
+    assert bound <= 3e-2 * scale
+
+
+def test_undamped_limit_equals_small_damping_ladder(undamped_limit):
+    """(b) with the damped poles subtracted (checked against the plain ring by (a)), the
+    ladder c = 500, 250, 125 (rings 64/128) extrapolated quadratically to c = 0 is the
+    undamped limit within |quadratic − linear| plus the stated h² terms, and its distance
+    from the limit falls like c (the limit is approached, not merely passed)."""
+    limit, limit_err = undamped_limit
+    cs = np.array([500.0, 250.0, 125.0])
+    ladder, errs = [], []
+    for c in cs:
+        cell = _cell(c)
+        value, err = _richardson(_limit(cell, 64), _limit(cell, 128))
+        ladder.append(value)
+        errs.append(err)
+    ladder = np.array(ladder)
+    quad = np.tensordot(_lagrange_at_zero(cs), ladder, axes=1)  # weights: the errors' gain
+    linear = np.tensordot(_lagrange_at_zero(cs[1:]), ladder[1:], axes=1)
+    weights = _lagrange_at_zero(cs)
+    bound = (np.abs(quad - linear).max() + float(np.abs(weights) @ np.array(errs))
+             + limit_err)
+    scale = np.abs(limit).max()
+    dist = [np.abs(v - limit).max() for v in ladder]
+    assert 0.4 <= dist[2] / dist[1] <= 0.6 and 0.4 <= dist[1] / dist[0] <= 0.6
+    assert np.abs(quad - limit).max() <= bound
+    assert bound <= 1e-3 * scale
+
+
+def _lagrange_at_zero(x: np.ndarray) -> np.ndarray:
+    """Weights of the polynomial through the points x evaluated at 0."""
+    w = np.ones(x.size)
+    for i in range(x.size):
+        for j in range(x.size):
+            if i != j:
+                w[i] *= x[j] / (x[j] - x[i])
+    return w
