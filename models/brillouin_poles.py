@@ -108,40 +108,67 @@ class AnalyticCell:
     n_rail: int  # reduced rail coordinates 2 n_e (the first n_rail)
 
 
-def analytic_cell(cell: TrackCell, kappa: complex) -> AnalyticCell:
-    """:class:`AnalyticCell` of ``cell`` at ``kappa`` (complex allowed)."""
+@dataclass(frozen=True)
+class CellParts:
+    """The κ-independent pieces of :class:`AnalyticCell` (built once per cell): with
+    T_κ = T_0 + e^{iκ} E (E: node n_e = node 0), X(κ) = X_0 + e^{iκ} X_+ + e^{−iκ} X_− for
+    X = K, M on [reduced rail; slab], X_0 holding the slab, the pads and T_0ᵀ X_u T_0 + Eᵀ X_u E,
+    X_+ = T_0ᵀ X_u E and X_− = Eᵀ X_u T_0 (X_u the unfolded rail matrix)."""
+
+    K0: np.ndarray
+    Kp: np.ndarray
+    Km: np.ndarray
+    M0: np.ndarray
+    Mp: np.ndarray
+    Mm: np.ndarray
+    C: np.ndarray
+    K_d: np.ndarray
+    n_rail: int
+
+
+def cell_parts(cell: TrackCell) -> CellParts:
+    """:class:`CellParts` of ``cell`` (its viscous C and loss-factor K_d included)."""
     n_e = cell.n_rail_elements
-    right = floquet_map(n_e, kappa)  # T_κ (its exponential continues to complex κ)
-    left = floquet_map(n_e, -kappa)  # T_{−κ}
-    n_r = right.shape[1]
-    E = np.zeros_like(right)  # dT_κ/dκ = i e^{iκ} E
+    T0 = floquet_map(n_e, 0.0).real
+    T0[-2:] = 0.0
+    n_r = T0.shape[1]
+    E = np.zeros_like(T0)
     E[-2, 0] = E[-1, 1] = 1.0
-    n_s = cell.slab_M.shape[0]
-    n = n_r + n_s
+    n = n_r + cell.slab_M.shape[0]
     rail, slab = slice(0, n_r), slice(n_r, n)
-    K = np.zeros((n, n), dtype=complex)
-    M = np.zeros((n, n), dtype=complex)
-    dK = np.zeros((n, n), dtype=complex)
-    dM = np.zeros((n, n), dtype=complex)
-    for big, dbig, small in ((K, dK, cell.rail_K), (M, dM, cell.rail_M)):
-        big[rail, rail] = left.T @ small @ right
-        dbig[rail, rail] = (-1j * np.exp(-1j * kappa) * E.T @ small @ right
-                            + 1j * np.exp(1j * kappa) * left.T @ small @ E)
     pad = np.zeros((n, n))
-    for r, s in zip(cell.pad_rail_dof, cell.pad_slab_dof):
-        i, j = int(r), n_r + int(s)
+    for r, s_ in zip(cell.pad_rail_dof, cell.pad_slab_dof):
+        i, j = int(r), n_r + int(s_)
         pad[[i, j], [i, j]] += 1.0
         pad[i, j] -= 1.0
         pad[j, i] -= 1.0
-    K[slab, slab] = cell.slab_K_bend + cell.slab_K_bearing
-    M[slab, slab] = cell.slab_M
-    C = cell.c_p * pad.astype(complex)
+    parts = {}
+    for name, small in (("K", cell.rail_K), ("M", cell.rail_M)):
+        zero, plus, minus = (np.zeros((n, n)) for _ in range(3))
+        zero[rail, rail] = T0.T @ small @ T0 + E.T @ small @ E
+        plus[rail, rail] = T0.T @ small @ E
+        minus[rail, rail] = E.T @ small @ T0
+        parts[name] = (zero, plus, minus)
+    K0, Kp, Km = parts["K"]
+    M0, Mp, Mm = parts["M"]
+    K0[slab, slab] += cell.slab_K_bend + cell.slab_K_bearing
+    K0 += cell.k_p * pad
+    M0[slab, slab] += cell.slab_M
+    C = cell.c_p * pad
     C[slab, slab] += cell.slab_C
-    K_d = np.zeros((n, n), dtype=complex)
-    K_d[slab, slab] = cell.eta_s * cell.slab_K_bearing
-    K_d += cell.eta_p * cell.k_p * pad
-    K += cell.k_p * pad
-    return AnalyticCell(K=K, M=M, C=C, K_d=K_d, dK=dK, dM=dM, n_rail=n_r)
+    K_d = cell.eta_p * cell.k_p * pad
+    K_d[slab, slab] += cell.eta_s * cell.slab_K_bearing
+    return CellParts(K0=K0, Kp=Kp, Km=Km, M0=M0, Mp=Mp, Mm=Mm, C=C, K_d=K_d, n_rail=n_r)
+
+
+def analytic_cell(parts: CellParts, kappa: complex) -> AnalyticCell:
+    """:class:`AnalyticCell` at ``kappa`` (complex allowed) from the cell's parts."""
+    ep, em = np.exp(1j * kappa), np.exp(-1j * kappa)
+    return AnalyticCell(K=parts.K0 + ep * parts.Kp + em * parts.Km,
+                        M=parts.M0 + ep * parts.Mp + em * parts.Mm,
+                        C=parts.C, K_d=parts.K_d,
+                        dK=1j * (ep * parts.Kp - em * parts.Km),
+                        dM=1j * (ep * parts.Mp - em * parts.Mm), n_rail=parts.n_rail)
 
 
 def is_undamped_cell(cell: TrackCell) -> bool:
@@ -207,21 +234,50 @@ def _null_vectors(ac: AnalyticCell, omega: complex, period: float
     return mu[i], x, y, (y @ dZ @ x) / yx, yx
 
 
-def _continue_pole(cell: TrackCell, period: float, harmonic: int, kappa0: float,
+def _continue_pole(parts: CellParts, period: float, harmonic: int, kappa0: float,
                    max_steps: int = 30) -> tuple[complex, AnalyticCell]:
     """Newton's method on the eigenvalue μ(κ) of Z(κ, ω_m(κ)) nearest 0, from ``kappa0``
     (the undamped crossing's linear interpolation); the damping of ``cell`` included."""
     kappa = complex(kappa0)
     scale = None
     for _ in range(max_steps):
-        ac = analytic_cell(cell, kappa)
+        ac = analytic_cell(parts, kappa)
         omega = (2.0 * np.pi * harmonic - kappa) / period
         mu, _, _, dmu, _ = _null_vectors(ac, omega, period)
         scale = scale or float(np.abs(np.diag(ac.K)).max())
         step = mu / dmu
         kappa -= step
         if abs(step) <= 1e-14 * max(1.0, abs(kappa)) or abs(mu) <= 1e-15 * scale:
-            return kappa, analytic_cell(cell, kappa)
+            return kappa, analytic_cell(parts, kappa)
+    raise SimulationError(f"the Brillouin pole of harmonic {harmonic} near κ = {kappa0:.6g} "
+                          f"did not converge in {max_steps} Newton steps")
+
+
+def _refine_real_pole(parts: CellParts, period: float, harmonic: int, band: int,
+                      kappa0: float, max_steps: int = 30) -> tuple[float, np.ndarray]:
+    """Undamped: Newton's method on the eigenvalue μ(κ) nearest 0 of the Hermitian
+    Z(κ, ω_m(κ)) = K(κ) − ω_m² M(κ) on the real axis, dμ/dκ = xᴴ Z' x (Hellmann-Feynman;
+    from the crossing ``kappa0`` of band b. By Sylvester's law of inertia Z has b negative
+    eigenvalues there (the bands below b), so only the three around index b are solved.
+    Stops at a step <= 1e-13 rad or when the steps stop shrinking below 1e-10 rad (μ's
+    round-off, ε ||Z||). Returns κ_p and the unit null vector x."""
+    T = period
+    kappa = float(kappa0)
+    previous = np.inf
+    for _ in range(max_steps):
+        ac = analytic_cell(parts, kappa)
+        omega = (2.0 * np.pi * harmonic - kappa) / T
+        Z = ac.K - omega**2 * ac.M
+        mu, vec = linalg.eigh(Z, subset_by_index=(max(band - 1, 0), min(band + 1, Z.shape[0] - 1)))
+        i = int(np.argmin(np.abs(mu)))
+        x = vec[:, i]
+        dmu = float(np.real(x.conj() @ (ac.dK - omega**2 * ac.dM + (2.0 * omega / T) * ac.M)
+                            @ x))
+        step = float(mu[i]) / dmu
+        if abs(step) <= 1e-13 or (abs(step) < 1e-10 and abs(step) >= previous):
+            return kappa, x
+        kappa -= step
+        previous = abs(step)
     raise SimulationError(f"the Brillouin pole of harmonic {harmonic} near κ = {kappa0:.6g} "
                           f"did not converge in {max_steps} Newton steps")
 
@@ -232,8 +288,10 @@ def brillouin_poles(cell: TrackCell, period: float, max_harmonic: int,
 
     The undamped crossings of the Doppler lines with the bands on Re κ in [0, π]
     (:func:`models.bloch_bands.crossings` on an ``n_kappa`` grid, every band up to the
-    highest harmonic's frequency (2π max_harmonic + π)/T), each refined, and on a damped cell
-    continued into the complex plane, by Newton's method on the eigenvalue of the cell's
+    highest harmonic's frequency (2π max_harmonic + π)/T), each refined by Newton's method
+    on the Hermitian cell's eigenvalue nearest 0 (:func:`_refine_real_pole`) or, on a damped
+    cell,
+    continued into the complex plane by Newton's method on the eigenvalue of the cell's
     dynamic stiffness along the line (:func:`_continue_pole`). A crossing the grid misses
     (two within one grid interval, next to a tangency) is not listed: the ring's doubling
     then does not settle (module docstring).
@@ -258,19 +316,24 @@ def brillouin_poles(cell: TrackCell, period: float, max_harmonic: int,
     found = crossings(cell, T, max_harmonic, n_kappa=n_kappa,
                       omega_max=(2.0 * np.pi * max_harmonic + np.pi) / T)
     out: list[BrillouinPole] = []
+    n_r, n_e = 2 * cell.n_rail_elements, cell.n_rail_elements
+    parts = cell_parts(cell)
     for c in found:
-        kappa, ac = _continue_pole(cell, T, c.harmonic, c.kappa)
         if undamped:
-            kappa = complex(kappa.real, 0.0)
-            ac = analytic_cell(cell, kappa)
-        omega = (2.0 * np.pi * c.harmonic - kappa) / T
-        _, x, y, dmu, yx = _null_vectors(ac, omega, T)
-        derivative = dmu * yx  # yᵀ Z' x
-        if undamped:  # (2); dμ/dκ is real there, whatever the vectors' phases
-            side = -int(np.sign(omega.real * dmu.real))
+            k_real, x = _refine_real_pole(parts, T, c.harmonic, c.band, c.kappa)
+            kappa = complex(k_real, 0.0)
+            omega = (2.0 * np.pi * c.harmonic - kappa) / T
+            ac = analytic_cell(parts, kappa)
+            dZ = ac.dK - omega**2 * ac.dM + (2.0 * omega / T) * ac.M
+            y = np.conj(x)
+            derivative = complex(y @ dZ @ x)  # real: Z is Hermitian on the real axis
+            side = -int(np.sign(omega.real * derivative.real))  # (2)
         else:
+            kappa, ac = _continue_pole(parts, T, c.harmonic, c.kappa)
+            omega = (2.0 * np.pi * c.harmonic - kappa) / T
+            _, x, y, dmu, yx = _null_vectors(ac, omega, T)
+            derivative = dmu * yx  # yᵀ Z' x
             side = int(np.sign(kappa.imag))
-        n_r, n_e = ac.n_rail, cell.n_rail_elements
         out.append(BrillouinPole(
             kappa=kappa, harmonic=c.harmonic, band=c.band, omega=omega, side=side,
             right=floquet_map(n_e, kappa) @ x[:n_r], left=floquet_map(n_e, -kappa) @ y[:n_r],

@@ -14,11 +14,8 @@ Tolerances:
   :mod:`models.brillouin_poles`), which leaves the trapezoidal rule's Euler-Maclaurin term
   c h² (h = 2π/N_κ); every comparison therefore uses the Richardson value
   (4 V(N) − V(N/2)) / 3 and states |V(N) − V(N/2)| / 3 as the estimate of that term;
-* residues: the symmetric difference ½δ (H(κ_p + δ) − H(κ_p − δ)) = R + O(δ² / d²) with d the
-  distance to the next singularity (>= 0.05 rad here, the poles listed) plus the pole's
-  location error over δ (Newton to 1e-14 rad): 1e-6 at δ = 1e-6 rad bounds both
-  ((1e-6 / 0.05)² = 4e-10, 1e-14 / 1e-6 = 1e-8) with the round-off of H ~ |R| / δ at
-  1e-16 relative.
+* residues: the symmetric difference's truncation and round-off, derived per pole in
+  :func:`test_residue_against_numerical_derivative`.
 """
 
 from __future__ import annotations
@@ -26,8 +23,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from slabtrack.models.bloch_bands import cell_matrices
 from slabtrack.models.brillouin_poles import (
+    analytic_cell,
     brillouin_poles,
+    cell_parts,
     is_undamped_cell,
     ring_correction,
     sums_correction,
@@ -92,6 +92,21 @@ def undamped_limit():
     return value, error
 
 
+def test_analytic_cell_is_the_hermitian_cell_on_the_real_axis():
+    """The continuation to complex κ equals :func:`models.bloch_bands.cell_matrices` (the
+    Floquet map's T_κᴴ) at real κ, with its κ-derivatives, to round-off; and at complex κ its
+    derivative is the centred difference's (step 1e-5: O(1e-10) relative)."""
+    cell = _cell(7500.0)
+    parts = cell_parts(cell)
+    for kappa in (0.0, 0.7, np.pi):
+        a, b = analytic_cell(parts, kappa), cell_matrices(cell, kappa)
+        for x, y in ((a.K, b.K), (a.M, b.M), (a.dK, b.dK), (a.dM, b.dM), (a.C, b.C)):
+            assert np.abs(x - y).max() <= 1e-12 * np.abs(y).max()
+    k, d = 1.1 - 0.2j, 1e-5
+    numeric = (analytic_cell(parts, k + d).K - analytic_cell(parts, k - d).K) / (2 * d)
+    assert np.abs(numeric - analytic_cell(parts, k).dK).max() <= 1e-8 * np.abs(numeric).max()
+
+
 def test_ring_correction_closed_form():
     """(3) against the ring sum of ½cot written out (a complex and a real pole)."""
     for kappa, side in ((1.234 - 0.05j, -1), (0.4321 + 0.0j, 1)):
@@ -103,15 +118,18 @@ def test_ring_correction_closed_form():
 
 
 def test_residue_against_numerical_derivative():
-    """(e) R_p of every pole = lim (κ − κ_p) H̃_κ(ω_m(κ)), by the symmetric difference at
-    δ = 1e-6 rad (tolerance: module docstring of this file)."""
+    """(e) R_p of every pole = lim (κ − κ_p) H̃_κ(ω_m(κ)), by the symmetric difference
+    ½δ (H(κ_p + δ) − H(κ_p − δ)) = R (1 + O(δ²/d²)) at δ = 1e-5 rad, d the distance to the
+    next pole; H there is computed from a matrix of condition ~||Z|| / (|dμ/dκ| δ), so
+    the tolerance is (δ/d)² plus 1e-16 times that condition, both times 10."""
     cell = _cell()
     T = cell.length / SPEED
     poles = brillouin_poles(cell, T, N_T // 2)
     assert len(poles) >= 3 and is_undamped_cell(cell)
-    gaps = np.diff(sorted(p.kappa.real for p in poles))
-    assert gaps.min() > 0.05
-    d = 1e-6
+    kappas = np.array(sorted(p.kappa.real for p in poles))
+    d_min = np.diff(np.concatenate([-kappas[:1], kappas, 2 * np.pi - kappas[-1:]])).min()
+    parts = cell_parts(cell)
+    d = 1e-5
     for p in poles:
         k0 = p.kappa.real
         H = [rail_receptance(cell, k0 + s * d, np.array([(2 * np.pi * p.harmonic
@@ -119,7 +137,11 @@ def test_residue_against_numerical_derivative():
              for s in (1.0, -1.0)]
         numeric = 0.5 * d * (H[0] - H[1])
         R = p.residue()
-        assert np.abs(numeric - R).max() <= 1e-6 * np.abs(R).max()
+        ac = analytic_cell(parts, k0)
+        z_norm = np.linalg.norm(ac.K - p.omega.real**2 * ac.M, 2)
+        tol = 10.0 * ((d / d_min) ** 2 + 1e-16 * z_norm / (abs(p.derivative) * d))
+        assert tol <= 1e-4
+        assert np.abs(numeric - R).max() <= tol * np.abs(R).max()
 
 
 def test_causal_side_is_where_damping_moves_the_pole():
