@@ -235,9 +235,11 @@ def _null_vectors(ac: AnalyticCell, omega: complex, period: float
 
 
 def _continue_pole(parts: CellParts, period: float, harmonic: int, kappa0: float,
-                   max_steps: int = 30) -> tuple[complex, AnalyticCell]:
+                   max_steps: int = 30) -> tuple[complex, AnalyticCell] | None:
     """Newton's method on the eigenvalue μ(κ) of Z(κ, ω_m(κ)) nearest 0, from ``kappa0``
-    (the undamped crossing's linear interpolation); the damping of ``cell`` included."""
+    (the undamped crossing's linear interpolation); the damping of ``cell`` included. None
+    where it does not converge (a heavily damped pole far from the axis: measured on
+    c_p = c_s = 75000, a harmonic-15 pole near κ = π; the ring resolves such a pole)."""
     kappa = complex(kappa0)
     scale = None
     for _ in range(max_steps):
@@ -249,8 +251,7 @@ def _continue_pole(parts: CellParts, period: float, harmonic: int, kappa0: float
         kappa -= step
         if abs(step) <= 1e-14 * max(1.0, abs(kappa)) or abs(mu) <= 1e-15 * scale:
             return kappa, analytic_cell(parts, kappa)
-    raise SimulationError(f"the Brillouin pole of harmonic {harmonic} near κ = {kappa0:.6g} "
-                          f"did not converge in {max_steps} Newton steps")
+    return None
 
 
 def _refine_real_pole(parts: CellParts, period: float, harmonic: int, band: int,
@@ -292,7 +293,9 @@ def brillouin_poles(cell: TrackCell, period: float, max_harmonic: int,
     on the Hermitian cell's eigenvalue nearest 0 (:func:`_refine_real_pole`) or, on a damped
     cell,
     continued into the complex plane by Newton's method on the eigenvalue of the cell's
-    dynamic stiffness along the line (:func:`_continue_pole`). A crossing the grid misses
+    dynamic stiffness along the line (:func:`_continue_pole`; a damped pole whose Newton
+    iteration does not converge is left out: (3) holds pole by pole, so leaving one out
+    leaves it to the ring, which resolves a pole far from the axis). A crossing the grid misses
     (two within one grid interval, next to a tangency) is not listed: the ring's doubling
     then does not settle (module docstring).
 
@@ -329,7 +332,10 @@ def brillouin_poles(cell: TrackCell, period: float, max_harmonic: int,
             derivative = complex(y @ dZ @ x)  # real: Z is Hermitian on the real axis
             side = -int(np.sign(omega.real * derivative.real))  # (2)
         else:
-            kappa, ac = _continue_pole(parts, T, c.harmonic, c.kappa)
+            continued = _continue_pole(parts, T, c.harmonic, c.kappa)
+            if continued is None:
+                continue  # left to the ring (the identity (3) holds pole by pole)
+            kappa, ac = continued
             omega = (2.0 * np.pi * c.harmonic - kappa) / T
             _, x, y, dmu, yx = _null_vectors(ac, omega, T)
             derivative = dmu * yx  # yᵀ Z' x

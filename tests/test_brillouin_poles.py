@@ -236,3 +236,128 @@ def _lagrange_at_zero(x: np.ndarray) -> np.ndarray:
             if i != j:
                 w[i] *= x[j] / (x[j] - x[i])
     return w
+
+
+# -- (d) the continuous-support limit: a rail on dense pads over a fixed slab -----------------
+
+K_F = 1.0e7
+"""Foundation modulus of the Winkler limit (N/m²): pads k_p = K_F l_p every l_p = 0.1 m (the
+smallest pad spacing of the bounds) on a slab held by k_s = 1e14 N/m² (its bounce at
+3e4 Hz, the slab's share of a pad's compliance 1e-7): a rail on a uniform foundation up to
+the lumping of K_F into points, whose error in the foundation force ∫K_F w dx is the
+midpoint rule's (ξ l_p)² / 24 for a wave ξ, and the Hermite rail elements' (h = 0.05 m:
+(ξ h)⁴ / 720, negligible). Characteristic wavenumber λ = (K_F / 4EI)^{1/4} = 0.784 1/m,
+critical speed v_cr = (4 K_F EI / m_r²)^{1/4} = 517 m/s."""
+
+
+def _winkler_cell():
+    params = preset("baseline").with_values({
+        "pads.l_p": 0.1, "slab.l_s": 0.1, "pads.k_p": K_F * 0.1, "slab.k_s": 1.0e14,
+        "track.rail_elements_per_bay": 2})
+    return params, track_cell(params)
+
+
+def _winkler_closed_form(s: np.ndarray, v: float, EI: float, m: float) -> np.ndarray:
+    """Deflection (m, in the load's direction) at s = x − vt (m, ahead > 0) of an infinite
+    Euler-Bernoulli beam (EI, m) on a Winkler foundation K_F under a unit force moving at v,
+    undamped, from EI w'''' + m v² w'' + K_F w = δ(s): w(s) = (1/2π)∫ e^{iξs} / D(ξ) dξ,
+    D = EI ξ⁴ − m v² ξ² + K_F, by residues.
+
+    Below v_cr the four roots are complex and the result is Fryba's (Vibration of Solids and
+    Structures under Moving Loads, 1972/1999, §6: w(0) = λ / (2 K_F √(1 − α²)), α = v / v_cr,
+    checked in the test). Above v_cr the roots ±ξ_1, ±ξ_2 are real and the causal (vanishing
+    damping c: D − icvξ moves ±ξ_1, the roots with ξ² > m v²/2EI, up and ±ξ_2 down) solution
+    is Mathews' (ZAMM 38 (1958) 105, 39 (1959) 13): w = −sin(ξ_1 s) / (EI ξ_1 (ξ_1² − ξ_2²))
+    ahead (the bending wave, group velocity > v) and sin(ξ_2 |s|) / (EI ξ_2 (ξ_1² − ξ_2²))
+    behind; 0 under the load."""
+    roots = np.roots([EI, 0.0, -m * v**2, 0.0, K_F])
+    d_D = 4.0 * EI * roots**3 - 2.0 * m * v**2 * roots
+    if np.all(np.abs(roots.imag) > 1e-9 * np.abs(roots)):
+        up, down = roots.imag > 0, roots.imag < 0
+    else:
+        roots, d_D = roots.real, d_D.real
+        up = roots**2 > m * v**2 / (2.0 * EI)
+        down = ~up
+    s = np.asarray(s, dtype=float)[:, None]
+    ahead = np.real(1j * np.sum(np.where(up, np.exp(1j * roots * s) / d_D, 0.0), axis=1))
+    behind = np.real(-1j * np.sum(np.where(down, np.exp(1j * roots * s) / d_D, 0.0), axis=1))
+    return np.where(s[:, 0] >= 0, ahead, behind)
+
+
+def _load_coefficients(cell, kappa: float, M: int) -> np.ndarray:
+    """a_m(κ) = (1/T)∫_0^T e^{iκξ/L} N(ξ) e^{−imΩt} dt (ξ = vt) on the unfolded rail
+    coordinates, |m| <= M: the harmonics of the Bloch transform e^{iκt/T} Σ_c f_c e^{−iκc}
+    of a unit force crossing the cell (Gauss-Legendre per element, exact for the cubic rows
+    up to the exponentials' 16-point rule)."""
+    from slabtrack.models.beam_matrices import shape_functions
+
+    L, h = cell.length, cell.rail_element_length
+    xg, wg = np.polynomial.legendre.leggauss(16)
+    ms = np.arange(-M, M + 1)
+    a = np.zeros((ms.size, cell.n_unfolded), dtype=complex)
+    z = 0.5 * (xg + 1.0)
+    rows = np.array([shape_functions(zz, h) for zz in z])
+    for e in range(cell.n_rail_elements):
+        xi = (e + z) * h
+        phase = np.exp(1j * kappa * xi / L)[None, :] * np.exp(-2j * np.pi * ms[:, None] * xi / L)
+        a[:, 2 * e:2 * e + 4] += (phase * (0.5 * wg * h / L)[None, :]) @ rows
+    return a
+
+
+def _passage(cell, v: float, n_kappa: int, M: int, cells: np.ndarray, poles,
+             flip: bool = False) -> np.ndarray:
+    """Rail deflection at node 0 of cell c (s = cL ahead of the load at t = 0) for a unit
+    force moving at v: the ring mean of Re e^{iκc} Σ_m H̃_κ(ω_m)[0, :] a_m(κ) plus each pole's
+    (3) (``flip``: every pole on the wrong side, for the test's contrast)."""
+    T = cell.length / v
+    from slabtrack.models.track_cell import rail_receptance_direct
+
+    total = np.zeros(cells.size)
+    ms = np.arange(-M, M + 1)
+    for i in range(n_kappa // 2 + 1):  # κ in [0, π], F(−κ) = conj F(κ), as the engine
+        k = 2.0 * np.pi * i / n_kappa
+        H = rail_receptance_direct(cell, k, (2.0 * np.pi * ms - k) / T)[:, 0, :]
+        f = np.exp(1j * k * cells) * np.sum(H * _load_coefficients(cell, k, M))
+        total += (1.0 if i in (0, n_kappa // 2) else 2.0) * f.real
+    total /= n_kappa
+    for p in poles:
+        k = p.kappa.real
+        res = np.exp(1j * k * cells) * (p.residue()[0] @ _load_coefficients(cell, k, M)[
+            p.harmonic + M])
+        total += 2.0 * np.real(res * ring_correction(k, -p.side if flip else p.side, n_kappa))
+    return total
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("alpha", [0.5, 1.3])
+def test_continuous_support_limit_fryba_and_mathews(alpha):
+    """(d) the dense-pad rail under a moving unit force at v = α v_cr, undamped, through the
+    causal limit (rings 256/512, Richardson; harmonics |m| <= 20 of a 0.1 m cell, ξ up to
+    1300 1/m), equals the Winkler beam's closed form (Fryba below v_cr, Mathews above) along
+    ±3 m, within the lumping error (ξ_max l_p)² / 24 of :data:`K_F` (ξ_max the largest root,
+    √2 λ below v_cr, ξ_1 above) times 10, plus the stated ring term; and with every pole on
+    the wrong side it does not (above v_cr, where the real poles carry the waves)."""
+    params, cell = _winkler_cell()
+    EI, m = params.rail.EI, params.rail.m_r
+    lam = (K_F / (4.0 * EI)) ** 0.25
+    v_cr = (4.0 * K_F * EI / m**2) ** 0.25
+    v = alpha * v_cr
+    T = cell.length / v
+    M = 20
+    poles = brillouin_poles(cell, T, M)
+    cells = np.arange(-30, 31, 3)
+    coarse = _passage(cell, v, 256, M, cells, poles)
+    w, ring_err = _richardson(coarse, _passage(cell, v, 512, M, cells, poles))
+    ref = _winkler_closed_form(cells * cell.length, v, EI, m)
+    scale = np.abs(ref).max()
+    roots = np.abs(np.roots([EI, 0.0, -m * v**2, 0.0, K_F]))
+    tol = 10.0 * (roots.max() * 0.1) ** 2 / 24.0
+    assert ring_err <= 1e-3 * tol * scale
+    assert np.abs(w - ref).max() <= tol * scale + ring_err
+    if alpha < 1.0:
+        fryba = lam / (2.0 * K_F * np.sqrt(1.0 - alpha**2))
+        assert abs(_winkler_closed_form(np.array([0.0]), v, EI, m)[0] - fryba) <= 1e-12 * fryba
+    else:
+        assert sum(p.harmonic == 0 for p in poles) == 2  # ξ_1 L and ξ_2 L on the m = 0 line
+        wrong = _passage(cell, v, 512, M, cells, poles, flip=True)
+        assert np.abs(wrong - ref).max() > 0.5 * scale  # the waves ahead and behind swapped
