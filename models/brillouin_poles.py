@@ -372,7 +372,7 @@ def ring_correction(kappa: complex, side: int, n_kappa: int) -> complex:
     return 0.5 / np.tan(0.5 * n_kappa * kappa) + 0.5j * side
 
 
-def sums_correction(poles: tuple[BrillouinPole, ...], n_kappa: int, n_t: int, period: float,
+def sums_correction(poles: tuple[BrillouinPole, ...], n_kappa: int, n_t: int,
                     q_values: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
     """What the poles add to the ring means of F_{q,p} (module docstring) for the limit.
 
@@ -392,8 +392,6 @@ def sums_correction(poles: tuple[BrillouinPole, ...], n_kappa: int, n_t: int, pe
         Ring size N_κ of the sums (even).
     n_t : int
         Samples per period N_t (the harmonics |m| <= N_t/2).
-    period : float
-        T (s) (only for the docstring's ω_m; the residues carry it).
     q_values : numpy.ndarray of int, shape (n_q,)
         Cell offsets q of the sums.
     rows : numpy.ndarray of int, optional
@@ -403,12 +401,11 @@ def sums_correction(poles: tuple[BrillouinPole, ...], n_kappa: int, n_t: int, pe
     Returns
     -------
     numpy.ndarray, shape (n_q, N_t, n_rows, 2 n_e + 2), real
+        (shape (n_q, N_t, 1, 1) of zeros without poles).
     """
-    del period
     q = np.asarray(q_values, dtype=float)
-    if not poles:
-        n_d = 0
-        return np.zeros((q.size, n_t, 0 if rows is None else len(rows), n_d))
+    if not poles:  # zeros that broadcast onto the sums
+        return np.zeros((q.size, n_t, 1, 1))
     p = np.arange(n_t)
     kap = np.array([pl.kappa for pl in poles])
     m = np.array([pl.harmonic for pl in poles])

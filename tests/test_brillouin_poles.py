@@ -76,7 +76,7 @@ def _limit(cell, n_kappa: int) -> np.ndarray:
     T = cell.length / SPEED
     poles = brillouin_poles(cell, T, N_T // 2)
     dofs = _dofs(cell)
-    corr = sums_correction(poles, n_kappa, N_T, T, Q)[:, P][:, :, dofs][:, :, :, dofs]
+    corr = sums_correction(poles, n_kappa, N_T, Q)[:, P][:, :, dofs][:, :, :, dofs]
     return _ring_means(cell, n_kappa) + corr
 
 
@@ -361,3 +361,20 @@ def test_continuous_support_limit_fryba_and_mathews(alpha):
         assert sum(p.harmonic == 0 for p in poles) == 2  # ξ_1 L and ξ_2 L on the m = 0 line
         wrong = _passage(cell, v, 512, M, cells, poles, flip=True)
         assert np.abs(wrong - ref).max() > 0.5 * scale  # the waves ahead and behind swapped
+
+
+def test_sums_correction_is_the_pole_terms_written_out():
+    """The vectorised sums' correction equals 2 Re(r(q, p) [½cot(N_κ κ/2) + iσ/2]) written
+    out for one pole and one entry, with the Nyquist harmonic's weight ½; no pole: zeros."""
+    cell = _cell()
+    T = cell.length / SPEED
+    poles = brillouin_poles(cell, T, N_T // 2)
+    n_kappa, q, p, a, b = 32, 1, 7, 3, 10
+    out = sums_correction(poles[:1], n_kappa, N_T, np.array([q]))
+    pole = poles[0]
+    w = 0.5 if abs(pole.harmonic) == N_T // 2 else 1.0
+    r = (w / N_T * np.exp(1j * pole.kappa * (q - p / N_T))
+         * np.exp(2j * np.pi * pole.harmonic * p / N_T) * pole.residue()[a, b])
+    expected = 2.0 * np.real(r * ring_correction(pole.kappa, pole.side, n_kappa))
+    assert abs(out[0, p, a, b] - expected) <= 1e-12 * abs(expected)
+    assert not np.any(sums_correction((), n_kappa, N_T, np.array([q])))
