@@ -300,7 +300,7 @@ class SolverParams(_Table):
                            "Exudyn's system, estimated); a default run needs < 0.05 GB")
     engine: str = _p("exudyn", "-", "'exudyn': time integration from the static state "
                      "(every model, contact law and irregularity); 'periodic': the moving "
-                     "steady state computed directly (runners/periodic.py; bilateral contact "
+                     "steady state computed directly (runners/engines/periodic/; bilateral contact "
                      "on the smooth rail only)", CHOICE, ENGINES)
 
 

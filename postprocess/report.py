@@ -174,8 +174,8 @@ def _cross_check_section(inputs: ReportInputs) -> list[str]:
     """The periodic engine beside every Exudyn run, per study: the two engines' impact factors and
     which one decides each value (:mod:`postprocess.cross_check`)."""
     lines = ["## Cross-check: the periodic engine beside every Exudyn run", "",
-             "The periodic steady-state engine (`runners/periodic.py`: the moving steady state "
-             "on the infinite periodic track, computed directly) solved the case of every "
+             "The periodic steady-state engine (`runners/engines/periodic/`: the moving steady "
+             "state on the infinite periodic track, computed directly) solved the case of every "
              "Exudyn run (columns `periodic_*` and `periodic_change_*` = Exudyn − periodic of "
              "`table.csv`). Per study: the largest |Exudyn − periodic| over the steady Exudyn "
              "runs, and for the Exudyn runs that are not steady the periodic engine's value "

@@ -1,7 +1,7 @@
 """The causal limit η → 0+ by pole subtraction (:mod:`models.brillouin_poles`, issue 29).
 
 The oracle is written here from the definition of the engine's Brillouin sums
-(``runners/periodic.py``'s docstring): the ring mean over N_κ points κ = 2πn/N_κ of
+(``runners/engines/periodic/__init__.py``'s docstring): the ring mean over N_κ points κ = 2πn/N_κ of
 F_{q,p}(κ) = e^{iκq} e^{−iκp/N_t} (1/N_t) Σ'_m e^{2πimp/N_t} H̃_κ(ω_m(κ)) for a few rail
 coordinates, offsets q and lags p, with the cell receptance of :func:`models.track_cell.
 rail_receptance` (which the pole module does not use: it finds its poles and residues from

@@ -546,7 +546,7 @@ def test_a_periodic_run_above_max_hours_is_refused_with_its_estimate(capsys):
     error = json.loads(captured.out)["error"]
     assert code == 2 and error.startswith("error: --max-hours = 0.005: 1 periodic-engine run "
                                           "to compute, about ")
-    assert "periodic engine: runners/periodic.py, time_estimate" in error
+    assert "periodic engine: runners/engines/periodic/cost.py, time_estimate" in error
 
 
 def test_a_studys_estimate_counts_the_cross_checks():

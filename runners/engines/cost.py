@@ -45,7 +45,7 @@ PERIODIC_SHOWN_S = 5.0
 Exudyn estimate, nor is an estimate printed for them alone: a damped track's runs take about
 a second each."""
 
-PERIODIC_NOTE = "periodic engine: runners/periodic.py, time_estimate"
+PERIODIC_NOTE = "periodic engine: runners/engines/periodic/cost.py, time_estimate"
 """Where the periodic engine's time estimate is made, said beside one."""
 
 

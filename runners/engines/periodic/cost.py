@@ -72,8 +72,9 @@ def check_memory(params: ParameterSet, what: str, n_wheels: int, need: int) -> N
         return
     raise InputError(
         f"solver.max_memory = {limit:g}: {what} ({n_wheels:,} wheels) needs about "
-        f"{need / 1e9:.3g} GB (the arrays of runners/periodic.py, memory_estimate); use "
-        f"fewer cars or set solver.max_memory >= {need:.3g} (bytes) to allow it")
+        f"{need / 1e9:.3g} GB (the arrays of runners/engines/periodic/cost.py, "
+        f"memory_estimate); use fewer cars or set solver.max_memory >= {need:.3g} (bytes) to "
+        "allow it")
 
 
 SECONDS_PER_KAPPA_SAMPLE = 2.0e-4
