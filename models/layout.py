@@ -113,7 +113,7 @@ def static_wheel_loads(params: ParameterSet, model: str) -> np.ndarray:
 
 def partial_layouts(records: list[dict]) -> list[tuple[dict, int]]:
     """The distinct layouts of finished runs that observe the rail with some wheels only,
-    each with its number of runs (records of :mod:`runners.sweep`, in first-seen order)."""
+    each with its number of runs (records of :mod:`runners.studies.sweep`, in first-seen order)."""
     found: dict[str, list] = {}
     for record in records:
         layout = (record.get("summary") or {}).get("layout")

@@ -390,7 +390,8 @@ TRAIN_TABLE = "train"
 
 COST_LIMITS: dict[str, tuple[str, ...]] = {"solver": ("max_steps", "max_memory")}
 """Fields, by table, that bound what a run may cost and never change its result; a run's key
-(:func:`runners.sweep_cases.case_key`) leaves them out, so raising a limit reuses finished runs."""
+(:func:`runners.studies.cases.case_key`) leaves them out, so raising a limit reuses finished
+runs."""
 
 
 KEY_DEFAULTS: dict[str, dict[str, Any]] = {"solver": {"engine": "exudyn"},

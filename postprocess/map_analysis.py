@@ -2,7 +2,7 @@
 design query "which parameter values keep the response below a limit over my operating
 speeds?". Plain records in, plain rows and figures out; no Exudyn import.
 
-A record is a sweep run record (:mod:`runners.sweep`); an *axis* is a dotted parameter name
+A record is a sweep run record (:mod:`runners.studies.sweep`); an *axis* is a dotted parameter name
 with its values (``("pads.k_p", (3e7, ...))``). A *combination* is one value per axis.
 """
 

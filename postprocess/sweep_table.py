@@ -1,6 +1,7 @@
 """The table of a sweep: one row per run, every parameter a column (no Exudyn import).
 
-A row is made from a run record of :mod:`runners.sweep` (a plain dict): the record's own fields
+A row is made from a run record of :mod:`runners.studies.sweep` (a plain dict): the record's own
+fields
 (``key``, ``model``, ``speed_kmh``, ``status``, ``error``, ``wall_time_s``), then every
 parameter flattened to ``table.key`` (``pads.k_p``, ``slab.k_s``, ...; a train: one column
 ``train``, its name, the train's whole table staying in the run file), then the scalar fields
@@ -128,7 +129,7 @@ def write_table(records: list[dict[str, Any]], out_dir: Path) -> tuple[Path, Pat
     Parameters
     ----------
     records : list of dict
-        Run records (:func:`runners.sweep_files.collect` or ``SweepOutcome.records``).
+        Run records (:func:`runners.studies.run_store.collect` or ``SweepOutcome.records``).
     out_dir : Path
         Folder of the sweep.
 

@@ -1,5 +1,5 @@
 """The train study's report: which train governs where, its figures and its section of
-``report.md``. No Exudyn: rows of :func:`runners.train_study.study_rows` in, text and
+``report.md``. No Exudyn: rows of :func:`runners.studies.train_study.study_rows` in, text and
 PNGs out. Units SI in the rows; mm and km/h only in the text and figures."""
 
 from __future__ import annotations

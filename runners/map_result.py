@@ -2,7 +2,7 @@
 parameters, with the design query) and its typed :class:`ResonanceMap`.
 
 ``slabtrack map`` is a layer over :func:`resonance_map` (``words="cli"``, ``jobs`` or a Dask
-executor, ``out_dir``). The computation is :func:`runners.map_sweep.run_map`'s (the sweep,
+executor, ``out_dir``). The computation is :func:`runners.studies.map_grid.run_map`'s (the sweep,
 the refinement around the ridge peaks, the rows, the ridge and the design verdicts of
 :mod:`postprocess.map_analysis`); only the defaults differ: the runs go one after the other
 in this process unless an executor or ``jobs`` is given, and nothing is written unless
@@ -41,7 +41,7 @@ if TYPE_CHECKING:
 
 API_NAMES = {"response": "response", "model": "model", "vary": "vary", "limit": "limit",
              "operating": "operating_kmh", "speeds": "speeds_kmh", "grid": "vary"}
-"""What :func:`resonance_map` calls the arguments of :func:`runners.map_sweep.run_map`."""
+"""What :func:`resonance_map` calls the arguments of :func:`runners.studies.map_grid.run_map`."""
 
 
 @dataclass(frozen=True)
@@ -231,7 +231,7 @@ class ResonanceMap:
             The figure, or with ``path`` the path written.
         """
         from slabtrack.postprocess.map_analysis import MAP_DPI
-        from slabtrack.runners.map_sweep import map_plot
+        from slabtrack.runners.studies.map_grid import map_plot
 
         figure = map_plot(self.params, self.model, max(self.speeds_kmh),
                           [(name, values) for name, values in self.axes], self.field,
@@ -323,9 +323,9 @@ def resonance_map(params: ParameterSet | None = None, model: str = "sprung", *,
     """
     from slabtrack.postprocess.map_analysis import RESPONSES
     from slabtrack.runners.in_process import InProcessExecutor
-    from slabtrack.runners.map_responses import CLI_NAMES, model_responses
-    from slabtrack.runners.map_sweep import run_map
     from slabtrack.runners.output_paths import output_dir
+    from slabtrack.runners.studies.map_grid import run_map
+    from slabtrack.runners.studies.map_responses import CLI_NAMES, model_responses
 
     words = checked_words(words)
     params = checked_params(params)

@@ -1,5 +1,6 @@
 """The public paper reproduction, :func:`reproduce_paper` (``slabtrack paper``): the argument
-checks over :func:`runners.paper.reproduce` with the plan of :func:`runners.paper.plan_for`;
+checks over :func:`runners.studies.paper.reproduce` with the plan of
+:func:`runners.studies.paper.plan_for`;
 ``slabtrack paper`` is a layer over it (``words="cli"``). Exudyn is imported when the
 reproduction starts, not with this module."""
 
@@ -21,7 +22,7 @@ from slabtrack.runners.api.arguments import (
 from slabtrack.runners.engines.cost import DEFAULT_MAX_HOURS, max_hours_limit
 
 if TYPE_CHECKING:
-    from slabtrack.runners.paper import PaperOutcome
+    from slabtrack.runners.studies.paper import PaperOutcome
 
 
 def reproduce_paper(out_dir: str | Path, quick: bool = False, *,
@@ -51,7 +52,7 @@ def reproduce_paper(out_dir: str | Path, quick: bool = False, *,
         Also the rail-irregularity study (beyond the paper; ``quick`` has a two-seed one).
     trains : bool
         Also the train study (beyond the paper, ``slabtrack paper --trains``:
-        :mod:`runners.train_study`; with ``quick`` its quick plan).
+        :mod:`runners.studies.train_study`; with ``quick`` its quick plan).
     report_only : bool
         Compute nothing: rebuild the figures and the report from the finished runs.
     jobs : int, optional
@@ -76,7 +77,7 @@ def reproduce_paper(out_dir: str | Path, quick: bool = False, *,
 
     Returns
     -------
-    runners.paper.PaperOutcome
+    runners.studies.paper.PaperOutcome
         ``report`` (the path of report.md), ``figures``, ``plan_name``, the counts of runs
         (``n_runs``, ``n_computed``, ``n_reused``, ``n_failed``), ``unreadable`` (keys of run
         files recomputed), ``partial_layouts`` and the wall time.
@@ -88,7 +89,7 @@ def reproduce_paper(out_dir: str | Path, quick: bool = False, *,
         ``max_hours``.
     """
     from slabtrack.runners.output_paths import output_dir
-    from slabtrack.runners.paper import plan_for, reproduce
+    from slabtrack.runners.studies.paper import plan_for, reproduce
 
     words = checked_words(words)
     base = checked_params(params)

@@ -4,10 +4,10 @@
 
 ``slabtrack sweep`` is a layer over :func:`cases` and :func:`sweep` (``words="cli"``, ``jobs``
 or a Dask executor, ``adaptive``), which use the cases and keys of
-:func:`runners.sweep_cases.expand_cases`, the pool, run files and resumption of
-:func:`runners.sweep.run_sweep`, the table of :func:`postprocess.sweep_table.table_data`
+:func:`runners.studies.cases.expand_cases`, the pool, run files and resumption of
+:func:`runners.studies.sweep.run_sweep`, the table of :func:`postprocess.sweep_table.table_data`
 (``table.json``) and, with ``adaptive``, the refinement rounds of
-:func:`runners.adaptive_sweep.adaptive_sweep`. Only the defaults differ: neither executor nor
+:func:`runners.studies.adaptive.adaptive_sweep`. Only the defaults differ: neither executor nor
 ``jobs`` runs the cases one after the other in this process (the command line starts a process
 pool), no folder keeps the records in memory.
 
@@ -39,11 +39,11 @@ from slabtrack.runners.engines.cost import DEFAULT_MAX_HOURS, max_hours_limit
 from slabtrack.runners.engines.summary import RunSummary, frozen, plain
 
 if TYPE_CHECKING:
-    from slabtrack.runners.sweep import SweepOutcome
-    from slabtrack.runners.sweep_cases import Case
+    from slabtrack.runners.studies.cases import Case
+    from slabtrack.runners.studies.sweep import SweepOutcome
 
 API_NAMES = {"model": "model", "speeds": "speeds_kmh", "grid": "vary"}
-"""What :func:`cases` calls the arguments of :func:`runners.sweep_cases.expand_cases`."""
+"""What :func:`cases` calls the arguments of :func:`runners.studies.cases.expand_cases`."""
 
 
 def cases(params: ParameterSet | None = None, model: str = "sprung", *,
@@ -73,7 +73,7 @@ def cases(params: ParameterSet | None = None, model: str = "sprung", *,
     Returns
     -------
     tuple of Case
-        One :class:`runners.sweep_cases.Case` per run (parameter set, model, speed in km/h,
+        One :class:`runners.studies.cases.Case` per run (parameter set, model, speed in km/h,
         its run-file key), duplicates kept once: the input of :func:`sweep`.
 
     Raises
@@ -83,7 +83,7 @@ def cases(params: ParameterSet | None = None, model: str = "sprung", *,
         the engine refuses), naming it: ``speeds_kmh = ...``, ``vary pads.k_p: ...``,
         ``pads.k_p = 0.0: ...``.
     """
-    from slabtrack.runners.sweep_cases import CLI_NAMES, expand_cases
+    from slabtrack.runners.studies.cases import CLI_NAMES, expand_cases
 
     words = checked_words(words)
     params = checked_params(params)
@@ -178,7 +178,7 @@ class SweepResult:
     def from_outcome(cls, sweep_cases: Sequence[Case], outcome: SweepOutcome,
                      out_dir: Path | None, runs_per_round: tuple[int, ...] | None = None
                      ) -> SweepResult:
-        """The result of :func:`runners.sweep.run_sweep`'s ``outcome`` for ``sweep_cases``
+        """The result of :func:`runners.studies.sweep.run_sweep`'s ``outcome`` for ``sweep_cases``
         (its records are in the order of the cases); ``runs_per_round`` default one round of
         all of them."""
         rows = tuple(
@@ -199,7 +199,7 @@ class SweepResult:
 
     def to_dicts(self) -> list[dict[str, Any]]:
         """The run records, one per row: what ``runs/<key>.json`` holds (module docstring
-        of :mod:`runners.sweep`: key, status, error, model, speed_kmh, parameters, summary,
+        of :mod:`runners.studies.sweep`: key, status, error, model, speed_kmh, parameters, summary,
         wall_time_s, versions, series, and the periodic cross-check if any); fresh copies.
 
         Returns
@@ -303,7 +303,7 @@ def sweep(cases: Sequence[Case], *, executor: cf.Executor | None = None,
         The speeds of the cases are a coarse grid per parameter combination (and model):
         speeds are added in rounds around every resonance peak and where the impact curves
         bend, to 2.5 km/h (``slabtrack sweep --adaptive``,
-        :func:`runners.adaptive_sweep.adaptive_sweep`); the rows are those of every round
+        :func:`runners.studies.adaptive.adaptive_sweep`); the rows are those of every round
         (:attr:`SweepResult.runs_per_round`).
     words : {"api", "cli"}
         How the errors name what was given: these arguments (default), or the options of
@@ -323,7 +323,7 @@ def sweep(cases: Sequence[Case], *, executor: cf.Executor | None = None,
         whole number >= 1, an ``out_dir`` that
         cannot be written, ``save_series`` without ``out_dir``, ``max_hours`` not a number
         of hours > 0 or None, runs estimated longer than ``max_hours``.
-    runners.sweep.SweepInterrupted
+    runners.studies.sweep.SweepInterrupted
         On Ctrl-C (a ``KeyboardInterrupt``); with ``out_dir`` the finished runs are saved.
 
     Examples
@@ -336,8 +336,8 @@ def sweep(cases: Sequence[Case], *, executor: cf.Executor | None = None,
     """
     from slabtrack.runners.in_process import InProcessExecutor
     from slabtrack.runners.output_paths import output_dir
-    from slabtrack.runners.sweep import run_sweep
-    from slabtrack.runners.sweep_cases import Case
+    from slabtrack.runners.studies.cases import Case
+    from slabtrack.runners.studies.sweep import run_sweep
 
     words = checked_words(words)
     if isinstance(cases, (str, bytes, Mapping)) or not hasattr(cases, "__iter__"):
@@ -379,12 +379,12 @@ def _adaptive_sweep(cases: list[Case], folder: Path | None, options: dict[str, A
                     ) -> SweepResult:
     """The adaptive sweep of :func:`sweep`: one group per parameter combination and model,
     its speeds in ``cases`` the coarse grid, each round through
-    :func:`runners.sweep.run_sweep` with ``options``; the result counts the runs of all
+    :func:`runners.studies.sweep.run_sweep` with ``options``; the result counts the runs of all
     rounds."""
     import time
 
-    from slabtrack.runners.adaptive_sweep import adaptive_sweep, case_groups
-    from slabtrack.runners.sweep import SweepOutcome, run_sweep
+    from slabtrack.runners.studies.adaptive import adaptive_sweep, case_groups
+    from slabtrack.runners.studies.sweep import SweepOutcome, run_sweep
 
     swept: dict[str, Case] = {}
     totals = {"computed": 0, "reused": 0, "cross_checked": 0}

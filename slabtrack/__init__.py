@@ -80,9 +80,9 @@ __all__ = [
 ]
 
 _LAZY = {
-    "Case": "slabtrack.runners.sweep_cases",
+    "Case": "slabtrack.runners.studies.cases",
     "ModesResult": "slabtrack.runners.track.modes",
-    "PaperOutcome": "slabtrack.runners.paper",
+    "PaperOutcome": "slabtrack.runners.studies.paper",
     "ReceptanceResult": "slabtrack.runners.track.receptance",
     "StaticResult": "slabtrack.runners.track.static",
 }

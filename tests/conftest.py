@@ -124,7 +124,7 @@ def has_loaded(pid: int, library: str) -> bool:
 TRAIN_STUDY = """\
 import argparse, sys
 from slabtrack.runners import cli
-from slabtrack.runners.train_study import quick_train_plan, run_train_study
+from slabtrack.runners.studies.train_study import quick_train_plan, run_train_study
 
 def handler(args):
     run_train_study(sys.argv[1], quick_train_plan(), jobs=2)

@@ -96,11 +96,11 @@ def test_rule_is_validated(bad):
 
 
 def test_adaptive_sweep_rounds_with_a_stand_in_sweep():
-    # runners.adaptive_sweep drives rounds through any sweep callable; a stand-in that "runs" a
+    # runners.studies.adaptive drives rounds through any sweep callable; a stand-in that "runs" a
     # case by evaluating a synthetic curve checks the bookkeeping without Exudyn: one group
     # per parameter set, each refined on its own curve, a failed run stepped over
     from slabtrack.models.parameters import ParameterSet
-    from slabtrack.runners.adaptive_sweep import Group, adaptive_sweep
+    from slabtrack.runners.studies.adaptive import Group, adaptive_sweep
 
     base = ParameterSet()
     stiff = base.with_overrides({"pads.k_p": 9e7})

@@ -526,7 +526,7 @@ class StopError(Exception):
 def test_paper_plan_is_the_cli_plan(monkeypatch, tmp_path):
     # 'slabtrack paper' is a layer over reproduce_paper: both hand the same plan and options
     # to reproduce()
-    from slabtrack.runners import paper
+    from slabtrack.runners.studies import paper
 
     seen = []
 
@@ -642,7 +642,7 @@ def test_a_study_above_max_hours_is_refused_in_the_apis_words(tmp_path):
 
 
 def test_max_hours_none_lifts_the_limit(monkeypatch):
-    from slabtrack.runners import sweep as sweep_module
+    from slabtrack.runners.studies import sweep as sweep_module
 
     seen = []
 

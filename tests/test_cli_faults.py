@@ -28,7 +28,7 @@ from slabtrack.runners.cli.run_command import default_run_dir
 from slabtrack.runners.engines.exudyn.cost import estimate_cost
 from slabtrack.runners.engines.exudyn.plan import plan_run
 from slabtrack.runners.output_paths import output_dir, output_file
-from slabtrack.runners.sweep_cases import case_key
+from slabtrack.runners.studies.cases import case_key
 from tests.conftest import (
     REPO,
     START_WAIT,
@@ -309,7 +309,7 @@ def test_ctrl_c_everywhere_exits_130(tmp_path, args, ready):
 def test_ctrl_c_of_the_train_study_exits_130_and_its_finished_jobs_resume(tmp_path):
     # interrupted once a job has finished (its progress line): the jobs finished so far are
     # saved, the message counts them, the workers end, and a second run reuses them all
-    from slabtrack.runners.train_study import quick_train_plan, run_train_study
+    from slabtrack.runners.studies.train_study import quick_train_plan, run_train_study
 
     runs = tmp_path / "trains" / "runs"
     workers: list[int] = []
@@ -496,9 +496,9 @@ def test_run_above_max_hours_is_refused_even_without_progress(capsys):
 
 
 def test_a_study_estimate_leaves_out_the_resumed_runs(tmp_path, capsys):
-    from slabtrack.runners.sweep import SweepInterrupted, run_sweep
-    from slabtrack.runners.sweep_cases import SCHEMA_VERSION, expand_cases
-    from slabtrack.runners.sweep_files import RUNS_DIR
+    from slabtrack.runners.studies.cases import SCHEMA_VERSION, expand_cases
+    from slabtrack.runners.studies.run_store import RUNS_DIR
+    from slabtrack.runners.studies.sweep import SweepInterrupted, run_sweep
 
     cases = expand_cases(ParameterSet(), "sprung", [100.0, 200.0])
     runs = tmp_path / RUNS_DIR
@@ -583,7 +583,7 @@ class _StopError(Exception):
 
 
 def test_paper_is_refused_before_its_first_run(tmp_path, monkeypatch, capsys):
-    from slabtrack.runners import paper
+    from slabtrack.runners.studies import paper
 
     def no_run(*args, **kwargs):
         raise AssertionError("a run started")
@@ -600,7 +600,7 @@ def test_paper_is_refused_before_its_first_run(tmp_path, monkeypatch, capsys):
 
 def test_paper_prints_one_estimate_and_hands_its_batches_no_second_check(tmp_path,
                                                                       monkeypatch, capsys):
-    from slabtrack.runners import paper
+    from slabtrack.runners.studies import paper
 
     calls = []
 

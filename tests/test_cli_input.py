@@ -308,7 +308,7 @@ def test_a_refusal_imports_no_engine(tmp_path, args, fragment):
 LIGHT_CHECK = """
 import sys
 import slabtrack.runners.engines.exudyn.plan, slabtrack.runners.engines.cost
-import slabtrack.runners.map_responses, slabtrack.models.irregularity
+import slabtrack.runners.studies.map_responses, slabtrack.models.irregularity
 print(sorted(m for m in ("exudyn", "scipy") if m in sys.modules))
 """
 

@@ -41,7 +41,7 @@ def _imported_modules(path: Path) -> set[str]:
 
 def test_the_engine_files_are_found():
     files = {p.relative_to(REPO).as_posix() for p in _engine_files()}
-    assert {"runners/sweep.py", "runners/engines/exudyn/summary.py", "models/layout.py",
+    assert {"runners/studies/sweep.py", "runners/engines/exudyn/summary.py", "models/layout.py",
             "postprocess/impact.py"} <= files
     assert not any(f.startswith("runners/cli/") for f in files)
 
@@ -79,7 +79,8 @@ def test_a_command_module_that_fails_to_import_is_an_error(monkeypatch, tmp_path
 
 def test_help_imports_no_engine():
     code = ("import sys; from slabtrack.runners.cli import build_parser; build_parser(); "
-            "print(sorted(m for m in ('exudyn', 'scipy', 'matplotlib', 'slabtrack.runners.sweep',"
+            "print(sorted(m for m in ('exudyn', 'scipy', 'matplotlib',"
+            " 'slabtrack.runners.studies.sweep',"
             " 'slabtrack.runners.engines.exudyn.solve',"
             " 'slabtrack.runners.engines.periodic.single', "
             "'slabtrack.runners.engines.exudyn', 'slabtrack.runners.engines.periodic') "
@@ -94,7 +95,7 @@ def test_planning_a_run_imports_no_exudyn():
     # the plan, the result type and the cases of a sweep are pure (docs/code-layout.md)
     code = ("import sys, slabtrack.runners.engines.exudyn.plan, "
             "slabtrack.runners.engines.exudyn.result, slabtrack.runners.engines.cost, "
-            "slabtrack.runners.sweep_cases; print('exudyn' in sys.modules)")
+            "slabtrack.runners.studies.cases; print('exudyn' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True, cwd=REPO)
     assert out.stdout.strip() == "False"

@@ -1,4 +1,4 @@
-"""One writer per output folder (:mod:`runners.folder_lock`): a second holder is refused
+"""One writer per output folder (:mod:`runners.studies.folder_lock`): a second holder is refused
 naming the first, a killed holder's lock is taken over, the lock goes on every way out.
 
 The other holder is a subprocess that takes the lock, says so on stdout and waits; the
@@ -17,16 +17,16 @@ import threading
 import pytest
 
 from slabtrack.models.errors import InputError
-from slabtrack.runners.folder_lock import LOCK_NAME, folder_lock
-from slabtrack.runners.sweep import run_sweep
-from slabtrack.runners.sweep_files import collect
+from slabtrack.runners.studies.folder_lock import LOCK_NAME, folder_lock
+from slabtrack.runners.studies.run_store import collect
+from slabtrack.runners.studies.sweep import run_sweep
 
 DEADLINE_S = 120.0
 """Longest wait for the holder subprocess to start, take the lock or end."""
 
 HOLDER = """
 import sys
-from slabtrack.runners.folder_lock import folder_lock
+from slabtrack.runners.studies.folder_lock import folder_lock
 with folder_lock(sys.argv[1]):
     print("held", flush=True)
     sys.stdin.readline()

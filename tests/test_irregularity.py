@@ -28,7 +28,7 @@ from slabtrack.models.irregularity_psd import SPECTRA
 from slabtrack.models.parameters import TABLES, IrregularityParams, ParameterSet
 from slabtrack.models.scenario import parse_overrides, resolve_parameters, to_toml
 from slabtrack.runners import cli
-from slabtrack.runners.sweep_cases import Case, expand_cases
+from slabtrack.runners.studies.cases import Case, expand_cases
 
 TWO_PI = 2.0 * math.pi
 

@@ -6,7 +6,7 @@ import pytest
 
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.postprocess.speed_refinement import GridRule
-from slabtrack.runners.paper import STUDY_CASES, IrregularityPlan, PaperPlan, reproduce
+from slabtrack.runners.studies.paper import STUDY_CASES, IrregularityPlan, PaperPlan, reproduce
 
 
 @pytest.mark.slow

@@ -550,8 +550,8 @@ def test_a_periodic_run_above_max_hours_is_refused_with_its_estimate(capsys):
 
 
 def test_a_studys_estimate_counts_the_cross_checks():
-    from slabtrack.runners.sweep import pending_cost
-    from slabtrack.runners.sweep_cases import expand_cases
+    from slabtrack.runners.studies.cases import expand_cases
+    from slabtrack.runners.studies.sweep import pending_cost
 
     cases = expand_cases(preset("ks-6.5e6"), "sprung", [200.0])
     hertz = expand_cases(preset("ks-6.5e6").with_overrides({"contact.law": "hertz"}),

@@ -26,7 +26,7 @@ from slabtrack.runners.engines.periodic.files import steady_state_warning
 from slabtrack.runners.engines.periodic.settings import PeriodicSettings
 from slabtrack.runners.engines.periodic.single import periodic_run
 from slabtrack.runners.engines.periodic.summary import ENGINE, RESPONSE_KEYS, TIME_DOMAIN_ONLY
-from slabtrack.runners.sweep_cases import case_key
+from slabtrack.runners.studies.cases import case_key
 
 RUN = ["run", "--engine", "periodic", "--preset", "table1-damped", "--model", "sprung",
        "--speed", "200", "--no-progress"]

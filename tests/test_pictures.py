@@ -100,7 +100,7 @@ def test_fig6_7_marks_unsteady_runs(captured):
 def test_map_figure_shows_values_limit_contour_ticks_and_marks():
     from slabtrack.postprocess import map_analysis as rm
     from slabtrack.postprocess.steady_marks import UNSTEADY_GID
-    from slabtrack.runners.map_sweep import axis_labels
+    from slabtrack.runners.studies.map_grid import axis_labels
     from tests.test_resonance_map import AXES, _record, _synthetic
 
     records = _synthetic()

@@ -15,7 +15,7 @@ from slabtrack.models.parameters import ParameterSet
 from slabtrack.models.units import ms_to_kmh
 from slabtrack.postprocess import map_analysis as rm
 from slabtrack.runners.cli.options import parse_vary
-from slabtrack.runners.map_sweep import analytic_curves
+from slabtrack.runners.studies.map_grid import analytic_curves
 from tests.conftest import run_cli
 
 TINY = ["--set", "track.n_slabs=9", "--set", "solver.settle_distance=10"]
@@ -181,7 +181,7 @@ def test_eq22_curves_on_a_pad_spacing_axis():
     equals the analytic estimate of that set."""
     from slabtrack.models.analytical import resonance_estimate
     from slabtrack.models.units import ms_to_kmh
-    from slabtrack.runners.map_sweep import analytic_curves
+    from slabtrack.runners.studies.map_grid import analytic_curves
 
     curves = analytic_curves(ParameterSet(), ("pads.l_p", (0.5, 0.6)), 500.0)
     ys, v1 = curves[1]

@@ -28,8 +28,8 @@ from slabtrack.models.presets import preset
 from slabtrack.models.trains.library import train
 from slabtrack.runners import cli
 from slabtrack.runners.in_process import InProcessExecutor
-from slabtrack.runners.sweep import run_sweep
-from slabtrack.runners.sweep_cases import Case, case_key, expand_cases
+from slabtrack.runners.studies.cases import Case, case_key, expand_cases
+from slabtrack.runners.studies.sweep import run_sweep
 
 OLD = Path(__file__).parent / "data" / "sweep-1eec58d"
 

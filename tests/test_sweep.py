@@ -15,11 +15,11 @@ from slabtrack.models.errors import InputError, SimulationError
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.postprocess.sweep_table import flatten_parameters, write_table
 from slabtrack.runners import cli
-from slabtrack.runners import sweep_worker as sweep
 from slabtrack.runners.cli.options import parse_speeds
-from slabtrack.runners.sweep import run_sweep
-from slabtrack.runners.sweep_cases import Case, case_key, expand_cases
-from slabtrack.runners.sweep_files import collect
+from slabtrack.runners.studies import worker as sweep
+from slabtrack.runners.studies.cases import Case, case_key, expand_cases
+from slabtrack.runners.studies.run_store import collect
+from slabtrack.runners.studies.sweep import run_sweep
 from tests.conftest import REPO
 
 SHORT = {"track.n_slabs": 9, "solver.settle_distance": 10.0}  # 54 m: ~1-3 s per run
@@ -127,7 +127,7 @@ def test_key_does_not_depend_on_dict_order():
 @pytest.mark.slow
 def test_key_is_stable_across_processes():
     case = Case(ParameterSet().with_overrides({"pads.k_p": 7.5e7}), "vehicle", 320.0)
-    code = ("from models.parameters import ParameterSet; from runners.sweep import Case; "
+    code = ("from models.parameters import ParameterSet; from runners.studies.sweep import Case; "
             "print(Case(ParameterSet().with_overrides({'pads.k_p': 7.5e7}), 'vehicle', "
             "320).key)")
     keys = set()

@@ -19,8 +19,8 @@ from slabtrack.postprocess.cross_check import IMPACT_KEYS, cross_check_columns
 from slabtrack.runners import cli
 from slabtrack.runners.engines.periodic import cross_check as pc
 from slabtrack.runners.engines.periodic.single import periodic_run
-from slabtrack.runners.sweep_cases import case_key
-from slabtrack.runners.sweep_files import collect
+from slabtrack.runners.studies.cases import case_key
+from slabtrack.runners.studies.run_store import collect
 
 DAMPED = ("--preset", "table1-damped")
 SHORT = ("--set", "track.n_slabs=9", "--set", "solver.settle_distance=10")
@@ -189,7 +189,7 @@ def test_map_with_the_periodic_engine_and_map_cross_check_columns(tmp_path, caps
 
 
 def test_which_finished_runs_get_the_cross_check():
-    from slabtrack.runners.sweep_worker import wants_cross_check
+    from slabtrack.runners.studies.worker import wants_cross_check
 
     ok = {"status": "ok", "summary": {"steady": True}}
     assert wants_cross_check(ok)  # an Exudyn run without one (an older run file)

@@ -21,11 +21,11 @@ from slabtrack.models.layout import observation_warning, resolve_layout
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.models.scenario import parse_overrides
 from slabtrack.postprocess.sweep_table import table_row
-from slabtrack.runners.adaptive_sweep import ADAPTIVE_FIELDS, Group, adaptive_sweep, model_fields
 from slabtrack.runners.cli import main
 from slabtrack.runners.cli.sweep_text import format_outcome, format_unreadable
-from slabtrack.runners.map_responses import check_response, model_responses
-from slabtrack.runners.sweep_files import collect
+from slabtrack.runners.studies.adaptive import ADAPTIVE_FIELDS, Group, adaptive_sweep, model_fields
+from slabtrack.runners.studies.map_responses import check_response, model_responses
+from slabtrack.runners.studies.run_store import collect
 from tests.conftest import (
     REPO,
     START_WAIT,
@@ -196,7 +196,8 @@ def test_sweep_table_names_the_observing_wheels_of_every_run():
 # -- the sweep's faults: a killed parent, unreadable run files ---------------------------------
 ORPHAN_WAIT = 60.0
 """Deadline (s) for the workers of a killed study to be gone. The kernel kills a worker at
-once when its parent dies (``runners.worker_guard``); a worker killed while it starts up ends
+once when its parent dies (``runners.studies.worker_guard``); a worker killed while it starts up
+ends
 when it reaches its initializer (the interpreter's start and one standard-library import);
 the pool's resource tracker ends when the workers have. A loaded two-core machine does this in
 seconds; a worker that lives on (the fault: it blocks forever) fails the test."""
@@ -255,8 +256,8 @@ def test_worker_initializer_ties_the_worker_to_its_parent_before_the_engines_loa
     # engines (seconds on a loaded machine, during which a killed sweep would leave the
     # worker running); and after the initializer the kernel kills the worker with its parent.
     probe = ("import ctypes, os, signal, sys\n"
-             "from slabtrack.runners.worker_guard import init_worker\n"
-             "heavy = sorted({'scipy', 'exudyn', 'slabtrack.runners.sweep_worker'}"
+             "from slabtrack.runners.studies.worker_guard import init_worker\n"
+             "heavy = sorted({'scipy', 'exudyn', 'slabtrack.runners.studies.worker'}"
              " & set(sys.modules))\n"
              "init_worker(os.getppid())\n"
              "sig = ctypes.c_int()\n"
@@ -301,7 +302,7 @@ def test_unreadable_list_is_cut_after_a_few_keys():
 
 
 def test_sweep_report_without_faults_has_no_warning(tmp_path):
-    from slabtrack.runners.sweep import SweepOutcome
+    from slabtrack.runners.studies.sweep import SweepOutcome
     from slabtrack.runners.sweep_result import SweepResult
 
     outcome = SweepOutcome(records=[], n_computed=0, n_reused=0, n_failed=0, wall_time_s=0.0)

@@ -19,9 +19,9 @@ import pytest
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.postprocess.sweep_table import flatten_parameters
 from slabtrack.runners.cli.options import parse_speeds
-from slabtrack.runners.sweep import run_sweep
-from slabtrack.runners.sweep_cases import expand_cases
-from slabtrack.runners.sweep_files import collect
+from slabtrack.runners.studies.cases import expand_cases
+from slabtrack.runners.studies.run_store import collect
+from slabtrack.runners.studies.sweep import run_sweep
 from tests.conftest import (
     REPO,
     START_WAIT,

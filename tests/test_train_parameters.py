@@ -15,7 +15,7 @@ from slabtrack.models.scenario import resolve_parameters, to_toml
 from slabtrack.models.trains.cars import SuspendedCar
 from slabtrack.models.trains.library import names, train
 from slabtrack.models.trains.tables import train_from_vehicle
-from slabtrack.runners.sweep_cases import case_key
+from slabtrack.runners.studies.cases import case_key
 
 
 def _scenario(tmp_path, text: str) -> ParameterSet:

@@ -211,7 +211,7 @@ def test_map_figure_draws_the_families():
 
 
 def test_map_draws_the_base_train_only():
-    from slabtrack.runners.map_sweep import train_families
+    from slabtrack.runners.studies.map_grid import train_families
 
     axis = ("pads.k_p", (3e7, 1.2e8))
     assert train_families(ParameterSet(), axis, 500.0) is None

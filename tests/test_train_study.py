@@ -1,4 +1,4 @@
-"""The train study (runners.train_study, postprocess.train_report): jobs, resume, failures,
+"""The train study (runners.studies.train_study, postprocess.train_report): jobs, resume, failures,
 which train governs, the figure and the report section."""
 
 from __future__ import annotations
@@ -10,8 +10,8 @@ import pytest
 
 from slabtrack.models.errors import InputError
 from slabtrack.postprocess.train_report import Band, governing, not_bounded, plot_trains
-from slabtrack.runners import train_study as ts
 from slabtrack.runners.engines.periodic.train import periodic_train
+from slabtrack.runners.studies import train_study as ts
 
 TINY = ts.TrainPlan("tiny", (300.0,), tracks=(ts.TRACKS[3],), family=("HSLM-A1", "HSLM-A9"),
                     suspended=("Paper-Table1",), exudyn_checks=())

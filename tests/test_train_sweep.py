@@ -18,8 +18,8 @@ from slabtrack.runners import cli
 from slabtrack.runners.engines.periodic.cross_check import periodic_check
 from slabtrack.runners.engines.periodic.summary import RESPONSE_KEYS, periodic_summary
 from slabtrack.runners.engines.periodic.train import periodic_train
-from slabtrack.runners.map_responses import check_response, model_responses
-from slabtrack.runners.sweep_cases import case_key
+from slabtrack.runners.studies.cases import case_key
+from slabtrack.runners.studies.map_responses import check_response, model_responses
 from tests.test_train_cli import _refused
 
 COMPARED = ("max_contact_force_lowpass_n", "static_contact_force_n",
@@ -165,7 +165,7 @@ def test_a_scenarios_train_makes_the_sweep_cases_trains(tmp_path):
 
     from slabtrack.runners.cli.options import sweep_parameters
     from slabtrack.runners.one_run import run_model
-    from slabtrack.runners.sweep_cases import expand_cases
+    from slabtrack.runners.studies.cases import expand_cases
 
     path = tmp_path / "s.toml"
     path.write_text('[train]\nname = "HSLM-A1"\n', encoding="utf-8")

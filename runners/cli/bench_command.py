@@ -226,7 +226,7 @@ def _bench_paper(params, args: argparse.Namespace) -> int:
     """Time ``slabtrack paper`` from nothing cached and print the stages and the step cost."""
     import tempfile
 
-    from slabtrack.runners.paper import default_plan, quick_plan, reproduce
+    from slabtrack.runners.studies.paper import default_plan, quick_plan, reproduce
 
     plan = quick_plan() if args.paper == "quick" else default_plan()
     with tempfile.TemporaryDirectory(prefix="slabtrack-bench-") as tmp:

@@ -1,7 +1,7 @@
 """``slabtrack map``: a resonance map over speed x one or two parameters, with the analytical
 resonant speeds of Eq. (22), the computed ridge and, with ``--limit`` and ``--operating``, the
 design query: which parameter values keep the response at or below the limit over the
-operating speeds (:mod:`runners.map_sweep`).
+operating speeds (:mod:`runners.studies.map_grid`).
 
 Exit status: 0 when every run succeeded, 1 if some failed (recorded, marked on the map), 2 on
 bad input, 130 on Ctrl-C (finished runs are kept; the same command resumes).
@@ -39,9 +39,9 @@ from slabtrack.runners.cli.options import (
     sweep_parameters,
 )
 from slabtrack.runners.cli.sweep_text import format_cross_check, format_unreadable
-from slabtrack.runners.map_responses import check_axes, check_response, model_responses
 from slabtrack.runners.one_run import run_model
 from slabtrack.runners.output_paths import output_dir
+from slabtrack.runners.studies.map_responses import check_axes, check_response, model_responses
 
 
 def register(subparsers, common: argparse.ArgumentParser) -> None:
@@ -110,8 +110,8 @@ def run_map_command(args: argparse.Namespace) -> int:
 
     from slabtrack.models.layout import observation_warning
     from slabtrack.runners.map_result import resonance_map
-    from slabtrack.runners.sweep import SweepInterrupted
-    from slabtrack.runners.sweep_files import RUNS_DIR
+    from slabtrack.runners.studies.run_store import RUNS_DIR
+    from slabtrack.runners.studies.sweep import SweepInterrupted
 
     options = dict(speeds_kmh=speeds, vary=dict(axes), response=response, limit=limit,
                    operating_kmh=operating, refine=args.refine, out_dir=out,

@@ -175,7 +175,7 @@ def check_grid_values(base: ParameterSet, grid: dict[str, Sequence[Any]]) -> Non
     """Check every value of a sweep's grid (``--set table.key=v1,v2``) or a map's axes
     (``--vary``) alone on ``base`` by the parameter rules, so that a bad value is refused
     before an engine is imported; the cases' combinations and runs are checked later
-    (:func:`runners.sweep_cases.expand_cases`)."""
+    (:func:`runners.studies.cases.expand_cases`)."""
     for name, values in grid.items():
         for value in values:
             base.with_overrides({name: value})

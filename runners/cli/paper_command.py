@@ -73,9 +73,9 @@ def run_paper(args: argparse.Namespace) -> int:
 
     from slabtrack.models.layout import observation_warning
     from slabtrack.runners.paper_api import reproduce_paper
-    from slabtrack.runners.sweep_files import RUNS_DIR
+    from slabtrack.runners.studies.run_store import RUNS_DIR
 
-    # --quick takes its own grid: with --adaptive too it is the quick plan (runners.paper.
+    # --quick takes its own grid: with --adaptive too it is the quick plan (runners.studies.paper.
     # plan_for), where reproduce_paper refuses quick and adaptive together
     options = {"quick": args.quick, "adaptive": args.adaptive and not args.quick,
                "irregularity": args.irregularity, "trains": args.trains, "params": base,

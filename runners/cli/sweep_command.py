@@ -3,7 +3,7 @@
 ``--set`` takes comma lists here (``--set pads.k_p=6e7,7.5e7,9e7``); the sweep is the
 cartesian product of all of them, times the speeds. Every combination is validated before the
 first run starts. Finished runs are kept in ``--out DIR/runs`` (one file per run, keyed by a
-hash of its parameters, model and speed, see :mod:`runners.sweep`), so running the same
+hash of its parameters, model and speed, see :mod:`runners.studies.sweep`), so running the same
 command again after an interruption recomputes only what had not finished. The results form
 ``DIR/table.csv`` and ``DIR/table.json``, ``DIR/impact.png`` (impact factor over speed per
 parameter combination and response) and ``DIR/peaks.csv`` (their resonance peaks by the
@@ -101,9 +101,9 @@ def run_sweep_command(args: argparse.Namespace) -> int:
 
     from slabtrack.postprocess.speed_refinement import GridRule
     from slabtrack.postprocess.sweep_curves import write_sweep_curves
-    from slabtrack.runners.folder_lock import folder_lock
-    from slabtrack.runners.sweep import SweepInterrupted
-    from slabtrack.runners.sweep_files import RUNS_DIR, write_sweep_table
+    from slabtrack.runners.studies.folder_lock import folder_lock
+    from slabtrack.runners.studies.run_store import RUNS_DIR, write_sweep_table
+    from slabtrack.runners.studies.sweep import SweepInterrupted
     from slabtrack.runners.sweep_result import cases, sweep
 
     runs = cases(base, run_model(base, args.model), speeds_kmh=speeds, vary=grid,

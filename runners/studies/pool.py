@@ -5,7 +5,8 @@ flight.
 :func:`run_jobs` runs a study's jobs (a sweep's runs, the train study's jobs) on a local pool
 of its own, or on an executor of the caller's (a Dask client's ``get_executor()``, a thread
 pool in tests). Its own pool starts its workers with the ``spawn`` method and the initializer
-:func:`runners.worker_guard.init_worker`: a worker ignores Ctrl-C (the parent stops the pool)
+:func:`runners.studies.worker_guard.init_worker`: a worker ignores Ctrl-C (the parent stops the
+pool)
 and ends with the study process, also after ``kill -9`` of it. At most ``window`` jobs are
 submitted at a time, so that an interrupted study has only those in flight to give up; the
 caller's ``on_done`` saves each job as it finishes (atomically: a job's file exists only once
@@ -54,7 +55,7 @@ def run_jobs(jobs: Iterable[JobT], call: Callable[[JobT], tuple[Callable[..., An
         raises ends :func:`run_jobs` (the jobs in flight are cancelled).
     executor : concurrent.futures.Executor, optional
         Submit to this executor (the caller owns it and shuts it down) instead of a local
-        process pool of ``workers`` processes (``spawn``, :func:`runners.worker_guard.
+        process pool of ``workers`` processes (``spawn``, :func:`runners.studies.worker_guard.
         init_worker`) that :func:`run_jobs` starts and stops.
     workers : int, optional
         Worker processes of the local pool (at most one per job), and the default
@@ -79,7 +80,7 @@ def run_jobs(jobs: Iterable[JobT], call: Callable[[JobT], tuple[Callable[..., An
     if jobs and executor is None:
         import multiprocessing
 
-        from slabtrack.runners.worker_guard import init_worker
+        from slabtrack.runners.studies.worker_guard import init_worker
 
         own_pool = cf.ProcessPoolExecutor(max_workers=min(workers, len(jobs)),
                                           mp_context=multiprocessing.get_context("spawn"),

@@ -1,7 +1,7 @@
 """One writer per output folder: the lock that sweeps, maps and the paper take on their folder.
 
-A study (:func:`runners.sweep.run_sweep`, :func:`runners.map_sweep.run_map`,
-:func:`runners.paper.reproduce`, :func:`runners.train_study.train_section`) holds
+A study (:func:`runners.studies.sweep.run_sweep`, :func:`runners.studies.map_grid.run_map`,
+:func:`runners.studies.paper.reproduce`, :func:`runners.studies.train_study.train_section`) holds
 :func:`folder_lock` on its output folder while it computes and writes, so that a second
 command or script on the same folder is refused in one line naming the process that holds
 it, instead of both computing the same runs and the last one overwriting the other's table.

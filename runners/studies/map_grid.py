@@ -1,8 +1,9 @@
 """Resonance map over speed x one or two parameters, through the sweep machinery (issue 10).
 
 :func:`run_map` expands the grid (speeds x every combination of the varied parameters) into
-sweep cases (:func:`runners.sweep_cases.expand_cases`: every combination validated before any run),
-runs them with :func:`runners.sweep.run_sweep` (parallel, resumable: finished runs are kept in
+sweep cases (:func:`runners.studies.cases.expand_cases`: every combination validated before
+any run), runs them with :func:`runners.studies.sweep.run_sweep` (parallel, resumable: finished
+runs are kept in
 ``DIR/sweep/runs``; Dask through an executor), optionally refines the speeds around every
 ridge peak until the samples there are at most 2 km/h apart, and writes ``DIR/map.csv``,
 ``DIR/map.png`` and, for a design query, ``DIR/design.csv``. A grid point is exactly a single
@@ -27,10 +28,10 @@ from slabtrack.postprocess.cross_check import column_names as cross_check_names
 from slabtrack.postprocess.io import write_text_atomic
 from slabtrack.postprocess.steady_verdict import is_not_steady
 from slabtrack.postprocess.sweep_table import csv_value
-from slabtrack.runners.folder_lock import locks_folder
-from slabtrack.runners.map_responses import CLI_NAMES, check_axes, check_response
-from slabtrack.runners.sweep import check_study_cost, cost_workers, run_sweep
-from slabtrack.runners.sweep_cases import expand_cases
+from slabtrack.runners.studies.cases import expand_cases
+from slabtrack.runners.studies.folder_lock import locks_folder
+from slabtrack.runners.studies.map_responses import CLI_NAMES, check_axes, check_response
+from slabtrack.runners.studies.sweep import check_study_cost, cost_workers, run_sweep
 
 EQ20_KEYS = ("pads.k_p", "pads.l_p", "rail.E", "rail.I", "rail.m_r", "vehicle.m_w")
 """Parameters that enter Eqs. (20)-(22): the map draws their analytical n·v_1 curves."""
@@ -115,12 +116,12 @@ def run_map(base: ParameterSet, model: str, speeds_kmh: list[float], axes: list[
             max_wall_time_s: float | None = None) -> MapOutcome:
     """Compute and write a resonance map (module docstring). Raises InputError on bad input
     before any run starts. ``cross_check``: the periodic engine beside every Exudyn run
-    (:func:`runners.sweep.run_sweep`), its columns in ``map.csv``. ``out_dir`` None: the
-    runs in memory (:func:`runners.sweep.run_sweep` without a folder), no files. ``names``:
+    (:func:`runners.studies.sweep.run_sweep`), its columns in ``map.csv``. ``out_dir`` None: the
+    runs in memory (:func:`runners.studies.sweep.run_sweep` without a folder), no files. ``names``:
     what the errors call the arguments (:data:`CLI_NAMES`). ``max_wall_time_s``: refuse the
     map before its first run when the first grid's runs are estimated longer
-    (:func:`runners.sweep.check_study_cost`), and each refinement round likewise before it
-    starts (:func:`runners.sweep.run_sweep`)."""
+    (:func:`runners.studies.sweep.check_study_cost`), and each refinement round likewise before it
+    starts (:func:`runners.studies.sweep.run_sweep`)."""
     import time
 
     wall0 = time.perf_counter()

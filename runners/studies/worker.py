@@ -2,7 +2,7 @@
 (:func:`run_case`, never raising for a failed run, its progress into the file the parent's bar
 reads), the periodic cross-check beside an Exudyn run. The pool that runs it and ends a worker
 whose sweep process is gone is :mod:`runners.studies.pool`. The record's layout is in
-:mod:`runners.sweep`.
+:mod:`runners.studies.sweep`.
 """
 
 from __future__ import annotations
@@ -16,8 +16,8 @@ import numpy as np
 
 from slabtrack.runners.engines.exudyn.solve import versions
 from slabtrack.runners.engines.registry import engine, engine_for, engine_of
+from slabtrack.runners.studies.cases import SCHEMA_VERSION, Case
 from slabtrack.runners.studies.pool import progress_reporter
-from slabtrack.runners.sweep_cases import SCHEMA_VERSION, Case
 
 
 def software_versions() -> dict[str, str]:

@@ -2,7 +2,7 @@
 
 :func:`reproduce` runs the study cases of ``docs/paper-reading.md`` §2 (sprung-mass baseline, the
 three rail-pad and three slab-bearing stiffnesses, the vehicle at the baseline, and the
-undamped Eq. (19) variant) over a speed grid through :mod:`runners.sweep` (finished runs are
+undamped Eq. (19) variant) over a speed grid through :mod:`runners.studies.sweep` (finished runs are
 reused, so an interrupted reproduction resumes), refines the speed grid around the resonance
 peaks it finds, and writes the figures (:mod:`postprocess.figures`), the run table and
 ``report.md`` (:mod:`postprocess.report`).
@@ -32,12 +32,12 @@ from slabtrack.postprocess.irregularity_study import report_lines as irregularit
 from slabtrack.postprocess.peaks import detect_peaks
 from slabtrack.postprocess.report import ReportInputs, Study, write_report
 from slabtrack.postprocess.speed_refinement import GridRule, coarse_grid
-from slabtrack.runners.adaptive_sweep import Group, adaptive_sweep
-from slabtrack.runners.folder_lock import locks_folder
-from slabtrack.runners.sweep import check_study_cost, cost_workers, run_sweep
-from slabtrack.runners.sweep_cases import Case, expand_cases
-from slabtrack.runners.sweep_files import read_record, write_sweep_table
-from slabtrack.runners.train_study import (
+from slabtrack.runners.studies.adaptive import Group, adaptive_sweep
+from slabtrack.runners.studies.cases import Case, expand_cases
+from slabtrack.runners.studies.folder_lock import locks_folder
+from slabtrack.runners.studies.run_store import read_record, write_sweep_table
+from slabtrack.runners.studies.sweep import check_study_cost, cost_workers, run_sweep
+from slabtrack.runners.studies.train_study import (
     TrainPlan,
     default_train_plan,
     exudyn_check_cases,
@@ -113,11 +113,11 @@ class PaperPlan:
     """Study name -> run every n-th grid speed only (default 1: all of them)."""
     adaptive: GridRule | None = None
     """If set, ``speeds_kmh`` is each study's coarse grid, refined in rounds around peaks and
-    across steep slopes (:mod:`runners.adaptive_sweep`) instead of by ``refine_offsets_kmh``."""
+    across steep slopes (:mod:`runners.studies.adaptive`) instead of by ``refine_offsets_kmh``."""
     irregularity: IrregularityPlan | None = None
     """If set, also the rail-irregularity study at its own speeds (beyond the paper)."""
     trains: TrainPlan | None = None
-    """If set, also the train study (beyond the paper, :mod:`runners.train_study`)."""
+    """If set, also the train study (beyond the paper, :mod:`runners.studies.train_study`)."""
 
     def study_grid(self, study: StudyCase) -> tuple[float, ...]:
         """The grid speeds of one study (km/h)."""
@@ -180,8 +180,8 @@ def plan_for(quick: bool = False, adaptive: bool = False,
     and :func:`slabtrack.reproduce_paper`: :func:`quick_plan`, else :func:`adaptive_plan`,
     else :func:`default_plan`; with ``irregularity`` the irregularity study added to a plan
     that has none (the quick plan has a two-seed one); with ``trains`` the train study
-    (:func:`runners.train_study.quick_train_plan` with ``quick``, else
-    :func:`runners.train_study.default_train_plan`)."""
+    (:func:`runners.studies.train_study.quick_train_plan` with ``quick``, else
+    :func:`runners.studies.train_study.default_train_plan`)."""
     plan = quick_plan() if quick else adaptive_plan() if adaptive else default_plan()
     if irregularity and plan.irregularity is None:
         plan = dataclasses.replace(plan, irregularity=IrregularityPlan())
@@ -257,13 +257,13 @@ def check_plan_cost(out: Path, plan: PaperPlan, base: ParameterSet, workers: int
                     cross_check: bool, max_wall_time_s: float | None,
                     progress: bool) -> None:
     """Estimate every run of the plan known before the first starts, finished runs left
-    out (:func:`runners.sweep.check_study_cost`): the history runs, the speed sweeps (the
+    out (:func:`runners.studies.sweep.check_study_cost`): the history runs, the speed sweeps (the
     adaptive plan's coarse round), the irregularity study and the train study's Exudyn
     checks, each with its periodic cross-check; print it once and refuse the plan above
     ``max_wall_time_s`` before any run. The peak refinement (and the adaptive rounds) follow
     from the sweeps' peaks: the estimate says it is the first pass, and they are checked
     when they are known. The train study's periodic jobs are not in it
-    (:mod:`runners.train_study`)."""
+    (:mod:`runners.studies.train_study`)."""
     sweep_dir = out / "sweep"
     batches = [(cases, sweep_dir, True) for cases in _series_cases(base, plan).values()]
     main: list[Case] = []
@@ -351,18 +351,19 @@ def reproduce(out_dir: Path | str, plan: PaperPlan, base: ParameterSet | None = 
     base : ParameterSet, optional
         Parameters the study cases are applied to (default: the paper baseline).
     jobs, executor, progress
-        As in :func:`runners.sweep.run_sweep`.
+        As in :func:`runners.studies.sweep.run_sweep`.
     compute : bool
         False: compute nothing, build the figures and the report from the runs already in
         ``out_dir/sweep/runs`` (missing runs are left out and counted in the report).
     cross_check : bool
-        The periodic engine beside every Exudyn run it can solve (:mod:`runners.sweep`;
+        The periodic engine beside every Exudyn run it can solve (:mod:`runners.studies.sweep`;
         ``slabtrack paper`` does it unless ``--no-periodic``): columns ``periodic_*`` of the
         table, the report's cross-check section and decided claims, ``fig_engines_ks.png``.
     max_wall_time_s : float, optional
         Refuse the reproduction before its first run when the runs it will compute are
         estimated longer (s, :func:`check_plan_cost`), and the peak refinement (and the
-        adaptive rounds after the coarse one) before it starts (:func:`runners.sweep.run_sweep`);
+        adaptive rounds after the coarse one) before it starts
+        (:func:`runners.studies.sweep.run_sweep`);
         None: no limit.
 
     Raises

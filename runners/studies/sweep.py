@@ -3,8 +3,8 @@
 This module runs a sweep's runs (:func:`run_sweep`: what to compute, the estimate, the bar, a
 failed record for a lost worker) through the studies' pool :func:`runners.studies.pool.run_jobs`
 (submission window, Ctrl-C and SIGTERM, the workers' progress files); the cases and keys are in
-:mod:`runners.sweep_cases`, the worker in :mod:`runners.sweep_worker`, the run files and the
-table in :mod:`runners.sweep_files`.
+:mod:`runners.studies.cases`, the worker in :mod:`runners.studies.worker`, the run files and the
+table in :mod:`runners.studies.run_store`.
 
 A sweep is a list of :class:`Case` (a validated parameter set, a model, a speed in km/h and a
 key) mapped over a ``concurrent.futures``-style executor: a local
@@ -60,11 +60,11 @@ import numpy as np
 from slabtrack.models.errors import InputError
 from slabtrack.runners.engines.cost import StudyCost, check_wall_time, combined_cost
 from slabtrack.runners.engines.registry import engine, engine_for
-from slabtrack.runners.folder_lock import locks_folder
+from slabtrack.runners.studies.cases import SCHEMA_VERSION, Case
+from slabtrack.runners.studies.folder_lock import locks_folder
 from slabtrack.runners.studies.pool import StepReports, run_jobs
-from slabtrack.runners.sweep_cases import SCHEMA_VERSION, Case
-from slabtrack.runners.sweep_files import RUNS_DIR, is_done, read_record, save_record
-from slabtrack.runners.sweep_worker import (
+from slabtrack.runners.studies.run_store import RUNS_DIR, is_done, read_record, save_record
+from slabtrack.runners.studies.worker import (
     add_cross_check,
     run_case,
     software_versions,

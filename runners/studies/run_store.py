@@ -12,7 +12,7 @@ import numpy as np
 
 from slabtrack.postprocess.io import write_json_atomic, write_npz_atomic
 from slabtrack.postprocess.sweep_table import write_table
-from slabtrack.runners.sweep_cases import SCHEMA_VERSION, Case
+from slabtrack.runners.studies.cases import SCHEMA_VERSION, Case
 
 RUNS_DIR = "runs"
 """Sub-folder of a sweep's output folder that holds one file per finished run."""

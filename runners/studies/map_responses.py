@@ -1,6 +1,6 @@
 """Which responses a resonance map can show for a model, and the refusal of one it cannot:
 a light module (no Exudyn, no SciPy), so that ``slabtrack map`` refuses a ``--response``
-before it imports an engine (:mod:`runners.map_sweep` computes the map)."""
+before it imports an engine (:mod:`runners.studies.map_grid` computes the map)."""
 
 from __future__ import annotations
 
@@ -15,7 +15,7 @@ from slabtrack.postprocess.map_analysis import RESPONSES
 CLI_NAMES = {"response": "--response", "model": "--model", "vary": "--vary",
              "limit": "--limit", "operating": "--operating", "speeds": "--speeds",
              "grid": "--set"}
-"""What the command line calls the arguments of :func:`runners.map_sweep.run_map` (its
+"""What the command line calls the arguments of :func:`runners.studies.map_grid.run_map` (its
 errors name them)."""
 
 

@@ -20,7 +20,7 @@ from typing import Any
 from slabtrack.models.parameters import CONSTANT_FORCE_MODELS, ParameterSet
 from slabtrack.postprocess.speed_refinement import GridRule, refinement_speeds
 from slabtrack.postprocess.steady_verdict import is_not_steady
-from slabtrack.runners.sweep_cases import Case, expand_cases
+from slabtrack.runners.studies.cases import Case, expand_cases
 
 ADAPTIVE_FIELDS = ("impact_contact_force_lowpass", "impact_rail_deflection_pad",
                    "impact_rail_deflection_mid")
@@ -90,7 +90,7 @@ def adaptive_sweep(groups: Sequence[Group], sweep: Callable[[list[Case]], list[d
     groups : sequence of Group
     sweep : callable
         Runs a list of cases and returns their records (e.g. a closure over
-        :func:`runners.sweep.run_sweep`); it is called once per round.
+        :func:`runners.studies.sweep.run_sweep`); it is called once per round.
     rule : GridRule, optional
         Default :class:`GridRule` ().
     fields : sequence of str

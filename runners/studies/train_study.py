@@ -15,7 +15,7 @@ finished job is written atomically to ``<out>/trains/runs/<key>.json`` (the key:
 what defines it, with the engine's settings) and reused on a rerun, so a study interrupted by
 Ctrl-C or a crash resumes where it stopped; a job that fails is recorded with its error and
 retried on the next run. The Exudyn cross-check (a few runs, :data:`EXUDYN_CHECKS`) runs
-through :func:`runners.sweep.run_sweep` with its periodic cross-check, in
+through :func:`runners.studies.sweep.run_sweep` with its periodic cross-check, in
 ``<out>/trains/exudyn``.
 """
 
@@ -38,9 +38,9 @@ from slabtrack.models.trains.library import train as library_train
 from slabtrack.models.trains.tables import train_table
 from slabtrack.models.units import kmh_to_ms
 from slabtrack.postprocess.io import write_json_atomic
-from slabtrack.runners.folder_lock import locks_folder
+from slabtrack.runners.studies.folder_lock import locks_folder
 from slabtrack.runners.studies.pool import run_jobs
-from slabtrack.runners.sweep_files import read_record, save_record
+from slabtrack.runners.studies.run_store import read_record, save_record
 
 STUDY_SCHEMA = 1
 """Version of the study's job record; part of every key."""
@@ -360,10 +360,10 @@ def exudyn_check(out_dir: Path | str, plan: TrainPlan, base: ParameterSet | None
                  progress: bool = True, compute: bool = True,
                  show_estimate: bool = True) -> list[dict[str, Any]]:
     """The Exudyn runs of :attr:`TrainPlan.exudyn_checks` with the periodic engine's value
-    beside each (:func:`runners.sweep.run_sweep`, ``cross_check=True``), in
+    beside each (:func:`runners.studies.sweep.run_sweep`, ``cross_check=True``), in
     ``out_dir/trains/exudyn``; finished runs reused. Returns the run records.
     ``show_estimate``: False where the paper printed their estimate with its own."""
-    from slabtrack.runners.sweep import run_sweep
+    from slabtrack.runners.studies.sweep import run_sweep
 
     cases, sweep_dir = exudyn_check_cases(out_dir, plan, base)
     if not cases:
@@ -379,7 +379,7 @@ def exudyn_check_cases(out_dir: Path | str, plan: TrainPlan, base: ParameterSet 
                        ) -> tuple[list, Path]:
     """The cases of :attr:`TrainPlan.exudyn_checks` and their sweep folder
     (``out_dir/trains/exudyn``), for :func:`exudyn_check` and the paper's estimate."""
-    from slabtrack.runners.sweep_cases import Case
+    from slabtrack.runners.studies.cases import Case
 
     base = base if base is not None else ParameterSet()
     tracks = {t.name: t for t in plan.tracks}
@@ -490,8 +490,8 @@ def train_section(out_dir: Path | str, plan: TrainPlan, base: ParameterSet | Non
                  f"({len(speeds)} speeds), {len(plan.tracks)} tracks, trains "
                  f"{', '.join(plan.family + plan.suspended)}; the periodic steady-state "
                  "engine (HSLM as one family of moving forces per speed, "
-                 "`runners/periodic_family.py`). Eq. (23) against each train's own static "
-                 "passage maximum; rail deflection over the 5th pad of a slab. Table: "
+                 "`runners/engines/periodic/family.py`). Eq. (23) against each train's own "
+                 "static passage maximum; rail deflection over the 5th pad of a slab. Table: "
                  "`trains/table.csv`.")
     lines = report_lines(rows, plan.tracks, planned_trains(plan), plan_text,
                          _cost_lines(outcome.records, outcome, plan.tracks),
