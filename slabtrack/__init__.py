@@ -36,12 +36,12 @@ from slabtrack.models.parameters import ParameterSet
 from slabtrack.models.presets import PRESETS
 from slabtrack.models.presets import preset as _preset
 from slabtrack.models.scenario import load_scenario as _read_scenario
+from slabtrack.runners.api.paper import reproduce_paper
+from slabtrack.runners.api.resonance_map import DesignVerdict, ResonanceMap, resonance_map
+from slabtrack.runners.api.single_run import run
+from slabtrack.runners.api.sweep import SweepResult, SweepRow, cases, sweep
 from slabtrack.runners.engines.result import RunHistories, RunResult
 from slabtrack.runners.engines.summary import RunSummary
-from slabtrack.runners.map_result import DesignVerdict, ResonanceMap, resonance_map
-from slabtrack.runners.one_run import run
-from slabtrack.runners.paper_api import reproduce_paper
-from slabtrack.runners.sweep_result import SweepResult, SweepRow, cases, sweep
 from slabtrack.runners.track.profile import ProfileResult
 from slabtrack.runners.track_analyses import modes, profile, receptance, static
 

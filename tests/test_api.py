@@ -1,4 +1,4 @@
-"""The public API ``slabtrack`` (slabtrack/__init__.py, runners/one_run.py,
+"""The public API ``slabtrack`` (slabtrack/__init__.py, runners/api/single_run.py,
 runners/engines/summary.py).
 
 What is checked: ``run(...).summary.to_dict()`` equals the JSON that ``slabtrack run --format
@@ -551,10 +551,10 @@ def test_paper_plan_is_the_cli_plan(monkeypatch, tmp_path):
 
 
 @pytest.mark.parametrize("module, function, argv", [
-    ("sweep_result", "sweep", ["sweep", "--engine", "periodic", "--speeds", "200,250"]),
-    ("map_result", "resonance_map", ["map", "--engine", "periodic", "--speeds", "200,250",
+    ("api.sweep", "sweep", ["sweep", "--engine", "periodic", "--speeds", "200,250"]),
+    ("api.resonance_map", "resonance_map", ["map", "--engine", "periodic", "--speeds", "200,250",
                                      "--vary", "pads.k_p=6e7,7e7"]),
-    ("paper_api", "reproduce_paper", ["paper", "--quick", "--report-only"]),
+    ("api.paper", "reproduce_paper", ["paper", "--quick", "--report-only"]),
 ])
 def test_command_calls_its_api_function(monkeypatch, tmp_path, module, function, argv):
     # 'slabtrack sweep|map|paper' parse their options and call the public function, in the

@@ -302,8 +302,8 @@ def test_unreadable_list_is_cut_after_a_few_keys():
 
 
 def test_sweep_report_without_faults_has_no_warning(tmp_path):
+    from slabtrack.runners.api.sweep import SweepResult
     from slabtrack.runners.studies.sweep import SweepOutcome
-    from slabtrack.runners.sweep_result import SweepResult
 
     outcome = SweepOutcome(records=[], n_computed=0, n_reused=0, n_failed=0, wall_time_s=0.0)
     result = SweepResult.from_outcome([], outcome, None)

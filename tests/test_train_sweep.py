@@ -163,8 +163,8 @@ def test_a_scenarios_train_makes_the_sweep_cases_trains(tmp_path):
     the base set has the train and the cases' model is "train" (no --model)."""
     import argparse
 
+    from slabtrack.runners.api.single_run import run_model
     from slabtrack.runners.cli.options import sweep_parameters
-    from slabtrack.runners.one_run import run_model
     from slabtrack.runners.studies.cases import expand_cases
 
     path = tmp_path / "s.toml"

@@ -1,6 +1,6 @@
-"""The checks of the public API's arguments, shared by its modules (:mod:`runners.one_run`,
-:mod:`runners.sweep_result`, :mod:`runners.map_result`, :mod:`runners.track_analyses`,
-:mod:`runners.paper_api`).
+"""The checks of the public API's arguments, shared by its modules (:mod:`runners.api.single_run`,
+:mod:`runners.api.sweep`, :mod:`runners.api.resonance_map`, :mod:`runners.track_analyses`,
+:mod:`runners.api.paper`).
 
 Each check returns the argument as the engines take it or raises
 :class:`models.errors.InputError` in one line that names the argument as the API calls it

@@ -19,6 +19,7 @@ from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import MODELS
 from slabtrack.models.scenario import parse_overrides
 from slabtrack.postprocess.map_analysis import RESPONSES
+from slabtrack.runners.api.single_run import run_model
 from slabtrack.runners.cli.options import (
     add_engine_options,
     add_pool_options,
@@ -39,7 +40,6 @@ from slabtrack.runners.cli.options import (
     sweep_parameters,
 )
 from slabtrack.runners.cli.sweep_text import format_cross_check, format_unreadable
-from slabtrack.runners.one_run import run_model
 from slabtrack.runners.output_paths import output_dir
 from slabtrack.runners.studies.map_responses import check_axes, check_response, model_responses
 
@@ -109,7 +109,7 @@ def run_map_command(args: argparse.Namespace) -> int:
     out = output_dir(args.out)
 
     from slabtrack.models.layout import observation_warning
-    from slabtrack.runners.map_result import resonance_map
+    from slabtrack.runners.api.resonance_map import resonance_map
     from slabtrack.runners.studies.run_store import RUNS_DIR
     from slabtrack.runners.studies.sweep import SweepInterrupted
 

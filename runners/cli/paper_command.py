@@ -72,7 +72,7 @@ def run_paper(args: argparse.Namespace) -> int:
     out = output_dir(args.out)
 
     from slabtrack.models.layout import observation_warning
-    from slabtrack.runners.paper_api import reproduce_paper
+    from slabtrack.runners.api.paper import reproduce_paper
     from slabtrack.runners.studies.run_store import RUNS_DIR
 
     # --quick takes its own grid: with --adaptive too it is the quick plan (runners.studies.paper.

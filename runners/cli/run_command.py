@@ -27,6 +27,7 @@ from pathlib import Path
 from typing import Any
 
 from slabtrack.models.parameters import ENGINES, MODELS, ParameterSet
+from slabtrack.runners.api.single_run import run_model
 from slabtrack.runners.cli.options import (
     add_progress_option,
     add_time_limit_option,
@@ -41,7 +42,6 @@ from slabtrack.runners.engines.base import Estimate
 from slabtrack.runners.engines.case import Case, case_key
 from slabtrack.runners.engines.cost import max_hours_limit
 from slabtrack.runners.engines.registry import engine_for
-from slabtrack.runners.one_run import run_model
 from slabtrack.runners.output_paths import output_dir
 
 

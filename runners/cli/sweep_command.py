@@ -23,6 +23,7 @@ from typing import Any
 from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import MODELS
 from slabtrack.models.scenario import parse_overrides
+from slabtrack.runners.api.single_run import run_model
 from slabtrack.runners.cli.options import (
     SCHEDULER_HELP,
     add_engine_options,
@@ -42,7 +43,6 @@ from slabtrack.runners.cli.options import (
     sweep_parameters,
 )
 from slabtrack.runners.cli.sweep_text import format_outcome
-from slabtrack.runners.one_run import run_model
 from slabtrack.runners.output_paths import output_dir
 
 
@@ -101,10 +101,10 @@ def run_sweep_command(args: argparse.Namespace) -> int:
 
     from slabtrack.postprocess.speed_refinement import GridRule
     from slabtrack.postprocess.sweep_curves import write_sweep_curves
+    from slabtrack.runners.api.sweep import cases, sweep
     from slabtrack.runners.studies.folder_lock import folder_lock
     from slabtrack.runners.studies.run_store import RUNS_DIR, write_sweep_table
     from slabtrack.runners.studies.sweep import SweepInterrupted
-    from slabtrack.runners.sweep_result import cases, sweep
 
     runs = cases(base, run_model(base, args.model), speeds_kmh=speeds, vary=grid,
                  words="cli")

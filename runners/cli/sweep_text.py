@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
-    from slabtrack.runners.sweep_result import SweepResult
+    from slabtrack.runners.api.sweep import SweepResult
 
 UNREADABLE_SHOWN = 3
 """Keys of unreadable run files listed by :func:`format_unreadable` (the rest are counted)."""

@@ -59,7 +59,7 @@ class RunHistories:
 
 @dataclass(frozen=True, eq=False)
 class RunResult:
-    """The result of a run (:func:`runners.one_run.run`, an engine's ``run``): its
+    """The result of a run (:func:`runners.api.single_run.run`, an engine's ``run``): its
     typed summary, its histories, its files and a figure.
 
     Attributes
