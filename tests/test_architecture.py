@@ -19,6 +19,13 @@ a graph without loops, so every module can be read, imported and tested after th
 imports. A loop is a strongly connected component of more than one module (Tarjan); the loops
 that remain are listed in :data:`IMPORT_CYCLE_ALLOWED`, each with its reason; a new loop
 fails, and so does an entry that is no longer a loop.
+
+``test_layer_order``: the package is built in layers (:data:`LAYERS`: models, postprocess, the
+shared run paths, the track analyses, the engines, the studies, the API modules, the command
+line, ``slabtrack``); a module imports only modules of a lower layer or of its own (the longest
+prefix of its name decides), so two layers of one rank (the two engines) do not import each
+other. The imports against the order that remain are listed in :data:`LAYER_ORDER_ALLOWED`,
+each with its reason; a new one fails, and so does a stale entry.
 """
 
 from __future__ import annotations
@@ -332,3 +339,96 @@ def test_no_import_cycle():
     # an entry that is no longer a loop is stale: take it out so the list only shrinks
     stale = sorted(set(IMPORT_CYCLE_ALLOWED) - loops)
     assert not stale, f"allowed but no longer a loop, remove from IMPORT_CYCLE_ALLOWED: {stale}"
+
+
+LAYERS: dict[str, int] = {
+    "models": 0, "models.exudyn": 1, "models.periodic": 1,
+    "postprocess": 2,
+    "runners.output_paths": 3, "runners.in_process": 3,
+    "runners.track": 4,
+    "runners.engines": 5, "runners.engines.exudyn": 6, "runners.engines.periodic": 6,
+    "runners.studies": 7,
+    "runners.api": 8,
+    "runners.cli": 9,
+    "slabtrack": 10,
+}
+"""The layers of the package, lowest first: ``{prefix: rank}`` of the module names below
+``slabtrack`` (``slabtrack`` itself: the public API). A module belongs to the layer of its
+longest prefix; it imports modules of a lower rank, or of its own layer (the same prefix):
+two layers of one rank do not import each other (the Exudyn engine not the periodic one)."""
+
+LAYER_ORDER_ALLOWED: dict[str, str] = {
+    "slabtrack.runners.engines.cost -> slabtrack.runners.engines.exudyn.cost":
+        "type-only: the study sums name the Exudyn RunCost under TYPE_CHECKING (the loop of "
+        "IMPORT_CYCLE_ALLOWED); a plan-free RunCost protocol in engines/cost.py would remove it",
+}
+"""``"importer -> imported"`` of the imports against :data:`LAYERS` that remain, and why."""
+
+
+UNLAYERED_ALLOWED: dict[str, str] = {
+    "slabtrack.runners": "the package of the runners' layers, an empty ``__init__``",
+    "slabtrack.runners.track_analyses":
+        "the track analyses' API, moving to runners/api/track.py (issue 28, step 11)",
+}
+"""Modules in no layer of :data:`LAYERS` (the layer test passes over them), and why."""
+
+
+def layer_of(module: str) -> str | None:
+    """The prefix of :data:`LAYERS` that ``module`` (``slabtrack.x.y``) belongs to: the longest
+    one (``slabtrack.runners.engines.exudyn.plan`` -> ``runners.engines.exudyn``); None if
+    none."""
+    name = module.removeprefix("slabtrack.") if module != "slabtrack" else "slabtrack"
+    found = [p for p in LAYERS if name == p or name.startswith(p + ".")]
+    return max(found, key=len) if found else None
+
+
+def layer_violations(graph: dict[str, set[str]]) -> set[str]:
+    """``"importer -> imported"`` of every import of ``graph`` into a higher layer, or into
+    another layer of the same rank."""
+    found = set()
+    for module, imported in graph.items():
+        own = layer_of(module)
+        for target in imported:
+            theirs = layer_of(target)
+            if own is None or theirs is None:
+                continue
+            if LAYERS[theirs] > LAYERS[own] or (
+                    LAYERS[theirs] == LAYERS[own] and theirs != own):
+                found.add(f"{module} -> {target}")
+    return found
+
+
+def test_the_layers_take_the_longest_prefix_and_refuse_upward_imports():
+    assert layer_of("slabtrack") == "slabtrack"
+    assert layer_of("slabtrack.models.parameters") == "models"
+    assert layer_of("slabtrack.runners.engines.exudyn.plan") == "runners.engines.exudyn"
+    assert layer_of("slabtrack.runners.engines.registry") == "runners.engines"
+    assert layer_of("slabtrack.elsewhere") is None
+    graph = {"slabtrack.runners.api.sweep": {"slabtrack.runners.studies.sweep"},
+             "slabtrack.runners.studies.sweep": {"slabtrack.runners.api.sweep",
+                                                 "slabtrack.runners.studies.pool"},
+             "slabtrack.runners.engines.exudyn.solve": {
+                 "slabtrack.runners.engines.periodic.single", "slabtrack.models.layout"}}
+    assert layer_violations(graph) == {
+        "slabtrack.runners.studies.sweep -> slabtrack.runners.api.sweep",
+        "slabtrack.runners.engines.exudyn.solve -> slabtrack.runners.engines.periodic.single"}
+
+
+def test_every_module_has_a_layer():
+    unlayered = {m for m in import_graph() if layer_of(m) is None}
+    new = sorted(unlayered - set(UNLAYERED_ALLOWED))
+    assert not new, f"modules in no layer (put them in a layer's folder, or add one): {new}"
+    stale = sorted(set(UNLAYERED_ALLOWED) - unlayered)
+    assert not stale, f"no longer without a layer, remove from UNLAYERED_ALLOWED: {stale}"
+
+
+def test_layer_order():
+    found = layer_violations(import_graph())
+    new = sorted(found - set(LAYER_ORDER_ALLOWED))
+    assert not new, (
+        "imports against the layer order (a module imports the layers below its own; move "
+        f"what both need down, or pass it in): {new}")
+    # an entry that no longer imports against the order is stale: the list only shrinks
+    stale = sorted(set(LAYER_ORDER_ALLOWED) - found)
+    assert not stale, (
+        f"allowed but no longer against the order, remove from LAYER_ORDER_ALLOWED: {stale}")
