@@ -36,6 +36,7 @@ from slabtrack.models.parameters import ParameterSet
 from slabtrack.models.presets import PRESETS
 from slabtrack.models.presets import preset as _preset
 from slabtrack.models.scenario import load_scenario as _read_scenario
+from slabtrack.runners.api.track import modes, profile, receptance, static
 from slabtrack.runners.engines.result import RunHistories, RunResult
 from slabtrack.runners.engines.summary import RunSummary
 from slabtrack.runners.map_result import DesignVerdict, ResonanceMap, resonance_map
@@ -43,7 +44,6 @@ from slabtrack.runners.one_run import run
 from slabtrack.runners.paper_api import reproduce_paper
 from slabtrack.runners.sweep_result import SweepResult, SweepRow, cases, sweep
 from slabtrack.runners.track.profile import ProfileResult
-from slabtrack.runners.track_analyses import modes, profile, receptance, static
 
 __version__ = "0.2.0"
 

@@ -1,5 +1,5 @@
 """The checks of the public API's arguments, shared by its modules (:mod:`runners.one_run`,
-:mod:`runners.sweep_result`, :mod:`runners.map_result`, :mod:`runners.track_analyses`,
+:mod:`runners.sweep_result`, :mod:`runners.map_result`, :mod:`runners.api.track`,
 :mod:`runners.paper_api`).
 
 Each check returns the argument as the engines take it or raises
