@@ -448,7 +448,15 @@ def test_receptance_writes_the_cli_files(tiny, tmp_path, capsys):
                                   out_dir=tmp_path / "api")
     for name in ("receptance.csv", "receptance.png"):
         assert (tmp_path / "api" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes()
+    assert result.files == (tmp_path / "api" / "receptance.csv",
+                            tmp_path / "api" / "receptance.png")
     assert result.values.shape == (2, 20) and result.loss_factor == 0.05
+    # .plot(path) writes the command's PNG, .plot() returns its figure
+    assert result.plot(tmp_path / "plot.png") == tmp_path / "plot.png"
+    assert (tmp_path / "plot.png").read_bytes() == (tmp_path / "cli" / "receptance.png"
+                                                    ).read_bytes()
+    assert len(result.plot().axes) == 2
+    assert set(result.peaks) == {"slab on bearing", "rail on pads", "pinned-pinned"}
 
 
 @pytest.mark.slow
@@ -463,6 +471,10 @@ def test_profile_writes_the_cli_csv(tmp_path, capsys):
                                plot=True)
     assert (tmp_path / "api.csv").read_bytes() == (tmp_path / "cli.csv").read_bytes()
     assert (tmp_path / "api.png").read_bytes() == (tmp_path / "cli.png").read_bytes()
+    assert result.files == (tmp_path / "api.csv", tmp_path / "api.png")
+    assert result.plot(tmp_path / "plot.png") == tmp_path / "plot.png"
+    assert (tmp_path / "plot.png").read_bytes() == (tmp_path / "cli.png").read_bytes()
+    assert len(result.plot().axes) == 2  # the profile and its PSD
     lines = [line for line in (tmp_path / "api.csv").read_text().splitlines()
              if not line.startswith("#")]
     assert lines[0] == "x_m,r_m"
@@ -472,6 +484,7 @@ def test_profile_writes_the_cli_csv(tmp_path, capsys):
     assert result.rms_m == pytest.approx(float(np.sqrt(np.mean(data[:, 1] ** 2))), rel=1e-12)
     smooth = slabtrack.profile(length_m=2.0)
     assert not np.any(smooth.r_m) and smooth.max_dip_m == smooth.max_rise_m == 0.0
+    assert smooth.files == () and len(smooth.plot().axes) == 1  # r = 0: no PSD panel
 
 
 def test_params_and_analytic_are_the_cli_json(capsys):
@@ -502,6 +515,8 @@ def test_params_and_analytic_are_the_cli_json(capsys):
     (lambda: slabtrack.profile(length_m=1.0, start_m=math.inf), r"^start_m = inf: a position"),
     (lambda: slabtrack.profile(length_m=1.0, out="p.txt"), r"^out = 'p.txt': a file name"),
     (lambda: slabtrack.profile(length_m=1.0, plot=True), r"^plot = True: needs out"),
+    (lambda: slabtrack.profile(length_m=1.0, words="x"), r"^words = 'x': 'api'"),
+    (lambda: slabtrack.receptance(words=None), r"^words = None: 'api'"),
     (lambda: slabtrack.profile(slabtrack.preset("baseline").with_values(
         {"irregularity.kind": "harmonic", "irregularity.amplitude": 1e-4,
          "irregularity.wavelength": 0.05}), length_m=1e5),
@@ -574,6 +589,31 @@ def test_command_calls_its_api_function(monkeypatch, tmp_path, module, function,
     (options,) = seen
     assert options["words"] == "cli" and options.get("executor") is None
     assert function == "reproduce_paper" or options["jobs"] >= 1
+
+
+@pytest.mark.parametrize("function, argv, words", [
+    ("static", ["static"], None),
+    ("modes", ["modes", "--count", "3"], None),
+    ("receptance", ["receptance", "--points", "5", "--out", "OUT"], "cli"),
+    ("profile", ["profile", "--length", "2", "--out", "OUT/p.csv", "--plot"], "cli"),
+])
+def test_track_command_calls_its_api_function(monkeypatch, tmp_path, function, argv, words):
+    # 'slabtrack static|modes|receptance|profile' parse their options and call
+    # slabtrack.static|modes|receptance|profile, which write the files, in the command line's
+    # words where an error can name an option the API calls otherwise
+    from slabtrack.runners.api import track
+
+    seen = []
+
+    def record(*args, **options):
+        seen.append(options)
+        raise StopError
+
+    monkeypatch.setattr(track, function, record)
+    with pytest.raises(StopError):
+        cli.main([a.replace("OUT", str(tmp_path)) for a in argv])
+    (options,) = seen
+    assert options.get("words") == words
 
 
 @pytest.mark.slow

@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 import numbers
 from collections.abc import Sequence
+from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -20,7 +21,7 @@ import numpy as np
 
 from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import ParameterSet
-from slabtrack.runners.api.arguments import checked_params
+from slabtrack.runners.api.arguments import checked_params, checked_words
 from slabtrack.runners.track.limits import (
     DEFAULT_LOSS_FACTOR,
     MODES_COUNT_LIMIT,
@@ -126,7 +127,7 @@ def modes(params: ParameterSet | None = None, *, count: int | None = None,
 def receptance(params: ParameterSet | None = None, *,
                frequencies_hz: Sequence[float] | None = None,
                loss_factor: float = DEFAULT_LOSS_FACTOR,
-               out_dir: str | Path | None = None) -> ReceptanceResult:
+               out_dir: str | Path | None = None, words: str = "api") -> ReceptanceResult:
     """Vertical point receptance of the rail above a pad and at mid-span near the centre.
 
     Parameters
@@ -142,18 +143,21 @@ def receptance(params: ParameterSet | None = None, *,
         parameters' c_p and c_s always act).
     out_dir : str or pathlib.Path, optional
         Also write ``receptance.csv`` and ``receptance.png`` there, as ``slabtrack
-        receptance --out`` does.
+        receptance --out`` does (their paths in ``files``).
+    words : {"api", "cli"}
+        How errors name the output folder: ``out_dir``, or ``--out`` (what ``slabtrack
+        receptance`` passes).
 
     Returns
     -------
     runners.track.receptance.ReceptanceResult
         ``frequencies_hz``, ``values`` (complex w/F in m/N, one row per point),
-        ``magnitude``, ``phase_deg``.
+        ``magnitude``, ``phase_deg``, ``peaks``, ``files``, ``plot()``.
 
     Raises
     ------
     InputError
-        ``frequencies_hz``, ``loss_factor`` or ``out_dir`` not allowed, naming it.
+        ``frequencies_hz``, ``loss_factor``, ``out_dir`` or ``words`` not allowed, naming it.
     """
     from slabtrack.runners.output_paths import output_dir
     from slabtrack.runners.track.receptance import (
@@ -162,6 +166,7 @@ def receptance(params: ParameterSet | None = None, *,
     )
     from slabtrack.runners.track.receptance import receptance as track_receptance
 
+    out_name = {"api": "out_dir", "cli": "--out"}[checked_words(words)]
     params = checked_params(params)
     if frequencies_hz is None:
         freqs = default_frequencies()
@@ -176,15 +181,16 @@ def receptance(params: ParameterSet | None = None, *,
                              "finite frequencies in Hz > 0")
     loss_factor = _real("loss_factor", loss_factor, "a finite number >= 0", lambda v: v >= 0.0)
     if out_dir is not None:
-        output_dir(out_dir, "out_dir")
+        output_dir(out_dir, out_name)
     result = track_receptance(params, freqs, loss_factor)
     if out_dir is not None:
-        write_receptance(result, out_dir, "out_dir")
+        result = replace(result, files=write_receptance(result, out_dir, out_name))
     return result
 
 
 def profile(params: ParameterSet | None = None, *, length_m: float, start_m: float = 0.0,
-            out: str | Path | None = None, plot: bool = False) -> ProfileResult:
+            out: str | Path | None = None, plot: bool = False, words: str = "api"
+            ) -> ProfileResult:
     """The rail irregularity profile r(x) that a run of ``params`` would use (its
     ``[irregularity]`` table), sampled from ``start_m`` over ``length_m``.
 
@@ -202,22 +208,28 @@ def profile(params: ParameterSet | None = None, *, length_m: float, start_m: flo
     plot : bool
         With ``out``: also the PNG of the same stem (the profile and its PSD against the
         target spectrum).
+    words : {"api", "cli"}
+        How errors name the length, the range and the output file: as these arguments, or
+        as ``slabtrack profile``'s ``--length``, ``--start``, ``--out`` (what it passes).
 
     Returns
     -------
     runners.track.profile.ProfileResult
         ``x_m``, ``r_m`` (m; r > 0 a dip), ``rms_m``, ``max_dip_m``, ``max_rise_m``,
-        ``write_csv()``, ``plot()``.
+        ``files`` (those written), ``write_csv()``, ``plot()``.
 
     Raises
     ------
     InputError
-        ``length_m``, ``start_m``, ``out`` or ``plot`` not allowed, or a file profile that
-        does not cover the range, naming it.
+        ``length_m``, ``start_m``, ``out``, ``plot`` or ``words`` not allowed, a file
+        profile that does not cover the range, or ``out`` not writable, naming it.
     """
     from slabtrack.runners.output_paths import output_file
-    from slabtrack.runners.track.profile import rail_profile
+    from slabtrack.runners.track.profile import CLI_NAMES, rail_profile
 
+    names = {"api": {"length": "length_m", "range": "the profile from start_m over length_m",
+                     "out": "out"},
+             "cli": CLI_NAMES}[checked_words(words)]
     params = checked_params(params)
     length_m = _real("length_m", length_m, "the profile length in m (a finite number > 0)",
                      lambda v: v > 0.0)
@@ -228,13 +240,15 @@ def profile(params: ParameterSet | None = None, *, length_m: float, start_m: flo
         raise InputError("plot = True: needs out, the CSV file the PNG goes beside")
     if out is not None:
         if Path(out).suffix.lower() != ".csv":
-            raise InputError(f"out = {str(out)!r}: a file name ending in .csv")
-        output_file(out, "out")
-    result = rail_profile(params, start_m, length_m,
-                          names={"length": "length_m",
-                                 "range": "the profile from start_m over length_m"})
-    if out is not None:
-        result.write_csv(out)
+            raise InputError(f"{names['out']} = {str(out)!r}: a file name ending in .csv")
+        output_file(Path(out), names["out"])
+    result = rail_profile(params, start_m, length_m, names=names)
+    if out is None:
+        return result
+    try:
+        files = (result.write_csv(out),)
         if plot:
-            result.plot(Path(out).with_suffix(".png"))
-    return result
+            files += (result.plot(Path(out).with_suffix(".png")),)
+    except OSError as exc:
+        raise InputError(f"{names['out']} = {str(out)!r}: cannot write ({exc})") from None
+    return replace(result, files=files)

@@ -1,7 +1,8 @@
 """``slabtrack profile``: write the rail irregularity profile of a parameter set (issue 9).
 
-Registered by :mod:`runners.cli` through :func:`register`; the profile and its files are
-:mod:`runners.track.profile`'s (also :func:`slabtrack.profile`). The profile is the one a run
+Registered by :mod:`runners.cli` through :func:`register`; it parses the options and calls
+:func:`slabtrack.profile` (:mod:`runners.api.track`, errors in the command line's words),
+which writes the files, and prints what it wrote. The profile is the one a run
 would use (:func:`models.irregularity.make_profile` of the ``[irregularity]`` table), from
 ``--start`` to ``--start + --length``, written as CSV ``x_m,r_m`` (r > 0: a dip), which
 ``irregularity.kind = "file"`` reads back. With ``--plot`` a PNG of the same stem shows the
@@ -12,12 +13,10 @@ from __future__ import annotations
 
 import argparse
 import math
-from pathlib import Path
 from typing import Any
 
 from slabtrack.models.errors import InputError
 from slabtrack.runners.cli.options import parameters_from_args
-from slabtrack.runners.output_paths import output_file
 
 
 def register(subparsers: Any, common: argparse.ArgumentParser) -> None:
@@ -51,8 +50,9 @@ def _number(option: str, text: str | None, allowed: str, ok: Any) -> float:
 
 
 def run_profile(args: argparse.Namespace) -> int:
-    """Handler of ``slabtrack profile``."""
-    from slabtrack.runners.track.profile import rail_profile
+    """Handler of ``slabtrack profile``: the options, :func:`slabtrack.profile` with ``out``
+    (and ``plot``), what it wrote."""
+    from slabtrack.runners.api.track import profile
 
     params = parameters_from_args(args)
     length = _number("--length", args.length, "the profile length in m (a finite number > 0)",
@@ -61,20 +61,13 @@ def run_profile(args: argparse.Namespace) -> int:
                     lambda v: True)
     if args.out is None:
         raise InputError("--out: missing; give the output CSV file, e.g. --out profile.csv")
-    out = Path(args.out)
-    if out.suffix.lower() != ".csv":
-        raise InputError(f"--out = {args.out!r}: a file name ending in .csv")
-    output_file(out)
-    result = rail_profile(params, start, length)
-    try:
-        csv_path = result.write_csv(out)
-        png_path = result.plot(out.with_suffix(".png")) if args.plot else None
-    except OSError as exc:
-        raise InputError(f"--out = {args.out!r}: cannot write ({exc})") from None
+    result = profile(params, length_m=length, start_m=start, out=args.out, plot=args.plot,
+                     words="cli")
+    csv_path, *png_paths = result.files
     print(f"wrote {csv_path}: {result.x_m.size} samples, x = {start:g} to {start + length:g} "
           f"m, kind {params.irregularity.kind}, r rms {result.rms_m * 1e3:.4g} mm, largest "
           f"dip {result.max_dip_m * 1e3:.4g} mm, largest rise "
           f"{result.max_rise_m * 1e3:.4g} mm")
-    if png_path is not None:
-        print(f"wrote {png_path}")
+    for path in png_paths:
+        print(f"wrote {path}")
     return 0

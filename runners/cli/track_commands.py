@@ -1,8 +1,9 @@
 """``slabtrack static | modes | receptance``: analyses of the track alone (issue 3).
 
-Registered by :mod:`runners.cli` through :func:`register`. The computations are in
-:mod:`runners.track.static`, :mod:`runners.track.modes` and :mod:`runners.track.receptance`;
-this module parses and checks the options, prints tables or JSON and writes files.
+Registered by :mod:`runners.cli` through :func:`register`. Each command parses and checks
+its options, calls :func:`slabtrack.static`, :func:`slabtrack.modes` or
+:func:`slabtrack.receptance` (:mod:`runners.api.track`; the receptance's files through its
+``out_dir``, errors in the command line's words) and prints the result as a table or JSON.
 Deflection is reported positive down, pad force compressive positive.
 """
 
@@ -16,7 +17,6 @@ from typing import Any
 from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.runners.cli.options import parameters_from_args
-from slabtrack.runners.output_paths import output_dir
 from slabtrack.runners.track.limits import MODES_COUNT_LIMIT, MODES_FMAX_LIMIT_HZ
 
 
@@ -92,8 +92,9 @@ def _whole(option: str, text: str, low: int, high: int | None = None) -> int:
 # -- static ------------------------------------------------------------------------------------
 
 def run_static(args: argparse.Namespace) -> int:
-    """Handler of ``slabtrack static``."""
-    from slabtrack.runners.track.static import static_response
+    """Handler of ``slabtrack static``: the options, :func:`slabtrack.static`, its table or
+    JSON."""
+    from slabtrack.runners.api.track import static
 
     params = parameters_from_args(args)
     load = None if args.load is None else _number(
@@ -102,7 +103,7 @@ def run_static(args: argparse.Namespace) -> int:
     at = None if args.at is None else _number(
         "--at", args.at, f"a position on the rail in m, 0 to {length:g}",
         lambda v: 0.0 <= v <= length)
-    result = static_response(params, load, at)
+    result = static(params, load_n=load, at_m=at)
     if args.format == "json":
         print(json.dumps(result.to_dict(), indent=2))
         return 0
@@ -125,20 +126,21 @@ def run_static(args: argparse.Namespace) -> int:
 # -- modes -------------------------------------------------------------------------------------
 
 def run_modes(args: argparse.Namespace) -> int:
-    """Handler of ``slabtrack modes``."""
-    from slabtrack.runners.track.modes import track_modes
+    """Handler of ``slabtrack modes``: the options, :func:`slabtrack.modes`, its families,
+    modes or JSON."""
+    from slabtrack.runners.api.track import modes
 
     params = parameters_from_args(args)
     if args.count is not None and args.fmax is not None:
         raise InputError("--count and --fmax: give one (the lowest N modes, or every mode up "
                          "to a frequency)")
     if args.count is not None:
-        result = track_modes(params, count=_whole("--count", args.count, 1, MODES_COUNT_LIMIT))
+        result = modes(params, count=_whole("--count", args.count, 1, MODES_COUNT_LIMIT))
     else:
         f_max = None if args.fmax is None else _number(
             "--fmax", args.fmax, f"a frequency in Hz, > 0 and <= {MODES_FMAX_LIMIT_HZ:g}",
             lambda v: 0.0 < v <= MODES_FMAX_LIMIT_HZ)
-        result = track_modes(params, f_max_hz=f_max)
+        result = modes(params, f_max_hz=f_max)
     if args.format == "json":
         print(json.dumps(result.to_dict(), indent=2))
         return 0
@@ -166,13 +168,10 @@ def run_modes(args: argparse.Namespace) -> int:
 # -- receptance --------------------------------------------------------------------------------
 
 def run_receptance(args: argparse.Namespace) -> int:
-    """Handler of ``slabtrack receptance``."""
-    from slabtrack.postprocess.receptance_plot import receptance_peaks
-    from slabtrack.runners.track.receptance import (
-        default_frequencies,
-        receptance,
-        write_receptance,
-    )
+    """Handler of ``slabtrack receptance``: the options, :func:`slabtrack.receptance` with
+    ``out_dir`` (the CSV and the PNG), its peaks and files."""
+    from slabtrack.runners.api.track import receptance
+    from slabtrack.runners.track.receptance import default_frequencies
 
     params: ParameterSet = parameters_from_args(args)
     f_min = _number("--fmin", args.fmin, "a frequency in Hz > 0", lambda v: v > 0.0)
@@ -181,12 +180,11 @@ def run_receptance(args: argparse.Namespace) -> int:
     points = _whole("--points", args.points, 2, 100000)
     eta = _number("--loss-factor", args.loss_factor, "a finite number >= 0",
                   lambda v: v >= 0.0)
-    output_dir(args.out)
-    result = receptance(params, default_frequencies(f_min, f_max, points), eta)
-    csv_path, png_path = write_receptance(result, args.out)
-    for name, peak in receptance_peaks(result).items():
+    result = receptance(params, frequencies_hz=default_frequencies(f_min, f_max, points),
+                        loss_factor=eta, out_dir=args.out, words="cli")
+    for name, peak in result.peaks.items():
         text = f"{peak[0]:.1f} Hz, |H| = {peak[1]:.4g} m/N" if peak else "not found"
         print(f"{name}: {text}")
-    print(f"wrote {csv_path}")
-    print(f"wrote {png_path}")
+    for path in result.files:
+        print(f"wrote {path}")
     return 0

@@ -14,7 +14,7 @@ import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -27,8 +27,9 @@ if TYPE_CHECKING:
 NONE_SPACING_M = 0.1
 """Sample spacing of the written profile for ``kind = "none"`` (m): zeros, a template."""
 
-CLI_NAMES = {"length": "--length", "range": "the profile from --start over --length"}
-"""What the command line calls the length and the range in errors."""
+CLI_NAMES = {"length": "--length", "range": "the profile from --start over --length",
+             "out": "--out"}
+"""What the command line calls the length, the range and the output file in errors."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -45,12 +46,16 @@ class ProfileResult:
         The vertical irregularity r there (m; r > 0: a dip, the running surface lower).
     profile : models.irregularity.Profile
         The profile itself (callable at any position of its range).
+    files : tuple of pathlib.Path
+        The CSV and, with ``plot=True``, the PNG that :func:`slabtrack.profile` wrote
+        (``out``), else empty.
     """
 
     params: ParameterSet
     x_m: np.ndarray
     r_m: np.ndarray
     profile: Profile
+    files: tuple[Path, ...] = ()
 
     @property
     def rms_m(self) -> float:
@@ -92,20 +97,30 @@ class ProfileResult:
         ]
         return write_profile_csv(Path(path), self.x_m, self.r_m, header)
 
-    def plot(self, path: str | Path) -> Path:
-        """Write the PNG of ``slabtrack profile --plot``: r over x and, unless r is
-        identically zero, its estimated PSD against the target S(Ω).
+    def plot(self, path: str | Path | None = None) -> Any:
+        """The picture that ``slabtrack profile --plot`` writes as a PNG: r over x and,
+        unless r is identically zero, its estimated PSD against the target S(Ω).
 
         Parameters
         ----------
-        path : str or pathlib.Path
-            The PNG file.
+        path : str or pathlib.Path, optional
+            Where to write it as a PNG.
 
         Returns
         -------
-        pathlib.Path
+        matplotlib.figure.Figure or pathlib.Path
+            The figure, or with ``path`` the path written.
+
+        Examples
+        --------
+        >>> slabtrack.profile(length_m=50.0).plot("profile.png")  # doctest: +SKIP
         """
-        return _plot(Path(path), self.profile, self.x_m, self.r_m)
+        from slabtrack.postprocess.profile_plot import plot_profile, profile_figure
+
+        args, title = _picture(self.profile, self.x_m, self.r_m)
+        if path is None:
+            return profile_figure(*args, title=title)
+        return plot_profile(Path(path), *args, title=title)
 
 
 def rail_profile(params: ParameterSet, start_m: float, length_m: float,
@@ -155,10 +170,11 @@ def output_positions(profile: Profile, start: float, end: float,
     return np.linspace(start, end, intervals + 1)
 
 
-def _plot(path: Path, profile: Profile, x: np.ndarray, r: np.ndarray) -> Path:
-    """The PNG of ``slabtrack profile --plot``; PSD panel unless r is identically zero."""
+def _picture(profile: Profile, x: np.ndarray, r: np.ndarray) -> tuple[tuple[Any, ...], str]:
+    """The arguments after ``path`` (but the title) of
+    :func:`postprocess.profile_plot.plot_profile` for ``slabtrack profile --plot``, and the
+    title; a PSD panel unless r is identically zero."""
     from slabtrack.models.irregularity import estimate_psd
-    from slabtrack.postprocess.profile_plot import plot_profile
 
     params = profile.params
     estimate = target = None
@@ -181,5 +197,5 @@ def _plot(path: Path, profile: Profile, x: np.ndarray, r: np.ndarray) -> Path:
             "psd": f"PSD {params.psd}, seed {params.seed}, wavelengths "
                    f"{params.wavelength_min:g}-{params.wavelength_max:g} m",
             "file": f"file {params.file}"}[profile.kind]
-    return plot_profile(path, x, r, estimate, target, profile.band, line_at,
-                        title=f"rail irregularity (r > 0: dip), {what}")
+    return ((x, r, estimate, target, profile.band, line_at),
+            f"rail irregularity (r > 0: dip), {what}")

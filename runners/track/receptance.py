@@ -7,6 +7,7 @@ import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import scipy.sparse.linalg as spla
@@ -42,6 +43,11 @@ class ReceptanceResult:
         Structural loss factor η: K is replaced by (1 + iη) K (-).
     damping : str
         Description of the damping used.
+    versions : dict of str to str
+        Versions of Exudyn, NumPy and SciPy that computed it.
+    files : tuple of pathlib.Path
+        ``receptance.csv`` and ``receptance.png`` when they were written
+        (:func:`slabtrack.receptance` with ``out_dir``), else empty.
     """
 
     params: ParameterSet
@@ -52,6 +58,7 @@ class ReceptanceResult:
     loss_factor: float
     damping: str
     versions: dict[str, str] = field(default_factory=dict)
+    files: tuple[Path, ...] = ()
 
     @property
     def magnitude(self) -> np.ndarray:
@@ -62,6 +69,42 @@ class ReceptanceResult:
     def phase_deg(self) -> np.ndarray:
         """Phase of w/F (degrees, 0 at quasi-static), shape (n_points, n_freq)."""
         return np.degrees(np.angle(self.values))
+
+    @property
+    def peaks(self) -> dict[str, tuple[float, float] | None]:
+        """The slab-on-bearing, rail-on-pads and pinned-pinned peaks, (f in Hz, |w/F| in
+        m/N) or None where not found, as ``slabtrack receptance`` prints and marks them
+        (:func:`postprocess.receptance_plot.receptance_peaks`)."""
+        from slabtrack.postprocess.receptance_plot import receptance_peaks
+
+        return receptance_peaks(self)
+
+    def plot(self, path: str | Path | None = None) -> Any:
+        """The |w/F| and phase over frequency with the marked peaks that ``slabtrack
+        receptance`` writes as ``receptance.png``.
+
+        Parameters
+        ----------
+        path : str or pathlib.Path, optional
+            Where to write it as a PNG.
+
+        Returns
+        -------
+        matplotlib.figure.Figure or pathlib.Path
+            The figure, or with ``path`` the path written.
+
+        Examples
+        --------
+        >>> slabtrack.receptance().plot("receptance.png")  # doctest: +SKIP
+        """
+        from slabtrack.postprocess.receptance_plot import plot_receptance, receptance_figure
+
+        args = (self.frequencies_hz, dict(zip(self.point_names, self.values)), self.peaks)
+        title = (f"rail receptance, k_p = {self.params.pads.k_p:g} N/m, "
+                 f"k_s = {self.params.slab.k_s:g} N/m², η = {self.loss_factor:g}")
+        if path is None:
+            return receptance_figure(*args, title=title)
+        return plot_receptance(path, *args, title=title)
 
 
 def default_frequencies(f_min: float = 10.0, f_max: float = 3000.0,
@@ -124,15 +167,11 @@ def write_receptance(result: ReceptanceResult, out_dir: str | Path, option: str 
                      ) -> tuple[Path, Path]:
     """Write ``receptance.csv`` and ``receptance.png`` (what ``slabtrack receptance`` writes)
     into ``out_dir``, checked first (errors name ``option``); return both paths."""
-    from slabtrack.postprocess.receptance_plot import (
-        plot_receptance,
-        receptance_peaks,
-        write_receptance_csv,
-    )
+    from slabtrack.postprocess.receptance_plot import write_receptance_csv
 
     out = output_dir(out_dir, option)
     out.mkdir(parents=True, exist_ok=True)
-    peaks = receptance_peaks(result)
+    peaks = result.peaks
     named = dict(zip(result.point_names, result.values))
     header = [
         "slabtrack receptance: rail vertical point receptance w/F (m/N), both positive down",
@@ -144,8 +183,4 @@ def write_receptance(result: ReceptanceResult, out_dir: str | Path, option: str 
     ]
     csv_path = write_receptance_csv(out / "receptance.csv", result.frequencies_hz, named,
                                     header)
-    png_path = plot_receptance(
-        out / "receptance.png", result.frequencies_hz, named, peaks,
-        title=f"rail receptance, k_p = {result.params.pads.k_p:g} N/m, "
-              f"k_s = {result.params.slab.k_s:g} N/m², η = {result.loss_factor:g}")
-    return csv_path, png_path
+    return csv_path, result.plot(out / "receptance.png")
