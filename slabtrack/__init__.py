@@ -40,10 +40,10 @@ from slabtrack.runners.api.paper import reproduce_paper
 from slabtrack.runners.api.resonance_map import DesignVerdict, ResonanceMap, resonance_map
 from slabtrack.runners.api.single_run import run
 from slabtrack.runners.api.sweep import SweepResult, SweepRow, cases, sweep
+from slabtrack.runners.api.track import modes, profile, receptance, static
 from slabtrack.runners.engines.result import RunHistories, RunResult
 from slabtrack.runners.engines.summary import RunSummary
 from slabtrack.runners.track.profile import ProfileResult
-from slabtrack.runners.track_analyses import modes, profile, receptance, static
 
 __version__ = "0.2.0"
 

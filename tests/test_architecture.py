@@ -367,8 +367,6 @@ LAYER_ORDER_ALLOWED: dict[str, str] = {
 
 UNLAYERED_ALLOWED: dict[str, str] = {
     "slabtrack.runners": "the package of the runners' layers, an empty ``__init__``",
-    "slabtrack.runners.track_analyses":
-        "the track analyses' API, moving to runners/api/track.py (issue 28, step 11)",
 }
 """Modules in no layer of :data:`LAYERS` (the layer test passes over them), and why."""
 

@@ -1,5 +1,5 @@
 """The checks of the public API's arguments, shared by its modules (:mod:`runners.api.single_run`,
-:mod:`runners.api.sweep`, :mod:`runners.api.resonance_map`, :mod:`runners.track_analyses`,
+:mod:`runners.api.sweep`, :mod:`runners.api.resonance_map`, :mod:`runners.api.track`,
 :mod:`runners.api.paper`).
 
 Each check returns the argument as the engines take it or raises
