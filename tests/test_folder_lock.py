@@ -25,7 +25,10 @@ DEADLINE_S = 120.0
 """Longest wait for the holder subprocess to start, take the lock or end."""
 
 HOLDER = """
+import signal
 import sys
+# a holder started from a background job inherits SIGINT ignored: take Ctrl-C as a user would
+signal.signal(signal.SIGINT, signal.default_int_handler)
 from slabtrack.runners.studies.folder_lock import folder_lock
 with folder_lock(sys.argv[1]):
     print("held", flush=True)
