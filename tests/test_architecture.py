@@ -344,7 +344,7 @@ def test_no_import_cycle():
 LAYERS: dict[str, int] = {
     "models": 0, "models.exudyn": 1, "models.periodic": 1,
     "postprocess": 2,
-    "runners.output_paths": 3, "runners.in_process": 3,
+    "runners.output_paths": 3, "runners.in_process": 3, "runners.versions": 3,
     "runners.track": 4,
     "runners.engines": 5, "runners.engines.exudyn": 6, "runners.engines.periodic": 6,
     "runners.studies": 7,

@@ -14,10 +14,11 @@ from typing import Any
 
 import numpy as np
 
-from slabtrack.runners.engines.exudyn.solve import versions
+from slabtrack.runners.engines.exudyn.solve import RESULT_LIBRARIES
 from slabtrack.runners.engines.registry import engine, engine_for, engine_of
 from slabtrack.runners.studies.cases import SCHEMA_VERSION, Case
 from slabtrack.runners.studies.pool import progress_reporter
+from slabtrack.runners.versions import library_versions
 
 
 def software_versions() -> dict[str, str]:
@@ -28,7 +29,8 @@ def software_versions() -> dict[str, str]:
         own = metadata.version("slabtrack")
     except metadata.PackageNotFoundError:
         own = "unknown"
-    return {"slabtrack": own, "python": platform.python_version(), **versions()}
+    return {"slabtrack": own, "python": platform.python_version(),
+            **library_versions(*RESULT_LIBRARIES)}
 
 
 def run_case(case: Case, save_series: bool = False, progress_dir: Path | None = None,

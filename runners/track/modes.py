@@ -24,10 +24,11 @@ from slabtrack.models.errors import InputError, SimulationError
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.postprocess.mode_families import ModeFamily, mode_families
 from slabtrack.runners.track.system import (
+    TRACK_LIBRARIES,
     Assembled,
     assemble,
-    track_versions,
 )
+from slabtrack.runners.versions import library_versions
 
 MODE_LABELS = ("slab bounce", "slab pitch", "slab bending", "rail on pads", "rail bending",
                "pinned-pinned", "rail end")
@@ -393,6 +394,6 @@ def track_modes(params: ParameterSet, count: int | None = None,
         params=params, frequencies_hz=np.sqrt(np.abs(vals)) / (2.0 * math.pi),
         labels=tuple(label_mode(e) for e in energies), energies=energies,
         rail_x=asm.handles.rail_x.copy(), rail_shapes=vecs[asm.rail_w, :].T.copy(),
-        method=method, n_coordinates=n, versions=track_versions(),
+        method=method, n_coordinates=n, versions=library_versions(*TRACK_LIBRARIES),
         f_max_hz=f_max_hz if count is None else None,
         solve_time_s=time.perf_counter() - t0)

@@ -18,9 +18,10 @@ from slabtrack.models.parameters import ParameterSet
 from slabtrack.runners.output_paths import output_dir
 from slabtrack.runners.track.limits import DEFAULT_LOSS_FACTOR
 from slabtrack.runners.track.system import (
+    TRACK_LIBRARIES,
     assemble,
-    track_versions,
 )
+from slabtrack.runners.versions import library_versions
 
 
 @dataclass(frozen=True, eq=False)
@@ -160,7 +161,7 @@ def receptance(params: ParameterSet, freqs: np.ndarray | None = None,
     return ReceptanceResult(params=params, frequencies_hz=f, points_m=points,
                             point_names=("above_pad", "mid_span"), values=values,
                             loss_factor=float(loss_factor), damping=damping,
-                            versions=track_versions())
+                            versions=library_versions(*TRACK_LIBRARIES))
 
 
 def write_receptance(result: ReceptanceResult, out_dir: str | Path, option: str = "--out"

@@ -19,14 +19,15 @@ from slabtrack.models.exudyn.track import TrackHandles, build_track, observation
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.runners.track.static_solve import solve_static
 from slabtrack.runners.track.system import (
+    TRACK_LIBRARIES,
     bearing_reaction,
     check_position,
     interpolate,
     new_system,
     node_indices,
     static_settings,
-    track_versions,
 )
+from slabtrack.runners.versions import library_versions
 
 
 @dataclass(frozen=True, eq=False)
@@ -176,4 +177,4 @@ def static_response(params: ParameterSet, load_n: float | None = None,
         rail_x=handles.rail_x.copy(), rail_deflection=-w_rail, rail_slope=-th_rail,
         pad_x=handles.pad_x.copy(),
         pad_force=pad_force, n_coordinates=int(mbs.systemData.ODE2Size()),
-        build_time_s=t1 - t0, solve_time_s=t2 - t1, versions=track_versions())
+        build_time_s=t1 - t0, solve_time_s=t2 - t1, versions=library_versions(*TRACK_LIBRARIES))

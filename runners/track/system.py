@@ -23,9 +23,9 @@ from slabtrack.models.parameters import ParameterSet
 from slabtrack.postprocess.impact import hermite_interpolate
 from slabtrack.runners.track.console import exudyn_console
 
-
-def track_versions() -> dict[str, str]:
-    return {"exudyn": exu.__version__, "numpy": np.__version__}
+TRACK_LIBRARIES = ("exudyn", "numpy")
+"""The libraries the analyses of the track alone depend on, whose versions their results
+record (:func:`runners.versions.library_versions`)."""
 
 
 def new_system() -> tuple[Any, Any]:

@@ -34,13 +34,11 @@ from slabtrack.runners.engines.exudyn.plan import RunPlan, plan_run
 from slabtrack.runners.engines.exudyn.result import ExudynResult
 from slabtrack.runners.track.console import exudyn_console
 from slabtrack.runners.track.static_solve import solve_static
+from slabtrack.runners.versions import library_versions
 
-
-def versions() -> dict[str, str]:
-    """Versions of the software a result depends on."""
-    import scipy
-
-    return {"exudyn": exu.__version__, "numpy": np.__version__, "scipy": scipy.__version__}
+RESULT_LIBRARIES = ("exudyn", "numpy", "scipy")
+"""The libraries an Exudyn run's result depends on, whose versions it records
+(:func:`runners.versions.library_versions`)."""
 
 
 def _settings(params: ParameterSet, plan: RunPlan) -> exu.SimulationSettings:
@@ -322,7 +320,8 @@ def simulate(params: ParameterSet, model: str, speed_kmh: float,
         body_names=recorder.body_names, body_disp=recorder.disp[:n].copy(),
         body_pitch=recorder.pitch[:n].copy(), body_acc=recorder.acc[:n].copy(),
         n_coordinates=int(sd.ODE2Size()), wall_time_s=time.perf_counter() - wall0,
-        versions=versions(), n_algebraic=int(sd.AEsize()), solver_timers_s=timers)
+        versions=library_versions(*RESULT_LIBRARIES), n_algebraic=int(sd.AEsize()),
+        solver_timers_s=timers)
 
 
 TIMER_PARTS = ("factorization", "jacobianODE2", "jacobianAE", "ODE2RHS", "AERHS",

@@ -20,9 +20,8 @@ import dataclasses
 import math
 from typing import Any
 
-import numpy as np
-
 from slabtrack.runners.engines.periodic.result import PeriodicResult
+from slabtrack.runners.versions import library_versions
 
 ENGINE = "periodic"
 """Value of ``solver.engine`` and of the summary's ``engine`` for this engine."""
@@ -48,13 +47,6 @@ TIME_DOMAIN_ONLY = {
 }
 """Groups of Exudyn summary keys that a periodic summary leaves out, each with the reason
 (written into the summary as ``time_domain_only``)."""
-
-
-def versions() -> dict[str, str]:
-    """Versions of the software a periodic result depends on (no Exudyn)."""
-    import scipy
-
-    return {"numpy": np.__version__, "scipy": scipy.__version__}
 
 
 def _tangency(result: PeriodicResult) -> dict[str, Any] | None:
@@ -126,5 +118,5 @@ def periodic_summary(result: PeriodicResult) -> dict[str, Any]:
         "wall_time_s": result.wall_time_s,
         "time_domain_only": dict(TIME_DOMAIN_ONLY),
         "parameters": result.params.to_dict(),
-        "versions": versions(),
+        "versions": library_versions("numpy", "scipy"),
     }
