@@ -1,6 +1,7 @@
 """``slabtrack analytic``: the paper's analytical resonant speeds (Eqs. 20-22, Tables 2-3),
 or, with a train (``--train NAME`` or a ``[train]`` table), the resonance families where the
-train's and the track's spacings meet the track's frequencies (:mod:`models.train_resonance`)."""
+train's and the track's spacings meet the track's frequencies: :func:`slabtrack.analytic` and
+:func:`slabtrack.train_resonances` (:mod:`runners.api.analytic`) per ``--kp`` value."""
 
 from __future__ import annotations
 
@@ -8,10 +9,9 @@ import argparse
 import json
 from typing import Any
 
-from slabtrack.models.analytical import resonance_estimate
 from slabtrack.models.errors import InputError, ParameterError
-from slabtrack.models.units import kmh_to_ms
 from slabtrack.postprocess.analytic_table import estimate_record
+from slabtrack.runners.api.analytic import TRAIN_SPEED_RANGE_KMH, analytic, train_resonances
 from slabtrack.runners.cli.options import (
     add_train_option,
     check_distinct,
@@ -37,7 +37,7 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
     p.set_defaults(func=run_analytic)
 
 
-TRAIN_SPEED_RANGE = "50:500"
+TRAIN_SPEED_RANGE = "{:g}:{:g}".format(*TRAIN_SPEED_RANGE_KMH)
 """Default ``--speed-range`` (km/h) of a train's resonance families: line speeds."""
 
 
@@ -80,7 +80,7 @@ def run_analytic(args: argparse.Namespace) -> int:
             raise ParameterError("--kp", k_p, exc.allowed) from None
     if params.train is not None:
         return _print_train_families(args, sets, n_max)
-    estimates = [resonance_estimate(p, n_max) for p in sets]
+    estimates = [analytic(p, n_max) for p in sets]
     if args.format == "json":
         records = []
         for est, p in zip(estimates, sets):
@@ -128,11 +128,8 @@ def format_table(estimates: list[Any], EI: float, m_r: float) -> str:
 
 def _print_train_families(args: argparse.Namespace, sets: list[Any], n_max: int) -> int:
     """The train's resonance families per k_p, as a table or JSON (one record per k_p)."""
-    from slabtrack.models.train_resonance import train_resonances
-
     lo, hi = parse_speed_range(args.speed_range or TRAIN_SPEED_RANGE, "--speed-range")
-    results = [train_resonances(p, p.train, kmh_to_ms(lo), kmh_to_ms(hi), n_max)
-               for p in sets]
+    results = [train_resonances(p, speed_range_kmh=(lo, hi), n_max=n_max) for p in sets]
     if args.format == "json":
         records = []
         for res, p in zip(results, sets):

@@ -31,8 +31,13 @@ from slabtrack.runners.cli.options import (
 
 
 def register(subparsers, common: argparse.ArgumentParser) -> None:
-    p = subparsers.add_parser("bench", parents=[common],
-                              help="time single runs of the sprung-mass and vehicle models")
+    p = subparsers.add_parser(
+        "bench", parents=[common],
+        help="time single runs of the sprung-mass and vehicle models",
+        description="A developer's command: it times the engines (each against the engine it "
+                    "cross-checks, the HSLM family, Exudyn's timers, the paper reproduction) "
+                    "through runners/studies/bench.py and has no function in the Python API "
+                    "(import slabtrack). The times are measured, never asserted.")
     p.add_argument("--models", nargs="+", choices=("sprung", "vehicle", "force"),
                    help=f"the models timed (default {' '.join(DEFAULT_MODELS)})")
     p.add_argument("--speeds", nargs="+", metavar="KMH",

@@ -1,4 +1,7 @@
-"""``slabtrack params`` and ``slabtrack presets``: show the fully resolved parameter set."""
+"""``slabtrack params`` and ``slabtrack presets``: show the fully resolved parameter set
+(:func:`slabtrack.describe` as JSON, :func:`slabtrack.to_toml` as a scenario file, or a
+table with units) and the presets (:func:`slabtrack.preset_descriptions`), from
+:mod:`runners.api.parameters`."""
 
 from __future__ import annotations
 
@@ -6,8 +9,7 @@ import argparse
 import json
 
 from slabtrack.models.parameters import TABLES, field_info
-from slabtrack.models.presets import PRESETS
-from slabtrack.models.scenario import to_toml
+from slabtrack.runners.api.parameters import describe, preset_descriptions, to_toml
 from slabtrack.runners.cli.options import add_train_option, parameters_from_args
 
 
@@ -25,12 +27,11 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
 
 
 def run_params(args: argparse.Namespace) -> int:
+    """Handler of ``slabtrack params``: the options' parameter set as :func:`slabtrack.describe`
+    (JSON), :func:`slabtrack.to_toml` or a table."""
     params = parameters_from_args(args)
     if args.format == "json":
-        data: dict = params.to_dict()
-        if params.train is not None:
-            data[TRAIN_AXLES_KEY] = params.train.as_dict(params.vehicle.g)
-        print(json.dumps(data, indent=2))
+        print(json.dumps(describe(params), indent=2))
     elif args.format == "toml":
         print(to_toml(params))
     else:
@@ -46,11 +47,6 @@ def run_params(args: argparse.Namespace) -> int:
         print(f"derived: track length {_track_text(params)}, k_f = k_p/l_p = "
               f"{params.k_f:.4g} N/m^2, static wheel load {_load_text(params)}")
     return 0
-
-
-TRAIN_AXLES_KEY = "train_axles"
-"""Key of ``params --format json`` with the train's every axle (:meth:`Train.as_dict`);
-derived from the ``train`` table, not read back by ``ParameterSet.from_dict``."""
 
 
 def _load_text(params) -> str:
@@ -102,6 +98,8 @@ def _track_text(params) -> str:
 
 
 def run_presets(args: argparse.Namespace) -> int:
-    for name, (doc, _) in PRESETS.items():
+    """Handler of ``slabtrack presets``: :func:`slabtrack.preset_descriptions`, one line
+    each."""
+    for name, doc in preset_descriptions().items():
         print(f"{name:<15} {doc}")
     return 0

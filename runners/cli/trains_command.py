@@ -1,4 +1,5 @@
-"""``slabtrack trains``: the library of trains (:mod:`models.trains`), one line each."""
+"""``slabtrack trains``: the library of trains, one line each: the rows of
+:func:`slabtrack.trains` (:mod:`runners.api.trains`) as a table or JSON."""
 
 from __future__ import annotations
 
@@ -18,11 +19,10 @@ def register(subparsers: Any, common: argparse.ArgumentParser) -> None:
 
 
 def run_trains(args: argparse.Namespace) -> int:
-    """Print the library as a table or JSON."""
-    from slabtrack.models.trains.library import library
-    from slabtrack.models.trains.summary import summary
+    """Handler of ``slabtrack trains``: :func:`slabtrack.trains` as a table or JSON."""
+    from slabtrack.runners.api.trains import trains
 
-    rows = [summary(tr) for tr in library().values()]
+    rows = list(trains())
     if args.format == "json":
         print(json.dumps([r.to_dict() for r in rows], indent=2))
     else:
