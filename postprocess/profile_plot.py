@@ -110,12 +110,5 @@ def profile_figure(x: np.ndarray, r: np.ndarray,
     return fig
 
 
-def plot_profile(path: str | Path, x: np.ndarray, r: np.ndarray,
-                 estimate: tuple[np.ndarray, np.ndarray] | None = None,
-                 target: tuple[np.ndarray, np.ndarray] | None = None,
-                 band: tuple[float, float] | None = None,
-                 line_at: float | None = None, title: str = "") -> Path:
-    """Write :func:`profile_figure` (same arguments after ``path``) as a PNG; return it."""
-    path = Path(path)
-    profile_figure(x, r, estimate, target, band, line_at, title).savefig(path, dpi=120)
-    return path
+PROFILE_DPI = 120
+"""Resolution of the PNG of ``slabtrack profile --plot`` (dots per inch)."""

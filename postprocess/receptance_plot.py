@@ -166,14 +166,8 @@ def _separate(fig: Any, ax: Any, labels: list[Any], legend: Any) -> None:
         placed.append(label.get_window_extent(renderer))
 
 
-def plot_receptance(path: str | Path, freqs_hz: np.ndarray,
-                    receptances: Mapping[str, np.ndarray],
-                    markers: Mapping[str, tuple[float, float] | None],
-                    title: str = "") -> Path:
-    """Write :func:`receptance_figure` (same arguments) as a PNG at ``path``; return it."""
-    path = Path(path)
-    receptance_figure(freqs_hz, receptances, markers, title).savefig(path, dpi=120)
-    return path
+RECEPTANCE_DPI = 120
+"""Resolution of ``receptance.png`` (dots per inch)."""
 
 
 def receptance_peaks(result: Any) -> dict[str, tuple[float, float] | None]:

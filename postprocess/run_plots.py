@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 from matplotlib.figure import Figure
 
@@ -199,9 +197,3 @@ def passage_figure(travel_m: np.ndarray, deflection: np.ndarray, static: np.ndar
 RUN_PNG_DPI = 120
 """Resolution of a single run's ``force.png`` (dots per inch)."""
 
-
-def save_png(fig: Figure, path: Path) -> Path:
-    """Write a single run's figure as a PNG at ``path`` (:data:`RUN_PNG_DPI`); return
-    ``path``."""
-    fig.savefig(path, dpi=RUN_PNG_DPI)
-    return Path(path)

@@ -19,9 +19,11 @@ import pytest
 
 from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import ParameterSet
+from slabtrack.postprocess.figure_file import figure_or_png
 from slabtrack.postprocess.receptance_plot import (
+    RECEPTANCE_DPI,
     find_peak,
-    plot_receptance,
+    receptance_figure,
     receptance_peaks,
     write_receptance_csv,
 )
@@ -131,12 +133,13 @@ def test_csv_and_png_writers(tmp_path):
                                rtol=1e-7)
     np.testing.assert_allclose(data["mid_span_phase_deg"],
                                np.degrees(np.angle(h["mid_span"])), atol=1e-3)
-    png = plot_receptance(tmp_path / "r.png", freqs, h,
-                          {"peak": (150.0, 2e-8), "missing": None}, title="synthetic")
+    figure = receptance_figure(freqs, h, {"peak": (150.0, 2e-8), "missing": None},
+                               title="synthetic")
+    png = figure_or_png(figure, tmp_path / "r.png", RECEPTANCE_DPI)
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
 def test_postprocess_does_not_import_exudyn():
     code = ("import sys, postprocess.receptance_plot as m; "
-            "m.plot_receptance; sys.exit('exudyn' in sys.modules)")
+            "m.receptance_figure; sys.exit('exudyn' in sys.modules)")
     assert subprocess.run([sys.executable, "-c", code]).returncode == 0

@@ -230,6 +230,7 @@ class ResonanceMap:
         matplotlib.figure.Figure or pathlib.Path
             The figure, or with ``path`` the path written.
         """
+        from slabtrack.postprocess.figure_file import figure_or_png
         from slabtrack.postprocess.map_analysis import MAP_DPI
         from slabtrack.runners.studies.map_grid import map_plot
 
@@ -238,10 +239,7 @@ class ResonanceMap:
                           [plain(r) for r in self.rows],
                           None if self.design is None else [v.to_dict() for v in self.design],
                           self.limit, self.operating_kmh)
-        if path is None:
-            return figure
-        figure.savefig(Path(path), dpi=MAP_DPI)
-        return Path(path)
+        return figure_or_png(figure, path, MAP_DPI)
 
 
 def resonance_map(params: ParameterSet | None = None, model: str = "sprung", *,

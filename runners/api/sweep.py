@@ -246,13 +246,11 @@ class SweepResult:
         ...                                          engine="periodic"))  # doctest: +SKIP
         >>> result.plot("impact.png")  # doctest: +SKIP
         """
+        from slabtrack.postprocess.figure_file import figure_or_png
         from slabtrack.postprocess.sweep_curves import IMPACT_DPI, sweep_figure
 
         figure, _ = sweep_figure(self.to_dicts())
-        if path is None:
-            return figure
-        figure.savefig(Path(path), dpi=IMPACT_DPI)
-        return Path(path)
+        return figure_or_png(figure, path, IMPACT_DPI)
 
 
 def sweep(cases: Sequence[Case], *, executor: cf.Executor | None = None,

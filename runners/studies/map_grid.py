@@ -223,7 +223,9 @@ def map_plot(base: ParameterSet, model: str, speed_max_kmh: float, axes: list[rm
 def plot_map_file(path: Path, *args: Any) -> None:
     """Write ``map.png``: :func:`map_plot` of ``args`` as a PNG (the dpi of
     :func:`postprocess.map_analysis.plot_map`)."""
-    map_plot(*args).savefig(path, dpi=rm.MAP_DPI)
+    from slabtrack.postprocess.figure_file import figure_or_png
+
+    figure_or_png(map_plot(*args), path, rm.MAP_DPI)
 
 
 def _csv(rows: list[dict[str, Any]], columns: list[str]) -> str:

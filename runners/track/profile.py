@@ -115,12 +115,11 @@ class ProfileResult:
         --------
         >>> slabtrack.profile(length_m=50.0).plot("profile.png")  # doctest: +SKIP
         """
-        from slabtrack.postprocess.profile_plot import plot_profile, profile_figure
+        from slabtrack.postprocess.figure_file import figure_or_png
+        from slabtrack.postprocess.profile_plot import PROFILE_DPI, profile_figure
 
         args, title = _picture(self.profile, self.x_m, self.r_m)
-        if path is None:
-            return profile_figure(*args, title=title)
-        return plot_profile(Path(path), *args, title=title)
+        return figure_or_png(profile_figure(*args, title=title), path, PROFILE_DPI)
 
 
 def rail_profile(params: ParameterSet, start_m: float, length_m: float,
@@ -171,9 +170,8 @@ def output_positions(profile: Profile, start: float, end: float,
 
 
 def _picture(profile: Profile, x: np.ndarray, r: np.ndarray) -> tuple[tuple[Any, ...], str]:
-    """The arguments after ``path`` (but the title) of
-    :func:`postprocess.profile_plot.plot_profile` for ``slabtrack profile --plot``, and the
-    title; a PSD panel unless r is identically zero."""
+    """The arguments (but the title) of :func:`postprocess.profile_plot.profile_figure` for
+    ``slabtrack profile --plot``, and the title; a PSD panel unless r is identically zero."""
     from slabtrack.models.irregularity import estimate_psd
 
     params = profile.params

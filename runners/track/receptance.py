@@ -98,14 +98,13 @@ class ReceptanceResult:
         --------
         >>> slabtrack.receptance().plot("receptance.png")  # doctest: +SKIP
         """
-        from slabtrack.postprocess.receptance_plot import plot_receptance, receptance_figure
+        from slabtrack.postprocess.figure_file import figure_or_png
+        from slabtrack.postprocess.receptance_plot import RECEPTANCE_DPI, receptance_figure
 
         args = (self.frequencies_hz, dict(zip(self.point_names, self.values)), self.peaks)
         title = (f"rail receptance, k_p = {self.params.pads.k_p:g} N/m, "
                  f"k_s = {self.params.slab.k_s:g} N/m², η = {self.loss_factor:g}")
-        if path is None:
-            return receptance_figure(*args, title=title)
-        return plot_receptance(path, *args, title=title)
+        return figure_or_png(receptance_figure(*args, title=title), path, RECEPTANCE_DPI)
 
 
 def default_frequencies(f_min: float = 10.0, f_max: float = 3000.0,

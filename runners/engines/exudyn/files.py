@@ -39,10 +39,11 @@ def force_figure_of(result: ExudynResult, path: Path | None = None) -> Any:
     Returns the matplotlib Figure, or with ``path`` writes it there as a PNG and returns
     ``path``.
     """
+    from slabtrack.postprocess.figure_file import figure_or_png
     from slabtrack.postprocess.run_plots import (
+        RUN_PNG_DPI,
         force_figure,
         passage_figure,
-        save_png,
         varying_wheels,
     )
 
@@ -55,9 +56,7 @@ def force_figure_of(result: ExudynResult, path: Path | None = None) -> Any:
         fig = force_figure(result.wheel_x, result.contact_force, result.window_mask(), title,
                            static_force_n=static_force(result), dt=result.plan.time_step,
                            lowpass_hz=result.params.solver.lowpass_hz)
-    if path is None:
-        return fig
-    return save_png(fig, Path(path))
+    return figure_or_png(fig, path, RUN_PNG_DPI)
 
 
 def save_run(result: ExudynResult, out: Path, summary: dict[str, Any],

@@ -51,10 +51,11 @@ def period_figure(result: PeriodicResult, path: Path | None = None) -> Any:
     Returns the matplotlib Figure, or with ``path`` writes it there as a PNG and returns
     ``path``.
     """
+    from slabtrack.postprocess.figure_file import figure_or_png
     from slabtrack.postprocess.run_plots import (
+        RUN_PNG_DPI,
         force_figure,
         passage_figure,
-        save_png,
         varying_wheels,
     )
 
@@ -65,9 +66,7 @@ def period_figure(result: PeriodicResult, path: Path | None = None) -> Any:
                                      "wheel over the observed slab's start)")
     else:
         fig = _period_force_figure(result, force_figure)
-    if path is None:
-        return fig
-    return save_png(fig, Path(path))
+    return figure_or_png(fig, path, RUN_PNG_DPI)
 
 
 def _plot_title(result: PeriodicResult) -> str:
