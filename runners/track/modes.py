@@ -7,6 +7,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -246,6 +247,40 @@ class ModesResult:
     def families(self) -> list[ModeFamily]:
         """Runs of modes with the same label (:func:`postprocess.mode_families.mode_families`)."""
         return mode_families(self.frequencies_hz, self.labels)
+
+    def plot(self, path: str | Path | None = None) -> Any:
+        """The natural frequencies over their index, coloured by label, with the values
+        written (each mode's up to a dozen modes, else each family's range), and the rail
+        shapes of the lowest four modes.
+
+        Parameters
+        ----------
+        path : str or pathlib.Path, optional
+            Where to write it as a PNG.
+
+        Returns
+        -------
+        matplotlib.figure.Figure or pathlib.Path
+            The figure, or with ``path`` the path written.
+
+        Raises
+        ------
+        InputError
+            A ``path`` that cannot be written (:func:`postprocess.figure_file.figure_or_png`).
+
+        Examples
+        --------
+        >>> slabtrack.modes(count=8).plot("modes.png")  # doctest: +SKIP
+        """
+        from slabtrack.postprocess.figure_file import figure_or_png
+        from slabtrack.postprocess.track_plots import TRACK_PLOT_DPI, modes_figure
+
+        upto = ("" if self.f_max_hz is None else f" up to {self.f_max_hz:.0f} Hz")
+        title = (f"{self.frequencies_hz.size} natural modes of the track{upto}, k_p = "
+                 f"{self.params.pads.k_p:g} N/m, k_s = {self.params.slab.k_s:g} N/m²")
+        figure = modes_figure(self.frequencies_hz, self.labels, self.families, self.rail_x,
+                              self.rail_shapes, title=title)
+        return figure_or_png(figure, path, TRACK_PLOT_DPI)
 
     def to_dict(self) -> dict[str, Any]:
         """Families, then frequencies, labels and energy measures of every mode, with the

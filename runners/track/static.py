@@ -7,6 +7,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import exudyn as exu
@@ -60,6 +61,9 @@ class StaticResult:
         Slope d(deflection)/dx of the rail at its nodes (positive-down deflection, rad).
     pad_x, pad_force : numpy.ndarray
         Pad positions (m) and compressive pad forces (N) read from the Exudyn connectors.
+    slab_x, slab_deflection : tuple of numpy.ndarray
+        Per slab (in track order), its node positions (m) and their deflection (m, positive
+        down).
     n_coordinates : int
         Number of ODE2 coordinates of the system.
     build_time_s, solve_time_s : float
@@ -85,6 +89,49 @@ class StaticResult:
     build_time_s: float
     solve_time_s: float
     versions: dict[str, str] = field(default_factory=dict)
+    slab_x: tuple[np.ndarray, ...] = ()
+    slab_deflection: tuple[np.ndarray, ...] = ()
+
+    @property
+    def max_rail_deflection(self) -> tuple[float, float]:
+        """The largest rail deflection over the nodes: (x in m, deflection in m, down)."""
+        k = int(np.argmax(self.rail_deflection))
+        return float(self.rail_x[k]), float(self.rail_deflection[k])
+
+    def plot(self, path: str | Path | None = None) -> Any:
+        """The static deflection of the rail and of every slab along the track under the load
+        (positive down, drawn downward), the whole track and around the load, with the largest
+        rail deflection and its position written on it.
+
+        Parameters
+        ----------
+        path : str or pathlib.Path, optional
+            Where to write it as a PNG.
+
+        Returns
+        -------
+        matplotlib.figure.Figure or pathlib.Path
+            The figure, or with ``path`` the path written.
+
+        Raises
+        ------
+        InputError
+            A ``path`` that cannot be written (:func:`postprocess.figure_file.figure_or_png`).
+
+        Examples
+        --------
+        >>> slabtrack.static(load_n=1e5).plot("static.png")  # doctest: +SKIP
+        """
+        from slabtrack.postprocess.figure_file import figure_or_png
+        from slabtrack.postprocess.track_plots import TRACK_PLOT_DPI, static_figure
+
+        x_max, w_max = self.max_rail_deflection
+        title = (f"static deflection under P = {self.load_n:.6g} N at x = {self.at_m:.4g} m, "
+                 f"k_p = {self.params.pads.k_p:g} N/m, k_s = {self.params.slab.k_s:g} N/m²")
+        figure = static_figure(self.rail_x, self.rail_deflection, self.slab_x,
+                               self.slab_deflection, self.at_m, (x_max, w_max),
+                               zoom_m=self.params.slab.l_s, title=title)
+        return figure_or_png(figure, path, TRACK_PLOT_DPI)
 
     def to_dict(self) -> dict[str, Any]:
         """Scalar results, the parameters and versions as a JSON-serialisable dict."""
@@ -162,8 +209,10 @@ def static_response(params: ParameterSet, load_n: float | None = None,
     slab_index = min(int(math.floor(x / params.slab.l_s + 1e-9)), params.n_slabs - 1)
     reaction = 0.0
     slab_w_at = math.nan
+    slab_w = []
     for s, (nodes, xs) in enumerate(zip(handles.slab_nodes, handles.slab_x)):
         js = node_indices(mbs, nodes)
+        slab_w.append(-q[js])
         reaction += bearing_reaction(xs, q[js], q[js + 1], params.slab.k_s)
         if s == slab_index:
             slab_w_at = interpolate(xs, q[js], q[js + 1], x)
@@ -177,4 +226,6 @@ def static_response(params: ParameterSet, load_n: float | None = None,
         rail_x=handles.rail_x.copy(), rail_deflection=-w_rail, rail_slope=-th_rail,
         pad_x=handles.pad_x.copy(),
         pad_force=pad_force, n_coordinates=int(mbs.systemData.ODE2Size()),
-        build_time_s=t1 - t0, solve_time_s=t2 - t1, versions=library_versions(*TRACK_LIBRARIES))
+        build_time_s=t1 - t0, solve_time_s=t2 - t1, versions=library_versions(*TRACK_LIBRARIES),
+        slab_x=tuple(np.asarray(xs, dtype=float).copy() for xs in handles.slab_x),
+        slab_deflection=tuple(slab_w))
