@@ -100,8 +100,8 @@ class StaticResult:
 
     def plot(self, path: str | Path | None = None) -> Any:
         """The static deflection of the rail and of every slab along the track under the load
-        (positive down, drawn downward), the whole track and around the load, with the largest
-        rail deflection and its position written on it.
+        (positive down, drawn downward), the whole track and within one slab length of the
+        load, with the largest rail and slab deflections and their positions written on it.
 
         Parameters
         ----------
