@@ -563,6 +563,13 @@ class ParameterSet:
         -------
         ParameterSet
             The new set.
+
+        Raises
+        ------
+        models.errors.ParameterError
+            An :class:`InputError` naming the field: ``data`` not a mapping of tables, an
+            unknown table or key (with the closest valid name), a renamed key, a value of
+            the wrong type or out of range, a ``train`` table that is not a train.
         """
         base = base if base is not None else cls()
         if not isinstance(data, dict):
@@ -642,6 +649,12 @@ class ParameterSet:
         -------
         ParameterSet
             The new set; this one is unchanged.
+
+        Raises
+        ------
+        models.errors.ParameterError
+            An :class:`InputError` naming the field: a name not of the form ``table.key``,
+            an unknown table or key, or a value not allowed (as :meth:`from_dict`).
         """
         nested: dict[str, dict[str, Any]] = {}
         for dotted, value in overrides.items():

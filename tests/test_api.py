@@ -8,7 +8,7 @@ mass and vehicle, table1-damped, 200 km/h) and for one Exudyn run (sprung mass; 
 line in a subprocess, the API in this process, both from the static equilibrium); the
 summary is frozen; ``plot`` draws the command line's ``force.png``; the API's errors name its
 arguments, not command-line options; ``import slabtrack`` imports no engine; every name of
-``__all__`` exists and documents its arguments.
+``__all__`` exists once and has a docstring (its sections: tests/test_docstrings.py).
 """
 
 from __future__ import annotations
@@ -194,16 +194,10 @@ def test_import_slabtrack_imports_no_engine():
 
 
 def test_every_public_name_is_documented():
+    # the functions' and methods' numpydoc sections: tests/test_docstrings.py
     assert sorted(slabtrack.__all__) == sorted(set(slabtrack.__all__))
     for name in slabtrack.__all__:
-        obj = getattr(slabtrack, name)
-        doc = inspect.getdoc(obj)
-        assert doc and len(doc.splitlines()) >= 1, f"{name}: no docstring"
-        if inspect.isfunction(obj):
-            for arg in inspect.signature(obj).parameters:
-                assert f"{arg} :" in doc, f"{name}: argument {arg} not documented"
-    with_values = inspect.getdoc(slabtrack.ParameterSet.with_values)
-    assert "values : mapping" in with_values
+        assert inspect.getdoc(getattr(slabtrack, name)), f"{name}: no docstring"
     for f in dataclasses.fields(slabtrack.RunSummary):
         assert f.metadata["doc"] and "unit" in f.metadata, f.name
 

@@ -87,6 +87,23 @@ def reproduce_paper(out_dir: str | Path, quick: bool = False, *,
     InputError
         An argument not allowed, naming it, before any run; runs estimated longer than
         ``max_hours``.
+
+    Examples
+    --------
+    The coarse reproduction without the periodic cross-check (Exudyn runs, about 11 minutes
+    of CPU time, docs/performance.md):
+
+    >>> outcome = slabtrack.reproduce_paper("paper", quick=True,
+    ...                                     cross_check=False)  # doctest: +SKIP
+    >>> outcome.plan_name, outcome.report.as_posix()  # doctest: +SKIP
+    ('quick', 'paper/report.md')
+
+    The arguments are checked before any run:
+
+    >>> slabtrack.reproduce_paper("paper", quick=True, adaptive=True)
+    Traceback (most recent call last):
+    ...
+    slabtrack.models.errors.InputError: quick and adaptive: give one (the quick plan has ...)
     """
     from slabtrack.runners.output_paths import output_dir
     from slabtrack.runners.studies.paper import plan_for, reproduce

@@ -74,8 +74,15 @@ class DesignVerdict:
     reason: str
 
     def to_dict(self) -> dict[str, Any]:
-        """The verdict as a row of ``design.csv``: the axes by name, then ``worst``,
-        ``worst_speed_kmh``, ``n_speeds``, ``admissible``, ``reason``."""
+        """The verdict as a row of ``design.csv``.
+
+        Returns
+        -------
+        dict
+            Each axis's dotted name to its value (SI), then ``worst`` (the impact factor,
+            -, or None), ``worst_speed_kmh`` (km/h or None), ``n_speeds``, ``admissible``
+            and ``reason``.
+        """
         return {**self.values, "worst": self.worst, "worst_speed_kmh": self.worst_speed_kmh,
                 "n_speeds": self.n_speeds, "admissible": self.admissible,
                 "reason": self.reason}
@@ -318,6 +325,22 @@ def resonance_map(params: ParameterSet | None = None, model: str = "sprung", *,
         A bad argument (``vary``, ``limit``, ``operating_kmh``, ``response``, ``max_hours``,
         ...), parameter value or run, naming it, before any run starts; runs estimated
         longer than ``max_hours``.
+
+    Examples
+    --------
+    Which rail-pad stiffness keeps the contact force's impact factor at or below 0.015
+    from 150 to 200 km/h (four periodic runs, seconds):
+
+    >>> result = slabtrack.resonance_map(
+    ...     slabtrack.preset("table1-damped"), speeds_kmh=[150, 200],
+    ...     vary={"pads.k_p": [6e7, 7.5e7]}, engine="periodic", limit=0.015,
+    ...     operating_kmh=(150, 200))
+    >>> for verdict in result.design:
+    ...     print(verdict.values["pads.k_p"], round(verdict.worst, 4), verdict.reason)
+    60000000.0 0.0133 <= 0.015 at all 2 speeds
+    75000000.0 0.0167 exceeds 0.015 at 200 km/h
+    >>> [dict(values) for values in result.admissible()]
+    [{'pads.k_p': 60000000.0}]
     """
     from slabtrack.postprocess.map_analysis import RESPONSES
     from slabtrack.runners.in_process import InProcessExecutor

@@ -82,6 +82,17 @@ def cases(params: ParameterSet | None = None, model: str = "sprung", *,
         A bad argument, parameter value or run (one that does not fit on the track, or that
         the engine refuses), naming it: ``speeds_kmh = ...``, ``vary pads.k_p: ...``,
         ``pads.k_p = 0.0: ...``.
+
+    Examples
+    --------
+    >>> runs = slabtrack.cases(slabtrack.preset("table1-damped"), speeds_kmh=[150, 200],
+    ...                        vary={"pads.k_p": [6e7, 7.5e7]}, engine="periodic")
+    >>> [(run.params.pads.k_p, run.speed_kmh) for run in runs]
+    [(60000000.0, 150.0), (60000000.0, 200.0), (75000000.0, 150.0), (75000000.0, 200.0)]
+    >>> slabtrack.cases(speeds_kmh=[200], vary={"pads.k_p": [0.0]})
+    Traceback (most recent call last):
+    ...
+    slabtrack.models.errors.InputError: pads.k_p = 0.0: ...
     """
     from slabtrack.runners.studies.cases import CLI_NAMES, expand_cases
 
@@ -178,9 +189,28 @@ class SweepResult:
     def from_outcome(cls, sweep_cases: Sequence[Case], outcome: SweepOutcome,
                      out_dir: Path | None, runs_per_round: tuple[int, ...] | None = None
                      ) -> SweepResult:
-        """The result of :func:`runners.studies.sweep.run_sweep`'s ``outcome`` for ``sweep_cases``
-        (its records are in the order of the cases); ``runs_per_round`` default one round of
-        all of them."""
+        """The result of :func:`runners.studies.sweep.run_sweep`'s ``outcome`` for
+        ``sweep_cases`` (what :func:`slabtrack.sweep` returns).
+
+        Parameters
+        ----------
+        sweep_cases : sequence of Case
+            The cases the sweep ran, in the order of ``outcome.records`` (one record each).
+        outcome : runners.studies.sweep.SweepOutcome
+            The run records, the counts of runs computed, reused, failed and cross-checked,
+            the unreadable run files and the wall time (s).
+        out_dir : pathlib.Path or None
+            The sweep folder that holds the run files, None for a sweep in memory.
+        runs_per_round : tuple of int, optional
+            The runs asked for in each round of an adaptive sweep; default one round of all
+            the cases, ``(len(sweep_cases),)``.
+
+        Returns
+        -------
+        SweepResult
+            One :class:`SweepRow` per case (its summary typed as :class:`RunSummary`, None
+            for a failed run), the counts and the read-only records.
+        """
         rows = tuple(
             SweepRow(params=case.params, model=case.model, speed_kmh=case.speed_kmh,
                      key=case.key, status=record["status"], error=record.get("error"),

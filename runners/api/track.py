@@ -67,6 +67,17 @@ def static(params: ParameterSet | None = None, *, load_n: float | None = None,
     ------
     InputError
         ``load_n``, ``at_m`` or ``params`` not allowed, naming it.
+
+    Examples
+    --------
+    The static wheel load on the pad before the centre of the baseline track (a second of
+    Exudyn's static solver):
+
+    >>> result = slabtrack.static()  # doctest: +SKIP
+    >>> result.load_n, result.at_m  # doctest: +SKIP
+    (85347.0, 50.7)
+    >>> f"{result.rail_deflection_m:.3e} m, {result.max_pad_force_n:.0f} N"  # doctest: +SKIP
+    '6.461e-04 m, 35252 N'
     """
     from slabtrack.runners.track.static import static_response
 
@@ -105,6 +116,25 @@ def modes(params: ParameterSet | None = None, *, count: int | None = None,
     ------
     InputError
         Both ``count`` and ``f_max_hz``, or either out of range, naming it.
+
+    Examples
+    --------
+    The mode families of the baseline track up to 200 Hz (an eigenvalue solve of the
+    assembled Exudyn track, seconds):
+
+    >>> result = slabtrack.modes(f_max_hz=200.0)  # doctest: +SKIP
+    >>> for family in result.families:  # doctest: +SKIP
+    ...     print(f"{family.label}: {family.count} modes, {family.f_min_hz:.1f}-"
+    ...           f"{family.f_max_hz:.1f} Hz")
+    slab bounce: 12 modes, 80.0-80.0 Hz
+    slab pitch: 6 modes, 80.0-80.1 Hz
+    slab bounce: 5 modes, 80.4-80.7 Hz
+    slab pitch: 11 modes, 80.8-82.2 Hz
+    slab bending: 51 modes, 84.0-152.2 Hz
+    >>> slabtrack.modes(count=0)
+    Traceback (most recent call last):
+    ...
+    slabtrack.models.errors.InputError: count = 0: a whole number from 1 to 500
     """
     from slabtrack.runners.track.modes import track_modes
 
@@ -158,6 +188,19 @@ def receptance(params: ParameterSet | None = None, *,
     ------
     InputError
         ``frequencies_hz``, ``loss_factor``, ``out_dir`` or ``words`` not allowed, naming it.
+
+    Examples
+    --------
+    The receptance's peaks on the baseline track (400 frequencies through the assembled
+    Exudyn track, a fraction of a second):
+
+    >>> result = slabtrack.receptance()  # doctest: +SKIP
+    >>> {name: round(f_hz) for name, (f_hz, _) in result.peaks.items()}  # doctest: +SKIP
+    {'slab on bearing': 79, 'rail on pads': 207, 'pinned-pinned': 1427}
+    >>> slabtrack.receptance(loss_factor=-0.1)
+    Traceback (most recent call last):
+    ...
+    slabtrack.models.errors.InputError: loss_factor = -0.1: a finite number >= 0
     """
     from slabtrack.runners.output_paths import output_dir
     from slabtrack.runners.track.receptance import (
@@ -223,6 +266,20 @@ def profile(params: ParameterSet | None = None, *, length_m: float, start_m: flo
     InputError
         ``length_m``, ``start_m``, ``out``, ``plot`` or ``words`` not allowed, a file
         profile that does not cover the range, or ``out`` not writable, naming it.
+
+    Examples
+    --------
+    A harmonic irregularity of 0.1 mm amplitude and 2 m wavelength, sampled over 4 m:
+
+    >>> wavy = slabtrack.preset("baseline").with_values({
+    ...     "irregularity.kind": "harmonic", "irregularity.amplitude": 1e-4,
+    ...     "irregularity.wavelength": 2.0})
+    >>> result = slabtrack.profile(wavy, length_m=4.0)
+    >>> len(result.x_m), f"{result.max_dip_m:.1e} m", f"{result.rms_m:.2e} m"
+    (41, '1.0e-04 m', '6.98e-05 m')
+    >>> result = slabtrack.profile(wavy, length_m=4.0, out="wavy.csv", plot=True)
+    >>> [path.name for path in result.files]
+    ['wavy.csv', 'wavy.png']
     """
     from slabtrack.runners.output_paths import output_file
     from slabtrack.runners.track.profile import CLI_NAMES, rail_profile

@@ -150,6 +150,18 @@ class RunSummary:
     def from_dict(cls, summary: Mapping[str, Any]) -> RunSummary:
         """The typed form of an engine's summary dict (``engine`` absent: Exudyn).
 
+        Parameters
+        ----------
+        summary : mapping of str to value
+            An engine's summary as :meth:`to_dict` gives it (``run --format json``, a run
+            file's ``"summary"``): the keys its engine reports, values in the units of
+            their fields.
+
+        Returns
+        -------
+        RunSummary
+            The frozen summary (lists and tables made read-only), ``engine`` filled in.
+
         Raises
         ------
         ValueError
@@ -169,8 +181,15 @@ class RunSummary:
         return cls(**{**values, "engine": engine})
 
     def to_dict(self) -> dict[str, Any]:
-        """The summary as ``run --format json`` prints it (and ``summary.json`` holds): the
-        keys of this run's engine, in declaration order, lists and tables as plain JSON."""
+        """The summary as ``run --format json`` prints it (and ``summary.json`` holds).
+
+        Returns
+        -------
+        dict
+            The keys of this run's engine in declaration order (an optional key that is None
+            left out, ``engine`` left out for Exudyn), each in its field's unit, lists and
+            tables as plain JSON; :meth:`from_dict` reads it back.
+        """
         out = {}
         for f in fields_of(self.engine):
             value = getattr(self, f.name)

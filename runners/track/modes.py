@@ -283,8 +283,17 @@ class ModesResult:
         return figure_or_png(figure, path, TRACK_PLOT_DPI)
 
     def to_dict(self) -> dict[str, Any]:
-        """Families, then frequencies, labels and energy measures of every mode, with the
-        parameters (JSON-serialisable)."""
+        """The result as ``slabtrack modes --format json`` prints it.
+
+        Returns
+        -------
+        dict
+            JSON-serialisable: ``f_max_hz`` (Hz, None with a mode count), ``families`` (label,
+            ``f_min_hz``, ``f_max_hz``, ``count``, ``first_index`` of each), ``modes`` (per
+            mode its 1-based ``index``, ``frequency_hz``, ``label`` and energy measures, a
+            non-finite one as None), ``method``, ``n_coordinates``, ``solve_time_s`` (s),
+            ``parameters`` (:meth:`ParameterSet.to_dict`) and ``versions``.
+        """
         return {
             "f_max_hz": self.f_max_hz,
             "families": [f.to_dict() for f in self.families],

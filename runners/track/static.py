@@ -134,7 +134,17 @@ class StaticResult:
         return figure_or_png(figure, path, TRACK_PLOT_DPI)
 
     def to_dict(self) -> dict[str, Any]:
-        """Scalar results, the parameters and versions as a JSON-serialisable dict."""
+        """The result as ``slabtrack static --format json`` prints it.
+
+        Returns
+        -------
+        dict
+            JSON-serialisable: ``load_n`` (N), ``at_m`` (m), ``rail_deflection_m`` and
+            ``slab_deflection_m`` (m, positive down), ``max_pad_force_n`` (N, compression
+            positive), ``reaction_sum_n`` and ``pad_force_sum_n`` (N), ``n_coordinates``,
+            ``build_time_s`` and ``solve_time_s`` (s), ``sign_convention``, ``parameters``
+            (:meth:`ParameterSet.to_dict`) and ``versions``.
+        """
         return {
             "load_n": self.load_n, "at_m": self.at_m,
             "rail_deflection_m": self.rail_deflection_m,
