@@ -62,9 +62,9 @@ The same identity (3) holds for the complex poles of a damped track (σ = sgn Im
 subtracting the poles near the axis makes a lightly damped track as cheap as an undamped one,
 and checks (3) against the plain ring, which converges there (``tests/test_brillouin_poles.py``).
 
-Why this route and not a deformed contour (the other route of issue 29): the engine evaluates
-every harmonic at the same κ points and sums them by one FFT per point; a contour passing each
-pole on its side would need its own κ points per harmonic (poles of opposite sides of
+Why this route and not a deformed contour (the other way to the causal limit): the engine
+evaluates every harmonic at the same κ points and sums them by one FFT per point; a contour
+passing each pole on its side would need its own κ points per harmonic (poles of opposite sides of
 different harmonics lie 1e-3 rad apart), the cell receptance at complex κ and ω, and would give
 up the ring's points reused between ring sizes. Pole subtraction keeps all of it: the ring's
 sums at η = 0 plus a rank-one term per pole, (3), the same at any ring size.

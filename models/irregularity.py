@@ -1,4 +1,4 @@
-"""Vertical rail irregularity profiles r(x) under the wheels (issue 9); numpy, and SciPy inside
+"""Vertical rail irregularity profiles r(x) under the wheels; numpy, and SciPy inside
 the functions that need it (so that planning a run, :mod:`runners.engines.exudyn.plan`, loads no
 SciPy); no Exudyn.
 

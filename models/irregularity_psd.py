@@ -1,8 +1,8 @@
-"""Power spectral densities of the vertical rail profile (``irregularity.psd``, issue 9).
+"""Power spectral densities of the vertical rail profile (``irregularity.psd``).
 
-Convention (fixed by issue 9): S(Ω) is the **one-sided** PSD over the angular wavenumber
-Ω >= 0 in rad/m, in m²/(rad/m), so that the variance of the profile in a band is the integral
-of S over that band::
+Convention (every spectrum here is written in it): S(Ω) is the **one-sided** PSD over the
+angular wavenumber Ω >= 0 in rad/m, in m²/(rad/m), so that the variance of the profile in a
+band is the integral of S over that band::
 
     var(r; Ω_1 <= Ω <= Ω_2) = ∫_{Ω_1}^{Ω_2} S(Ω) dΩ.
 

@@ -327,7 +327,7 @@ high-speed spectra of low and high disturbance (:data:`models.irregularity.SPECT
 
 @dataclass(frozen=True)
 class IrregularityParams(_Table):
-    """Vertical rail irregularity (running-surface profile) under the wheels (issue 9).
+    """Vertical rail irregularity (running-surface profile) under the wheels.
 
     ``r(x) > 0`` is a dip: the running surface lies ``r`` lower than the straight rail, like
     deflections, which are positive down. ``kind`` selects the profile

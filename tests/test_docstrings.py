@@ -1,4 +1,4 @@
-"""The docstrings of the public API, checked so they cannot go stale.
+"""The docstrings of the public API and the comments of the code, checked so they cannot go stale.
 
 What is checked, driven by ``slabtrack.__all__`` (a public name added there is checked without
 touching this file):
@@ -14,6 +14,8 @@ touching this file):
   the lines that start an Exudyn run or a long periodic run carry ``# doctest: +SKIP``, every
   other line must print what its text says; an example that runs the periodic engine or draws
   a figure is marked ``slow`` (a second or more);
+- no comment or docstring in those folders points at an issue number (``issue 16``, ``#27``):
+  the code explains itself; ``docs/`` keeps the history.
 """
 
 from __future__ import annotations
@@ -22,11 +24,14 @@ import doctest
 import inspect
 import io
 import re
+import tokenize
 from collections.abc import Callable, Iterator
 
 import pytest
 
 import slabtrack
+from tests.conftest import REPO
+from tests.test_architecture import SOURCE_DIRS
 
 SECTION = re.compile(r"^(\w[\w ]*)\n-{3,}$", re.M)
 """A numpydoc section header: its name on one line, dashes under it."""
@@ -243,3 +248,36 @@ def test_every_function_has_an_example_that_runs_or_is_skipped():
     assert functions
     for label, func, _ in functions:
         assert PARSER.get_examples(inspect.getdoc(func) or ""), f"{label}: no >>> example"
+
+
+ISSUE_REFERENCE = re.compile(r"\bissues? \d|\(issue\b|(?<![\w&/])#\d+\b", re.I)
+"""A pointer at an issue: ``issue 16``, ``issues 3 and 4``, ``(issue 3)``, ``#27`` (not a
+colour ``#0072B2``, an anchor ``page.md#2`` or an HTML entity ``&#8201;``)."""
+
+
+def issue_references(source: str) -> Iterator[tuple[int, str]]:
+    """``(line, text)`` of every pointer at an issue number in the comments and strings
+    (docstrings included) of ``source``."""
+    for tok in tokenize.generate_tokens(io.StringIO(source).readline):
+        if tok.type in (tokenize.COMMENT, tokenize.STRING):
+            for found in ISSUE_REFERENCE.finditer(tok.string):
+                yield tok.start[0] + tok.string.count("\n", 0, found.start()), found.group(0)
+
+
+def test_the_scan_finds_issue_references_in_comments_and_docstrings():
+    source = ('"""Done for issue 16."""\nx = 1  # see #27\ny = "#0072B2"  # a colour\n'
+              'z = 2  # (issue 3 item 5)\nw = "page.md#2"\n# issue-free text\n'
+              '"""A docstring\nof issues 3 and 4."""\n')
+    assert list(issue_references(source)) == [(1, "issue 1"), (2, "#27"), (4, "(issue"),
+                                              (8, "issues 3")]
+
+
+def test_no_comment_points_at_an_issue_number():
+    found = {}
+    for d in SOURCE_DIRS:
+        for file in sorted((REPO / d).rglob("*.py")):
+            refs = list(issue_references(file.read_text()))
+            if refs:
+                found[file.relative_to(REPO).as_posix()] = refs
+    assert not found, ("comments or docstrings that point at an issue number instead of "
+                       f"saying what the code does or why: {found}")

@@ -21,13 +21,13 @@ and stiffness matrices assembled from the 4 x 4 element matrices of
 ``NodeGenericODE2`` nodes with the coordinates (w, θ); each pad is an
 ``ObjectConnectorCoordinateSpringDamper`` between the w coordinates of a rail node and a slab
 node at the same x. Per-element objects were chosen first by measurement on Exudyn 1.13.6 with
-the default 102 m track (681 rail nodes + 17 x 21 slab nodes = 2076 coordinates); issue 11 then
-measured (fixed point load, full Newton, 2000 steps): slab nodes only at the pads and the slab
-ends (``track.slab_elements_per_bay = 1``, 17 x 12 slab nodes, 1770 coordinates) 3.6 -> 2.6 ms
-per step; one object per pad bay holding rail, slab and pad together ("super-elements") no
-faster than the per-element objects (3.58 against 3.6 ms: the objects' dense blocks carry
-more entries); the rail segments as the contact's carriers cut the contact's algebraic
-coordinates by 4 (the vehicle's 1408 to 352). The earlier measurements:
+the default 102 m track (681 rail nodes + 17 x 21 slab nodes = 2076 coordinates); then
+measured on the same track (fixed point load, full Newton, 2000 steps): slab nodes only at
+the pads and the slab ends (``track.slab_elements_per_bay = 1``, 17 x 12 slab nodes, 1770
+coordinates) 3.6 -> 2.6 ms per step; one object per pad bay holding rail, slab and pad
+together ("super-elements") no faster than the per-element objects (3.58 against 3.6 ms: the
+objects' dense blocks carry more entries); the rail segments as the contact's carriers cut the
+contact's algebraic coordinates by 4 (the vehicle's 1408 to 352). The earlier measurements:
 
 * per-element ``ObjectGenericODE2`` (this module): statics agree with an independent numpy
   assembly to round-off (1e-13 relative, ``tests/test_track_static.py``); the system Jacobian
@@ -38,12 +38,12 @@ coordinates by 4 (the vehicle's 1408 to 352). The earlier measurements:
   changes every step, so coupled runs pay the full-Newton cost (2.4 ms per step with the
   sprung mass; modified Newton is slower there, ``runners/engines/exudyn/solve.py``);
 * the same M and K as ONE ``ObjectGenericODE2`` with sparse matrix containers on one big
-  node: measured here 6.0 ms per step with the fixed load (16 times slower); the issue reports
-  ~58 ms per step at n = 1400 with a moving wheel, as the big object's Jacobian is handled
-  with O(n²) cost;
-* ``ObjectANCFCable2D`` chains (reported in the issue, not re-measured): exact statics too, but
-  4-7 times slower per step, and the nonlinear element needs relaxed Newton tolerances for a
-  problem that is linear.
+  node: measured here 6.0 ms per step with the fixed load (16 times slower); when the track
+  model was chosen (not re-measured since) ~58 ms per step at n = 1400 with a moving wheel,
+  as the big object's Jacobian is handled with O(n²) cost;
+* ``ObjectANCFCable2D`` chains (measured when the track model was chosen, not re-measured):
+  exact statics too, but 4-7 times slower per step, and the nonlinear element needs relaxed
+  Newton tolerances for a problem that is linear.
 
 The mesh is built so that every pad sits on a rail node and on a slab node; parameters for
 which that is impossible raise :class:`models.errors.ParameterError`.

@@ -1,4 +1,4 @@
-"""``slabtrack profile``: write the rail irregularity profile of a parameter set (issue 9).
+"""``slabtrack profile``: write the rail irregularity profile of a parameter set.
 
 Registered by :mod:`runners.cli` through :func:`register`; it parses the options and calls
 :func:`slabtrack.profile` (:mod:`runners.api.track`, errors in the command line's words),

@@ -1,4 +1,4 @@
-"""``slabtrack static | modes | receptance``: analyses of the track alone (issue 3).
+"""``slabtrack static | modes | receptance``: analyses of the track alone, no vehicle.
 
 Registered by :mod:`runners.cli` through :func:`register`. Each command parses and checks
 its options, calls :func:`slabtrack.static`, :func:`slabtrack.modes` or

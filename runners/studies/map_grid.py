@@ -1,4 +1,4 @@
-"""Resonance map over speed x one or two parameters, through the sweep machinery (issue 10).
+"""Resonance map over speed x one or two parameters, through the sweep machinery.
 
 :func:`run_map` expands the grid (speeds x every combination of the varied parameters) into
 sweep cases (:func:`runners.studies.cases.expand_cases`: every combination validated before

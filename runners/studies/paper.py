@@ -82,7 +82,7 @@ PEAK_FIELDS = ("impact_rail_deflection_pad", "impact_rail_deflection_mid",
 
 @dataclass(frozen=True)
 class IrregularityPlan:
-    """The rail-irregularity study (issue 9, beyond the paper): the sprung-mass and vehicle
+    """The rail-irregularity study (beyond the paper): the sprung-mass and vehicle
     baselines on random profiles of one spectrum, several seeds, with the unilateral Hertz
     contact so that a loss of contact shows."""
 

@@ -1,4 +1,4 @@
-"""The train study beyond the paper (issue 18, item 5; ``slabtrack paper --trains``).
+"""The train study beyond the paper (``slabtrack paper --trains``).
 
 The impact factors (Eq. 23) of the rail deflection over the 5th pad and at the slab centre,
 over speed, of the Eurocode's HSLM-A1 to A10 and the library's suspended trains on six
