@@ -20,6 +20,10 @@ imports. A loop is a strongly connected component of more than one module (Tarja
 that remain are listed in :data:`IMPORT_CYCLE_ALLOWED`, each with its reason; a new loop
 fails, and so does an entry that is no longer a loop.
 
+``test_every_module_is_on_the_map``: ``docs/code-layout.md`` names every module file of
+:data:`SOURCE_DIRS` (as ```path```, with its job) and no module that does not exist, so the
+map cannot go stale.
+
 ``test_layer_order``: the package is built in layers (:data:`LAYERS`: models, postprocess, the
 shared run paths, the track analyses, the engines, the studies, the API modules, the command
 line, ``slabtrack``); a module imports only modules of a lower layer or of its own (the longest
@@ -31,6 +35,7 @@ each with its reason; a new one fails, and so does a stale entry.
 from __future__ import annotations
 
 import ast
+import re
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -430,3 +435,27 @@ def test_layer_order():
     stale = sorted(set(LAYER_ORDER_ALLOWED) - found)
     assert not stale, (
         f"allowed but no longer against the order, remove from LAYER_ORDER_ALLOWED: {stale}")
+
+
+CODE_LAYOUT = REPO / "docs" / "code-layout.md"
+"""The map of the modules, each named with its one job."""
+
+MAPPED_MODULE = re.compile(r"`((?:" + "|".join(SOURCE_DIRS) + r")/[\w/]*\w\.py)`")
+"""A module named on the map: its path from the repository's top in backquotes
+(``runners/engines/base.py``)."""
+
+
+def test_the_map_scan_finds_module_paths_only():
+    text = ("- `models/units.py`: x; `runners/engines/exudyn/plan.py` and `tests/test_x.py`, "
+            "`runners/engines/`, models/bare.py, `postprocess/figures.py`'s figure")
+    assert MAPPED_MODULE.findall(text) == [
+        "models/units.py", "runners/engines/exudyn/plan.py", "postprocess/figures.py"]
+
+
+def test_every_module_is_on_the_map():
+    named = set(MAPPED_MODULE.findall(CODE_LAYOUT.read_text()))
+    files = {p.relative_to(REPO).as_posix() for p in _source_files()}
+    missing = sorted(files - named)
+    assert not missing, f"modules that docs/code-layout.md does not name with its job: {missing}"
+    gone = sorted(named - files)
+    assert not gone, f"docs/code-layout.md names modules that do not exist: {gone}"
