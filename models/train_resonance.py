@@ -168,12 +168,35 @@ class TrainResonance:
     speeds: tuple[FamilySpeed, ...]
 
     def family(self, spacing: Spacing, frequency: TrackFrequency) -> tuple[FamilySpeed, ...]:
-        """The speeds of one (spacing, frequency) family in the range, by order."""
+        """The speeds of one (spacing, frequency) family in the range, by order.
+
+        Parameters
+        ----------
+        spacing : Spacing
+            One of :attr:`spacings` (a spacing of the train or the track, m).
+        frequency : TrackFrequency
+            One of :attr:`frequencies` (a frequency of the track, Hz).
+
+        Returns
+        -------
+        tuple of FamilySpeed
+            The family's speeds v = f L / n inside the speed range, lowest order n first
+            (empty if none falls inside it).
+        """
         return tuple(sorted((s for s in self.speeds if s.spacing == spacing
                              and s.frequency == frequency), key=lambda s: s.order))
 
     def to_dict(self) -> dict:
-        """Plain data (JSON-ready; speeds also in km/h)."""
+        """Plain data (JSON-ready; speeds also in km/h).
+
+        Returns
+        -------
+        dict
+            ``train``, ``k_p`` (N/m), ``speed_min_kmh``, ``speed_max_kmh``, ``n_max``,
+            ``spacings`` (kind, ``length_m``, count), ``frequencies`` (kind,
+            ``frequency_hz``, label, ``m_w`` in kg) and ``speeds`` (spacing and frequency
+            of the family, order, ``speed_m_s`` and ``speed_kmh``).
+        """
         return {
             "train": self.train, "k_p": self.k_p,
             "speed_min_kmh": float(ms_to_kmh(self.speed_min)),

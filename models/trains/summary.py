@@ -36,7 +36,14 @@ class TrainSummary:
     source: str
 
     def to_dict(self) -> dict[str, Any]:
-        """The fields as a plain dict (``trains --format json``)."""
+        """The fields as a plain dict (one entry of ``trains --format json``).
+
+        Returns
+        -------
+        dict
+            ``name``, ``kind``, ``n_cars``, ``n_axles``, ``length_m`` (m),
+            ``axle_load_min_N`` and ``axle_load_max_N`` (N), ``description``, ``source``.
+        """
         return {f: getattr(self, f) for f in self.__dataclass_fields__}
 
 

@@ -187,7 +187,13 @@ class Train:
         return np.array([a.car for a in self._axles], dtype=int)
 
     def axle_positions(self) -> np.ndarray:
-        """Axle positions (m) from the first axle, increasing backwards (0 first)."""
+        """Axle positions (m) from the first axle, increasing backwards (0 first).
+
+        Returns
+        -------
+        numpy.ndarray
+            One position per axle (m), front first; a shared bogie's axles once.
+        """
         x = np.array([a.x for a in self._axles])
         return x - x[0]
 
@@ -199,6 +205,17 @@ class Train:
         g : float
             Gravitational acceleration (m/s²) for the suspended cars (default: Table 1's
             9.81); the loads of axle-load cars are given and do not depend on it.
+
+        Returns
+        -------
+        numpy.ndarray
+            One static load per axle (N), front first.
+
+        Raises
+        ------
+        InputError
+            ``g`` not a finite number > 0 (a :class:`models.errors.ParameterError` naming
+            ``g``).
         """
         g = checked_number("g", g, "m/s^2")
         out = np.empty(len(self._axles))
@@ -218,6 +235,11 @@ class Train:
         ahead). An axle-load car has no bogies of its own; they are read from its axles: runs
         of consecutive axles at the car's smallest axle gap (to 1e-9 m), so HSLM's power cars
         give two bogies of 3 m and each coach its bogies of d; a car of one axle is one bogie.
+
+        Returns
+        -------
+        tuple of tuple of int
+            Per bogie, front first, the indices of its axles in :meth:`axle_positions`.
         """
         out: list[tuple[int, ...]] = []
         car_axles: dict[int, list[int]] = {}
@@ -242,7 +264,13 @@ class Train:
 
     def wheel_offsets(self) -> np.ndarray:
         """Axle positions (m) from the rearmost axle, front first, as
-        :func:`models.layout.wheel_offsets`."""
+        :func:`models.layout.wheel_offsets`.
+
+        Returns
+        -------
+        numpy.ndarray
+            One offset per axle (m): the first axle's is the train's length, the last 0.
+        """
         x = self.axle_positions()
         return x[-1] - x
 
