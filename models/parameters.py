@@ -514,7 +514,9 @@ class ParameterSet:
         Parameters
         ----------
         train : models.trains.train.Train or None
-            E.g. ``models.trains.library.train("HSLM-A3")``.
+            The train that runs instead of the ``[vehicle]`` table's car (its cars,
+            couplings and axle loads, SI), e.g. ``models.trains.library.train("HSLM-A3")``;
+            None drops the set's train.
 
         Returns
         -------
