@@ -8,7 +8,8 @@ touching this file):
   docstring: a summary line; a ``Parameters`` section naming every parameter of its signature
   as ``name : type`` followed by an indented description; a ``Returns`` (or ``Yields``) section
   unless it returns None; a ``Raises`` section when its own source raises or passes on an
-  :class:`InputError` (``raise InputError``, a ``ParameterError``, ``api_error``); and, for a
+  :class:`InputError` (``raise InputError``, a ``ParameterError``, ``api_error``, a call of an
+  argument check); and, for a
   function (not a method), an ``Examples`` section;
 - the examples run under doctest with ``slabtrack`` imported (in a temporary working folder):
   the lines that start an Exudyn run or a long periodic run carry ``# doctest: +SKIP``, every
@@ -30,14 +31,20 @@ from collections.abc import Callable, Iterator
 import pytest
 
 import slabtrack
+from slabtrack.runners.output_paths import output_dir
 from tests.conftest import REPO
 from tests.test_architecture import SOURCE_DIRS
 
 SECTION = re.compile(r"^(\w[\w ]*)\n-{3,}$", re.M)
 """A numpydoc section header: its name on one line, dashes under it."""
 
-RAISES_INPUT_ERROR = re.compile(r"raise (?:\w+\.)*InputError\b|ParameterError\(|api_error\(")
-"""Where a function's own source refuses an argument with an :class:`InputError`."""
+RAISES_INPUT_ERROR = re.compile(
+    r"raise (?:\w+\.)*InputError\b|ParameterError\(|api_error\("
+    r"|\b(?:checked_\w+|check_\w+|output_dir|output_file|real_number|speed_list|vary_grid"
+    r"|with_engine|max_hours_limit)\(")
+"""Where a function's own source refuses an argument with an :class:`InputError`: a raise, or
+a call of one of the argument checks (``runners/api/arguments.py``, ``runners/output_paths.py``,
+the ``check_*`` and ``checked_*`` functions)."""
 
 RETURNS_NOTHING = ("None", "NoReturn")
 """Return annotations (strings, ``from __future__ import annotations``) of a callable without a
@@ -177,6 +184,16 @@ def test_the_checker_finds_what_a_docstring_lacks():
         """
         raise slabtrack.InputError(f"x = {x!r}: never")
 
+    def checks(folder) -> None:
+        """Check.
+
+        Parameters
+        ----------
+        folder : str
+            A folder.
+        """
+        output_dir(folder)
+
     def complete(a: float) -> float:
         """Twice ``a``.
 
@@ -199,6 +216,8 @@ def test_the_checker_finds_what_a_docstring_lacks():
     assert missing_sections(bare, True) == ["'name : type' and a description for ['b']",
                                             "Returns"]
     assert missing_sections(refuses, False) == [
+        "Raises (it refuses an argument with InputError)"]
+    assert missing_sections(checks, False) == [
         "Raises (it refuses an argument with InputError)"]
     assert missing_sections(complete, True) == [
         "no documented parameters that are not in the signature ['b']", "Examples"]
