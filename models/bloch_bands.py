@@ -174,15 +174,23 @@ class Crossing:
     weight: float
 
 
-def _band_at(cell: TrackCell, kappa: float, b: int, loss_factor: float
-             ) -> tuple[float, float, float, float]:
-    """ω_b(κ), dω_b/dκ, the damping half-width δω_b and the largest |φ_w|² on the rail."""
+def band_mode(cell: TrackCell, kappa: float, b: int
+              ) -> tuple[CellMatrices, float, float, np.ndarray]:
+    """Band ``b`` of the undamped cell at ``kappa``: the cell's matrices, ω_b(κ) (rad/s),
+    dω_b/dκ (rad/s per rad; Hellmann-Feynman) and the mass-normalised mode φ (φ^H M φ = 1)
+    on [reduced rail; slab] coordinates (one eigenpair solved)."""
     mats = cell_matrices(cell, kappa)
     w2, phi = linalg.eigh(mats.K, mats.M, subset_by_index=(b, b))
     w = float(np.sqrt(max(w2[0], 0.0)))
     v = phi[:, 0]
     dw2 = float(np.real(v.conj() @ (mats.dK - w2[0] * mats.dM) @ v))
-    slope = dw2 / (2.0 * w) if w > 0 else 0.0
+    return mats, w, (dw2 / (2.0 * w) if w > 0 else 0.0), v
+
+
+def _band_at(cell: TrackCell, kappa: float, b: int, loss_factor: float
+             ) -> tuple[float, float, float, float]:
+    """ω_b(κ), dω_b/dκ, the damping half-width δω_b and the largest |φ_w|² on the rail."""
+    mats, w, slope, v = band_mode(cell, kappa, b)
     dw = 0.5 * float(np.real(v.conj() @ mats.C @ v))
     if loss_factor and w > 0:
         dw += 0.5 * loss_factor * float(np.real(v.conj() @ mats.K_d @ v)) / w

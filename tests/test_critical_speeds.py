@@ -1,0 +1,172 @@
+"""Critical speeds of the FE track (models/critical_speeds.py): the dense-support limit against
+the continuous Winkler beam, a found speed is a tangency for nearest_tangency, and the κ grid
+doubled moves no speed."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from threadpoolctl import threadpool_limits
+
+from slabtrack.models.analytical import critical_speed
+from slabtrack.models.bloch_bands import nearest_tangency
+from slabtrack.models.critical_speeds import critical_speeds
+from slabtrack.models.parameters import ParameterSet
+from slabtrack.models.presets import preset
+from slabtrack.models.track_cell import track_cell
+from slabtrack.models.units import kmh_to_ms
+
+K_F = 1e8  # foundation stiffness per length of the dense-support cases (N/m²)
+K_S_RIGID = 1e14  # a bearing that holds the slab still (N/m²)
+
+
+@pytest.fixture(autouse=True)
+def _one_blas_thread():
+    with threadpool_limits(1, "blas"):  # small dense eigen-solves: threads only cost
+        yield
+
+
+def _dense(l_p: float) -> ParameterSet:
+    """Rail on pads every l_p at k_p = K_F l_p over a slab held by a rigid bearing; a cell of
+    four pads."""
+    return ParameterSet().with_overrides({"pads.l_p": l_p, "slab.l_s": 4 * l_p,
+                                          "pads.k_p": K_F * l_p, "slab.k_s": K_S_RIGID})
+
+
+def _discrete_support_shift(EI: float, m: float, l_p: float) -> tuple[float, float]:
+    """Relative shift of the lowest critical speed by the pads' discreteness, second order:
+    the springs k_f l_p at x_j = j l_p are the foundation k_f Σ_n e^{2πinx/l_p}, which couple
+    the wave k to k_n = k + 2πn/l_p, so ω² = ω_c(k)² − (k_f/m)² Σ_{n≠0} 1/(ω_c(k_n)² − ω²),
+    ω_c(k)² = (EI k⁴ + k_f)/m; at the continuous beam's stationary point (k⁴ = k_f/EI,
+    ω² = 2k_f/m; c is stationary, so the first-order change of c at fixed k is the change of
+    the stationary value) δv/v = δω²/(2ω²). Returns it and the size of the next order,
+    |δ| ω² / min_n ω_c(k_n)²."""
+    k = (K_F / EI) ** 0.25
+    w2 = 2.0 * K_F / m
+    n = np.arange(1, 4000)
+    kn = np.concatenate([k + 2 * np.pi * n / l_p, k - 2 * np.pi * n / l_p])
+    wn2 = (EI * kn**4 + K_F) / m
+    delta = 0.5 * (-(K_F / m) ** 2 * np.sum(1.0 / (wn2 - w2))) / w2
+    return float(delta), float(abs(delta) * w2 / wn2.min())
+
+
+@pytest.mark.parametrize("l_p", [0.6, 0.3, 0.15])
+def test_dense_supports_tend_to_the_winkler_beams_critical_speed(l_p):
+    # (a) At fixed stiffness per length k_f = k_p / l_p the lowest critical speed (the band
+    # of the rail on the pads, a phase-velocity minimum) tends to v_cr = (4 k_f EI / m²)^{1/4}
+    # (Fryba 1972) as l_p -> 0, shifted by the discreteness as predicted to second order.
+    # Left over, each bounded: the next order of that expansion; the rail's cubic Hermite
+    # elements (h = l_p / 4), whose ω² error on a wave k is ~(kh)⁴/720 of the bending part,
+    # half of ω² at v_cr (so (kh)⁴/1440 on ω²; a quarter of it... taken whole on v); the
+    # slab's compliance under a pad, k_p over the point stiffness 2 k_s / β_s of a Winkler
+    # beam, a quarter of it on v ∝ k_f^{1/4}. Tolerance: twice their sum.
+    params = _dense(l_p)
+    EI, m = params.rail.EI, params.rail.m_r
+    v_cr = critical_speed(EI, K_F, m)
+    found = critical_speeds(params, 1.2 * v_cr, 0.8 * v_cr,
+                            2.0 * math.sqrt(2.0 * K_F / m)).speeds
+    assert len(found) == 1
+    s = found[0]
+    assert s.extremum == "min"
+    delta, next_order = _discrete_support_shift(EI, m, l_p)
+    k = (K_F / EI) ** 0.25
+    h = l_p / params.track.rail_elements_per_bay
+    beta_s = (K_S_RIGID / (4.0 * params.slab.EI)) ** 0.25
+    tol = 2.0 * (next_order + (k * h) ** 4 / 1440.0
+                 + 0.25 * params.pads.k_p * beta_s / (2.0 * K_S_RIGID))
+    assert s.speed / v_cr - 1.0 == pytest.approx(delta, abs=tol)
+    assert abs(s.speed / v_cr - 1.0) <= abs(delta) + tol
+    # the wave: its wavenumber the beam's (k_f/EI)^{1/4} within the same relative order
+    # (c is stationary there, so k* moves at first order in δ: √|δ| bounds it), and its
+    # rail trace one plane wave of modal mass m L per cell: |c_m|² = 1 / (m L) up to the
+    # energy in the discreteness' side waves, (k_f / (EI k_{±1}⁴))² ~ 1e-5 at l_p = 0.6
+    assert s.wavenumber == pytest.approx(k, rel=4 * math.sqrt(abs(delta) + tol))
+    side = max((K_F / (EI * (2 * np.pi / l_p - k) ** 4)) ** 2, 1e-12)
+    assert s.coupling * m * params.slab.l_s == pytest.approx(1.0, abs=10 * side + 1e-6)
+
+
+def test_dense_supports_converge_to_the_winkler_beam():
+    # the error halves at least fourfold per halving of l_p (the shift is O(l_p⁴)): the three
+    # cases above against each other, so the limit is v_cr and not a value near it
+    errs = []
+    for l_p in (0.6, 0.3, 0.15):
+        params = _dense(l_p)
+        v_cr = critical_speed(params.rail.EI, K_F, params.rail.m_r)
+        s, = critical_speeds(params, 1.2 * v_cr, 0.8 * v_cr,
+                             2.0 * math.sqrt(2.0 * K_F / params.rail.m_r)).speeds
+        errs.append(abs(s.speed / v_cr - 1.0))
+    assert errs[1] < errs[0] / 4 and errs[2] < errs[1] / 4
+
+
+@pytest.fixture(scope="module")
+def soft_window():
+    """The soft bearing's (k_s = 6.5e6) critical speeds 100-600 km/h with bands up to 40 Hz
+    (the slabs on the bearing coupled by the rail: its strongest tangencies, 418 and
+    429 km/h), on the default grid and on the grid doubled."""
+    with threadpool_limits(1, "blas"):
+        params = preset("ks-6.5e6")
+        args = (kmh_to_ms(600.0), kmh_to_ms(100.0), 2 * np.pi * 40.0)
+        return (params, critical_speeds(params, *args, n_kappa=65),
+                critical_speeds(params, *args, n_kappa=129))
+
+
+def test_a_critical_speed_is_a_tangency_for_nearest_tangency(soft_window):
+    # (b) At v* the harmonic line touches the band: nearest_tangency at T = L / v* finds the
+    # wave with the load's group velocity and its detuning from harmonic m, which is
+    # f_b × (relative error of v*) (u = ω T ± κ over 2π moves by q δv / (2π v)): below
+    # f_b accuracy / v*, and nearest_tangency's own round-off the same again: twice that.
+    # The strongest three of the window.
+    params, coarse, _ = soft_window
+    cell = track_cell(params)
+    strongest = sorted(coarse.speeds, key=lambda s: -s.width)[:3]
+    assert strongest
+    for s in strongest:
+        T = cell.length / s.speed
+        t = nearest_tangency(cell, T, abs(s.harmonic) + 2)
+        assert t is not None
+        assert t.detuning_hz <= 2 * s.frequency_hz * s.accuracy / s.speed
+        if t.band == s.band and t.harmonic == s.harmonic:
+            assert t.kappa == pytest.approx(s.kappa, abs=1e-6)
+
+
+def test_doubling_the_kappa_grid_moves_no_speed(soft_window):
+    # (c) Each speed of the 65-point grid is found on the 129-point grid (same band,
+    # harmonic and kind) within the two speeds' stated accuracies (the eigen-solver's
+    # round-off; the κ tolerance's part is ~1e-16 relative); the finer grid may add only pairs that
+    # the coarse one cannot separate (a minimum and a maximum within one grid step).
+    _, coarse, fine = soft_window
+    assert coarse.speeds
+    key = {(s.band, s.harmonic, s.extremum, round(s.kappa, 3)): s for s in fine.speeds}
+    for s in coarse.speeds:
+        match = [f for k, f in key.items() if k[:3] == (s.band, s.harmonic, s.extremum)
+                 and abs(f.kappa - s.kappa) < 1e-6]
+        assert len(match) == 1, s
+        assert match[0].speed == pytest.approx(s.speed, abs=s.accuracy + match[0].accuracy)
+    extra = len(fine.speeds) - len(coarse.speeds)
+    assert extra % 2 == 0
+
+
+def test_speeds_are_sorted_and_each_is_a_stationary_phase_velocity(soft_window):
+    # the record's own relations: v* = L ω_b / q, c_g = ∓v* (m >= 1: −), sorted by speed
+    params, coarse, _ = soft_window
+    L = params.slab.l_s
+    speeds = [s.speed for s in coarse.speeds]
+    assert speeds == sorted(speeds)
+    for s in coarse.speeds:
+        assert s.speed == pytest.approx(s.omega / s.wavenumber, rel=1e-12)
+        sign = -1.0 if s.harmonic >= 1 else 1.0
+        assert s.group_velocity == pytest.approx(sign * s.speed, rel=1e-5)
+        assert 0.0 <= s.kappa <= np.pi
+        assert s.wavenumber * L == pytest.approx(
+            2 * np.pi * s.harmonic - s.kappa if s.harmonic >= 1
+            else s.kappa - 2 * np.pi * s.harmonic, rel=1e-12)
+
+
+def test_bad_windows_are_refused():
+    params = preset("baseline")
+    with pytest.raises(ValueError, match="min_speed"):
+        critical_speeds(params, 10.0, 20.0, 1000.0)
+    with pytest.raises(ValueError, match="max_frequency"):
+        critical_speeds(params, 20.0, 10.0, 0.0)
