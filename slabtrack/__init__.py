@@ -32,6 +32,7 @@ from slabtrack.models.analytical import ResonanceEstimate
 from slabtrack.models.errors import InputError
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.runners.api.analytic import analytic, train_resonances
+from slabtrack.runners.api.critical import critical_speeds
 from slabtrack.runners.api.paper import reproduce_paper
 from slabtrack.runners.api.parameters import (
     describe,
@@ -54,6 +55,8 @@ __version__ = "0.2.0"
 
 __all__ = [
     "Case",
+    "CriticalSpeed",
+    "CriticalSpeeds",
     "DesignVerdict",
     "InputError",
     "ModesResult",
@@ -74,6 +77,7 @@ __all__ = [
     "TrainSummary",
     "analytic",
     "cases",
+    "critical_speeds",
     "describe",
     "load_scenario",
     "modes",
@@ -95,6 +99,8 @@ __all__ = [
 
 _LAZY = {
     "Case": "slabtrack.runners.studies.cases",
+    "CriticalSpeed": "slabtrack.models.critical_speeds",
+    "CriticalSpeeds": "slabtrack.models.critical_speeds",
     "ModesResult": "slabtrack.runners.track.modes",
     "PaperOutcome": "slabtrack.runners.studies.paper",
     "ReceptanceResult": "slabtrack.runners.track.receptance",

@@ -4,12 +4,14 @@ doubled moves no speed."""
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
 import pytest
 from threadpoolctl import threadpool_limits
 
+import slabtrack
 from slabtrack.models.analytical import critical_speed
 from slabtrack.models.bloch_bands import nearest_tangency
 from slabtrack.models.critical_speeds import critical_speeds
@@ -17,6 +19,7 @@ from slabtrack.models.parameters import ParameterSet
 from slabtrack.models.presets import preset
 from slabtrack.models.track_cell import track_cell
 from slabtrack.models.units import kmh_to_ms
+from slabtrack.runners.cli import main
 
 K_F = 1e8  # foundation stiffness per length of the dense-support cases (N/m²)
 K_S_RIGID = 1e14  # a bearing that holds the slab still (N/m²)
@@ -170,3 +173,70 @@ def test_bad_windows_are_refused():
         critical_speeds(params, 10.0, 20.0, 1000.0)
     with pytest.raises(ValueError, match="max_frequency"):
         critical_speeds(params, 20.0, 10.0, 0.0)
+
+
+# -- the API and the command ------------------------------------------------------------------
+SOFT_EXACT = dict(max_speed_kmh=600.0, min_speed_kmh=380.0, max_frequency_hz=25.0)
+SOFT_CLI = ["analytic", "--exact", "--preset", "ks-6.5e6", "--max-speed", "600",
+            "--min-speed", "380", "--max-frequency", "25"]
+
+
+@pytest.fixture(scope="module")
+def soft_exact():
+    with threadpool_limits(1, "blas"):
+        return slabtrack.critical_speeds(preset("ks-6.5e6"), **SOFT_EXACT)
+
+
+def test_api_converts_at_the_edge_and_equals_the_model(soft_exact):
+    # the two strongest tangencies of the soft bearing, the lowest branch (slabs on the
+    # bearing coupled by the rail) touching harmonic 1: a minimum near 418 km/h, a maximum
+    # near 429 km/h
+    direct = critical_speeds(preset("ks-6.5e6"), kmh_to_ms(600.0), kmh_to_ms(380.0),
+                             2 * np.pi * 25.0)
+    assert soft_exact == direct
+    strong = soft_exact.strongest(1.0)
+    assert [(s.band, s.harmonic, s.extremum) for s in strong] == [(1, 1, "min"), (1, 1, "max")]
+    for s in strong:
+        assert s.speed_kmh == pytest.approx(3.6 * s.speed, rel=1e-15)
+    assert strong[0].speed_kmh == pytest.approx(417.7, abs=0.1)
+    assert strong[1].speed_kmh == pytest.approx(429.2, abs=0.1)
+
+
+@pytest.mark.parametrize("kwargs,message", [
+    ({"max_speed_kmh": -5}, r"^max_speed_kmh = -5: a number > 0 and <= 1000 \(km/h\)$"),
+    ({"min_speed_kmh": 600}, r"^min_speed_kmh = 600: below max_speed_kmh = 500.0 \(km/h\)$"),
+    ({"max_frequency_hz": "300"}, r"^max_frequency_hz = '300': a number > 0 and <= 5000"),
+    ({"params": {"pads.k_p": 6e7}}, r"^params = \{'pads.k_p': 60000000.0\}: a ParameterSet"),
+])
+def test_api_refuses_bad_arguments(kwargs, message):
+    with pytest.raises(slabtrack.InputError, match=message):
+        slabtrack.critical_speeds(**kwargs)
+
+
+def test_command_json_is_the_api_record(capsys, soft_exact):
+    assert main([*SOFT_CLI, "--format", "json"]) == 0
+    (record,) = json.loads(capsys.readouterr().out)
+    assert record["critical_speeds"] == json.loads(json.dumps(soft_exact.to_dict()))
+    assert record["analytic"]["speeds_kmh"][0] == pytest.approx(115.76, abs=0.01)
+
+
+def test_command_table_lists_the_strong_speeds_beside_eq_22(capsys):
+    assert main([*SOFT_CLI, "--min-width", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "417.74" in out and "429.17" in out
+    assert "v_n = n l_p f_w/t (km/h): 463.0, 578.8" in out
+
+
+@pytest.mark.parametrize("args,fragment", [
+    (["analytic", "--exact", "--max-speed", "-5"],
+     "--max-speed = -5.0: a number > 0 and <= 1000 (km/h)"),
+    (["analytic", "--exact", "--min-speed", "600"], "--min-speed = 600.0: below --max-speed"),
+    (["analytic", "--exact", "--max-frequency", "x"], "--max-frequency = 'x': a number"),
+    (["analytic", "--exact", "--min-width", "-1"], "--min-width = '-1': a number >= 0"),
+    (["analytic", "--max-speed", "300"], "--max-speed without --exact: ignored"),
+    (["analytic", "--exact", "--train", "HSLM-A1"], "--exact with a train: not available"),
+])
+def test_command_refuses_bad_options_in_one_line(capsys, args, fragment):
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert fragment in err and len(err.strip().splitlines()) == 1, err

@@ -33,8 +33,28 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
     p.add_argument("--speed-range", metavar="A:B",
                    help="with a train (--train, a [train] table): the speeds (km/h) of its "
                         f"resonance families listed (default {TRAIN_SPEED_RANGE})")
+    p.add_argument("--exact", action="store_true",
+                   help="also the FE track's critical speeds: where a load harmonic touches a "
+                        "Bloch band of the undamped track (the band's group velocity is the "
+                        "load's speed), beside Eqs. (20)-(22)")
+    p.add_argument("--max-speed", metavar="KMH", type=str,
+                   help=f"with --exact: highest speed listed (km/h, default {EXACT_MAX_SPEED})")
+    p.add_argument("--min-speed", metavar="KMH", type=str,
+                   help=f"with --exact: lowest speed listed (km/h, default {EXACT_MIN_SPEED})")
+    p.add_argument("--max-frequency", metavar="HZ", type=str,
+                   help=f"with --exact: highest band frequency (Hz, default {EXACT_MAX_HZ})")
+    p.add_argument("--min-width", metavar="KMH", type=str,
+                   help="with --exact: the table lists the speeds whose width is at least "
+                        f"this (km/h, default {EXACT_MIN_WIDTH}); JSON lists all")
     p.add_argument("--format", choices=("table", "json"), default="table")
     p.set_defaults(func=run_analytic)
+
+
+EXACT_MAX_SPEED = 500.0
+EXACT_MIN_SPEED = 50.0
+EXACT_MAX_HZ = 300.0
+EXACT_MIN_WIDTH = 1e-3
+"""Defaults of ``--exact`` (km/h, Hz): :func:`slabtrack.critical_speeds`'s."""
 
 
 TRAIN_SPEED_RANGE = "{:g}:{:g}".format(*TRAIN_SPEED_RANGE_KMH)
@@ -78,8 +98,17 @@ def run_analytic(args: argparse.Namespace) -> int:
             sets.append(params.with_overrides({"pads.k_p": k_p}))
         except ParameterError as exc:
             raise ParameterError("--kp", k_p, exc.allowed) from None
+    refuse_ignored((("--exact", args.exact and params.train is not None),), "with a train",
+                   "not available (the critical speeds are the track's alone); drop --train "
+                   "(or the scenario's [train]) or --exact")
     if params.train is not None:
         return _print_train_families(args, sets, n_max)
+    exact_options = ("--max-speed", "--min-speed", "--max-frequency", "--min-width")
+    refuse_ignored(((o, getattr(args, o[2:].replace("-", "_")) is not None and not args.exact)
+                    for o in exact_options), "without --exact",
+                   "ignored (it sets the window of the critical speeds); add --exact")
+    if args.exact:
+        return _print_critical_speeds(args, sets, n_max)
     estimates = [analytic(p, n_max) for p in sets]
     if args.format == "json":
         records = []
@@ -90,6 +119,53 @@ def run_analytic(args: argparse.Namespace) -> int:
         print(json.dumps(records, indent=2))
     else:
         print(format_table(estimates, params.rail.EI, params.rail.m_r))
+    return 0
+
+
+def _number(option: str, text: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise InputError(f"{option} = {text!r}: a number") from None
+
+
+def _print_critical_speeds(args: argparse.Namespace, sets: list[Any], n_max: int) -> int:
+    """``--exact``: per k_p the critical speeds (:func:`slabtrack.critical_speeds`) beside
+    Eqs. (20)-(22), as a table or JSON."""
+    from slabtrack.runners.api.critical import critical_speeds
+    from slabtrack.runners.cli.critical_text import format_critical_speeds
+
+    words = {"max_speed_kmh": ("--max-speed", EXACT_MAX_SPEED),
+             "min_speed_kmh": ("--min-speed", EXACT_MIN_SPEED),
+             "max_frequency_hz": ("--max-frequency", EXACT_MAX_HZ)}
+    values = {}
+    for key, (option, default) in words.items():
+        text = getattr(args, option[2:].replace("-", "_"))
+        values[key] = default if text is None else _number(option, text)
+    min_width = (EXACT_MIN_WIDTH if args.min_width is None
+                 else _number("--min-width", args.min_width))
+    if not min_width >= 0.0:
+        raise InputError(f"--min-width = {args.min_width!r}: a number >= 0 (km/h)")
+    results = []
+    for p in sets:
+        try:
+            results.append(critical_speeds(p, **values))
+        except InputError as exc:
+            text = str(exc)
+            for key, (option, _) in words.items():
+                text = text.replace(key, option)
+            raise InputError(text) from None
+    estimates = [analytic(p, n_max) for p in sets]
+    if args.format == "json":
+        records = []
+        for crit, est, p in zip(results, estimates, sets):
+            records.append({"critical_speeds": crit.to_dict(),
+                            "analytic": estimate_record(est), "parameters": p.to_dict()})
+        print(json.dumps(records, indent=2))
+    else:
+        print("\n\n".join(f"k_p = {p.pads.k_p:.3g} N/m, k_s = {p.slab.k_s:.3g} N/m^2\n"
+                           + format_critical_speeds(crit, est, min_width)
+                           for crit, est, p in zip(results, estimates, sets)))
     return 0
 
 
