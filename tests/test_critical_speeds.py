@@ -62,9 +62,9 @@ def test_dense_supports_tend_to_the_winkler_beams_critical_speed(l_p):
     # (Fryba 1972) as l_p -> 0, shifted by the discreteness as predicted to second order.
     # Left over, each bounded: the next order of that expansion; the rail's cubic Hermite
     # elements (h = l_p / 4), whose ω² error on a wave k is ~(kh)⁴/720 of the bending part,
-    # half of ω² at v_cr (so (kh)⁴/1440 on ω²; a quarter of it... taken whole on v); the
-    # slab's compliance under a pad, k_p over the point stiffness 2 k_s / β_s of a Winkler
-    # beam, a quarter of it on v ∝ k_f^{1/4}. Tolerance: twice their sum.
+    # half of ω² at v_cr, so (kh)⁴/1440 on ω² (taken whole on v, a bound); the slab's
+    # compliance under a pad, k_p over the point stiffness 2 k_s / β_s of a Winkler beam, a
+    # quarter of it on v ∝ k_f^{1/4}. Tolerance: twice their sum.
     params = _dense(l_p)
     EI, m = params.rail.EI, params.rail.m_r
     v_cr = critical_speed(EI, K_F, m)
