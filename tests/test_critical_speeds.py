@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -240,3 +241,21 @@ def test_command_refuses_bad_options_in_one_line(capsys, args, fragment):
     assert main(args) == 2
     err = capsys.readouterr().err
     assert fragment in err and len(err.strip().splitlines()) == 1, err
+
+
+def test_the_peak_tool_finds_the_prominent_maxima():
+    # tools/critical_peaks.py: two bumps on a slope and a ripple; the bumps are the two most
+    # prominent maxima, in speed order, with their height above the higher neighbouring dip
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(
+        "critical_peaks", Path(__file__).resolve().parents[1] / "tools" / "critical_peaks.py")
+    tool = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tool)
+    v = np.arange(100.0)
+    y = 0.001 * v + np.exp(-((v - 30) / 2) ** 2) + 0.5 * np.exp(-((v - 70) / 2) ** 2)
+    y[10] += 1e-3
+    found = tool.peaks(y, count=2)
+    assert [i for i, _ in found] == [30, 70]
+    assert found[0][1] == pytest.approx(1.0, abs=0.03)
+    assert found[1][1] == pytest.approx(0.5, abs=0.03)
