@@ -24,8 +24,9 @@ both conditions say that the ray ω = v q / L from the origin is tangent to the 
 over κ in [0, π], every band b and every harmonic m, v* = c(κ*). This is the critical
 velocity of a moving load on a waveguide (phase velocity = group velocity: Dieterman and
 Metrikine, Eur. J. Mech. A/Solids 15 (1996) 67-90, for the beam on a half-space; Vesnitskii
-and Metrikine's anomalous-Doppler resonance of loads on periodic guides; Mead, J. Sound Vib.
-11 (1970) 181-197, for the periodically supported beam's bands and their folding), here on
+and Metrikine, Physics-Uspekhi 39 (1996) 983-1007, for loads on periodically inhomogeneous
+guides; Mead, J. Sound Vib. 11 (1970) 181-197, for the periodically supported beam's bands
+and their folding), here on
 the extended-zone bands of the track's own finite elements. On a continuous Winkler beam it is
 the minimum of c(k) = √((EI k² + k_f / k²) / m), v_cr = (4 k_f EI / m²)^{1/4}
 (:func:`models.analytical.critical_speed`). Near v* the two poles at κ* ± √(2 h0 / h'')
