@@ -3,12 +3,13 @@ paper's analytical resonant speeds (Eqs. 20-22)."""
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 
 def format_critical_speeds(crit: Any, estimate: Any, min_width_kmh: float) -> str:
-    """The tangency speeds with a width of at least ``min_width_kmh`` (km/h), strongest
-    marked, beside Eqs. (20)-(22)'s v_n = n l_p f_w/t and the pad harmonics' l_p f_w/t / n.
+    """The tangency speeds with a width of at least ``min_width_kmh`` (km/h) in speed order,
+    beside Eqs. (20)-(22)'s v_n = n l_p f_w/t and the pad harmonics' l_p f_w/t / n.
 
     Parameters
     ----------
@@ -19,7 +20,7 @@ def format_critical_speeds(crit: Any, estimate: Any, min_width_kmh: float) -> st
     from slabtrack.models.units import ms_to_kmh
 
     lo, hi = ms_to_kmh(crit.min_speed), ms_to_kmh(crit.max_speed)
-    f_max = crit.max_frequency / 6.283185307179586
+    f_max = crit.max_frequency / math.tau
     shown = [s for s in crit.speeds if s.width_kmh >= min_width_kmh]
     lines = [
         f"Critical speeds of the FE track (tangencies of a load harmonic to a Bloch band), "
