@@ -183,7 +183,17 @@ class CriticalSpeed:
         return ms_to_kmh(self.width)
 
     def to_dict(self) -> dict[str, object]:
-        """The record of ``analytic --exact --format json`` (speeds in km/h, the rest SI)."""
+        """This tangency as one record of ``analytic --exact --format json``.
+
+        Returns
+        -------
+        dict
+            ``speed_kmh``, ``band``, ``harmonic``, ``kappa_rad``, ``wavenumber_rad_per_m``,
+            ``frequency_hz``, ``group_velocity_kmh``, ``extremum``, ``coupling_per_kg``,
+            ``curvature_m_per_s_rad2``, ``amplitude_m_per_n_sqrt_m_per_s``, ``width_kmh``,
+            ``accuracy_kmh``: speeds in km/h, frequency in Hz, the rest SI (units in the
+            names).
+        """
         return {"speed_kmh": self.speed_kmh, "band": self.band, "harmonic": self.harmonic,
                 "kappa_rad": self.kappa, "wavenumber_rad_per_m": self.wavenumber,
                 "frequency_hz": self.frequency_hz,
@@ -201,6 +211,7 @@ class CriticalSpeeds:
     Attributes
     ----------
     speeds : tuple of CriticalSpeed
+        Every tangency in the window, sorted by speed.
     min_speed, max_speed : float
         The window (m/s).
     max_frequency : float
@@ -222,12 +233,30 @@ class CriticalSpeeds:
     lambda_max: float
 
     def strongest(self, min_width: float) -> tuple[CriticalSpeed, ...]:
-        """The speeds whose :attr:`CriticalSpeed.width` is at least ``min_width`` (m/s)."""
+        """The critical speeds that disturb a speed band at least ``min_width`` wide.
+
+        Parameters
+        ----------
+        min_width : float
+            Smallest :attr:`CriticalSpeed.width` kept (m/s), >= 0; 0 keeps every speed.
+
+        Returns
+        -------
+        tuple of CriticalSpeed
+            Those with ``width >= min_width``, sorted by speed as :attr:`speeds`.
+        """
         return tuple(s for s in self.speeds if s.width >= min_width)
 
     def to_dict(self) -> dict[str, object]:
-        """``analytic --exact --format json``'s record: the window in km/h and Hz, every
-        speed (:meth:`CriticalSpeed.to_dict`)."""
+        """The record of ``analytic --exact --format json`` (its ``critical_speeds``).
+
+        Returns
+        -------
+        dict
+            ``min_speed_kmh``, ``max_speed_kmh`` (km/h), ``max_frequency_hz`` (Hz),
+            ``n_kappa``, ``k_tr_n_per_m`` (N/m) and ``speeds``: every speed's
+            :meth:`CriticalSpeed.to_dict`, sorted by speed.
+        """
         return {"min_speed_kmh": ms_to_kmh(self.min_speed),
                 "max_speed_kmh": ms_to_kmh(self.max_speed),
                 "max_frequency_hz": self.max_frequency / (2.0 * math.pi),
@@ -290,6 +319,12 @@ def critical_speeds(params: ParameterSet, max_speed: float, min_speed: float,
     -------
     CriticalSpeeds
         Sorted by speed.
+
+    Raises
+    ------
+    ValueError
+        A window with not 0 < min_speed < max_speed, max_frequency <= 0, n_kappa < 9
+        (:func:`slabtrack.critical_speeds` checks its arguments before calling this).
     """
     if not 0.0 < min_speed < max_speed:
         raise ValueError(f"min_speed = {min_speed!r}, max_speed = {max_speed!r}: "

@@ -91,6 +91,7 @@ def test_dense_supports_tend_to_the_winkler_beams_critical_speed(l_p):
     assert s.coupling * m * params.slab.l_s == pytest.approx(1.0, abs=10 * side + 1e-6)
 
 
+@pytest.mark.slow
 def test_dense_supports_converge_to_the_winkler_beam():
     # the error halves at least fourfold per halving of l_p (the shift is O(l_p⁴)): the three
     # cases above against each other, so the limit is v_cr and not a value near it
@@ -116,6 +117,7 @@ def soft_window():
                 critical_speeds(params, *args, n_kappa=129))
 
 
+@pytest.mark.slow
 def test_a_critical_speed_is_a_tangency_for_nearest_tangency(soft_window):
     # (b) At v* the harmonic line touches the band: nearest_tangency at T = L / v* finds the
     # wave with the load's group velocity and its detuning from harmonic m, which is
@@ -135,6 +137,7 @@ def test_a_critical_speed_is_a_tangency_for_nearest_tangency(soft_window):
             assert t.kappa == pytest.approx(s.kappa, abs=1e-6)
 
 
+@pytest.mark.slow
 def test_doubling_the_kappa_grid_moves_no_speed(soft_window):
     # (c) Each speed of the 65-point grid is found on the 129-point grid (same band,
     # harmonic and kind) within the two speeds' stated accuracies (the eigen-solver's
@@ -152,6 +155,7 @@ def test_doubling_the_kappa_grid_moves_no_speed(soft_window):
     assert extra % 2 == 0
 
 
+@pytest.mark.slow
 def test_speeds_are_sorted_and_each_is_a_stationary_phase_velocity(soft_window):
     # the record's own relations: v* = L ω_b / q, c_g = ∓v* (m >= 1: −), sorted by speed
     params, coarse, _ = soft_window
@@ -188,6 +192,7 @@ def soft_exact():
         return slabtrack.critical_speeds(preset("ks-6.5e6"), **SOFT_EXACT)
 
 
+@pytest.mark.slow
 def test_api_converts_at_the_edge_and_equals_the_model(soft_exact):
     # the two strongest tangencies of the soft bearing, the lowest branch (slabs on the
     # bearing coupled by the rail) touching harmonic 1: a minimum near 418 km/h, a maximum
@@ -204,9 +209,12 @@ def test_api_converts_at_the_edge_and_equals_the_model(soft_exact):
 
 
 @pytest.mark.parametrize("kwargs,message", [
-    ({"max_speed_kmh": -5}, r"^max_speed_kmh = -5: a number > 0 and <= 1000 \(km/h\)$"),
+    ({"max_speed_kmh": -5}, r"^max_speed_kmh = -5: a speed in km/h, > 0 and <= 1000$"),
     ({"min_speed_kmh": 600}, r"^min_speed_kmh = 600: below max_speed_kmh = 500.0 \(km/h\)$"),
-    ({"max_frequency_hz": "300"}, r"^max_frequency_hz = '300': a number > 0 and <= 5000"),
+    ({"max_frequency_hz": "300"}, r"^max_frequency_hz = '300': a frequency in Hz, > 0 and "
+                                  r"<= 5000$"),
+    ({"max_frequency_hz": float("nan")}, r"^max_frequency_hz = nan: a frequency in Hz"),
+    ({"words": "gui"}, r"^words = 'gui': 'api'"),
     ({"params": {"pads.k_p": 6e7}}, r"^params = \{'pads.k_p': 60000000.0\}: a ParameterSet"),
 ])
 def test_api_refuses_bad_arguments(kwargs, message):
@@ -214,6 +222,7 @@ def test_api_refuses_bad_arguments(kwargs, message):
         slabtrack.critical_speeds(**kwargs)
 
 
+@pytest.mark.slow
 def test_command_json_is_the_api_record(capsys, soft_exact):
     assert main([*SOFT_CLI, "--format", "json"]) == 0
     (record,) = json.loads(capsys.readouterr().out)
@@ -221,6 +230,7 @@ def test_command_json_is_the_api_record(capsys, soft_exact):
     assert record["analytic"]["speeds_kmh"][0] == pytest.approx(115.76, abs=0.01)
 
 
+@pytest.mark.slow
 def test_command_table_lists_the_strong_speeds_beside_eq_22(capsys):
     assert main([*SOFT_CLI, "--min-width", "1"]) == 0
     out = capsys.readouterr().out
@@ -230,8 +240,11 @@ def test_command_table_lists_the_strong_speeds_beside_eq_22(capsys):
 
 @pytest.mark.parametrize("args,fragment", [
     (["analytic", "--exact", "--max-speed", "-5"],
-     "--max-speed = -5.0: a number > 0 and <= 1000 (km/h)"),
-    (["analytic", "--exact", "--min-speed", "600"], "--min-speed = 600.0: below --max-speed"),
+     "--max-speed = -5.0: a speed in km/h, > 0 and <= 1000"),
+    (["analytic", "--exact", "--min-speed", "600"],
+     "--min-speed = 600.0: below --max-speed = 500.0 (km/h)"),
+    (["analytic", "--exact", "--max-frequency", "6000"],
+     "--max-frequency = 6000.0: a frequency in Hz, > 0 and <= 5000"),
     (["analytic", "--exact", "--max-frequency", "x"], "--max-frequency = 'x': a number"),
     (["analytic", "--exact", "--min-width", "-1"], "--min-width = '-1': a number >= 0"),
     (["analytic", "--max-speed", "300"], "--max-speed without --exact: ignored"),

@@ -233,9 +233,9 @@ def test_the_public_api_has_functions_and_methods_to_check():
 
 
 PARSER = doctest.DocTestParser()
-SLOW_EXAMPLE = re.compile(r'engine="periodic"|plot')
+SLOW_EXAMPLE = re.compile(r'engine="periodic"|plot|critical_speeds\(')
 """What makes an example that is not skipped take a second or more: a periodic run, a figure
-(matplotlib's import)."""
+(matplotlib's import), the Bloch bands' eigen-solves of the critical speeds."""
 FLAGS = doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE
 
 

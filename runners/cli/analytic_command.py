@@ -1,7 +1,9 @@
 """``slabtrack analytic``: the paper's analytical resonant speeds (Eqs. 20-22, Tables 2-3),
 or, with a train (``--train NAME`` or a ``[train]`` table), the resonance families where the
 train's and the track's spacings meet the track's frequencies: :func:`slabtrack.analytic` and
-:func:`slabtrack.train_resonances` (:mod:`runners.api.analytic`) per ``--kp`` value."""
+:func:`slabtrack.train_resonances` (:mod:`runners.api.analytic`) per ``--kp`` value; with
+``--exact`` also the FE track's critical speeds, :func:`slabtrack.critical_speeds`
+(:mod:`runners.api.critical`), printed by :mod:`runners.cli.critical_text`."""
 
 from __future__ import annotations
 
@@ -10,8 +12,14 @@ import json
 from typing import Any
 
 from slabtrack.models.errors import InputError, ParameterError
+from slabtrack.models.units import MAX_SPEED_KMH
 from slabtrack.postprocess.analytic_table import estimate_record
 from slabtrack.runners.api.analytic import TRAIN_SPEED_RANGE_KMH, analytic, train_resonances
+from slabtrack.runners.api.critical import (
+    CRITICAL_DEFAULTS,
+    CRITICAL_MAX_FREQUENCY_HZ,
+    critical_speeds,
+)
 from slabtrack.runners.cli.options import (
     add_train_option,
     check_distinct,
@@ -38,23 +46,31 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
                         "Bloch band of the undamped track (the band's group velocity is the "
                         "load's speed), beside Eqs. (20)-(22)")
     p.add_argument("--max-speed", metavar="KMH", type=str,
-                   help=f"with --exact: highest speed listed (km/h, default {EXACT_MAX_SPEED})")
+                   help="with --exact: highest speed listed (km/h, > 0 and <= "
+                        f"{MAX_SPEED_KMH:g}, default "
+                        f"{CRITICAL_DEFAULTS['max_speed_kmh']:g})")
     p.add_argument("--min-speed", metavar="KMH", type=str,
-                   help=f"with --exact: lowest speed listed (km/h, default {EXACT_MIN_SPEED})")
+                   help="with --exact: lowest speed listed (km/h, > 0 and below --max-speed, "
+                        f"default {CRITICAL_DEFAULTS['min_speed_kmh']:g})")
     p.add_argument("--max-frequency", metavar="HZ", type=str,
-                   help=f"with --exact: highest band frequency (Hz, default {EXACT_MAX_HZ})")
+                   help="with --exact: highest band frequency (Hz, > 0 and <= "
+                        f"{CRITICAL_MAX_FREQUENCY_HZ:g}, default "
+                        f"{CRITICAL_DEFAULTS['max_frequency_hz']:g})")
     p.add_argument("--min-width", metavar="KMH", type=str,
                    help="with --exact: the table lists the speeds whose width is at least "
-                        f"this (km/h, default {EXACT_MIN_WIDTH}); JSON lists all")
+                        f"this (km/h, default {EXACT_MIN_WIDTH:g}); JSON lists all")
     p.add_argument("--format", choices=("table", "json"), default="table")
     p.set_defaults(func=run_analytic)
 
 
-EXACT_MAX_SPEED = 500.0
-EXACT_MIN_SPEED = 50.0
-EXACT_MAX_HZ = 300.0
 EXACT_MIN_WIDTH = 1e-3
-"""Defaults of ``--exact`` (km/h, Hz): :func:`slabtrack.critical_speeds`'s."""
+"""Default ``--min-width`` (km/h): the table of ``--exact`` lists the critical speeds whose
+width is at least this; the JSON lists every one."""
+
+EXACT_OPTIONS = {"max_speed_kmh": "--max-speed", "min_speed_kmh": "--min-speed",
+                 "max_frequency_hz": "--max-frequency"}
+"""The window's options of ``--exact`` and the arguments of :func:`slabtrack.critical_speeds`
+they set."""
 
 
 TRAIN_SPEED_RANGE = "{:g}:{:g}".format(*TRAIN_SPEED_RANGE_KMH)
@@ -130,31 +146,18 @@ def _number(option: str, text: str) -> float:
 
 
 def _print_critical_speeds(args: argparse.Namespace, sets: list[Any], n_max: int) -> int:
-    """``--exact``: per k_p the critical speeds (:func:`slabtrack.critical_speeds`) beside
-    Eqs. (20)-(22), as a table or JSON."""
-    from slabtrack.runners.api.critical import critical_speeds
+    """``--exact``: per k_p the critical speeds (:func:`slabtrack.critical_speeds`, errors in
+    the options' words) beside Eqs. (20)-(22), as a table or JSON."""
     from slabtrack.runners.cli.critical_text import format_critical_speeds
 
-    words = {"max_speed_kmh": ("--max-speed", EXACT_MAX_SPEED),
-             "min_speed_kmh": ("--min-speed", EXACT_MIN_SPEED),
-             "max_frequency_hz": ("--max-frequency", EXACT_MAX_HZ)}
-    values = {}
-    for key, (option, default) in words.items():
-        text = getattr(args, option[2:].replace("-", "_"))
-        values[key] = default if text is None else _number(option, text)
+    window = {key: _number(option, getattr(args, option[2:].replace("-", "_")))
+              for key, option in EXACT_OPTIONS.items()
+              if getattr(args, option[2:].replace("-", "_")) is not None}
     min_width = (EXACT_MIN_WIDTH if args.min_width is None
                  else _number("--min-width", args.min_width))
     if not min_width >= 0.0:
         raise InputError(f"--min-width = {args.min_width!r}: a number >= 0 (km/h)")
-    results = []
-    for p in sets:
-        try:
-            results.append(critical_speeds(p, **values))
-        except InputError as exc:
-            text = str(exc)
-            for key, (option, _) in words.items():
-                text = text.replace(key, option)
-            raise InputError(text) from None
+    results = [critical_speeds(p, **window, words="cli") for p in sets]
     estimates = [analytic(p, n_max) for p in sets]
     if args.format == "json":
         records = []
