@@ -1,6 +1,6 @@
 """Critical speeds of the FE track (models/critical_speeds.py): the dense-support limit against
-the continuous Winkler beam, a found speed is a tangency for nearest_tangency, and the κ grid
-doubled moves no speed."""
+the continuous Winkler beam (its critical speed and the strength of its singular response), a
+found speed is a tangency for nearest_tangency, and the κ grid doubled moves no speed."""
 
 from __future__ import annotations
 
@@ -15,7 +15,7 @@ from threadpoolctl import threadpool_limits
 import slabtrack
 from slabtrack.models.analytical import critical_speed
 from slabtrack.models.bloch_bands import nearest_tangency
-from slabtrack.models.critical_speeds import critical_speeds
+from slabtrack.models.critical_speeds import CURVATURE_STEP, critical_speeds
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.models.presets import preset
 from slabtrack.models.track_cell import track_cell
@@ -88,7 +88,25 @@ def test_dense_supports_tend_to_the_winkler_beams_critical_speed(l_p):
     # energy in the discreteness' side waves, (k_f / (EI k_{±1}⁴))² ~ 1e-5 at l_p = 0.6
     assert s.wavenumber == pytest.approx(k, rel=4 * math.sqrt(abs(delta) + tol))
     side = max((K_F / (EI * (2 * np.pi / l_p - k) ** 4)) ** 2, 1e-12)
-    assert s.coupling * m * params.slab.l_s == pytest.approx(1.0, abs=10 * side + 1e-6)
+    coupling_tol = 10 * side + 1e-6
+    assert s.coupling * m * params.slab.l_s == pytest.approx(1.0, abs=coupling_tol)
+    # the strength against the closed form: undamped, the deflection under a constant force F
+    # is w(0) = F / (8 EI β³ √(1 − α²)), β = (k_f / 4EI)^{1/4}, α = v / v_cr (Fryba 1972,
+    # from (1/2π) ∫ F dk / (EI k⁴ − m v² k² + k_f)), so F √(v_cr / 2) / (8 EI β³) / √(v_cr − v)
+    # as v -> v_cr: 2 A per unit force, A from this half of the zone and its conjugate from
+    # the other (κ -> −κ). Left over, each bounded: the central difference c'' (step δ) with
+    # the eigen-solver's round-off r = accuracy / v* on each of its three values of c,
+    # 4 r c / (δ² c''), and its truncation δ² c⁗ / (12 c'') = 0.75 δ² / (k L)² (for
+    # c = v_cr √((x² + x⁻²) / 2), x = k / k*: c''/v_cr = 2, c⁗/v_cr = 18), half of their sum on
+    # A ∝ c''^(-1/2); the coupling's side waves; the speed's shift, taken whole. Tolerance:
+    # twice their sum.
+    beta = (K_F / (4.0 * EI)) ** 0.25
+    closed = math.sqrt(v_cr / 2.0) / (8.0 * EI * beta**3)
+    r = s.accuracy / s.speed
+    kL = k * params.slab.l_s
+    fd = 4.0 * r * s.speed / (CURVATURE_STEP**2 * s.curvature) + 0.75 * CURVATURE_STEP**2 / kL**2
+    amp_tol = 2.0 * (0.5 * fd + coupling_tol + abs(delta) + tol)
+    assert 2.0 * s.amplitude / closed == pytest.approx(1.0, abs=amp_tol)
 
 
 @pytest.mark.slow
