@@ -290,3 +290,28 @@ def test_the_peak_tool_finds_the_prominent_maxima():
     assert [i for i, _ in found] == [30, 70]
     assert found[0][1] == pytest.approx(1.0, abs=0.03)
     assert found[1][1] == pytest.approx(0.5, abs=0.03)
+
+
+def test_table_without_strong_speeds_names_the_widest():
+    """An empty table says that no speed is strong and names the widest one found, so a user
+    sees what was computed (the baseline finds hundreds, all far narrower than 1e-3 km/h)."""
+    from types import SimpleNamespace
+
+    from slabtrack.runners.cli.critical_text import format_critical_speeds
+
+    def speed(v_kmh, width_kmh, band):
+        return SimpleNamespace(speed_kmh=v_kmh, width_kmh=width_kmh, band=band, harmonic=11,
+                               kappa=0.5, frequency_hz=211.0, group_velocity=v_kmh / 3.6,
+                               extremum="min")
+
+    crit = SimpleNamespace(min_speed=50 / 3.6, max_speed=500 / 3.6, max_frequency=300 * math.tau,
+                           speeds=(speed(300.0, 1e-12, 2), speed(419.59, 2.3e-10, 6)))
+    estimate = SimpleNamespace(speeds_kmh=(115.8,), subharmonic_speeds_kmh=(57.9,),
+                               frequency_hz=53.59)
+    text = format_critical_speeds(crit, estimate, 1e-3)
+    assert "2 found; 0 with width >= 0.001 km/h" in text
+    assert "the widest is 419.59 km/h, band 6, m = 11" in text
+    assert "width 2.3e-10 km/h" in text
+    crit_none = SimpleNamespace(min_speed=crit.min_speed, max_speed=crit.max_speed,
+                                max_frequency=crit.max_frequency, speeds=())
+    assert "(none found)" in format_critical_speeds(crit_none, estimate, 1e-3)

@@ -36,8 +36,14 @@ def format_critical_speeds(crit: Any, estimate: Any, min_width_kmh: float) -> st
         lines.append(f"{s.speed_kmh:>10.2f} {s.band:>4d} {s.harmonic:>5d} {s.kappa:>7.4f} "
                      f"{s.frequency_hz:>8.2f} {ms_to_kmh(s.group_velocity):>10.2f} "
                      f"{s.extremum:>8} {s.width_kmh:>12.3g}")
-    if not shown:
-        lines.append("  (none above the width)")
+    if not shown and crit.speeds:
+        w = max(crit.speeds, key=lambda s: s.width_kmh)
+        lines.append(f"  (none: no strong critical speed in {lo:g}-{hi:g} km/h; the widest is "
+                     f"{w.speed_kmh:.2f} km/h, band {w.band}, m = {w.harmonic}, "
+                     f"{w.frequency_hz:.2f} Hz, width {w.width_kmh:.3g} km/h; "
+                     "--min-width 0 lists all)")
+    elif not shown:
+        lines.append("  (none found)")
     in_range = [v for v in estimate.speeds_kmh if lo <= v <= hi]
     sub = [v for v in estimate.subharmonic_speeds_kmh if lo <= v <= hi]
     lines += ["",
