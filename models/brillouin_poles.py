@@ -260,8 +260,10 @@ def _refine_real_pole(parts: CellParts, period: float, harmonic: int, band: int,
     Z(κ, ω_m(κ)) = K(κ) − ω_m² M(κ) on the real axis, dμ/dκ = xᴴ Z' x (Hellmann-Feynman;
     from the crossing ``kappa0`` of band b. By Sylvester's law of inertia Z has b negative
     eigenvalues there (the bands below b), so only the three around index b are solved.
-    Stops at a step <= 1e-13 rad or when the steps stop shrinking below 1e-10 rad (μ's
-    round-off, ε ||Z||). Returns κ_p and the unit null vector x."""
+    Stops at a step <= 1e-13 rad, when the steps stop shrinking below 1e-10 rad, or when
+    |μ| is at its round-off, <= 100 ε max|Z| (eigh's error is ε ||Z||₂ <= ε n max|Z|;
+    measured on a Winkler-like cell with k_s = 1e14: max|Z| = 2e13, μ's noise 1e-3, the
+    steps 1e-10 rad and not shrinking). Returns κ_p and the unit null vector x."""
     T = period
     kappa = float(kappa0)
     previous = np.inf
@@ -275,7 +277,8 @@ def _refine_real_pole(parts: CellParts, period: float, harmonic: int, band: int,
         dmu = float(np.real(x.conj() @ (ac.dK - omega**2 * ac.dM + (2.0 * omega / T) * ac.M)
                             @ x))
         step = float(mu[i]) / dmu
-        if abs(step) <= 1e-13 or (abs(step) < 1e-10 and abs(step) >= previous):
+        if (abs(step) <= 1e-13 or (abs(step) < 1e-10 and abs(step) >= previous)
+                or abs(mu[i]) <= 100.0 * np.finfo(float).eps * np.abs(Z).max()):
             return kappa, x
         kappa -= step
         previous = abs(step)

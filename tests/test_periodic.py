@@ -419,13 +419,15 @@ def test_critical_speed_is_resonant_and_grows_as_inverse_root_eta():
     # steady state does not exist; with a loss factor the deflection grows as η^(-1/2) as
     # η -> 0 (the double root of the dispersion relation in the moving frame), so the
     # exponent between successive η must approach 1/2; at η = 1e-2 ... 4e-2 the next order
-    # (relative √η <= 0.2) leaves it within 0.4-0.6. The engine must call it resonant.
+    # (relative √η <= 0.2) leaves it within 0.4-0.6. The engine's η sequence (the
+    # cross-check of the causal limit, PeriodicSettings.undamped) must call it resonant.
     from slabtrack.models.analytical import critical_speed
 
     params = _winkler_cell()
     v = critical_speed(params.rail.EI, params.k_f, params.rail.m_r)
     etas = (4e-2, 2e-2, 1e-2)
-    result = periodic_run(params, "force", v, PeriodicSettings(eta_sequence=etas))
+    result = periodic_run(params, "force", v,
+                          PeriodicSettings(eta_sequence=etas, undamped="eta_sequence"))
     assert result.steady_state == "resonant"
     w = [result.eta_values[e]["max_rail_under_wheel_m"] for e in etas]
     for a, b in zip(w[:-1], w[1:]):
@@ -439,15 +441,15 @@ def test_subcritical_undamped_is_bounded():
     v = 0.5 * critical_speed(params.rail.EI, params.k_f, params.rail.m_r)
     result = periodic_run(params, "force", v, PeriodicSettings(kappa_tol=1e-5))
     assert result.steady_state == "bounded"
-    # the η -> 0 value is Fryba's undamped one: tolerance as in the continuous-support test
-    # (4e-5, with the ring's convergence tolerance 1e-5), plus the discrete supports' ripple
-    # of the deflection under the wheel (its maximum against its mean, measured on the
-    # smallest η's history) and the extrapolation's own error estimate
+    # the causal limit η -> 0+ is Fryba's undamped value: tolerance as in the
+    # continuous-support test (4e-5, with the ring's convergence tolerance 1e-5), plus the
+    # discrete supports' ripple of the deflection under the wheel (its maximum against its
+    # mean) and the limit's own error estimate (its change from the ring of half the slabs)
     expected = moving_load_deflection(P_STATIC, params.rail.EI, params.k_f,
                                       params.rail.m_r, v)
     under = result.rail_under_wheel[:, 0]
     ripple = (under.max() - under.mean()) / under.mean()
-    error = result.extrapolated["max_rail_under_wheel_m_error"] / expected
+    error = result.limit["max_rail_under_wheel_m_error"] / expected
     assert result.max_rail_under_wheel_m == pytest.approx(expected,
                                                           rel=4e-5 + ripple + error)
     assert ripple + error < 1e-3  # the test stays sharp

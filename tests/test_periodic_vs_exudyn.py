@@ -45,14 +45,11 @@ tol = e_exudyn + e_periodic + d_model, per quantity, each computed in the test:
   and >= 20 m from the wheels in the settled window (``solver.end_margin``); the static
   influence decays by e^{-1} per ~1 m of rail, and what returns dynamically from the ends is
   part of the steady-check change.
-* Undamped ``baseline``: the periodic engine decides the steady state through a
-  regularising loss factor η → 0 (``PeriodicSettings.eta_sequence``) and reports the η = 0
-  limit extrapolated from the sequence, with ``<key>_error`` (quadratic against linear
-  extrapolation) in ``result.extrapolated``. Its error is taken as the whole extrapolation
-  step |X(η_last) − X(0)| (the remainder of a converging expansion in η is below its first
-  step) plus ``<key>_error``, plus ``kappa_tol``, plus the harmonics change measured at
-  η = 1e-2 (the truncation error is set by the pad passing and stiffness, not by light
-  damping).
+* Undamped ``baseline``: the periodic engine computes the causal limit η → 0+ directly
+  (``PeriodicSettings.undamped = "limit"``: the ring sums at η = 0 with the Brillouin
+  integrand's real poles subtracted, ``models/brillouin_poles.py``); the remainder the ring
+  integrates is smooth, so its error is estimated as on a damped track: the last ring
+  doubling's change plus the harmonics change of the pair.
 
 Default suite (budget <= ~60 s on 2 cores) and the ``agreement`` set
 --------------------------------------------------------------------
@@ -396,33 +393,18 @@ def test_agreement_damped(case):
 @pytest.mark.agreement
 @pytest.mark.parametrize("case", UNDAMPED, ids=[c.name for c in UNDAMPED])
 def test_agreement_undamped_baseline(case):
+    # the periodic side is the causal limit eta -> 0+ (PeriodicSettings.undamped = "limit"),
+    # whose error is estimated as a damped run's: the ring doubling of the pole-corrected
+    # sums plus the harmonics change (periodic_estimate)
     coarse, fine = halving_pair(case)
-    t0 = time.perf_counter()
-    result = periodic_run(case.params(), case.model, kmh_to_ms(case.kmh))
-    wall_eta = time.perf_counter() - t0
-    exu, e_exu = exudyn_estimate(coarse, fine, result)
-    if result.steady_state != "bounded":
-        rings = {e: (d["kappa_points"], d["kappa_converged"])
-                 for e, d in result.eta_values.items()}
-        print(f"\n| {case.name} | Exudyn {[round(exu[k], 6) for k in CONVERGENCE_KEYS]} | periodic "
-              f"{result.steady_state}, η -> (ring, converged) {rings} | "
-              f"{wall_text([coarse['wall_time_s'], fine['wall_time_s']], [wall_eta])} |")
-    assert result.steady_state == "bounded", (case.name, result.eta_values)
-    # the result's responses are the η -> 0 values (result.extrapolated)
-    per = periodic_values(result, fine)
-    last = result.eta_values[result.settings.eta_sequence[-1]]
-    at_last = {k: last[k] for k in CONVERGENCE_KEYS}
-    at_last.update({k: last[m] / fine[s] for k, (m, s) in RATIO_KEYS.items()})
-    error_of = {k: abs(result.extrapolated[k + "_error"]) for k in CONVERGENCE_KEYS}
-    error_of.update({k: abs(result.extrapolated[m + "_error"]) / fine[s]
-                     for k, (m, s) in RATIO_KEYS.items()})
-    lossy = periodic_pair(case, loss_factor=1e-2)  # the harmonics change at η = 1e-2
-    coarse_h, fine_h = (periodic_values(r, fine) for r in lossy)
-    e_per = {k: abs(at_last[k] - per[k]) + error_of[k] + result.settings.kappa_tol
-             + abs(fine_h[k] - coarse_h[k]) for k in per}
+    pair = periodic_pair(case)
+    assert all(r.steady_state == "bounded" and r.limit for r in pair), (
+        case.name, [r.limit for r in pair])
+    exu, e_exu = exudyn_estimate(coarse, fine, pair[1])
+    per, e_per = periodic_estimate(pair, fine)
     rows = compare(case, exu, e_exu, per, e_per)
     report(rows, wall_text([coarse["wall_time_s"], fine["wall_time_s"]],
-                           [wall_eta] + [r.wall_time_s for r in lossy]))
+                           [r.wall_time_s for r in pair]))
     assert_agree(rows)
 
 

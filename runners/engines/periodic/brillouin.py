@@ -2,7 +2,10 @@
 trapezoidal sums over κ of the cell receptance's harmonics for rings of 2^k N_0 slabs, the
 moving receptance and static influence gathered from them per ring size, the rail under the
 wheels of moving forces summed per κ point and the passage at the observation points
-(method: :mod:`runners.engines.periodic`).
+(method: :mod:`runners.engines.periodic`). On an undamped track with the poles of
+:func:`models.brillouin_poles.brillouin_poles` given, the sums are the causal limit η → 0+:
+the ring sums at η = 0 plus N_κ times each pole's term of
+:func:`models.brillouin_poles.sums_correction` (its Eq. (3)), added per ring size.
 """
 
 from __future__ import annotations
@@ -13,6 +16,7 @@ import numpy as np
 from scipy import fft as sp_fft
 from scipy.linalg import blas
 
+from slabtrack.models.brillouin_poles import BrillouinPole, sums_correction
 from slabtrack.models.track_cell import TrackCell, rail_receptance
 from slabtrack.runners.engines.periodic.geometry import (
     SampleGeometry,
@@ -27,12 +31,24 @@ class BrillouinSums:
     integer cell offset q, so the sums Γ_q = Σ_κ w_κ e^{iκq} G'_κ are accumulated for the
     few q that occur (and likewise for the observation rows and the static kernel); the
     wheel rows are gathered from them once per ring size (:meth:`operators`).
+
+    ``poles`` (undamped track, ``eta = 0``): the integrand's real poles, whose terms
+    (:func:`models.brillouin_poles.sums_correction`) are added to the wheel and observation
+    sums of every ring size, which makes them the causal limit η → 0+ (the static kernel, at
+    ω = 0, has none). Not with ``direct`` (the rail under the wheels summed per κ point
+    has no pole term yet).
     """
 
     def __init__(self, cell: TrackCell, geo: SampleGeometry, Q: np.ndarray, eta: float,
                  bending_loss: float = 0.0, pairs: list | None = None,
-                 direct: bool = False) -> None:
+                 direct: bool = False,
+                 poles: tuple[BrillouinPole, ...] | None = None) -> None:
+        if poles is not None and (direct or eta or bending_loss):
+            raise ValueError("the poles' terms are those of the undamped sums at eta = 0, "
+                             "without direct summation")
         self.cell, self.geo, self.Q, self.eta = cell, geo, Q, eta
+        self.poles = poles
+        self._limit: tuple[int, np.ndarray, np.ndarray] | None = None
         self.bending_loss = bending_loss
         n_w, n_t = geo.rows.shape[:2]
         self.n_w, self.n_t = n_w, n_t
@@ -160,6 +176,21 @@ class BrillouinSums:
             self.add(kappa, 1.0 if i in (0, n_kappa // 2) else 2.0)
         self.n_kappa = n_kappa
 
+    def _sums(self) -> tuple[np.ndarray, np.ndarray]:
+        """The wheel and observation sums Γ_q, Γ_s of the current ring: the plain ones, or
+        with ``poles`` those plus N_κ times the poles' terms (the causal limit; computed once
+        per ring size; the pending κ points summed first)."""
+        self.flush()
+        if self.poles is None:
+            return self.gamma, self.gamma_obs
+        if self._limit is None or self._limit[0] != self.n_kappa:
+            n, n_t = self.n_kappa, self.n_t
+            wheel = self.gamma + n * sums_correction(self.poles, n, n_t, self.q_values)
+            obs = self.gamma_obs + n * sums_correction(self.poles, n, n_t, self.s_values,
+                                                       rows=self.geo.obs_dof)
+            self._limit = (n, wheel, obs)
+        return self._limit[1], self._limit[2]
+
     def _pair_indices(self) -> list[tuple[int, int, np.ndarray]]:
         """Flat indices into the stacked Γ_q of every wheel pair's 4 x 4 element blocks,
         shape (N_t, 4, 4, N_t) each (n, a, b, m); computed once (they depend on the geometry
@@ -208,7 +239,7 @@ class BrillouinSums:
         n_d = self.cell.n_unfolded
         rows, dofs, c = geo.rows, geo.dofs, geo.cell_of
         A = None if self.direct else np.zeros((n_w, n_t, n_w, n_t))
-        g = self.gamma.reshape(-1)
+        g = self._sums()[0].reshape(-1)
         for k, j, flat in ([] if self.direct else self._pairs_iter()):
             # Σ_ab N_a(ξ_kn) Γ[..., a, b, m] N_b(ξ_jm) in two steps (several times faster
             # than the three-operand einsum)
@@ -241,7 +272,7 @@ class BrillouinSums:
         instead of a gather of cells × N_t × n_w × N_t rows."""
         self.flush()
         geo, n_t, n_d = self.geo, self.n_t, self.cell.n_unfolded
-        gz = self.gamma_obs[:, ::-1].reshape(-1, 2, n_d)  # index z − z_min
+        gz = self._sums()[1][:, ::-1].reshape(-1, 2, n_d)  # index z − z_min
         z_min = self.s_values[0] * n_t - (n_t - 1)
         n = np.arange(n_t)
         sigma = n[None, :] - geo.cell_of * n_t  # (n_w, N_t) sources

@@ -116,6 +116,11 @@ def steady_state_warning(summary: dict[str, Any]) -> str | None:
         return (f"WARNING: resonant at {speed}: no steady state on the undamped track (the "
                 f"response grows as the loss factor eta -> 0{wave}); the values are those at "
                 f"{smallest}")
+    if "limit" in evidence:
+        return (f"WARNING: undecided at {speed}: a numerical failure, the ring of the causal "
+                f"limit eta -> 0+ did not settle within numerics.settings.kappa_max_points "
+                f"(a Brillouin pole missed next to a tangency){wave}; the values are those "
+                f"of ring {summary['numerics']['kappa_points']}")
     if not summary["numerics"]["kappa_converged"]:
         return (f"WARNING: undecided at {speed}: the Brillouin-zone ring did not resolve the "
                 f"smallest loss factors (numerics.kappa_converged){wave}; the values are "

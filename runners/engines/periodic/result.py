@@ -55,9 +55,10 @@ class PeriodicResult:
     loss_factor : float
         η of the arrays above.
     steady_state : str
-        ``"bounded"`` or ``"resonant"`` (a damped track: ``"bounded"``); ``"undecided"``
-        on an undamped track whose smallest loss factors the ring did not resolve within
-        ``kappa_max_points`` (see ``eta_values``).
+        ``"bounded"`` or ``"resonant"`` (a damped track: ``"bounded"``; an undamped one by
+        the causal limit: ``"bounded"``, see ``limit``); ``"undecided"`` on an undamped
+        track whose limit's ring (or, by the η sequence, whose smallest loss factors) did
+        not settle within ``kappa_max_points``.
     eta_values : dict
         η → impact factors (undamped track: the η → 0 sequence; else empty).
     extrapolated : dict
@@ -65,6 +66,11 @@ class PeriodicResult:
         extrapolated to η = 0 (undamped, bounded; quadratic in η through the three smallest
         η), and for each its error estimate under ``"<key>_error"`` (the change from the
         linear extrapolation of the two smallest); else empty.
+    limit : dict
+        Undamped track, ``settings.undamped = "limit"``: what the causal limit η → 0+ rests
+        on (:func:`runners.engines.periodic.steady_state.limit_evidence`: the poles
+        subtracted, and each response value's ``"<key>_error"``, its change from the ring of
+        half the slabs); else empty.
     nearest_tangency : models.bloch_bands.Tangency or None
         Undamped track: the Bloch wave that travels with the load (group velocity ∓v)
         nearest in frequency to a load harmonic (detuning 0: resonance), the physical
@@ -112,6 +118,7 @@ class PeriodicResult:
     steady_state: str
     eta_values: dict = field(default_factory=dict)
     extrapolated: dict = field(default_factory=dict)
+    limit: dict = field(default_factory=dict)
     nearest_tangency: Tangency | None = None
     samples_per_period: int = 0
     highest_harmonic_hz: float = 0.0

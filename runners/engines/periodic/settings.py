@@ -1,7 +1,7 @@
 """The periodic engine's numerical settings (:class:`PeriodicSettings`), the record of one
 ring size of the Brillouin-zone doubling (:class:`KappaStep`), the vehicle models the engine
 runs (:data:`PERIODIC_MODELS`) and whether a track is undamped (:func:`is_undamped`: the
-steady state is then decided by the η → 0 sequence, :mod:`runners.engines.periodic.steady_state`).
+steady state is then the causal limit η → 0+, :mod:`runners.engines.periodic.steady_state`).
 """
 
 from __future__ import annotations
@@ -14,6 +14,10 @@ from slabtrack.models.parameters import ParameterSet
 PERIODIC_MODELS = ("force", "sprung", "vehicle")
 """Vehicle models of :func:`runners.engines.periodic.single.periodic_run` (as
 :data:`models.parameters.MODELS`)."""
+
+
+UNDAMPED_METHODS = ("limit", "eta_sequence")
+"""Values of :attr:`PeriodicSettings.undamped`."""
 
 
 @dataclass(frozen=True)
@@ -45,6 +49,13 @@ class PeriodicSettings:
     loss_factor : float
         Loss factor η (-) added to both the pads' and the bearing's own (the parameter
         fields ``pads.eta_p``, ``slab.eta_s``), k (1 + iη sgn ω); 0 by default.
+    undamped : str
+        How an undamped track's steady state is computed: ``"limit"`` (default), the
+        causal limit η → 0+ directly, by subtracting the Brillouin integrand's real poles
+        (:mod:`models.brillouin_poles`); ``"eta_sequence"``, the regularising loss factors of
+        ``eta_sequence`` extrapolated to η = 0 (the cross-check, reachable as
+        ``PeriodicSettings(undamped="eta_sequence")``; also what the direct sums of
+        axle-load trains still use, which have no pole term yet).
     eta_sequence : tuple of float
         Loss factors of the η → 0 decision on an undamped track, decreasing.
     passage_margin_cells : int
@@ -73,6 +84,7 @@ class PeriodicSettings:
     kappa_max_points: int = 4096
     kappa_tol: float = 2e-4
     loss_factor: float = 0.0
+    undamped: str = "limit"
     eta_sequence: tuple[float, ...] = (4e-2, 2e-2, 1e-2)
     passage_margin_cells: int = 1
     lowpass_fs_hz: float | None = None
@@ -86,6 +98,8 @@ class PeriodicSettings:
             raise InputError(f"kappa_points = {self.kappa_points!r}: an even number >= 2")
         if not self.loss_factor >= 0:
             raise InputError(f"loss_factor = {self.loss_factor!r}: >= 0")
+        if self.undamped not in UNDAMPED_METHODS:
+            raise InputError(f"undamped = {self.undamped!r}: one of {UNDAMPED_METHODS}")
         if any(not e > 0 for e in self.eta_sequence) or len(self.eta_sequence) < 2:
             raise InputError(f"eta_sequence = {self.eta_sequence!r}: at least two values > 0")
 
@@ -102,7 +116,8 @@ class KappaStep:
 
 def is_undamped(params: ParameterSet, settings: PeriodicSettings) -> bool:
     """No damping anywhere in the track (c_p, c_s, the loss factors of the parameters and of
-    the settings all 0): the steady state is decided by the η → 0 sequence."""
+    the settings all 0): the steady state is the causal limit η → 0+
+    (:attr:`PeriodicSettings.undamped`)."""
     return (params.pads.c_p == 0.0 and params.slab.c_s == 0.0
             and params.pads.eta_p == 0.0 and params.slab.eta_s == 0.0
             and settings.loss_factor == 0.0)

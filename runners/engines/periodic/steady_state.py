@@ -1,6 +1,8 @@
 """The moving steady state of wheels at given offsets with a condensed vehicle
 (:func:`solve_steady_state`): the ring doubling at one loss factor until the impact factors
-settle (:func:`ring_change`), on an undamped track the η → 0 sequence and its decision bounded /
+settle (:func:`ring_change`), on an undamped track the causal limit η → 0+ computed directly
+(the ring sums at η = 0 with the integrand's real poles subtracted, :mod:`models.brillouin_poles`;
+:func:`limit_evidence`) or, as the cross-check, the η → 0 sequence and its decision bounded /
 resonant / undecided (:func:`decide_steady_state`), and the one-line error of a solve that
 failed (:func:`solve_failure`).
 """
@@ -13,6 +15,7 @@ from collections.abc import Callable, Mapping
 import numpy as np
 
 from slabtrack.models.bloch_bands import nearest_tangency
+from slabtrack.models.brillouin_poles import BrillouinPole, brillouin_poles
 from slabtrack.models.errors import SimulationError
 from slabtrack.models.parameters import ParameterSet
 from slabtrack.models.track_cell import TrackCell, track_cell
@@ -90,13 +93,16 @@ def ring_change(a: dict, b: dict) -> float:
 
 def _run_eta(cell: TrackCell, geo: SampleGeometry, D_w: np.ndarray, Q: np.ndarray, model: str,
              params: ParameterSet, settings: PeriodicSettings, eta: float,
-             bending_loss: float = 0.0, pairs: list | None = None, direct: bool = False
+             bending_loss: float = 0.0, pairs: list | None = None, direct: bool = False,
+             poles: tuple[BrillouinPole, ...] | None = None, last: list | None = None
              ) -> tuple[Solution, int, tuple[KappaStep, ...], bool]:
     """Ring doubling at one loss factor until the impact factors settle (``pairs``: the
     gather indices shared between the loss factors of one run; ``direct``: moving forces,
     the rail under the wheels summed per κ point,
-    :meth:`runners.engines.periodic.brillouin.BrillouinSums._add_under`)."""
-    acc = BrillouinSums(cell, geo, Q, eta, bending_loss, pairs, direct)
+    :meth:`runners.engines.periodic.brillouin.BrillouinSums._add_under`; ``poles``: the
+    undamped track's causal limit, η = 0; ``last``: a list that receives the solution of
+    the ring before the reported one, for the error estimate)."""
+    acc = BrillouinSums(cell, geo, Q, eta, bending_loss, pairs, direct, poles)
     history: list[KappaStep] = []
     n_kappa = first_ring(cell, geo, settings)
     previous = lu = None
@@ -104,6 +110,8 @@ def _run_eta(cell: TrackCell, geo: SampleGeometry, D_w: np.ndarray, Q: np.ndarra
         acc.refine_to(n_kappa)
         sol, lu = solve_contact(acc, D_w, Q, model, params, settings, lu)
         history.append(KappaStep(n_kappa, *(sol.impacts[k] for k in CONVERGENCE_KEYS)))
+        if last is not None and previous is not None:
+            last[:] = [previous]
         if previous is not None:
             change = ring_change(sol.impacts, previous.impacts)
             if change <= settings.kappa_tol:
@@ -112,6 +120,26 @@ def _run_eta(cell: TrackCell, geo: SampleGeometry, D_w: np.ndarray, Q: np.ndarra
             return sol, n_kappa, tuple(history), False
         previous = sol
         n_kappa *= 2
+
+
+def limit_evidence(poles: tuple[BrillouinPole, ...], sol: Solution, previous: Solution | None,
+                   n_kappa: int, converged: bool) -> dict:
+    """What the causal limit of an undamped run rests on: the poles subtracted (their
+    number, harmonics and the smallest margin |v + sgn(ω) c_g| / v, 0 at a tangency, where
+    the residues grow like 1/margin), and for every response value ``"<key>_error"``, the
+    change from the ring of N_κ/2 slabs (both with the poles' terms: the remainder the ring
+    integrates is smooth, so its change per doubling bounds its error,
+    :mod:`models.brillouin_poles`)."""
+    errors = {f"{k}_error": (abs(v - previous.impacts[k]) if previous is not None
+                             else float("nan"))
+              for k, v in sol.impacts.items() if isinstance(v, float)}
+    return {"method": "pole subtraction (models/brillouin_poles.py): the ring sums at "
+                      "eta = 0 plus one rank-one term per real pole of the Brillouin "
+                      "integrand, on its causal side",
+            "poles": len(poles),
+            "harmonics": sorted({int(p.harmonic) for p in poles}),
+            "smallest_margin": min((float(p.margin) for p in poles), default=None),
+            "kappa_points": n_kappa, "kappa_converged": converged, **errors}
 
 
 def solve_steady_state(params: ParameterSet, model: str, speed: float, settings: PeriodicSettings,
@@ -159,9 +187,21 @@ def _steady_state_fields(params: ParameterSet, model: str, speed: float,
     undamped = is_undamped(params, settings)
     eta_values: dict = {}
     extrapolated: dict = {}
+    limit: dict = {}
     steady_state = "bounded"
     tangency = None
-    if not undamped:
+    if undamped and settings.undamped == "limit" and not direct:
+        # the causal limit η → 0+ directly: the ring sums at η = 0 with every real pole of
+        # the Brillouin integrand subtracted on its causal side (models.brillouin_poles)
+        poles = brillouin_poles(cell, geo.period, n_t // 2)
+        last: list = []
+        sol, n_kappa, history, converged = _run_eta(cell, geo, D_w, Q, model, params,
+                                                    settings, 0.0, poles=poles, last=last)
+        eta = 0.0
+        limit = limit_evidence(poles, sol, last[0] if last else None, n_kappa, converged)
+        steady_state = "bounded" if converged else "undecided"
+        tangency = nearest_tangency(cell, geo.period, n_t // 2)
+    elif not undamped:
         sol, n_kappa, history, converged = _run_eta(cell, geo, D_w, Q, model, params,
                                                     settings, settings.loss_factor,
                                                     direct=direct)
@@ -193,7 +233,7 @@ def _steady_state_fields(params: ParameterSet, model: str, speed: float,
         rail_under_wheel=sol.rail_under_wheel, obs_x=geo.obs_x, passage_t=sol.passage_t,
         passage_deflection=sol.passage_deflection, passage_static=sol.passage_static,
         **impacts, loss_factor=eta, steady_state=steady_state, eta_values=eta_values,
-        extrapolated=extrapolated, nearest_tangency=tangency, samples_per_period=n_t,
+        extrapolated=extrapolated, limit=limit, nearest_tangency=tangency, samples_per_period=n_t,
         highest_harmonic_hz=n_t / (2.0 * geo.period), kappa_points=n_kappa,
         kappa_history=history, kappa_converged=converged)
 

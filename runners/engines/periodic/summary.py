@@ -9,8 +9,9 @@ the names of :func:`postprocess.impact.run_summary`. Keys that only a time-domai
 (the steady check, the evaluation window, the run layout, the contact-loss count, the time
 step) are absent; ``time_domain_only`` names each group and why. In their place the engine's
 own evidence: ``steady_state`` (``"bounded"`` | ``"resonant"`` | ``"undecided"``) with
-``steady_state_evidence`` (the impact factors at each loss factor η of the η → 0 sequence on
-an undamped track) and ``numerics`` (harmonics, Brillouin-zone ring sizes, cell mesh and the
+``steady_state_evidence`` (on an undamped track the causal limit's poles and error estimates,
+or the impact factors at each loss factor η of the η → 0 sequence) and ``numerics``
+(harmonics, Brillouin-zone ring sizes, cell mesh and the
 :class:`runners.engines.periodic.settings.PeriodicSettings`).
 """
 
@@ -60,7 +61,19 @@ def _tangency(result: PeriodicResult) -> dict[str, Any] | None:
 
 
 def _evidence(result: PeriodicResult) -> dict[str, Any]:
-    """Why ``steady_state`` is what it is: the η → 0 sequence, or the track's damping."""
+    """Why ``steady_state`` is what it is: the causal limit or the η → 0 sequence, or the
+    track's damping."""
+    if result.limit:
+        settled = ("the ring settled: the reported values are the limit, each within its "
+                   "_error" if result.limit.get("kappa_converged") else
+                   "the ring did not settle within kappa_max_points (a numerical failure: "
+                   "a pole missed next to a tangency, or the load near one)")
+        return {"reason": "undamped track: the causal limit eta -> 0+ computed directly "
+                          "(the ring sums at eta = 0 with the Brillouin integrand's real "
+                          "poles subtracted on their causal side); " + settled,
+                "limit": dict(result.limit),
+                "nearest_tangency": _tangency(result),
+                "loss_factor": result.loss_factor}
     if not result.eta_values:
         p = result.params
         return {"reason": "damped track (pads.c_p, slab.c_s or a loss factor > 0): the "
