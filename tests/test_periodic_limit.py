@@ -50,6 +50,7 @@ def _oracle_ring_means(cell, period: float, n_t: int, n_kappa: int, q: np.ndarra
     return out / n_kappa
 
 
+@pytest.mark.slow
 def test_engine_sums_are_the_ring_means_plus_the_pole_terms():
     """The engine's limit sums Γ_q / N_κ = the oracle's ring means + Eq. (3)'s terms, to
     round-off: the poles' terms cancel the ring samples' near-pole values, so the tolerance
