@@ -24,10 +24,25 @@ Z x = 0, yᵀZ = 0 of the cell at (κ_c, ω_m(κ_c)),
     H̃_κ(ω_m(κ)) = R_c / (κ − κ_c) + analytic,   R_c = T_κ x_r (T_{−κ} y_r)ᵀ / (yᵀ Z' x)   (1)
 
 (x_r, y_r the reduced rail coordinates, T_κ the Floquet map of :func:`models.track_cell.
-floquet_map`, whose analytic continuation of T_κᴴ is T_{−κ}ᵀ; Z' = dZ/dκ along the line,
+floquet_map`, whose analytic continuation of T_κᴴ is T_{−κ}ᵀ, the cell's matrices continued
+in :func:`models.bloch_bands.analytic_cell`; Z' = dZ/dκ along the line,
 = dK − ω² dM + (2ω/T) M − (i/T) C). On an undamped track Z is Hermitian on the real axis,
 y = x̄, and yᵀZ'x = 2 ω_b (dω_b/dκ + ω_m/(ω_b T)) for x mass-normalised: it vanishes at a
 tangency (group velocity c_g = L dω_b/dκ = ∓v), where the limit does not exist.
+
+Next to a tangency (band b at κ*, where dω_b/dκ = ∓1/T, nearest to harmonic m,
+:func:`models.bloch_bands.nearest_tangency`) h(κ) = ω_b − |ω_m| ≈ h_0 + ½ ω_b'' (κ − κ*)²,
+so harmonic m has two poles
+
+    κ* ± a,   a² = −2 h_0 / ω_b''                                                          (4)
+
+real where the band crosses the line (h_0 ω_b'' < 0), a complex-conjugate pair where it
+does not (an evanescent wave), with yᵀZ'x ∝ ±a and residues ∝ 1/a ∝ |h_0|^(−1/2): they
+merge at the tangency, h_0 = 0, into a double pole and the limit is infinite there (the
+growth law: :mod:`runners.engines.periodic.steady_state`). Closer than two grid intervals
+of the band grid the two would be lost on it (their sign changes cancel); they are found
+from κ* and subtracted like the others (:func:`brillouin_poles`), so the ring converges as
+fast next to a tangency as away from it.
 
 Which side (causality): a small viscous damping adds iω_m xᴴCx > 0 to the eigenvalue, which
 moves the pole to κ_p − iω_m xᴴCx / (yᵀZ'x): its imaginary part has the sign
@@ -69,8 +84,12 @@ different harmonics lie 1e-3 rad apart), the cell receptance at complex κ and �
 up the ring's points reused between ring sizes. Pole subtraction keeps all of it: the ring's
 sums at η = 0 plus a rank-one term per pole, (3), the same at any ring size.
 
-Cost: one eigen-solve of the whole cell (~100 coordinates) per Newton step (3-5 per pole) and
-a rank-one update of the sums per pole; ~20-200 poles per run.
+Cost: the band grid (65 generalized eigen-solves of the whole cell, ~100 coordinates, only
+the bands up to the highest harmonic), shared with :func:`models.bloch_bands.nearest_tangency`;
+per pole 1-2 eigen-solves (one eigenvalue) of the safeguarded Newton's method from the grid's
+cubic Hermite estimate, the cell built from its κ-independent parts and the few coupling
+entries; a rank-one update of the sums per pole and ring size; ~20-200 poles per run, found
+once per run (they do not depend on the ring).
 
 Symmetry used: F(−κ) = conj F(κ) on the real axis (H̃_{−κ}(−ω) = conj H̃_κ(ω) for viscous
 damping), so a pole κ_c with residue r_c has its mirror −κ̄_c with −r̄_c and the same σ; only
@@ -84,91 +103,17 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import linalg
 
-from slabtrack.models.bloch_bands import crossings
-from slabtrack.models.errors import SimulationError
+from slabtrack.models.bloch_bands import (
+    AnalyticCell,
+    Bands,
+    CellParts,
+    Tangency,
+    analytic_cell,
+    band_grid,
+    cell_parts,
+    grid_crossings,
+)
 from slabtrack.models.track_cell import TrackCell, floquet_map
-
-
-@dataclass(frozen=True)
-class AnalyticCell:
-    """The whole cell's matrices continued analytically to complex κ (rad per cell).
-
-    K(κ) = T_{−κ}ᵀ K_u T_κ on the reduced rail (equal to T_κᴴ K_u T_κ for real κ), the slab
-    with its bearing and the pads as in :func:`models.bloch_bands.cell_matrices`; dK, dM
-    their κ-derivatives; C the viscous pad and bearing damping; K_d the pad and bearing
-    stiffness, which the cell's loss factors multiply.
-    """
-
-    K: np.ndarray
-    M: np.ndarray
-    C: np.ndarray
-    K_d: np.ndarray
-    dK: np.ndarray
-    dM: np.ndarray
-    n_rail: int  # reduced rail coordinates 2 n_e (the first n_rail)
-
-
-@dataclass(frozen=True)
-class CellParts:
-    """The κ-independent pieces of :class:`AnalyticCell` (built once per cell): with
-    T_κ = T_0 + e^{iκ} E (E: node n_e = node 0), X(κ) = X_0 + e^{iκ} X_+ + e^{−iκ} X_− for
-    X = K, M on [reduced rail; slab], X_0 holding the slab, the pads and T_0ᵀ X_u T_0 + Eᵀ X_u E,
-    X_+ = T_0ᵀ X_u E and X_− = Eᵀ X_u T_0 (X_u the unfolded rail matrix)."""
-
-    K0: np.ndarray
-    Kp: np.ndarray
-    Km: np.ndarray
-    M0: np.ndarray
-    Mp: np.ndarray
-    Mm: np.ndarray
-    C: np.ndarray
-    K_d: np.ndarray
-    n_rail: int
-
-
-def cell_parts(cell: TrackCell) -> CellParts:
-    """:class:`CellParts` of ``cell`` (its viscous C and loss-factor K_d included)."""
-    n_e = cell.n_rail_elements
-    T0 = floquet_map(n_e, 0.0).real
-    T0[-2:] = 0.0
-    n_r = T0.shape[1]
-    E = np.zeros_like(T0)
-    E[-2, 0] = E[-1, 1] = 1.0
-    n = n_r + cell.slab_M.shape[0]
-    rail, slab = slice(0, n_r), slice(n_r, n)
-    pad = np.zeros((n, n))
-    for r, s_ in zip(cell.pad_rail_dof, cell.pad_slab_dof):
-        i, j = int(r), n_r + int(s_)
-        pad[[i, j], [i, j]] += 1.0
-        pad[i, j] -= 1.0
-        pad[j, i] -= 1.0
-    parts = {}
-    for name, small in (("K", cell.rail_K), ("M", cell.rail_M)):
-        zero, plus, minus = (np.zeros((n, n)) for _ in range(3))
-        zero[rail, rail] = T0.T @ small @ T0 + E.T @ small @ E
-        plus[rail, rail] = T0.T @ small @ E
-        minus[rail, rail] = E.T @ small @ T0
-        parts[name] = (zero, plus, minus)
-    K0, Kp, Km = parts["K"]
-    M0, Mp, Mm = parts["M"]
-    K0[slab, slab] += cell.slab_K_bend + cell.slab_K_bearing
-    K0 += cell.k_p * pad
-    M0[slab, slab] += cell.slab_M
-    C = cell.c_p * pad
-    C[slab, slab] += cell.slab_C
-    K_d = cell.eta_p * cell.k_p * pad
-    K_d[slab, slab] += cell.eta_s * cell.slab_K_bearing
-    return CellParts(K0=K0, Kp=Kp, Km=Km, M0=M0, Mp=Mp, Mm=Mm, C=C, K_d=K_d, n_rail=n_r)
-
-
-def analytic_cell(parts: CellParts, kappa: complex) -> AnalyticCell:
-    """:class:`AnalyticCell` at ``kappa`` (complex allowed) from the cell's parts."""
-    ep, em = np.exp(1j * kappa), np.exp(-1j * kappa)
-    return AnalyticCell(K=parts.K0 + ep * parts.Kp + em * parts.Km,
-                        M=parts.M0 + ep * parts.Mp + em * parts.Mm,
-                        C=parts.C, K_d=parts.K_d,
-                        dK=1j * (ep * parts.Kp - em * parts.Km),
-                        dM=1j * (ep * parts.Mp - em * parts.Mm), n_rail=parts.n_rail)
 
 
 def is_undamped_cell(cell: TrackCell) -> bool:
@@ -185,7 +130,7 @@ class BrillouinPole:
     ----------
     kappa : complex
         κ_c (rad per cell), Re κ_c in about [0, π] (its mirror −κ̄_c is implied); real on
-        an undamped track.
+        an undamped track (but the complex pair next to a tangency, (4)).
     harmonic : int
         m: ω_m(κ) = (2πm − κ) / T.
     band : int
@@ -199,8 +144,9 @@ class BrillouinPole:
     derivative : complex
         yᵀ Z' x (N/m per rad for x, y of unit norm): the eigenvalue's rate along the line.
     margin : float
-        |v + sgn(ω_m) c_g| / v of the undamped crossing: 0 at a tangency (critical), where
-        the residue |R| grows like 1/margin.
+        |v + sgn(ω_m) c_g| / v at the pole (real poles; the complex pair: |κ_c − κ*| T
+        |d²ω_b/dκ²|, its analogue): 0 at a tangency (critical), where the residue |R|
+        grows like 1/margin.
     """
 
     kappa: complex
@@ -234,12 +180,13 @@ def _null_vectors(ac: AnalyticCell, omega: complex, period: float
     return mu[i], x, y, (y @ dZ @ x) / yx, yx
 
 
-def _continue_pole(parts: CellParts, period: float, harmonic: int, kappa0: float,
+def _continue_pole(parts: CellParts, period: float, harmonic: int, kappa0: complex,
                    max_steps: int = 30) -> tuple[complex, AnalyticCell] | None:
     """Newton's method on the eigenvalue μ(κ) of Z(κ, ω_m(κ)) nearest 0, from ``kappa0``
-    (the undamped crossing's linear interpolation); the damping of ``cell`` included. None
-    where it does not converge (a heavily damped pole far from the axis: measured on
-    c_p = c_s = 75000, a harmonic-15 pole near κ = π; the ring resolves such a pole)."""
+    (the undamped crossing's warm start, or a complex pair's seed (4)); the damping of
+    ``cell`` included. None where it does not converge (a heavily damped pole far from the
+    axis: measured on c_p = c_s = 75000, a harmonic-15 pole near κ = π; the ring resolves
+    such a pole)."""
     kappa = complex(kappa0)
     scale = None
     for _ in range(max_steps):
@@ -247,6 +194,8 @@ def _continue_pole(parts: CellParts, period: float, harmonic: int, kappa0: float
         omega = (2.0 * np.pi * harmonic - kappa) / period
         mu, _, _, dmu, _ = _null_vectors(ac, omega, period)
         scale = scale or float(np.abs(np.diag(ac.K)).max())
+        if dmu == 0.0 or not np.isfinite(dmu):
+            return None
         step = mu / dmu
         kappa -= step
         if abs(step) <= 1e-14 * max(1.0, abs(kappa)) or abs(mu) <= 1e-15 * scale:
@@ -255,52 +204,88 @@ def _continue_pole(parts: CellParts, period: float, harmonic: int, kappa0: float
 
 
 def _refine_real_pole(parts: CellParts, period: float, harmonic: int, band: int,
-                      kappa0: float, max_steps: int = 30) -> tuple[float, np.ndarray]:
-    """Undamped: Newton's method on the eigenvalue μ(κ) nearest 0 of the Hermitian
-    Z(κ, ω_m(κ)) = K(κ) − ω_m² M(κ) on the real axis, dμ/dκ = xᴴ Z' x (Hellmann-Feynman;
-    from the crossing ``kappa0`` of band b. By Sylvester's law of inertia Z has b negative
-    eigenvalues there (the bands below b), so only the three around index b are solved.
-    Stops at a step <= 1e-13 rad, when the steps stop shrinking below 1e-10 rad, or when
-    |μ| is at its round-off, <= 100 ε max|Z| (eigh's error is ε ||Z||₂ <= ε n max|Z|;
-    measured on a Winkler-like cell with k_s = 1e14: max|Z| = 2e13, μ's noise 1e-3, the
-    steps 1e-10 rad and not shrinking). Returns κ_p and the unit null vector x."""
+                      kappa0: float, lo: float, hi: float, sign_lo: float,
+                      max_steps: int = 60) -> tuple[float, np.ndarray, float, float] | None:
+    """Undamped: the root in [lo, hi] of the eigenvalue μ_b(κ) of index b (ascending) of
+    the Hermitian Z(κ, ω_m(κ)) = K(κ) − ω_m² M(κ) on the real axis, by Newton's method
+    (dμ/dκ = xᴴ Z' x, Hellmann-Feynman) from ``kappa0``, safeguarded by bisection: by
+    Sylvester's law of inertia Z has as many negative eigenvalues as bands lie below |ω_m|,
+    so μ_b has the sign of ω_b − |ω_m| (``sign_lo`` at ``lo``, the opposite at ``hi``) and
+    changes it exactly at the crossing, and a Newton step that leaves the bracket (a small
+    dμ/dκ: two poles merging at a tangency) is replaced by the bracket's midpoint. Stops at
+    a step <= 1e-13 rad, when the steps stop shrinking below 1e-10 rad, or when |μ| is at
+    its round-off, <= 100 ε max|Z| (eigh's error is ε ||Z||₂ <= ε n max|Z|; measured on a
+    Winkler-like cell with k_s = 1e14: max|Z| = 2e13, μ's noise 1e-3, the steps 1e-10 rad
+    and not shrinking). Z is built from the real κ-independent parts and the few coupling
+    entries (:class:`models.bloch_bands.CellParts`), the quadratic forms likewise.
+
+    Returns
+    -------
+    (κ_p, x, d, margin) or None
+        The unit null vector x, d = xᴴ Z' x (= yᵀZ'x with y = x̄) and the margin
+        |T dω_b/dκ + sgn ω_m| (the mode φ = x / (xᴴMx)^{1/2}, Hellmann-Feynman); None where
+        the bracket shrinks to 1e-13 rad with |μ| above its round-off (no root in it).
+    """
     T = period
-    kappa = float(kappa0)
+    i, j = parts.coupling
+    kappa = float(kappa0) if lo < kappa0 < hi else 0.5 * (lo + hi)
     previous = np.inf
     for _ in range(max_steps):
-        ac = analytic_cell(parts, kappa)
+        ep, em = np.exp(1j * kappa), np.exp(-1j * kappa)
         omega = (2.0 * np.pi * harmonic - kappa) / T
-        Z = ac.K - omega**2 * ac.M
-        mu, vec = linalg.eigh(Z, subset_by_index=(max(band - 1, 0), min(band + 1, Z.shape[0] - 1)))
-        i = int(np.argmin(np.abs(mu)))
-        x = vec[:, i]
-        dmu = float(np.real(x.conj() @ (ac.dK - omega**2 * ac.dM + (2.0 * omega / T) * ac.M)
-                            @ x))
-        step = float(mu[i]) / dmu
-        if (abs(step) <= 1e-13 or (abs(step) < 1e-10 and abs(step) >= previous)
-                or abs(mu[i]) <= 100.0 * np.finfo(float).eps * np.abs(Z).max()):
-            return kappa, x
-        kappa -= step
+        w2 = omega**2
+        zp, zm = parts.Kp[i, j] - w2 * parts.Mp[i, j], parts.Km[i, j] - w2 * parts.Mm[i, j]
+        Z = (parts.K0 - w2 * parts.M0).astype(complex)
+        Z[i, j] += ep * zp + em * zm
+        mu_all, vec = linalg.eigh(Z, subset_by_index=(band, band))
+        mu, x = float(mu_all[0]), vec[:, 0]
+        xc = x.conj()
+        x_m = float(np.real(xc @ (parts.M0 @ x)
+                            + np.sum(xc[i] * (ep * parts.Mp[i, j] + em * parts.Mm[i, j]) * x[j])))
+        x_dz = float(np.real(np.sum(xc[i] * (1j * (ep * zp - em * zm)) * x[j])))
+        dmu = x_dz + 2.0 * omega / T * x_m
+        slope = x_dz / x_m / (2.0 * abs(omega))  # dω_b/dκ = xᴴ(dK − ω²dM)x / (2ω xᴴMx)
+        found = (kappa, x, dmu, abs(slope * T + np.sign(omega)))
+        if abs(mu) <= 100.0 * np.finfo(float).eps * np.abs(Z).max():
+            return found
+        if np.sign(mu) == sign_lo:
+            lo = kappa
+        else:
+            hi = kappa
+        step = mu / dmu if dmu else np.inf
+        if abs(step) <= 1e-13 or (abs(step) < 1e-10 and abs(step) >= previous):
+            return found
         previous = abs(step)
-    raise SimulationError(f"the Brillouin pole of harmonic {harmonic} near κ = {kappa0:.6g} "
-                          f"did not converge in {max_steps} Newton steps")
+        kappa = kappa - step if lo < kappa - step < hi else 0.5 * (lo + hi)
+        if hi - lo <= 1e-13:
+            return None
+    return None
 
 
 def brillouin_poles(cell: TrackCell, period: float, max_harmonic: int,
-                    n_kappa: int = 65) -> tuple[BrillouinPole, ...]:
+                    n_kappa: int = 65, grid: Bands | None = None,
+                    tangency: Tangency | None = None) -> tuple[BrillouinPole, ...]:
     """Every pole of the harmonics |m| <= ``max_harmonic`` near the real κ axis.
 
     The undamped crossings of the Doppler lines with the bands on Re κ in [0, π]
-    (:func:`models.bloch_bands.crossings` on an ``n_kappa`` grid, every band up to the
-    highest harmonic's frequency (2π max_harmonic + π)/T), each refined by Newton's method
-    on the Hermitian cell's eigenvalue nearest 0 (:func:`_refine_real_pole`) or, on a damped
-    cell,
-    continued into the complex plane by Newton's method on the eigenvalue of the cell's
-    dynamic stiffness along the line (:func:`_continue_pole`; a damped pole whose Newton
-    iteration does not converge is left out: (3) holds pole by pole, so leaving one out
-    leaves it to the ring, which resolves a pole far from the axis). A crossing the grid misses
-    (two within one grid interval, next to a tangency) is not listed: the ring's doubling
-    then does not settle (module docstring).
+    (:func:`models.bloch_bands.grid_crossings` on ``grid``, default
+    :func:`models.bloch_bands.band_grid` of ``n_kappa`` points, every band up to the
+    highest harmonic's frequency), each warm-started at the grid's cubic Hermite estimate
+    and refined by the safeguarded Newton's method on the Hermitian cell's eigenvalue of
+    the band's index (:func:`_refine_real_pole`, which brackets every root and so cannot
+    fail near a tangency) or, on a damped cell, continued into the complex plane by
+    Newton's method on the eigenvalue of the cell's dynamic stiffness along the line
+    (:func:`_continue_pole`; a damped pole whose Newton iteration does not converge is left
+    out: (3) holds pole by pole, so leaving one out leaves it to the ring, which resolves a
+    pole far from the axis).
+
+    Next to the ``tangency`` (:func:`models.bloch_bands.nearest_tangency`, undamped cell)
+    the two poles of its harmonic that merge there lie at κ* ± a ((4) of the module
+    docstring): closer than two grid intervals they are found from κ* itself, real ones
+    bracketed on [κ* − 3|a|, κ*] and [κ*, κ* + 3|a|], a complex pair (the evanescent side)
+    by Newton's method from κ* ± a, and subtracted like any other (their side σ = sgn Im κ
+    on the complex side): so the ring converges as fast next to a tangency as away from
+    it, and at the tangency itself (a = 0, a double pole) nothing is added.
 
     Parameters
     ----------
@@ -310,7 +295,10 @@ def brillouin_poles(cell: TrackCell, period: float, max_harmonic: int,
     max_harmonic : int
         N_t / 2.
     n_kappa : int
-        Points of the band grid on [0, π].
+        Points of the band grid on [0, π] (without ``grid``).
+    grid : models.bloch_bands.Bands, optional
+        The band grid of :func:`models.bloch_bands.band_grid`, if already computed.
+    tangency : models.bloch_bands.Tangency, optional
 
     Returns
     -------
@@ -319,54 +307,90 @@ def brillouin_poles(cell: TrackCell, period: float, max_harmonic: int,
     """
     T = period
     undamped = is_undamped_cell(cell)
-    found = crossings(cell, T, max_harmonic, n_kappa=n_kappa,
-                      omega_max=(2.0 * np.pi * max_harmonic + np.pi) / T)
-    out: list[BrillouinPole] = []
-    n_r, n_e = 2 * cell.n_rail_elements, cell.n_rail_elements
     parts = cell_parts(cell)
-    for c in found:
+    grid = grid if grid is not None else band_grid(cell, T, max_harmonic, n_kappa, parts)
+    w_top = (2.0 * np.pi * max_harmonic + np.pi) / T
+    out: list[BrillouinPole] = []
+    n_e = cell.n_rail_elements
+    n_r = 2 * n_e
+
+    def pole(kappa: complex, harmonic: int, band: int, x: np.ndarray, y: np.ndarray,
+             derivative: complex, side: int, margin: float) -> BrillouinPole:
+        return BrillouinPole(
+            kappa=kappa, harmonic=harmonic, band=band, omega=(2.0 * np.pi * harmonic - kappa) / T,
+            side=side, right=floquet_map(n_e, kappa) @ x[:n_r],
+            left=floquet_map(n_e, -kappa) @ y[:n_r], derivative=derivative, margin=margin)
+
+    def real_pole(harmonic: int, band: int, k0: float, lo: float, hi: float,
+                  sign_lo: float) -> None:
+        found = _refine_real_pole(parts, T, harmonic, band, k0, lo, hi, sign_lo)
+        if found is None:
+            return
+        k_real, x, derivative, margin = found  # derivative: real, Z Hermitian on the axis
+        omega = (2.0 * np.pi * harmonic - k_real) / T
+        if abs(omega) > w_top:
+            return
+        side = -int(np.sign(omega * derivative))  # (2)
+        out.append(pole(complex(k_real, 0.0), harmonic, band, x, np.conj(x),
+                        complex(derivative), side, margin))
+
+    for c in grid_crossings(grid, T, max_harmonic):
+        level = abs(c.harmonic)
+        i = int(np.searchsorted(grid.kappa, c.lo))
+        U_lo = grid.omega[i, c.band] * T + np.sign(c.harmonic - 0.5) * c.lo
+        sign_lo = float(np.sign(U_lo - 2.0 * np.pi * level))
         if undamped:
-            k_real, x = _refine_real_pole(parts, T, c.harmonic, c.band, c.kappa)
-            kappa = complex(k_real, 0.0)
-            omega = (2.0 * np.pi * c.harmonic - kappa) / T
-            ac = analytic_cell(parts, kappa)
-            dZ = ac.dK - omega**2 * ac.dM + (2.0 * omega / T) * ac.M
-            y = np.conj(x)
-            derivative = complex(y @ dZ @ x)  # real: Z is Hermitian on the real axis
-            side = -int(np.sign(omega.real * derivative.real))  # (2)
-        else:
-            continued = _continue_pole(parts, T, c.harmonic, c.kappa)
-            if continued is None:
-                continue  # left to the ring (the identity (3) holds pole by pole)
-            kappa, ac = continued
-            omega = (2.0 * np.pi * c.harmonic - kappa) / T
-            _, x, y, dmu, yx = _null_vectors(ac, omega, T)
-            derivative = dmu * yx  # yᵀ Z' x
-            side = int(np.sign(kappa.imag))
-        out.append(BrillouinPole(
-            kappa=kappa, harmonic=c.harmonic, band=c.band, omega=omega, side=side,
-            right=floquet_map(n_e, kappa) @ x[:n_r], left=floquet_map(n_e, -kappa) @ y[:n_r],
-            derivative=derivative, margin=c.margin))
+            real_pole(c.harmonic, c.band, c.kappa, c.lo, c.hi, sign_lo)
+            continue
+        continued = _continue_pole(parts, T, c.harmonic, c.kappa)
+        if continued is None:
+            continue  # left to the ring (the identity (3) holds pole by pole)
+        kappa, ac = continued
+        omega = (2.0 * np.pi * c.harmonic - kappa) / T
+        _, x, y, dmu, yx = _null_vectors(ac, omega, T)
+        out.append(pole(kappa, c.harmonic, c.band, x, y, dmu * yx, int(np.sign(kappa.imag)),
+                        c.margin))
+    a = tangency.pair_half_distance(T) if undamped and tangency is not None else 0.0
+    if 0.0 < abs(a) < 2.0 * (grid.kappa[1] - grid.kappa[0]):
+        k_star, m, b = tangency.kappa, tangency.harmonic, tangency.band
+        if a.imag == 0.0:  # two real poles; μ_b has the offset's sign at κ* (4)
+            s_star, w = float(np.sign(tangency.offset)), 3.0 * abs(a)
+            real_pole(m, b, k_star - a.real, k_star - w, k_star, -s_star)
+            real_pole(m, b, k_star + a.real, k_star, k_star + w, s_star)
+        else:  # a complex pair, the evanescent side: σ = sgn Im κ
+            for seed in (k_star + a, k_star - a):
+                continued = _continue_pole(parts, T, m, seed)
+                if (continued is None or abs(continued[0] - seed) > abs(a)
+                        or abs(continued[0].imag) <= 1e-12):
+                    continue
+                kappa, ac = continued
+                omega = (2.0 * np.pi * m - kappa) / T
+                _, x, y, dmu, yx = _null_vectors(ac, omega, T)
+                out.append(pole(kappa, m, b, x, y, dmu * yx, int(np.sign(kappa.imag)),
+                                abs((kappa - k_star) * tangency.curvature) * T))
     return tuple(_distinct(out))
 
 
 def _distinct(poles: list[BrillouinPole]) -> list[BrillouinPole]:
-    """Drop a pole met twice (two crossings continued to one damped pole, or to a pole's
-    mirror −κ̄ or its image κ ± 2π of the neighbouring harmonic)."""
-    kept: list[BrillouinPole] = []
+    """Drop a pole met twice (two crossings continued to one damped pole, a tangent pair's
+    pole also found on the grid, or a pole's mirror −κ̄ or its image κ ± 2π of the
+    neighbouring harmonic): the same harmonic within 1e-9 rad, or within 1e-6 of the pair
+    distance where the two searches stopped at μ's round-off on a small dμ/dκ."""
+    kept: dict[int, list[BrillouinPole]] = {}
+    out: list[BrillouinPole] = []
     for p in sorted(poles, key=lambda p: p.kappa.real):
-        same = False
-        for k in kept:
-            for image, m in ((p.kappa, p.harmonic), (-np.conj(p.kappa), -p.harmonic),
-                             (p.kappa - 2 * np.pi, p.harmonic - 1),
-                             (p.kappa + 2 * np.pi, p.harmonic + 1),
-                             (-np.conj(p.kappa) + 2 * np.pi, -p.harmonic - 1),
-                             (-np.conj(p.kappa) - 2 * np.pi, -p.harmonic + 1)):
-                if m == k.harmonic and abs(image - k.kappa) <= 1e-9:
-                    same = True
+        tol = max(1e-9, 1e-6 * p.margin)
+        same = any(abs(image - k.kappa) <= tol
+                   for image, m in ((p.kappa, p.harmonic), (-np.conj(p.kappa), -p.harmonic),
+                                    (p.kappa - 2 * np.pi, p.harmonic - 1),
+                                    (p.kappa + 2 * np.pi, p.harmonic + 1),
+                                    (-np.conj(p.kappa) + 2 * np.pi, -p.harmonic + 1),
+                                    (-np.conj(p.kappa) - 2 * np.pi, -p.harmonic - 1))
+                   for k in kept.get(m, ()))
         if not same:
-            kept.append(p)
-    return kept
+            kept.setdefault(p.harmonic, []).append(p)
+            out.append(p)
+    return out
 
 
 def ring_correction(kappa: complex, side: int, n_kappa: int) -> complex:
@@ -375,7 +399,7 @@ def ring_correction(kappa: complex, side: int, n_kappa: int) -> complex:
     return 0.5 / np.tan(0.5 * n_kappa * kappa) + 0.5j * side
 
 
-def sums_correction(poles: tuple[BrillouinPole, ...], n_kappa: int, n_t: int,
+def sums_correction(poles: tuple[BrillouinPole, ...], n_kappa: int | None, n_t: int,
                     q_values: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
     """What the poles add to the ring means of F_{q,p} (module docstring) for the limit.
 
@@ -386,13 +410,14 @@ def sums_correction(poles: tuple[BrillouinPole, ...], n_kappa: int, n_t: int,
         r_c(q, p) = (w_m / N_t) e^{iκ_c (q − p/N_t)} e^{2πi m p / N_t} R_c   (w_m = ½ at
         |m| = N_t/2, else 1),
 
-    as one matrix product over the poles.
+    as the real part of one matrix product over the poles (two real products).
 
     Parameters
     ----------
     poles : tuple of BrillouinPole
-    n_kappa : int
-        Ring size N_κ of the sums (even).
+    n_kappa : int or None
+        Ring size N_κ of the sums (even); None: the poles' zone integrals (i/2) σ r_c alone
+        (with the mirrors' 2 Re), the part of the limit the poles carry, ring-independent.
     n_t : int
         Samples per period N_t (the harmonics |m| <= N_t/2).
     q_values : numpy.ndarray of int, shape (n_q,)
@@ -413,12 +438,14 @@ def sums_correction(poles: tuple[BrillouinPole, ...], n_kappa: int, n_t: int,
     kap = np.array([pl.kappa for pl in poles])
     m = np.array([pl.harmonic for pl in poles])
     w = np.where(np.abs(m) == n_t // 2, 0.5, 1.0)
-    corr = np.array([ring_correction(pl.kappa, pl.side, n_kappa) for pl in poles])
+    corr = np.array([0.5j * pl.side if n_kappa is None else
+                     ring_correction(pl.kappa, pl.side, n_kappa) for pl in poles])
     phase = np.exp(1j * kap[None, None, :] * (q[:, None, None] - p[None, :, None] / n_t)
                    + 2j * np.pi * m[None, None, :] * p[None, :, None] / n_t)
     coeff = (2.0 * w * corr / n_t)[None, None, :] * phase  # (n_q, N_t, n_poles)
     right = np.array([pl.right if rows is None else pl.right[rows] for pl in poles])
     left = np.array([pl.left / pl.derivative for pl in poles])
-    R = right[:, :, None] * left[:, None, :]  # (n_poles, n_rows, n_d)
-    out = coeff.reshape(-1, len(poles)) @ R.reshape(len(poles), -1)
-    return out.real.reshape(q.size, n_t, R.shape[1], R.shape[2])
+    R = (right[:, :, None] * left[:, None, :]).reshape(len(poles), -1)  # (n_poles, rows n_d)
+    c = coeff.reshape(-1, len(poles))
+    out = c.real @ R.real - c.imag @ R.imag  # the real part only: two real products
+    return out.reshape(q.size, n_t, right.shape[1], left.shape[1])

@@ -23,17 +23,15 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from slabtrack.models.bloch_bands import cell_matrices
+from slabtrack.models.bloch_bands import analytic_cell, cell_parts
 from slabtrack.models.brillouin_poles import (
-    analytic_cell,
     brillouin_poles,
-    cell_parts,
     is_undamped_cell,
     ring_correction,
     sums_correction,
 )
 from slabtrack.models.presets import preset
-from slabtrack.models.track_cell import rail_receptance, track_cell
+from slabtrack.models.track_cell import floquet_map, rail_receptance, track_cell
 
 SPEED = 200.0 / 3.6
 N_T = 40  # harmonics |m| <= 20: to 185 Hz at 200 km/h (the oracle's cost, not the engine's)
@@ -92,15 +90,42 @@ def undamped_limit():
     return value, error
 
 
+def _hermitian_cell(cell, kappa: float) -> tuple[np.ndarray, ...]:
+    """The whole cell at real κ written out with the Floquet map: K, M = T_κᴴ X_u T_κ on the
+    rail, the slab with its bearing, the pads between; dK, dM from dT_κ/dκ; C."""
+    T = floquet_map(cell.n_rail_elements, kappa)
+    n_r, n = T.shape[1], T.shape[1] + cell.slab_M.shape[0]
+    rail, slab = slice(0, n_r), slice(n_r, n)
+    dT = np.zeros_like(T)
+    dT[-2:] = 1j * T[-2:]
+    K, M, dK, dM, C = (np.zeros((n, n), dtype=complex) for _ in range(5))
+    for X, dX, small in ((K, dK, cell.rail_K), (M, dM, cell.rail_M)):
+        X[rail, rail] = T.conj().T @ small @ T
+        part = dT.conj().T @ small @ T
+        dX[rail, rail] = part + part.conj().T
+    K[slab, slab] = cell.slab_K_bend + cell.slab_K_bearing
+    M[slab, slab] = cell.slab_M
+    C[slab, slab] = cell.slab_C
+    for r, s_ in zip(cell.pad_rail_dof, cell.pad_slab_dof):
+        i, j = int(r), n_r + int(s_)
+        for X, k in ((K, cell.k_p), (C, cell.c_p)):
+            X[i, i] += k
+            X[j, j] += k
+            X[i, j] -= k
+            X[j, i] -= k
+    return K, M, dK, dM, C
+
+
 def test_analytic_cell_is_the_hermitian_cell_on_the_real_axis():
-    """The continuation to complex κ equals :func:`models.bloch_bands.cell_matrices` (the
-    Floquet map's T_κᴴ) at real κ, with its κ-derivatives, to round-off; and at complex κ its
-    derivative is the centred difference's (step 1e-5: O(1e-10) relative)."""
+    """The continuation to complex κ (:func:`models.bloch_bands.analytic_cell`) equals the
+    cell written out with the Floquet map's T_κᴴ at real κ, with its κ-derivatives, to
+    round-off; and at complex κ its derivative is the centred difference's (step 1e-5:
+    O(1e-10) relative)."""
     cell = _cell(7500.0)
     parts = cell_parts(cell)
     for kappa in (0.0, 0.7, np.pi):
-        a, b = analytic_cell(parts, kappa), cell_matrices(cell, kappa)
-        for x, y in ((a.K, b.K), (a.M, b.M), (a.dK, b.dK), (a.dM, b.dM), (a.C, b.C)):
+        a, b = analytic_cell(parts, kappa), _hermitian_cell(cell, kappa)
+        for x, y in zip((a.K, a.M, a.dK, a.dM, a.C), b):
             assert np.abs(x - y).max() <= 1e-12 * np.abs(y).max()
     k, d = 1.1 - 0.2j, 1e-5
     numeric = (analytic_cell(parts, k + d).K - analytic_cell(parts, k - d).K) / (2 * d)
