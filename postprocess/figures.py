@@ -548,11 +548,12 @@ def fig_engines_ks(records: Sequence[Mapping[str, Any]], path: str | Path,
             if np.isfinite(periodic).any():
                 ax.plot(v, periodic, "-", color="tab:red", lw=1.2, gid="periodic",
                         label="periodic engine,\nbounded steady state")
-            missing = [s for s, st in zip(v, states) if st in ("resonant", "undecided")]
+            missing = [s for s, st in zip(v, states)
+                       if st in ("resonant", "critical", "undecided")]
             if missing:
                 ax.plot(missing, [0.02] * len(missing), "x", color="tab:red", ms=5,
                         transform=ax.get_xaxis_transform(), gid=PERIODIC_NO_VALUE_GID,
-                        label="periodic engine resonant\nor undecided (no value)")
+                        label="periodic engine resonant,\ncritical or undecided (no value)")
             ax.axhline(0.0, color="k", lw=0.5)
             ax.grid(True, lw=0.3)
             clip_to_steady(ax, keep=("periodic",))

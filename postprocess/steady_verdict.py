@@ -8,7 +8,9 @@ asks :func:`steady_verdict`, so that the rule is stated once:
 :mod:`runners.engines.periodic.summary`;
   :class:`runners.engines.summary.RunSummary` declares the field for that engine only) is
   judged by it (:data:`ETA`): ``"bounded"`` is :data:`STEADY`, ``"resonant"`` (no steady state
-  exists: a Bloch wave of the undamped track travels with the load) is :data:`NOT_STEADY`,
+  exists: a Bloch wave of the undamped track travels with the load) and ``"critical"`` (the
+  causal limit within the critical detuning of such a wave: its steady state settles only
+  after the load has crossed more slabs than a uniform track has) are :data:`NOT_STEADY`,
   ``"undecided"`` (the Brillouin-zone ring did not resolve the smallest loss factors) is
   :data:`UNKNOWN`;
 - any other run (an Exudyn run, also an old record without an ``engine``) is judged by the
@@ -40,7 +42,8 @@ UNKNOWN = "unknown"
 STATES = (STEADY, NOT_STEADY, UNKNOWN)
 """The three verdicts."""
 
-PERIODIC_STATES = {"bounded": STEADY, "resonant": NOT_STEADY, "undecided": UNKNOWN}
+PERIODIC_STATES = {"bounded": STEADY, "critical": NOT_STEADY, "resonant": NOT_STEADY,
+                   "undecided": UNKNOWN}
 """``steady_state`` of a periodic-engine run and the verdict it gives."""
 
 WINDOW = "window"

@@ -140,7 +140,7 @@ def plot_trains(rows: Sequence[Mapping[str, Any]], tracks: Sequence[Any], key: s
                 ax.plot(v, yb, "-", lw=2.0, color=thick[name], marker=markers[name], ms=4,
                         label=name)
             und = np.array([r["steady_state"] == "undecided" for r in sel])
-            res = np.array([r["steady_state"] == "resonant" for r in sel])
+            res = np.array([r["steady_state"] in ("resonant", "critical") for r in sel])
             colour = colours.get(name, thick.get(name))
             if und.any():
                 ax.plot(v[und], y[und], "o", mfc="none", color=colour, ms=5)

@@ -43,9 +43,9 @@ def format_cross_check(records: list[dict[str, Any]], n_added: int = 0) -> str |
     ok = [c for c in checks if c.get("status") == "ok"]
     wall = sum(float(c.get("wall_time_s") or 0.0) for c in ok)
     counts = {s: sum(c.get("status") == s for c in checks) for s in ("refused", "failed")}
-    resonant = sum(c.get("steady_state") == "resonant" for c in ok)
+    resonant = sum(c.get("steady_state") in ("resonant", "critical") for c in ok)
     text = (f"periodic cross-check: {len(ok)} runs solved ({wall:.1f} s of worker time, "
-            f"{wall / len(ok) if ok else 0.0:.2f} s per run; {resonant} resonant), "
+            f"{wall / len(ok) if ok else 0.0:.2f} s per run; {resonant} resonant or critical), "
             f"{counts['refused']} refused (Hertz contact or an irregular rail: its columns "
             f"blank), {counts['failed']} failed; columns periodic_* and periodic_change_* "
             "(Exudyn minus periodic)")

@@ -54,7 +54,14 @@ suffice; with light damping the integrand has sharp peaks where a Bloch wave mee
 peak of width δκ with N_κ ≳ 10/δκ; that is the cost of the η → 0 study, stated in the result).
 
 Undamped tracks (c_p = c_s = 0 and no loss factor): a steady state exists except where a
-Bloch wave travels with the load. It is decided by a regularising loss factor η on every
+Bloch wave travels with the load. By default (``PeriodicSettings.undamped = "limit"``) it is
+the causal limit η → 0+ computed directly: the ring sums at η = 0 with every real pole of the
+Brillouin integrand subtracted on its causal side (:mod:`models.brillouin_poles`), "bounded"
+with each value's error estimate, "critical" within a stated detuning of a Bloch wave that
+travels with the load (:func:`.steady_state.limit_verdict`: the wave, the detuning and the
+growth law t^(1/2) are reported), "undecided" only for a ring that did not settle (a numerical
+failure). The cross-check (``undamped = "eta_sequence"``, and the direct sums of axle-load
+trains) decides it by a regularising loss factor η on every
 stiffness of the track (pads, bearing, rail and slab bending; its η → 0+ limit is the
 undamped track's causal steady state whichever parts carry it) at decreasing η
 (``PeriodicSettings.eta_sequence``, default 4e-2, 2e-2, 1e-2;

@@ -48,7 +48,11 @@ class BrillouinSums:
                              "without direct summation")
         self.cell, self.geo, self.Q, self.eta = cell, geo, Q, eta
         self.poles = poles
-        self._limit: tuple[int, np.ndarray, np.ndarray] | None = None
+        self.dropped: tuple[BrillouinPole, ...] = ()
+        # poles of ``poles`` whose zone integral (i/2) σ r is taken out of the sums again:
+        # the limit without the part those poles carry (the tangent pair's, whose size
+        # grows like the detuning^(-1/2), :mod:`runners.engines.periodic.steady_state`)
+        self._limit: tuple[int, tuple, np.ndarray, np.ndarray] | None = None
         self.bending_loss = bending_loss
         n_w, n_t = geo.rows.shape[:2]
         self.n_w, self.n_t = n_w, n_t
@@ -183,13 +187,18 @@ class BrillouinSums:
         self.flush()
         if self.poles is None:
             return self.gamma, self.gamma_obs
-        if self._limit is None or self._limit[0] != self.n_kappa:
+        if (self._limit is None or self._limit[0] != self.n_kappa
+                or self._limit[1] is not self.dropped):
             n, n_t = self.n_kappa, self.n_t
             wheel = self.gamma + n * sums_correction(self.poles, n, n_t, self.q_values)
             obs = self.gamma_obs + n * sums_correction(self.poles, n, n_t, self.s_values,
                                                        rows=self.geo.obs_dof)
-            self._limit = (n, wheel, obs)
-        return self._limit[1], self._limit[2]
+            if self.dropped:
+                wheel = wheel - n * sums_correction(self.dropped, None, n_t, self.q_values)
+                obs = obs - n * sums_correction(self.dropped, None, n_t, self.s_values,
+                                                rows=self.geo.obs_dof)
+            self._limit = (n, self.dropped, wheel, obs)
+        return self._limit[2], self._limit[3]
 
     def _pair_indices(self) -> list[tuple[int, int, np.ndarray]]:
         """Flat indices into the stacked Γ_q of every wheel pair's 4 x 4 element blocks,

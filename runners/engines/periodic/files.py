@@ -100,7 +100,8 @@ def _period_force_figure(result: PeriodicResult, force_figure: Any) -> Any:
 
 
 def steady_state_warning(summary: dict[str, Any]) -> str | None:
-    """One warning line for a resonant or undecided periodic run (None if bounded)."""
+    """One warning line for a critical, resonant or undecided periodic run (None if
+    bounded)."""
     state = summary["steady_state"]
     if state == "bounded":
         return None
@@ -112,6 +113,15 @@ def steady_state_warning(summary: dict[str, Any]) -> str | None:
     wave = (f"; the nearest Bloch wave travelling with the load: band {t['band']} at "
             f"{t['frequency_hz']:.1f} Hz, {t['detuning_hz']:.3g} Hz from load harmonic "
             f"{t['harmonic']}" if t else "")
+    if state == "critical":
+        c = evidence["limit"]["tangency"]
+        return (f"WARNING: critical at {speed}: {c['speed_detuning_kmh']:+.3g} km/h "
+                f"({c['detuning_hz']:.3g} Hz) from the tangency at "
+                f"{c['tangency_speed_kmh']:.6g} km/h of band {c['band']} "
+                f"({c['frequency_hz']:.1f} Hz, harmonic {c['harmonic']}), within the "
+                f"critical {c['critical_detuning_hz']:.3g} Hz: {c['growth_law']}; the "
+                f"values are the bounded limit, each within its _error (the tangent pair's "
+                f"part)")
     if state == "resonant":
         return (f"WARNING: resonant at {speed}: no steady state on the undamped track (the "
                 f"response grows as the loss factor eta -> 0{wave}); the values are those at "

@@ -55,10 +55,13 @@ class PeriodicResult:
     loss_factor : float
         η of the arrays above.
     steady_state : str
-        ``"bounded"`` or ``"resonant"`` (a damped track: ``"bounded"``; an undamped one by
-        the causal limit: ``"bounded"``, see ``limit``); ``"undecided"`` on an undamped
-        track whose limit's ring (or, by the η sequence, whose smallest loss factors) did
-        not settle within ``kappa_max_points``.
+        A damped track: ``"bounded"``. An undamped one by the causal limit (see ``limit``):
+        ``"bounded"``, or ``"critical"`` within the critical detuning of a Bloch wave
+        travelling with the load (``limit["tangency"]``: the wave, the detuning, the growth
+        law; the values are the bounded limit, each ``_error`` including the tangent pair's
+        part), or ``"undecided"`` where the ring did not settle within ``kappa_max_points``
+        (a numerical failure); by the η sequence: ``"bounded"``, ``"resonant"`` or
+        ``"undecided"``.
     eta_values : dict
         η → impact factors (undamped track: the η → 0 sequence; else empty).
     extrapolated : dict
@@ -69,8 +72,9 @@ class PeriodicResult:
     limit : dict
         Undamped track, ``settings.undamped = "limit"``: what the causal limit η → 0+ rests
         on (:func:`runners.engines.periodic.steady_state.limit_evidence`: the poles
-        subtracted, and each response value's ``"<key>_error"``, its change from the ring of
-        half the slabs); else empty.
+        subtracted, each response value's ``"<key>_error"``, its change from the ring of
+        half the slabs, ``"tangency"`` and, next to one, each value's ``"<key>_tangent"``);
+        else empty.
     nearest_tangency : models.bloch_bands.Tangency or None
         Undamped track: the Bloch wave that travels with the load (group velocity ∓v)
         nearest in frequency to a load harmonic (detuning 0: resonance), the physical

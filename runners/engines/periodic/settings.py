@@ -58,6 +58,14 @@ class PeriodicSettings:
         axle-load trains still use, which have no pole term yet).
     eta_sequence : tuple of float
         Loss factors of the η → 0 decision on an undamped track, decreasing.
+    critical_cells : int
+        An undamped run is ``"critical"`` when the Bloch wave nearest to travelling with
+        the load (:func:`models.bloch_bands.nearest_tangency`) is within
+        1 / (2π critical_cells T) Hz of a load harmonic: its part of the steady state
+        settles only after a time 1 / (2π detuning) (it grows like t^(1/2) before,
+        :mod:`runners.engines.periodic.steady_state`), longer than the load takes over
+        ``critical_cells`` slabs. 1000: 6.5 km of the paper's slabs, longer than any
+        uniform stretch of slab track between two transitions.
     passage_margin_cells : int
         Cells before the first and after the last wheel over which the observation points'
         passage is evaluated.
@@ -86,6 +94,7 @@ class PeriodicSettings:
     loss_factor: float = 0.0
     undamped: str = "limit"
     eta_sequence: tuple[float, ...] = (4e-2, 2e-2, 1e-2)
+    critical_cells: int = 1000
     passage_margin_cells: int = 1
     lowpass_fs_hz: float | None = None
     upsample: int = 8
@@ -100,6 +109,8 @@ class PeriodicSettings:
             raise InputError(f"loss_factor = {self.loss_factor!r}: >= 0")
         if self.undamped not in UNDAMPED_METHODS:
             raise InputError(f"undamped = {self.undamped!r}: one of {UNDAMPED_METHODS}")
+        if self.critical_cells < 1:
+            raise InputError(f"critical_cells = {self.critical_cells!r}: an integer >= 1")
         if any(not e > 0 for e in self.eta_sequence) or len(self.eta_sequence) < 2:
             raise InputError(f"eta_sequence = {self.eta_sequence!r}: at least two values > 0")
 

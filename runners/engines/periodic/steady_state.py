@@ -5,6 +5,35 @@ settle (:func:`ring_change`), on an undamped track the causal limit η → 0+ co
 :func:`limit_evidence`) or, as the cross-check, the η → 0 sequence and its decision bounded /
 resonant / undecided (:func:`decide_steady_state`), and the one-line error of a solve that
 failed (:func:`solve_failure`).
+
+The verdict of the limit (:func:`limit_verdict`): ``"critical"`` when the Bloch wave nearest
+to travelling with the load (:func:`models.bloch_bands.nearest_tangency`: band b at κ*,
+group velocity ∓v, nearest to harmonic m) is within Δf_c = 1 / (2π N_c T) of the harmonic
+(N_c = :attr:`PeriodicSettings.critical_cells`), else ``"bounded"`` (or ``"undecided"``
+where the ring did not settle: a numerical failure). Why that threshold, and the growth law:
+near κ* the harmonic's detuning from the band is h(κ) = ω_b(κ) − |ω_m(κ)| ≈ h_0 + ½ ω_b''
+(κ − κ*)² (h_0 = 2π × the signed detuning, :attr:`models.bloch_bands.Tangency.offset` / T),
+so the wave's part of the moving-frame response to a load switched on at t = 0 is, by
+stationary phase over κ (the 1-D waveguide's Green function at a stationary point of
+h decays like τ^(−1/2)),
+
+    u(t) ∝ ∫_0^t e^{i h_0 τ} (2π / (|ω_b''| τ))^{1/2} dτ                              (G)
+
+which grows like t^(1/2) while |h_0| t ≪ 1 (at the tangency, h_0 = 0, for ever: no steady
+state) and tends to the bounded steady state ∝ |h_0|^(−1/2) (the Fresnel integral) once
+|h_0| t ≫ 1, i.e. after t ≈ 1 / |h_0| = 1 / (2π Δf). This is the classical t^(1/2) growth
+of the undamped beam on an elastic foundation under a load at its critical speed, where the
+wave of minimum phase velocity has the group velocity of the load (Frýba, *Vibration of
+solids and structures under moving loads*, the critical-speed case). In the limit the same
+law appears as the residues of the two poles merging at κ* ± a, a² = −2 h_0 / ω_b'': |R|
+∝ 1/a ∝ |h_0|^(−1/2) ∝ |v − v*|^(−1/2) (``tests/test_periodic_critical.py`` checks it on
+the poles and on the engine's response), and with a loss factor as η^(−1/2)
+(:func:`decide_steady_state`). A run is critical when that settling time exceeds the time
+the load takes over N_c slabs, N_c T: the bounded value is then not what a train on a
+track of finite uniform length sees. Its bounded value is still computed (the merging pair
+subtracted, :func:`models.brillouin_poles.brillouin_poles`), and each value's ``_error`` is
+the larger of the ring's change and the pair's part of it (``_tangent``: the value minus
+the value without the pair's zone integrals, the part that grows like |h_0|^(−1/2)).
 """
 
 from __future__ import annotations
@@ -14,7 +43,7 @@ from collections.abc import Callable, Mapping
 
 import numpy as np
 
-from slabtrack.models.bloch_bands import nearest_tangency
+from slabtrack.models.bloch_bands import Tangency, band_grid, cell_parts, nearest_tangency
 from slabtrack.models.brillouin_poles import BrillouinPole, brillouin_poles
 from slabtrack.models.errors import SimulationError
 from slabtrack.models.parameters import ParameterSet
@@ -94,14 +123,17 @@ def ring_change(a: dict, b: dict) -> float:
 def _run_eta(cell: TrackCell, geo: SampleGeometry, D_w: np.ndarray, Q: np.ndarray, model: str,
              params: ParameterSet, settings: PeriodicSettings, eta: float,
              bending_loss: float = 0.0, pairs: list | None = None, direct: bool = False,
-             poles: tuple[BrillouinPole, ...] | None = None, last: list | None = None
+             poles: tuple[BrillouinPole, ...] | None = None, last: list | None = None,
+             tangent: tuple[BrillouinPole, ...] = (), without: list | None = None
              ) -> tuple[Solution, int, tuple[KappaStep, ...], bool]:
     """Ring doubling at one loss factor until the impact factors settle (``pairs``: the
     gather indices shared between the loss factors of one run; ``direct``: moving forces,
     the rail under the wheels summed per κ point,
     :meth:`runners.engines.periodic.brillouin.BrillouinSums._add_under`; ``poles``: the
     undamped track's causal limit, η = 0; ``last``: a list that receives the solution of
-    the ring before the reported one, for the error estimate)."""
+    the ring before the reported one, for the error estimate; ``without``: a list that
+    receives the reported ring's solution without the zone integrals of the poles
+    ``tangent``, one more contact solve)."""
     acc = BrillouinSums(cell, geo, Q, eta, bending_loss, pairs, direct, poles)
     history: list[KappaStep] = []
     n_kappa = first_ring(cell, geo, settings)
@@ -112,34 +144,126 @@ def _run_eta(cell: TrackCell, geo: SampleGeometry, D_w: np.ndarray, Q: np.ndarra
         history.append(KappaStep(n_kappa, *(sol.impacts[k] for k in CONVERGENCE_KEYS)))
         if last is not None and previous is not None:
             last[:] = [previous]
-        if previous is not None:
-            change = ring_change(sol.impacts, previous.impacts)
-            if change <= settings.kappa_tol:
-                return sol, n_kappa, tuple(history), True
-        if 2 * n_kappa > settings.kappa_max_points:
-            return sol, n_kappa, tuple(history), False
+        done = None
+        if (previous is not None
+                and ring_change(sol.impacts, previous.impacts) <= settings.kappa_tol):
+            done = True
+        elif 2 * n_kappa > settings.kappa_max_points:
+            done = False
+        if done is not None:
+            if tangent and without is not None:
+                acc.dropped = tangent
+                without[:] = [solve_contact(acc, D_w, Q, model, params, settings)[0]]
+                acc.dropped = ()
+            return sol, n_kappa, tuple(history), done
         previous = sol
         n_kappa *= 2
 
 
+def tangent_pair(poles: tuple[BrillouinPole, ...], tangency: Tangency | None,
+                 period: float, max_distance: float) -> tuple[BrillouinPole, ...]:
+    """The two poles of ``poles`` that merge at ``tangency`` (its harmonic and band, within
+    three times the half distance a of :meth:`models.bloch_bands.Tangency.pair_half_distance`
+    of κ*; the nearest two) where a < ``max_distance`` (rad: the pole search's own
+    threshold, two grid intervals), else empty (also without a tangency or where they were
+    not found)."""
+    if tangency is None:
+        return ()
+    a = abs(tangency.pair_half_distance(period))
+    if not a < max_distance:
+        return ()
+    near = sorted((p for p in poles if p.harmonic == tangency.harmonic
+                   and p.band == tangency.band
+                   and abs(p.kappa - tangency.kappa) <= 3.0 * a + 1e-9),
+                  key=lambda p: abs(p.kappa - tangency.kappa))
+    return tuple(near[:2]) if len(near) >= 2 else ()
+
+
+def critical_detuning_hz(period: float, settings: PeriodicSettings) -> float:
+    """Δf_c = 1 / (2π N_c T): within it the tangent wave's part settles only after the load
+    has crossed N_c = ``settings.critical_cells`` slabs (module docstring)."""
+    return 1.0 / (2.0 * np.pi * settings.critical_cells * period)
+
+
+def limit_verdict(tangency: Tangency | None, period: float, settings: PeriodicSettings,
+                  converged: bool) -> str:
+    """``"critical"`` within :func:`critical_detuning_hz` of the ``tangency``, else
+    ``"bounded"`` where the ring settled and ``"undecided"`` (a numerical failure) where it
+    did not."""
+    if tangency is not None and tangency.detuning_hz <= critical_detuning_hz(period, settings):
+        return "critical"
+    return "bounded" if converged else "undecided"
+
+
+GROWTH_LAW = ("at the tangency the wave's part of the response grows like t^(1/2) (no "
+              "steady state); near it the bounded value grows like |detuning|^(-1/2) and "
+              "is reached after 1/(2 pi detuning) s")
+"""The growth law of a critical run (module docstring, Eq. (G)), as the summary states it."""
+
+
 def limit_evidence(poles: tuple[BrillouinPole, ...], sol: Solution, previous: Solution | None,
-                   n_kappa: int, converged: bool) -> dict:
+                   n_kappa: int, converged: bool, tangency: Tangency | None = None,
+                   speed: float = 0.0, period: float = 0.0,
+                   settings: PeriodicSettings | None = None, without: Solution | None = None,
+                   state: str = "bounded") -> dict:
     """What the causal limit of an undamped run rests on: the poles subtracted (their
     number, harmonics and the smallest margin |v + sgn(ω) c_g| / v, 0 at a tangency, where
     the residues grow like 1/margin), and for every response value ``"<key>_error"``, the
     change from the ring of N_κ/2 slabs (both with the poles' terms: the remainder the ring
     integrates is smooth, so its change per doubling bounds its error,
-    :mod:`models.brillouin_poles`)."""
+    :mod:`models.brillouin_poles`).
+
+    With the ``tangency`` (at ``speed`` m/s, cell period ``period`` s, ``settings``),
+    ``"tangency"``: the wave (band, harmonic, frequency, κ*), its detuning (Hz; signed in
+    harmonic spacings; in km/h and relative to the speed), the tangency's speed, the critical
+    detuning, the settling time 1/(2π Δf) and the growth law; with the solution ``without``
+    the tangent pair's zone integrals, ``"<key>_tangent"``: |value − value without|, the
+    pair's part, which grows like |Δf|^(−1/2). A ``"critical"`` run (``state``) takes the
+    larger of that and the ring's change as its ``_error`` and says why (``"error_reason"``).
+    """
+    values = {k: v for k, v in sol.impacts.items() if isinstance(v, float)}
     errors = {f"{k}_error": (abs(v - previous.impacts[k]) if previous is not None
-                             else float("nan"))
-              for k, v in sol.impacts.items() if isinstance(v, float)}
-    return {"method": "pole subtraction (models/brillouin_poles.py): the ring sums at "
-                      "eta = 0 plus one rank-one term per real pole of the Brillouin "
-                      "integrand, on its causal side",
-            "poles": len(poles),
-            "harmonics": sorted({int(p.harmonic) for p in poles}),
-            "smallest_margin": min((float(p.margin) for p in poles), default=None),
-            "kappa_points": n_kappa, "kappa_converged": converged, **errors}
+                             else float("nan")) for k, v in values.items()}
+    out = {"method": "pole subtraction (models/brillouin_poles.py): the ring sums at "
+                     "eta = 0 plus one rank-one term per real pole of the Brillouin "
+                     "integrand, on its causal side",
+           "poles": len(poles),
+           "harmonics": sorted({int(p.harmonic) for p in poles}),
+           "smallest_margin": min((float(p.margin) for p in poles), default=None),
+           "kappa_points": n_kappa, "kappa_converged": converged, **errors}
+    if tangency is None or settings is None:
+        return out
+    t = tangency
+    out["tangency"] = {
+        "band": t.band, "harmonic": t.harmonic, "frequency_hz": t.omega / (2.0 * np.pi),
+        "kappa_rad": t.kappa, "detuning_hz": t.detuning_hz,
+        "detuning_per_harmonic_spacing": t.offset,
+        "speed_detuning_kmh": ms_to_kmh(t.speed_detuning * speed),
+        "speed_detuning_relative": t.speed_detuning,
+        "tangency_speed_kmh": ms_to_kmh(speed * (1.0 - t.speed_detuning)),
+        "critical_detuning_hz": critical_detuning_hz(period, settings),
+        "settling_time_s": (1.0 / (2.0 * np.pi * t.detuning_hz) if t.detuning_hz > 0
+                            else float("inf")),
+        "growth_law": GROWTH_LAW}
+    if without is not None:
+        for k, v in values.items():
+            out[f"{k}_tangent"] = abs(v - without.impacts[k])
+    if state == "critical" and without is not None:
+        for k in values:
+            out[f"{k}_error"] = max(out[f"{k}_error"], out[f"{k}_tangent"])
+        out["error_reason"] = (
+            "critical: each _error is the larger of the ring's change and the tangent "
+            "pair's part of the value (_tangent), which grows like |detuning|^(-1/2) and is "
+            "infinite at the tangency; a passage shorter than the settling time sees less")
+    elif state == "critical":
+        for k in values:
+            out[f"{k}_error"] = out[f"{k}_tangent"] = float("inf")
+        out["error_reason"] = (
+            "critical, at the tangency: the tangent pair's two poles merge within the "
+            "round-off of the cell's eigenvalue (no pair separated), so the limit is "
+            "infinite there; the values are the ring's without the pair and have no error "
+            "bound")
+    return out
 
 
 def solve_steady_state(params: ParameterSet, model: str, speed: float, settings: PeriodicSettings,
@@ -192,15 +316,24 @@ def _steady_state_fields(params: ParameterSet, model: str, speed: float,
     tangency = None
     if undamped and settings.undamped == "limit" and not direct:
         # the causal limit η → 0+ directly: the ring sums at η = 0 with every real pole of
-        # the Brillouin integrand subtracted on its causal side (models.brillouin_poles)
-        poles = brillouin_poles(cell, geo.period, n_t // 2)
+        # the Brillouin integrand subtracted on its causal side (models.brillouin_poles);
+        # one band grid for the poles and the tangency
+        parts = cell_parts(cell)
+        grid = band_grid(cell, geo.period, n_t // 2, parts=parts)
+        tangency = nearest_tangency(cell, geo.period, n_t // 2, grid=grid, parts=parts)
+        poles = brillouin_poles(cell, geo.period, n_t // 2, grid=grid, tangency=tangency)
         last: list = []
-        sol, n_kappa, history, converged = _run_eta(cell, geo, D_w, Q, model, params,
-                                                    settings, 0.0, poles=poles, last=last)
+        without: list = []
+        sol, n_kappa, history, converged = _run_eta(
+            cell, geo, D_w, Q, model, params, settings, 0.0, poles=poles, last=last,
+            tangent=tangent_pair(poles, tangency, geo.period,
+                                 2.0 * (grid.kappa[1] - grid.kappa[0])),
+            without=without)
         eta = 0.0
-        limit = limit_evidence(poles, sol, last[0] if last else None, n_kappa, converged)
-        steady_state = "bounded" if converged else "undecided"
-        tangency = nearest_tangency(cell, geo.period, n_t // 2)
+        steady_state = limit_verdict(tangency, geo.period, settings, converged)
+        limit = limit_evidence(poles, sol, last[0] if last else None, n_kappa, converged,
+                               tangency, speed, geo.period, settings,
+                               without[0] if without else None, steady_state)
     elif not undamped:
         sol, n_kappa, history, converged = _run_eta(cell, geo, D_w, Q, model, params,
                                                     settings, settings.loss_factor,

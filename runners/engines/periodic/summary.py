@@ -8,7 +8,8 @@ which carry
 the names of :func:`postprocess.impact.run_summary`. Keys that only a time-domain run has
 (the steady check, the evaluation window, the run layout, the contact-loss count, the time
 step) are absent; ``time_domain_only`` names each group and why. In their place the engine's
-own evidence: ``steady_state`` (``"bounded"`` | ``"resonant"`` | ``"undecided"``) with
+own evidence: ``steady_state`` (``"bounded"`` | ``"critical"`` | ``"resonant"`` |
+``"undecided"``) with
 ``steady_state_evidence`` (on an undamped track the causal limit's poles and error estimates,
 or the impact factors at each loss factor η of the η → 0 sequence) and ``numerics``
 (harmonics, Brillouin-zone ring sizes, cell mesh and the
@@ -66,8 +67,12 @@ def _evidence(result: PeriodicResult) -> dict[str, Any]:
     if result.limit:
         settled = ("the ring settled: the reported values are the limit, each within its "
                    "_error" if result.limit.get("kappa_converged") else
-                   "the ring did not settle within kappa_max_points (a numerical failure: "
-                   "a pole missed next to a tangency, or the load near one)")
+                   "the ring did not settle within kappa_max_points (a numerical failure)")
+        if result.steady_state == "critical":
+            settled += ("; critical: within limit.tangency.critical_detuning_hz of a Bloch "
+                        "wave travelling with the load (limit.tangency, its growth law), "
+                        "each _error the larger of the ring's change and the tangent pair's "
+                        "part")
         return {"reason": "undamped track: the causal limit eta -> 0+ computed directly "
                           "(the ring sums at eta = 0 with the Brillouin integrand's real "
                           "poles subtracted on their causal side); " + settled,
