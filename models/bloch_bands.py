@@ -455,16 +455,22 @@ def nearest_tangency(cell: TrackCell, period: float, max_harmonic: int,
     estimated from the grid (X_b ± κ at the vertex of the parabola through the interval's
     left value and the two slopes), and the candidates are refined by Brent's method in
     the order of that estimate until the next estimate exceeds the best refined detuning by
-    more than 0.1 harmonic spacings (the parabola's error, O(h² X_b''') on h = π/64, is
-    below 1e-2 spacings on the paper's tracks); a sign change at a kink of the sorted bands,
-    where the slope jumps, is no tangency and is dropped. The curvature comes from central
-    differences of the Hellmann-Feynman slope (step 1e-4 rad).
+    more than 0.02 harmonic spacings (the parabola's error, O(h² X_b''') on h = π/64, is at
+    most 1.6e-3 spacings inside the zone, measured on the paper's three bearings k_s =
+    6.5e8, 6.5e7, 6.5e6 at 108, 200, 300, 340 km/h); the intervals at κ = 0 and π, where
+    the bands' slopes vanish by symmetry and a small gap bends them sharply (the estimate
+    off by up to 0.29 spacings there, measured the same way), are always refined; Brent's
+    method stops at 1e-10 rad (the
+    detuning is stationary in κ there: its error is O(1e-20)); a sign change at a kink of
+    the sorted bands, where the slope jumps, is no tangency and is dropped. The curvature
+    comes from central differences of the Hellmann-Feynman slope (step 1e-4 rad).
     """
     T = period
     w_max = 2.0 * np.pi * max_harmonic / T
     parts = parts if parts is not None else cell_parts(cell)
     grid = grid if grid is not None else band_grid(cell, T, max_harmonic, n_kappa, parts)
     candidates = []
+    last = grid.kappa.size - 2
     for b in range(grid.omega.shape[1]):
         for sign in (1.0, -1.0):
             dU = grid.slope[:, b] * T + sign
@@ -473,10 +479,12 @@ def nearest_tangency(cell: TrackCell, period: float, max_harmonic: int,
                 lo, hi = float(grid.kappa[i]), float(grid.kappa[i + 1])
                 vertex = lo + dU[i] / (dU[i] - dU[i + 1]) * (hi - lo)
                 u = (U[i] + 0.5 * dU[i] * (vertex - lo)) / (2.0 * np.pi)
-                candidates.append((abs(u - round(u)), b, sign, lo, hi))
+                # the intervals at κ = 0 and π: no estimate (refined first)
+                estimate = -1.0 if i in (0, last) else abs(u - round(u))
+                candidates.append((estimate, b, sign, lo, hi))
     best: Tangency | None = None
     for estimate, b, sign, lo, hi in sorted(candidates):
-        if best is not None and estimate > best.detuning_hz * T + 0.1:
+        if best is not None and estimate > best.detuning_hz * T + 0.02:
             break
 
         def f(k: float, b=b, sign=sign) -> float:
@@ -484,7 +492,7 @@ def nearest_tangency(cell: TrackCell, period: float, max_harmonic: int,
 
         if np.sign(f(lo)) == np.sign(f(hi)):
             continue
-        k = optimize.brentq(f, lo, hi, xtol=1e-12)
+        k = optimize.brentq(f, lo, hi, xtol=1e-10)
         w, slope, _, _ = _band_at(parts, k, b, 0.0)
         if abs(slope * T + sign) > 1e-6 or w > w_max:
             continue  # a kink between two sorted bands, not a smooth tangency

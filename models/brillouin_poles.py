@@ -285,7 +285,8 @@ def brillouin_poles(cell: TrackCell, period: float, max_harmonic: int,
     bracketed on [κ* − 3|a|, κ*] and [κ*, κ* + 3|a|], a complex pair (the evanescent side)
     by Newton's method from κ* ± a, and subtracted like any other (their side σ = sgn Im κ
     on the complex side): so the ring converges as fast next to a tangency as away from
-    it, and at the tangency itself (a = 0, a double pole) nothing is added.
+    it; at the tangency itself (a = 0, a double pole), or where the two lie within the
+    eigenvalue's round-off of each other, nothing is added.
 
     Parameters
     ----------
@@ -353,6 +354,7 @@ def brillouin_poles(cell: TrackCell, period: float, max_harmonic: int,
     a = tangency.pair_half_distance(T) if undamped and tangency is not None else 0.0
     if 0.0 < abs(a) < 2.0 * (grid.kappa[1] - grid.kappa[0]):
         k_star, m, b = tangency.kappa, tangency.harmonic, tangency.band
+        found_before = len(out)
         if a.imag == 0.0:  # two real poles; μ_b has the offset's sign at κ* (4)
             s_star, w = float(np.sign(tangency.offset)), 3.0 * abs(a)
             real_pole(m, b, k_star - a.real, k_star - w, k_star, -s_star)
@@ -368,6 +370,19 @@ def brillouin_poles(cell: TrackCell, period: float, max_harmonic: int,
                 _, x, y, dmu, yx = _null_vectors(ac, omega, T)
                 out.append(pole(kappa, m, b, x, y, dmu * yx, int(np.sign(kappa.imag)),
                                 abs((kappa - k_star) * tangency.curvature) * T))
+        # merged within round-off: the eigenvalue's error ε_μ = 100 ε max|Z| splits a
+        # double root by a_ε = (2 ε_μ / μ'')^{1/2}, μ'' = |yᵀZ'x| / a; a pair no farther
+        # apart is noise (measured on the baseline at 200 km/h: a_ε = 2.4e-5 rad, a pair at
+        # v* itself 3e-6 rad apart, at δ = 1e-10 1e-4 rad), left out: the run is critical
+        # and its limit has no bound (:mod:`runners.engines.periodic.steady_state`)
+        z_max = np.abs(parts.K0).max() + (2.0 * np.pi * abs(m) / T + np.pi / T) ** 2 * np.abs(
+            parts.M0).max()
+        noise = 100.0 * np.finfo(float).eps * z_max
+        for p in out[found_before:]:
+            half = abs(p.kappa - k_star)
+            if half <= np.sqrt(2.0 * noise * half / max(abs(p.derivative), 1e-300)):
+                del out[found_before:]
+                break
     return tuple(_distinct(out))
 
 
@@ -410,7 +425,7 @@ def sums_correction(poles: tuple[BrillouinPole, ...], n_kappa: int | None, n_t: 
         r_c(q, p) = (w_m / N_t) e^{iκ_c (q − p/N_t)} e^{2πi m p / N_t} R_c   (w_m = ½ at
         |m| = N_t/2, else 1),
 
-    as the real part of one matrix product over the poles (two real products).
+    as the real part of one matrix product over the poles (one real product).
 
     Parameters
     ----------
@@ -447,5 +462,6 @@ def sums_correction(poles: tuple[BrillouinPole, ...], n_kappa: int | None, n_t: 
     left = np.array([pl.left / pl.derivative for pl in poles])
     R = (right[:, :, None] * left[:, None, :]).reshape(len(poles), -1)  # (n_poles, rows n_d)
     c = coeff.reshape(-1, len(poles))
-    out = c.real @ R.real - c.imag @ R.imag  # the real part only: two real products
+    # the real part only, as one real product [Re c, −Im c] [Re R; Im R]
+    out = np.hstack([c.real, -c.imag]) @ np.vstack([R.real, R.imag])
     return out.reshape(q.size, n_t, right.shape[1], left.shape[1])

@@ -118,3 +118,23 @@ def test_engine_is_critical_within_the_stated_detuning_and_bounded_outside(v_sta
         (f1, p1), (f2, p2) = runs[far], runs[near]
         assert p2 > p1 > 0.0
         assert p2 / p1 == pytest.approx(np.sqrt(f1 / f2), rel=0.1)
+
+
+def test_critical_run_is_warned_with_its_wave_detuning_and_growth_law():
+    """The warning line of a critical run names the tangency's speed, the detuning in km/h
+    and Hz, the wave and the growth law, and says that the values are the bounded limit."""
+    from slabtrack.runners.engines.periodic.files import steady_state_warning
+    from slabtrack.runners.engines.periodic.steady_state import GROWTH_LAW
+
+    tangency = {"band": 12, "harmonic": 49, "frequency_hz": 450.9, "detuning_hz": 4.5e-5,
+                "speed_detuning_kmh": -2e-5, "tangency_speed_kmh": 200.0372,
+                "critical_detuning_hz": 1.47e-3, "growth_law": GROWTH_LAW}
+    summary = {"steady_state": "critical", "speed_kmh": 200.0372,
+               "steady_state_evidence": {"limit": {"tangency": tangency},
+                                         "nearest_tangency": None},
+               "numerics": {"kappa_converged": True, "kappa_points": 8}}
+    line = steady_state_warning(summary)
+    assert line.startswith("WARNING: critical at 200.037 km/h")
+    for part in ("-2e-05 km/h", "4.5e-05 Hz", "200.037 km/h of band 12", "harmonic 49",
+                 "t^(1/2)", "bounded limit"):
+        assert part in line, part

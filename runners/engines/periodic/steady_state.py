@@ -161,16 +161,20 @@ def _run_eta(cell: TrackCell, geo: SampleGeometry, D_w: np.ndarray, Q: np.ndarra
 
 
 def tangent_pair(poles: tuple[BrillouinPole, ...], tangency: Tangency | None,
-                 period: float, max_distance: float) -> tuple[BrillouinPole, ...]:
+                 period: float, max_distance: float, settings: PeriodicSettings
+                 ) -> tuple[BrillouinPole, ...]:
     """The two poles of ``poles`` that merge at ``tangency`` (its harmonic and band, within
     three times the half distance a of :meth:`models.bloch_bands.Tangency.pair_half_distance`
     of κ*; the nearest two) where a < ``max_distance`` (rad: the pole search's own
-    threshold, two grid intervals), else empty (also without a tangency or where they were
-    not found)."""
+    threshold, two grid intervals) and the detuning is within 100 times
+    :func:`critical_detuning_hz` (the pair's part there is at least a tenth of its size at
+    the critical detuning, by the |Δf|^(−1/2) law; farther out its extra contact solve is
+    not spent), else empty (also without a tangency or where they were not found)."""
     if tangency is None:
         return ()
     a = abs(tangency.pair_half_distance(period))
-    if not a < max_distance:
+    if not (a < max_distance
+            and tangency.detuning_hz <= 100.0 * critical_detuning_hz(period, settings)):
         return ()
     near = sorted((p for p in poles if p.harmonic == tangency.harmonic
                    and p.band == tangency.band
@@ -327,7 +331,7 @@ def _steady_state_fields(params: ParameterSet, model: str, speed: float,
         sol, n_kappa, history, converged = _run_eta(
             cell, geo, D_w, Q, model, params, settings, 0.0, poles=poles, last=last,
             tangent=tangent_pair(poles, tangency, geo.period,
-                                 2.0 * (grid.kappa[1] - grid.kappa[0])),
+                                 2.0 * (grid.kappa[1] - grid.kappa[0]), settings),
             without=without)
         eta = 0.0
         steady_state = limit_verdict(tangency, geo.period, settings, converged)
