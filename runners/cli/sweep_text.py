@@ -36,16 +36,19 @@ def format_partial_observation(records: list[dict[str, Any]]) -> list[str]:
 
 def format_cross_check(records: list[dict[str, Any]], n_added: int = 0) -> str | None:
     """One line on the periodic cross-check of the runs (None if none has one): how many
-    it solved and their summed and mean wall time, resonant, refused and failed ones."""
+    it solved and their summed and mean wall time, resonant (and critical, when there are),
+    refused and failed ones."""
     checks = [r["periodic"] for r in records if isinstance(r.get("periodic"), dict)]
     if not checks:
         return None
     ok = [c for c in checks if c.get("status") == "ok"]
     wall = sum(float(c.get("wall_time_s") or 0.0) for c in ok)
     counts = {s: sum(c.get("status") == s for c in checks) for s in ("refused", "failed")}
-    resonant = sum(c.get("steady_state") in ("resonant", "critical") for c in ok)
+    resonant = sum(c.get("steady_state") == "resonant" for c in ok)
+    critical = sum(c.get("steady_state") == "critical" for c in ok)
     text = (f"periodic cross-check: {len(ok)} runs solved ({wall:.1f} s of worker time, "
-            f"{wall / len(ok) if ok else 0.0:.2f} s per run; {resonant} resonant or critical), "
+            f"{wall / len(ok) if ok else 0.0:.2f} s per run; {resonant} resonant"
+            f"{f', {critical} critical' if critical else ''}), "
             f"{counts['refused']} refused (Hertz contact or an irregular rail: its columns "
             f"blank), {counts['failed']} failed; columns periodic_* and periodic_change_* "
             "(Exudyn minus periodic)")
