@@ -104,26 +104,31 @@ KEYS = ("impact_contact_force_lowpass", "impact_rail_deflection_pad",
 @pytest.mark.long
 def test_issue_case_limit_equals_the_viscous_ladder():
     """(b) the issue's case (sprung mass, 340 km/h, k_s = 6.5e7): the engine's undamped limit
-    = the viscous ladder c_p = c_s = 750, 375, 187.5 (N s/m, N s/m²) extrapolated
-    quadratically to c = 0, within |quadratic − linear| + Σ|w_i| e_i + e_limit (w_i the
-    extrapolation weights, e the ring-doubling changes); the ladder's last value must lie
-    outside that bound (the damping's effect is resolved).
+    = the viscous ladder c_p = c_s = 40, 20, 10 (N s/m, N s/m²) extrapolated quadratically
+    to c = 0, within |quadratic − linear| + Σ|w_i| e_i + e_limit (w_i the extrapolation
+    weights, e the ring-doubling changes); the ladder's last value must lie outside that
+    bound (the damping's effect is resolved). All three impact factors.
 
-    The low-passed contact force only: the pad deflection's limit (0.0608037) is 4.1e-5 from
-    its ladder's extrapolation (0.0608444) against a bound of 8.4e-6 (measured 2026-12-22,
-    the same gap phase 1 found in its scratch run; not understood: an open item of issue 29),
-    and the mid-span's was not reached in that run; neither is asserted here until it is."""
+    Why so light a ladder: a response near a tangency depends on the damping like
+    (h_0 + iγ)^(−1/2) (γ the wave's damping half-width, proportional to c), analytic in c
+    only for γ < |h_0|. This case has four tangencies (bands 8, 9 at 243 Hz, 17, 18 at 944 Hz,
+    at the zone edges) 3.0-4.0 rad/s from a harmonic, and c = 750, 375, 187.5 give γ =
+    10.4, 5.2, 2.6 rad/s: outside that disc, where the quadratic extrapolation of the pad
+    deflection missed the limit by 4.1e-5 against its bound of 8e-6 (measured 2026-12-22,
+    the gap issue 29 recorded as open); c = 40, 20, 10 give γ <= 0.56 rad/s, and the
+    extrapolation meets the limit to 1.0e-9 (bound 2.1e-6; c = 100, 50, 25: 5.2e-6, bound
+    5.5e-6)."""
     settings = PeriodicSettings()
     base = preset("baseline").with_values({"slab.k_s": 6.5e7})
     speed = 340.0 / 3.6
     result = periodic_run(base, "sprung", speed, settings)
     assert result.steady_state == "bounded" and result.limit["kappa_converged"]
-    cs = np.array([750.0, 375.0, 187.5])
+    cs = np.array([40.0, 20.0, 10.0])
     ladder = [_engine(base.with_values({"pads.c_p": c, "slab.c_s": c}), "sprung", speed,
                       settings) for c in cs]
     w3 = np.array([np.prod([-c_j / (c_i - c_j) for c_j in cs if c_j != c_i]) for c_i in cs])
     w2 = np.array([cs[2] / (cs[2] - cs[1]), cs[1] / (cs[1] - cs[2])])
-    for key in KEYS[:1]:
+    for key in KEYS:
         vals = np.array([v[key] for v, _ in ladder])
         errs = np.array([e[key] for _, e in ladder])
         quad, linear = float(w3 @ vals), float(w2 @ vals[1:])
