@@ -534,6 +534,10 @@ def fig_engines_ks(records: Sequence[Mapping[str, Any]], path: str | Path,
     fig = Figure(figsize=(15, 7.5), layout="constrained")
     axes = fig.subplots(len(ENGINE_FIELDS), len(curves), sharex=True, squeeze=False)
     limits = _speed_range(curves)
+    # one label for the crosses of every panel: 'critical' named only where a run is
+    no_value = ("periodic engine resonant,\ncritical or undecided (no value)"
+                if any(periodic_state(r) == "critical" for c in curves for r in c.records)
+                else "periodic engine resonant\nor undecided (no value)")
     for j, (ks, curve) in enumerate(zip(k_s_values, curves)):
         v = curve.speeds_kmh
         states = [periodic_state(r) for r in curve.records]
@@ -553,7 +557,7 @@ def fig_engines_ks(records: Sequence[Mapping[str, Any]], path: str | Path,
             if missing:
                 ax.plot(missing, [0.02] * len(missing), "x", color="tab:red", ms=5,
                         transform=ax.get_xaxis_transform(), gid=PERIODIC_NO_VALUE_GID,
-                        label="periodic engine resonant,\ncritical or undecided (no value)")
+                        label=no_value)
             ax.axhline(0.0, color="k", lw=0.5)
             ax.grid(True, lw=0.3)
             clip_to_steady(ax, keep=("periodic",))

@@ -46,7 +46,20 @@ def test_engines_figure_shows_both_engines_values(captured, tmp_path):  # noqa: 
     labels = [t.get_text() for t in fig.legends[0].get_texts()]
     assert UNSTEADY_LABEL in labels
     assert any(label.startswith("periodic engine,") for label in labels)
-    assert any("resonant" in label for label in labels)
+    # the crosses' entry as before the verdict 'critical' existed, since no run is critical
+    assert "periodic engine resonant\nor undecided (no value)" in labels
+
+
+def test_engines_figure_names_critical_runs_in_one_legend_entry(captured, tmp_path):  # noqa: F811
+    recs = _with_periodic()
+    other = next(r for r in recs if r["parameters"]["slab"]["k_s"] == 6.5e7
+                 and r["speed_kmh"] == 120.0)
+    other["periodic"]["steady_state"] = "critical"
+    figures.fig_engines_ks(recs, tmp_path / "unused.png")
+    (fig,) = captured
+    labels = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert [label for label in labels if "(no value)" in label] == [
+        "periodic engine resonant,\ncritical or undecided (no value)"]
 
 
 def test_engines_figure_without_cross_check_says_so(captured, tmp_path):  # noqa: F811

@@ -198,3 +198,62 @@ def test_which_finished_runs_get_the_cross_check():
     assert not wants_cross_check(failed) and wants_cross_check(failed, retry_failed=True)
     assert not wants_cross_check({"status": "failed", "summary": None})
     assert not wants_cross_check({"status": "ok", "summary": {"engine": "periodic"}})
+
+
+def _checked(*answers: dict) -> list[dict]:
+    """Exudyn run records, each with one periodic cross-check answer."""
+    return [{"status": "ok", "summary": {"steady": True}, "periodic": a} for a in answers]
+
+
+def test_the_cross_check_line_of_an_exudyn_sweep_without_critical_runs_is_as_before():
+    from slabtrack.runners.cli.sweep_text import format_cross_check
+
+    records = _checked({"status": "ok", "steady_state": "bounded", "wall_time_s": 1.0},
+                       {"status": "ok", "steady_state": "resonant", "wall_time_s": 3.0},
+                       {"status": "ok", "steady_state": "undecided", "wall_time_s": 2.0},
+                       {"status": "refused", "reason": "Hertz contact"},
+                       {"status": "failed", "error": "E"})
+    # the line as the sweep printed it before the verdict 'critical' existed, word for word
+    assert format_cross_check(records) == (
+        "periodic cross-check: 3 runs solved (6.0 s of worker time, 2.00 s per run; "
+        "1 resonant), 1 refused (Hertz contact or an irregular rail: its columns blank), "
+        "1 failed; columns periodic_* and periodic_change_* (Exudyn minus periodic)")
+    assert format_cross_check(records, n_added=2).endswith("; added now to 2 reused runs")
+    # a critical cross-check is counted apart, never as resonant
+    critical = {"status": "ok", "steady_state": "critical", "wall_time_s": 4.0}
+    line = format_cross_check([*records, *_checked(critical, critical)])
+    assert "5 runs solved (14.0 s of worker time, 2.80 s per run; 1 resonant, 2 critical), " \
+        in line
+
+
+def test_the_not_steady_warning_names_critical_only_when_a_run_is_critical(tmp_path):
+    from types import SimpleNamespace
+
+    from slabtrack.runners.cli.sweep_text import format_outcome
+
+    resonant = {"key": "r", "model": "sprung", "speed_kmh": 250.0, "status": "ok",
+                "summary": {"engine": "periodic", "steady_state": "resonant",
+                            "speed_kmh": 250.0, "steady_state_evidence": {
+                                "eta_values": [{"loss_factor": 0.01}]}}}
+    critical = {"key": "c", "model": "sprung", "speed_kmh": 251.0, "status": "ok",
+                "summary": {"engine": "periodic", "steady_state": "critical",
+                            "speed_kmh": 251.0, "steady_state_evidence": {"limit": {
+                                "tangency": {"speed_detuning_kmh": 0.01, "detuning_hz": 1e-3,
+                                             "tangency_speed_kmh": 250.99, "band": 2,
+                                             "frequency_hz": 80.0, "harmonic": 3,
+                                             "critical_detuning_hz": 2e-3,
+                                             "growth_law": "t^(1/2)"}}}}}
+
+    def outcome(records):
+        result = SimpleNamespace(to_dicts=lambda: records, n_computed=len(records),
+                                 n_reused=0, n_failed=0, wall_time_s=1.0, unreadable=[],
+                                 n_cross_checked=0)
+        return format_outcome(result, tmp_path / "t.csv", tmp_path / "t.json", tmp_path)
+
+    # as the sweep printed it before the verdict 'critical' existed
+    assert ("WARNING: 1 runs are not steady (column 'steady' of the table is false, or "
+            "'steady_state' resonant); their impact factors hold a start transient or a "
+            "growing response:") in outcome([resonant]).splitlines()
+    text = outcome([resonant, critical])
+    assert "'steady_state' resonant or critical); " in text
+    assert "WARNING: critical at 251 km/h: +0.01 km/h" in text

@@ -81,8 +81,10 @@ def format_outcome(result: SweepResult, csv_path: Path, json_path: Path,
     unsteady = [r for r in records
                 if r["status"] == "ok" and is_not_steady(r)]
     if unsteady:
+        states = "resonant or critical" if any(
+            r["summary"].get("steady_state") == "critical" for r in unsteady) else "resonant"
         lines.append(f"WARNING: {len(unsteady)} runs are not steady (column 'steady' of the "
-                     "table is false, or 'steady_state' resonant); their impact factors hold "
+                     f"table is false, or 'steady_state' {states}); their impact factors hold "
                      "a start transient or a growing response:")
         for record in unsteady[:5]:
             s = record["summary"]
