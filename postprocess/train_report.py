@@ -105,7 +105,8 @@ def plot_trains(rows: Sequence[Mapping[str, Any]], tracks: Sequence[Any], key: s
     """``key`` over speed per train, one panel per track (undamped above, damped below):
     HSLM-A1 to A10 thin (colour by number), the suspended trains thick with markers; values
     the engine did not decide bounded as hollow circles (their η = 1e-2 value) or red
-    crosses (resonant). ``trains``: the legend's order (default: as the rows come);
+    crosses (resonant, or critical: the legend names critical only when a run is).
+    ``trains``: the legend's order (default: as the rows come);
     ``dpi``: the PNG's resolution."""
     import matplotlib
 
@@ -160,7 +161,9 @@ def plot_trains(rows: Sequence[Mapping[str, Any]], tracks: Sequence[Any], key: s
     handles = [seen[t] for t in labels]
     handles += [plt.Line2D([], [], ls="none", marker="o", mfc="none", color="grey"),
                 plt.Line2D([], [], ls="none", marker="x", color="red")]
-    labels += ["undecided (value at eta = 1e-2)", "resonant"]
+    critical = any(r["steady_state"] == "critical" for r in rows)
+    labels += ["undecided (value at eta = 1e-2)",
+               "resonant or critical" if critical else "resonant"]
     fig.legend(handles, labels, loc="center right", fontsize=8, frameon=False)
     fig.suptitle(title, fontsize=11)
     fig.tight_layout(rect=(0, 0, 0.86, 0.96))

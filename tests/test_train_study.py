@@ -158,6 +158,27 @@ def test_plot_trains_writes_a_figure(tmp_path):
     assert path.stat().st_size > 20_000
 
 
+@pytest.mark.slow
+def test_plot_trains_legend_names_critical_only_when_a_run_is(tmp_path, monkeypatch):
+    from matplotlib.figure import Figure
+
+    legends = []
+    draw = Figure.legend
+
+    def kept(self, handles, labels, **kwargs):
+        legends.append(list(labels))
+        return draw(self, handles, labels, **kwargs)
+
+    monkeypatch.setattr(Figure, "legend", kept)
+    rows = [_row(t.name, "AVE-S103", v, 0.001 * v, state) for t in ts.TRACKS[:2]
+            for v, state in ((150, "bounded"), (250, "resonant"))]
+    plot_trains(rows, ts.TRACKS[:2], "impact_rail_deflection_pad", tmp_path / "a.png", "t")
+    rows[-1] = _row(ts.TRACKS[1].name, "AVE-S103", 250, 0.25, "critical")
+    plot_trains(rows, ts.TRACKS[:2], "impact_rail_deflection_pad", tmp_path / "b.png", "t")
+    # the crosses' entry as before the verdict 'critical' existed, unless a run is critical
+    assert [labels[-1] for labels in legends] == ["resonant", "resonant or critical"]
+
+
 def test_exudyn_check_lines_show_both_engines_their_difference_and_failures():
     plan = ts.TrainPlan("x", (200.0,), exudyn_checks=(("ks-6.5e8-damped", "Paper-Table1", 200.0),
                                                       ("ks-6.5e7-damped", "Paper-Table1", 300.0)))
