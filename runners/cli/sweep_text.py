@@ -36,7 +36,8 @@ def format_partial_observation(records: list[dict[str, Any]]) -> list[str]:
 
 def format_cross_check(records: list[dict[str, Any]], n_added: int = 0) -> str | None:
     """One line on the periodic cross-check of the runs (None if none has one): how many
-    it solved and their summed and mean wall time, resonant, refused and failed ones."""
+    it solved and their summed and mean wall time, resonant (and critical, when there are),
+    refused and failed ones."""
     checks = [r["periodic"] for r in records if isinstance(r.get("periodic"), dict)]
     if not checks:
         return None
@@ -44,8 +45,10 @@ def format_cross_check(records: list[dict[str, Any]], n_added: int = 0) -> str |
     wall = sum(float(c.get("wall_time_s") or 0.0) for c in ok)
     counts = {s: sum(c.get("status") == s for c in checks) for s in ("refused", "failed")}
     resonant = sum(c.get("steady_state") == "resonant" for c in ok)
+    critical = sum(c.get("steady_state") == "critical" for c in ok)
     text = (f"periodic cross-check: {len(ok)} runs solved ({wall:.1f} s of worker time, "
-            f"{wall / len(ok) if ok else 0.0:.2f} s per run; {resonant} resonant), "
+            f"{wall / len(ok) if ok else 0.0:.2f} s per run; {resonant} resonant"
+            f"{f', {critical} critical' if critical else ''}), "
             f"{counts['refused']} refused (Hertz contact or an irregular rail: its columns "
             f"blank), {counts['failed']} failed; columns periodic_* and periodic_change_* "
             "(Exudyn minus periodic)")
@@ -78,8 +81,10 @@ def format_outcome(result: SweepResult, csv_path: Path, json_path: Path,
     unsteady = [r for r in records
                 if r["status"] == "ok" and is_not_steady(r)]
     if unsteady:
+        states = "resonant or critical" if any(
+            r["summary"].get("steady_state") == "critical" for r in unsteady) else "resonant"
         lines.append(f"WARNING: {len(unsteady)} runs are not steady (column 'steady' of the "
-                     "table is false, or 'steady_state' resonant); their impact factors hold "
+                     f"table is false, or 'steady_state' {states}); their impact factors hold "
                      "a start transient or a growing response:")
         for record in unsteady[:5]:
             s = record["summary"]

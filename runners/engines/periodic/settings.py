@@ -1,7 +1,7 @@
 """The periodic engine's numerical settings (:class:`PeriodicSettings`), the record of one
 ring size of the Brillouin-zone doubling (:class:`KappaStep`), the vehicle models the engine
 runs (:data:`PERIODIC_MODELS`) and whether a track is undamped (:func:`is_undamped`: the
-steady state is then decided by the η → 0 sequence, :mod:`runners.engines.periodic.steady_state`).
+steady state is then the causal limit η → 0+, :mod:`runners.engines.periodic.steady_state`).
 """
 
 from __future__ import annotations
@@ -14,6 +14,10 @@ from slabtrack.models.parameters import ParameterSet
 PERIODIC_MODELS = ("force", "sprung", "vehicle")
 """Vehicle models of :func:`runners.engines.periodic.single.periodic_run` (as
 :data:`models.parameters.MODELS`)."""
+
+
+UNDAMPED_METHODS = ("limit", "eta_sequence")
+"""Values of :attr:`PeriodicSettings.undamped`."""
 
 
 @dataclass(frozen=True)
@@ -45,8 +49,23 @@ class PeriodicSettings:
     loss_factor : float
         Loss factor η (-) added to both the pads' and the bearing's own (the parameter
         fields ``pads.eta_p``, ``slab.eta_s``), k (1 + iη sgn ω); 0 by default.
+    undamped : str
+        How an undamped track's steady state is computed: ``"limit"`` (default), the
+        causal limit η → 0+ directly, by subtracting the Brillouin integrand's real poles
+        (:mod:`models.brillouin_poles`); ``"eta_sequence"``, the regularising loss factors of
+        ``eta_sequence`` extrapolated to η = 0 (the cross-check, reachable as
+        ``PeriodicSettings(undamped="eta_sequence")``; also what the direct sums of
+        axle-load trains still use, which have no pole term yet).
     eta_sequence : tuple of float
         Loss factors of the η → 0 decision on an undamped track, decreasing.
+    critical_cells : int
+        An undamped run is ``"critical"`` when the Bloch wave nearest to travelling with
+        the load (:func:`models.bloch_bands.nearest_tangency`) is within
+        1 / (2π critical_cells T) Hz of a load harmonic: its part of the steady state
+        settles only after a time 1 / (2π detuning) (it grows like t^(1/2) before,
+        :mod:`runners.engines.periodic.steady_state`), longer than the load takes over
+        ``critical_cells`` slabs. 1000: 6.5 km of the paper's slabs, longer than any
+        uniform stretch of slab track between two transitions.
     passage_margin_cells : int
         Cells before the first and after the last wheel over which the observation points'
         passage is evaluated.
@@ -73,7 +92,9 @@ class PeriodicSettings:
     kappa_max_points: int = 4096
     kappa_tol: float = 2e-4
     loss_factor: float = 0.0
+    undamped: str = "limit"
     eta_sequence: tuple[float, ...] = (4e-2, 2e-2, 1e-2)
+    critical_cells: int = 1000
     passage_margin_cells: int = 1
     lowpass_fs_hz: float | None = None
     upsample: int = 8
@@ -86,6 +107,10 @@ class PeriodicSettings:
             raise InputError(f"kappa_points = {self.kappa_points!r}: an even number >= 2")
         if not self.loss_factor >= 0:
             raise InputError(f"loss_factor = {self.loss_factor!r}: >= 0")
+        if self.undamped not in UNDAMPED_METHODS:
+            raise InputError(f"undamped = {self.undamped!r}: one of {UNDAMPED_METHODS}")
+        if self.critical_cells < 1:
+            raise InputError(f"critical_cells = {self.critical_cells!r}: an integer >= 1")
         if any(not e > 0 for e in self.eta_sequence) or len(self.eta_sequence) < 2:
             raise InputError(f"eta_sequence = {self.eta_sequence!r}: at least two values > 0")
 
@@ -102,7 +127,8 @@ class KappaStep:
 
 def is_undamped(params: ParameterSet, settings: PeriodicSettings) -> bool:
     """No damping anywhere in the track (c_p, c_s, the loss factors of the parameters and of
-    the settings all 0): the steady state is decided by the η → 0 sequence."""
+    the settings all 0): the steady state is the causal limit η → 0+
+    (:attr:`PeriodicSettings.undamped`)."""
     return (params.pads.c_p == 0.0 and params.slab.c_s == 0.0
             and params.pads.eta_p == 0.0 and params.slab.eta_s == 0.0
             and settings.loss_factor == 0.0)
