@@ -414,6 +414,35 @@ def ring_correction(kappa: complex, side: int, n_kappa: int) -> complex:
     return 0.5 / np.tan(0.5 * n_kappa * kappa) + 0.5j * side
 
 
+def pole_coefficients(poles: tuple[BrillouinPole, ...], n_kappa: int | None, n_t: int
+                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The κ-independent factors of every pole's term in the sums (:func:`sums_correction`):
+    κ_c, the harmonic m and 2 w_m [½cot(N_κ κ_c/2) + iσ/2] / N_t ((3) with the mirror's
+    2 Re and the Nyquist weight w_m = ½ at |m| = N_t/2, else 1; ``n_kappa`` None: the zone
+    integral's 2 w_m (i/2) σ / N_t alone).
+
+    Parameters
+    ----------
+    poles : tuple of BrillouinPole
+        At least one.
+    n_kappa : int or None
+        Ring size N_κ (even), or None.
+    n_t : int
+        Samples per period N_t.
+
+    Returns
+    -------
+    (kappa, harmonic, weight) : (numpy.ndarray complex, numpy.ndarray int, numpy.ndarray complex)
+        Each of shape (n_poles,).
+    """
+    kap = np.array([pl.kappa for pl in poles])
+    m = np.array([pl.harmonic for pl in poles])
+    w = np.where(np.abs(m) == n_t // 2, 0.5, 1.0)
+    corr = np.array([0.5j * pl.side if n_kappa is None else
+                     ring_correction(pl.kappa, pl.side, n_kappa) for pl in poles])
+    return kap, m, 2.0 * w * corr / n_t
+
+
 def sums_correction(poles: tuple[BrillouinPole, ...], n_kappa: int | None, n_t: int,
                     q_values: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
     """What the poles add to the ring means of F_{q,p} (module docstring) for the limit.
@@ -450,14 +479,10 @@ def sums_correction(poles: tuple[BrillouinPole, ...], n_kappa: int | None, n_t: 
     if not poles:  # zeros that broadcast onto the sums
         return np.zeros((q.size, n_t, 1, 1))
     p = np.arange(n_t)
-    kap = np.array([pl.kappa for pl in poles])
-    m = np.array([pl.harmonic for pl in poles])
-    w = np.where(np.abs(m) == n_t // 2, 0.5, 1.0)
-    corr = np.array([0.5j * pl.side if n_kappa is None else
-                     ring_correction(pl.kappa, pl.side, n_kappa) for pl in poles])
+    kap, m, weight = pole_coefficients(poles, n_kappa, n_t)
     phase = np.exp(1j * kap[None, None, :] * (q[:, None, None] - p[None, :, None] / n_t)
                    + 2j * np.pi * m[None, None, :] * p[None, :, None] / n_t)
-    coeff = (2.0 * w * corr / n_t)[None, None, :] * phase  # (n_q, N_t, n_poles)
+    coeff = weight[None, None, :] * phase  # (n_q, N_t, n_poles)
     right = np.array([pl.right if rows is None else pl.right[rows] for pl in poles])
     left = np.array([pl.left / pl.derivative for pl in poles])
     R = (right[:, :, None] * left[:, None, :]).reshape(len(poles), -1)  # (n_poles, rows n_d)

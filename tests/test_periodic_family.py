@@ -53,10 +53,13 @@ def test_family_equals_each_train_on_a_damped_track(speed_kmh):
 
 @pytest.mark.slow
 def test_family_decides_undamped_tracks_as_each_train_does():
-    """On the undamped baseline the η → 0 decision and extrapolation per member equal the
-    train's own (same rings: a loose tolerance stops both after the second ring)."""
+    """On the undamped baseline the η → 0 sequence's decision and extrapolation per member
+    (the cross-check, ``undamped="eta_sequence"``) equal the train's own (same rings: a
+    loose tolerance stops both after the second ring); the causal limit's counterpart is in
+    ``tests/test_periodic_train_limit.py``."""
     params = ParameterSet()
-    settings = PeriodicSettings(kappa_points=24, kappa_max_points=48, kappa_tol=10.0)
+    settings = PeriodicSettings(kappa_points=24, kappa_max_points=48, kappa_tol=10.0,
+                                undamped="eta_sequence")
     family = periodic_family(params, SHORT, 400.0 / 3.6, settings)
     assert family.eta_values == settings.eta_sequence
     assert family.kappa_converged  # both rings solved at every η: the decision is made

@@ -5,7 +5,9 @@ wheels of moving forces summed per κ point and the passage at the observation p
 (method: :mod:`runners.engines.periodic`). On an undamped track with the poles of
 :func:`models.brillouin_poles.brillouin_poles` given, the sums are the causal limit η → 0+:
 the ring sums at η = 0 plus N_κ times each pole's term of
-:func:`models.brillouin_poles.sums_correction` (its Eq. (3)), added per ring size.
+:func:`models.brillouin_poles.sums_correction` (its Eq. (3)), added per ring size; the rail
+under the wheels of moving forces (``direct``) gets the same terms applied to the loads
+(:meth:`BrillouinSums._under_poles`).
 """
 
 from __future__ import annotations
@@ -16,7 +18,11 @@ import numpy as np
 from scipy import fft as sp_fft
 from scipy.linalg import blas
 
-from slabtrack.models.brillouin_poles import BrillouinPole, sums_correction
+from slabtrack.models.brillouin_poles import (
+    BrillouinPole,
+    pole_coefficients,
+    sums_correction,
+)
 from slabtrack.models.track_cell import TrackCell, rail_receptance
 from slabtrack.runners.engines.periodic.geometry import (
     SampleGeometry,
@@ -35,17 +41,16 @@ class BrillouinSums:
     ``poles`` (undamped track, ``eta = 0``): the integrand's real poles, whose terms
     (:func:`models.brillouin_poles.sums_correction`) are added to the wheel and observation
     sums of every ring size, which makes them the causal limit η → 0+ (the static kernel, at
-    ω = 0, has none). Not with ``direct`` (the rail under the wheels summed per κ point
-    has no pole term yet).
+    ω = 0, has none); with ``direct`` to the rail under the wheels too
+    (:meth:`_under_poles`).
     """
 
     def __init__(self, cell: TrackCell, geo: SampleGeometry, Q: np.ndarray, eta: float,
                  bending_loss: float = 0.0, pairs: list | None = None,
                  direct: bool = False,
                  poles: tuple[BrillouinPole, ...] | None = None) -> None:
-        if poles is not None and (direct or eta or bending_loss):
-            raise ValueError("the poles' terms are those of the undamped sums at eta = 0, "
-                             "without direct summation")
+        if poles is not None and (eta or bending_loss):
+            raise ValueError("the poles' terms are those of the undamped sums at eta = 0")
         self.cell, self.geo, self.Q, self.eta = cell, geo, Q, eta
         self.poles = poles
         self.dropped: tuple[BrillouinPole, ...] = ()
@@ -190,11 +195,14 @@ class BrillouinSums:
         if (self._limit is None or self._limit[0] != self.n_kappa
                 or self._limit[1] is not self.dropped):
             n, n_t = self.n_kappa, self.n_t
-            wheel = self.gamma + n * sums_correction(self.poles, n, n_t, self.q_values)
+            wheel = self.gamma
+            if not self.direct:  # direct: no Γ_q (the poles' terms: _under_poles)
+                wheel = wheel + n * sums_correction(self.poles, n, n_t, self.q_values)
             obs = self.gamma_obs + n * sums_correction(self.poles, n, n_t, self.s_values,
                                                        rows=self.geo.obs_dof)
-            if self.dropped:
+            if self.dropped and not self.direct:
                 wheel = wheel - n * sums_correction(self.dropped, None, n_t, self.q_values)
+            if self.dropped:
                 obs = obs - n * sums_correction(self.dropped, None, n_t, self.s_values,
                                                 rows=self.geo.obs_dof)
             self._limit = (n, self.dropped, wheel, obs)
@@ -267,8 +275,57 @@ class BrillouinSums:
         return A.reshape(n_w * n_t, n_w * n_t) * scale, S * scale
 
     def under_wheel(self) -> np.ndarray:
-        """Direct mode: the rail deflection under each wheel for the loads Q, (n_w, N_t)."""
-        return self.under / self.n_kappa
+        """Direct mode: the rail deflection under each wheel for the loads Q, (n_w, N_t);
+        with ``poles`` the causal limit (their terms, :meth:`_under_poles`, added and the
+        ``dropped`` poles' zone integrals taken out, as in :meth:`_sums`)."""
+        under = self.under / self.n_kappa
+        if self.poles is None:
+            return under
+        under = under + self._under_poles(self.poles, self.n_kappa)
+        if self.dropped:
+            under = under - self._under_poles(self.dropped, None)
+        return under
+
+    POLE_CHUNK = 32
+    """Poles per block of :meth:`_under_poles` (memory: POLE_CHUNK × n_w × N_t × 4 complex,
+    ~40 MB for 50 axles at N_t = 400)."""
+
+    def _under_poles(self, poles: tuple[BrillouinPole, ...], n_kappa: int | None
+                     ) -> np.ndarray:
+        """What the ``poles`` add to the rail under the wheels for the loads Q, (n_w, N_t):
+        the wheel rows of :func:`models.brillouin_poles.sums_correction` applied to the
+        loads, without forming them (``n_kappa`` None: their zone integrals alone).
+
+        A pole's term of F_{q,p} has the phase e^{iκ_c(q − p/N_t)} e^{2πimp/N_t}, and with
+        q = c_k(n) − c_j(n') + [n < n'], p = (n − n') mod N_t it splits into the receiver's
+        e^{iκ_c(c_k(n) − n/N_t)} e^{2πimn/N_t} over the source's (the [n < n'] cell and the
+        wrap of p cancel, as in :meth:`_add_under`); with the residue's rank one
+        R_c = right leftᵀ / derivative the term under wheel k at sample n is
+
+            Re Σ_c coeff_c a_c(k, n) Σ_{j, n'} Q_j b_c(j, n') / a'_c(j, n'),
+
+        a_c, b_c the receiver phase times the shape functions' rows of ``right`` and
+        ``left / derivative`` at the wheel (a'_c the phase alone), coeff_c of
+        :func:`models.brillouin_poles.pole_coefficients`: n_poles × n_w × N_t × 4
+        operations, whatever the ring."""
+        geo, n_t = self.geo, self.n_t
+        kap, m, coeff = pole_coefficients(poles, n_kappa, n_t)
+        n = np.arange(n_t)
+        x = geo.cell_of - n[None, :] / n_t  # (n_w, N_t): c_k(n) − n/N_t
+        dofs, rows = geo.dofs.reshape(-1), geo.rows.reshape(-1)
+        shape = (-1,) + geo.dofs.shape  # (poles, n_w, N_t, 4)
+        out = np.zeros((self.n_w, n_t))
+        for s in range(0, len(poles), self.POLE_CHUNK):
+            chunk = poles[s:s + self.POLE_CHUNK]
+            k, mm = kap[s:s + len(chunk), None, None], m[s:s + len(chunk), None, None]
+            phase = np.exp(1j * k * x[None] + 2j * np.pi * mm * n[None, None, :] / n_t)
+            right = np.array([p.right for p in chunk])
+            left = np.array([p.left / p.derivative for p in chunk])
+            a = ((right[:, dofs] * rows).reshape(shape)).sum(axis=-1) * phase
+            b = ((left[:, dofs] * rows).reshape(shape)).sum(axis=-1) / phase
+            src = np.einsum("pwn,w->p", b, self.Q)
+            out += np.real(np.einsum("p,pwn->wn", coeff[s:s + len(chunk)] * src, a))
+        return out
 
     def observe(self, force: np.ndarray) -> np.ndarray:
         """Rail deflection at the two observation nodes of every passage cell c at every

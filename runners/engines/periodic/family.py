@@ -19,9 +19,16 @@ train on the same ring to round-off (tests/test_periodic_family.py).
 
 The ring: the engine's first-ring rule for the longest train (a shorter ring overlays the
 train on its own periodic image), doubled until every train's impact factors and maxima
-change by at most ``settings.kappa_tol``. An undamped track is decided bounded / resonant /
-undecided per train by the engine's η → 0 sequence
-(:func:`runners.engines.periodic.steady_state.decide_steady_state`).
+change by at most ``settings.kappa_tol``. On an undamped track the sums are the causal limit
+η → 0+ as in the engine's single runs (the ring sums at η = 0 plus the Brillouin integrand's
+real poles' terms, :func:`runners.engines.periodic.steady_state.limit_poles`, one pole
+search per speed for every train): each train's values with their ``_error`` (the change
+from the ring of half the slabs), the verdict bounded / critical of
+:func:`runners.engines.periodic.steady_state.limit_verdict` (the tangency is the track's and
+the speed's, the same for every train) and the evidence of
+:func:`runners.engines.periodic.steady_state.limit_evidence`; with
+``PeriodicSettings(undamped="eta_sequence")`` the engine's η → 0 sequence instead, decided
+per train (:func:`runners.engines.periodic.steady_state.decide_steady_state`).
 
 What it does not give: the rail deflection under each axle (a unit force's solve knows it
 under that force only; a train's needs the force's response at every other axle's position
@@ -31,7 +38,7 @@ and cell phase); the contact force of a moving force is its load (impact 0).
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from threadpoolctl import threadpool_limits
@@ -49,6 +56,9 @@ from slabtrack.runners.engines.periodic.settings import PeriodicSettings, is_und
 from slabtrack.runners.engines.periodic.single import check_periodic_inputs
 from slabtrack.runners.engines.periodic.steady_state import (
     decide_steady_state,
+    limit_evidence,
+    limit_poles,
+    limit_verdict,
     ring_change,
     solve_failure,
 )
@@ -71,18 +81,30 @@ class FamilyMember:
     values : dict
         :data:`FAMILY_KEYS`: Eq. (23) of the rail deflection over the 5th pad and at the slab
         centre against the static passage maximum of the same train, and the maxima (m).
-        Undamped and bounded: the η → 0 extrapolation (``<key>_error`` beside it).
+        Undamped: the causal limit η → 0+ (``<key>_error`` beside it: the change from the
+        ring of half the slabs, or the tangent pair's part if larger on a critical run,
+        :func:`runners.engines.periodic.steady_state.limit_evidence`); with
+        ``PeriodicSettings(undamped="eta_sequence")`` and bounded, the η → 0 extrapolation
+        (``<key>_error``: the two extrapolations' difference).
     steady_state : str
-        ``"bounded"``, ``"resonant"`` or ``"undecided"`` (always ``"bounded"`` on a damped
-        track, where the steady state exists).
+        Undamped: ``"bounded"``, ``"critical"`` (within the critical detuning of a
+        tangency, :func:`runners.engines.periodic.steady_state.limit_verdict`) or
+        ``"undecided"`` (the ring did not settle: a numerical failure); with the η sequence
+        ``"bounded"``, ``"resonant"`` or ``"undecided"``. Always ``"bounded"`` on a damped
+        track, where the steady state exists.
     max_axle_load_n : float
         Largest axle load (N).
+    limit : dict
+        Undamped, the causal limit: what it rests on, as a single run's
+        ``steady_state_evidence.limit`` (the poles, the ring, each value's ``_error``, the
+        nearest tangency); empty otherwise.
     """
 
     name: str
     values: dict
     steady_state: str
     max_axle_load_n: float
+    limit: dict = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -101,7 +123,8 @@ class FamilyResult:
     kappa_converged : bool
         Every loss factor's ring doubling converged.
     eta_values : tuple of float
-        Loss factors solved (the setting's on a damped track, the η sequence if undamped).
+        Loss factors solved: the setting's on a damped track, (0.0,) for the causal limit
+        of an undamped one, the η sequence with ``undamped="eta_sequence"``.
     wall_time_s : float
     """
 
@@ -241,19 +264,29 @@ def _family(params: ParameterSet, trains: list[Train], speed: float,
     ring0 = min(max(settings.kappa_points, c_front + 2), settings.kappa_max_points)
     ring0 += ring0 % 2
     undamped = is_undamped(params, settings)
-    etas = settings.eta_sequence if undamped else (settings.loss_factor,)
+    limit = undamped and settings.undamped == "limit"
+    tangency, poles, tangent = (limit_poles(cell, geo.period, n_t, settings) if limit
+                                else (None, None, ()))
+    etas = ((0.0,) if limit else settings.eta_sequence if undamped
+            else (settings.loss_factor,))
+
+    def solve(acc: BrillouinSums) -> list[dict]:
+        w1, s1, i0 = _unit_passages(acc, cell)
+        return [_member_values(w1, s1, remainders, i0, t, n_t, cell.length, margin,
+                               settings.upsample) for t in trains]
+
     per_eta: list[list[dict]] = []
     converged_all: list[bool] = []
     ring = ring0
+    previous: list[dict] | None = None
     for eta in etas:
         acc = BrillouinSums(cell, geo, np.ones(remainders.size), eta,
-                            eta if undamped else 0.0, None, direct=True)
+                            eta if undamped else 0.0, None, direct=True,
+                            poles=poles)
         ring, previous = ring0, None
         while True:
             acc.refine_to(ring)
-            w1, s1, i0 = _unit_passages(acc, cell)
-            values = [_member_values(w1, s1, remainders, i0, t, n_t, cell.length, margin,
-                                     settings.upsample) for t in trains]
+            values = solve(acc)
             if previous is not None and max(
                     ring_change(a, b) for a, b in zip(values, previous)) <= settings.kappa_tol:
                 converged = True
@@ -264,11 +297,23 @@ def _family(params: ParameterSet, trains: list[Train], speed: float,
             previous, ring = values, 2 * ring
         per_eta.append(values)
         converged_all.append(converged)
+    without: list[dict] | None = None
+    if limit and tangent:  # the limit without the tangent pair's zone integrals
+        acc.dropped = tangent
+        without = solve(acc)
+        acc.dropped = ()
     members = []
     for i, train in enumerate(trains):
         values = dict(per_eta[-1][i])
         state = "bounded"
-        if undamped:
+        evidence: dict = {}
+        if limit:
+            state = limit_verdict(tangency, geo.period, settings, converged_all[-1])
+            evidence = limit_evidence(poles, values, previous[i] if previous else None, ring,
+                                      converged_all[-1], tangency, speed, geo.period,
+                                      settings, without[i] if without else None, state)
+            values.update({f"{key}_error": evidence[f"{key}_error"] for key in FAMILY_KEYS})
+        elif undamped:
             runs = [dict(v[i], impact_contact_force_lowpass=0.0) for v in per_eta]
             state, extrapolated = decide_steady_state(etas, runs, converged_all, settings.kappa_tol)
             if extrapolated:
@@ -276,6 +321,6 @@ def _family(params: ParameterSet, trains: list[Train], speed: float,
                 values.update({f"{key}_error": extrapolated[f"{key}_error"]
                                for key in FAMILY_KEYS})
         members.append(FamilyMember(train.name, values, state,
-                                    float(train.axle_loads().max())))
+                                    float(train.axle_loads().max()), evidence))
     return FamilyResult(tuple(members), speed, n_t, ring, all(converged_all), tuple(etas),
                         time.perf_counter() - start)

@@ -160,6 +160,37 @@ def _run_eta(cell: TrackCell, geo: SampleGeometry, D_w: np.ndarray, Q: np.ndarra
         n_kappa *= 2
 
 
+def limit_poles(cell: TrackCell, period: float, n_t: int, settings: PeriodicSettings
+                ) -> tuple[Tangency | None, tuple[BrillouinPole, ...], tuple[BrillouinPole, ...]]:
+    """What the causal limit of an undamped run at the cell period ``period`` (s) with
+    ``n_t`` samples per period needs, from one band grid: the tangency nearest to a
+    harmonic (:func:`models.bloch_bands.nearest_tangency`), every real pole of the
+    Brillouin integrand (:func:`models.brillouin_poles.brillouin_poles`) and the tangent
+    pair among them (:func:`tangent_pair`, empty away from a tangency).
+
+    Parameters
+    ----------
+    cell : models.track_cell.TrackCell
+        An undamped cell.
+    period : float
+        T = L / v (s).
+    n_t : int
+        Samples per period N_t (harmonics |m| <= N_t / 2).
+    settings : PeriodicSettings
+
+    Returns
+    -------
+    (tangency, poles, tangent) : (Tangency or None, tuple of BrillouinPole, tuple of BrillouinPole)
+    """
+    parts = cell_parts(cell)
+    grid = band_grid(cell, period, n_t // 2, parts=parts)
+    tangency = nearest_tangency(cell, period, n_t // 2, grid=grid, parts=parts)
+    poles = brillouin_poles(cell, period, n_t // 2, grid=grid, tangency=tangency)
+    tangent = tangent_pair(poles, tangency, period, 2.0 * (grid.kappa[1] - grid.kappa[0]),
+                           settings)
+    return tangency, poles, tangent
+
+
 def tangent_pair(poles: tuple[BrillouinPole, ...], tangency: Tangency | None,
                  period: float, max_distance: float, settings: PeriodicSettings
                  ) -> tuple[BrillouinPole, ...]:
@@ -205,17 +236,20 @@ GROWTH_LAW = ("at the tangency the wave's part of the response grows like t^(1/2
 """The growth law of a critical run (module docstring, Eq. (G)), as the summary states it."""
 
 
-def limit_evidence(poles: tuple[BrillouinPole, ...], sol: Solution, previous: Solution | None,
-                   n_kappa: int, converged: bool, tangency: Tangency | None = None,
-                   speed: float = 0.0, period: float = 0.0,
-                   settings: PeriodicSettings | None = None, without: Solution | None = None,
+def limit_evidence(poles: tuple[BrillouinPole, ...], values: Mapping[str, object],
+                   previous: Mapping[str, object] | None, n_kappa: int, converged: bool,
+                   tangency: Tangency | None = None, speed: float = 0.0, period: float = 0.0,
+                   settings: PeriodicSettings | None = None,
+                   without: Mapping[str, object] | None = None,
                    state: str = "bounded") -> dict:
     """What the causal limit of an undamped run rests on: the poles subtracted (their
     number, harmonics and the smallest margin |v + sgn(ω) c_g| / v, 0 at a tangency, where
     the residues grow like 1/margin), and for every response value ``"<key>_error"``, the
     change from the ring of N_κ/2 slabs (both with the poles' terms: the remainder the ring
     integrates is smooth, so its change per doubling bounds its error,
-    :mod:`models.brillouin_poles`).
+    :mod:`models.brillouin_poles`). ``values``, ``previous`` and ``without`` are the
+    response values (a solution's impacts, or a family member's) of the reported ring, the
+    ring before it and the reported ring without the tangent pair's zone integrals.
 
     With the ``tangency`` (at ``speed`` m/s, cell period ``period`` s, ``settings``),
     ``"tangency"``: the wave (band, harmonic, frequency, κ*), its detuning (Hz; signed in
@@ -225,8 +259,8 @@ def limit_evidence(poles: tuple[BrillouinPole, ...], sol: Solution, previous: So
     pair's part, which grows like |Δf|^(−1/2). A ``"critical"`` run (``state``) takes the
     larger of that and the ring's change as its ``_error`` and says why (``"error_reason"``).
     """
-    values = {k: v for k, v in sol.impacts.items() if isinstance(v, float)}
-    errors = {f"{k}_error": (abs(v - previous.impacts[k]) if previous is not None
+    values = {k: v for k, v in values.items() if isinstance(v, float)}
+    errors = {f"{k}_error": (abs(v - previous[k]) if previous is not None
                              else float("nan")) for k, v in values.items()}
     out = {"method": "pole subtraction (models/brillouin_poles.py): the ring sums at "
                      "eta = 0 plus one rank-one term per real pole of the Brillouin "
@@ -251,7 +285,7 @@ def limit_evidence(poles: tuple[BrillouinPole, ...], sol: Solution, previous: So
         "growth_law": GROWTH_LAW}
     if without is not None:
         for k, v in values.items():
-            out[f"{k}_tangent"] = abs(v - without.impacts[k])
+            out[f"{k}_tangent"] = abs(v - without[k])
     if state == "critical" and without is not None:
         for k in values:
             out[f"{k}_error"] = max(out[f"{k}_error"], out[f"{k}_tangent"])
@@ -318,26 +352,20 @@ def _steady_state_fields(params: ParameterSet, model: str, speed: float,
     limit: dict = {}
     steady_state = "bounded"
     tangency = None
-    if undamped and settings.undamped == "limit" and not direct:
+    if undamped and settings.undamped == "limit":
         # the causal limit η → 0+ directly: the ring sums at η = 0 with every real pole of
-        # the Brillouin integrand subtracted on its causal side (models.brillouin_poles);
-        # one band grid for the poles and the tangency
-        parts = cell_parts(cell)
-        grid = band_grid(cell, geo.period, n_t // 2, parts=parts)
-        tangency = nearest_tangency(cell, geo.period, n_t // 2, grid=grid, parts=parts)
-        poles = brillouin_poles(cell, geo.period, n_t // 2, grid=grid, tangency=tangency)
+        # the Brillouin integrand subtracted on its causal side (models.brillouin_poles)
+        tangency, poles, tangent = limit_poles(cell, geo.period, n_t, settings)
         last: list = []
         without: list = []
         sol, n_kappa, history, converged = _run_eta(
-            cell, geo, D_w, Q, model, params, settings, 0.0, poles=poles, last=last,
-            tangent=tangent_pair(poles, tangency, geo.period,
-                                 2.0 * (grid.kappa[1] - grid.kappa[0]), settings),
-            without=without)
+            cell, geo, D_w, Q, model, params, settings, 0.0, direct=direct, poles=poles,
+            last=last, tangent=tangent, without=without)
         eta = 0.0
         steady_state = limit_verdict(tangency, geo.period, settings, converged)
-        limit = limit_evidence(poles, sol, last[0] if last else None, n_kappa, converged,
-                               tangency, speed, geo.period, settings,
-                               without[0] if without else None, steady_state)
+        limit = limit_evidence(poles, sol.impacts, last[0].impacts if last else None,
+                               n_kappa, converged, tangency, speed, geo.period, settings,
+                               without[0].impacts if without else None, steady_state)
     elif not undamped:
         sol, n_kappa, history, converged = _run_eta(cell, geo, D_w, Q, model, params,
                                                     settings, settings.loss_factor,
