@@ -181,11 +181,13 @@ def _ladder_value(params: ParameterSet, train: Train, speed: float, c: float
 
 @pytest.mark.slow
 def test_hslm_train_limit_equals_the_viscous_ladder():
-    """(c) short-A (HSLM-like, 12 axles) at 250 km/h on the undamped baseline: the limit
-    equals the viscous ladder c_p = c_s = 40, 20, 10 extrapolated to c = 0 within
+    """(c) short-A (HSLM-like, 12 axles) at 250 km/h on the undamped baseline (2 rail
+    elements per bay, an exact cell of the model, for the test's time: ~13 s of CPU): the
+    limit equals the viscous ladder c_p = c_s = 40, 20, 10 extrapolated to c = 0 within
     |quadratic − linear| + Σ|w_i| e_i + the limit's own ``_error``, for the rail under the
-    axles and both observation points' impact factors."""
-    params = ParameterSet()
+    axles and both observation points' impact factors; the ladder's last value lies outside
+    that bound (the damping's effect, ~2e-6 on the pad's impact factor, is resolved)."""
+    params = ParameterSet().with_values({"track.rail_elements_per_bay": 2})
     speed = 250.0 / 3.6
     train = SHORT[0]
     result = periodic_train(params, train, speed)
@@ -202,6 +204,7 @@ def test_hslm_train_limit_equals_the_viscous_ladder():
         bound = abs(quad - linear) + float(np.abs(w3) @ errs) + result.limit[f"{key}_error"]
         limit = getattr(result, key)
         assert abs(quad - limit) <= bound, (key, quad, limit, bound)
+        assert abs(vals[-1] - limit) > bound, (key, vals[-1], limit, bound)
 
 
 @pytest.mark.slow
@@ -215,9 +218,14 @@ def test_undamped_family_is_each_trains_limit(where):
     settings = PeriodicSettings(kappa_points=24, kappa_max_points=48, kappa_tol=10.0)
     family = periodic_family(params, SHORT, speed, settings)
     assert family.eta_values == (0.0,) and family.kappa_points == 48
-    for member, tr in zip(family.members, SHORT):
+    # at the critical speed the first train alone (the verdict is the track's and the
+    # speed's, the same for every member: both are checked against it)
+    alone_trains = SHORT if where.startswith("bounded") else SHORT[:1]
+    for member in family.members:
+        assert member.steady_state == where.split()[0]
+    for member, tr in zip(family.members, alone_trains):
         alone = periodic_train(params, tr, speed, settings)
-        assert member.steady_state == alone.steady_state == where.split()[0]
+        assert member.steady_state == alone.steady_state
         assert member.limit["poles"] == alone.limit["poles"] > 0
         for key in FAMILY_KEYS:
             assert member.values[key] == pytest.approx(getattr(alone, key), rel=1e-9), key

@@ -6,9 +6,10 @@ tracks: the paper's baseline bearing k_s = 6.5e8 N/m² and the two soft bearings
 6.5e6 (Section 5.2), each without track damping (the paper's tracks) and with Table 1's
 (c_p = c_s = 7.5e4). Every number is the periodic steady-state engine's: the HSLM family from
 moving unit forces (:func:`runners.engines.periodic.family.periodic_family`, ten trains per solve),
-each suspended train by :func:`runners.engines.periodic.train.periodic_train`. Undamped tracks are
-decided bounded / resonant / undecided by the engine's η → 0 sequence; only bounded values
-enter the "which train governs" answer.
+each suspended train by :func:`runners.engines.periodic.train.periodic_train`. On undamped
+tracks every number is the engine's causal limit η → 0+ (bounded, or critical next to a
+tangency, :mod:`runners.engines.periodic.steady_state`); only bounded values enter the
+"which train governs" answer.
 
 A job is one (track, speed, group) with group the HSLM family or one suspended train. Each
 finished job is written atomically to ``<out>/trains/runs/<key>.json`` (the key: SHA-256 of

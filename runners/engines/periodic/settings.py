@@ -54,8 +54,8 @@ class PeriodicSettings:
         causal limit η → 0+ directly, by subtracting the Brillouin integrand's real poles
         (:mod:`models.brillouin_poles`); ``"eta_sequence"``, the regularising loss factors of
         ``eta_sequence`` extrapolated to η = 0 (the cross-check, reachable as
-        ``PeriodicSettings(undamped="eta_sequence")``; also what the direct sums of
-        axle-load trains still use, which have no pole term yet).
+        ``PeriodicSettings(undamped="eta_sequence")``), for every periodic run: the
+        single models, both kinds of train and the axle-load families.
     eta_sequence : tuple of float
         Loss factors of the η → 0 decision on an undamped track, decreasing.
     critical_cells : int

@@ -24,8 +24,12 @@ per-wheel static loads and impact factors (:class:`PeriodicTrainResult`).
 * The ring: the engine's first-ring rule (:func:`runners.engines.periodic.geometry.first_ring`): the
 smallest
   even number of slabs longer than the cells the axles span plus those crossed in a period,
-  then doubled until converged; undamped tracks decided bounded / resonant by the engine's
-  η → 0 sequence.
+  then doubled until converged. On an undamped track both kinds are the engine's causal
+  limit η → 0+ (:attr:`runners.engines.periodic.settings.PeriodicSettings.undamped`): the
+  poles' terms enter the wheel sums of suspended trains and, for axle-load trains, the rail
+  under the axles applied to the loads
+  (:meth:`runners.engines.periodic.brillouin.BrillouinSums._under_poles`); one axle is the
+  ``force`` model's limit to round-off (tests/test_periodic_train_limit.py).
 
 Mixed trains (suspended and axle-load cars) are refused.
 
