@@ -176,10 +176,12 @@ class Job:
 def _tier(job: Job) -> int:
     """Cost class of a job, cheapest 0, the damped tracks (every train) before the undamped
     ones, so that an interrupted study has whole tracks decided (measured on 2026-12-17,
-    one process, two busy cores): 0 damped family (5-20 s for ten trains) or damped one-car
-    train (1-2 s); 1 damped multi-car train (30-40 s); 2 undamped family (60-150 s for ten
-    trains: the η → 0 sequence on rings of up to 560 slabs); 3 undamped one-car train
-    (6-50 s); 4 undamped multi-car train (~200 s and more)."""
+    one process, two busy cores, the undamped ones with the η → 0 sequence the engine used
+    then; its causal limit since costs less, the order stands): 0 damped family (5-20 s for
+    ten trains) or damped one-car train (1-2 s); 1 damped multi-car train (30-40 s); 2
+    undamped family (60-150 s for ten trains: the η → 0 sequence on rings of up to 560
+    slabs); 3 undamped one-car train (6-50 s); 4 undamped multi-car train (~200 s and
+    more)."""
     multi = not job.family and len(library_train(job.trains[0]).cars) > 1
     if job.track.damped:
         return 1 if multi else 0
