@@ -43,8 +43,10 @@ from slabtrack.runners.studies.folder_lock import locks_folder
 from slabtrack.runners.studies.pool import run_jobs
 from slabtrack.runners.studies.run_store import read_record, save_record
 
-STUDY_SCHEMA = 1
-"""Version of the study's job record; part of every key."""
+STUDY_SCHEMA = 2
+"""Version of the study's job record; part of every key. 2: the HSLM family on an undamped
+track is the causal limit (before, its η → 0 sequence under the same settings, so a folder
+of version 1 would have mixed the two methods on one track)."""
 
 HSLM = tuple(f"HSLM-A{i}" for i in range(1, 11))
 """The Eurocode's high-speed load models (EN 1991-2, Annex E), one family job per speed."""
