@@ -25,6 +25,18 @@ os.environ["PYTHONPATH"] = os.pathsep.join(
 guard.install()
 
 
+
+@pytest.fixture(scope="module")
+def one_blas_thread():
+    """One BLAS thread for a module, its module-scoped fixtures included, as the periodic
+    engine runs (``PeriodicSettings.blas_threads``). Modules that call the cell's small dense
+    eigen-solves directly use it (``pytestmark = pytest.mark.usefixtures("one_blas_thread")``):
+    otherwise they spend most of their time in BLAS threads contending for the cores."""
+    from threadpoolctl import threadpool_limits
+
+    with threadpool_limits(1, "blas"):
+        yield
+
 @pytest.hookimpl(tryfirst=True)
 def pytest_runtest_setup(item):
     """Tell the guard which test runs now, before its fixtures are set up."""

@@ -5,18 +5,14 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from threadpoolctl import threadpool_limits
 
 from slabtrack.models.bloch_bands import bands, crossings, nearest_tangency
 from slabtrack.models.presets import preset
 from slabtrack.models.track_cell import rail_receptance, track_cell
 from slabtrack.models.units import kmh_to_ms
 
-
-@pytest.fixture(autouse=True)
-def _one_blas_thread():
-    with threadpool_limits(1, "blas"):  # small dense eigen-solves: threads only cost
-        yield
+# small dense eigen-solves called directly: one BLAS thread, as the engine runs them
+pytestmark = pytest.mark.usefixtures("one_blas_thread")
 
 
 def test_group_velocity_is_the_slope_of_the_band():

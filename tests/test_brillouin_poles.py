@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from threadpoolctl import threadpool_limits
 
 from slabtrack.models.bloch_bands import analytic_cell, cell_parts
 from slabtrack.models.brillouin_poles import (
@@ -33,6 +32,9 @@ from slabtrack.models.brillouin_poles import (
 )
 from slabtrack.models.presets import preset
 from slabtrack.models.track_cell import floquet_map, rail_receptance, track_cell
+
+# small dense eigen-solves called directly: one BLAS thread, as the engine runs them
+pytestmark = pytest.mark.usefixtures("one_blas_thread")
 
 SPEED = 200.0 / 3.6
 N_T = 40  # harmonics |m| <= 20: to 185 Hz at 200 km/h (the oracle's cost, not the engine's)
@@ -82,15 +84,6 @@ def _limit(cell, n_kappa: int) -> np.ndarray:
 def _richardson(coarse: np.ndarray, fine: np.ndarray) -> tuple[np.ndarray, float]:
     """(4 fine − coarse) / 3 and the estimate |fine − coarse| / 3 of the h² term removed."""
     return (4.0 * fine - coarse) / 3.0, float(np.abs(fine - coarse).max()) / 3.0
-
-
-@pytest.fixture(scope="module", autouse=True)
-def _one_blas_thread():
-    """One BLAS thread for the module, its module-scoped fixtures included, as the engine runs
-    (``PeriodicSettings.blas_threads``): the cell's small dense eigen-solves called here
-    directly spend most of their time in threads contending for the cores otherwise."""
-    with threadpool_limits(1, "blas"):
-        yield
 
 
 @pytest.fixture(scope="module")

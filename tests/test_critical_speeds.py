@@ -10,7 +10,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from threadpoolctl import threadpool_limits
 
 import slabtrack
 from slabtrack.models.analytical import critical_speed
@@ -22,14 +21,11 @@ from slabtrack.models.track_cell import track_cell
 from slabtrack.models.units import kmh_to_ms
 from slabtrack.runners.cli import main
 
+# small dense eigen-solves called directly: one BLAS thread, as the engine runs them
+pytestmark = pytest.mark.usefixtures("one_blas_thread")
+
 K_F = 1e8  # foundation stiffness per length of the dense-support cases (N/m²)
 K_S_RIGID = 1e14  # a bearing that holds the slab still (N/m²)
-
-
-@pytest.fixture(autouse=True)
-def _one_blas_thread():
-    with threadpool_limits(1, "blas"):  # small dense eigen-solves: threads only cost
-        yield
 
 
 def _dense(l_p: float) -> ParameterSet:
@@ -128,11 +124,10 @@ def soft_window():
     """The soft bearing's (k_s = 6.5e6) critical speeds 100-600 km/h with bands up to 40 Hz
     (the slabs on the bearing coupled by the rail: its strongest tangencies, 418 and
     429 km/h), on the default grid and on the grid doubled."""
-    with threadpool_limits(1, "blas"):
-        params = preset("ks-6.5e6")
-        args = (kmh_to_ms(600.0), kmh_to_ms(100.0), 2 * np.pi * 40.0)
-        return (params, critical_speeds(params, *args, n_kappa=65),
-                critical_speeds(params, *args, n_kappa=129))
+    params = preset("ks-6.5e6")
+    args = (kmh_to_ms(600.0), kmh_to_ms(100.0), 2 * np.pi * 40.0)
+    return (params, critical_speeds(params, *args, n_kappa=65),
+            critical_speeds(params, *args, n_kappa=129))
 
 
 @pytest.mark.slow
@@ -206,8 +201,7 @@ SOFT_CLI = ["analytic", "--exact", "--preset", "ks-6.5e6", "--max-speed", "600",
 
 @pytest.fixture(scope="module")
 def soft_exact():
-    with threadpool_limits(1, "blas"):
-        return slabtrack.critical_speeds(preset("ks-6.5e6"), **SOFT_EXACT)
+    return slabtrack.critical_speeds(preset("ks-6.5e6"), **SOFT_EXACT)
 
 
 @pytest.mark.slow

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from threadpoolctl import threadpool_limits
 
 from slabtrack.models.bloch_bands import band_grid, cell_parts, nearest_tangency
 from slabtrack.models.brillouin_poles import brillouin_poles
@@ -25,17 +24,11 @@ from slabtrack.runners.engines.periodic.settings import PeriodicSettings
 from slabtrack.runners.engines.periodic.single import periodic_run
 from slabtrack.runners.engines.periodic.steady_state import critical_detuning_hz
 
+# small dense eigen-solves called directly: one BLAS thread, as the engine runs them
+pytestmark = pytest.mark.usefixtures("one_blas_thread")
+
 PARAMS = preset("baseline")
 MAX_HARMONIC = 100  # N_t / 2 of the engine at 200 km/h
-
-
-@pytest.fixture(scope="module", autouse=True)
-def _one_blas_thread():
-    """One BLAS thread for the module, its module-scoped fixtures included, as the engine runs
-    (``PeriodicSettings.blas_threads``): the cell's small dense eigen-solves called here
-    directly spend most of their time in threads contending for the cores otherwise."""
-    with threadpool_limits(1, "blas"):
-        yield
 
 
 @pytest.fixture(scope="module")

@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from threadpoolctl import threadpool_limits
 
 from slabtrack.models.brillouin_poles import brillouin_poles, ring_correction, sums_correction
 from slabtrack.models.errors import InputError
@@ -31,16 +30,10 @@ from slabtrack.runners.engines.periodic.single import periodic_run
 from slabtrack.runners.engines.periodic.steady_state import _run_eta
 from slabtrack.runners.engines.periodic.vehicle import wheel_dynamic_stiffness
 
+# small dense eigen-solves called directly: one BLAS thread, as the engine runs them
+pytestmark = pytest.mark.usefixtures("one_blas_thread")
+
 EPS = np.finfo(float).eps
-
-
-@pytest.fixture(scope="module", autouse=True)
-def _one_blas_thread():
-    """One BLAS thread for the module, its module-scoped fixtures included, as the engine runs
-    (``PeriodicSettings.blas_threads``): the cell's small dense eigen-solves called here
-    directly spend most of their time in threads contending for the cores otherwise."""
-    with threadpool_limits(1, "blas"):
-        yield
 
 
 def _oracle_ring_means(cell, period: float, n_t: int, n_kappa: int, q: np.ndarray

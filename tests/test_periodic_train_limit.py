@@ -29,7 +29,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from threadpoolctl import threadpool_limits
 
 from slabtrack.models.bloch_bands import nearest_tangency
 from slabtrack.models.brillouin_poles import brillouin_poles
@@ -47,6 +46,9 @@ from slabtrack.runners.engines.periodic.single import periodic_run
 from slabtrack.runners.engines.periodic.steady_state import _run_eta
 from slabtrack.runners.engines.periodic.train import periodic_train
 
+# small dense eigen-solves called directly: one BLAS thread, as the engine runs them
+pytestmark = pytest.mark.usefixtures("one_blas_thread")
+
 AXLES = (0.0, 2.5, 17.0, 20.0)
 LOADS = (80e3, 95e3, 110e3, 70e3)
 """A bogie pair with unequal loads (N) and spacings (m), as ``tests/test_periodic_train``."""
@@ -58,15 +60,6 @@ SHORT = [hslm_a("short-A", 2, 18.0, 2.0, 170e3), hslm_a("short-B", 2, 21.0, 3.0,
 DEFLECTIONS = ("max_rail_under_wheel_m", "max_rail_deflection_pad_m",
                "max_rail_deflection_mid_m", "impact_rail_deflection_pad",
                "impact_rail_deflection_mid")
-
-
-@pytest.fixture(scope="module", autouse=True)
-def _one_blas_thread():
-    """One BLAS thread, as the engine runs (``PeriodicSettings.blas_threads``): the direct
-    pole and band searches called here spend most of their time in contending threads
-    otherwise."""
-    with threadpool_limits(1, "blas"):
-        yield
 
 
 def _axle_train(positions=AXLES, loads=LOADS, name="test-axles") -> Train:
