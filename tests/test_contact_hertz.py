@@ -34,6 +34,7 @@ def test_hertz_static_force_and_compression():
         assert delta == pytest.approx((P_STATIC / 1e11) ** (2 / 3), rel=1e-6)
 
 
+@pytest.mark.long
 @pytest.mark.slow
 @pytest.mark.exudyn
 def test_hertz_converges_to_bilateral_with_order_two_thirds():

@@ -264,7 +264,7 @@ def sprung_300() -> Case:
     return _run_case(SPRUNG, "sprung", 300.0)
 
 
-@pytest.mark.parametrize("name", ["sprung-120", "sprung-300"])
+@pytest.mark.parametrize("name", [pytest.param("sprung-120", marks=pytest.mark.long), "sprung-300"])
 @pytest.mark.exudyn
 def test_sprung_mass_matches_oracle(name, request):
     case = request.getfixturevalue(name.replace("-", "_"))
@@ -282,6 +282,7 @@ def test_vehicle_front_wheels_match_oracle_on_undamped_track():
     _assert_agree(case, "vehicle-200-front", wheels=[0, 1])
 
 
+@pytest.mark.long
 @pytest.mark.slow
 @pytest.mark.exudyn
 def test_vehicle_with_bearing_damping_matches_oracle():
@@ -290,6 +291,7 @@ def test_vehicle_with_bearing_damping_matches_oracle():
     _assert_agree(case, "vehicle-200-damped", wheels=[0, 1, 2, 3])
 
 
+@pytest.mark.long
 @pytest.mark.slow
 @pytest.mark.exudyn
 def test_step_convergence_estimates(sprung_300):

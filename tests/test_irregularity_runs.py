@@ -82,7 +82,9 @@ def _simulated_amplitude(params, speed_kmh: float, wavelength: float) -> float:
 
 
 @pytest.mark.parametrize("speed_kmh,wavelength,narrow", [
-    (100.0, 3.0, True), (120.0, 1.2, True), (200.0, 0.9, False), (200.0, 0.4, False)])
+    pytest.param(100.0, 3.0, True, marks=pytest.mark.long),
+    pytest.param(120.0, 1.2, True, marks=pytest.mark.long), (200.0, 0.9, False),
+    (200.0, 0.4, False)])
 @pytest.mark.slow
 @pytest.mark.exudyn
 def test_harmonic_irregularity_force_against_the_receptance_model(speed_kmh, wavelength,
@@ -105,6 +107,7 @@ def test_harmonic_irregularity_force_against_the_receptance_model(speed_kmh, wav
         assert high / low < 1.08
 
 
+@pytest.mark.long
 @pytest.mark.slow
 @pytest.mark.exudyn
 def test_very_stiff_track_gives_base_excitation_of_the_sprung_mass():

@@ -364,6 +364,7 @@ def test_sprung_200_agrees(sprung_200_pair):
     assert_agree(rows)
 
 
+@pytest.mark.long
 def test_sprung_300_agrees():
     rows, wall = measure(SPRUNG_300, halving_pair(SPRUNG_300))
     report(rows, wall)

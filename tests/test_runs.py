@@ -185,6 +185,7 @@ def test_vehicle_static_pitch_zero_on_symmetric_state():
         assert abs(values[2]) < 1e-8
 
 
+@pytest.mark.long
 @pytest.mark.exudyn
 def test_vehicle_run_smoke():
     # 13 slabs without settle distance: the shortest track on which a vehicle wheel passes
@@ -321,6 +322,7 @@ def test_slab_mesh_at_the_pads_is_converged_in_a_moving_run():
     _assert_converged(a, c)
 
 
+@pytest.mark.long
 @pytest.mark.exudyn
 def test_time_step_convergence_at_resonance():
     # At the first pad-passing resonance (108 km/h, paper §4) the response is phase-sensitive:
@@ -335,6 +337,7 @@ def test_time_step_convergence_at_resonance():
     _assert_converged(a, b, force=False)
 
 
+@pytest.mark.long
 @pytest.mark.exudyn
 def test_time_step_convergence_at_low_speed_with_the_grown_cap():
     # Below 72 km/h the automatic cap grows as 1/v

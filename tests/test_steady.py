@@ -100,6 +100,7 @@ def test_vehicle_time_step_convergence(speed_kmh):
     _assert_close(a, b, IMPACTS_RESOLVED)
 
 
+@pytest.mark.long
 @pytest.mark.slow
 @pytest.mark.exudyn
 def test_steady_check_flags_the_start_transient():

@@ -163,6 +163,7 @@ SHORT_VEHICLE = ("--model", "vehicle", "--set", "track.n_slabs=12",
 15 slabs would observe every wheel (one run at 500 km/h: ~1300 steps)."""
 
 
+@pytest.mark.long
 @pytest.mark.slow
 @pytest.mark.exudyn
 def test_run_and_sweep_on_a_given_short_track_report_the_observing_wheels(tmp_path):

@@ -185,6 +185,7 @@ def test_one_car_train_gives_todays_vehicle_run_exactly():
     assert compared >= 20
 
 
+@pytest.mark.long
 @pytest.mark.slow
 @pytest.mark.exudyn
 def test_two_axle_loads_at_low_speed_are_the_static_superposition():
