@@ -183,6 +183,21 @@ def test_bench_periodic_prints_the_periodic_wall_time(capsys):
     assert 0.0 < row["periodic"]["impact_contact_force_lowpass"] < 0.1
 
 
+def test_bench_against_damped_times_the_undamped_limit_beside_table1_damping(capsys):
+    status = cli.main(["bench", "--engine", "periodic", "--against-damped", "--models", "force",
+                       "--speeds", "300", "--format", "json"])
+    (row,) = json.loads(capsys.readouterr().out)
+    assert status == 0 and row["model"] == "force" and row["speed_kmh"] == 300.0
+    assert row["steady_state"] == "bounded"  # the paper's undamped baseline: its causal limit
+    assert row["wall_s"] > 0 and row["damped_wall_s"] > 0
+    assert row["ratio"] == row["wall_s"] / row["damped_wall_s"]
+    status = cli.main(["bench", "--engine", "periodic", "--against-damped", "--models", "force",
+                       "--speeds", "300"])
+    header, line = capsys.readouterr().out.splitlines()
+    assert status == 0 and header.split()[:5] == ["model", "km/h", "given", "(s)", "damped"]
+    assert line.split()[0] == "force" and line.split()[-1] == "bounded"
+
+
 def test_bench_periodic_refuses_hertz_before_computing(capsys):
     status = cli.main(["bench", "--engine", "periodic", "--models", "sprung", "--speeds",
                        "300", "--set", "contact.law=hertz"])

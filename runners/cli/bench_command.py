@@ -9,8 +9,9 @@ periodic steady-state engine beside that of the Exudyn run of the same case (run
 as ``slabtrack run``; ``--no-exudyn`` skips it), their ratio and both engines' impact
 factors (:func:`runners.studies.bench.bench`); the periodic run twice: right after the
 previous case's Exudyn run (as the cross-check beside a sweep's Exudyn runs) and repeated at
-once (as the runs of a periodic sweep), each with its ratio. Tests never assert on these
-numbers.
+once (as the runs of a periodic sweep), each with its ratio. With ``--against-damped``: the
+periodic engine on the track given (undamped: its causal limit) beside the same case with
+Table 1's track damping, and their ratio. Tests never assert on these numbers.
 """
 
 from __future__ import annotations
@@ -52,6 +53,11 @@ def register(subparsers, common: argparse.ArgumentParser) -> None:
                    help="with --engine periodic: time HSLM-A1 to A10 as one family (one solve "
                         "of moving unit forces) against the ten trains run one by one, and "
                         "print their largest difference")
+    p.add_argument("--against-damped", action="store_true",
+                   help="with --engine periodic: time the periodic engine on the track given "
+                        "(the paper's undamped one: its causal limit) beside the same case "
+                        "with Table 1's track damping (c_p = c_s = 7.5e4), the faster of two "
+                        "runs each, and print their ratio")
     p.add_argument("--no-exudyn", action="store_true",
                    help="with --engine periodic: time the periodic engine only")
     p.add_argument("--profile", action="store_true",
@@ -85,6 +91,7 @@ def check_bench_options(args: argparse.Namespace) -> None:
         refuse_ignored((("--models", args.models is not None),
                         ("--speeds", args.speeds is not None),
                         ("--engine", args.engine is not None), ("--family", args.family),
+                        ("--against-damped", args.against_damped),
                         ("--no-exudyn", args.no_exudyn), ("--profile", args.profile)),
                        f"with --paper {args.paper}", "ignored (--paper times the whole paper "
                        "reproduction, with its own models, speeds and engines); drop one of "
@@ -98,12 +105,17 @@ def check_bench_options(args: argparse.Namespace) -> None:
         refuse_ignored((("--family", args.family),), f"with --engine {eng.name}",
                        "needs --engine periodic (it times the periodic engine)")
     if reference_of(eng) is None:
-        refuse_ignored((("--no-exudyn", args.no_exudyn),), f"with --engine {eng.name}",
+        refuse_ignored((("--no-exudyn", args.no_exudyn),
+                        ("--against-damped", args.against_damped)), f"with --engine {eng.name}",
                        "needs --engine periodic (it times the periodic engine)")
     else:
         refuse_ignored((("--profile", args.profile),), f"with --engine {eng.name}",
                        "ignored (--profile prints Exudyn's timers of the Exudyn bench); drop "
                        "one of them")
+    if args.against_damped:
+        refuse_ignored((("--family", args.family), ("--no-exudyn", args.no_exudyn)),
+                       "with --against-damped", "ignored (--against-damped times the periodic "
+                       "engine alone on the track given and on it damped); drop one of them")
     if args.family:
         refuse_ignored((("--models", args.models is not None),
                         ("--no-exudyn", args.no_exudyn)), "with --family",
@@ -127,6 +139,8 @@ def run_bench(args: argparse.Namespace) -> int:
     eng = engine(args.engine)
     if args.family:
         return _bench_family(eng, params, args, speeds)
+    if args.against_damped:
+        return _bench_damping(params, args, speeds)
     reference = reference_of(eng)
     if reference is not None:
         return _bench_periodic(reference, params, args, speeds)
@@ -196,6 +210,27 @@ def _bench_family(solver, params, args: argparse.Namespace, speeds: list[float])
             print(f"{line.speed_kmh:>6g} {line.family_wall_s:>10.2f} "
                   f"{line.separate_wall_s:>14.2f} {rows[-1]['ratio']:>7.1f} "
                   f"{line.family_kappa_points:>5d} {line.max_difference:>21.2e}", flush=True)
+    if args.format == "json":
+        print(json.dumps(rows, indent=2))
+    return 0
+
+
+def _bench_damping(params, args: argparse.Namespace, speeds: list[float]) -> int:
+    """Wall time of the periodic engine on the track given beside the same case with Table 1's
+    track damping, per model and speed (:func:`runners.studies.bench.damping_bench`)."""
+    from slabtrack.runners.studies.bench import check_bench, damping_bench
+
+    check_bench(params, args.models, speeds)
+    if args.format == "table":
+        print(f"{'model':<8} {'km/h':>6} {'given (s)':>9} {'damped (s)':>10} {'ratio':>6} "
+              f"{'ring':>5} {'damped':>6}  verdict")
+    rows = []
+    for line in damping_bench(params, args.models, speeds):
+        rows.append({**dataclasses.asdict(line), "ratio": line.ratio})
+        if args.format == "table":
+            print(f"{line.model:<8} {line.speed_kmh:>6g} {line.wall_s:>9.2f} "
+                  f"{line.damped_wall_s:>10.2f} {line.ratio:>6.2f} {line.kappa_points:>5d} "
+                  f"{line.damped_kappa_points:>6d}  {line.steady_state}", flush=True)
     if args.format == "json":
         print(json.dumps(rows, indent=2))
     return 0

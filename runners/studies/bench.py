@@ -5,7 +5,9 @@ An engine is timed alone (:func:`time_runs`, the Exudyn runs with their solver t
 another engine cross-checks against it (:func:`runners.engines.registry.reference_of`): then
 it is timed beside that reference engine's run of the same case (:func:`bench`). An engine
 that is a :class:`~runners.engines.base.FamilySolver` also times a train family in one solve
-against its trains one by one (:func:`family_bench`).
+against its trains one by one (:func:`family_bench`). An undamped track's run of the periodic
+engine (the causal limit η → 0+) is timed beside the same case with Table 1's track damping
+(:func:`damping_bench`).
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ from dataclasses import dataclass, replace
 from typing import Any
 
 from slabtrack.models.parameters import ENGINES, ParameterSet
+from slabtrack.models.presets import PRESETS
 from slabtrack.models.units import kmh_to_ms
 from slabtrack.runners.engines.base import Engine, FamilySolver
 from slabtrack.runners.engines.case import Case
@@ -217,3 +220,74 @@ def family_bench(params: ParameterSet, speeds_kmh: tuple[float, ...],
         lines.append(FamilyBenchLine(kmh, family.wall_time_s, separate, diff,
                                      family.kappa_points))
     return lines
+
+
+TABLE1_DAMPING = PRESETS["table1-damped"][1]
+"""The track damping of the paper's Table 1 (``pads.c_p``, ``slab.c_s``): the damped run of
+:func:`damping_bench`."""
+
+
+@dataclass(frozen=True)
+class DampingBenchLine:
+    """One model and speed: the periodic engine on the track given (undamped: its causal
+    limit) beside the same case with Table 1's track damping.
+
+    Attributes
+    ----------
+    model : str
+    speed_kmh : float
+    wall_s : float
+        The faster of two runs on the track given (s; warm process).
+    damped_wall_s : float
+        The faster of two runs with :data:`TABLE1_DAMPING` (s).
+    steady_state : str
+        The verdict of the run on the track given (``bounded``, ``critical``, ...).
+    kappa_points, damped_kappa_points : int
+        The rings' points of the two.
+    """
+
+    model: str
+    speed_kmh: float
+    wall_s: float
+    damped_wall_s: float
+    steady_state: str
+    kappa_points: int
+    damped_kappa_points: int
+
+    @property
+    def ratio(self) -> float:
+        """wall_s / damped_wall_s."""
+        return self.wall_s / self.damped_wall_s
+
+
+def damping_bench(params: ParameterSet, models: Sequence[str], speeds_kmh: Sequence[float],
+                  settings: PeriodicSettings | None = None) -> Iterator[DampingBenchLine]:
+    """Time the periodic engine on ``params`` beside the same case with Table 1's track
+    damping, every model and speed, each run twice and the faster kept (the first run of a
+    case pays for cold caches; both runs are the same computation).
+
+    Parameters
+    ----------
+    params : ParameterSet
+        The track timed (the paper's undamped one: the causal limit).
+    models : sequence of str
+    speeds_kmh : sequence of float
+        Speeds (km/h).
+    settings : PeriodicSettings, optional
+
+    Yields
+    ------
+    DampingBenchLine
+        As soon as its four runs end.
+    """
+    damped = params.with_overrides(dict(TABLE1_DAMPING))
+    for model in models:
+        for kmh in speeds_kmh:
+            v = kmh_to_ms(kmh)
+            runs = [periodic_run(params, model, v, settings) for _ in range(2)]
+            runs_d = [periodic_run(damped, model, v, settings) for _ in range(2)]
+            yield DampingBenchLine(
+                model=model, speed_kmh=kmh, wall_s=min(r.wall_time_s for r in runs),
+                damped_wall_s=min(r.wall_time_s for r in runs_d),
+                steady_state=runs[0].steady_state, kappa_points=runs[0].kappa_points,
+                damped_kappa_points=runs_d[0].kappa_points)
