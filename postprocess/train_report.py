@@ -162,7 +162,7 @@ def plot_trains(rows: Sequence[Mapping[str, Any]], tracks: Sequence[Any], key: s
     handles += [plt.Line2D([], [], ls="none", marker="o", mfc="none", color="grey"),
                 plt.Line2D([], [], ls="none", marker="x", color="red")]
     critical = any(r["steady_state"] == "critical" for r in rows)
-    labels += ["undecided (value at eta = 1e-2)",
+    labels += ["undecided (the last value computed)",
                "resonant or critical" if critical else "resonant"]
     fig.legend(handles, labels, loc="center right", fontsize=8, frameon=False)
     fig.suptitle(title, fontsize=11)

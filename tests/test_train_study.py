@@ -177,6 +177,9 @@ def test_plot_trains_legend_names_critical_only_when_a_run_is(tmp_path, monkeypa
     plot_trains(rows, ts.TRACKS[:2], "impact_rail_deflection_pad", tmp_path / "b.png", "t")
     # the crosses' entry as before the verdict 'critical' existed, unless a run is critical
     assert [labels[-1] for labels in legends] == ["resonant", "resonant or critical"]
+    # the open circles: the last value computed, whatever the engine's route (a ring that did
+    # not settle, or the eta sequence's smallest eta), not always eta = 1e-2's
+    assert [labels[-2] for labels in legends] == ["undecided (the last value computed)"] * 2
 
 
 def test_exudyn_check_lines_show_both_engines_their_difference_and_failures():
