@@ -335,3 +335,15 @@ def test_a_planned_irregular_run_still_builds_its_profile():
     params = ParameterSet().with_overrides({"irregularity.kind": "psd", "irregularity.seed": 1})
     plan = plan_run(params, "sprung", 200 / 3.6)
     assert plan.profile is not None and abs(float(plan.profile(60.0))) < 0.01
+
+
+def test_paper_in_the_periodic_engine_is_refused_before_any_run(capsys, tmp_path):
+    # it ran all 546 runs in the periodic engine, then ended in a KeyError traceback at the
+    # first figure (the periodic runs have no time-domain window)
+    out = tmp_path / "p"
+    assert main(["paper", "--set", "solver.engine=periodic", "--out", str(out),
+                 "--no-progress"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "solver.engine = 'periodic': this command runs the Exudyn engine " \
+        "only" in err[0] and "Traceback" not in err[0], err
+    assert not (out / "sweep" / "runs").exists() or not any((out / "sweep" / "runs").iterdir())

@@ -230,8 +230,9 @@ def _study_params(base: ParameterSet, plan: PaperPlan, study: StudyCase) -> Para
 
 
 def check_plan(base: ParameterSet, plan: PaperPlan) -> None:
-    """Refuse, before any run starts, a plan holding a run that cannot be made (above
-    ``solver.max_steps`` or ``solver.max_memory``, a track too short), naming its study.
+    """Refuse, before any run starts, a plan holding a run that cannot be made (another
+    engine than Exudyn's in ``solver.engine``, above ``solver.max_steps`` or
+    ``solver.max_memory``, a track too short), naming its study.
 
     Refined speeds lie within the grid's range, where the step count is largest at the
     lowest speed, so checking the grids (and the irregularity study) covers them.
@@ -240,8 +241,13 @@ def check_plan(base: ParameterSet, plan: PaperPlan) -> None:
     ------
     models.errors.InputError
     """
+    from slabtrack.runners.engines.exudyn.plan import plan_run
+
     for study in STUDY_CASES:
         try:
+            # the engine too (solver.engine): the figures need Exudyn's time histories;
+            # refused here, not after the runs, where the report's settings meet it
+            plan_run(_study_params(base, plan, study), study.model, 100.0 / 3.6)
             expand_cases(_study_params(base, plan, study), study.model,
                          list(plan.study_grid(study)))
         except InputError as exc:
