@@ -104,8 +104,9 @@ def plot_trains(rows: Sequence[Mapping[str, Any]], tracks: Sequence[Any], key: s
                 dpi: int = 110) -> Path:
     """``key`` over speed per train, one panel per track (undamped above, damped below):
     HSLM-A1 to A10 thin (colour by number), the suspended trains thick with markers; values
-    the engine did not decide bounded as hollow circles (their η = 1e-2 value) or red
-    crosses (resonant, or critical: the legend names critical only when a run is).
+    the engine did not decide bounded as hollow circles (the last value computed) or red
+    crosses (resonant, or critical: the legend names critical only when a run is). The
+    legend fills a panel left empty (an odd number of tracks), else the figure's right.
     ``trains``: the legend's order (default: as the rows come);
     ``dpi``: the PNG's resolution."""
     import matplotlib
@@ -151,7 +152,8 @@ def plot_trains(rows: Sequence[Mapping[str, Any]], tracks: Sequence[Any], key: s
         ax.set_xlabel("speed (km/h)")
         ax.set_ylabel(label, fontsize=9)
         ax.grid(alpha=0.3)
-    for ax in axes.ravel()[len(tracks):]:
+    spare = axes.ravel()[len(tracks):]
+    for ax in spare:
         ax.set_visible(False)
     seen: dict[str, Any] = {}
     for ax in axes.ravel():  # every train of any panel, in the legend's order
@@ -164,9 +166,16 @@ def plot_trains(rows: Sequence[Mapping[str, Any]], tracks: Sequence[Any], key: s
     critical = any(r["steady_state"] == "critical" for r in rows)
     labels += ["undecided (the last value computed)",
                "resonant or critical" if critical else "resonant"]
-    fig.legend(handles, labels, loc="center right", fontsize=8, frameon=False)
     fig.suptitle(title, fontsize=11)
-    fig.tight_layout(rect=(0, 0, 0.86, 0.96))
+    if len(spare):  # an empty panel: the legend there, clear of every curve
+        spare[0].set_visible(True)
+        spare[0].axis("off")
+        spare[0].legend(handles, labels, loc="center", fontsize=9, frameon=False,
+                        ncol=2 if len(labels) > 12 else 1)
+        fig.tight_layout(rect=(0, 0, 1, 0.96))
+    else:
+        fig.legend(handles, labels, loc="center right", fontsize=8, frameon=False)
+        fig.tight_layout(rect=(0, 0, 0.82, 0.96))
     path = Path(path)
     fig.savefig(path, dpi=dpi)
     plt.close(fig)

@@ -182,6 +182,31 @@ def test_plot_trains_legend_names_critical_only_when_a_run_is(tmp_path, monkeypa
     assert [labels[-2] for labels in legends] == ["undecided (the last value computed)"] * 2
 
 
+@pytest.mark.slow
+def test_plot_trains_puts_the_legend_in_the_empty_panel_of_three_tracks(tmp_path, monkeypatch):
+    # three tracks on a 2 x 2 grid: the legend used to sit at the figure's right, over the
+    # right-hand panel's last 30 km/h and its tick labels
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+
+    calls = {"axes": [], "figure": 0}
+    draw = Axes.legend
+
+    def on_axes(self, *args, **kwargs):
+        calls["axes"].append((self, list(args[1]) if len(args) > 1 else []))
+        return draw(self, *args, **kwargs)
+
+    monkeypatch.setattr(Axes, "legend", on_axes)
+    monkeypatch.setattr(Figure, "legend",
+                        lambda self, *a, **k: calls.__setitem__("figure", calls["figure"] + 1))
+    rows = [_row(t.name, "AVE-S103", v, 0.001 * v, "bounded") for t in ts.TRACKS[:3]
+            for v in (150, 250)]
+    plot_trains(rows, ts.TRACKS[:3], "impact_rail_deflection_pad", tmp_path / "a.png", "t")
+    (ax, labels), = calls["axes"]
+    assert calls["figure"] == 0 and "AVE-S103" in labels
+    assert not ax.axison  # the spare panel, its frame and ticks off: it holds the legend only
+
+
 def test_exudyn_check_lines_show_both_engines_their_difference_and_failures():
     plan = ts.TrainPlan("x", (200.0,), exudyn_checks=(("ks-6.5e8-damped", "Paper-Table1", 200.0),
                                                       ("ks-6.5e7-damped", "Paper-Table1", 300.0)))
