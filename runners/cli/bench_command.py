@@ -198,19 +198,29 @@ def _bench_family(solver, params, args: argparse.Namespace, speeds: list[float])
     from slabtrack.runners.studies.bench import check_family_bench, family_bench
 
     check_family_bench(params, speeds)
-    if args.format == "table":
-        print(f"{'km/h':>6} {'family (s)':>10} {'one by one (s)':>14} {'ratio':>7} "
-              f"{'ring':>5} {'largest |difference|':>21}")
+    return _print_rows(
+        args, f"{'km/h':>6} {'family (s)':>10} {'one by one (s)':>14} {'ratio':>7} "
+              f"{'ring':>5} {'largest |difference|':>21}",
+        (family_bench(params, (speed,), solver=solver)[0] for speed in speeds),
+        lambda line: {**dataclasses.asdict(line),
+                      "ratio": line.separate_wall_s / line.family_wall_s},
+        lambda line, row: (f"{line.speed_kmh:>6g} {line.family_wall_s:>10.2f} "
+                           f"{line.separate_wall_s:>14.2f} {row['ratio']:>7.1f} "
+                           f"{line.family_kappa_points:>5d} {line.max_difference:>21.2e}"))
+
+
+def _print_rows(args: argparse.Namespace, header: str, lines, row, text) -> int:
+    """Print each bench line as it comes (a table: ``header``, then ``text(line, row)``) or,
+    with ``--format json``, all ``row(line)`` dicts at the end."""
+    table = args.format == "table"
+    if table:
+        print(header)
     rows = []
-    for speed in speeds:
-        (line,) = family_bench(params, (speed,), solver=solver)
-        rows.append({**dataclasses.asdict(line),
-                     "ratio": line.separate_wall_s / line.family_wall_s})
-        if args.format == "table":
-            print(f"{line.speed_kmh:>6g} {line.family_wall_s:>10.2f} "
-                  f"{line.separate_wall_s:>14.2f} {rows[-1]['ratio']:>7.1f} "
-                  f"{line.family_kappa_points:>5d} {line.max_difference:>21.2e}", flush=True)
-    if args.format == "json":
+    for line in lines:
+        rows.append(row(line))
+        if table:
+            print(text(line, rows[-1]), flush=True)
+    if not table:
         print(json.dumps(rows, indent=2))
     return 0
 
@@ -221,19 +231,15 @@ def _bench_damping(params, args: argparse.Namespace, speeds: list[float]) -> int
     from slabtrack.runners.studies.bench import check_bench, damping_bench
 
     check_bench(params, args.models, speeds)
-    if args.format == "table":
-        print(f"{'model':<8} {'km/h':>6} {'given (s)':>9} {'damped (s)':>10} {'ratio':>6} "
-              f"{'ring':>5} {'damped':>6}  verdict")
-    rows = []
-    for line in damping_bench(params, args.models, speeds):
-        rows.append({**dataclasses.asdict(line), "ratio": line.ratio})
-        if args.format == "table":
-            print(f"{line.model:<8} {line.speed_kmh:>6g} {line.wall_s:>9.2f} "
-                  f"{line.damped_wall_s:>10.2f} {line.ratio:>6.2f} {line.kappa_points:>5d} "
-                  f"{line.damped_kappa_points:>6d}  {line.steady_state}", flush=True)
-    if args.format == "json":
-        print(json.dumps(rows, indent=2))
-    return 0
+    return _print_rows(
+        args, f"{'model':<8} {'km/h':>6} {'given (s)':>9} {'damped (s)':>10} {'ratio':>6} "
+              f"{'ring':>5} {'damped':>6}  verdict",
+        damping_bench(params, args.models, speeds),
+        lambda line: {**dataclasses.asdict(line), "ratio": line.ratio},
+        lambda line, row: (f"{line.model:<8} {line.speed_kmh:>6g} {line.wall_s:>9.2f} "
+                           f"{line.damped_wall_s:>10.2f} {line.ratio:>6.2f} "
+                           f"{line.kappa_points:>5d} {line.damped_kappa_points:>6d}  "
+                           f"{line.steady_state}"))
 
 
 def _periodic_row(line, ratio: float | None, repeat: float | None) -> str:
